@@ -1,0 +1,10 @@
+# common/: the model, defined once (C99, no OS headers, no malloc).
+add_library(sc_common STATIC
+  src/status.c
+  src/crc32c.c
+  src/fixed.c
+  src/image.c
+  src/params.c
+  src/quantise.c)
+target_include_directories(sc_common PUBLIC include)
+sc_embedded_target(sc_common)

@@ -1,0 +1,90 @@
+/* strapcal — the fixed-point parameter set and its binary image.
+ *
+ * sc_cal_t is the parameter set in the firmware's formats (sc/fixed.h); the image is its
+ * little-endian serialisation with magic, version, length and CRC-32C. Layout byte by byte in
+ * docs/image.md and in image.c. The field bias is not part of the image: it is updated in the
+ * field and stored apart, so that updating it never rewrites the factory image.
+ */
+#ifndef SC_IMAGE_H
+#define SC_IMAGE_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#include "sc/fixed.h"
+#include "sc/params.h"
+#include "sc/status.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+#define SC_IMAGE_MAGIC 0x4C414353u /* "SCAL" as little-endian bytes 53 43 41 4C */
+#define SC_IMAGE_VERSION 1u
+#define SC_IMAGE_SIZE 304u /* bytes, version 1, CRC included */
+
+/* Polynomial coefficients are stored normalised to tau = dT/128: c_k' = c_k * 128^k, so every
+ * coefficient has the LSB and range of the chain's internal format. */
+typedef struct {
+  sc_q17_15_t lsb_weight;                       /* internal LSB per count, > 0 */
+  int32_t bias[SC_AXES][SC_BIAS_TERMS];          /* Q10.22 m/s^2 (acc) or Q8.24 rad/s (gyro) */
+  sc_q3_29_t m[SC_AXES][SC_AXES];
+  sc_q1_31_t scale_tc[SC_AXES][SC_SCALE_TERMS]; /* s1', s2' (normalised) */
+} sc_cal_triad_t;
+
+typedef struct {
+  char serial[SC_SERIAL_LEN];
+  uint32_t cal_id;
+  sc_q16_16_t t_ref_degc;
+  sc_q16_16_t t_min_degc;
+  sc_q16_16_t t_max_degc;
+  sc_cal_triad_t acc; /* bias in Q10.22 m/s^2 */
+  sc_cal_triad_t gyr; /* bias in Q8.24 rad/s */
+  sc_qm5_37_t g_sens_rad_s_per_mps2[SC_AXES][SC_AXES];
+} sc_cal_t;
+
+/* Semantic checks shared by decode and quantise: T_min < T_max, T_ref in [T_min, T_max],
+ * |T - T_ref| < 128 degC over the range, weights > 0, diagonal of M in [0.25, 4), serial
+ * printable ASCII followed by NULs only. Returns SC_OK or SC_ERR_FIELD. */
+sc_status_t sc_cal_validate(const sc_cal_t *cal);
+
+/* Serialise. buf must hold SC_IMAGE_SIZE bytes (else SC_ERR_BUF); *len receives the size.
+ * Refuses (SC_ERR_FIELD) a set that would not pass sc_cal_validate. */
+sc_status_t sc_image_encode(const sc_cal_t *cal, uint8_t *buf, size_t cap, size_t *len);
+
+/* Parse and validate an image of exactly `len` bytes. Checks, in this order: length of the
+ * header (SC_ERR_LENGTH), magic (SC_ERR_MAGIC), version (SC_ERR_VERSION), encoded length equal to
+ * len and to the version's size (SC_ERR_LENGTH), CRC (SC_ERR_CRC), fields (SC_ERR_FIELD).
+ * Never reads outside buf[0..len). *cal is written only on SC_OK. */
+sc_status_t sc_image_decode(const uint8_t *buf, size_t len, sc_cal_t *cal);
+
+/* Quantise a double parameter set to the firmware formats (round to nearest). Any field out of
+ * its format's range, or not finite, is an error (SC_ERR_RANGE / SC_ERR_NOT_FINITE) and *cal
+ * is left untouched; a set that fails sc_cal_validate gives SC_ERR_FIELD. The field bias is not
+ * part of sc_cal_t (see sc_field_bias_quantise). */
+sc_status_t sc_cal_from_params(const sc_params_t *p, sc_cal_t *cal);
+
+/* The exact double value of a fixed-point set. field_bias_rad_s is set to zero. */
+void sc_cal_to_params(const sc_cal_t *cal, sc_params_t *p);
+
+/* The field bias in its output format, Q10.22 rad/s. */
+sc_status_t sc_field_bias_quantise(const double bias_rad_s[SC_AXES], sc_q10_22_t out[SC_AXES]);
+
+/* The quantisation step of each double field, for tests and reports: the LSB of the stored
+ * format in the field's own unit (c_k: LSB / 128^k; s_k likewise; weight in unit per count). */
+double sc_cal_lsb_bias(int gyro, int k);
+double sc_cal_lsb_scale_tc(int k);
+double sc_cal_lsb_weight(int gyro);
+double sc_cal_lsb_m(void);
+double sc_cal_lsb_g_sens(void);
+double sc_cal_lsb_temp(void);
+
+/* Internal-chain LSB of each triad in its unit: 2^-22 m/s^2, 2^-24 rad/s. */
+#define SC_ACC_INT_FRAC SC_Q10_22_FRAC
+#define SC_GYR_INT_FRAC SC_Q8_24_FRAC
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif /* SC_IMAGE_H */

@@ -1,0 +1,151 @@
+/* strapcal — binary parameter image, version 1. See sc/image.h and docs/image.md.
+ *
+ * Layout (all little-endian, int32 fields two's complement):
+ *   off  size  field
+ *     0     4  magic 0x4C414353 ("SCAL")
+ *     4     2  format version (1)
+ *     6     2  total length in bytes, CRC included (304)
+ *     8    16  serial number, printable ASCII, NUL-padded
+ *    24     4  calibration id (uint32)
+ *    28     4  T_ref  Q16.16 degC
+ *    32     4  T_min  Q16.16 degC
+ *    36     4  T_max  Q16.16 degC
+ *    40   112  accelerometer triad (layout below), bias in Q10.22 m/s^2
+ *   152   112  gyro triad, bias in Q8.24 rad/s
+ *   264    36  G[3][3] Qm5.37 (rad/s)/(m/s^2), row-major
+ *   300     4  CRC-32C of bytes 0..299
+ * Triad (offsets relative to its start):
+ *     0     4  lsb_weight Q17.15 internal LSB per count
+ *     4    48  bias[axis][k], axis-major, c0..c3 normalised (c_k * 128^k)
+ *    52    36  M[3][3] Q3.29, row-major
+ *    88    24  scale_tc[axis][k], s1', s2' normalised, Q1.31
+ */
+#include "sc/image.h"
+
+#include "sc/crc32c.h"
+#include "sc/le.h"
+
+#define SC_OFF_MAGIC 0u
+#define SC_OFF_VERSION 4u
+#define SC_OFF_LENGTH 6u
+#define SC_OFF_SERIAL 8u
+#define SC_OFF_CAL_ID 24u
+#define SC_OFF_TREF 28u
+#define SC_OFF_TMIN 32u
+#define SC_OFF_TMAX 36u
+#define SC_OFF_ACC 40u
+#define SC_OFF_GYR 152u
+#define SC_OFF_GSENS 264u
+#define SC_OFF_CRC 300u
+#define SC_HEADER_SIZE 8u
+#define SC_TRIAD_SIZE 112u
+
+/* 128 degC in Q16.16: the polynomial span, |T - T_ref| must stay below it. */
+#define SC_TAU_SPAN_Q16 ((int32_t)128 << 16)
+
+static uint8_t *sc_put_i32(uint8_t *p, int32_t v) {
+  sc_le_put32(p, sc_i32_to_u32(v));
+  return p + 4;
+}
+static const uint8_t *sc_get_i32(const uint8_t *p, int32_t *v) {
+  *v = sc_u32_to_i32(sc_le_get32(p));
+  return p + 4;
+}
+
+static void sc_put_triad(uint8_t *p, const sc_cal_triad_t *t) {
+  p = sc_put_i32(p, t->lsb_weight);
+  for (unsigned i = 0; i < SC_AXES; ++i)
+    for (unsigned k = 0; k < SC_BIAS_TERMS; ++k) p = sc_put_i32(p, t->bias[i][k]);
+  for (unsigned i = 0; i < SC_AXES; ++i)
+    for (unsigned j = 0; j < SC_AXES; ++j) p = sc_put_i32(p, t->m[i][j]);
+  for (unsigned i = 0; i < SC_AXES; ++i)
+    for (unsigned k = 0; k < SC_SCALE_TERMS; ++k) p = sc_put_i32(p, t->scale_tc[i][k]);
+}
+
+static void sc_get_triad(const uint8_t *p, sc_cal_triad_t *t) {
+  p = sc_get_i32(p, &t->lsb_weight);
+  for (unsigned i = 0; i < SC_AXES; ++i)
+    for (unsigned k = 0; k < SC_BIAS_TERMS; ++k) p = sc_get_i32(p, &t->bias[i][k]);
+  for (unsigned i = 0; i < SC_AXES; ++i)
+    for (unsigned j = 0; j < SC_AXES; ++j) p = sc_get_i32(p, &t->m[i][j]);
+  for (unsigned i = 0; i < SC_AXES; ++i)
+    for (unsigned k = 0; k < SC_SCALE_TERMS; ++k) p = sc_get_i32(p, &t->scale_tc[i][k]);
+}
+
+static int sc_triad_ok(const sc_cal_triad_t *t) {
+  /* Diagonal of M in [0.25, 4): a scale factor outside 0.25..4 is a wrong sensor or a wrong
+   * nominal weight, not a calibration. Q3.29 cannot hold 4, so only the lower bound is tested. */
+  const int32_t quarter = (int32_t)1 << (SC_Q3_29_FRAC - 2);
+  if (t->lsb_weight <= 0) return 0;
+  for (unsigned i = 0; i < SC_AXES; ++i)
+    if (t->m[i][i] < quarter) return 0;
+  return 1;
+}
+
+sc_status_t sc_cal_validate(const sc_cal_t *cal) {
+  if (cal == 0) return SC_ERR_ARG;
+  if (!(cal->t_min_degc < cal->t_max_degc)) return SC_ERR_FIELD;
+  if (cal->t_ref_degc < cal->t_min_degc || cal->t_ref_degc > cal->t_max_degc) return SC_ERR_FIELD;
+  /* Differences computed in int64: the Q16.16 inputs span the whole int32 range. */
+  if ((int64_t)cal->t_max_degc - cal->t_ref_degc >= SC_TAU_SPAN_Q16) return SC_ERR_FIELD;
+  if ((int64_t)cal->t_ref_degc - cal->t_min_degc >= SC_TAU_SPAN_Q16) return SC_ERR_FIELD;
+  if (!sc_triad_ok(&cal->acc) || !sc_triad_ok(&cal->gyr)) return SC_ERR_FIELD;
+  /* Serial: printable ASCII, then NULs only. */
+  unsigned i = 0;
+  while (i < SC_SERIAL_LEN && cal->serial[i] != '\0') {
+    const unsigned char c = (unsigned char)cal->serial[i];
+    if (c < 0x20u || c > 0x7Eu) return SC_ERR_FIELD;
+    ++i;
+  }
+  for (; i < SC_SERIAL_LEN; ++i)
+    if (cal->serial[i] != '\0') return SC_ERR_FIELD;
+  return SC_OK;
+}
+
+sc_status_t sc_image_encode(const sc_cal_t *cal, uint8_t *buf, size_t cap, size_t *len) {
+  if (cal == 0 || buf == 0 || len == 0) return SC_ERR_ARG;
+  if (cap < SC_IMAGE_SIZE) return SC_ERR_BUF;
+  const sc_status_t st = sc_cal_validate(cal);
+  if (st != SC_OK) return st;
+  sc_le_put32(buf + SC_OFF_MAGIC, SC_IMAGE_MAGIC);
+  sc_le_put16(buf + SC_OFF_VERSION, (uint16_t)SC_IMAGE_VERSION);
+  sc_le_put16(buf + SC_OFF_LENGTH, (uint16_t)SC_IMAGE_SIZE);
+  for (unsigned i = 0; i < SC_SERIAL_LEN; ++i) buf[SC_OFF_SERIAL + i] = (uint8_t)cal->serial[i];
+  sc_le_put32(buf + SC_OFF_CAL_ID, cal->cal_id);
+  (void)sc_put_i32(buf + SC_OFF_TREF, cal->t_ref_degc);
+  (void)sc_put_i32(buf + SC_OFF_TMIN, cal->t_min_degc);
+  (void)sc_put_i32(buf + SC_OFF_TMAX, cal->t_max_degc);
+  sc_put_triad(buf + SC_OFF_ACC, &cal->acc);
+  sc_put_triad(buf + SC_OFF_GYR, &cal->gyr);
+  uint8_t *p = buf + SC_OFF_GSENS;
+  for (unsigned i = 0; i < SC_AXES; ++i)
+    for (unsigned j = 0; j < SC_AXES; ++j) p = sc_put_i32(p, cal->g_sens_rad_s_per_mps2[i][j]);
+  sc_le_put32(buf + SC_OFF_CRC, sc_crc32c(buf, SC_OFF_CRC));
+  *len = SC_IMAGE_SIZE;
+  return SC_OK;
+}
+
+sc_status_t sc_image_decode(const uint8_t *buf, size_t len, sc_cal_t *cal) {
+  if (buf == 0 || cal == 0) return SC_ERR_ARG;
+  if (len < SC_HEADER_SIZE) return SC_ERR_LENGTH;
+  if (sc_le_get32(buf + SC_OFF_MAGIC) != SC_IMAGE_MAGIC) return SC_ERR_MAGIC;
+  if (sc_le_get16(buf + SC_OFF_VERSION) != SC_IMAGE_VERSION) return SC_ERR_VERSION;
+  const uint16_t enc_len = sc_le_get16(buf + SC_OFF_LENGTH);
+  if (enc_len != SC_IMAGE_SIZE || len != (size_t)enc_len) return SC_ERR_LENGTH;
+  if (sc_crc32c(buf, SC_OFF_CRC) != sc_le_get32(buf + SC_OFF_CRC)) return SC_ERR_CRC;
+  sc_cal_t tmp;
+  for (unsigned i = 0; i < SC_SERIAL_LEN; ++i) tmp.serial[i] = (char)buf[SC_OFF_SERIAL + i];
+  tmp.cal_id = sc_le_get32(buf + SC_OFF_CAL_ID);
+  (void)sc_get_i32(buf + SC_OFF_TREF, &tmp.t_ref_degc);
+  (void)sc_get_i32(buf + SC_OFF_TMIN, &tmp.t_min_degc);
+  (void)sc_get_i32(buf + SC_OFF_TMAX, &tmp.t_max_degc);
+  sc_get_triad(buf + SC_OFF_ACC, &tmp.acc);
+  sc_get_triad(buf + SC_OFF_GYR, &tmp.gyr);
+  const uint8_t *p = buf + SC_OFF_GSENS;
+  for (unsigned i = 0; i < SC_AXES; ++i)
+    for (unsigned j = 0; j < SC_AXES; ++j) p = sc_get_i32(p, &tmp.g_sens_rad_s_per_mps2[i][j]);
+  const sc_status_t st = sc_cal_validate(&tmp);
+  if (st != SC_OK) return st;
+  *cal = tmp;
+  return SC_OK;
+}

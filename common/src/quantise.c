@@ -1,0 +1,100 @@
+/* strapcal — quantisation of the double parameter set to the firmware formats and back.
+ * Polynomial terms are normalised to tau = dT/128 before quantisation (sc/image.h). */
+#include "sc/fixed.h"
+#include "sc/image.h"
+
+static double sc_span_pow(int k) {
+  double v = 1.0;
+  for (int i = 0; i < k; ++i) v *= SC_TAU_SPAN_DEGC;
+  return v;
+}
+
+static int sc_bias_frac(int gyro) { return gyro ? SC_GYR_INT_FRAC : SC_ACC_INT_FRAC; }
+
+double sc_cal_lsb_bias(int gyro, int k) { return sc_fix_lsb(sc_bias_frac(gyro)) / sc_span_pow(k); }
+double sc_cal_lsb_scale_tc(int k) { return sc_fix_lsb(SC_Q1_31_FRAC) / sc_span_pow(k); }
+double sc_cal_lsb_weight(int gyro) {
+  return sc_fix_lsb(sc_bias_frac(gyro)) * sc_fix_lsb(SC_Q17_15_FRAC);
+}
+double sc_cal_lsb_m(void) { return sc_fix_lsb(SC_Q3_29_FRAC); }
+double sc_cal_lsb_g_sens(void) { return sc_fix_lsb(SC_QM5_37_FRAC); }
+double sc_cal_lsb_temp(void) { return sc_fix_lsb(SC_Q16_16_FRAC); }
+
+/* Accumulates the first error: later conversions are still attempted but cannot mask it. */
+static void sc_q(sc_status_t *st, double v, int frac, int32_t *out) {
+  const sc_status_t s = sc_fix_from_double(v, frac, out);
+  if (*st == SC_OK) *st = s;
+}
+
+static void sc_triad_from(sc_status_t *st, const sc_triad_params_t *p, int gyro,
+                          sc_cal_triad_t *t) {
+  const int f = sc_bias_frac(gyro);
+  sc_q(st, p->lsb_weight, f + SC_Q17_15_FRAC, &t->lsb_weight);
+  for (int i = 0; i < SC_AXES; ++i) {
+    for (int k = 0; k < SC_BIAS_TERMS; ++k)
+      sc_q(st, p->bias[i][k] * sc_span_pow(k), f, &t->bias[i][k]);
+    for (int j = 0; j < SC_AXES; ++j) sc_q(st, p->m[i][j], SC_Q3_29_FRAC, &t->m[i][j]);
+    for (int k = 0; k < SC_SCALE_TERMS; ++k)
+      sc_q(st, p->scale_tc[i][k] * sc_span_pow(k + 1), SC_Q1_31_FRAC, &t->scale_tc[i][k]);
+  }
+}
+
+static void sc_triad_to(const sc_cal_triad_t *t, int gyro, sc_triad_params_t *p) {
+  const int f = sc_bias_frac(gyro);
+  p->lsb_weight = sc_fix_to_double(t->lsb_weight, f + SC_Q17_15_FRAC);
+  for (int i = 0; i < SC_AXES; ++i) {
+    for (int k = 0; k < SC_BIAS_TERMS; ++k)
+      p->bias[i][k] = sc_fix_to_double(t->bias[i][k], f) / sc_span_pow(k);
+    for (int j = 0; j < SC_AXES; ++j) p->m[i][j] = sc_fix_to_double(t->m[i][j], SC_Q3_29_FRAC);
+    for (int k = 0; k < SC_SCALE_TERMS; ++k)
+      p->scale_tc[i][k] = sc_fix_to_double(t->scale_tc[i][k], SC_Q1_31_FRAC) / sc_span_pow(k + 1);
+  }
+}
+
+sc_status_t sc_cal_from_params(const sc_params_t *p, sc_cal_t *cal) {
+  if (p == 0 || cal == 0) return SC_ERR_ARG;
+  sc_cal_t tmp;
+  sc_status_t st = SC_OK;
+  for (int i = 0; i < SC_SERIAL_LEN; ++i) tmp.serial[i] = p->serial[i];
+  tmp.cal_id = p->cal_id;
+  sc_q(&st, p->t_ref_degc, SC_Q16_16_FRAC, &tmp.t_ref_degc);
+  sc_q(&st, p->t_min_degc, SC_Q16_16_FRAC, &tmp.t_min_degc);
+  sc_q(&st, p->t_max_degc, SC_Q16_16_FRAC, &tmp.t_max_degc);
+  sc_triad_from(&st, &p->acc, 0, &tmp.acc);
+  sc_triad_from(&st, &p->gyr, 1, &tmp.gyr);
+  for (int i = 0; i < SC_AXES; ++i)
+    for (int j = 0; j < SC_AXES; ++j)
+      sc_q(&st, p->g_sens_rad_s_per_mps2[i][j], SC_QM5_37_FRAC, &tmp.g_sens_rad_s_per_mps2[i][j]);
+  if (st != SC_OK) return st;
+  st = sc_cal_validate(&tmp);
+  if (st != SC_OK) return st;
+  *cal = tmp;
+  return SC_OK;
+}
+
+void sc_cal_to_params(const sc_cal_t *cal, sc_params_t *p) {
+  if (cal == 0 || p == 0) return;
+  for (int i = 0; i < SC_SERIAL_LEN; ++i) p->serial[i] = cal->serial[i];
+  p->cal_id = cal->cal_id;
+  p->t_ref_degc = sc_fix_to_double(cal->t_ref_degc, SC_Q16_16_FRAC);
+  p->t_min_degc = sc_fix_to_double(cal->t_min_degc, SC_Q16_16_FRAC);
+  p->t_max_degc = sc_fix_to_double(cal->t_max_degc, SC_Q16_16_FRAC);
+  sc_triad_to(&cal->acc, 0, &p->acc);
+  sc_triad_to(&cal->gyr, 1, &p->gyr);
+  for (int i = 0; i < SC_AXES; ++i) {
+    for (int j = 0; j < SC_AXES; ++j)
+      p->g_sens_rad_s_per_mps2[i][j] =
+          sc_fix_to_double(cal->g_sens_rad_s_per_mps2[i][j], SC_QM5_37_FRAC);
+    p->field_bias_rad_s[i] = 0.0;
+  }
+}
+
+sc_status_t sc_field_bias_quantise(const double bias_rad_s[SC_AXES], sc_q10_22_t out[SC_AXES]) {
+  if (bias_rad_s == 0 || out == 0) return SC_ERR_ARG;
+  sc_q10_22_t tmp[SC_AXES];
+  sc_status_t st = SC_OK;
+  for (int i = 0; i < SC_AXES; ++i) sc_q(&st, bias_rad_s[i], SC_Q10_22_FRAC, &tmp[i]);
+  if (st != SC_OK) return st;
+  for (int i = 0; i < SC_AXES; ++i) out[i] = tmp[i];
+  return SC_OK;
+}

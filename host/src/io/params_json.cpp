@@ -1,0 +1,169 @@
+#include "io/params_json.hpp"
+
+#include <cmath>
+#include <set>
+
+#include "io/error.hpp"
+#include "io/files.hpp"
+#include "sc/host_version.hpp"
+#include "sc/image.h"
+
+namespace sc {
+namespace {
+
+using nlohmann::json;
+constexpr const char *kSchema = "strapcal-params/1";
+
+json vec3(const double v[3]) { return json::array({v[0], v[1], v[2]}); }
+json mat3(const double m[3][3]) { return json::array({vec3(m[0]), vec3(m[1]), vec3(m[2])}); }
+
+json triad_to_json(const sc_triad_params_t &t, const char *unit) {
+  json j;
+  j[std::string("lsb_weight_") + unit] = t.lsb_weight;
+  json b = json::array();
+  json s = json::array();
+  for (int i = 0; i < SC_AXES; ++i) {
+    b.push_back(json::array({t.bias[i][0], t.bias[i][1], t.bias[i][2], t.bias[i][3]}));
+    s.push_back(json::array({t.scale_tc[i][0], t.scale_tc[i][1]}));
+  }
+  j[std::string("bias_") + unit] = b;
+  j["m"] = mat3(t.m);
+  j["scale_tc"] = s;
+  return j;
+}
+
+double num(const json &j, const std::string &where) {
+  if (!j.is_number()) throw Error(where + ": expected a number");
+  const double v = j.get<double>();
+  if (!std::isfinite(v)) throw Error(where + ": not finite");
+  return v;
+}
+
+const json &member(const json &j, const std::string &key, const std::string &where) {
+  if (!j.is_object()) throw Error(where + ": expected an object");
+  auto it = j.find(key);
+  if (it == j.end()) throw Error(where + ": missing \"" + key + "\"");
+  return *it;
+}
+
+void numbers(const json &j, double *out, std::size_t n, const std::string &where) {
+  if (!j.is_array() || j.size() != n)
+    throw Error(where + ": expected an array of " + std::to_string(n) + " numbers");
+  for (std::size_t i = 0; i < n; ++i) out[i] = num(j[i], where + "[" + std::to_string(i) + "]");
+}
+
+void matrix(const json &j, double m[3][3], const std::string &where) {
+  if (!j.is_array() || j.size() != 3) throw Error(where + ": expected a 3x3 array");
+  for (std::size_t i = 0; i < 3; ++i) numbers(j[i], m[i], 3, where + "[" + std::to_string(i) + "]");
+}
+
+void only_keys(const json &j, const std::set<std::string> &allowed, const std::string &where) {
+  for (auto it = j.begin(); it != j.end(); ++it)
+    if (!allowed.count(it.key())) throw Error(where + ": unknown key \"" + it.key() + "\"");
+}
+
+void triad_from_json(const json &j, const std::string &unit, sc_triad_params_t &t,
+                     const std::string &where, std::set<std::string> allowed) {
+  allowed.insert({"lsb_weight_" + unit, "bias_" + unit, "m", "scale_tc"});
+  if (!j.is_object()) throw Error(where + ": expected an object");
+  only_keys(j, allowed, where);
+  t.lsb_weight = num(member(j, "lsb_weight_" + unit, where), where + ".lsb_weight_" + unit);
+  const json &b = member(j, "bias_" + unit, where);
+  const json &s = member(j, "scale_tc", where);
+  if (!b.is_array() || b.size() != 3) throw Error(where + ".bias_" + unit + ": expected 3 rows");
+  if (!s.is_array() || s.size() != 3) throw Error(where + ".scale_tc: expected 3 rows");
+  for (std::size_t i = 0; i < 3; ++i) {
+    numbers(b[i], t.bias[i], 4, where + ".bias_" + unit + "[" + std::to_string(i) + "]");
+    numbers(s[i], t.scale_tc[i], 2, where + ".scale_tc[" + std::to_string(i) + "]");
+  }
+  matrix(member(j, "m", where), t.m, where + ".m");
+}
+
+}  // namespace
+
+std::string serial_string(const sc_params_t &p) {
+  std::size_t n = 0;
+  while (n < SC_SERIAL_LEN && p.serial[n] != '\0') ++n;
+  return std::string(p.serial, n);
+}
+
+void set_serial(sc_params_t &p, const std::string &s) {
+  if (s.size() > SC_SERIAL_LEN)
+    throw Error("serial \"" + s + "\" is longer than " + std::to_string(SC_SERIAL_LEN));
+  for (char c : s)
+    if (static_cast<unsigned char>(c) < 0x20 || static_cast<unsigned char>(c) > 0x7E)
+      throw Error("serial \"" + s + "\" is not printable ASCII");
+  for (std::size_t i = 0; i < SC_SERIAL_LEN; ++i) p.serial[i] = i < s.size() ? s[i] : '\0';
+}
+
+json params_to_json(const sc_params_t &p) {
+  json j;
+  j["schema"] = kSchema;
+  j["serial"] = serial_string(p);
+  j["calibration_id"] = p.cal_id;
+  j["image_format_version"] = SC_IMAGE_VERSION;
+  j["tool_version"] = kToolVersion;
+  j["temperature"] = {{"t_ref_degc", p.t_ref_degc},
+                      {"t_min_degc", p.t_min_degc},
+                      {"t_max_degc", p.t_max_degc}};
+  j["accelerometer"] = triad_to_json(p.acc, "mps2");
+  json g = triad_to_json(p.gyr, "rad_s");
+  g["g_sens_rad_s_per_mps2"] = mat3(p.g_sens_rad_s_per_mps2);
+  g["field_bias_rad_s"] = vec3(p.field_bias_rad_s);
+  j["gyroscope"] = g;
+  return j;
+}
+
+sc_params_t params_from_json(const json &j) {
+  sc_params_t p{};
+  if (!j.is_object()) throw Error("parameters: expected a JSON object");
+  const json &schema = member(j, "schema", "parameters");
+  if (!schema.is_string() || schema.get<std::string>() != kSchema)
+    throw Error(std::string("parameters: schema is not \"") + kSchema + "\"");
+  const json &serial = member(j, "serial", "parameters");
+  if (!serial.is_string()) throw Error("parameters.serial: expected a string");
+  set_serial(p, serial.get<std::string>());
+  const json &id = member(j, "calibration_id", "parameters");
+  if (!id.is_number_unsigned() || id.get<std::uint64_t>() > 0xFFFFFFFFull)
+    throw Error("parameters.calibration_id: expected an unsigned 32-bit integer");
+  p.cal_id = static_cast<std::uint32_t>(id.get<std::uint64_t>());
+  const json &t = member(j, "temperature", "parameters");
+  only_keys(t, {"t_ref_degc", "t_min_degc", "t_max_degc"}, "parameters.temperature");
+  p.t_ref_degc = num(member(t, "t_ref_degc", "temperature"), "temperature.t_ref_degc");
+  p.t_min_degc = num(member(t, "t_min_degc", "temperature"), "temperature.t_min_degc");
+  p.t_max_degc = num(member(t, "t_max_degc", "temperature"), "temperature.t_max_degc");
+  triad_from_json(member(j, "accelerometer", "parameters"), "mps2", p.acc, "accelerometer", {});
+  const json &g = member(j, "gyroscope", "parameters");
+  triad_from_json(g, "rad_s", p.gyr, "gyroscope", {"g_sens_rad_s_per_mps2", "field_bias_rad_s"});
+  matrix(member(g, "g_sens_rad_s_per_mps2", "gyroscope"), p.g_sens_rad_s_per_mps2,
+         "gyroscope.g_sens_rad_s_per_mps2");
+  numbers(member(g, "field_bias_rad_s", "gyroscope"), p.field_bias_rad_s, 3,
+          "gyroscope.field_bias_rad_s");
+  return p;
+}
+
+ParamsFile load_params_file(const std::string &path) {
+  json j;
+  try {
+    j = json::parse(read_file_text(path));
+  } catch (const json::parse_error &e) {
+    throw Error(path + ": not valid JSON: " + e.what());
+  }
+  ParamsFile f;
+  try {
+    f.params = params_from_json(j);
+  } catch (const Error &e) {
+    throw Error(path + ": " + e.what());
+  }
+  for (const char *k : {"provenance", "uncertainty", "fit", "warnings"})
+    if (j.contains(k)) f.extra[k] = j[k];
+  return f;
+}
+
+void save_params_file(const std::string &path, const ParamsFile &f) {
+  json j = params_to_json(f.params);
+  for (auto it = f.extra.begin(); it != f.extra.end(); ++it) j[it.key()] = it.value();
+  write_file_atomic(path, j.dump(2) + "\n");
+}
+
+}  // namespace sc

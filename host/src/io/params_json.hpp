@@ -1,0 +1,38 @@
+// strapcal host — the parameter set as JSON, in physical SI units, with provenance.
+//
+// Schema "strapcal-params/1" (docs/params-json.md):
+//   { "schema": "strapcal-params/1", "serial": "...", "calibration_id": N,
+//     "image_format_version": 1, "tool_version": "...",
+//     "temperature": {"t_ref_degc", "t_min_degc", "t_max_degc"},
+//     "accelerometer": {"lsb_weight_mps2", "bias_mps2": [[c0,c1,c2,c3] x3], "m": 3x3,
+//                       "scale_tc": [[s1_per_degc, s2_per_degc2] x3]},
+//     "gyroscope": {"lsb_weight_rad_s", "bias_rad_s": [[c0..c3] x3], "m": 3x3, "scale_tc": ...,
+//                   "g_sens_rad_s_per_mps2": 3x3, "field_bias_rad_s": [x,y,z]},
+//     "provenance": {...}, "uncertainty": {...}, "fit": {...} }   (optional, free-form)
+// bias c_k is in unit/degC^k about t_ref. Unknown keys at the top of the parameter blocks are
+// errors (a typo must not silently leave a term at zero).
+#pragma once
+
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "sc/params.h"
+
+namespace sc {
+
+nlohmann::json params_to_json(const sc_params_t &p);
+// Throws sc::Error naming the first missing / malformed / non-finite field.
+sc_params_t params_from_json(const nlohmann::json &j);
+
+// A JSON file: parameters plus whatever else (provenance, uncertainty, fit) it carries.
+struct ParamsFile {
+  sc_params_t params{};
+  nlohmann::json extra = nlohmann::json::object();  // provenance, uncertainty, fit ...
+};
+ParamsFile load_params_file(const std::string &path);
+void save_params_file(const std::string &path, const ParamsFile &f);
+
+std::string serial_string(const sc_params_t &p);      // serial without NUL padding
+void set_serial(sc_params_t &p, const std::string &s);  // throws if longer than 16 or not ASCII
+
+}  // namespace sc
