@@ -1,0 +1,66 @@
+/* strapcal — per-sample fixed-point compensation (the model of sc/params.h, no FPU assumed).
+ *
+ * API contract (implementation and scaling paragraphs: comp.c). Outputs:
+ *   acceleration  Q12.20 m/s^2   (sc_q12_20_t)
+ *   angular rate  Q10.22 rad/s   (sc_q10_22_t)
+ * Inputs: raw counts (int16 path, or int32 path for 20/24-bit parts; |count| < 2^23), the
+ * sensor temperature in Q16.16 degC.
+ * The per-sample path has no division, no data-dependent loop, no malloc, no OS call.
+ */
+#ifndef SC_COMP_H
+#define SC_COMP_H
+
+#include <stdint.h>
+
+#include "sc/fixed.h"
+#include "sc/image.h"
+#include "sc/params.h" /* SC_FLAG_* */
+#include "sc/status.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+typedef struct {
+  int32_t acc_lsb[SC_AXES];
+  int32_t gyr_lsb[SC_AXES];
+  sc_q16_16_t temp_degc;
+} sc_raw_sample_t;
+
+typedef struct {
+  int16_t acc_lsb[SC_AXES];
+  int16_t gyr_lsb[SC_AXES];
+  sc_q16_16_t temp_degc;
+} sc_raw16_sample_t;
+
+typedef struct {
+  sc_q12_20_t acc_mps2[SC_AXES];
+  sc_q10_22_t gyr_rad_s[SC_AXES];
+  uint32_t flags; /* SC_FLAG_TEMP_CLAMPED | SC_FLAG_SATURATED */
+} sc_comp_sample_t;
+
+/* Prepared compensation state. Counters only grow (until sc_comp_init). */
+typedef struct {
+  sc_cal_t cal;                       /* the active parameter set */
+  sc_q10_22_t field_bias_rad_s[SC_AXES];
+  uint32_t saturation_count;          /* samples with at least one saturated output */
+  uint32_t temp_clamp_count;          /* samples whose temperature was clamped */
+  uint32_t sample_count;
+} sc_comp_t;
+
+/* Validate (sc_cal_validate) and install a parameter set and field bias; resets the counters.
+ * On error the state is unchanged. field_bias may be NULL (zero). */
+sc_status_t sc_comp_init(sc_comp_t *c, const sc_cal_t *cal, const sc_q10_22_t *field_bias);
+
+/* Replace only the field bias (the factory set stays). */
+void sc_comp_set_field_bias(sc_comp_t *c, const sc_q10_22_t field_bias[SC_AXES]);
+
+/* Compensate one 6-axis sample with temperature. */
+void sc_comp_apply(sc_comp_t *c, const sc_raw_sample_t *in, sc_comp_sample_t *out);
+void sc_comp_apply16(sc_comp_t *c, const sc_raw16_sample_t *in, sc_comp_sample_t *out);
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif /* SC_COMP_H */
