@@ -5,7 +5,7 @@
  * need C11; it is computed once here by a constant expression macro instead of a literal dump
  * so that it can be audited against the polynomial. */
 #define SC_CRC_P 0x82F63B78u
-#define SC_CRC_S1(c) (((c) & 1u) ? (((c) >> 1) ^ SC_CRC_P) : ((c) >> 1))
+#define SC_CRC_S1(c) (((c)&1u) ? (((c) >> 1) ^ SC_CRC_P) : ((c) >> 1))
 #define SC_CRC_S2(c) SC_CRC_S1(SC_CRC_S1(c))
 #define SC_CRC_S4(c) SC_CRC_S2(SC_CRC_S2(c))
 #define SC_CRC_S8(c) SC_CRC_S4(SC_CRC_S4(c))

@@ -14,17 +14,17 @@ static void golden_cal(sc_cal_t *c) {
   memset(c, 0, sizeof *c);
   memcpy(c->serial, "SN-0001", 7);
   c->cal_id = 0x01020304u;
-  c->t_ref_degc = 25 << 16;   /* 00 00 19 00 */
+  c->t_ref_degc = 25 << 16;    /* 00 00 19 00 */
   c->t_min_degc = -(40 << 16); /* 00 00 d8 ff */
-  c->t_max_degc = 85 << 16;   /* 00 00 55 00 */
+  c->t_max_degc = 85 << 16;    /* 00 00 55 00 */
   c->acc.lsb_weight = 0x12345678;
   c->gyr.lsb_weight = 0x00010000;
   for (int i = 0; i < 3; ++i) {
     c->acc.m[i][i] = 1 << 29;
     c->gyr.m[i][i] = 1 << 29;
   }
-  c->acc.bias[0][0] = -2;                  /* fe ff ff ff */
-  c->gyr.scale_tc[2][1] = (int32_t)0x7FFFFFFF; /* ff ff ff 7f */
+  c->acc.bias[0][0] = -2;                                /* fe ff ff ff */
+  c->gyr.scale_tc[2][1] = (int32_t)0x7FFFFFFF;           /* ff ff ff 7f */
   c->g_sens_rad_s_per_mps2[2][2] = -(int32_t)0x01000000; /* 00 00 00 ff */
 }
 

@@ -18,8 +18,9 @@ extern "C" {
 /* CRC of buf[0..len). */
 uint32_t sc_crc32c(const uint8_t *buf, size_t len);
 
-/* Incremental form: crc = sc_crc32c_update(SC_CRC32C_INIT, a, n); ...; result = crc ^ SC_CRC32C_XOROUT.
- * sc_crc32c(buf, len) == sc_crc32c_update(SC_CRC32C_INIT, buf, len) ^ SC_CRC32C_XOROUT. */
+/* Incremental form: crc = sc_crc32c_update(SC_CRC32C_INIT, a, n); ...; result = crc ^
+ * SC_CRC32C_XOROUT. sc_crc32c(buf, len) == sc_crc32c_update(SC_CRC32C_INIT, buf, len) ^
+ * SC_CRC32C_XOROUT. */
 #define SC_CRC32C_INIT 0xFFFFFFFFu
 #define SC_CRC32C_XOROUT 0xFFFFFFFFu
 uint32_t sc_crc32c_update(uint32_t crc, const uint8_t *buf, size_t len);

@@ -26,8 +26,8 @@ extern "C" {
 /* Polynomial coefficients are stored normalised to tau = dT/128: c_k' = c_k * 128^k, so every
  * coefficient has the LSB and range of the chain's internal format. */
 typedef struct {
-  sc_q17_15_t lsb_weight;                       /* internal LSB per count, > 0 */
-  int32_t bias[SC_AXES][SC_BIAS_TERMS];          /* Q10.22 m/s^2 (acc) or Q8.24 rad/s (gyro) */
+  sc_q17_15_t lsb_weight;               /* internal LSB per count, > 0 */
+  int32_t bias[SC_AXES][SC_BIAS_TERMS]; /* Q10.22 m/s^2 (acc) or Q8.24 rad/s (gyro) */
   sc_q3_29_t m[SC_AXES][SC_AXES];
   sc_q1_31_t scale_tc[SC_AXES][SC_SCALE_TERMS]; /* s1', s2' (normalised) */
 } sc_cal_triad_t;

@@ -33,9 +33,9 @@ extern "C" {
 
 /* One sensor triad. `unit` is m/s^2 for the accelerometer and rad/s for the gyro. */
 typedef struct {
-  double lsb_weight;                       /* unit per count (nominal sensitivity) */
-  double bias[SC_AXES][SC_BIAS_TERMS];     /* [axis][k]: c_k in unit / degC^k */
-  double m[SC_AXES][SC_AXES];              /* dimensionless, row = output axis */
+  double lsb_weight;                        /* unit per count (nominal sensitivity) */
+  double bias[SC_AXES][SC_BIAS_TERMS];      /* [axis][k]: c_k in unit / degC^k */
+  double m[SC_AXES][SC_AXES];               /* dimensionless, row = output axis */
   double scale_tc[SC_AXES][SC_SCALE_TERMS]; /* [axis][0]: s1 in 1/degC, [axis][1]: s2 in 1/degC^2 */
 } sc_triad_params_t;
 
@@ -45,10 +45,10 @@ typedef struct {
   double t_ref_degc;          /* reference temperature of the polynomials */
   double t_min_degc;          /* calibrated temperature range */
   double t_max_degc;
-  sc_triad_params_t acc;                     /* unit = m/s^2 */
-  sc_triad_params_t gyr;                     /* unit = rad/s */
+  sc_triad_params_t acc;                          /* unit = m/s^2 */
+  sc_triad_params_t gyr;                          /* unit = rad/s */
   double g_sens_rad_s_per_mps2[SC_AXES][SC_AXES]; /* G, row = gyro axis */
-  double field_bias_rad_s[SC_AXES];          /* in-field bias, output units; not in the image */
+  double field_bias_rad_s[SC_AXES]; /* in-field bias, output units; not in the image */
 } sc_params_t;
 
 /* The identity calibration: unit matrices, zero biases and terms, T range -40..85 degC about

@@ -12,9 +12,10 @@ extern "C" {
 #endif
 
 /* Default CAN identifiers (configurable on both sides). */
-#define SC_CAN_ID_REQUEST 0x7E0u  /* tester -> sensor (physical request) */
-#define SC_CAN_ID_RESPONSE 0x7E8u /* sensor -> tester */
-#define SC_CAN_ID_STREAM_BASE 0x180u /* periodic sample frames 0x180..0x183, see docs/protocol.md */
+#define SC_CAN_ID_REQUEST 0x7E0u     /* tester -> sensor (physical request) */
+#define SC_CAN_ID_RESPONSE 0x7E8u    /* sensor -> tester */
+#define SC_CAN_ID_STREAM_BASE 0x180u /* periodic sample frames 0x180..0x183, see docs/protocol.md \
+                                      */
 #define SC_ISOTP_PAD_BYTE 0xCCu
 #define SC_ISOTP_MAX_MSG 4095u
 
@@ -61,11 +62,11 @@ extern "C" {
 
 /* Data identifiers. F1xx: ISO 14229-1 annex C identification DIDs; FDxx: system supplier
  * specific range. */
-#define SC_DID_SERIAL_NUMBER 0xF18Cu  /* ECUSerialNumber: 16 bytes ASCII, NUL-padded (read) */
-#define SC_DID_FW_VERSION 0xF195u     /* SystemSupplierECUSoftwareVersion: ASCII (read) */
-#define SC_DID_PARAM_IMAGE 0xFD00u    /* the parameter image, SC_IMAGE_SIZE bytes (read/write) */
-#define SC_DID_STATUS 0xFD01u         /* active status, docs/protocol.md (read) */
-#define SC_DID_FIELD_BIAS 0xFD02u     /* 3 x int32 LE, Q10.22 rad/s (read/write) */
+#define SC_DID_SERIAL_NUMBER 0xF18Cu /* ECUSerialNumber: 16 bytes ASCII, NUL-padded (read) */
+#define SC_DID_FW_VERSION 0xF195u    /* SystemSupplierECUSoftwareVersion: ASCII (read) */
+#define SC_DID_PARAM_IMAGE 0xFD00u   /* the parameter image, SC_IMAGE_SIZE bytes (read/write) */
+#define SC_DID_STATUS 0xFD01u        /* active status, docs/protocol.md (read) */
+#define SC_DID_FIELD_BIAS 0xFD02u    /* 3 x int32 LE, Q10.22 rad/s (read/write) */
 
 /* Routine identifiers (0x0200..0xDFFF: vehicle-manufacturer specific, ISO 14229-1 annex F). */
 #define SC_RID_ZERO_RATE 0x0201u

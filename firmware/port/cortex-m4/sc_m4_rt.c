@@ -85,5 +85,10 @@ void sc_m4_reset(void) {
 
 /* Initial stack pointer, reset, NMI, HardFault, MemManage, BusFault, UsageFault. */
 __attribute__((section(".isr_vector"), used)) static const void *const sc_m4_vectors[] = {
-    &_estack, (const void *)sc_m4_reset, (const void *)sc_m4_fault, (const void *)sc_m4_fault,
-    (const void *)sc_m4_fault, (const void *)sc_m4_fault, (const void *)sc_m4_fault};
+    &_estack,
+    (const void *)sc_m4_reset,
+    (const void *)sc_m4_fault,
+    (const void *)sc_m4_fault,
+    (const void *)sc_m4_fault,
+    (const void *)sc_m4_fault,
+    (const void *)sc_m4_fault};

@@ -36,18 +36,24 @@ void decode(const std::string &in, const std::string &out) {
     sc::write_file_atomic(out, text);
 }
 
-const sc::cli::Registrar reg{"image", [](CLI::App &app) {
-  auto *cmd = app.add_subcommand("image", "Encode a parameter set to the binary image, or decode one");
-  cmd->require_subcommand(1);
-  auto *enc = cmd->add_subcommand("encode", "PARAMS.json -> binary image (quantised to the firmware formats)");
-  static std::string enc_in, enc_out, dec_in, dec_out;
-  enc->add_option("params", enc_in, "parameter set (JSON)")->required()->check(CLI::ExistingFile);
-  enc->add_option("-o,--out", enc_out, "image file to write")->required();
-  enc->callback([] { encode(enc_in, enc_out); });
-  auto *dec = cmd->add_subcommand("decode", "binary image -> parameter set (JSON); non-zero exit on a bad image");
-  dec->add_option("image", dec_in, "image file")->required()->check(CLI::ExistingFile);
-  dec->add_option("-o,--out", dec_out, "write the JSON here instead of stdout");
-  dec->callback([] { decode(dec_in, dec_out); });
-}};
+const sc::cli::Registrar reg{
+    "image", [](CLI::App &app) {
+      auto *cmd =
+          app.add_subcommand("image", "Encode a parameter set to the binary image, or decode one");
+      cmd->require_subcommand(1);
+      auto *enc = cmd->add_subcommand(
+          "encode", "PARAMS.json -> binary image (quantised to the firmware formats)");
+      static std::string enc_in, enc_out, dec_in, dec_out;
+      enc->add_option("params", enc_in, "parameter set (JSON)")
+          ->required()
+          ->check(CLI::ExistingFile);
+      enc->add_option("-o,--out", enc_out, "image file to write")->required();
+      enc->callback([] { encode(enc_in, enc_out); });
+      auto *dec = cmd->add_subcommand(
+          "decode", "binary image -> parameter set (JSON); non-zero exit on a bad image");
+      dec->add_option("image", dec_in, "image file")->required()->check(CLI::ExistingFile);
+      dec->add_option("-o,--out", dec_out, "write the JSON here instead of stdout");
+      dec->callback([] { decode(dec_in, dec_out); });
+    }};
 
 }  // namespace

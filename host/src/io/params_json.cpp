@@ -103,9 +103,8 @@ json params_to_json(const sc_params_t &p) {
   j["calibration_id"] = p.cal_id;
   j["image_format_version"] = SC_IMAGE_VERSION;
   j["tool_version"] = kToolVersion;
-  j["temperature"] = {{"t_ref_degc", p.t_ref_degc},
-                      {"t_min_degc", p.t_min_degc},
-                      {"t_max_degc", p.t_max_degc}};
+  j["temperature"] = {
+      {"t_ref_degc", p.t_ref_degc}, {"t_min_degc", p.t_min_degc}, {"t_max_degc", p.t_max_degc}};
   j["accelerometer"] = triad_to_json(p.acc, "mps2");
   json g = triad_to_json(p.gyr, "rad_s");
   g["g_sens_rad_s_per_mps2"] = mat3(p.g_sens_rad_s_per_mps2);

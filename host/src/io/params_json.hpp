@@ -32,7 +32,7 @@ struct ParamsFile {
 ParamsFile load_params_file(const std::string &path);
 void save_params_file(const std::string &path, const ParamsFile &f);
 
-std::string serial_string(const sc_params_t &p);      // serial without NUL padding
+std::string serial_string(const sc_params_t &p);        // serial without NUL padding
 void set_serial(sc_params_t &p, const std::string &s);  // throws if longer than 16 or not ASCII
 
 }  // namespace sc

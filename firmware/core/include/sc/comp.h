@@ -41,10 +41,10 @@ typedef struct {
 
 /* Prepared compensation state. Counters only grow (until sc_comp_init). */
 typedef struct {
-  sc_cal_t cal;                       /* the active parameter set */
+  sc_cal_t cal; /* the active parameter set */
   sc_q10_22_t field_bias_rad_s[SC_AXES];
-  uint32_t saturation_count;          /* samples with at least one saturated output */
-  uint32_t temp_clamp_count;          /* samples whose temperature was clamped */
+  uint32_t saturation_count; /* samples with at least one saturated output */
+  uint32_t temp_clamp_count; /* samples whose temperature was clamped */
   uint32_t sample_count;
 } sc_comp_t;
 
