@@ -1,0 +1,214 @@
+// strapcal host — the IMU simulator: ground truth for every test (docs/formats.md, "Simulator").
+//
+// Given a truth parameter set (sc_params_t), a motion plan and a noise model, simulate() produces
+// the raw counts a sensor obeying the model of sc/params.h would output, by inverting the model:
+//   specific force  f_b = C_world_to_body * (0, 0, g)            (world frame ENU, z up)
+//   body rate       w_b = w_motion_b + C_world_to_body * w_ie     w_ie = W_E (0, cos lat, sin lat)
+//   accelerometer   r_a = ( M_a^-1 (f_b ./ sf_a(dT)) + b_a(dT) + n_a ) / w_a
+//   gyroscope       r_g = ( M_g^-1 ((w_b + b_field) ./ sf_g(dT)) + b_g(dT) + G f_b + n_g ) / w_g
+// then rounded to integer counts and saturated to the sensor's bit width. n_a, n_g are the noise
+// processes, in the sensor's own axes and physical units. The sensor sits at the rotation centre:
+// centripetal and tangential accelerations are zero. Attitude is propagated exactly (closed form:
+// each motion is a rest-to-rest rotation about one body-fixed axis), not integrated.
+//
+// Noise per axis (Allan terms, IEEE Std 952 / 1293 naming):
+//   white            density N: per sample sigma = N sqrt(rate). Allan: N / sqrt(tau).
+//                    (gyro: angle random walk; accelerometer: velocity random walk)
+//   bias instability B (IEEE flicker coefficient: Allan floor ~ 0.664 B), approximated by a sum
+//                    of first-order Gauss-Markov processes with correlation times spaced 1/2 decade
+//                    from bi_tau_min_s to bi_tau_max_s and equal variances, scaled so that the
+//                    largest Allan deviation of the sum is 0.664 B.
+//   bias random walk K: per-second increment sigma K (gyro: rate random walk; accelerometer:
+//                    acceleration random walk). Allan: K sqrt(tau / 3).
+// The slow processes (Gauss-Markov, random walk) are advanced exactly (discrete-time exact
+// transition) on a sub-grid of at most 100 Hz and held between updates; below 10 ms the white
+// noise dominates every realistic part by orders of magnitude.
+//
+// Determinism: the same seed, truth, plan and config give bit-identical output on one platform.
+// PRNG std::mt19937_64 (bit-exact by the standard) with our own Box-Muller normal generator
+// (std::normal_distribution is not specified bit-exactly); the results still depend on libm's
+// log/sin/cos, so two different C libraries may differ in the last bits. The noise stream and the
+// stream that draws a random unit are derived from the seed independently, so a given truth sees
+// the same noise whether it was drawn or loaded.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <functional>
+#include <limits>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "io/session.hpp"
+#include "sc/params.h"
+
+namespace sc::sim {
+
+// Earth rotation rate (WGS-84), rad/s.
+constexpr double kEarthRate_rad_s = 7.292115e-5;
+
+// WGS-84 normal gravity at a latitude (Somigliana) with the second-order free-air correction for
+// the height above the ellipsoid (NIMA TR8350.2, eqs. 4-1 and 4-3), m/s^2.
+double normal_gravity_mps2(double lat_deg, double alt_m);
+
+// ---- sensor and noise ---------------------------------------------------------------------------
+
+// Raw output of the part: two's-complement counts of `bits` bits (saturated at the ends) and the
+// full-scale range that defines the nominal weight: weight = 2 * range / 2^bits.
+struct SensorSpec {
+  int acc_bits = 16;
+  double acc_range_g = 16.0;  // +- full scale, in standard g
+  int gyr_bits = 16;
+  double gyr_range_dps = 2000.0;
+  double temp_lsb_degc = 1.0 / 256.0;  // recorded temperature is quantised to this (0: not)
+};
+// Nominal weights of one count (unquantised): m/s^2 and rad/s per count.
+double nominal_acc_weight_mps2(const SensorSpec &s);
+double nominal_gyr_weight_rad_s(const SensorSpec &s);
+
+// Noise of one triad, per axis, in the triad's unit u (m/s^2 or rad/s).
+struct TriadNoise {
+  double white[3] = {0, 0, 0};             // u / sqrt(Hz)
+  double bias_instability[3] = {0, 0, 0};  // u (IEEE B)
+  double bias_random_walk[3] = {0, 0, 0};  // u / sqrt(s)
+};
+struct NoiseModel {
+  TriadNoise acc, gyr;
+  double bi_tau_min_s = 1.0;      // Gauss-Markov correlation times of the bias-instability model
+  double bi_tau_max_s = 1000.0;   //
+  double temp_white_degc = 0.01;  // white noise of the recorded temperature, per sample
+  bool quantise = true;           // round to integer counts (off only for tests of the inversion)
+};
+// A good consumer/industrial MEMS part: acc 70 ug/sqrt(Hz), B 20 ug, K 1e-5 m/s^2/sqrt(s);
+// gyro 0.004 deg/s/sqrt(Hz), B 3 deg/h, K 5e-7 rad/s/sqrt(s); temperature noise 0.01 degC.
+NoiseModel default_noise();
+// No noise at all (and quantise = false): for tests of the inversion.
+NoiseModel no_noise();
+
+// ---- random unit --------------------------------------------------------------------------------
+
+// A realistic MEMS unit drawn from `seed`: every model term non-zero (biases c0..c3, scales
+// 1 +- 1 %, lower-triangular M_a with ~mrad non-orthogonality, full M_g with ~mrad misalignment,
+// scale temperature terms s1, s2, g-sensitivity G), field bias 0 (it is not a factory term),
+// T_ref 25, T range -40..85 degC, serial "SIM-<seed>" (or "SIM-" + 12 hex digits of the seed
+// when the decimal does not fit the 16-byte serial), cal_id 0. The set is passed through
+// sc_cal_from_params / sc_cal_to_params, so every value (lsb_weight: the quantised nominal
+// weight) is exactly representable in the firmware formats. Magnitudes in docs/formats.md.
+sc_params_t random_unit(std::uint64_t seed, const SensorSpec &spec = SensorSpec{});
+
+// ---- motion plan --------------------------------------------------------------------------------
+
+struct Segment {
+  enum class Kind { Rest, Rotate, FaceUp };
+  Kind kind = Kind::Rest;
+  double duration_s = 0;
+  double axis[3] = {0, 0, 1};  // Rotate: body-fixed axis (normalised on use)
+  double angle_deg = 0;        // Rotate: right-handed angle about it
+  double up[3] = {0, 0, 1};    // FaceUp: body direction to point up (shortest-arc rotation)
+  // Temperature at the END of this segment (NaN: none). The profile is piecewise linear between
+  // such breakpoints, starting at Plan::initial_temp_degc at t = 0, constant after the last.
+  double temp_end_degc = std::numeric_limits<double>::quiet_NaN();
+};
+
+struct Plan {
+  std::string name = "custom";
+  double initial_rpy_deg[3] = {0, 0, 0};  // body->world (ENU) as roll, pitch, yaw (Z-Y-X)
+  double initial_temp_degc = 25.0;
+  // Self-heating on top of the profile: + self_heat_degc * (1 - exp(-t / self_heat_tau_s)).
+  double self_heat_degc = 0.0;
+  double self_heat_tau_s = 300.0;
+  std::vector<Segment> segments;
+  double duration_s() const;
+};
+
+// The usual hand procedure: 50 s at rest, then 18 poses (six faces, eight corners, four edges;
+// distinct gravity directions) reached by 1.5 s rest-to-rest rotations (<= ~110 deg each), each
+// held 2.5-3.5 s. Constant 25 degC.
+Plan default_plan();
+// The default pose sequence at temperature plateaus (default -20, 0, 25, 50, 70 degC) with ramps
+// at ramp_degc_per_min between them (the sensor rests in one pose during a ramp) and a soak of
+// soak_s at the start of every plateau. With the defaults about 58 minutes.
+Plan thermal_plan(const std::vector<double> &plateaus_degc = {-20, 0, 25, 50, 70},
+                  double ramp_degc_per_min = 2.0, double soak_s = 60.0);
+// One pose, at rest, for duration_s (Allan deviation and noise tests).
+Plan static_plan(double duration_s = 600.0);
+// "default", "thermal" or "static"; throws sc::Error for another name.
+Plan named_plan(const std::string &name);
+
+// Plan JSON, schema "strapcal-plan/1" (docs/formats.md):
+//   {"schema": "strapcal-plan/1", "name": "...", "initial_rpy_deg": [r, p, y],
+//    "initial_temp_degc": 25, "self_heat_degc": 0, "self_heat_tau_s": 300,
+//    "segments": [ {"rest_s": 50, "temp_end_degc": 25},
+//                  {"rotate": {"axis": [1,0,0], "angle_deg": 90}, "duration_s": 1.5},
+//                  {"face_up": [0,0,-1], "duration_s": 1.5}, ... ]}
+// Unknown keys, missing durations, non-positive durations, zero axes are errors (sc::Error naming
+// the segment).
+Plan plan_from_json(const nlohmann::json &j, const std::string &where = "plan");
+nlohmann::json plan_to_json(const Plan &p);
+Plan load_plan_file(const std::string &path);
+
+// ---- simulation ---------------------------------------------------------------------------------
+
+struct Config {
+  double rate_hz = 100.0;
+  double lat_deg = 45.0;
+  double alt_m = 0.0;
+  double g_mps2 = 0.0;  // > 0: use this local gravity; 0: normal_gravity_mps2(lat, alt)
+  std::uint64_t seed = 1;
+  SensorSpec sensor;
+  NoiseModel noise = default_noise();
+  bool record_truth = false;  // fill SimResult::truth_samples (memory: 56 bytes per sample)
+  // Called now and then with the fraction done (0..1), e.g. for a progress bar.
+  std::function<void(double)> progress;
+};
+
+// What happened during one plan segment, in samples [begin, end) of the session.
+struct IntervalTruth {
+  Segment::Kind kind = Segment::Kind::Rest;
+  std::size_t begin = 0, end = 0;
+  double t_begin_s = 0, t_end_s = 0;  // segment bounds in time (samples lie in [t_begin, t_end))
+  double q_begin[4] = {1, 0, 0, 0};   // attitude body->world (w, x, y, z) at t_begin
+  double q_end[4] = {1, 0, 0, 0};     // ... and at t_end (equal for a rest)
+  double axis_body[3] = {0, 0, 0};    // motion: unit rotation axis (body), angle in rad
+  double angle_rad = 0;
+  double f_body_mps2[3] = {0, 0, 0};              // rest: true specific force in the body frame
+  double w_body_rad_s[3] = {0, 0, 0};             // rest: true rate (Earth rate) in the body frame
+  double temp_begin_degc = 0, temp_end_degc = 0;  // true temperature at the bounds
+};
+
+struct TruthSample {
+  double f_body_mps2[3];
+  double w_body_rad_s[3];
+  double temp_degc;  // true (the session holds the recorded, noisy and quantised value)
+};
+
+struct SimResult {
+  Session session;  // acc/gyr in Lsb (integer counts), has_temp = true
+  sc_params_t truth{};
+  Plan plan;
+  double g_mps2 = 0;  // local gravity used
+  double earth_rate_rad_s = kEarthRate_rad_s;
+  double lat_deg = 0;
+  std::vector<IntervalTruth> intervals;     // one per plan segment, in order
+  std::vector<std::size_t> rest_intervals;  // indices into `intervals` of the rests
+  std::size_t saturated_samples = 0;        // samples with at least one saturated axis
+  std::vector<TruthSample> truth_samples;   // only with Config::record_truth
+};
+
+// Runs the simulation. Throws sc::Error for an empty plan, a rate <= 0 or a truth set whose M
+// matrices are singular. Cost: about 0.3 s per million samples on one core.
+SimResult simulate(const sc_params_t &truth, const Plan &plan, const Config &cfg);
+
+// Provenance block saved next to the truth (ParamsFile::extra["simulation"]): seed, plan name,
+// rate, latitude, altitude, gravity, sensor spec and noise model.
+nlohmann::json simulation_info(const SimResult &r, const Config &cfg);
+
+// Quaternion helpers (w, x, y, z), body->world.
+void quat_from_rpy(const double rpy_rad[3], double q[4]);
+// v_world = C(q) v_body
+void quat_rotate(const double q[4], const double v[3], double out[3]);
+// v_body = C(q)^T v_world
+void quat_rotate_inv(const double q[4], const double v[3], double out[3]);
+
+}  // namespace sc::sim
