@@ -74,10 +74,13 @@ extern "C" {
 
 /* Negative response codes with their wire values (ISO 14229-1 annex A). */
 typedef enum {
+  SC_NRC_POSITIVE_RESPONSE = 0x00, /* "positiveResponse" of annex A: no NRC, the request succeeded */
   SC_NRC_GENERAL_REJECT = 0x10,
   SC_NRC_SERVICE_NOT_SUPPORTED = 0x11,
   SC_NRC_SUBFUNCTION_NOT_SUPPORTED = 0x12,
   SC_NRC_INCORRECT_LENGTH = 0x13,
+  SC_NRC_RESPONSE_TOO_LONG = 0x14,
+  SC_NRC_BUSY_REPEAT_REQUEST = 0x21,
   SC_NRC_CONDITIONS_NOT_CORRECT = 0x22,
   SC_NRC_REQUEST_SEQUENCE_ERROR = 0x24,
   SC_NRC_REQUEST_OUT_OF_RANGE = 0x31,
@@ -90,6 +93,38 @@ typedef enum {
   SC_NRC_SUBFUNCTION_NOT_SUPPORTED_IN_SESSION = 0x7E,
   SC_NRC_SERVICE_NOT_SUPPORTED_IN_SESSION = 0x7F
 } sc_nrc_t;
+
+/* I2C target (docs/protocol.md, "I2C register map"). Every transaction is an SMBus I2C-block
+ * transfer: a write is [reg][0..32 data bytes], a read is [reg] then 1..32 bytes. Multi-byte
+ * fields are little-endian. Result codes are NRC wire values (sc_nrc_t): 0x00 done, 0x78 busy. */
+#define SC_I2C_ADDR_DEFAULT 0x68u
+#define SC_I2C_BLOCK_MAX 32u
+#define SC_I2C_MAP_VERSION 1u
+#define SC_I2C_ID_MAGIC0 0x53u /* 'S' */
+#define SC_I2C_ID_MAGIC1 0x43u /* 'C' */
+
+#define SC_I2C_REG_ID 0x00u         /* RO 24: magic, map version, image version/size, serial */
+#define SC_I2C_REG_FW_VERSION 0x01u /* RO <=32: ASCII firmware version (DID F195) */
+#define SC_I2C_REG_STATUS 0x02u     /* RO 8: flags, last result, command, attempts, offset, len */
+#define SC_I2C_REG_COMMAND 0x03u    /* WO 1..32: [command][arguments] */
+#define SC_I2C_REG_SEED 0x04u       /* RO 16: the seed of the last REQUEST_SEED */
+#define SC_I2C_REG_KEY 0x05u        /* WO 16: the key; checked on write */
+#define SC_I2C_REG_WIN_OFFSET 0x06u /* RW 2: offset of the window into the buffer */
+#define SC_I2C_REG_WIN_DATA 0x07u   /* RW <=32: buffer bytes at the offset, auto-increment */
+#define SC_I2C_REG_RESULT 0x08u     /* RO <=32: [length][routine status record] */
+
+#define SC_I2C_STATUS_UNLOCKED 0x01u
+#define SC_I2C_STATUS_BUSY 0x02u
+#define SC_I2C_STATUS_LOCKOUT 0x04u
+#define SC_I2C_STATUS_SEED_VALID 0x08u
+
+#define SC_I2C_CMD_REQUEST_SEED 0x01u /* no arguments */
+#define SC_I2C_CMD_LOCK 0x02u         /* no arguments */
+#define SC_I2C_CMD_LOAD_DID 0x10u     /* [did LE16]: read the DID into the buffer */
+#define SC_I2C_CMD_COMMIT_DID 0x11u   /* [did LE16][len LE16]: write buffer[0..len) to the DID */
+#define SC_I2C_CMD_CLEAR 0x12u        /* no arguments: buffer to 0xFF, length and offset 0 */
+#define SC_I2C_CMD_ROUTINE 0x20u      /* [sub][rid LE16][option record <= 28 bytes] */
+#define SC_I2C_CMD_RESET 0x30u        /* [reset type] */
 
 #ifdef __cplusplus
 }
