@@ -74,7 +74,7 @@ extern "C" {
 
 /* Negative response codes with their wire values (ISO 14229-1 annex A). */
 typedef enum {
-  SC_NRC_POSITIVE_RESPONSE = 0x00, /* "positiveResponse" of annex A: no NRC, the request succeeded */
+  SC_NRC_POSITIVE_RESPONSE = 0x00, /* annex A "positiveResponse": the request succeeded */
   SC_NRC_GENERAL_REJECT = 0x10,
   SC_NRC_SERVICE_NOT_SUPPORTED = 0x11,
   SC_NRC_SUBFUNCTION_NOT_SUPPORTED = 0x12,
