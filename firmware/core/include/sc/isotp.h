@@ -105,6 +105,7 @@ typedef struct {
   uint32_t tx_timer_ms;     /* start of the N_Bs wait, or time of the last CF */
   uint8_t tx_frame_pending; /* a frame refused with SC_ERR_BUSY waits in tx_frame */
   uint8_t tx_frame_dlc;
+  uint8_t tx_frame_after; /* what follows once tx_frame has left */
   uint8_t tx_frame[8];
   uint8_t fc_pending; /* an FC refused with SC_ERR_BUSY waits in fc_frame */
   uint8_t fc_frame_dlc;
