@@ -1,0 +1,112 @@
+// strapcal host — the fitting engine: from a raw session to the full error model of sc/params.h
+// with 1-sigma uncertainties, residuals and warnings. Method and derivations: docs/fit.md.
+//
+// Stages (each a separate estimation; the covariance of each comes from its own Jacobian):
+//   1. static detection    sliding-window variance against the initial rest's noise level
+//   2. accelerometer       scalar method |a| = g over static chunks  -> c0..c3, M_a (6), s1, s2
+//   3. gyro static         mean rate at every pose = b(dT) + G a + Earth  -> c0..c3, G (9)
+//   4. gyro motions        integrate the compensated rate between poses, match the next pose's
+//                          gravity direction  -> M_g (9), s1, s2
+// Optimiser: NLopt LD_LBFGS on the weighted sum of squares with the analytic gradient 2 J^T r in
+// column-scaled variables, then Gauss-Newton refinement (see fit.cpp for why).
+#pragma once
+
+#include <cstddef>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "io/session.hpp"
+#include "sc/params.h"
+
+namespace sc::fit {
+
+// Earth's rotation rate (WGS84), rad/s.
+constexpr double kEarthRate_rad_s = 7.292115e-5;
+// Standard gravity (the weight of one "g" in input columns), m/s^2.
+constexpr double kStandardGravity_mps2 = 9.80665;
+
+// Normal gravity at a latitude and height: WGS84 Somigliana formula with the free-air
+// correction -3.086e-6 (m/s^2)/m (valid for heights of a few km).
+double normal_gravity_mps2(double lat_deg, double alt_m);
+
+struct FitOptions {
+  // Local gravity. g_mps2 > 0 wins; otherwise normal_gravity(lat, alt); with neither given the
+  // standard gravity is used and a warning says so.
+  double g_mps2 = 0;
+  bool has_lat = false;
+  double lat_deg = 0;
+  double alt_m = 0;
+  int temp_order = -1;  // -1 = auto (BIC), 0..3 = bias order (scale order = min(N, 2))
+  // Nominal weight of one count for `lsb` columns (datasheet sensitivity). 0 = not given: the
+  // accelerometer weight is then taken from the initial rest (|r| = g), the gyro weight must
+  // come from here or from the session.
+  double acc_lsb_mps2 = 0;
+  double gyr_lsb_rad_s = 0;
+  std::string serial;
+  // Called with a fraction 0..1 and a stage name during long fits (may be empty).
+  std::function<void(double, const char *)> progress;
+};
+
+// A static interval of the session (after detection).
+struct Pose {
+  std::size_t first = 0, last = 0;  // sample indices [first, last)
+  double t_start_s = 0, t_end_s = 0;
+  double temp_degc = 0;
+  double g_err_before_mps2 = 0;  // |w*r| - g with the nominal weights only
+  double g_err_after_mps2 = 0;   // |a| - g with the fitted model
+};
+
+struct MotionResidual {
+  int from_pose = 0, to_pose = 0;
+  double duration_s = 0;
+  bool used = true;  // false: excluded (saturated)
+  double dir_err_before_deg = 0;
+  double dir_err_after_deg = 0;
+};
+
+// One fitted (or held) scalar parameter.
+struct ParamEntry {
+  std::string name;  // e.g. "acc.bias.x.c0", "acc.m.1.0", "gyr.g_sens.2.1"
+  std::string unit;
+  double value = 0;
+  double sigma = 0;        // 1-sigma; meaningless when !fitted
+  bool fitted = false;     // false: held at nominal (see warnings)
+  double *slot = nullptr;  // internal: where it lives in FitResult::params (not for callers)
+};
+
+struct StageStats {
+  std::string name;
+  std::size_t n_residuals = 0;
+  std::size_t n_params = 0;
+  double chi2 = 0;       // weighted sum of squares at the optimum
+  double chi2_dof = 0;   // chi2 / (n - p): the residual-variance factor applied to sigma
+  double condition = 0;  // 2-norm condition number of the column-scaled Jacobian
+  int rank = 0;
+  std::string optimiser;  // algorithm and stopping reason
+};
+
+struct FitResult {
+  sc_params_t params{};
+  std::vector<ParamEntry> entries;
+  std::vector<Pose> poses;
+  std::vector<MotionResidual> motions;
+  std::vector<StageStats> stages;
+  std::vector<std::string> warnings;
+  double g_mps2 = 0;
+  double threshold_factor = 0;        // static threshold as a multiple of the rest variance
+  double threshold_acc_std_mps2 = 0;  // the same, as a window standard deviation (rms of axes)
+  double window_s = 0;
+  double rate_hz = 0;
+  int acc_bias_order = 0, acc_scale_order = 0;
+  int gyr_bias_order = 0, gyr_scale_order = 0;
+  double session_t_min_degc = 0, session_t_max_degc = 0;
+  double acc_noise_mps2[3] = {0, 0, 0};   // per-sample std at the initial rest
+  double gyr_noise_rad_s[3] = {0, 0, 0};  // per-sample std at the initial rest
+  std::size_t n_samples = 0;
+};
+
+// Fits the full model. Throws sc::Error with one line naming what the session lacks.
+FitResult fit_session(const Session &s, const FitOptions &opt);
+
+}  // namespace sc::fit

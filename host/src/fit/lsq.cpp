@@ -1,0 +1,164 @@
+// strapcal host — weighted nonlinear least squares (see lsq.hpp).
+//
+// Why this combination:
+// - The problems are sums of squares of whitened residuals with analytic Jacobians, so the
+//   gradient of f = |r|^2 is exact and cheap: 2 J^T r. NLopt's LD_LBFGS (limited-memory BFGS) is
+//   the gradient method of NLopt that needs no bounds and no constraints, is robust far from the
+//   optimum (line search, no matrix inversion) and converges superlinearly; SLSQP would add
+//   nothing (no constraints) and derivative-free methods waste the analytic gradient.
+// - L-BFGS stops on a relative change of f; the final digits and the covariance come from
+//   Gauss-Newton steps (exact J^T J curvature for a least-squares problem) solved by SVD of the
+//   column-scaled Jacobian, with step halving so a step never increases f.
+// - Scaling: the variables are z_j = x_j * d_j with d_j the norm of column j of J at x0, so every
+//   column of the scaled Jacobian has unit length (Jacobi preconditioning). This makes the
+//   L-BFGS metric and the SVD rank test independent of the units (a temperature coefficient in
+//   m/s^2/degC^3 and a matrix entry near 1 become comparable).
+// - Covariance: cov = s^2 (J^T J)^-1 = s^2 D^-1 V S^-2 V^T D^-1 with s^2 = chi2 / (n - p) when
+//   the residual variance is estimated from the data. Rank: singular values below
+//   1e-10 * s_max count as zero; a rank-deficient problem is reported (full_rank = false),
+//   its covariance has +inf on the unobservable directions' variables.
+#include "fit/lsq.hpp"
+
+#include <nlopt.h>
+
+#include <cmath>
+#include <limits>
+
+#include "io/error.hpp"
+
+namespace sc::fit {
+namespace {
+
+struct NloptCtx {
+  const LsqProblem *p;
+  const Eigen::VectorXd *d;  // column scales
+  Eigen::VectorXd x, r;
+  Eigen::MatrixXd J;
+  int evals = 0;
+};
+
+double nlopt_objective(unsigned n, const double *z, double *grad, void *data) {
+  auto *c = static_cast<NloptCtx *>(data);
+  for (unsigned j = 0; j < n; ++j) c->x[j] = z[j] / (*c->d)[j];
+  ++c->evals;
+  c->p->eval(c->x, c->r, grad ? &c->J : nullptr);
+  const double f = c->r.squaredNorm();
+  if (grad) {
+    const Eigen::VectorXd g = 2.0 * (c->J.transpose() * c->r);
+    for (unsigned j = 0; j < n; ++j) grad[j] = g[j] / (*c->d)[j];
+  }
+  return std::isfinite(f) ? f : std::numeric_limits<double>::max();
+}
+
+const char *nlopt_reason(nlopt_result r) {
+  switch (r) {
+    case NLOPT_SUCCESS: return "success";
+    case NLOPT_STOPVAL_REACHED: return "stopval reached";
+    case NLOPT_FTOL_REACHED: return "ftol_rel 1e-14 reached";
+    case NLOPT_XTOL_REACHED: return "xtol_rel 1e-12 reached";
+    case NLOPT_MAXEVAL_REACHED: return "maxeval reached";
+    case NLOPT_MAXTIME_REACHED: return "maxtime reached";
+    case NLOPT_ROUNDOFF_LIMITED: return "roundoff limited";
+    case NLOPT_FORCED_STOP: return "forced stop";
+    default: return "failure";
+  }
+}
+
+}  // namespace
+
+LsqResult solve_lsq(const LsqProblem &p, const Eigen::VectorXd &x0, const LsqOptions &opt) {
+  const int n = p.n_par;
+  Eigen::VectorXd x = x0, r(p.n_res);
+  Eigen::MatrixXd J(p.n_res, n);
+  p.eval(x, r, &J);
+  if (!r.allFinite() || !J.allFinite())
+    throw Error("fit: residuals are not finite at the starting point");
+  Eigen::VectorXd d(n);
+  for (int j = 0; j < n; ++j) {
+    const double cn = J.col(j).norm();
+    d[j] = cn > 0 ? cn : 1.0;
+  }
+  std::string optimiser;
+  if (opt.use_nlopt && n > 0) {
+    NloptCtx ctx{&p, &d, x, r, J, 0};
+    nlopt_opt o = nlopt_create(NLOPT_LD_LBFGS, static_cast<unsigned>(n));
+    if (!o) throw Error("fit: cannot create the NLopt optimiser");
+    nlopt_set_min_objective(o, nlopt_objective, &ctx);
+    nlopt_set_ftol_rel(o, 1e-14);
+    nlopt_set_xtol_rel(o, 1e-12);
+    nlopt_set_maxeval(o, opt.nlopt_max_eval);
+    std::vector<double> z(static_cast<std::size_t>(n));
+    for (int j = 0; j < n; ++j) z[static_cast<std::size_t>(j)] = x[j] * d[j];
+    double fmin = 0;
+    const nlopt_result res = nlopt_optimize(o, z.data(), &fmin);
+    nlopt_destroy(o);
+    optimiser = std::string("NLopt LD_LBFGS (") + nlopt_reason(res) + ", " +
+                std::to_string(ctx.evals) + " evaluations)";
+    if (res > 0 || res == NLOPT_ROUNDOFF_LIMITED) {
+      Eigen::VectorXd xn(n);
+      for (int j = 0; j < n; ++j) xn[j] = z[static_cast<std::size_t>(j)] / d[j];
+      Eigen::VectorXd rn(p.n_res);
+      p.eval(xn, rn, nullptr);
+      if (rn.allFinite() && rn.squaredNorm() <= r.squaredNorm()) x = xn;
+    }
+    p.eval(x, r, &J);
+  }
+  // Gauss-Newton refinement in the scaled variables.
+  int it = 0;
+  for (; it < opt.max_gn_iter; ++it) {
+    const Eigen::MatrixXd Js = J * d.cwiseInverse().asDiagonal();
+    Eigen::JacobiSVD<Eigen::MatrixXd> svd(Js, Eigen::ComputeThinU | Eigen::ComputeThinV);
+    svd.setThreshold(1e-10);
+    const Eigen::VectorXd dz = -svd.solve(r);
+    const Eigen::VectorXd dx = dz.cwiseQuotient(d);
+    const double f0 = r.squaredNorm();
+    double step = 1.0;
+    bool accepted = false;
+    Eigen::VectorXd rn(p.n_res);
+    for (int h = 0; h < 8; ++h, step *= 0.5) {
+      const Eigen::VectorXd xn = x + step * dx;
+      p.eval(xn, rn, nullptr);
+      if (rn.allFinite() && rn.squaredNorm() <= f0 * (1 + 1e-15)) {
+        x = xn;
+        accepted = true;
+        break;
+      }
+    }
+    p.eval(x, r, &J);
+    if (!accepted || dz.norm() * step < 1e-10 * (1.0 + (x.cwiseProduct(d)).norm())) break;
+  }
+  if (!optimiser.empty()) optimiser += " + ";
+  optimiser += "Gauss-Newton (" + std::to_string(it + 1) + " iterations)";
+
+  LsqResult out;
+  out.x = x;
+  out.r = r;
+  out.chi2 = r.squaredNorm();
+  out.optimiser = optimiser;
+  const Eigen::MatrixXd Js = J * d.cwiseInverse().asDiagonal();
+  Eigen::JacobiSVD<Eigen::MatrixXd> svd(Js, Eigen::ComputeThinV);
+  const Eigen::VectorXd s = svd.singularValues();
+  const double smax = s.size() ? s[0] : 0.0;
+  int rank = 0;
+  for (int i = 0; i < s.size(); ++i)
+    if (s[i] > 1e-10 * smax) ++rank;
+  out.rank = rank;
+  out.full_rank = rank == n;
+  out.condition = (rank == n && n > 0) ? smax / s[n - 1] : std::numeric_limits<double>::infinity();
+  const int dof = p.n_res - opt.n_prior - n;
+  out.chi2_dof = dof > 0 ? out.chi2 / dof : 1.0;
+  const double scale = opt.scale_by_residual ? out.chi2_dof : 1.0;
+  Eigen::MatrixXd covz = Eigen::MatrixXd::Zero(n, n);
+  const Eigen::MatrixXd &V = svd.matrixV();
+  for (int i = 0; i < rank; ++i) covz += (V.col(i) * V.col(i).transpose()) / (s[i] * s[i]);
+  out.cov = scale * (d.cwiseInverse().asDiagonal() * covz * d.cwiseInverse().asDiagonal());
+  if (rank < n) {
+    // Variables touched by the null space get an infinite variance.
+    for (int i = rank; i < n; ++i)
+      for (int j = 0; j < n; ++j)
+        if (std::abs(V(j, i)) > 1e-6) out.cov(j, j) = std::numeric_limits<double>::infinity();
+  }
+  return out;
+}
+
+}  // namespace sc::fit

@@ -1,0 +1,46 @@
+// strapcal host — weighted nonlinear least squares for the fit stages: NLopt LD_LBFGS on the
+// column-scaled problem, Gauss-Newton refinement, and the covariance from the Jacobian at the
+// optimum (rank-checked SVD). docs/fit.md, "Optimiser".
+#pragma once
+
+#include <Eigen/Dense>
+#include <functional>
+#include <string>
+
+namespace sc::fit {
+
+struct LsqProblem {
+  int n_res = 0;
+  int n_par = 0;
+  // Whitened residuals r (n_res) at x and, when J != nullptr, their Jacobian (n_res x n_par).
+  std::function<void(const Eigen::VectorXd &x, Eigen::VectorXd &r, Eigen::MatrixXd *J)> eval;
+};
+
+struct LsqOptions {
+  bool use_nlopt = true;  // false: Gauss-Newton only (linear or nearly linear problems)
+  int max_gn_iter = 20;
+  int nlopt_max_eval = 2000;
+  // Residual-variance factor: true scales the covariance by chi2/(n - p) (the usual
+  // "sigma^2 (J^T J)^-1" with the variance estimated from the residuals).
+  bool scale_by_residual = true;
+  // Number of residuals that are priors (not data): counted neither as data in n - p.
+  int n_prior = 0;
+  // Parameters that are nuisance (estimated, but their dof counted) -- informational only.
+};
+
+struct LsqResult {
+  Eigen::VectorXd x;
+  Eigen::MatrixXd cov;  // covariance of x (scaled by chi2_dof when requested)
+  double chi2 = 0;
+  double chi2_dof = 1;
+  double condition = 0;  // of the column-scaled Jacobian
+  int rank = 0;
+  bool full_rank = false;
+  std::string optimiser;  // algorithm and the stopping criterion that fired
+  Eigen::VectorXd r;      // residuals at x
+};
+
+// Minimises |r(x)|^2 from x0. Throws sc::Error if the residuals are not finite at x0.
+LsqResult solve_lsq(const LsqProblem &p, const Eigen::VectorXd &x0, const LsqOptions &opt);
+
+}  // namespace sc::fit
