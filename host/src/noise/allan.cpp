@@ -11,6 +11,7 @@
 #include <sstream>
 
 #include "io/error.hpp"
+#include "io/session_csv.hpp"
 
 namespace sc::noise {
 namespace {
@@ -237,18 +238,24 @@ std::vector<AllanPoint> overlapping_adev(const std::vector<double> &y, double ra
 //    segment whose slope is within kSlopeTol of -1 (quantization), -1/2 (random walk of the
 //    integral: ARW / VRW), 0 (bias instability), +1/2 (rate random walk), +1 (rate ramp).
 //    Only segments whose both ends have edf >= kMinEdf count: the last taus are too noisy.
+//    Flat (slope 0) needs a run of segments, see kFlatSpan.
 // 2. The visible power-law terms are fitted jointly to the Allan variance,
 //      avar(tau) = 3 Q^2 / tau^2 + N^2 / tau + (2 ln2 / pi) B^2 + K^2 tau / 3 + R^2 tau^2 / 2,
 //    by weighted linear least squares (weight edf / avar^2: var(avar_hat) = 2 avar^2 / edf),
 //    dropping a term whose coefficient comes out negative. N and K are thus the values of their
 //    slope lines at tau = 1 s and tau = 3 s (IEEE 952 reading), with the other terms taken
 //    out rather than read through.
-// 3. Bias instability is read graphically (IEEE 952): minimum of the curve / 0.664.
-// 4. Each term's interval is the confidence interval of the point where that term carries the
-//    largest share of the variance (its reading point), scaled to the term.
+// 3. Bias instability is read graphically (IEEE 952): flat minimum of the curve / 0.664.
+// 4. Each term's interval comes from one reading point's interval with the other fitted terms
+//    taken out (see below); the points are correlated, so combining them would overstate the
+//    confidence.
 namespace {
 constexpr double kSlopeTol = 0.15;
-constexpr double kMinEdf = 8.0;
+constexpr double kFlatTol = 0.1;
+constexpr double kFlatSpan = 4.0;
+// Relative sd of adev is ~1/sqrt(2 edf): 13 % at edf 30, so a segment of one octave has a slope
+// error of about 0.25 at worst; fewer degrees of freedom cannot tell -1/2 from 0 from +1/2.
+constexpr double kMinEdf = 30.0;
 
 struct TermDef {
   NoiseTerm NoiseTerms::*field;
@@ -295,20 +302,40 @@ NoiseTerms fit_noise_terms(const std::vector<AllanPoint> &pts, const std::string
     return t;
   }
   bool visible[5] = {false, false, false, false, false};
+  // Slopes of segments whose both ends are good enough to tell slope classes apart.
+  std::vector<double> seg_slope(p.size() - 1, kNaN);
   for (std::size_t i = 0; i + 1 < p.size(); ++i) {
     if (p[i].edf < kMinEdf || p[i + 1].edf < kMinEdf) continue;
-    const double s = std::log(p[i + 1].adev / p[i].adev) / std::log(p[i + 1].tau_s / p[i].tau_s);
+    const double sl = std::log(p[i + 1].adev / p[i].adev) / std::log(p[i + 1].tau_s / p[i].tau_s);
+    seg_slope[i] = sl;
     for (int k = 0; k < 5; ++k)
-      if (std::fabs(s - defs[k].slope) <= kSlopeTol) visible[k] = true;
+      if (k != 2 && std::fabs(sl - defs[k].slope) <= kSlopeTol) visible[k] = true;
+  }
+  // Flat (bias instability): consecutive segments with |slope| <= kFlatTol spanning a tau ratio
+  // of at least kFlatSpan. The bowl between white noise and rate random walk alone has chord
+  // slopes of about +-0.16 over a factor 4 around its minimum, so it does not count as flat.
+  std::size_t flat_begin = 0, flat_end = 0;  // point indices of the longest flat run
+  for (std::size_t i = 0; i < seg_slope.size(); ++i) {
+    std::size_t j = i;
+    while (j < seg_slope.size() && std::fabs(seg_slope[j]) <= kFlatTol) ++j;
+    if (j > i && p[j].tau_s / p[i].tau_s >= kFlatSpan * 0.999 &&
+        p[j].tau_s / p[i].tau_s > p[flat_end].tau_s / p[flat_begin].tau_s) {
+      visible[2] = true;
+      flat_begin = i, flat_end = j;
+    }
   }
 
-  // Joint weighted least squares of the visible power-law terms (bias instability included as
-  // the constant when a flat region is visible, so that it is not read into N or K).
+  // Joint weighted least squares. Start from every power-law term (bias instability only when
+  // a flat run is visible), drop negative coefficients, then drop terms that neither show
+  // their slope in a segment nor are needed by the data: a term the slope test missed (an
+  // octave segment at edf 30 has a slope error of ~0.25) is kept when it carries at least half
+  // of the model variance at some measured tau and its coefficient is above 3 sigma.
   std::vector<int> active;
   for (int k = 0; k < 5; ++k)
-    if (visible[k]) active.push_back(k);
-  Eigen::VectorXd coef;
-  for (int iter = 0; iter < 5 && !active.empty(); ++iter) {
+    if (k != 2 || visible[2]) active.push_back(k);
+  std::map<int, double> c;
+  std::vector<bool> dominant(5, false);
+  for (int iter = 0; iter < 12 && !active.empty(); ++iter) {
     const auto rows = static_cast<Eigen::Index>(p.size());
     const auto cols = static_cast<Eigen::Index>(active.size());
     Eigen::MatrixXd A(rows, cols);
@@ -321,17 +348,48 @@ NoiseTerms fit_noise_terms(const std::vector<AllanPoint> &pts, const std::string
         A(i, j) = w * basis(active[static_cast<std::size_t>(j)], q.tau_s);
       b(i) = w * av;
     }
-    coef = A.colPivHouseholderQr().solve(b);
-    std::vector<int> keep;
+    const auto qr = A.colPivHouseholderQr();
+    if (qr.rank() < cols) {  // fewer taus than terms: keep the slope-visible ones only
+      std::vector<int> keep;
+      for (int k : active)
+        if (visible[k]) keep.push_back(k);
+      if (keep.size() == active.size()) keep.pop_back();
+      active = keep;
+      continue;
+    }
+    const Eigen::VectorXd coef = qr.solve(b);
+    // Negative coefficients go first, the most negative relative to its scale.
+    int worst = -1;
+    double worst_score = 0;
     for (Eigen::Index j = 0; j < cols; ++j)
-      if (coef(j) > 0) keep.push_back(active[static_cast<std::size_t>(j)]);
-    if (keep.size() == active.size()) break;
-    active = keep;
-    coef.resize(0);
+      if (coef(j) <= 0 && (worst < 0 || coef(j) < worst_score))
+        worst = static_cast<int>(j), worst_score = coef(j);
+    if (worst < 0) {
+      const Eigen::MatrixXd cov = (A.transpose() * A).inverse();
+      double weakest = std::numeric_limits<double>::infinity();
+      for (Eigen::Index j = 0; j < cols; ++j) {
+        const int k = active[static_cast<std::size_t>(j)];
+        if (visible[k]) continue;
+        double share_max = 0;
+        for (const auto &q : p) {
+          double tot = 0;
+          for (Eigen::Index l = 0; l < cols; ++l)
+            tot += coef(l) * basis(active[static_cast<std::size_t>(l)], q.tau_s);
+          share_max = std::max(share_max, coef(j) * basis(k, q.tau_s) / tot);
+        }
+        const double z = coef(j) / std::sqrt(cov(j, j));
+        dominant[static_cast<std::size_t>(k)] = share_max >= 0.5 && z >= 3.0;
+        if (!dominant[static_cast<std::size_t>(k)] && z < weakest)
+          weakest = z, worst = static_cast<int>(j);
+      }
+    }
+    if (worst < 0) {
+      c.clear();
+      for (Eigen::Index j = 0; j < cols; ++j) c[active[static_cast<std::size_t>(j)]] = coef(j);
+      break;
+    }
+    active.erase(active.begin() + worst);
   }
-  std::map<int, double> c;
-  for (std::size_t j = 0; j < active.size() && static_cast<Eigen::Index>(j) < coef.size(); ++j)
-    c[active[j]] = coef(static_cast<Eigen::Index>(j));
 
   auto model = [&](double tau) {
     double v = 0;
@@ -341,56 +399,125 @@ NoiseTerms fit_noise_terms(const std::vector<AllanPoint> &pts, const std::string
   for (int k = 0; k < 5; ++k) {
     NoiseTerm &nt = t.*(defs[k].field);
     if (k == 2) continue;  // bias instability below
-    if (!visible[k]) {
-      nt.note = std::string(defs[k].what) + " not visible in the data";
-      continue;
-    }
     if (!c.count(k)) {
-      nt.note = std::string(defs[k].what) + " slope seen but the joint fit gives it no weight";
+      nt.note = std::string(defs[k].what) +
+                (visible[k] ? ": slope seen but the joint fit gives it no weight"
+                            : ": not visible in the data");
       continue;
     }
-    // Reading point: where the term's share of the variance, weighted by edf, is largest.
+    // Reading point (IEEE 952 reads a term where its slope shows): at every tau the term's own
+    // variance lies in [lo^2 - rest, hi^2 - rest], rest = the other fitted terms there; the
+    // point whose interval is the narrowest relative to the term gives the term's interval.
     std::size_t best = 0;
-    double best_score = -1;
+    double best_width = std::numeric_limits<double>::infinity();
+    double best_lo = kNaN, best_hi = kNaN;
     for (std::size_t i = 0; i < p.size(); ++i) {
-      const double share = c[k] * basis(k, p[i].tau_s) / model(p[i].tau_s);
-      const double score = share * share * p[i].edf;
-      if (score > best_score) best_score = score, best = i;
+      const double f = basis(k, p[i].tau_s);
+      const double own = c[k] * f;
+      const double rest = model(p[i].tau_s) - own;
+      const double vlo = std::max(0.0, p[i].lo * p[i].lo - rest);
+      const double vhi = p[i].hi * p[i].hi - rest;
+      if (!(vhi > 0)) continue;
+      const double tlo = std::sqrt(vlo / f), thi = std::sqrt(vhi / f);
+      const double width = (thi - tlo) / std::sqrt(c[k]);
+      if (width < best_width) best_width = width, best = i, best_lo = tlo, best_hi = thi;
     }
     nt.found = true;
     nt.value = std::sqrt(c[k]);
-    nt.lo = nt.value * p[best].lo / p[best].adev;
-    nt.hi = nt.value * p[best].hi / p[best].adev;
+    nt.lo = std::min(best_lo, nt.value);
+    nt.hi = std::max(best_hi, nt.value);
     nt.tau_s = defs[k].tau_read > 0 ? defs[k].tau_read : p[best].tau_s;
     std::ostringstream os;
-    os << defs[k].what << ": joint fit; interval from tau = " << p[best].tau_s << " s";
+    os << defs[k].what << (visible[k] ? ": slope seen" : ": dominates part of the curve")
+       << "; value from the joint fit, interval from tau = " << p[best].tau_s << " s";
     nt.note = os.str();
   }
-  // Bias instability: minimum of the curve (edf-usable points), found when it is flat (a
-  // slope-0 segment) and not at either end of the curve.
+  // Bias instability: the lowest point of the longest flat run / 0.664 (found), or, without a
+  // flat run, the curve's interior minimum / 0.664 as an upper bound (not found).
   {
     NoiseTerm &nt = t.bias_instability;
     std::size_t imin = 0;
-    for (std::size_t i = 1; i < p.size(); ++i)
-      if (p[i].adev < p[imin].adev && p[i].edf >= kMinEdf) imin = i;
-    const bool interior = imin > 0 && imin + 1 < p.size() && p[imin + 1].edf >= kMinEdf;
-    nt.tau_s = p[imin].tau_s;
-    if (interior && visible[2]) {
-      nt.found = true;
-      nt.value = p[imin].adev / kBiFactor;
-      nt.lo = p[imin].lo / kBiFactor;
-      nt.hi = p[imin].hi / kBiFactor;
-      nt.note = "flat minimum / 0.664";
-    } else if (interior) {
-      nt.value = p[imin].adev / kBiFactor;
-      nt.lo = p[imin].lo / kBiFactor;
-      nt.hi = p[imin].hi / kBiFactor;
-      nt.note = "no flat region: the minimum / 0.664 is only an upper bound";
+    if (flat_end > flat_begin) {
+      imin = flat_begin;
+      for (std::size_t i = flat_begin; i <= flat_end; ++i)
+        if (p[i].adev < p[imin].adev) imin = i;
     } else {
-      nt.note = "no minimum inside the tau range";
+      for (std::size_t i = 1; i < p.size(); ++i)
+        if (p[i].adev < p[imin].adev) imin = i;
+    }
+    const bool interior = imin > 0 && imin + 1 < p.size();
+    nt.tau_s = p[imin].tau_s;
+    std::ostringstream os;
+    if (flat_end > flat_begin) {
+      nt.found = true;
+      os << "flat region tau " << p[flat_begin].tau_s << ".." << p[flat_end].tau_s
+         << " s: its minimum / 0.664";
+    } else if (interior) {
+      os << "no flat region: the minimum / 0.664 is only an upper bound";
+    } else {
+      os << "no minimum inside the tau range";
+    }
+    nt.note = os.str();
+    if (nt.found || interior) {
+      nt.value = p[imin].adev / kBiFactor;
+      nt.lo = p[imin].lo / kBiFactor;
+      nt.hi = p[imin].hi / kBiFactor;
     }
   }
   return t;
+}
+
+AllanResult analyse_session(const sc::Session &s, const AllanOptions &opt,
+                            double acc_lsb_weight_mps2, double gyr_lsb_weight_rad_s) {
+  const std::size_t n = s.samples.size();
+  if (n < 3) throw Error(s.source + ": Allan deviation needs at least 3 samples");
+  std::vector<double> dts(n - 1);
+  for (std::size_t i = 0; i + 1 < n; ++i) dts[i] = s.samples[i + 1].t_s - s.samples[i].t_s;
+  std::nth_element(dts.begin(), dts.begin() + static_cast<std::ptrdiff_t>(dts.size() / 2),
+                   dts.end());
+  const double dt = dts[dts.size() / 2];
+  if (!(dt > 0)) throw Error(s.source + ": time does not increase");
+  AllanResult r;
+  r.rate_hz = 1.0 / dt;
+  r.n_samples = n;
+  r.source = s.source;
+  r.edf_method =
+      "IEEE Std 952-1997 annex C: chi-square with N/m - 1 degrees of freedom (non-overlapping "
+      "count; conservative for the overlapping estimator)";
+  double acc_scale = 1, gyr_scale = 1;
+  std::string acc_unit = "m/s^2", gyr_unit = "rad/s";
+  if (s.acc_unit == AccUnit::Lsb) {
+    if (acc_lsb_weight_mps2 > 0)
+      acc_scale = acc_lsb_weight_mps2;
+    else
+      acc_unit = "lsb";
+  } else {
+    acc_scale = acc_unit_to_mps2(s.acc_unit);
+  }
+  if (s.gyr_unit == GyrUnit::Lsb) {
+    if (gyr_lsb_weight_rad_s > 0)
+      gyr_scale = gyr_lsb_weight_rad_s;
+    else
+      gyr_unit = "lsb";
+  } else {
+    gyr_scale = gyr_unit_to_rad_s(s.gyr_unit);
+  }
+  const auto factors = tau_factors(n, opt);
+  const char *names[6] = {"acc_x", "acc_y", "acc_z", "gyr_x", "gyr_y", "gyr_z"};
+  std::vector<double> y(n);
+  for (int k = 0; k < 6; ++k) {
+    const bool acc = k < 3;
+    const double scale = acc ? acc_scale : gyr_scale;
+    for (std::size_t i = 0; i < n; ++i)
+      y[i] = scale * (acc ? s.samples[i].acc[k] : s.samples[i].gyr[k - 3]);
+    AllanCurve c;
+    c.name = names[k];
+    c.unit = acc ? acc_unit : gyr_unit;
+    c.points = overlapping_adev(y, r.rate_hz, factors, opt.confidence);
+    c.terms = fit_noise_terms(c.points, c.unit);
+    r.curves.push_back(std::move(c));
+  }
+  return r;
 }
 
 // ---- consumers ----------------------------------------------------------------------------------

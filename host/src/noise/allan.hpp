@@ -17,6 +17,7 @@
 #include <string>
 #include <vector>
 
+#include "io/session.hpp"
 #include "sim/sim.hpp"
 
 namespace sc::noise {
@@ -85,6 +86,13 @@ std::vector<std::size_t> tau_factors(std::size_t n_samples, const AllanOptions &
 std::vector<AllanPoint> overlapping_adev(const std::vector<double> &y, double rate_hz,
                                          const std::vector<std::size_t> &factors,
                                          double confidence = 0.683);
+
+// Allan analysis of a whole session: six curves (acc_x..gyr_z) with their terms. Columns in
+// physical units are converted to SI (g -> m/s^2, dps -> rad/s); lsb columns are multiplied by
+// the nominal weight when it is > 0, else analysed as they are (unit "lsb"). The rate is
+// 1 / median time step. Throws sc::Error for fewer than 3 samples.
+AllanResult analyse_session(const sc::Session &s, const AllanOptions &opt,
+                            double acc_lsb_weight_mps2 = 0, double gyr_lsb_weight_rad_s = 0);
 
 // The noise terms of one curve (fills curve.terms from curve.points).
 NoiseTerms fit_noise_terms(const std::vector<AllanPoint> &points, const std::string &unit);
