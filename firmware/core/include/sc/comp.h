@@ -39,7 +39,14 @@ typedef struct {
   uint32_t flags; /* SC_FLAG_TEMP_CLAMPED | SC_FLAG_SATURATED */
 } sc_comp_sample_t;
 
-/* Prepared compensation state. Counters only grow (until sc_comp_init). */
+/* Prepared compensation state. Counters only grow (until sc_comp_init) and stop at UINT32_MAX.
+ * Besides the image's own range checks (sc_cal_validate), sc_comp_init refuses with
+ * SC_ERR_RANGE a set whose terms could overflow the chain's 64-bit accumulators (comp.c,
+ * "Admissible parameter sets"); all three limits are far beyond any physical part:
+ *   - per axis, |c0'| + |c1'| + |c2'| + |c3'| <= 2^30 internal LSB (the bias polynomial stays
+ *     within half the internal range: 256 m/s^2, 64 rad/s, at every temperature of the span);
+ *   - per row of M_a and M_g, |M_i0| + |M_i1| + |M_i2| < 8;
+ *   - per axis, |s1'| + |s2'| < 1 (the scale correction stays within +-100 %). */
 typedef struct {
   sc_cal_t cal; /* the active parameter set */
   sc_q10_22_t field_bias_rad_s[SC_AXES];
