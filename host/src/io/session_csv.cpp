@@ -6,6 +6,7 @@
 #include <charconv>
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
 #include <cstring>
 #include <limits>
 #include <vector>
@@ -101,10 +102,12 @@ inline bool is_comment(const Line &l) {
   throw Error(name + ":" + std::to_string(line) + ": " + what);
 }
 
+// Numbers in messages: 9 significant digits (enough to tell neighbouring timestamps apart at
+// 1 MHz over a day, short enough to read).
 std::string fmt_num(double v) {
   char buf[64];
-  const auto r = std::to_chars(buf, buf + sizeof buf, v);
-  return std::string(buf, r.ptr);
+  std::snprintf(buf, sizeof buf, "%.9g", v);
+  return buf;
 }
 
 // Parses one number starting at p (after leading blanks), ending at a separator or the line end.
@@ -113,7 +116,7 @@ std::string fmt_num(double v) {
 // `why` set.
 const char *parse_number(const char *p, const char *e, double &out, const char *&why) {
   while (p < e && is_blank(*p)) ++p;
-  if (p == e) {
+  if (p == e || *p == ',') {
     why = "empty field";
     return nullptr;
   }

@@ -1,0 +1,176 @@
+// strapcal simulate — a raw session of a simulated sensor (sim/sim.hpp, docs/formats.md).
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <sstream>
+
+#include "cli/command.hpp"
+#include "io/error.hpp"
+#include "io/files.hpp"
+#include "io/params_json.hpp"
+#include "io/session_csv.hpp"
+#include "sc/host_version.hpp"
+#include "sim/sim.hpp"
+
+namespace {
+
+struct Opts {
+  std::string out, truth, plan = "default", save_truth, save_plan, imutk_acc, imutk_gyr;
+  std::uint64_t seed = 1;
+  double rate_hz = 100, lat_deg = 45, alt_m = 0, g_mps2 = 0;
+  double duration_s = 600;  // static plan
+  std::vector<double> plateaus{-20, 0, 25, 50, 70};
+  double ramp_degc_per_min = 2.0, soak_s = 60.0;
+  double noise_scale = 1.0;
+  double self_heat_degc = std::numeric_limits<double>::quiet_NaN(), self_heat_tau_s = 300;
+  int acc_bits = 16, gyr_bits = 16;
+  double acc_range_g = 16, gyr_range_dps = 2000;
+  bool quiet = false;
+};
+
+void scale_noise(sc::sim::TriadNoise &t, double k) {
+  for (int i = 0; i < 3; ++i) {
+    t.white[i] *= k;
+    t.bias_instability[i] *= k;
+    t.bias_random_walk[i] *= k;
+  }
+}
+
+void run(const Opts &o) {
+  sc::sim::Config cfg;
+  cfg.rate_hz = o.rate_hz;
+  cfg.lat_deg = o.lat_deg;
+  cfg.alt_m = o.alt_m;
+  cfg.g_mps2 = o.g_mps2;
+  cfg.seed = o.seed;
+  cfg.sensor.acc_bits = o.acc_bits;
+  cfg.sensor.gyr_bits = o.gyr_bits;
+  cfg.sensor.acc_range_g = o.acc_range_g;
+  cfg.sensor.gyr_range_dps = o.gyr_range_dps;
+  if (!(o.noise_scale >= 0)) throw sc::Error("--noise-scale must be >= 0");
+  scale_noise(cfg.noise.acc, o.noise_scale);
+  scale_noise(cfg.noise.gyr, o.noise_scale);
+  cfg.noise.temp_white_degc *= o.noise_scale;
+
+  sc::sim::Plan plan;
+  if (o.plan == "default")
+    plan = sc::sim::default_plan();
+  else if (o.plan == "thermal")
+    plan = sc::sim::thermal_plan(o.plateaus, o.ramp_degc_per_min, o.soak_s);
+  else if (o.plan == "static")
+    plan = sc::sim::static_plan(o.duration_s);
+  else
+    plan = sc::sim::load_plan_file(o.plan);
+  if (std::isfinite(o.self_heat_degc)) {
+    plan.self_heat_degc = o.self_heat_degc;
+    if (!(o.self_heat_tau_s > 0)) throw sc::Error("--self-heat-tau must be > 0");
+    plan.self_heat_tau_s = o.self_heat_tau_s;
+  }
+
+  sc_params_t truth;
+  if (!o.truth.empty())
+    truth = sc::load_params_file(o.truth).params;
+  else
+    truth = sc::sim::random_unit(o.seed, cfg.sensor);
+
+  const bool tty = !o.quiet && ::isatty(STDERR_FILENO);
+  const double samples_est = plan.duration_s() * o.rate_hz;
+  if (tty && samples_est > 2e5) {
+    cfg.progress = [](double f) {
+      std::fprintf(stderr, "\rsimulating %3d%%", static_cast<int>(std::lround(100 * f)));
+      std::fflush(stderr);
+    };
+  }
+  const auto t0 = std::chrono::steady_clock::now();
+  const sc::sim::SimResult r = sc::sim::simulate(truth, plan, cfg);
+  if (cfg.progress)
+    std::fprintf(stderr, "\rsimulated %zu samples, writing...\n", r.session.samples.size());
+
+  std::ostringstream comment;
+  comment << "strapcal " << sc::kToolVersion << " simulate: plan " << plan.name << ", seed "
+          << o.seed << ", rate " << o.rate_hz << " Hz, g " << r.g_mps2 << " m/s^2, lat "
+          << o.lat_deg << " deg, serial " << sc::serial_string(truth) << "\n"
+          << "raw counts: acc weight " << truth.acc.lsb_weight << " m/s^2, gyr weight "
+          << truth.gyr.lsb_weight << " rad/s per count (nominal)";
+  sc::write_session_csv(o.out, r.session, comment.str());
+  if (!o.imutk_acc.empty() || !o.imutk_gyr.empty()) {
+    if (o.imutk_acc.empty() || o.imutk_gyr.empty())
+      throw sc::Error("--imutk-acc and --imutk-gyr go together");
+    sc::write_imutk(o.imutk_acc, o.imutk_gyr, r.session);
+  }
+  if (!o.save_truth.empty()) {
+    sc::ParamsFile f;
+    f.params = truth;
+    f.extra["provenance"] = {{"generator", "strapcal simulate"},
+                             {"simulation", sc::sim::simulation_info(r, cfg)}};
+    sc::save_params_file(o.save_truth, f);
+  }
+  if (!o.save_plan.empty()) {
+    const std::string text = sc::sim::plan_to_json(plan).dump(2) + "\n";
+    sc::write_file_atomic(o.save_plan, text);
+  }
+  const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  if (!o.quiet) {
+    std::printf("wrote %s: %zu samples, %.1f s at %g Hz, plan %s (%zu rests), seed %llu, serial %s",
+                o.out.c_str(), r.session.samples.size(), plan.duration_s(), o.rate_hz,
+                plan.name.c_str(), r.rest_intervals.size(), static_cast<unsigned long long>(o.seed),
+                sc::serial_string(truth).c_str());
+    if (r.saturated_samples > 0) std::printf(", %zu SATURATED samples", r.saturated_samples);
+    std::printf(" (%.2f s)\n", secs);
+  }
+}
+
+const sc::cli::Registrar reg{
+    "simulate", [](CLI::App &app) {
+      static Opts o;
+      auto *cmd = app.add_subcommand(
+          "simulate",
+          "Simulate a raw session of a MEMS IMU (truth drawn from the seed unless --truth)");
+      cmd->add_option("-o,--out", o.out, "session CSV to write (raw counts)")->required();
+      cmd->add_option("--truth", o.truth, "truth parameter set (JSON, the fit's schema)")
+          ->check(CLI::ExistingFile);
+      cmd->add_option("--plan", o.plan, "default | thermal | static | PLAN.json")
+          ->capture_default_str();
+      cmd->add_option("--seed", o.seed, "seed of the unit draw and of the noise")
+          ->capture_default_str();
+      cmd->add_option("--save-truth", o.save_truth, "write the truth parameter set (JSON)");
+      cmd->add_option("--save-plan", o.save_plan, "write the plan used (plan JSON)");
+      cmd->add_option("--rate", o.rate_hz, "sample rate, Hz")->capture_default_str();
+      cmd->add_option("--lat", o.lat_deg, "latitude, deg (Earth rate, normal gravity)")
+          ->capture_default_str();
+      cmd->add_option("--alt", o.alt_m, "height above the WGS-84 ellipsoid, m")
+          ->capture_default_str();
+      cmd->add_option("--g", o.g_mps2, "local gravity, m/s^2 (default: WGS-84 from lat/alt)");
+      cmd->add_option("--duration", o.duration_s, "static plan: duration, s")
+          ->capture_default_str();
+      cmd->add_option("--plateaus", o.plateaus, "thermal plan: plateau temperatures, degC")
+          ->delimiter(',')
+          ->capture_default_str();
+      cmd->add_option("--ramp", o.ramp_degc_per_min, "thermal plan: ramp rate, degC/min")
+          ->capture_default_str();
+      cmd->add_option("--soak", o.soak_s, "thermal plan: soak at each plateau, s")
+          ->capture_default_str();
+      cmd->add_option("--self-heat", o.self_heat_degc,
+                      "self-heating amplitude, degC (T += A (1 - exp(-t/tau)))");
+      cmd->add_option("--self-heat-tau", o.self_heat_tau_s, "self-heating time constant, s")
+          ->capture_default_str();
+      cmd->add_option("--noise-scale", o.noise_scale,
+                      "multiply every noise term of the default MEMS noise model")
+          ->capture_default_str();
+      cmd->add_option("--acc-bits", o.acc_bits, "accelerometer output width, bits")
+          ->capture_default_str();
+      cmd->add_option("--acc-range", o.acc_range_g, "accelerometer full scale, +- g")
+          ->capture_default_str();
+      cmd->add_option("--gyr-bits", o.gyr_bits, "gyro output width, bits")->capture_default_str();
+      cmd->add_option("--gyr-range", o.gyr_range_dps, "gyro full scale, +- deg/s")
+          ->capture_default_str();
+      cmd->add_option("--imutk-acc", o.imutk_acc, "also write the imu_tk accelerometer file");
+      cmd->add_option("--imutk-gyr", o.imutk_gyr, "also write the imu_tk gyro file");
+      cmd->add_flag("-q,--quiet", o.quiet, "no summary line, no progress");
+      cmd->callback([] { run(o); });
+    }};
+
+}  // namespace
