@@ -1,0 +1,37 @@
+#!/bin/sh
+# Run every libFuzzer harness for a bounded time, print its number of executions, fail on a crash.
+#   tests/fuzz/run.sh [seconds per harness, default 30] [build dir, default build/fuzz]
+# Build first: cmake --preset fuzz && cmake --build --preset fuzz
+# New inputs go to a temporary directory; the committed corpus (tests/fuzz/corpus/<name>) is
+# only read. A crashing input is kept as $OUT/crash-* and the script exits non-zero.
+set -u
+here=$(cd "$(dirname "$0")" && pwd)
+root=$(cd "$here/../.." && pwd)
+secs=${1:-30}
+build=${2:-$root/build/fuzz}
+case $secs in '' | *[!0-9]*) echo "run.sh: seconds must be a positive integer" >&2; exit 2 ;; esac
+out=$(mktemp -d "${TMPDIR:-/tmp}/sc-fuzz.XXXXXX")
+status=0
+for name in isotp_rx uds i2c image; do
+  bin="$build/tests/fuzz/fuzz_$name"
+  if [ ! -x "$bin" ]; then
+    echo "run.sh: $bin not built (cmake --preset fuzz && cmake --build --preset fuzz)" >&2
+    exit 2
+  fi
+  mkdir -p "$out/$name"
+  log="$out/$name.log"
+  "$bin" -max_total_time="$secs" -timeout=10 -rss_limit_mb=2048 -print_final_stats=1 \
+    -artifact_prefix="$out/$name-" "$out/$name" "$here/corpus/$name" >"$log" 2>&1
+  rc=$?
+  execs=$(sed -n 's/^stat::number_of_executed_units: *//p' "$log" | tail -n 1)
+  if [ $rc -ne 0 ]; then
+    echo "FUZZ $name FAILED (exit $rc) after ${execs:-?} executions; log $log"
+    grep -m 5 -E "ERROR|SUMMARY|runtime error|deadly signal" "$log"
+    ls "$out/$name-"* 2>/dev/null
+    status=1
+  else
+    echo "FUZZ $name ${execs:-?} executions in ${secs} s, no crash"
+  fi
+done
+[ $status -eq 0 ] && rm -rf "$out"
+exit $status
