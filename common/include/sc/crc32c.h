@@ -3,7 +3,7 @@
  * Reflected polynomial 0x82F63B78 (normal form 0x1EDC6F41), initial value 0xFFFFFFFF, final
  * XOR 0xFFFFFFFF. Check value: "123456789" -> 0xE3069283. Chosen over CRC-32/ISO-HDLC for its
  * larger Hamming distance at the lengths of our records (Koopman, "32-bit CRCs", 2002).
- * Table-driven (1 KiB const table, one lookup per byte): no state, reentrant.
+ * Nibble-table driven (64-byte const table): no state, reentrant.
  */
 #ifndef SC_CRC32C_H
 #define SC_CRC32C_H

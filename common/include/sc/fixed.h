@@ -4,7 +4,7 @@
  * m counts the sign bit. "Qm5.37" means m = -5 (the value is smaller than 2^-6 in magnitude).
  * Every type below is an int32_t; the type name carries the format, the field name the unit.
  *
- * Internal and output LSBs (derivations in docs/formats.md):
+ * Internal and output LSBs (derivations in docs/model.md):
  *   acceleration inside the chain  Q10.22 m/s^2   LSB 2.38e-7 m/s^2 (0.024 ug), range +-512 m/s^2
  *   acceleration output            Q12.20 m/s^2   LSB 9.54e-7 m/s^2 (0.097 ug), range +-2048 m/s^2
  *   angular rate inside the chain  Q8.24 rad/s    LSB 5.96e-8 rad/s (0.012 deg/h), range +-128

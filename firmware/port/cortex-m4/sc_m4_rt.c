@@ -4,7 +4,8 @@
 
 #include <stddef.h>
 
-extern uint32_t _estack, _sidata, _sdata, _edata, _sbss, _ebss;
+/* Linker-script symbols (stm32f405.ld): only their addresses are meaningful. */
+extern uint32_t _estack[], _sidata[], _sdata[], _edata[], _sbss[], _ebss[];
 extern int main(void);
 
 void sc_m4_reset(void) __attribute__((noreturn));
@@ -71,9 +72,11 @@ void sc_m4_fault(void) {
 }
 
 void sc_m4_reset(void) {
-  const uint32_t *src = &_sidata;
-  for (uint32_t *dst = &_sdata; dst < &_edata;) *dst++ = *src++;
-  for (uint32_t *dst = &_sbss; dst < &_ebss;) *dst++ = 0u;
+  /* Word counts from the symbols' addresses: the sections are distinct objects to C. */
+  const uintptr_t data_words = ((uintptr_t)_edata - (uintptr_t)_sdata) / 4u;
+  const uintptr_t bss_words = ((uintptr_t)_ebss - (uintptr_t)_sbss) / 4u;
+  for (uintptr_t i = 0; i < data_words; ++i) _sdata[i] = _sidata[i];
+  for (uintptr_t i = 0; i < bss_words; ++i) _sbss[i] = 0u;
 #if defined(__ARM_FP)
   /* Hard-float builds: enable CP10/CP11 before the first VFP instruction (PM0214 4.6.1). */
   volatile uint32_t *cpacr = (volatile uint32_t *)0xE000ED88u;

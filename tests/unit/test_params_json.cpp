@@ -1,0 +1,111 @@
+// Parameter JSON (host/src/io/params_json.cpp): exact round trip, the image round trip bound per
+// field, and clear errors for malformed documents.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+#include <random>
+
+#include "io/error.hpp"
+#include "io/params_json.hpp"
+#include "sc/image.h"
+
+namespace {
+
+sc_params_t sample_params() {
+  sc_params_t p;
+  sc_params_identity(&p, 16 * 9.80665 / 32768.0, 2000.0 * M_PI / 180.0 / 32768.0);
+  sc::set_serial(p, "SN-JSON-1");
+  p.cal_id = 1765000123u;
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> u(-1, 1);
+  for (sc_triad_params_t *t : {&p.acc, &p.gyr})
+    for (int i = 0; i < 3; ++i) {
+      for (int k = 0; k < 4; ++k) t->bias[i][k] = 0.01 * std::pow(1e-2, k) * u(rng);
+      for (int j = 0; j < 3; ++j) t->m[i][j] += 0.01 * u(rng);
+      t->scale_tc[i][0] = 1e-4 * u(rng);
+      t->scale_tc[i][1] = 1e-6 * u(rng);
+    }
+  for (int i = 0; i < 3; ++i) {
+    for (int j = 0; j < 3; ++j) p.g_sens_rad_s_per_mps2[i][j] = 1e-4 * u(rng);
+    p.field_bias_rad_s[i] = 1e-4 * u(rng);
+  }
+  return p;
+}
+
+TEST(ParamsJson, RoundTripIsExact) {
+  const sc_params_t p = sample_params();
+  const auto text = sc::params_to_json(p).dump();
+  const sc_params_t back = sc::params_from_json(nlohmann::json::parse(text));
+  EXPECT_EQ(std::memcmp(&p, &back, sizeof p), 0);
+}
+
+// JSON -> image -> JSON: every field within half an LSB of its format; the field bias is not
+// carried by the image (it lives in the device's field-bias record) and comes back as zero.
+TEST(ParamsJson, ImageRoundTripWithinHalfLsbPerField) {
+  const sc_params_t p = sample_params();
+  sc_cal_t cal;
+  ASSERT_EQ(sc_cal_from_params(&p, &cal), SC_OK);
+  sc_params_t q;
+  sc_cal_to_params(&cal, &q);
+  const auto half = [](double lsb) { return 0.5 * lsb * (1 + 1e-12); };
+  EXPECT_LE(std::fabs(q.t_ref_degc - p.t_ref_degc), half(sc_cal_lsb_temp()));
+  const sc_triad_params_t *tp[2] = {&p.acc, &p.gyr}, *tq[2] = {&q.acc, &q.gyr};
+  for (int g = 0; g < 2; ++g) {
+    EXPECT_LE(std::fabs(tq[g]->lsb_weight - tp[g]->lsb_weight), half(sc_cal_lsb_weight(g)));
+    for (int i = 0; i < 3; ++i) {
+      for (int k = 0; k < 4; ++k)
+        EXPECT_LE(std::fabs(tq[g]->bias[i][k] - tp[g]->bias[i][k]), half(sc_cal_lsb_bias(g, k)));
+      for (int j = 0; j < 3; ++j)
+        EXPECT_LE(std::fabs(tq[g]->m[i][j] - tp[g]->m[i][j]), half(sc_cal_lsb_m()));
+      for (int k = 0; k < 2; ++k)
+        EXPECT_LE(std::fabs(tq[g]->scale_tc[i][k] - tp[g]->scale_tc[i][k]),
+                  half(sc_cal_lsb_scale_tc(k + 1)));
+    }
+  }
+  for (int i = 0; i < 3; ++i) {
+    for (int j = 0; j < 3; ++j)
+      EXPECT_LE(std::fabs(q.g_sens_rad_s_per_mps2[i][j] - p.g_sens_rad_s_per_mps2[i][j]),
+                half(sc_cal_lsb_g_sens()));
+    EXPECT_EQ(q.field_bias_rad_s[i], 0.0);
+  }
+  EXPECT_EQ(sc::serial_string(q), "SN-JSON-1");
+  EXPECT_EQ(q.cal_id, p.cal_id);
+}
+
+std::string error_of(const nlohmann::json &j) {
+  try {
+    (void)sc::params_from_json(j);
+  } catch (const sc::Error &e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(ParamsJson, MalformedDocumentsGiveClearErrors) {
+  const nlohmann::json good = sc::params_to_json(sample_params());
+  auto j = good;
+  j["accelerometer"].erase("m");
+  EXPECT_NE(error_of(j).find("missing \"m\""), std::string::npos) << error_of(j);
+  j = good;
+  j["gyroscope"]["bais_rad_s"] = 1;
+  EXPECT_NE(error_of(j).find("unknown key \"bais_rad_s\""), std::string::npos);
+  j = good;
+  j["accelerometer"]["m"][1][2] = "x";
+  EXPECT_NE(error_of(j).find("accelerometer.m[1][2]: expected a number"), std::string::npos);
+  j = good;
+  j["gyroscope"]["field_bias_rad_s"] = {1, 2};
+  EXPECT_NE(error_of(j).find("field_bias_rad_s: expected an array of 3"), std::string::npos);
+  j = good;
+  j["schema"] = "other/1";
+  EXPECT_NE(error_of(j).find("schema"), std::string::npos);
+  j = good;
+  j["serial"] = "THIS-SERIAL-IS-TOO-LONG";
+  EXPECT_NE(error_of(j).find("longer than 16"), std::string::npos);
+  j = good;
+  j["calibration_id"] = -1;
+  EXPECT_NE(error_of(j).find("calibration_id"), std::string::npos);
+  EXPECT_EQ(error_of(good), "");
+}
+
+}  // namespace
