@@ -1,6 +1,6 @@
 /* strapcal — the parameter set of the error model, in double precision and physical units.
  *
- * The model (docs/model.md, ../shared/DESIGN.md), with r the raw triad in counts, w the nominal
+ * The model (docs/model.md), with r the raw triad in counts, w the nominal
  * weight of one count, T the temperature and dT = clamp(T, T_min, T_max) - T_ref:
  *
  *   accelerometer   u_a = w_a*r_a - b_a(dT)         b(dT) = c0 + c1*dT + c2*dT^2 + c3*dT^3
