@@ -156,13 +156,17 @@ typedef struct {
   /* rotation */
   uint32_t rot_samples;
   uint32_t settle;
-  int64_t angle_q30; /* integrated rate about up since the last pose, rad Q?.30 */
+  int64_t angle_sum_q30; /* sum over samples of the rate about up, rad/s * 2^30 (/fs = angle) */
   int32_t rot_sign;
+  int64_t rot_bsum[SC_AXES]; /* block sum of the rate minus the previous pose's mean, LSB */
+  int64_t g_rest_mean;       /* rest gate on that block mean, LSB */
   /* per pose results */
-  int32_t pose_mean_rad_s[4][SC_AXES];  /* Q10.22 mean rate of each pose */
-  int64_t pose_mean_q40[4][SC_AXES];    /* the same, rad/s Q?.40 */
-  int32_t pose_acc_mps2[4][SC_AXES];    /* Q12.20 mean specific force of each pose */
-  int32_t pose_sigma_rad_s[4][SC_AXES]; /* Q10.22 1-sigma of each pose mean */
+  int64_t pose_mean_q30[4][SC_AXES];   /* mean rate, rad/s * 2^30 */
+  int32_t pose_mean_rad_s[4][SC_AXES]; /* the same, Q10.22 */
+  int32_t pose_acc_mps2[4][SC_AXES];   /* Q12.20 mean specific force */
+  int64_t pose_sigma_q8[4][SC_AXES];   /* 1-sigma of the pose mean, output LSB * 2^8 */
+  int32_t pose_up[4][SC_AXES];         /* Q3.29 unit vector of the mean specific force */
+  int64_t res_mean_q30[SC_AXES];
   sc_field_result_t res;
 } sc_field_t;
 
