@@ -1,0 +1,356 @@
+// Fixed-point compensation (firmware/core/src/comp.c) against the double reference of
+// common/src/params.c: >= 1e6 seeded random cases on each input path (int16 and int32), parameter
+// sets drawn raw in the firmware formats across their ranges, temperatures across and beyond
+// -40..+85 degC, plus the clamp and saturation edges.
+//
+// The reference is sc_cal_to_params(cal) (the exact double value of every fixed-point field)
+// followed by sc_ref_compensate, with the Q16.16 temperature converted exactly. Where the chain
+// saturates (an intermediate u or v of the model outside the chain's range +-2^31 internal LSB,
+// comp.c), the expected value is the same double model evaluated with those intermediates
+// clipped (model_saturating below, checked to equal sc_ref_compensate whenever nothing clips),
+// and the sample must carry SC_FLAG_SATURATED.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <cstring>
+#include <random>
+
+#include "sc/comp.h"
+#include "sc/image.h"
+
+namespace {
+
+constexpr double kAccIntLsb = 1.0 / 4194304.0;   // 2^-22 m/s^2
+constexpr double kGyrIntLsb = 1.0 / 16777216.0;  // 2^-24 rad/s
+constexpr double kAccOutLsb = 1.0 / 1048576.0;   // 2^-20 m/s^2
+constexpr double kGyrOutLsb = 1.0 / 4194304.0;   // 2^-22 rad/s
+constexpr double kI32Max = 2147483647.0, kI32Min = -2147483648.0;
+
+double clip(double x, double lsb, bool *clipped) {
+  const double hi = kI32Max * lsb, lo = kI32Min * lsb;
+  if (x > hi) {
+    *clipped = true;
+    return hi;
+  }
+  if (x < lo) {
+    *clipped = true;
+    return lo;
+  }
+  return x;
+}
+
+double poly3(const double c[4], double dt) { return c[0] + dt * (c[1] + dt * (c[2] + dt * c[3])); }
+double sfac(const double s[2], double dt) { return 1.0 + s[0] * dt + s[1] * dt * dt; }
+
+// The model of sc/params.h with the chain's saturation points of comp.c: the scaled reading
+// w*r (int32 path only: clipped to the chain range), u, and v clip to int32 of the internal
+// format; the gyro output clips to int32 of Q10.22 after the field bias. `clipped` tells
+// whether any of them did. The clip margin is reported in `near_edge` (within 4 internal LSB of
+// a clip point: the flag may legitimately go either way there).
+struct ModelOut {
+  double acc[3], gyr[3];
+  bool clipped = false, near_edge = false;
+  unsigned tflags = 0;
+};
+
+void edge(double x, double lsb, bool *near) {
+  const double m = 4.0 * lsb;
+  if (std::fabs(x - kI32Max * lsb) < m || std::fabs(x - kI32Min * lsb) < m) *near = true;
+}
+
+ModelOut model_saturating(const sc_params_t &p, const double ra[3], const double rg[3], double t,
+                          bool clip_input) {
+  ModelOut o;
+  if (!(t >= p.t_min_degc)) {
+    t = p.t_min_degc;
+    o.tflags = SC_FLAG_TEMP_CLAMPED;
+  } else if (t > p.t_max_degc) {
+    t = p.t_max_degc;
+    o.tflags = SC_FLAG_TEMP_CLAMPED;
+  }
+  const double dt = t - p.t_ref_degc;
+  double u[3], v[3];
+  for (int i = 0; i < 3; ++i) {
+    double wr = p.acc.lsb_weight * ra[i];
+    if (clip_input) wr = clip(wr, kAccIntLsb, &o.clipped);
+    const double x = wr - poly3(p.acc.bias[i], dt);
+    edge(x, kAccIntLsb, &o.near_edge);
+    u[i] = clip(x, kAccIntLsb, &o.clipped);
+  }
+  for (int i = 0; i < 3; ++i) {
+    const double x = p.acc.m[i][0] * u[0] + p.acc.m[i][1] * u[1] + p.acc.m[i][2] * u[2];
+    edge(x, kAccIntLsb, &o.near_edge);
+    v[i] = clip(x, kAccIntLsb, &o.clipped);
+  }
+  for (int i = 0; i < 3; ++i) o.acc[i] = sfac(p.acc.scale_tc[i], dt) * v[i];
+  for (int i = 0; i < 3; ++i) {
+    const double *g = p.g_sens_rad_s_per_mps2[i];
+    double wr = p.gyr.lsb_weight * rg[i];
+    if (clip_input) wr = clip(wr, kGyrIntLsb, &o.clipped);
+    const double x =
+        wr - poly3(p.gyr.bias[i], dt) - (g[0] * o.acc[0] + g[1] * o.acc[1] + g[2] * o.acc[2]);
+    edge(x, kGyrIntLsb, &o.near_edge);
+    u[i] = clip(x, kGyrIntLsb, &o.clipped);
+  }
+  for (int i = 0; i < 3; ++i) {
+    const double x = p.gyr.m[i][0] * u[0] + p.gyr.m[i][1] * u[1] + p.gyr.m[i][2] * u[2];
+    edge(x, kGyrIntLsb, &o.near_edge);
+    v[i] = clip(x, kGyrIntLsb, &o.clipped);
+  }
+  for (int i = 0; i < 3; ++i) {
+    const double x = sfac(p.gyr.scale_tc[i], dt) * v[i] - p.field_bias_rad_s[i];
+    edge(x, kGyrOutLsb, &o.near_edge);
+    o.gyr[i] = clip(x, kGyrOutLsb, &o.clipped);
+  }
+  return o;
+}
+
+// ---- random parameter sets, drawn raw in the firmware formats ----
+
+struct Rng {
+  std::mt19937_64 g;
+  explicit Rng(std::uint64_t seed) : g(seed) {}
+  double uni(double lo, double hi) { return std::uniform_real_distribution<double>(lo, hi)(g); }
+  std::int64_t ival(std::int64_t lo, std::int64_t hi) {
+    return std::uniform_int_distribution<std::int64_t>(lo, hi)(g);
+  }
+  // A signed raw value whose magnitude is log-uniform in [1, 2^max_bits).
+  std::int32_t logsigned(double max_bits) {
+    const double mag = std::exp2(uni(0.0, max_bits));
+    const double v = std::floor(mag) * (g() & 1u ? 1.0 : -1.0);
+    return static_cast<std::int32_t>(v);
+  }
+  bool coin(double p) { return uni(0.0, 1.0) < p; }
+};
+
+// Envelope of a drawn set. kPhysical: every parameter within (generously beyond) what a MEMS
+// part has; the <= 1 LSB claim of comp.c is asserted there. kWide: M up to twice nominal with
+// misalignments to 0.3, scale terms to +-0.25 (s1 to +-1950 ppm/degC), biases and G across their
+// whole admissible range; also <= 1 LSB. kFormat: M and the scale terms across the whole
+// admissible range (sum |M_ij| < 8, |s1'| + |s2'| < 1): the error grows with the gain
+// sum_j |M_ij| * |sf|, and is asserted against the bound derived in comp.c, not 1 LSB.
+enum class Env { kPhysical, kWide, kFormat };
+
+std::int32_t q(double v, int frac) {
+  std::int32_t r = 0;
+  EXPECT_EQ(sc_fix_from_double(v, frac, &r), SC_OK) << v;
+  return r;
+}
+
+void random_triad(Rng &r, Env env, int f, bool int32_path, int count_bits, sc_cal_triad_t *t) {
+  // Weight: the largest count must stay inside the chain (|w r| < 2^31 internal LSB): int16
+  // parts up to the format's 65536 LSB/count, wider parts up to 2^31 / 2^(bits-1).
+  const double wmax = int32_path ? std::ldexp(1.0, 32 - count_bits) : 65535.99;
+  t->lsb_weight = q(std::exp2(r.uni(0.0, std::log2(wmax))), SC_Q17_15_FRAC);
+  for (int i = 0; i < 3; ++i) {
+    // Bias: sum_k |c_k'| <= 2^30 (C1). kPhysical to 2^26 for c0 (16 m/s^2, 4 rad/s) and
+    // 2^24 for the temperature terms; the other envelopes to the admissible limit.
+    const double b0 = env == Env::kPhysical ? 26.0 : 29.0;
+    const double bk = env == Env::kPhysical ? 24.0 : 27.0;
+    t->bias[i][0] = r.logsigned(b0);
+    for (int k = 1; k < 4; ++k) t->bias[i][k] = r.logsigned(bk);
+    if (env != Env::kPhysical && r.coin(0.05)) {  // exactly at the limit of (C1)
+      t->bias[i][0] = (r.coin(0.5) ? 1 : -1) * ((1 << 30) - 3 * (1 << 28));
+      for (int k = 1; k < 4; ++k) t->bias[i][k] = (r.coin(0.5) ? 1 : -1) * (1 << 28);
+    }
+    (void)f;
+    for (int j = 0; j < 3; ++j) {
+      double m;
+      switch (env) {
+        case Env::kPhysical: m = (i == j) ? r.uni(0.9, 1.1) : r.uni(-0.05, 0.05); break;
+        case Env::kWide: m = (i == j) ? r.uni(0.5, 2.0) : r.uni(-0.3, 0.3); break;
+        default: m = (i == j) ? r.uni(0.25, 3.99) : r.uni(-3.99, 3.99); break;
+      }
+      t->m[i][j] = q(m, SC_Q3_29_FRAC);
+    }
+    if (env == Env::kFormat) {  // keep sum_j |M_ij| < 8 (C2)
+      double s = 0;
+      for (int j = 0; j < 3; ++j) s += std::fabs(t->m[i][j] / 536870912.0);
+      if (s >= 7.99)
+        for (int j = 0; j < 3; ++j)
+          if (j != i) t->m[i][j] = static_cast<std::int32_t>(t->m[i][j] * (3.9 / s));
+    }
+    const double smax = env == Env::kPhysical ? 0.05 : env == Env::kWide ? 0.25 : 0.4999;
+    for (int k = 0; k < 2; ++k) t->scale_tc[i][k] = q(r.uni(-smax, smax), SC_Q1_31_FRAC);
+  }
+}
+
+sc_cal_t random_cal(Rng &r, Env env, bool int32_path, int count_bits) {
+  sc_cal_t c;
+  std::memset(&c, 0, sizeof c);
+  std::memcpy(c.serial, "ACC-TEST", 8);
+  c.t_ref_degc = q(r.uni(-10.0, 60.0), 16);
+  c.t_min_degc = q(r.uni(-45.0, -40.0), 16);
+  c.t_max_degc = q(r.uni(85.0, 90.0), 16);
+  random_triad(r, env, SC_Q10_22_FRAC, int32_path, count_bits, &c.acc);
+  random_triad(r, env, SC_Q8_24_FRAC, int32_path, count_bits, &c.gyr);
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j)  // G across its whole format range: +-8.8 (deg/s)/g
+      c.g_sens_rad_s_per_mps2[i][j] = static_cast<std::int32_t>(r.ival(INT32_MIN, INT32_MAX));
+  return c;
+}
+
+// Error bound of comp.c's scaling paragraphs, in output LSB, for one row of one triad.
+double bound_out_lsb(const sc_cal_triad_t &t, int i, double sf, double extra_u_int) {
+  double msum = 0;
+  for (int j = 0; j < 3; ++j) msum += std::fabs(t.m[i][j] / 536870912.0);
+  double eb = 0;
+  for (int k = 0; k < 3; ++k)
+    eb = std::max(eb, std::ldexp(std::fabs(t.bias[k][2]) + 2.0 * std::fabs(t.bias[k][3]), -32));
+  const double eu = 0.5 + eb + extra_u_int;
+  const double ev = msum * eu + 0.5;
+  const double ey = std::fabs(sf) * ev + 0.5;
+  return ey / 4.0 + 0.5;
+}
+
+struct Stats {
+  double max_err = 0, sum_sq = 0;
+  std::uint64_t n = 0;
+  void add(double e) {
+    max_err = std::max(max_err, std::fabs(e));
+    sum_sq += e * e;
+    ++n;
+  }
+  double rms() const { return n ? std::sqrt(sum_sq / static_cast<double>(n)) : 0.0; }
+};
+
+struct RunResult {
+  Stats acc, gyr, acc_sat, gyr_sat;
+  std::uint64_t cases = 0, saturated = 0, clamped = 0, edge = 0, bound_violations = 0;
+};
+
+// Draw `sets` parameter sets and `per_set` samples each; check every output.
+void run_into(std::uint64_t seed, Env env, bool int32_path, int sets, int per_set, RunResult &res) {
+  Rng r(seed);
+  for (int s = 0; s < sets; ++s) {
+    const int bits = int32_path ? static_cast<int>(r.ival(17, 24)) : 16;
+    const sc_cal_t cal = random_cal(r, env, int32_path, bits);
+    sc_q10_22_t fb[3];
+    for (int i = 0; i < 3; ++i) fb[i] = r.logsigned(env == Env::kPhysical ? 22.0 : 30.0);
+    sc_comp_t comp;
+    ASSERT_EQ(sc_comp_init(&comp, &cal, fb), SC_OK);
+    sc_params_t p;
+    sc_cal_to_params(&cal, &p);
+    for (int i = 0; i < 3; ++i) p.field_bias_rad_s[i] = fb[i] * kGyrOutLsb;
+    const std::int64_t cmax = (std::int64_t{1} << (bits - 1)) - 1;
+    for (int k = 0; k < per_set; ++k) {
+      double ra[3], rg[3];
+      sc_comp_sample_t out;
+      // Temperature: -50..95 degC (clamps below -40 / above 85), 1 % exactly at a limit.
+      std::int32_t tq = static_cast<std::int32_t>(r.ival(-50 * 65536, 95 * 65536));
+      if (r.coin(0.01)) tq = r.coin(0.5) ? cal.t_min_degc : cal.t_max_degc;
+      if (int32_path) {
+        sc_raw_sample_t in;
+        for (int i = 0; i < 3; ++i) {
+          in.acc_lsb[i] = static_cast<std::int32_t>(r.ival(-cmax - 1, cmax));
+          in.gyr_lsb[i] = static_cast<std::int32_t>(r.ival(-cmax - 1, cmax));
+          ra[i] = in.acc_lsb[i];
+          rg[i] = in.gyr_lsb[i];
+        }
+        in.temp_degc = tq;
+        sc_comp_apply(&comp, &in, &out);
+      } else {
+        sc_raw16_sample_t in;
+        for (int i = 0; i < 3; ++i) {
+          in.acc_lsb[i] = static_cast<std::int16_t>(r.ival(-32768, 32767));
+          in.gyr_lsb[i] = static_cast<std::int16_t>(r.ival(-32768, 32767));
+          ra[i] = in.acc_lsb[i];
+          rg[i] = in.gyr_lsb[i];
+        }
+        in.temp_degc = tq;
+        sc_comp_apply16(&comp, &in, &out);
+      }
+      const double t = tq / 65536.0;
+      const ModelOut m = model_saturating(p, ra, rg, t, int32_path);
+      ++res.cases;
+      ASSERT_EQ(out.flags & SC_FLAG_TEMP_CLAMPED, m.tflags);
+      if (m.tflags) ++res.clamped;
+      if (m.clipped) ++res.saturated;
+      if (m.near_edge) ++res.edge;
+      if (!m.near_edge) {
+        ASSERT_EQ((out.flags & SC_FLAG_SATURATED) != 0, m.clipped) << "set " << s << " case " << k;
+      }
+      if (!m.clipped) {
+        // Nothing clipped: the saturating model is the reference itself.
+        double ar[3], gr[3];
+        const unsigned fl = sc_ref_compensate(&p, ra, rg, t, ar, gr);
+        ASSERT_EQ(fl, m.tflags);
+        for (int i = 0; i < 3; ++i) {
+          ASSERT_NEAR(ar[i], m.acc[i], 1e-9 * std::fabs(ar[i]) + 1e-12);
+          ASSERT_NEAR(gr[i], m.gyr[i], 1e-9 * std::fabs(gr[i]) + 1e-12);
+        }
+      }
+      double dtc = std::clamp(t, p.t_min_degc, p.t_max_degc) - p.t_ref_degc;
+      for (int i = 0; i < 3; ++i) {
+        const double ea = out.acc_mps2[i] - m.acc[i] / kAccOutLsb;
+        const double eg = out.gyr_rad_s[i] - m.gyr[i] / kGyrOutLsb;
+        (m.clipped ? res.acc_sat : res.acc).add(ea);
+        (m.clipped ? res.gyr_sat : res.gyr).add(eg);
+        if (env == Env::kFormat) {
+          const double ba = bound_out_lsb(cal.acc, i, sfac(p.acc.scale_tc[i], dtc), 0.0);
+          double gsum = 0;
+          for (int j = 0; j < 3; ++j) gsum += std::fabs(p.g_sens_rad_s_per_mps2[i][j]);
+          // The gyro's u also carries G times the error of the acceleration outputs.
+          const double bg = bound_out_lsb(cal.gyr, i, sfac(p.gyr.scale_tc[i], dtc),
+                                          gsum * ba * kAccOutLsb / kGyrIntLsb);
+          if (std::fabs(ea) > ba + 1e-6 || std::fabs(eg) > bg + 1e-6) ++res.bound_violations;
+        } else {
+          ASSERT_LE(std::fabs(ea), 1.0) << "acc axis " << i << " set " << s << " case " << k;
+          ASSERT_LE(std::fabs(eg), 1.0) << "gyr axis " << i << " set " << s << " case " << k;
+        }
+      }
+    }
+  }
+}
+
+RunResult run(std::uint64_t seed, Env env, bool int32_path, int sets, int per_set) {
+  RunResult res;
+  run_into(seed, env, int32_path, sets, per_set, res);
+  return res;
+}
+
+void print(const char *name, const RunResult &r) {
+  std::printf(
+      "%s: %llu cases (%llu saturated, %llu temperature-clamped, %llu near a clip point)\n"
+      "  acc  max %.4f LSB  rms %.4f LSB   | saturated cases: max %.4f rms %.4f\n"
+      "  gyro max %.4f LSB  rms %.4f LSB   | saturated cases: max %.4f rms %.4f\n",
+      name, static_cast<unsigned long long>(r.cases), static_cast<unsigned long long>(r.saturated),
+      static_cast<unsigned long long>(r.clamped), static_cast<unsigned long long>(r.edge),
+      r.acc.max_err, r.acc.rms(), r.acc_sat.max_err, r.acc_sat.rms(), r.gyr.max_err, r.gyr.rms(),
+      r.gyr_sat.max_err, r.gyr_sat.rms());
+}
+
+// 1,000,000 cases per input path: 500 sets x 1000 samples in each of two envelopes.
+TEST(CompAccuracy, Int16PathWithin1Lsb) {
+  const RunResult a = run(0x5C0301u, Env::kPhysical, false, 500, 1000);
+  print("int16 physical", a);
+  const RunResult b = run(0x5C0302u, Env::kWide, false, 500, 1000);
+  print("int16 wide", b);
+  EXPECT_GE(a.cases + b.cases, 1000000u);
+  EXPECT_GT(b.saturated, 0u);
+  EXPECT_GT(a.clamped, 0u);
+}
+
+TEST(CompAccuracy, Int32PathWithin1Lsb) {
+  const RunResult a = run(0x5C0303u, Env::kPhysical, true, 500, 1000);
+  print("int32 physical", a);
+  const RunResult b = run(0x5C0304u, Env::kWide, true, 500, 1000);
+  print("int32 wide", b);
+  EXPECT_GE(a.cases + b.cases, 1000000u);
+}
+
+// The admissible extremes of M and the scale terms: every output stays inside the error bound of
+// comp.c's scaling paragraphs (which exceeds 1 LSB once sum_j |M_ij| * |sf| passes ~1.5).
+TEST(CompAccuracy, FormatExtremesWithinDerivedBound) {
+  const RunResult a = run(0x5C0305u, Env::kFormat, false, 200, 500);
+  print("int16 format-extreme", a);
+  const RunResult b = run(0x5C0306u, Env::kFormat, true, 200, 500);
+  print("int32 format-extreme", b);
+  EXPECT_EQ(a.bound_violations, 0u);
+  EXPECT_EQ(b.bound_violations, 0u);
+}
+
+}  // namespace
