@@ -423,3 +423,21 @@ TEST(Uds, InitRejectsIncompleteTables) {
 }
 
 }  // namespace
+
+namespace {
+
+TEST(Uds, NrcNamesAndBusy) {
+  EXPECT_STREQ(sc_nrc_name(SC_NRC_SECURITY_ACCESS_DENIED), "securityAccessDenied");
+  EXPECT_STREQ(sc_nrc_name(SC_NRC_POSITIVE_RESPONSE), "positiveResponse");
+  EXPECT_STREQ(sc_nrc_name(static_cast<sc_nrc_t>(0x99)), "unknownNRC");
+  Harness h;
+  h.busy_sends = 1;
+  const Bytes r = hex("3E 00");
+  sc_uds_request(&h.srv, r.data(), r.size(), 0);
+  EXPECT_TRUE(sc_uds_busy(&h.srv));
+  sc_uds_poll(&h.srv, 1);
+  EXPECT_FALSE(sc_uds_busy(&h.srv));
+  EXPECT_EQ(h.out.at(0), hex("7E 00"));
+}
+
+}  // namespace

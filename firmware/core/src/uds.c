@@ -159,6 +159,32 @@ sc_status_t sc_uds_init(sc_uds_server_t *s, const sc_uds_config_t *cfg, uint32_t
 
 uint8_t sc_uds_session(const sc_uds_server_t *s) { return s->session; }
 int sc_uds_unlocked(const sc_uds_server_t *s) { return s->unlocked ? 1 : 0; }
+int sc_uds_busy(const sc_uds_server_t *s) { return (s->out_queued || s->pending) ? 1 : 0; }
+
+const char *sc_nrc_name(sc_nrc_t nrc) {
+  switch (nrc) {
+    case SC_NRC_POSITIVE_RESPONSE: return "positiveResponse";
+    case SC_NRC_GENERAL_REJECT: return "generalReject";
+    case SC_NRC_SERVICE_NOT_SUPPORTED: return "serviceNotSupported";
+    case SC_NRC_SUBFUNCTION_NOT_SUPPORTED: return "subFunctionNotSupported";
+    case SC_NRC_INCORRECT_LENGTH: return "incorrectMessageLengthOrInvalidFormat";
+    case SC_NRC_RESPONSE_TOO_LONG: return "responseTooLong";
+    case SC_NRC_BUSY_REPEAT_REQUEST: return "busyRepeatRequest";
+    case SC_NRC_CONDITIONS_NOT_CORRECT: return "conditionsNotCorrect";
+    case SC_NRC_REQUEST_SEQUENCE_ERROR: return "requestSequenceError";
+    case SC_NRC_REQUEST_OUT_OF_RANGE: return "requestOutOfRange";
+    case SC_NRC_SECURITY_ACCESS_DENIED: return "securityAccessDenied";
+    case SC_NRC_INVALID_KEY: return "invalidKey";
+    case SC_NRC_EXCEEDED_ATTEMPTS: return "exceededNumberOfAttempts";
+    case SC_NRC_REQUIRED_TIME_DELAY_NOT_EXPIRED: return "requiredTimeDelayNotExpired";
+    case SC_NRC_GENERAL_PROGRAMMING_FAILURE: return "generalProgrammingFailure";
+    case SC_NRC_RESPONSE_PENDING: return "requestCorrectlyReceived-ResponsePending";
+    case SC_NRC_SUBFUNCTION_NOT_SUPPORTED_IN_SESSION:
+      return "subFunctionNotSupportedInActiveSession";
+    case SC_NRC_SERVICE_NOT_SUPPORTED_IN_SESSION: return "serviceNotSupportedInActiveSession";
+    default: return "unknownNRC";
+  }
+}
 
 /* Emit s->out[0..len). */
 static void sc_emit(sc_uds_server_t *s, size_t len) {

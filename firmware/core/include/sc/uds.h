@@ -191,6 +191,13 @@ void sc_uds_poll(sc_uds_server_t *s, uint32_t now_ms);
 /* The active session (SC_UDS_SESSION_*) and whether SecurityAccess is unlocked. */
 uint8_t sc_uds_session(const sc_uds_server_t *s);
 int sc_uds_unlocked(const sc_uds_server_t *s);
+/* 1 while a response waits for the transport (send answered SC_ERR_BUSY) or an operation is
+ * pending: an ECU reset must wait until this is 0 and the transport is idle. */
+int sc_uds_busy(const sc_uds_server_t *s);
+
+/* The ISO 14229-1 annex A name of an NRC ("securityAccessDenied"), "positiveResponse" for 0,
+ * "unknownNRC" for values this server never sends. Never NULL. */
+const char *sc_nrc_name(sc_nrc_t nrc);
 
 #ifdef __cplusplus
 }
