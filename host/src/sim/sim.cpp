@@ -21,9 +21,10 @@ namespace {
 constexpr double kPi = 3.14159265358979323846;
 constexpr double kDeg = kPi / 180.0;
 
-// Normal deviates: Box-Muller on 53-bit uniforms of a std::mt19937_64 (whose output sequence is
-// fixed by the standard), so the stream does not depend on the standard library's
-// normal_distribution. Both values of each pair are used.
+// Normal deviates: Marsaglia's polar form of the Box-Muller transform on 53-bit uniforms of a
+// std::mt19937_64 (whose output sequence is fixed by the standard), so the stream does not depend
+// on the standard library's normal_distribution. Both values of each pair are used; the polar
+// form needs one log and one sqrt per pair and no sin/cos (about 1.27 uniform pairs per pair).
 class Normal {
  public:
   explicit Normal(std::uint64_t seed) : eng_(seed) {}
@@ -32,14 +33,16 @@ class Normal {
       have_ = false;
       return spare_;
     }
-    // u1 in (0, 1], u2 in [0, 1)
-    const double u1 = (static_cast<double>(eng_() >> 11) + 1.0) * 0x1.0p-53;
-    const double u2 = static_cast<double>(eng_() >> 11) * 0x1.0p-53;
-    const double r = std::sqrt(-2.0 * std::log(u1));
-    const double a = 2.0 * kPi * u2;
-    spare_ = r * std::sin(a);
+    double u, v, s;
+    do {
+      u = static_cast<double>(eng_() >> 11) * 0x1.0p-52 - 1.0;  // [-1, 1)
+      v = static_cast<double>(eng_() >> 11) * 0x1.0p-52 - 1.0;
+      s = u * u + v * v;
+    } while (s >= 1.0 || s == 0.0);
+    const double f = std::sqrt(-2.0 * std::log(s) / s);
+    spare_ = v * f;
     have_ = true;
-    return r * std::cos(a);
+    return u * f;
   }
   double uniform() { return static_cast<double>(eng_() >> 11) * 0x1.0p-53; }
 
@@ -458,8 +461,9 @@ struct Leg {
   Segment::Kind kind;
   double t0, t1;
   double q0[4], q1[4];
-  double n[3];   // unit axis (body)
-  double angle;  // rad
+  double n[3];            // unit axis (body)
+  double angle;           // rad
+  double f_b[3], w_b[3];  // at rest: specific force and Earth rate in the body frame
 };
 
 // Piecewise-linear temperature with self-heating.
@@ -619,6 +623,8 @@ SimResult simulate(const sc_params_t &truth, const Plan &plan, const Config &cfg
       quat_mul(l.q0, dq, l.q1);
       quat_normalise(l.q1);
       std::memcpy(q, l.q1, sizeof q);
+      quat_rotate_inv(l.q0, f_world, l.f_b);
+      quat_rotate_inv(l.q0, wie_world, l.w_b);
       legs.push_back(l);
       t = l.t1;
     }
@@ -665,11 +671,16 @@ SimResult simulate(const sc_params_t &truth, const Plan &plan, const Config &cfg
   const double gm_per_b = gm_sigma_per_b(taus);
   const std::size_t slow_every = std::max<std::size_t>(1, std::size_t(std::floor(rate / 100.0)));
   const double h_slow = double(slow_every) / rate;
+  // Each Gauss-Markov component is stepped every gm_every[c] sub-grid ticks, at most 1/100 of
+  // its correlation time (its own exact transition over that step), so the long ones cost little.
   std::vector<double> gm_phi(taus.size()), gm_q(taus.size());
+  std::vector<std::size_t> gm_every(taus.size());
   for (std::size_t c = 0; c < taus.size(); ++c) {
-    gm_phi[c] = std::exp(-h_slow / taus[c]);
+    gm_every[c] = std::max<std::size_t>(1, std::size_t(std::floor(taus[c] / (100.0 * h_slow))));
+    gm_phi[c] = std::exp(-double(gm_every[c]) * h_slow / taus[c]);
     gm_q[c] = std::sqrt(1.0 - gm_phi[c] * gm_phi[c]);
   }
+  std::size_t tick = 0;
   SlowNoise slow[6];
   double white_sig[6], gm_sig[6], rw_sig[6];
   bool any_slow = false;
@@ -712,8 +723,8 @@ SimResult simulate(const sc_params_t &truth, const Plan &plan, const Config &cfg
     while (li + 1 < legs.size() && t >= legs[li].t1) ++li;
     const Leg &l = legs[li];
     if (l.kind == Segment::Kind::Rest || l.angle == 0) {
-      quat_rotate_inv(l.q0, f_world, f_b);
-      quat_rotate_inv(l.q0, wie_world, w_b);
+      std::memcpy(f_b, l.f_b, sizeof f_b);
+      std::memcpy(w_b, l.w_b, sizeof w_b);
     } else {
       // Rest-to-rest profile: phi(x) = angle (x - sin(2 pi x) / (2 pi)), x = (t - t0) / D;
       // rate = angle / D (1 - cos(2 pi x)): zero rate and zero angular acceleration at both ends.
@@ -732,10 +743,12 @@ SimResult simulate(const sc_params_t &truth, const Plan &plan, const Config &cfg
 
     // Slow noise on its sub-grid.
     if (any_slow && k % slow_every == 0 && k > 0) {
+      ++tick;
       for (int a = 0; a < 6; ++a) {
         if (gm_sig[a] > 0)
           for (std::size_t c = 0; c < taus.size(); ++c)
-            slow[a].gm[c] = gm_phi[c] * slow[a].gm[c] + gm_sig[a] * gm_q[c] * rng();
+            if (tick % gm_every[c] == 0)
+              slow[a].gm[c] = gm_phi[c] * slow[a].gm[c] + gm_sig[a] * gm_q[c] * rng();
         if (rw_sig[a] > 0) slow[a].rw += rw_sig[a] * rng();
         slow_val[a] = slow[a].sum();
       }

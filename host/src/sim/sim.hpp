@@ -21,15 +21,16 @@
 //   bias random walk K: per-second increment sigma K (gyro: rate random walk; accelerometer:
 //                    acceleration random walk). Allan: K sqrt(tau / 3).
 // The slow processes (Gauss-Markov, random walk) are advanced exactly (discrete-time exact
-// transition) on a sub-grid of at most 100 Hz and held between updates; below 10 ms the white
-// noise dominates every realistic part by orders of magnitude.
+// transition) on a sub-grid of at most 100 Hz (each Gauss-Markov component at most every 1/100 of
+// its correlation time) and held between updates; at such short times the white noise dominates
+// every realistic part by orders of magnitude.
 //
 // Determinism: the same seed, truth, plan and config give bit-identical output on one platform.
-// PRNG std::mt19937_64 (bit-exact by the standard) with our own Box-Muller normal generator
-// (std::normal_distribution is not specified bit-exactly); the results still depend on libm's
-// log/sin/cos, so two different C libraries may differ in the last bits. The noise stream and the
-// stream that draws a random unit are derived from the seed independently, so a given truth sees
-// the same noise whether it was drawn or loaded.
+// PRNG std::mt19937_64 (bit-exact by the standard) with our own normal generator (Marsaglia's polar
+// method) (std::normal_distribution is not specified bit-exactly); the results still depend on
+// libm's log/sin/cos/exp, so two different C libraries may differ in the last bits. The noise
+// stream and the stream that draws a random unit are derived from the seed independently, so a
+// given truth sees the same noise whether it was drawn or loaded.
 #pragma once
 
 #include <cstddef>
