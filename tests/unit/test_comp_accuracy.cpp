@@ -45,13 +45,14 @@ double clip(double x, double lsb, bool *clipped) {
 double poly3(const double c[4], double dt) { return c[0] + dt * (c[1] + dt * (c[2] + dt * c[3])); }
 double sfac(const double s[2], double dt) { return 1.0 + s[0] * dt + s[1] * dt * dt; }
 
-// The model of sc/params.h with the chain's saturation points of comp.c: the scaled reading
-// w*r (int32 path only: clipped to the chain range), u, and v clip to int32 of the internal
-// format; the gyro output clips to int32 of Q10.22 after the field bias. `clipped` tells
-// whether any of them did. The clip margin is reported in `near_edge` (within 4 internal LSB of
-// a clip point: the flag may legitimately go either way there).
+// The model of sc/params.h with the chain's saturation points of comp.c: on the int32 path
+// the counts clip to [-2^23, 2^23 - 1] and w*r to the chain range; u clips to int32 of the
+// internal format; each output clips to int32 of its output format (the gyro's g-sensitivity
+// uses the clipped acceleration output), and the gyro output clips again after the field bias.
+// `clipped` tells whether any of them did; `near_edge` whether a clipped quantity came within
+// 4 internal LSB of its limit (the flag may legitimately go either way there).
 struct ModelOut {
-  double acc[3], gyr[3];
+  double acc[3], gyr[3], v_abs_max = 0;
   bool clipped = false, near_edge = false;
   unsigned tflags = 0;
 };
@@ -61,9 +62,26 @@ void edge(double x, double lsb, bool *near) {
   if (std::fabs(x - kI32Max * lsb) < m || std::fabs(x - kI32Min * lsb) < m) *near = true;
 }
 
-ModelOut model_saturating(const sc_params_t &p, const double ra[3], const double rg[3], double t,
-                          bool clip_input) {
+double clip_counts(double r, bool *clipped) {
+  if (r > 8388607.0) {
+    *clipped = true;
+    return 8388607.0;
+  }
+  if (r < -8388608.0) {
+    *clipped = true;
+    return -8388608.0;
+  }
+  return r;
+}
+
+ModelOut model_saturating(const sc_params_t &p, const double ra_in[3], const double rg_in[3],
+                          double t, bool int32_path) {
   ModelOut o;
+  double ra[3], rg[3];
+  for (int i = 0; i < 3; ++i) {
+    ra[i] = int32_path ? clip_counts(ra_in[i], &o.clipped) : ra_in[i];
+    rg[i] = int32_path ? clip_counts(rg_in[i], &o.clipped) : rg_in[i];
+  }
   if (!(t >= p.t_min_degc)) {
     t = p.t_min_degc;
     o.tflags = SC_FLAG_TEMP_CLAMPED;
@@ -72,38 +90,38 @@ ModelOut model_saturating(const sc_params_t &p, const double ra[3], const double
     o.tflags = SC_FLAG_TEMP_CLAMPED;
   }
   const double dt = t - p.t_ref_degc;
-  double u[3], v[3];
+  double u[3];
   for (int i = 0; i < 3; ++i) {
     double wr = p.acc.lsb_weight * ra[i];
-    if (clip_input) wr = clip(wr, kAccIntLsb, &o.clipped);
+    if (int32_path) wr = clip(wr, kAccIntLsb, &o.clipped);
     const double x = wr - poly3(p.acc.bias[i], dt);
     edge(x, kAccIntLsb, &o.near_edge);
     u[i] = clip(x, kAccIntLsb, &o.clipped);
   }
   for (int i = 0; i < 3; ++i) {
-    const double x = p.acc.m[i][0] * u[0] + p.acc.m[i][1] * u[1] + p.acc.m[i][2] * u[2];
-    edge(x, kAccIntLsb, &o.near_edge);
-    v[i] = clip(x, kAccIntLsb, &o.clipped);
+    const double v = p.acc.m[i][0] * u[0] + p.acc.m[i][1] * u[1] + p.acc.m[i][2] * u[2];
+    o.v_abs_max = std::max(o.v_abs_max, std::fabs(v) / kAccIntLsb);
+    const double y = sfac(p.acc.scale_tc[i], dt) * v;
+    edge(y, kAccOutLsb, &o.near_edge);
+    o.acc[i] = clip(y, kAccOutLsb, &o.clipped);
   }
-  for (int i = 0; i < 3; ++i) o.acc[i] = sfac(p.acc.scale_tc[i], dt) * v[i];
   for (int i = 0; i < 3; ++i) {
     const double *g = p.g_sens_rad_s_per_mps2[i];
     double wr = p.gyr.lsb_weight * rg[i];
-    if (clip_input) wr = clip(wr, kGyrIntLsb, &o.clipped);
+    if (int32_path) wr = clip(wr, kGyrIntLsb, &o.clipped);
     const double x =
         wr - poly3(p.gyr.bias[i], dt) - (g[0] * o.acc[0] + g[1] * o.acc[1] + g[2] * o.acc[2]);
     edge(x, kGyrIntLsb, &o.near_edge);
     u[i] = clip(x, kGyrIntLsb, &o.clipped);
   }
   for (int i = 0; i < 3; ++i) {
-    const double x = p.gyr.m[i][0] * u[0] + p.gyr.m[i][1] * u[1] + p.gyr.m[i][2] * u[2];
-    edge(x, kGyrIntLsb, &o.near_edge);
-    v[i] = clip(x, kGyrIntLsb, &o.clipped);
-  }
-  for (int i = 0; i < 3; ++i) {
-    const double x = sfac(p.gyr.scale_tc[i], dt) * v[i] - p.field_bias_rad_s[i];
-    edge(x, kGyrOutLsb, &o.near_edge);
-    o.gyr[i] = clip(x, kGyrOutLsb, &o.clipped);
+    const double v = p.gyr.m[i][0] * u[0] + p.gyr.m[i][1] * u[1] + p.gyr.m[i][2] * u[2];
+    o.v_abs_max = std::max(o.v_abs_max, std::fabs(v) / kGyrIntLsb);
+    const double y = sfac(p.gyr.scale_tc[i], dt) * v;
+    edge(y, kGyrOutLsb, &o.near_edge);
+    const double w = clip(y, kGyrOutLsb, &o.clipped) - p.field_bias_rad_s[i];
+    edge(w, kGyrOutLsb, &o.near_edge);
+    o.gyr[i] = clip(w, kGyrOutLsb, &o.clipped);
   }
   return o;
 }
@@ -128,9 +146,9 @@ struct Rng {
 
 // Envelope of a drawn set. kPhysical: every parameter within (generously beyond) what a MEMS
 // part has; the <= 1 LSB claim of comp.c is asserted there. kWide: M up to twice nominal with
-// misalignments to 0.3, scale terms to +-0.25 (s1 to +-1950 ppm/degC), biases and G across their
+// misalignments to 0.3, scale terms to +-0.24 (s1 to +-1900 ppm/degC), biases and G across their
 // whole admissible range; also <= 1 LSB. kFormat: M and the scale terms across the whole
-// admissible range (sum |M_ij| < 8, |s1'| + |s2'| < 1): the error grows with the gain
+// admissible range (sum |M_ij| < 4, |s1'| + |s2'| < 1/2): the error grows with the gain
 // sum_j |M_ij| * |sf|, and is asserted against the bound derived in comp.c, not 1 LSB.
 enum class Env { kPhysical, kWide, kFormat };
 
@@ -166,14 +184,16 @@ void random_triad(Rng &r, Env env, int f, bool int32_path, int count_bits, sc_ca
       }
       t->m[i][j] = q(m, SC_Q3_29_FRAC);
     }
-    if (env == Env::kFormat) {  // keep sum_j |M_ij| < 8 (C2)
+    if (env == Env::kFormat) {  // keep sum_j |M_ij| < 4 (C2): shrink the off-diagonal terms
       double s = 0;
       for (int j = 0; j < 3; ++j) s += std::fabs(t->m[i][j] / 536870912.0);
-      if (s >= 7.99)
+      const double d = std::fabs(t->m[i][i] / 536870912.0);
+      if (s >= 3.99)
         for (int j = 0; j < 3; ++j)
-          if (j != i) t->m[i][j] = static_cast<std::int32_t>(t->m[i][j] * (3.9 / s));
+          if (j != i)
+            t->m[i][j] = static_cast<std::int32_t>(t->m[i][j] * ((3.99 - d) / (s - d)) * 0.999);
     }
-    const double smax = env == Env::kPhysical ? 0.05 : env == Env::kWide ? 0.25 : 0.4999;
+    const double smax = env == Env::kPhysical ? 0.05 : env == Env::kWide ? 0.24 : 0.2499;
     for (int k = 0; k < 2; ++k) t->scale_tc[i][k] = q(r.uni(-smax, smax), SC_Q1_31_FRAC);
   }
 }
@@ -187,22 +207,34 @@ sc_cal_t random_cal(Rng &r, Env env, bool int32_path, int count_bits) {
   c.t_max_degc = q(r.uni(85.0, 90.0), 16);
   random_triad(r, env, SC_Q10_22_FRAC, int32_path, count_bits, &c.acc);
   random_triad(r, env, SC_Q8_24_FRAC, int32_path, count_bits, &c.gyr);
-  for (int i = 0; i < 3; ++i)
-    for (int j = 0; j < 3; ++j)  // G across its whole format range: +-8.8 (deg/s)/g
+  for (int i = 0; i < 3; ++i) {
+    // G across its whole format range (+-8.8 (deg/s)/g per entry), the row within (C4):
+    // sum_j |G_ij| < 2^32 raw.
+    double s = 0;
+    for (int j = 0; j < 3; ++j) {
       c.g_sens_rad_s_per_mps2[i][j] = static_cast<std::int32_t>(r.ival(INT32_MIN, INT32_MAX));
+      s += std::fabs(static_cast<double>(c.g_sens_rad_s_per_mps2[i][j]));
+    }
+    if (s >= 4294967295.0)
+      for (int j = 0; j < 3; ++j)
+        c.g_sens_rad_s_per_mps2[i][j] =
+            static_cast<std::int32_t>(c.g_sens_rad_s_per_mps2[i][j] * (4.29e9 / s));
+  }
   return c;
 }
 
-// Error bound of comp.c's scaling paragraphs, in output LSB, for one row of one triad.
-double bound_out_lsb(const sc_cal_triad_t &t, int i, double sf, double extra_u_int) {
+// Error bound of comp.c's scaling paragraphs, in output LSB, for one row of one triad: u is
+// rounded once (1/2 internal LSB) plus the tau^k rounding times c_k; M and the scale factor carry
+// that error unrounded; d = sf - 1 is rounded to 2^-33 relative to v; the output rounding adds
+// 1/2 output LSB. extra_u_int adds the error of the gyro's G * a term.
+double bound_out_lsb(const sc_cal_triad_t &t, int i, double sf, double v_int, double extra_u_int) {
   double msum = 0;
   for (int j = 0; j < 3; ++j) msum += std::fabs(t.m[i][j] / 536870912.0);
   double eb = 0;
   for (int k = 0; k < 3; ++k)
     eb = std::max(eb, std::ldexp(std::fabs(t.bias[k][2]) + 2.0 * std::fabs(t.bias[k][3]), -32));
   const double eu = 0.5 + eb + extra_u_int;
-  const double ev = msum * eu + 0.5;
-  const double ey = std::fabs(sf) * ev + 0.5;
+  const double ey = std::fabs(sf) * msum * eu + std::ldexp(v_int, -33) + 1e-6;
   return ey / 4.0 + 0.5;
 }
 
@@ -290,11 +322,12 @@ void run_into(std::uint64_t seed, Env env, bool int32_path, int sets, int per_se
         (m.clipped ? res.acc_sat : res.acc).add(ea);
         (m.clipped ? res.gyr_sat : res.gyr).add(eg);
         if (env == Env::kFormat) {
-          const double ba = bound_out_lsb(cal.acc, i, sfac(p.acc.scale_tc[i], dtc), 0.0);
+          const double ba =
+              bound_out_lsb(cal.acc, i, sfac(p.acc.scale_tc[i], dtc), m.v_abs_max, 0.0);
           double gsum = 0;
           for (int j = 0; j < 3; ++j) gsum += std::fabs(p.g_sens_rad_s_per_mps2[i][j]);
           // The gyro's u also carries G times the error of the acceleration outputs.
-          const double bg = bound_out_lsb(cal.gyr, i, sfac(p.gyr.scale_tc[i], dtc),
+          const double bg = bound_out_lsb(cal.gyr, i, sfac(p.gyr.scale_tc[i], dtc), m.v_abs_max,
                                           gsum * ba * kAccOutLsb / kGyrIntLsb);
           if (std::fabs(ea) > ba + 1e-6 || std::fabs(eg) > bg + 1e-6) ++res.bound_violations;
         } else {
@@ -343,7 +376,7 @@ TEST(CompAccuracy, Int32PathWithin1Lsb) {
 }
 
 // The admissible extremes of M and the scale terms: every output stays inside the error bound of
-// comp.c's scaling paragraphs (which exceeds 1 LSB once sum_j |M_ij| * |sf| passes ~1.5).
+// comp.c's scaling paragraphs (which exceeds 1 LSB once sum_j |M_ij| * |sf| passes ~3).
 TEST(CompAccuracy, FormatExtremesWithinDerivedBound) {
   const RunResult a = run(0x5C0305u, Env::kFormat, false, 200, 500);
   print("int16 format-extreme", a);

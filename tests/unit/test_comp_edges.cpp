@@ -77,22 +77,38 @@ TEST(CompEdges, TemperatureClampAtBothLimits) {
 }
 
 TEST(CompEdges, InputSaturatesWithCorrectSignInt32) {
-  // w = 256 LSB/count: the chain range 2^31 internal LSB is 2^23 counts.
+  // w = 256 LSB/count: the int32 count range [-2^23, 2^23 - 1] is exactly the chain's range.
   sc_comp_t c;
   const sc_cal_t cal = identity_cal(256 << 15);
   ASSERT_EQ(sc_comp_init(&c, &cal, nullptr), SC_OK);
-  sc_comp_sample_t o = apply32(c, (1 << 23) - 1, -(1 << 23), 0);  // just inside
+  sc_comp_sample_t o = apply32(c, (1 << 23) - 1, -(1 << 23), 0);  // the limits: exact
   EXPECT_EQ(o.flags, 0u);
   EXPECT_EQ(o.acc_mps2[0], ((1 << 23) - 1) * 64);
   EXPECT_EQ(o.gyr_rad_s[0], -(1 << 29));
-  o = apply32(c, 1 << 23, INT32_MIN, 0);  // just outside / far outside
+  o = apply32(c, 1 << 23, INT32_MIN, 0);  // beyond: counts clamp, flagged, sign kept
   EXPECT_EQ(o.flags, SC_FLAG_SATURATED);
-  EXPECT_EQ(o.acc_mps2[0], 1 << 29);  // INT32_MAX internal LSB / 4, rounded: 2^29
+  EXPECT_EQ(o.acc_mps2[0], ((1 << 23) - 1) * 64);
   EXPECT_EQ(o.gyr_rad_s[0], -(1 << 29));
   o = apply32(c, INT32_MAX, INT32_MAX, 0);
-  EXPECT_EQ(o.acc_mps2[2], 1 << 29);
-  EXPECT_EQ(o.gyr_rad_s[2], 1 << 29);
+  EXPECT_EQ(o.acc_mps2[2], ((1 << 23) - 1) * 64);
+  EXPECT_EQ(o.gyr_rad_s[2], ((1 << 23) - 1) * 64);
   EXPECT_EQ(c.saturation_count, 2u);
+}
+
+TEST(CompEdges, Int32LargeWeightClampsTheProduct) {
+  // w = 65536 LSB/count (raw INT32_MAX) on the int32 path: w*r leaves the chain for |r| > 2^15.
+  sc_comp_t c;
+  const sc_cal_t cal = identity_cal(INT32_MAX);
+  ASSERT_EQ(sc_comp_init(&c, &cal, nullptr), SC_OK);
+  // 30000 * (2^31 - 1) / 2^15 = 1966079999.08 -> u = 1966079999 -> /4 rounded = 491520000.
+  sc_comp_sample_t o = apply32(c, 30000, -30000, 0);
+  EXPECT_EQ(o.flags, 0u);
+  EXPECT_EQ(o.acc_mps2[0], 491520000);
+  EXPECT_EQ(o.gyr_rad_s[0], -491520000);
+  o = apply32(c, 40000, -(1 << 20), 0);  // w*r clamps to +-2^31 internal LSB: u saturates
+  EXPECT_EQ(o.flags, SC_FLAG_SATURATED);
+  EXPECT_EQ(o.acc_mps2[0], 1 << 29);
+  EXPECT_EQ(o.gyr_rad_s[0], -(1 << 29));
 }
 
 TEST(CompEdges, Int16FullScaleAtMaxWeightStaysExact) {
@@ -110,19 +126,43 @@ TEST(CompEdges, Int16FullScaleAtMaxWeightStaysExact) {
   EXPECT_EQ(o.acc_mps2[1], (1 << 29) - (1 << 14));
 }
 
-TEST(CompEdges, MatrixAndBiasSaturate) {
-  sc_cal_t cal = identity_cal(1 << 15);
-  cal.acc.m[0][1] = static_cast<std::int32_t>(3.5 * (1 << 29));  // v_x = u_x + 3.5 u_y
-  cal.acc.bias[1][0] = -(1 << 30);                               // u_y = r + 2^30
+TEST(CompEdges, BiasSaturatesU) {
+  // u_y = w r - c0 with c0 = -2^30 and w r = 2^31 - 2^16: beyond the chain, u_y = INT32_MAX.
+  sc_cal_t cal = identity_cal(INT32_MAX);
+  cal.acc.bias[1][0] = -(1 << 30);
   sc_comp_t c;
   ASSERT_EQ(sc_comp_init(&c, &cal, nullptr), SC_OK);
-  sc_comp_sample_t o = apply32(c, 0, 0, 25 * 65536);
-  EXPECT_EQ(o.flags, SC_FLAG_SATURATED);  // v_x = 3.5 * 2^30 > 2^31
-  EXPECT_EQ(o.acc_mps2[0], 1 << 29);
-  EXPECT_EQ(o.acc_mps2[1], 1 << 28);
-  o = apply32(c, -(1 << 30) - 4, 0, 25 * 65536);  // u_y = -4 -> v_x = -(2^30 + 4) - 14
+  const sc_raw16_sample_t in = {{0, 32767, 0}, {0, 0, 0}, 25 * 65536};
+  sc_comp_sample_t o;
+  sc_comp_apply16(&c, &in, &o);
+  EXPECT_EQ(o.flags, SC_FLAG_SATURATED);
+  EXPECT_EQ(o.acc_mps2[1], 1 << 29);  // rshr(INT32_MAX, 2)
+  EXPECT_EQ(o.acc_mps2[0], 0);
+}
+
+TEST(CompEdges, OutputSaturatesExactlyAtTheFormatLimits) {
+  // v_x = u_x + 2.9 u_y (sum |M| = 3.9 < 4), sf_x = 1 + s1' tau = 1.1171875 at T_max (tau =
+  // 60/128): with full-scale u the output needs 1.09 * 2^31 LSB and saturates exactly at
+  // INT32_MAX/MIN.
+  sc_cal_t cal = identity_cal(INT32_MAX);
+  cal.acc.m[0][1] = static_cast<std::int32_t>(2.9 * (1 << 29));
+  cal.acc.scale_tc[0][0] = 1 << 29;  // s1' = 0.25
+  sc_comp_t c;
+  ASSERT_EQ(sc_comp_init(&c, &cal, nullptr), SC_OK);
+  sc_raw16_sample_t in = {{32767, 32767, 0}, {0, 0, 0}, 85 * 65536};
+  sc_comp_sample_t o;
+  sc_comp_apply16(&c, &in, &o);
+  EXPECT_EQ(o.flags, SC_FLAG_SATURATED);
+  EXPECT_EQ(o.acc_mps2[0], INT32_MAX);
+  EXPECT_EQ(o.acc_mps2[1], (1 << 29) - (1 << 14));
+  in.acc_lsb[0] = in.acc_lsb[1] = -32768;
+  sc_comp_apply16(&c, &in, &o);
+  EXPECT_EQ(o.flags, SC_FLAG_SATURATED);
+  EXPECT_EQ(o.acc_mps2[0], INT32_MIN);
+  in.acc_lsb[1] = 0;  // v_x = u_x only: 1.117 * 2^29 output LSB, in range
+  sc_comp_apply16(&c, &in, &o);
   EXPECT_EQ(o.flags, 0u);
-  EXPECT_EQ(o.acc_mps2[0], -((1 << 28) + 4));  // -(2^30 + 18) / 4 = -(2^28 + 4.5) -> -2^28 - 4
+  EXPECT_EQ(o.acc_mps2[0], -599785472);  // -(2^31 - 1) * 1.1171875 / 4 = -599785471.7
 }
 
 TEST(CompEdges, FieldBiasSaturatesAndCountersStopAtMax) {
@@ -164,18 +204,26 @@ TEST(CompEdges, InitRefusesInadmissibleAndInvalidSetsAndKeepsState) {
   sc_comp_t scratch;
   EXPECT_EQ(sc_comp_init(&scratch, &bad, nullptr), SC_OK);
 
-  bad = good;                   // (C2) row sum of |M| reaching 8
-  bad.acc.m[1][0] = INT32_MIN;  // -4
-  bad.acc.m[1][1] = INT32_MAX;  // 4 - 2^-29
-  bad.acc.m[1][2] = 1;
+  bad = good;                    // (C2) row sum of |M| reaching 4
+  bad.acc.m[1][0] = -(1 << 30);  // -2
+  bad.acc.m[1][1] = 1 << 30;     // 2
   EXPECT_EQ(sc_comp_init(&c, &bad, nullptr), SC_ERR_RANGE);
-  bad.acc.m[1][2] = 0;
+  bad.acc.m[1][1] = (1 << 30) - 1;
   EXPECT_EQ(sc_comp_init(&scratch, &bad, nullptr), SC_OK);
 
-  bad = good;  // (C3) |s1'| + |s2'| reaching 1
-  bad.acc.scale_tc[0][0] = 1 << 30;
-  bad.acc.scale_tc[0][1] = -(1 << 30);
+  bad = good;  // (C3) |s1'| + |s2'| reaching 1/2
+  bad.acc.scale_tc[0][0] = 1 << 29;
+  bad.acc.scale_tc[0][1] = -(1 << 29);
   EXPECT_EQ(sc_comp_init(&c, &bad, nullptr), SC_ERR_RANGE);
+  bad.acc.scale_tc[0][1] = -(1 << 29) + 1;
+  EXPECT_EQ(sc_comp_init(&scratch, &bad, nullptr), SC_OK);
+
+  bad = good;  // (C4) row sum of |G| reaching 2^32 raw; each entry alone may be full scale
+  bad.g_sens_rad_s_per_mps2[2][0] = INT32_MIN;
+  bad.g_sens_rad_s_per_mps2[2][2] = INT32_MIN;
+  EXPECT_EQ(sc_comp_init(&c, &bad, nullptr), SC_ERR_RANGE);
+  bad.g_sens_rad_s_per_mps2[2][2] = INT32_MAX;
+  EXPECT_EQ(sc_comp_init(&scratch, &bad, nullptr), SC_OK);
 
   bad = good;  // sc_cal_validate: diagonal of M below 0.25
   bad.gyr.m[0][0] = (1 << 27) - 1;

@@ -1,29 +1,44 @@
-/* strapcal — per-sample fixed-point compensation (sc/comp.h), the model of sc/params.h in its
- * order of operations, with every intermediate in a stated format.
+/* strapcal — per-sample fixed-point compensation (sc/comp.h): the model of sc/params.h in its
+ * order of operations, every intermediate in a stated format. Measured figures and the error
+ * budget: docs/compensation.md.
  *
- * Notation: f is the chain's internal fraction (22 for m/s^2, 24 for rad/s, sc/fixed.h), so an
- * "internal LSB" is 2^-f of the unit; the outputs have f - 2 fractional bits (the two guard
- * bits of the chain). rshr(x, n) = floor((x + 2^(n-1)) / 2^n): round to nearest, ties toward
- * +inf; this is what SMMULR/SMMLAR and an ADDS/ADC rounding pair compute, so the portable C and
- * the DSP code give the same bits by construction.
+ * Notation. f is the chain's internal fraction (22 for m/s^2, 24 for rad/s, sc/fixed.h): an
+ * "internal LSB" is 2^-f of the unit; the outputs have f - 2 fractional bits (the chain's two
+ * guard bits). rshr(x, n) = floor((x + 2^(n-1)) / 2^n), round to nearest with ties toward
+ * +inf; sat32() clamps to int32 and flags SC_FLAG_SATURATED. Every sum below is an exact int64
+ * sum (SMULL/SMLAL on the M4); the only roundings are the rshr() named in each paragraph.
  *
  * Admissible parameter sets. sc_comp_init refuses (SC_ERR_RANGE) a set for which one of the
- * 64-bit sums below could overflow; inside these limits no sum can wrap, so the only
- * saturation points are the ones named in the routines, and each of them sets
- * SC_FLAG_SATURATED:
- *   (C1) per axis  sum_k |c_k'| <= 2^30 internal LSB   ->  |b(tau)| * 2^31 <= 2^61
- *   (C2) per row   sum_j |M_ij| < 8 (raw < 2^32)         ->  |M u| * 2^29  < 2^63
- *   (C3) per axis  |s1'| + |s2'| < 1 (raw < 2^31)        ->  the scale factor is in (0, 2)
+ * 64-bit sums could overflow; inside these limits no sum can wrap (each paragraph gives its
+ * bound), so the saturation points named below are the only ones:
+ *   (C1) per axis  sum_k |c_k'| <= 2^30 internal LSB      |bias sum| <= 2^61
+ *   (C2) per row   sum_j |M_ij| < 4  (raw < 2^31)          |M u| * 2^29 < 2^62
+ *   (C3) per axis  |s1'| + |s2'| < 1/2 (raw < 2^30)        |sf - 1| < 1/2
+ *   (C4) per row   sum_j |G_ij| < 2^-5 (raw < 2^32)         |G a| * 2^57 < 2^63
+ *
+ * Two implementations of the same arithmetic: portable C, and on cores with the DSP extension
+ * (__ARM_FEATURE_DSP: Cortex-M4/M7/M33) ACLE intrinsics (QADD, QSUB) with the sticky Q flag as
+ * the saturation detector. They agree bit for bit by construction (each DSP sequence computes
+ * exactly the portable expression next to it); tests/portable/test_comp_golden.c proves it on
+ * x86-64 and on the emulated Cortex-M4.
  */
 #include "sc/comp.h"
 
-/* ---- fixed-point helpers (portable C; arithmetic right shifts of negative values are
- * arithmetic on every compiler this project uses: GCC and Clang document it) ---- */
+#if defined(__ARM_FEATURE_DSP) && defined(__ARM_FEATURE_QBIT) && defined(__ARM_FEATURE_SAT)
+#define SC_COMP_DSP 1
+#include <arm_acle.h>
+#else
+#define SC_COMP_DSP 0
+#endif
 
-static int64_t sc_rshr64(int64_t x, unsigned n) { return (x + ((int64_t)1 << (n - 1u))) >> n; }
+/* ---- primitives (portable definitions; the DSP variants compute the same values) ----
+ * Arithmetic right shifts of negative values: GCC and Clang define them as floor shifts. */
 
-/* Saturate to int32; records a clip in *sat. */
-static int32_t sc_sat32(int64_t x, uint32_t *sat) {
+static inline int64_t sc_rshr64(int64_t x, unsigned n) {
+  return (x + ((int64_t)1 << (n - 1u))) >> n;
+}
+
+static inline int32_t sc_sat32(int64_t x, uint32_t *sat) {
   if (x > INT32_MAX) {
     *sat = 1u;
     return INT32_MAX;
@@ -35,18 +50,46 @@ static int32_t sc_sat32(int64_t x, uint32_t *sat) {
   return (int32_t)x;
 }
 
+/* sat32(rshr(acc, 31)): the chain's one rounding-and-saturation step (u and the outputs).
+ * DSP: ADDS/ADC add 2^30 to the 64-bit value (hi:lo); the result is 2*hi + bit31(lo),
+ * saturated. QADD(hi, QADD(hi, bit)) is exactly sat32(2*hi + bit): the inner QADD can only
+ * saturate when hi = INT32_MAX, where the outer one saturates anyway. Q flag = saturation. */
+static inline int32_t sc_sat_rshr31(int64_t acc, uint32_t *sat) {
+#if SC_COMP_DSP
+  (void)sat;
+  uint32_t lo = (uint32_t)acc;
+  uint32_t hi = (uint32_t)((uint64_t)acc >> 32);
+  __asm__("adds %0, %0, #0x40000000\n\tadc %1, %1, #0" : "+r"(lo), "+r"(hi) : : "cc");
+  const int32_t h = (int32_t)hi;
+  return __qadd(h, __qadd(h, (int32_t)(lo >> 31)));
+#else
+  return sc_sat32(sc_rshr64(acc, 31u), sat);
+#endif
+}
+
+static inline int32_t sc_sat_sub(int32_t a, int32_t b, uint32_t *sat) {
+#if SC_COMP_DSP
+  (void)sat;
+  return __qsub(a, b);
+#else
+  return sc_sat32((int64_t)a - b, sat);
+#endif
+}
+
 static int64_t sc_abs64(int32_t x) { return x < 0 ? -(int64_t)x : (int64_t)x; }
 
 /* ---- temperature ----
- * Clamp T (Q16.16) to [T_min, T_max]; dT = T - T_ref, |dT| < 128 degC = 2^23 raw
- * (sc_cal_validate). tau = dT/128 in Q1.31 is dT * 2^8: exact, no rounding.
- * tau^2 and tau^3 in Q1.31: one 32x32->64 product each, rounded (rshr 31): |error| <= 2^-32
- * for tau^2, <= 2^-32 * (1 + |tau|) for tau^3; both stay inside (-1, 1). */
+ * T (Q16.16) clamps to [T_min, T_max] (SC_FLAG_TEMP_CLAMPED); dT = T - T_ref, |dT| < 2^23 raw
+ * (sc_cal_validate: |T - T_ref| < 128 degC). tau = dT/128 in Q1.31 is dT * 2^8: exact.
+ * tau^2 = rshr(tau * tau, 31), tau^3 = rshr(tau^2 * tau, 31): Q1.31, |error| <= 2^-32 and
+ * <= 2^-32 * (1 + |tau|); both stay inside (-1, 1). The bias terms use the negated powers
+ * (-tau^k fits int32: |tau^k| < 2^31), so the whole u sum is one chain of multiply-adds. */
 typedef struct {
-  int32_t tau[3]; /* tau, tau^2, tau^3, Q1.31 */
+  int32_t ntau[3]; /* -tau, -tau^2, -tau^3, Q1.31 */
+  int32_t tau[2];  /* tau, tau^2, Q1.31 */
 } sc_comp_tau_t;
 
-static uint32_t sc_comp_temperature(const sc_cal_t *cal, sc_q16_16_t t, sc_comp_tau_t *tp) {
+static inline uint32_t sc_comp_temperature(const sc_cal_t *cal, sc_q16_16_t t, sc_comp_tau_t *tp) {
   uint32_t flags = 0u;
   if (t < cal->t_min_degc) {
     t = cal->t_min_degc;
@@ -55,151 +98,134 @@ static uint32_t sc_comp_temperature(const sc_cal_t *cal, sc_q16_16_t t, sc_comp_
     t = cal->t_max_degc;
     flags = SC_FLAG_TEMP_CLAMPED;
   }
-  const int32_t dt = t - cal->t_ref_degc; /* |dt| < 2^23: no overflow */
-  const int32_t tau1 = dt * 256;
+  const int32_t tau1 = (t - cal->t_ref_degc) * 256; /* |dT| < 2^23: no overflow */
   const int32_t tau2 = (int32_t)sc_rshr64((int64_t)tau1 * tau1, 31u);
   const int32_t tau3 = (int32_t)sc_rshr64((int64_t)tau2 * tau1, 31u);
   tp->tau[0] = tau1;
   tp->tau[1] = tau2;
-  tp->tau[2] = tau3;
+  tp->ntau[0] = -tau1;
+  tp->ntau[1] = -tau2;
+  tp->ntau[2] = -tau3;
   return flags;
 }
 
 /* ---- u = w*r - b(tau) [- G a] ----
- * Accumulator: int64 in Q.(f+31) (internal LSB * 2^-31), exact: the scaled reading
- * wr = w*r*2^16 (Q17.15 weight times counts is Q.(f+15); |wr| <= 2^62 because the int16 path
- * has |r| <= 2^15 and the int32 path clamps w*r to +-2^46 first), minus c0*2^31 and the three
- * products c_k * tau^k (|c_k * tau^k| < |c_k| * 2^31; their sum <= 2^61 by (C1)), minus the
- * gyro's g-sensitivity term (below). No guard bits are needed: nothing is rounded before the
- * single rounding to Q.f (rshr 31, |error| <= 1/2 internal LSB), where the value saturates to
- * int32 (the chain's range, +-512 m/s^2 / +-128 rad/s): the only saturation point of u.
- * The bias polynomial is evaluated in power form on the shared tau^k (same polynomial as the
- * reference's Horner form; the power form needs no intermediate rounding, Horner in 32 bits
- * would round three times). Its only error is c_k times the rounding of tau^k: <= 2^-32 *
- * (|c2'| + 2|c3'|), below 1/4 internal LSB for |c2'|, |c3'| < 2^29 (128 m/s^2, 32 rad/s). */
-static int64_t sc_comp_bias_acc(const int32_t c[SC_BIAS_TERMS], const sc_comp_tau_t *tp) {
-  return (int64_t)c[0] * ((int64_t)1 << 31) + (int64_t)c[1] * tp->tau[0] +
-         (int64_t)c[2] * tp->tau[1] + (int64_t)c[3] * tp->tau[2];
+ * Accumulator: int64, Q.(f+31). Terms: the scaled reading wr = w*r*2^16 (Q17.15 weight times
+ * counts is Q.(f+15); |wr| < 2^62: int16 counts are <= 2^15, the int32 path bounds w*r by
+ * 2^46), c0 * (-2^31), and c_k * (-tau^k) for k = 1..3 (the bias sum is <= 2^61 by (C1)); for
+ * the gyro also -G a / 4 (< 2^61, below). Total < 2^63: no guard bits are needed because
+ * nothing is rounded before the single rshr 31 to Q.f (|error| <= 1/2 internal LSB) and the
+ * saturation to int32 there: the chain's range, +-512 m/s^2 or +-128 rad/s.
+ * The polynomial is evaluated in power form on the shared tau^k (the reference's Horner form
+ * is the same polynomial; in 32 bits Horner would round three times, the power form rounds
+ * only tau^k): its error is |c2'| 2^-32 + |c3'| 2^-31 at most, below 1/4 internal LSB for
+ * |c2'|, |c3'| < 2^29 (128 m/s^2, 32 rad/s at 128 degC from T_ref). */
+static inline int64_t sc_comp_bias_acc(int64_t acc, const int32_t c[SC_BIAS_TERMS],
+                                       const sc_comp_tau_t *tp) {
+  acc += (int64_t)c[0] * INT32_MIN;
+  acc += (int64_t)c[1] * tp->ntau[0];
+  acc += (int64_t)c[2] * tp->ntau[1];
+  acc += (int64_t)c[3] * tp->ntau[2];
+  return acc;
 }
 
-/* ---- v = M u ----
- * Three 32x32->64 products (Q3.29 * Q.f = Q.(f+29)) summed exactly in int64: |sum| < 2^63 by
- * (C2). One rounding to Q.f (rshr 29, <= 1/2 internal LSB) and saturation to int32 (the
- * chain's range): the only saturation point of v. */
-static int32_t sc_comp_matrix_row(const int32_t m[SC_AXES], const int32_t u[SC_AXES],
-                                  uint32_t *sat) {
-  const int64_t acc = (int64_t)m[0] * u[0] + (int64_t)m[1] * u[1] + (int64_t)m[2] * u[2];
-  return sc_sat32(sc_rshr64(acc, 29u), sat);
+/* ---- v = M u, y = (1 + s1 dT + s2 dT^2) .* v, to the output format ----
+ * v: three 32x32->64 products, Q3.29 * Q.f = Q.(f+29), summed exactly: |v| < 2^62 by (C2).
+ * Not rounded: the scale factor is applied to the 64-bit v.
+ * d = sf - 1 = rshr(s1' tau + s2' tau^2, 30) in Q0.32 (the products are Q.62, their sum
+ * |.| < 2^61 by (C3), so |d| < 2^31 raw): |error| <= 2^-33 relative to v.
+ * y = v + d*v/2^32, with v = vh*2^32 + vl (vh signed high word, vl unsigned low word):
+ * d*vh exactly, plus floor(d * floor(vl/2) / 2^31), whose two floors lose < 2 units of
+ * Q.(f+29) (< 2^-28 internal LSB). |y| < 2^62 + 2^61 + 2^31 < 2^63.
+ * Output: sat32(rshr(y, 31)), Q.(f+29) -> Q.(f-2): one rounding (<= 1/2 output LSB), and the
+ * output format's saturation (+-2048 m/s^2, +-512 rad/s): the only saturation point of y. */
+static inline int32_t sc_comp_scale_out(int64_t v, const int32_t s[SC_SCALE_TERMS],
+                                        const sc_comp_tau_t *tp, uint32_t *sat) {
+  const int64_t dsum = (int64_t)s[0] * tp->tau[0] + (int64_t)s[1] * tp->tau[1];
+  const int32_t d = (int32_t)sc_rshr64(dsum, 30u);
+  const int32_t vh = (int32_t)(v >> 32);
+  const int32_t vl2 = (int32_t)((uint32_t)v >> 1);
+  const int64_t lo = (int64_t)d * vl2;
+  const int64_t y = v + (int64_t)d * vh + (lo >> 31);
+  return sc_sat_rshr31(y, sat);
 }
 
-/* ---- y = (1 + s1 dT + s2 dT^2) * v, to the output format ----
- * d = s1'*tau + s2'*tau^2 summed exactly in int64 (Q.62, |d| < 2^62 by (C3)), rounded once to
- * Q1.31 (rshr 31, |error| <= 2^-32). y*2^31 = v*2^31 + d*v exactly in int64 (Q.(f+31),
- * |.| < 2^63 since |1 + d| < 2); the output is that rounded once to Q.(f-2) (rshr 33,
- * <= 1/2 output LSB). |y| < 2^32 internal LSB = 2^30 output LSB: the output format cannot
- * saturate here (v's saturation bounds it). */
-static int32_t sc_comp_scale_factor(const int32_t s[SC_SCALE_TERMS], const sc_comp_tau_t *tp) {
-  const int64_t d = (int64_t)s[0] * tp->tau[0] + (int64_t)s[1] * tp->tau[1];
-  return (int32_t)sc_rshr64(d, 31u);
-}
-
-static int32_t sc_comp_scale(int32_t v, int32_t sfm1) {
-  const int64_t acc = (int64_t)v * ((int64_t)1 << 31) + (int64_t)sfm1 * v;
-  return (int32_t)sc_rshr64(acc, 33u);
-}
-
-/* One triad from its scaled readings wr[i] = w*r*2^16 (Q.(f+31)) and, for the gyro, the
- * g-sensitivity term ga[i] = sum_j G_ij a_j, Q.(37+20) = Q.(f+33) rad/s; it is brought to the
- * accumulator's Q.(f+31) by an exact-enough floor shift of 2 (error < 2^-31 internal LSB).
- * |ga| < 3 * 2^31 * 2^30 (|a| < 2^30 output LSB, above), so |ga / 4| < 2^61 and with (C1)
- * the gyro accumulator stays below 2^62 + 2^61 + 2^61 = 2^63. */
-static void sc_comp_triad(const sc_cal_triad_t *t, const sc_comp_tau_t *tp,
-                          const int64_t wr[SC_AXES], const int64_t *ga, int32_t out[SC_AXES],
-                          uint32_t *sat) {
-  int32_t u[SC_AXES], v[SC_AXES];
-  for (int i = 0; i < SC_AXES; ++i) {
-    int64_t acc = wr[i] - sc_comp_bias_acc(t->bias[i], tp);
-    if (ga != 0) acc -= ga[i] >> 2;
-    u[i] = sc_sat32(sc_rshr64(acc, 31u), sat);
-  }
-  for (int i = 0; i < SC_AXES; ++i) v[i] = sc_comp_matrix_row(t->m[i], u, sat);
+/* One triad from its partial u accumulators acc[i] (Q.(f+31): scaled reading, and for the
+ * gyro the g-sensitivity term, already in). */
+static inline void sc_comp_triad(const sc_cal_triad_t *t, const sc_comp_tau_t *tp,
+                                 const int64_t acc[SC_AXES], int32_t out[SC_AXES], uint32_t *sat) {
+  int32_t u[SC_AXES];
   for (int i = 0; i < SC_AXES; ++i)
-    out[i] = sc_comp_scale(v[i], sc_comp_scale_factor(t->scale_tc[i], tp));
+    u[i] = sc_sat_rshr31(sc_comp_bias_acc(acc[i], t->bias[i], tp), sat);
+  for (int i = 0; i < SC_AXES; ++i) {
+    const int32_t *m = t->m[i];
+    const int64_t v = (int64_t)m[0] * u[0] + (int64_t)m[1] * u[1] + (int64_t)m[2] * u[2];
+    out[i] = sc_comp_scale_out(v, t->scale_tc[i], tp, sat);
+  }
 }
 
-/* The whole sample from scaled readings (Q.(f+31), |.| <= 2^62). Field bias last: a saturating
- * int32 subtraction in the output format (the only saturation point of the gyro output). */
-static void sc_comp_core(sc_comp_t *c, const int64_t wr_acc[SC_AXES], const int64_t wr_gyr[SC_AXES],
-                         sc_q16_16_t temp, uint32_t flags, sc_comp_sample_t *out) {
+/* ---- the sample ----
+ * wa/wg: the scaled readings w*r*2^16 (Q.(f+31)). The gyro's g-sensitivity uses the
+ * compensated acceleration output a (Q12.20, as the model: after its scale terms): with
+ * na = sat32(-a) (only -INT32_MIN needs the saturation, a value already flagged),
+ * G * na is Q.(37+20) = Q.(f+33) rad/s, |.| < 2^63 by (C4); floor(/4) brings it to Q.(f+31)
+ * (error < 2^-31 internal LSB). Field bias last: a saturating int32 subtraction in the output
+ * format. */
+static inline void sc_comp_run(sc_comp_t *c, const int64_t wa[SC_AXES], const int64_t wg[SC_AXES],
+                               sc_q16_16_t temp, uint32_t sat, sc_comp_sample_t *out) {
   sc_comp_tau_t tp;
-  uint32_t sat = 0u;
-  flags |= sc_comp_temperature(&c->cal, temp, &tp);
-  sc_comp_triad(&c->cal.acc, &tp, wr_acc, 0, out->acc_mps2, &sat);
-  int64_t ga[SC_AXES];
+  uint32_t flags = sc_comp_temperature(&c->cal, temp, &tp);
+  sc_comp_triad(&c->cal.acc, &tp, wa, out->acc_mps2, &sat);
+  int32_t na[SC_AXES];
+  for (int j = 0; j < SC_AXES; ++j) na[j] = sc_sat_sub(0, out->acc_mps2[j], &sat);
+  int64_t acc[SC_AXES];
   for (int i = 0; i < SC_AXES; ++i) {
     const int32_t *g = c->cal.g_sens_rad_s_per_mps2[i];
-    ga[i] = (int64_t)g[0] * out->acc_mps2[0] + (int64_t)g[1] * out->acc_mps2[1] +
-            (int64_t)g[2] * out->acc_mps2[2];
+    const int64_t ga = (int64_t)g[0] * na[0] + (int64_t)g[1] * na[1] + (int64_t)g[2] * na[2];
+    acc[i] = wg[i] + (ga >> 2);
   }
   int32_t w[SC_AXES];
-  sc_comp_triad(&c->cal.gyr, &tp, wr_gyr, ga, w, &sat);
+  sc_comp_triad(&c->cal.gyr, &tp, acc, w, &sat);
   for (int i = 0; i < SC_AXES; ++i)
-    out->gyr_rad_s[i] = sc_sat32((int64_t)w[i] - c->field_bias_rad_s[i], &sat);
+    out->gyr_rad_s[i] = sc_sat_sub(w[i], c->field_bias_rad_s[i], &sat);
+#if SC_COMP_DSP
+  if (__saturation_occurred()) sat = 1u;
+#endif
   if (sat != 0u) flags |= SC_FLAG_SATURATED;
   out->flags = flags;
   if (c->sample_count != UINT32_MAX) ++c->sample_count;
-  if ((flags & SC_FLAG_SATURATED) != 0u && c->saturation_count != UINT32_MAX) ++c->saturation_count;
+  if (sat != 0u && c->saturation_count != UINT32_MAX) ++c->saturation_count;
   if ((flags & SC_FLAG_TEMP_CLAMPED) != 0u && c->temp_clamp_count != UINT32_MAX)
     ++c->temp_clamp_count;
 }
 
-/* ---- set-up (not on the per-sample path) ---- */
-
-static int sc_comp_triad_admissible(const sc_cal_triad_t *t) {
-  for (int i = 0; i < SC_AXES; ++i) {
-    int64_t cs = 0, ms = 0;
-    for (int k = 0; k < SC_BIAS_TERMS; ++k) cs += sc_abs64(t->bias[i][k]);
-    for (int j = 0; j < SC_AXES; ++j) ms += sc_abs64(t->m[i][j]);
-    const int64_t ss = sc_abs64(t->scale_tc[i][0]) + sc_abs64(t->scale_tc[i][1]);
-    if (cs > ((int64_t)1 << 30) || ms >= ((int64_t)1 << 32) || ss >= ((int64_t)1 << 31)) return 0;
-  }
-  return 1;
-}
-
-sc_status_t sc_comp_init(sc_comp_t *c, const sc_cal_t *cal, const sc_q10_22_t *field_bias) {
-  if (c == 0 || cal == 0) return SC_ERR_ARG;
-  const sc_status_t st = sc_cal_validate(cal);
-  if (st != SC_OK) return st;
-  if (!sc_comp_triad_admissible(&cal->acc) || !sc_comp_triad_admissible(&cal->gyr))
-    return SC_ERR_RANGE;
-  c->cal = *cal;
-  for (int i = 0; i < SC_AXES; ++i) c->field_bias_rad_s[i] = field_bias ? field_bias[i] : 0;
-  c->saturation_count = 0u;
-  c->temp_clamp_count = 0u;
-  c->sample_count = 0u;
-  return SC_OK;
-}
-
-void sc_comp_set_field_bias(sc_comp_t *c, const sc_q10_22_t field_bias[SC_AXES]) {
-  if (c == 0 || field_bias == 0) return;
-  for (int i = 0; i < SC_AXES; ++i) c->field_bias_rad_s[i] = field_bias[i];
-}
-
 /* ---- entry points ----
- * int16 path: |w*r| < 2^31 * 2^15 = 2^46, so wr = w*r*2^16 < 2^62 needs no check.
- * int32 path: w*r is clamped to +-2^46 (an input of more than the chain's range,
- * |w*r| >= 2^31 internal LSB, already saturates u; the clamp only keeps the sum inside int64)
- * and flagged. */
+ * int16: |w*r| < 2^31 * 2^15, so wr = w * (r*2^16) is one SMULL and needs no check.
+ * int32: counts clamp to [-2^23, 2^23 - 1] (the API's range); then w*r clamps to +-2^46
+ * (|w*r| = 2^31 internal LSB, the chain's range: beyond it u saturates anyway, the clamp only
+ * keeps the sum inside int64). Both clamps flag SATURATED. The second one cannot trigger for
+ * weights below 256 LSB/count, the usual case of 20/24-bit parts. */
 void sc_comp_apply16(sc_comp_t *c, const sc_raw16_sample_t *in, sc_comp_sample_t *out) {
+#if SC_COMP_DSP
+  __set_saturation_occurred(0);
+#endif
   int64_t wa[SC_AXES], wg[SC_AXES];
   for (int i = 0; i < SC_AXES; ++i) {
-    wa[i] = (int64_t)c->cal.acc.lsb_weight * in->acc_lsb[i] * 65536;
-    wg[i] = (int64_t)c->cal.gyr.lsb_weight * in->gyr_lsb[i] * 65536;
+    wa[i] = (int64_t)c->cal.acc.lsb_weight * (in->acc_lsb[i] * 65536);
+    wg[i] = (int64_t)c->cal.gyr.lsb_weight * (in->gyr_lsb[i] * 65536);
   }
-  sc_comp_core(c, wa, wg, in->temp_degc, 0u, out);
+  sc_comp_run(c, wa, wg, in->temp_degc, 0u, out);
 }
 
-static int64_t sc_comp_scaled32(int32_t w, int32_t r, uint32_t *sat) {
+static inline int64_t sc_comp_scaled32(int32_t w, int32_t r, uint32_t *sat) {
+  const int32_t rmax = (1 << 23) - 1;
+  if (r > rmax) {
+    r = rmax;
+    *sat = 1u;
+  } else if (r < -rmax - 1) {
+    r = -rmax - 1;
+    *sat = 1u;
+  }
   const int64_t lim = (int64_t)1 << 46;
   int64_t p = (int64_t)w * r;
   if (p > lim) {
@@ -213,11 +239,55 @@ static int64_t sc_comp_scaled32(int32_t w, int32_t r, uint32_t *sat) {
 }
 
 void sc_comp_apply(sc_comp_t *c, const sc_raw_sample_t *in, sc_comp_sample_t *out) {
+#if SC_COMP_DSP
+  __set_saturation_occurred(0);
+#endif
   int64_t wa[SC_AXES], wg[SC_AXES];
   uint32_t sat = 0u;
   for (int i = 0; i < SC_AXES; ++i) {
     wa[i] = sc_comp_scaled32(c->cal.acc.lsb_weight, in->acc_lsb[i], &sat);
     wg[i] = sc_comp_scaled32(c->cal.gyr.lsb_weight, in->gyr_lsb[i], &sat);
   }
-  sc_comp_core(c, wa, wg, in->temp_degc, sat ? SC_FLAG_SATURATED : 0u, out);
+  sc_comp_run(c, wa, wg, in->temp_degc, sat, out);
+}
+
+/* ---- set-up (not on the per-sample path) ---- */
+
+static int sc_comp_triad_admissible(const sc_cal_triad_t *t) {
+  for (int i = 0; i < SC_AXES; ++i) {
+    int64_t cs = 0, ms = 0;
+    for (int k = 0; k < SC_BIAS_TERMS; ++k) cs += sc_abs64(t->bias[i][k]);
+    for (int j = 0; j < SC_AXES; ++j) ms += sc_abs64(t->m[i][j]);
+    const int64_t ss = sc_abs64(t->scale_tc[i][0]) + sc_abs64(t->scale_tc[i][1]);
+    if (cs > ((int64_t)1 << 30) || ms >= ((int64_t)1 << 31) || ss >= ((int64_t)1 << 30)) return 0;
+  }
+  return 1;
+}
+
+static int sc_comp_admissible(const sc_cal_t *cal) {
+  if (!sc_comp_triad_admissible(&cal->acc) || !sc_comp_triad_admissible(&cal->gyr)) return 0;
+  for (int i = 0; i < SC_AXES; ++i) {
+    int64_t gs = 0;
+    for (int j = 0; j < SC_AXES; ++j) gs += sc_abs64(cal->g_sens_rad_s_per_mps2[i][j]);
+    if (gs >= ((int64_t)1 << 32)) return 0;
+  }
+  return 1;
+}
+
+sc_status_t sc_comp_init(sc_comp_t *c, const sc_cal_t *cal, const sc_q10_22_t *field_bias) {
+  if (c == 0 || cal == 0) return SC_ERR_ARG;
+  const sc_status_t st = sc_cal_validate(cal);
+  if (st != SC_OK) return st;
+  if (!sc_comp_admissible(cal)) return SC_ERR_RANGE;
+  c->cal = *cal;
+  for (int i = 0; i < SC_AXES; ++i) c->field_bias_rad_s[i] = field_bias ? field_bias[i] : 0;
+  c->saturation_count = 0u;
+  c->temp_clamp_count = 0u;
+  c->sample_count = 0u;
+  return SC_OK;
+}
+
+void sc_comp_set_field_bias(sc_comp_t *c, const sc_q10_22_t field_bias[SC_AXES]) {
+  if (c == 0 || field_bias == 0) return;
+  for (int i = 0; i < SC_AXES; ++i) c->field_bias_rad_s[i] = field_bias[i];
 }

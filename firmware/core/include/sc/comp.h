@@ -42,11 +42,14 @@ typedef struct {
 /* Prepared compensation state. Counters only grow (until sc_comp_init) and stop at UINT32_MAX.
  * Besides the image's own range checks (sc_cal_validate), sc_comp_init refuses with
  * SC_ERR_RANGE a set whose terms could overflow the chain's 64-bit accumulators (comp.c,
- * "Admissible parameter sets"); all three limits are far beyond any physical part:
+ * "Admissible parameter sets"). Every single field may still span its whole format; only
+ * these sums are limited, all far beyond any physical part:
  *   - per axis, |c0'| + |c1'| + |c2'| + |c3'| <= 2^30 internal LSB (the bias polynomial stays
- *     within half the internal range: 256 m/s^2, 64 rad/s, at every temperature of the span);
- *   - per row of M_a and M_g, |M_i0| + |M_i1| + |M_i2| < 8;
- *   - per axis, |s1'| + |s2'| < 1 (the scale correction stays within +-100 %). */
+ *     within half the internal range, 256 m/s^2 or 64 rad/s, at every temperature);
+ *   - per row of M_a and M_g, |M_i0| + |M_i1| + |M_i2| < 4;
+ *   - per axis, |s1'| + |s2'| < 1/2 (the scale correction stays within +-50 %);
+ *   - per row of G, |G_i0| + |G_i1| + |G_i2| < 2^-5 (rad/s)/(m/s^2) (17.9 (deg/s)/g).
+ * The int32 path clamps counts to [-2^23, 2^23 - 1] (flagged SATURATED). */
 typedef struct {
   sc_cal_t cal; /* the active parameter set */
   sc_q10_22_t field_bias_rad_s[SC_AXES];
