@@ -2,7 +2,12 @@
 // and docs/formats.md.
 #include "io/session_csv.hpp"
 
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
 #include <algorithm>
+#include <cerrno>
 #include <charconv>
 #include <cmath>
 #include <cstdint>
@@ -318,8 +323,7 @@ Session parse_session_csv(const char *data, std::size_t size, const std::string 
 
   // Rows. Reserve by the number of line ends left (cheap memchr scan) to avoid regrowth.
   {
-    std::size_t nl = 0;
-    for (const char *q = l.e; q < data + size; ++q) nl += (*q == '\n');
+    const std::size_t nl = std::size_t(std::count(l.e, data + size, '\n'));
     s.samples.reserve(nl + 1);
   }
   LineMap map;
@@ -394,9 +398,37 @@ Session parse_session_csv(const char *data, std::size_t size, const std::string 
   return s;
 }
 
+namespace {
+
+// The whole file in one buffer with fstat + read (read_file_bytes goes through an iostream
+// iterator, byte by byte: a sixth of the time of a 140 MB session).
+std::string slurp(const std::string &path) {
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) throw Error(path + ": cannot open: " + std::strerror(errno));
+  struct stat st {};
+  std::string buf;
+  if (::fstat(fd, &st) == 0 && st.st_size > 0) buf.reserve(std::size_t(st.st_size));
+  char chunk[1 << 16];
+  while (true) {
+    const ssize_t n = ::read(fd, chunk, sizeof chunk);
+    if (n < 0 && errno == EINTR) continue;
+    if (n < 0) {
+      const int e = errno;
+      ::close(fd);
+      throw Error(path + ": read error: " + std::strerror(e));
+    }
+    if (n == 0) break;
+    buf.append(chunk, std::size_t(n));
+  }
+  ::close(fd);
+  return buf;
+}
+
+}  // namespace
+
 Session read_session_csv(const std::string &path) {
-  const std::vector<std::uint8_t> bytes = read_file_bytes(path);
-  return parse_session_csv(reinterpret_cast<const char *>(bytes.data()), bytes.size(), path);
+  const std::string bytes = slurp(path);
+  return parse_session_csv(bytes.data(), bytes.size(), path);
 }
 
 namespace {
@@ -585,10 +617,9 @@ Session parse_imutk(const char *acc, std::size_t acc_size, const std::string &ac
 }
 
 Session read_imutk(const std::string &acc_path, const std::string &gyr_path) {
-  const std::vector<std::uint8_t> a = read_file_bytes(acc_path);
-  const std::vector<std::uint8_t> g = read_file_bytes(gyr_path);
-  return parse_imutk(reinterpret_cast<const char *>(a.data()), a.size(), acc_path,
-                     reinterpret_cast<const char *>(g.data()), g.size(), gyr_path);
+  const std::string a = slurp(acc_path);
+  const std::string g = slurp(gyr_path);
+  return parse_imutk(a.data(), a.size(), acc_path, g.data(), g.size(), gyr_path);
 }
 
 void write_imutk(const std::string &acc_path, const std::string &gyr_path, const Session &s) {
