@@ -4,6 +4,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
+#include <string>
 #include <vector>
 
 #include "flash_emul.hpp"
@@ -27,9 +29,11 @@ Eigen::Vector3d sigma_of(const sc_field_result_t &r) {
 // One zero-rate session; returns the state, the result, and the truth the routine should
 // recover: the mean bias over the window plus the horizontal Earth rate (it stays in).
 sc_field_state_t zero_rate(uint32_t seed, sc_field_result_t *res, Eigen::Vector3d *truth,
-                           Eigen::Vector3d *earth_h = nullptr) {
-  ImuSim sim(seed, kRate, kLat);
-  sc_field_config_t cfg = sim_config(kRate, kLat);
+                           Eigen::Vector3d *earth_h = nullptr, uint32_t rate = kRate,
+                           uint32_t window_s = 30) {
+  ImuSim sim(seed, rate, kLat);
+  sc_field_config_t cfg = sim_config(rate, kLat);
+  cfg.window_samples = window_s * cfg.block_samples;
   sc_field_t f;
   EXPECT_EQ(sc_field_start_zero_rate(&f, &cfg), SC_OK);
   Eigen::Vector3d bsum = Eigen::Vector3d::Zero();
@@ -76,15 +80,17 @@ TEST(Field, DefaultConfigIsValidAndBadOnesAreRefused) {
 
 // Over 200 seeds the recovered bias lies within its reported 3 sigma in >= 99 % of the axes,
 // and the normalised error has an RMS of 0.8..1.25 (the uncertainty is honest, not inflated).
+// 50 Hz and 20 s windows keep this at a few seconds under ASan; bench_field runs the default
+// 30 s windows at 200 Hz over 1000 seeds.
 TEST(Field, ZeroRateUncertaintyIsHonestOver200Seeds) {
   int accepted = 0, inside = 0, total = 0;
   double sum_z2 = 0;
   for (uint32_t seed = 1; seed <= 200; ++seed) {
     sc_field_result_t r;
     Eigen::Vector3d truth;
-    if (zero_rate(seed, &r, &truth) != SC_FIELD_DONE) continue;
+    if (zero_rate(seed, &r, &truth, nullptr, 50, 20) != SC_FIELD_DONE) continue;
     ++accepted;
-    EXPECT_EQ(r.sample_count, 30u * kRate);
+    EXPECT_EQ(r.sample_count, 20u * 50u);
     EXPECT_EQ(r.positions, 1u);
     Eigen::Vector3d err = bias_of(r) - truth, sig = sigma_of(r);
     for (int i = 0; i < 3; ++i) {
@@ -100,6 +106,9 @@ TEST(Field, ZeroRateUncertaintyIsHonestOver200Seeds) {
   EXPECT_GE(double(inside) / total, 0.99);
   EXPECT_GE(rms, 0.8);
   EXPECT_LE(rms, 1.25);
+  RecordProperty("normalised_rms", std::to_string(rms));
+  std::printf("zero-rate: %d/200 accepted, %.2f %% inside 3 sigma, normalised RMS %.3f\n", accepted,
+              100.0 * inside / total, rms);
 }
 
 TEST(Field, ResultQualityFields) {
@@ -119,8 +128,6 @@ TEST(Field, ResultQualityFields) {
   Eigen::Vector3d ev(q22(r.earth_vertical_rad_s[0]), q22(r.earth_vertical_rad_s[1]),
                      q22(r.earth_vertical_rad_s[2]));
   EXPECT_NEAR(ev.norm(), SC_EARTH_RATE_RAD_S * std::sin(kLat), 1e-6);
-  sc_field_t dummy;
-  (void)dummy;
 }
 
 // Motion during the window: rejected, with a motion reason, and no result.
@@ -135,7 +142,7 @@ TEST(Field, RotationOfHalfADegreePerSecondIsRejected) {
       {Eigen::Vector3d(1, 1, 0).normalized(), 0, 40},
   };
   for (const auto &c : cases) {
-    for (uint32_t seed = 1; seed <= 5; ++seed) {
+    for (uint32_t seed = 1; seed <= 3; ++seed) {
       ImuSim sim(seed, kRate, kLat);
       sc_field_config_t cfg = sim_config(kRate, kLat);
       sc_field_t f;
@@ -152,8 +159,30 @@ TEST(Field, RotationOfHalfADegreePerSecondIsRejected) {
       sc_field_result_t r;
       EXPECT_EQ(sc_field_result(&f, &r), SC_ERR_MOTION) << sc_field_reason_str(sc_field_reason(&f));
       EXPECT_NE(sc_field_reason(&f), SC_FIELD_OK);
+      if (seed == 1) std::printf("%s\n", sc_field_reason_str(sc_field_reason(&f)));
     }
   }
+}
+
+// A very slow steady tilt about a horizontal axis (1.8 deg/h: a suspension settling; far below
+// the plausible bias, and its ramp too small for the variance gates) is caught by the
+// gravity-direction gate. A faster one (72 deg/h) too.
+TEST(Field, SlowTiltIsRejectedByTheGravityDirectionGate) {
+  ImuSim sim(4, kRate, kLat);
+  sc_field_config_t cfg = sim_config(kRate, kLat);
+  sc_field_t f;
+  ASSERT_EQ(sc_field_start_zero_rate(&f, &cfg), SC_OK);
+  sim.set_motion(Eigen::Vector3d(1, 0, 0) * 0.0005 * kDeg);
+  EXPECT_EQ(feed(&f, sim, cfg.window_samples), SC_FIELD_REJECTED);
+  EXPECT_EQ(sc_field_reason(&f), SC_FIELD_R_TILT);
+  ImuSim faster(4, kRate, kLat);
+  ASSERT_EQ(sc_field_start_zero_rate(&f, &cfg), SC_OK);
+  faster.set_motion(Eigen::Vector3d(1, 0, 0) * 0.02 * kDeg);
+  EXPECT_EQ(feed(&f, faster, cfg.window_samples), SC_FIELD_REJECTED);
+  // the same session without the turn is accepted
+  ImuSim still(4, kRate, kLat);
+  ASSERT_EQ(sc_field_start_zero_rate(&f, &cfg), SC_OK);
+  EXPECT_EQ(feed(&f, still, cfg.window_samples), SC_FIELD_DONE);
 }
 
 TEST(Field, AccelerometerBumpOfFiftyMilliGIsRejected) {

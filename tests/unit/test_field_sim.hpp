@@ -51,7 +51,10 @@ class ImuSim {
 
   // World-frame rotation rate (rad/s) applied from now on, and an extra specific force in the
   // body frame (m/s^2) (a bump).
-  void set_motion(const Eigen::Vector3d &w_world) { w_world_ = w_world; }
+  void set_motion(const Eigen::Vector3d &w_world) {
+    w_world_ = w_world;
+    cache_valid_ = false;
+  }
   void set_bump(const Eigen::Vector3d &f_body) { bump_ = f_body; }
   void set_noise_scale(double s) { noise_scale_ = s; }
 
@@ -67,27 +70,41 @@ class ImuSim {
   sc_comp_sample_t next() {
     const double dt = 1.0 / fs_;
     std::normal_distribution<double> n01(0, 1);
+    if (!cache_valid_) {  // body-frame vectors change only while moving
+      w_body_ = R_wb_.transpose() * (w_world_ + earth_world());
+      f_body_ = R_wb_.transpose() * Eigen::Vector3d(0, 0, kG);
+      gm_a_ = std::exp(-dt / nz_.gyr_bi_tau_s);
+      gm_b_ = nz_.gyr_bi * std::sqrt(1 - gm_a_ * gm_a_);
+      cache_valid_ = w_world_.squaredNorm() == 0;
+    }
     // Gauss-Markov bias instability (exact discretisation)
-    const double a = std::exp(-dt / nz_.gyr_bi_tau_s);
-    for (int i = 0; i < 3; ++i) gm_[i] = a * gm_[i] + nz_.gyr_bi * std::sqrt(1 - a * a) * n01(rng_);
-    Eigen::Vector3d w_body = R_wb_.transpose() * (w_world_ + earth_world());
-    Eigen::Vector3d f_body = R_wb_.transpose() * Eigen::Vector3d(0, 0, kG) + bump_;
-    const double ph = 2 * M_PI * nz_.vib_hz * double(k_) * dt;
+    for (int i = 0; i < 3; ++i) gm_[i] = gm_a_ * gm_[i] + gm_b_ * n01(rng_);
+    // vibration phase by rotation of a phasor (cheap; exact to rounding)
+    if (k_ == 0) {
+      vib_c_ = 1.0;
+      vib_s_ = 0.0;
+    }
+    const double sq = std::sqrt(fs_);
     sc_comp_sample_t s{};
     for (int i = 0; i < 3; ++i) {
-      double g = w_body[i] + bias_[i] + gm_[i] +
-                 noise_scale_ * (nz_.gyr_density * std::sqrt(fs_) * n01(rng_) +
-                                 nz_.gyr_vib * std::sin(ph + vib_phase_[i]));
-      double f = f_body[i] + acc_bias_[i] +
-                 noise_scale_ * (nz_.acc_density * std::sqrt(fs_) * n01(rng_) +
-                                 nz_.acc_vib * std::sin(ph + vib_phase_[i] + 1.0));
+      // sin(ph + p_i) = sin(ph) cos(p_i) + cos(ph) sin(p_i)
+      double vib = vib_s_ * std::cos(vib_phase_[i]) + vib_c_ * std::sin(vib_phase_[i]);
+      double g = w_body_[i] + bias_[i] + gm_[i] +
+                 noise_scale_ * (nz_.gyr_density * sq * n01(rng_) + nz_.gyr_vib * vib);
+      double f = f_body_[i] + bump_[i] + acc_bias_[i] +
+                 noise_scale_ * (nz_.acc_density * sq * n01(rng_) + nz_.acc_vib * vib);
       s.gyr_rad_s[i] = int32_t(std::lround(std::ldexp(g, 22)));
       s.acc_mps2[i] = int32_t(std::lround(std::ldexp(f, 20)));
     }
+    const double dph = 2 * M_PI * nz_.vib_hz * dt;
+    const double c = vib_c_ * std::cos(dph) - vib_s_ * std::sin(dph);
+    vib_s_ = vib_s_ * std::cos(dph) + vib_c_ * std::sin(dph);
+    vib_c_ = c;
     // attitude update with the world-frame motion rate
     if (w_world_.squaredNorm() > 0) {
       double ang = w_world_.norm() * dt;
       R_wb_ = Eigen::AngleAxisd(ang, w_world_.normalized()).toRotationMatrix() * R_wb_;
+      cache_valid_ = false;
     }
     ++k_;
     return s;
@@ -102,6 +119,9 @@ class ImuSim {
   Eigen::Vector3d w_world_ = Eigen::Vector3d::Zero(), bump_ = Eigen::Vector3d::Zero();
   double noise_scale_ = 1.0;
   uint64_t k_ = 0;
+  bool cache_valid_ = false;
+  Eigen::Vector3d w_body_, f_body_;
+  double gm_a_ = 1, gm_b_ = 0, vib_c_ = 1, vib_s_ = 0;
 };
 
 // The firmware configuration that matches SimNoise (densities, instability, vibration rms).

@@ -281,15 +281,8 @@ static int window_end(sc_field_t *f) {
   int32_t up[SC_AXES];
   int t;
   uint32_t N = f->n;
-  for (t = 0; t < 2; ++t) {
-    for (i = 0; i < SC_AXES; ++i) {
-      var[t][i] = variance(f->sum[t][i], f->sum2[t][i], N);
-      if (var[t][i] > f->g_var_window[t]) {
-        finish(f, SC_FIELD_REJECTED, t == GYR ? SC_FIELD_R_GYR_NOISE : SC_FIELD_R_ACC_NOISE);
-        return 1;
-      }
-    }
-  }
+  for (t = 0; t < 2; ++t)
+    for (i = 0; i < SC_AXES; ++i) var[t][i] = variance(f->sum[t][i], f->sum2[t][i], N);
   for (i = 0; i < SC_AXES; ++i) {
     mean_q30[i] = (int64_t)f->ref[GYR][i] * 256 + div_round(f->sum[GYR][i] * 256, N);
     acc_q28[i] = (int64_t)f->ref[ACC][i] * 256 + div_round(f->sum[ACC][i] * 256, N);
@@ -305,20 +298,38 @@ static int window_end(sc_field_t *f) {
     finish(f, SC_FIELD_REJECTED, SC_FIELD_R_GRAVITY);
     return 1;
   }
-  /* tilt: mean specific force of the last quarter minus the first (per axis). Noise of the
-   * difference: 2*var/nq per axis; allowance 2*B_acc for the accelerometer's own drift. */
+  /* tilt: change of the mean specific force from the first to the last quarter, its component
+   * across gravity (a change along gravity is no tilt). Noise of the difference: 2*var/nq per
+   * axis; allowance 2*B_acc for the accelerometer's own drift. The gate is on the norm. */
   {
     int64_t bi = div_round(c->acc_bias_instability_mps2, 4);
     int64_t sd_q8 = isqrt64(div_round(2 * f->g_var_sample[ACC] * 65536, nq));
     int64_t gate_q8 = (int64_t)c->gate_sigmas * sd_q8 + 2 * bi * 256;
+    int64_t along = 0, h2 = 0;
     for (i = 0; i < SC_AXES; ++i) {
-      dq[i] = div_round((f->q_last[i] - f->q_first[i]) * 256, nq);
-      if (iabs64(dq[i]) > gate_q8) {
-        finish(f, SC_FIELD_REJECTED, SC_FIELD_R_TILT);
-        return 1;
-      }
+      dq[i] = div_round((f->q_last[i] - f->q_first[i]) * 256, nq); /* LSB * 2^8 */
+      /* clamp (a change this large is a tilt anyway) so that the squares below fit */
+      if (dq[i] > (1LL << 29)) dq[i] = 1LL << 29;
+      if (dq[i] < -(1LL << 29)) dq[i] = -(1LL << 29);
+      along += dq[i] * up[i];
+    }
+    along = div_round(along, Q29_ONE);
+    for (i = 0; i < SC_AXES; ++i) {
+      int64_t h = dq[i] - div_round(along * up[i], Q29_ONE);
+      h2 += h * h;
+    }
+    if (h2 > gate_q8 * gate_q8) {
+      finish(f, SC_FIELD_REJECTED, SC_FIELD_R_TILT);
+      return 1;
     }
   }
+  /* window variance (chi-square gate over the whole window) */
+  for (t = 0; t < 2; ++t)
+    for (i = 0; i < SC_AXES; ++i)
+      if (var[t][i] > f->g_var_window[t]) {
+        finish(f, SC_FIELD_REJECTED, t == GYR ? SC_FIELD_R_GYR_NOISE : SC_FIELD_R_ACC_NOISE);
+        return 1;
+      }
   /* mean rate against vertical Earth rate + plausible bias + horizontal Earth rate + noise */
   for (i = 0; i < SC_AXES; ++i) {
     int64_t ev_q30 = div_round(div_round(f->earth_v_q40 * up[i], Q29_ONE), 1024);
