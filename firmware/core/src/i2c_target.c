@@ -308,8 +308,7 @@ void sc_i2c_poll(sc_i2c_target_t *t, uint32_t now_ms) {
     const int routine = t->pending_cmd == SC_I2C_CMD_ROUTINE;
     uint8_t *out = routine ? t->result_data : scratch;
     size_t olen = 0;
-    sc_nrc_t rc =
-        o->poll_pending(o->ctx, out, routine ? sizeof t->result_data : sizeof scratch, &olen);
+    sc_nrc_t rc = o->poll_pending(o->ctx, out, sizeof t->result_data, &olen);
     if (rc == SC_NRC_RESPONSE_PENDING) return;
     t->pending = 0;
     t->last_activity_ms = now_ms;

@@ -42,7 +42,7 @@ sc_status_t sc_isotp_init(sc_isotp_t *l, const sc_isotp_config_t *cfg) {
   if (cfg->tx_id > 0x7FFu || cfg->rx_id > 0x7FFu || cfg->rx_limit > SC_ISOTP_MAX_MSG)
     return SC_ERR_ARG;
   uint8_t *p = (uint8_t *)l;
-  for (size_t i = 0; i < sizeof(*l) - 2u * SC_ISOTP_MAX_MSG; ++i) p[i] = 0;
+  for (size_t i = 0; i < offsetof(sc_isotp_t, tx_buf); ++i) p[i] = 0; /* not the buffers */
   l->cfg = *cfg;
   if (l->cfg.rx_limit == 0u) l->cfg.rx_limit = SC_ISOTP_MAX_MSG;
   l->cfg.n_bs_ms = sc_timeout(l->cfg.n_bs_ms);
@@ -139,7 +139,7 @@ sc_status_t sc_isotp_send(sc_isotp_t *l, const uint8_t *msg, size_t len, uint32_
   for (size_t i = 0; i < len; ++i) l->tx_buf[i] = msg[i];
   l->tx_len = (uint16_t)len;
   if (len <= SC_SF_MAX) {
-    l->tx_frame[0] = (uint8_t)((SC_PCI_SF << 4) | len);
+    l->tx_frame[0] = (uint8_t)len; /* PCI type SF (0) in the high nibble */
     for (size_t i = 0; i < len; ++i) l->tx_frame[1u + i] = msg[i];
     l->tx_frame_dlc = sc_finish_frame(l, l->tx_frame, (uint8_t)(1u + len));
     l->tx_pos = (uint16_t)len;

@@ -19,7 +19,7 @@ static uint32_t sc_rotr(uint32_t x, unsigned n) { return (x >> n) | (x << (32u -
 /* §6.2.2: one 512-bit block. */
 static void sc_sha256_block(uint32_t h[8], const uint8_t *p) {
   uint32_t w[64];
-  for (unsigned t = 0; t < 16u; ++t) {
+  for (size_t t = 0; t < 16u; ++t) {
     w[t] = ((uint32_t)p[4u * t] << 24) | ((uint32_t)p[4u * t + 1u] << 16) |
            ((uint32_t)p[4u * t + 2u] << 8) | (uint32_t)p[4u * t + 3u];
   }
@@ -103,7 +103,7 @@ void sc_sha256_final(sc_sha256_t *s, uint8_t digest[SC_SHA256_DIGEST_LEN]) {
   while (s->block_len < 56u) s->block[s->block_len++] = 0;
   for (unsigned i = 0; i < 8u; ++i) s->block[56u + i] = (uint8_t)(bits >> (56u - 8u * i));
   sc_sha256_block(s->h, s->block);
-  for (unsigned i = 0; i < 8u; ++i) {
+  for (size_t i = 0; i < 8u; ++i) {
     digest[4u * i] = (uint8_t)(s->h[i] >> 24);
     digest[4u * i + 1u] = (uint8_t)(s->h[i] >> 16);
     digest[4u * i + 2u] = (uint8_t)(s->h[i] >> 8);
