@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdlib>
 #include <cstdio>
 #include <map>
 #include <string>
@@ -13,11 +14,17 @@
 
 namespace {
 
-sc::sim::SimResult simulate(std::uint64_t seed, const sc::sim::Plan &plan, double rate_hz = 100) {
+sc::sim::SimResult simulate(std::uint64_t seed, const sc::sim::Plan &plan, double rate_hz = 100,
+                            bool white_only = false) {
   sc::sim::Config cfg;
+  if (white_only)
+    for (int i = 0; i < 3; ++i) {
+      cfg.noise.acc.bias_instability[i] = cfg.noise.acc.bias_random_walk[i] = 0;
+      cfg.noise.gyr.bias_instability[i] = cfg.noise.gyr.bias_random_walk[i] = 0;
+    }
   cfg.rate_hz = rate_hz;
   cfg.seed = seed;
-  cfg.lat_deg = 45.0;
+  cfg.lat_deg = std::getenv("SC_LAT") ? std::atof(std::getenv("SC_LAT")) : 45.0;
   const sc_params_t truth = sc::sim::random_unit(seed, cfg.sensor);
   return sc::sim::simulate(truth, plan, cfg);
 }
@@ -89,6 +96,85 @@ TEST(Fit, DefaultSessionRecoversUnitAndReducesResiduals) {
   }
   EXPECT_LT(std::sqrt(ga / n) * 20, std::sqrt(gb / n));
   EXPECT_LT(std::sqrt(da / nm) * 5, std::sqrt(db / nm));
+}
+
+}  // namespace
+
+namespace {
+
+void report(const sc::fit::FitResult &fr, const sc_params_t &truth, bool print_all) {
+  for (const auto &st : fr.stages)
+    std::printf("stage %s: n %zu p %zu chi2/dof %.3f cond %.3g  %s\n", st.name.c_str(),
+                st.n_residuals, st.n_params, st.chi2_dof, st.condition, st.optimiser.c_str());
+  for (const auto &w : fr.warnings) std::printf("warning: %s\n", w.c_str());
+  for (const auto &e : fr.entries) {
+    if (!e.fitted) continue;
+    const double t = truth_value(truth, e.name);
+    if (print_all || std::abs((e.value - t) / e.sigma) > 3)
+      std::printf("%-22s %14.7g +- %10.3g  truth %14.7g  z %6.2f\n", e.name.c_str(), e.value,
+                  e.sigma, t, (e.value - t) / e.sigma);
+  }
+}
+
+TEST(Fit, ThermalSession) {
+  const auto sim = simulate(2, sc::sim::thermal_plan());
+  const auto fr = sc::fit::fit_session(sim.session, options_for(sim));
+  report(fr, sim.truth, true);
+  std::printf("orders acc %d/%d gyr %d/%d\n", fr.acc_bias_order, fr.acc_scale_order,
+              fr.gyr_bias_order, fr.gyr_scale_order);
+}
+
+}  // namespace
+
+namespace {
+
+struct GroupStats {
+  double sum = 0, sum2 = 0;
+  int n = 0;
+};
+
+std::map<std::string, GroupStats> recovery(const sc::sim::Plan &base, int seeds, double rate_hz,
+                                           std::uint64_t seed0, bool white_only = false) {
+  std::map<std::string, GroupStats> g;
+  for (int k = 0; k < seeds; ++k) {
+    const std::uint64_t seed = seed0 + static_cast<std::uint64_t>(k);
+    sc::sim::Plan plan = base;
+    plan.initial_rpy_deg[2] = std::fmod(137.5 * static_cast<double>(seed), 360.0);
+    const auto sim = simulate(seed, plan, rate_hz, white_only);
+    const auto fr = sc::fit::fit_session(sim.session, options_for(sim));
+    for (const auto &e : fr.entries) {
+      if (!e.fitted) continue;
+      const double z = (e.value - truth_value(sim.truth, e.name)) / e.sigma;
+      auto &s = g[group_of(e.name)];
+      s.sum += z;
+      s.sum2 += z * z;
+      ++s.n;
+    }
+  }
+  for (const auto &[name, s] : g)
+    std::printf("%-20s n %4d  mean z %6.3f  rms z %6.3f\n", name.c_str(), s.n, s.sum / s.n,
+                std::sqrt(s.sum2 / s.n));
+  return g;
+}
+
+void expect_honest(const std::map<std::string, GroupStats> &g) {
+  for (const auto &[name, s] : g) {
+    const double rms = std::sqrt(s.sum2 / s.n);
+    EXPECT_LT(std::abs(s.sum / s.n), 0.5) << name;
+    EXPECT_GT(rms, 0.7) << name;
+    EXPECT_LT(rms, 1.4) << name;
+  }
+}
+
+// Only white noise (no bias instability or random walk): the normalised errors must be
+// standard normal per group -- checks the weights, Earth-rate handling and the covariance.
+TEST(Fit, RecoveryWhiteNoise) {
+  expect_honest(recovery(sc::sim::default_plan(), 40, 100.0, 100, true));
+}
+
+// The realistic MEMS noise of the simulator (white + bias instability + random walk).
+TEST(Fit, RecoveryDefaultPlanUncertaintiesHonest) {
+  expect_honest(recovery(sc::sim::default_plan(), 40, 100.0, 100));
 }
 
 }  // namespace

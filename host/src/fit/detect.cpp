@@ -127,7 +127,9 @@ Detection detect_static(const Session &s) {
     }
     std::size_t j = i;
     while (j < n && stat[j]) ++j;
-    if (j - i >= min_len) d.statics.push_back({i, j});
+    // Trim half a window at both ends: the detector window straddles a motion's slow tail.
+    const std::size_t a = i == 0 ? i : i + h, b = j == n ? j : j - h;
+    if (b > a && b - a >= min_len) d.statics.push_back({a, b});
     i = j;
   }
   if (d.statics.empty() || v[d.statics[0].first].t_s - t0 > 0.5 + d.window_s ||

@@ -31,6 +31,14 @@ namespace {
 
 constexpr const char *kAxis[3] = {"x", "y", "z"};
 constexpr double kMinTempSpanDegc = 2.0;  // temperature terms need at least this span
+// Variance of the session-common bias offset, in units of the pose-to-pose floor f^2. For a
+// flicker-type bias instability the offset of a session-long average from the long-term mean
+// has no finite "true" value (it grows with the logarithm of the time span); 2 f^2 is our
+// convention: the Allan variance is half the mean square difference of two averages, so an
+// offset between the session and the long-term mean is taken as a difference of two
+// averages, 2 sigma_A^2 ~ 2 f^2. Checked against the simulator's Gauss-Markov bank
+// (tests/unit/test_fit.cpp, recovery tests).
+constexpr double kCommonFloorFactor = 2.0;
 
 std::string fmt(const char *f, double a) {
   char b[128];
@@ -62,6 +70,8 @@ struct StaticInt {
   Vector3d xa = Vector3d::Zero(), xg = Vector3d::Zero();
   double P[4] = {1, 0, 0, 0};
   Vector3d a = Vector3d::Zero();
+  Matrix3d R0 = Matrix3d::Identity();  // body-this-pose -> body of its segment's first pose
+  int seg = 0;
 };
 
 struct MotionData {
@@ -95,7 +105,11 @@ struct Engine {
   std::vector<Chunk> chunks;
   std::vector<StaticInt> ints;
   std::vector<MotionData> motions;
-  double var_a = 0, var_g = 0;  // mean per-sample noise variance (physical units)
+  double var_a = 0, var_g = 0;            // mean per-sample noise variance (physical units)
+  double acc_floor2 = 0, gyr_floor2 = 0;  // pose-level noise floors (variance components)
+  bool have_chain = false;                // StaticInt::R0 / seg valid (after the motion stage)
+  int n_seg = 0;
+  std::vector<int> seg_first;  // first interval of every chain segment
   // results
   Vector3d acc_c[4];
   Matrix3d Ma = Matrix3d::Identity();
@@ -335,6 +349,7 @@ struct Engine {
       acc_unpack(m, x, c, M, sc);
       r.resize(static_cast<int>(chunks.size()));
       if (J) J->setZero(static_cast<int>(chunks.size()), m.np());
+      std::vector<double> sigs(chunks.size());
       for (std::size_t k = 0; k < chunks.size(); ++k) {
         const Chunk &ch = chunks[k];
         Vector3d b = c[0];
@@ -348,6 +363,7 @@ struct Engine {
         const Vector3d nh = a / na;
         const double sig = std::sqrt(nh.cwiseAbs2().dot(Vector3d::Constant(var_a)) / ch.n);
         const int row = static_cast<int>(k);
+        sigs[k] = sig;
         r[row] = (na - g) / sig;
         if (!J) continue;
         const Vector3d ns = nh.cwiseProduct(S);     // d|a|/dv
@@ -360,8 +376,52 @@ struct Engine {
           for (int i = 0; i < 3; ++i)
             (*J)(row, 9 + 3 * m.kb + 3 * (q - 1) + i) = nh[i] * v[i] * ch.P[q] / sig;
       }
+      if (acc_floor2 <= 0) return;
+      // Pose-level noise floor f^2 shared by the chunks of one interval: the covariance of the
+      // white-whitened residuals of a block is I + f^2 s s^T (s_k = 1/sigma_k); its inverse
+      // square root is I - beta u u^T with u = s/|s|, beta = 1 - 1/sqrt(1 + f^2 |s|^2).
+      for (const auto &si : ints) {
+        const int c0 = si.c_begin, m_ch = si.c_end - si.c_begin;
+        VectorXd u(m_ch);
+        for (int cc = 0; cc < m_ch; ++cc) u[cc] = 1.0 / sigs[static_cast<std::size_t>(c0 + cc)];
+        const double s2 = u.squaredNorm();
+        u /= std::sqrt(s2);
+        const double beta = 1.0 - 1.0 / std::sqrt(1.0 + acc_floor2 * s2);
+        r.segment(c0, m_ch) -= beta * u * u.dot(r.segment(c0, m_ch));
+        if (J) J->middleRows(c0, m_ch) -= beta * u * (u.transpose() * J->middleRows(c0, m_ch));
+      }
     };
     return p;
+  }
+
+  // Pose-level noise floor of the accelerometer (variance-component estimate): the bias
+  // instability and random walk make every pose's mean differ from the model by more than the
+  // white noise says, the same for all chunks of the pose. From the raw residuals e_k of a fit,
+  // per interval the weighted mean e_i and its white variance v_i:
+  //   f^2 = max(0, (sum e_i^2 * n / (n - p) - sum v_i) / n)        (n intervals, p parameters)
+  double acc_floor_estimate(const AccModel &m, const VectorXd &x) {
+    const double keep = acc_floor2;
+    acc_floor2 = 0;
+    VectorXd r;
+    acc_problem(m).eval(x, r, nullptr);
+    acc_floor2 = keep;
+    double se = 0, sv = 0;
+    for (const auto &si : ints) {
+      double wsum = 0, esum = 0;
+      for (int c = si.c_begin; c < si.c_end; ++c) {
+        const Chunk &ch = chunks[static_cast<std::size_t>(c)];
+        const double sig2 = var_a / ch.n;
+        const double e = r[c] * std::sqrt(sig2);
+        wsum += 1.0 / sig2;
+        esum += e / sig2;
+      }
+      const double ei = esum / wsum;
+      se += ei * ei;
+      sv += 1.0 / wsum;
+    }
+    const double n = static_cast<double>(ints.size());
+    if (n <= m.np() + 1) return 0;
+    return std::max(0.0, (se * n / (n - m.np()) - sv) / n);
   }
 
   VectorXd acc_x0(const AccModel &m) const {
@@ -384,6 +444,16 @@ struct Engine {
       for (int k = 0; k <= 3; ++k) cands.push_back({k, std::min(k, 2)});
     } else {
       cands.push_back({0, 0});
+    }
+    // Pose-level floor from the richest candidate (two variance-component iterations).
+    acc_floor2 = 0;
+    for (int it = 0; it < 2; ++it) {
+      const AccModel &mm = cands.back();
+      if (chunks.size() <= static_cast<std::size_t>(mm.np())) break;
+      LsqOptions lo;
+      const LsqResult r = solve_lsq(acc_problem(mm), acc_x0(mm), lo);
+      if (!r.full_rank) break;
+      acc_floor2 = acc_floor_estimate(mm, r.x);
     }
     const double n = static_cast<double>(chunks.size());
     double best_bic = std::numeric_limits<double>::infinity();
@@ -420,6 +490,10 @@ struct Engine {
     res.acc_bias_order = bm.kb;
     res.acc_scale_order = bm.ks;
     cov_acc = best.cov;
+    // The bias the session sees is the model's c0 plus the bias-instability process averaged
+    // over the session. Its pose-to-pose part is the floor f^2; the part common to the whole
+    // session cannot be told from c0: added with kCommonFloorFactor * f^2.
+    for (int i = 0; i < 3; ++i) cov_acc(i, i) += kCommonFloorFactor * acc_floor2;
     StageStats st;
     st.name = "accelerometer";
     st.n_residuals = chunks.size();
@@ -471,8 +545,13 @@ struct Engine {
     VectorXd y;
   };
 
-  LinearLs gyr_static_system(const GyrStaticModel &m) const {
-    const int np = m.np();
+  // Earth-rate unknowns per chain segment: 2 (horizontal part in the tangent plane of the
+  // segment's first pose, latitude known) or 3 (the whole vector, latitude unknown).
+  int earth_cols() const { return have_chain ? n_seg * (opt.has_lat ? 2 : 3) : 0; }
+
+  LinearLs gyr_static_system(const GyrStaticModel &m, bool raw = false) const {
+    const int np = m.np() + earth_cols();
+    const int ne = opt.has_lat ? 2 : 3;
     int rows = 0;
     for (const auto &si : ints) rows += 3 * (si.c_end - si.c_begin);
     LinearLs L;
@@ -480,6 +559,7 @@ struct Engine {
     L.y.setZero(rows);
     const double W = kEarthRate_rad_s;
     int row0 = 0;
+    const Matrix3d Cinv = Mg.inverse();
     for (const auto &si : ints) {
       const int m_ch = si.c_end - si.c_begin;
       const int nr = 3 * m_ch;
@@ -487,33 +567,55 @@ struct Engine {
       VectorXd y(nr);
       MatrixXd Sig = MatrixXd::Zero(nr, nr);
       const Vector3d nup = si.a.normalized();
-      Matrix3d H;
-      if (opt.has_lat)
+      Matrix3d H = Matrix3d::Zero();
+      Eigen::Matrix<double, 3, Eigen::Dynamic> Eb(3, ne);  // body-i directions of the unknowns
+      Vector3d earth_known = Vector3d::Zero();
+      if (have_chain) {
+        // e_i = R0_i^T e_0: the segment's Earth vector carried to pose i by the motions.
+        const StaticInt &s0 =
+            ints[static_cast<std::size_t>(seg_first[static_cast<std::size_t>(si.seg)])];
+        const Vector3d n0 = s0.a.normalized();
+        if (opt.has_lat) {
+          const auto B0 = tangent_basis(n0);
+          Eb = si.R0.transpose() * B0;
+          earth_known = (W * lat_s) * nup;
+        } else {
+          Eb = si.R0.transpose();
+        }
+      } else if (opt.has_lat) {
         H = 0.5 * W * W * lat_c * lat_c * (Matrix3d::Identity() - nup * nup.transpose());
-      else
+        earth_known = (W * lat_s) * nup;
+      } else {
         H = (W * W / 3.0) * Matrix3d::Identity();
-      const Matrix3d Cinv = Mg.inverse();
+      }
+      H += gyr_floor2 * Matrix3d::Identity();
       for (int c = 0; c < m_ch; ++c) {
         const Chunk &ch = chunks[static_cast<std::size_t>(si.c_begin + c)];
-        Vector3d earth = Vector3d::Zero();
-        if (opt.has_lat) {
-          Vector3d S = Vector3d::Ones() + gyr_s[1] * ch.P[1] + gyr_s[2] * ch.P[2];
-          earth = Cinv * ((W * lat_s) * ch.a.normalized()).cwiseQuotient(S);
-        }
-        const Vector3d yy = ch.xg - earth;
+        const Vector3d S = Vector3d::Ones() + gyr_s[1] * ch.P[1] + gyr_s[2] * ch.P[2];
+        const Matrix3d CS = Cinv * S.cwiseInverse().asDiagonal();  // (diag(S) M_g)^-1
+        const Vector3d yy = ch.xg - CS * earth_known;
+        Eigen::Matrix<double, 3, Eigen::Dynamic> Ae(3, ne);
+        if (have_chain) Ae = CS * Eb;
         for (int i = 0; i < 3; ++i) {
           const int r = 3 * c + i;
           y[r] = yy[i];
           for (int q = 0; q <= m.kb; ++q) A(r, 3 * q + i) = q == 0 ? 1.0 : ch.P[q];
           if (m.with_g)
             for (int j = 0; j < 3; ++j) A(r, 3 * (m.kb + 1) + 3 * i + j) = ch.a[j];
+          if (have_chain)
+            for (int j = 0; j < ne; ++j) A(r, m.np() + ne * si.seg + j) = Ae(i, j);
           Sig(r, r) += var_g / ch.n;
         }
         for (int c2 = 0; c2 < m_ch; ++c2) Sig.block<3, 3>(3 * c, 3 * c2) += H;
       }
-      Eigen::LLT<MatrixXd> llt(Sig);
-      L.A.middleRows(row0, nr) = llt.matrixL().solve(A);
-      L.y.segment(row0, nr) = llt.matrixL().solve(y);
+      if (raw) {
+        L.A.middleRows(row0, nr) = A;
+        L.y.segment(row0, nr) = y;
+      } else {
+        Eigen::LLT<MatrixXd> llt(Sig);
+        L.A.middleRows(row0, nr) = llt.matrixL().solve(A);
+        L.y.segment(row0, nr) = llt.matrixL().solve(y);
+      }
       row0 += nr;
     }
     return L;
@@ -535,6 +637,33 @@ struct Engine {
     return r;
   }
 
+  // Pose-level floor of the gyro (as acc_floor_estimate): per interval the N-weighted mean raw
+  // residual e_i (3-vector); E|e_i|^2 = 3 var_g / N_i + tr(H_i) + 3 f^2.
+  double gyr_floor_estimate(const GyrStaticModel &m, const VectorXd &x) const {
+    const LinearLs L = gyr_static_system(m, true);
+    const VectorXd e = L.y - L.A * x;
+    const double W = kEarthRate_rad_s;
+    const double trH = have_chain ? 0.0 : opt.has_lat ? W * W * lat_c * lat_c : W * W;
+    double se = 0, sv = 0;
+    int row = 0;
+    for (const auto &si : ints) {
+      Vector3d ei = Vector3d::Zero();
+      double n = 0;
+      for (int c = si.c_begin; c < si.c_end; ++c, row += 3) {
+        const double nc = chunks[static_cast<std::size_t>(c)].n;
+        ei += nc * e.segment<3>(row);
+        n += nc;
+      }
+      ei /= n;
+      se += ei.squaredNorm();
+      sv += 3.0 * var_g / n + trH;
+    }
+    const double n = static_cast<double>(ints.size());
+    const double p = (m.np() + earth_cols()) / 3.0;
+    if (n <= p + 1) return 0;
+    return std::max(0.0, (se * n / (n - p) - sv) / (3.0 * n));
+  }
+
   void fit_gyr_static(bool final_pass) {
     progress(0.4, "gyroscope bias and g-sensitivity");
     std::vector<GyrStaticModel> cands;
@@ -543,6 +672,15 @@ struct Engine {
     for (int k = 0; k <= kmax; ++k)
       if (fixed_order < 0 || k == fixed_order) cands.push_back({k, true});
     if (cands.empty()) cands.push_back({0, true});
+    gyr_floor2 = 0;
+    for (int it = 0; it < 2; ++it) {
+      const GyrStaticModel &mm = cands.back();
+      const LinearLs L = gyr_static_system(mm);
+      if (L.y.size() <= mm.np()) break;
+      const LsqResult r = solve_linear(L);
+      if (!r.full_rank) break;
+      gyr_floor2 = gyr_floor_estimate(mm, r.x);
+    }
     double best_bic = std::numeric_limits<double>::infinity();
     LsqResult best;
     GyrStaticModel bm;
@@ -575,6 +713,7 @@ struct Engine {
         for (int j = 0; j < 3; ++j) G(i, j) = best.x[3 * (bm.kb + 1) + 3 * i + j];
     res.gyr_bias_order = bm.kb;
     cov_gs = best.cov;
+    for (int i = 0; i < 3; ++i) cov_gs(i, i) += kCommonFloorFactor * gyr_floor2;  // as for acc
     gs_names.clear();
     for (int q = 0; q <= bm.kb; ++q)
       for (int i = 0; i < 3; ++i)
@@ -879,6 +1018,28 @@ struct Engine {
     res.stages.push_back(st);
   }
 
+  // Attitude of every pose relative to the first pose of its chain segment, from the motions
+  // integrated with the fitted gyro (rests add no rotation relative to the Earth). A saturated
+  // motion breaks the chain: a new segment (with its own Earth-rate unknowns) starts after it.
+  void build_chain() {
+    n_seg = 1;
+    seg_first.assign(1, 0);
+    ints[0].R0.setIdentity();
+    ints[0].seg = 0;
+    for (std::size_t k = 0; k < motions.size(); ++k) {
+      StaticInt &nx = ints[k + 1];
+      if (motions[k].saturated) {
+        nx.R0.setIdentity();
+        nx.seg = n_seg++;
+        seg_first.push_back(static_cast<int>(k + 1));
+      } else {
+        nx.R0 = ints[k].R0 * integrate(motions[k], Mg, gyr_s, 2, nullptr);
+        nx.seg = ints[k].seg;
+      }
+    }
+    have_chain = true;
+  }
+
   // ---------------------------------------------------------------- residuals and output
   void residuals() {
     const std::vector<int> use = used_motions();
@@ -1047,7 +1208,8 @@ struct Engine {
     fill_motion_buffers();
     motion_sigmas();
     fit_gyr_motion();
-    // Second static pass with the fitted M_g (the Earth-rate term uses C^-1).
+    // Second static pass with the fitted M_g and the Earth rate carried along the poses.
+    build_chain();
     fit_gyr_static(true);
     fill_motion_buffers();
     progress(0.9, "residuals");
