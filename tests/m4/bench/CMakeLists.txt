@@ -1,0 +1,34 @@
+# Cortex-M4 benchmark of the fixed-point compensation (issue 3), run by the `bench` target:
+#   cmake --build --preset cortex-m4 --target bench
+# Two bare-metal ELFs run under qemu-system-arm with an instruction-counting TCG plugin:
+#   m4_bench_comp        the firmware's fixed-point code (soft-float ABI, sc_fw_core as built)
+#   m4_bench_comp_float  a float32 implementation of the same model, hard FPU (fpv4-sp-d16)
+# bench_run.cmake turns the plugin's counts, the guest's output and the size of comp.c's
+# object into the BENCH lines.
+
+sc_m4_executable(m4_bench_comp bench_comp.c)
+target_include_directories(m4_bench_comp PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(m4_bench_comp PRIVATE sc_fw_core sc_common)
+
+# The float yardstick (hard-float ABI) lives in float/: that directory drops the toolchain's
+# -mfloat-abi=soft from CMAKE_C_FLAGS, which would otherwise select the soft-float multilib.
+add_subdirectory(float)
+
+# The plugin is a host shared object: built by the host gcc with a custom command, so the cross
+# configuration is not involved.
+set(SC_PLUGIN ${CMAKE_CURRENT_BINARY_DIR}/libsc_insn_count.so)
+add_custom_command(
+  OUTPUT ${SC_PLUGIN}
+  COMMAND gcc -shared -fPIC -O2 -Wall -Wextra -Werror -o ${SC_PLUGIN}
+          ${CMAKE_CURRENT_SOURCE_DIR}/sc_insn_count.c
+  DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/sc_insn_count.c
+  COMMENT "Building the QEMU instruction-count plugin with the host gcc" VERBATIM)
+add_custom_target(sc_insn_count_plugin DEPENDS ${SC_PLUGIN})
+
+sc_add_bench(
+  fw_comp
+  COMMAND ${CMAKE_COMMAND} -DPLUGIN=${SC_PLUGIN} -DFIXED_ELF=$<TARGET_FILE:m4_bench_comp>
+          -DFLOAT_ELF=$<TARGET_FILE:m4_bench_comp_float>
+          -DCOMP_OBJ=${CMAKE_BINARY_DIR}/firmware/core/CMakeFiles/sc_fw_core.dir/src/comp.c.obj
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/bench_run.cmake
+  DEPENDS m4_bench_comp m4_bench_comp_float sc_insn_count_plugin)

@@ -1,0 +1,90 @@
+# Run the compensation benchmark ELFs under qemu-system-arm with the instruction-count plugin and
+# print the BENCH lines of issue 3. Arguments: PLUGIN, FIXED_ELF, FLOAT_ELF, COMP_OBJ.
+# Plugin lines: "sc_insn_count <region> <instructions from sc_bench_begin to sc_bench_end>".
+# Region 0 of each ELF is empty; its count (the markers' own cost) is subtracted.
+
+function(run_elf elf outvar)
+  execute_process(
+    COMMAND timeout 300 qemu-system-arm -M netduinoplus2 -nographic -monitor none -serial none
+            -semihosting-config enable=on,target=native -plugin ${PLUGIN} -d plugin
+            -kernel ${elf}
+    OUTPUT_VARIABLE out ERROR_VARIABLE err RESULT_VARIABLE rc)
+  if(NOT rc EQUAL 0)
+    message(FATAL_ERROR "bench: ${elf} exited with ${rc}\n${out}${err}")
+  endif()
+  set(${outvar} "${out}\n${err}" PARENT_SCOPE)
+endfunction()
+
+function(region text k outvar)
+  string(REGEX MATCH "sc_insn_count ${k} ([0-9]+)" m "${text}")
+  if(NOT m)
+    message(FATAL_ERROR "bench: no count for region ${k}:\n${text}")
+  endif()
+  set(${outvar} ${CMAKE_MATCH_1} PARENT_SCOPE)
+endfunction()
+
+macro(bench line)
+  execute_process(COMMAND ${CMAKE_COMMAND} -E echo "${line}")
+endmacro()
+
+run_elf(${FIXED_ELF} fixed)
+run_elf(${FLOAT_ELF} flt)
+region("${fixed}" 0 f0)
+region("${fixed}" 1 f1)
+region("${fixed}" 2 f2)
+region("${fixed}" 3 f3)
+region("${flt}" 0 g0)
+region("${flt}" 1 g1)
+math(EXPR n16 "${f1} - ${f0}")
+math(EXPR n32 "${f2} - ${f0}")
+math(EXPR nsat "${f3} - ${f0}")
+math(EXPR nflt "${g1} - ${g0}")
+math(EXPR ratio_x100 "(${n16} * 100 + ${nflt} / 2) / ${nflt}")
+
+# Sanity: the float yardstick computes the same sample (to float32 precision).
+string(REGEX MATCH "fixed_out ([-0-9 ]+)" mf "${fixed}")
+string(REGEX MATCH "float_out ([-0-9 ]+)" mg "${flt}")
+if(NOT mf OR NOT mg)
+  message(FATAL_ERROR "bench: missing outputs\n${fixed}\n${flt}")
+endif()
+string(REPLACE " " ";" vf "${CMAKE_MATCH_1}")
+string(REGEX MATCH "float_out ([-0-9 ]+)" mg "${flt}")
+string(REPLACE " " ";" vg "${CMAKE_MATCH_1}")
+foreach(i RANGE 0 5)
+  list(GET vf ${i} a)
+  list(GET vg ${i} b)
+  math(EXPR d "${a} - ${b}")
+  if(d LESS 0)
+    math(EXPR d "-${d}")
+  endif()
+  if(a LESS 0)
+    math(EXPR a "-${a}")
+  endif()
+  math(EXPR tol "${a} / 100000 + 256")  # 1e-5 relative + 256 LSB: float32 has 24 bits
+  if(d GREATER tol)
+    message(FATAL_ERROR "bench: float yardstick disagrees with the fixed-point output (${vf} vs ${vg})")
+  endif()
+endforeach()
+
+execute_process(COMMAND arm-none-eabi-size ${COMP_OBJ} OUTPUT_VARIABLE sz RESULT_VARIABLE rc)
+string(REGEX MATCH "\n *([0-9]+)[ \t]+([0-9]+)[ \t]+([0-9]+)" m "${sz}")
+if(NOT rc EQUAL 0 OR NOT m)
+  message(FATAL_ERROR "bench: arm-none-eabi-size ${COMP_OBJ} failed: ${sz}")
+endif()
+math(EXPR flash "${CMAKE_MATCH_1} + ${CMAKE_MATCH_2}")  # text (incl. rodata) + data
+
+bench("BENCH fw_comp_insns_per_sample ${n16} insns")
+bench("BENCH fw_comp_float_insns_per_sample ${nflt} insns")
+math(EXPR rint "${ratio_x100} / 100")
+math(EXPR rfrac "${ratio_x100} % 100")
+if(rfrac LESS 10)
+  set(rfrac "0${rfrac}")
+endif()
+bench("BENCH fw_comp_fixed_to_float_ratio ${rint}.${rfrac}")
+bench("BENCH fw_comp_insns_per_sample_int32 ${n32} insns")
+bench("BENCH fw_comp_insns_per_sample_saturating ${nsat} insns")
+string(REGEX MATCHALL "BENCH [a-z0-9_]+ [^\n]*" guest "${fixed}")
+foreach(l ${guest})
+  bench("${l}")
+endforeach()
+bench("BENCH fw_core_flash_bytes ${flash} bytes")
