@@ -1,0 +1,13 @@
+# Host benchmarks (`cmake --build --preset host --target bench`). Each tests/bench/bench_<name>.cpp
+# is one program printing `BENCH <name> <value> [unit]` lines; register it with one line below.
+# The programs may include the test helpers of tests/unit (flash emulator, simulators).
+function(sc_bench_program name)
+  add_executable(bench_prog_${name} ${CMAKE_CURRENT_FUNCTION_LIST_DIR}/bench_${name}.cpp)
+  target_link_libraries(bench_prog_${name} PRIVATE sc_host)
+  target_include_directories(bench_prog_${name} PRIVATE ${CMAKE_SOURCE_DIR}/tests/unit)
+  sc_host_target(bench_prog_${name})
+  sc_add_bench(${name} COMMAND bench_prog_${name} DEPENDS bench_prog_${name})
+endfunction()
+
+sc_bench_program(store) # power cuts at every step, random cut storms, endurance
+sc_bench_program(field) # zero-rate / reversal statistics and Earth-rate residuals
