@@ -1,0 +1,175 @@
+/* strapcal — the device core: everything the sensor's firmware does, without an OS.
+ *
+ * sc_device_t owns the compensation (sc/comp.h), the parameter store (sc/store.h), the in-field
+ * routines (sc/field.h), the UDS server (sc/uds.h) on its own ISO-TP link (sc/isotp.h), the I2C
+ * target (sc/i2c_target.h) and the periodic sample stream. It reaches hardware only through the
+ * port table (sc/port.h). A port (firmware/port/linux: the device simulator; firmware/port/
+ * cortex-m4) does four things:
+ *   - sc_device_init once, with its port table;
+ *   - sc_device_can_rx for every received CAN frame, sc_device_i2c_write / _read for every I2C
+ *     transaction addressed to the sensor;
+ *   - sc_device_sample for every sample of the sensor (the sample clock drives the stream);
+ *   - sc_device_poll every millisecond or so (protocol timers, flash steps, resets).
+ * All calls come from one thread of execution (or with interrupts masked around them).
+ *
+ * DIDs, routine records, the status layout and the stream frames are documented in
+ * docs/protocol.md ("Device simulator bus and sample stream"). RAM: ~19 KiB, dominated by the
+ * 4095-byte message buffers of ISO-TP (2), UDS (1) and the I2C window (1).
+ */
+#ifndef SC_DEVICE_H
+#define SC_DEVICE_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#include "sc/comp.h"
+#include "sc/field.h"
+#include "sc/i2c_target.h"
+#include "sc/isotp.h"
+#include "sc/port.h"
+#include "sc/protocol.h"
+#include "sc/status.h"
+#include "sc/store.h"
+#include "sc/uds.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/* Stream configuration DID (system-supplier range, next to those of sc/protocol.h):
+ * read: [mode u8][rate_hz u16 LE][base id u16 LE]; write: [mode u8] (unlocked session). */
+#define SC_DID_STREAM 0xFD03u
+
+/* Sample stream modes. */
+#define SC_STREAM_OFF 0u
+#define SC_STREAM_RAW 1u  /* raw counts */
+#define SC_STREAM_COMP 2u /* compensated: acc Q12.20 m/s^2, gyro Q10.22 rad/s */
+#define SC_STREAM_BOTH 3u /* per sample the raw set, then the compensated set (same sequence) */
+
+/* Stream frames per set and the "kind" byte of the last frame of a set. */
+#define SC_STREAM_FRAMES 4u
+#define SC_STREAM_KIND_RAW 0x01u
+#define SC_STREAM_KIND_COMP 0x02u
+/* Stream flags (last frame, byte 6): the SC_FLAG_* of the sample plus */
+#define SC_STREAM_FLAG_UNCALIBRATED 0x80u /* no valid image: compensated values are zero */
+#define SC_STREAM_FLAG_ROUTINE 0x40u      /* an in-field routine is running */
+
+/* Status DID FD01 layout version and length. */
+#define SC_DEVICE_STATUS_VERSION 1u
+#define SC_DEVICE_STATUS_LEN 56u
+/* FD01 flags (byte 1). */
+#define SC_DEVICE_ST_IMAGE_VALID 0x01u
+#define SC_DEVICE_ST_FIELD_STORED 0x02u
+#define SC_DEVICE_ST_WORN 0x04u
+#define SC_DEVICE_ST_WRITING 0x08u
+#define SC_DEVICE_ST_ROUTINE 0x10u
+#define SC_DEVICE_ST_MOVING 0x20u
+#define SC_DEVICE_ST_UNLOCKED 0x40u
+#define SC_DEVICE_ST_LOCKOUT 0x80u
+
+/* Routine status record (start/stop/results of 0x0201 and 0x0202), 30 bytes so that it also
+ * fits the I2C RESULT register:
+ *   0 state (sc_field_state_t)  1 reason (sc_field_reason_t)  2 pose (0-based)
+ *   3 progress %  4 committed (1 = stored and active)  5 positions
+ *   6 bias[3] int32 LE Q10.22 rad/s   18 sigma[3] int32 LE Q10.22 rad/s */
+#define SC_ROUTINE_RECORD_LEN 30u
+/* Start option records: zero-rate [lat int32 LE, micro-degrees][duration u16 LE, s];
+ * reversal the same plus [positions u8: 2 or 4]. */
+#define SC_ROUTINE_ZERO_OPT_LEN 6u
+#define SC_ROUTINE_REV_OPT_LEN 7u
+
+typedef struct {
+  uint32_t can_request_id;  /* tester -> device (ISO-TP rx) */
+  uint32_t can_response_id; /* device -> tester (ISO-TP tx) */
+  uint32_t stream_base_id;  /* SC_STREAM_FRAMES identifiers from here */
+  uint8_t stream_mode;      /* SC_STREAM_* at boot */
+  uint32_t sample_rate_hz;  /* the sensor's output rate, 1..8000 */
+  uint8_t secret[SC_UDS_SECRET_LEN];
+} sc_device_config_t;
+
+/* Defaults: 0x7E0 / 0x7E8, stream at 0x180 compensated, 200 Hz, secret all zero (set it). */
+void sc_device_config_default(sc_device_config_t *cfg);
+
+typedef enum {
+  SC_DEV_OP_NONE = 0,
+  SC_DEV_OP_IMAGE = 1,   /* image write in progress (0x78) */
+  SC_DEV_OP_FIELD = 2,   /* field-bias DID write in progress */
+  SC_DEV_OP_RESULTS = 3, /* routine results requested while measuring */
+  SC_DEV_OP_COMMIT = 4   /* routine result being stored */
+} sc_device_op_t;
+
+typedef struct {
+  uint32_t samples;
+  uint32_t stream_frames;
+  uint32_t stream_drops; /* stream frames refused by can_send */
+  uint32_t resets;       /* ECU resets performed since power-on */
+  uint32_t image_rejects;
+  uint32_t store_errors;
+} sc_device_stats_t;
+
+/* All fields private. */
+typedef struct {
+  const sc_port_t *port;
+  sc_device_config_t cfg;
+  sc_device_stats_t stats;
+  sc_store_t store;
+  sc_comp_t comp;
+  uint8_t comp_valid;
+  sc_field_bias_t field_bias;
+  uint8_t field_stored;
+  sc_field_t field;
+  sc_field_config_t field_cfg;
+  uint16_t routine_rid; /* 0 = none started since boot */
+  uint8_t routine_committed;
+  uint8_t stream_mode;
+  uint16_t stream_seq;
+  /* motion detector: |rate| above the threshold in the last motion_hold samples */
+  uint32_t motion_hold;
+  uint32_t still_count;
+  /* pending operation (one per device) */
+  uint8_t op;         /* sc_device_op_t */
+  uint8_t op_started; /* store write started */
+  sc_field_bias_t op_field;
+  /* ECU reset requested, performed when the response has left */
+  uint8_t reset_pending;
+  sc_sa_t sa;
+  sc_uds_ops_t ops;
+  sc_uds_server_t uds;
+  sc_isotp_t isotp;
+  sc_i2c_target_t i2c;
+} sc_device_t;
+
+/* Initialise: mount the store, install the stored image (if one is valid) and field bias,
+ * start the UDS server, the ISO-TP link and the I2C target. SC_ERR_ARG for a bad config or
+ * port; otherwise SC_OK even without a stored image (the device then serves the protocol, so
+ * that an image can be written, and streams uncalibrated samples). */
+sc_status_t sc_device_init(sc_device_t *d, const sc_port_t *port, const sc_device_config_t *cfg);
+
+/* One received CAN frame (any identifier). */
+void sc_device_can_rx(sc_device_t *d, uint32_t id, const uint8_t *data, uint8_t dlc);
+
+/* One I2C write transaction [reg][data...] (1..33 bytes): SC_OK = ACK, else NACK. */
+sc_status_t sc_device_i2c_write(sc_device_t *d, const uint8_t *data, size_t len);
+/* One I2C read of len (1..32) bytes from the register last addressed: bytes delivered, 0 = NACK.
+ */
+size_t sc_device_i2c_read(sc_device_t *d, uint8_t *out, size_t len);
+
+/* One sensor sample: compensate, feed a running routine, stream. */
+void sc_device_sample(sc_device_t *d, const sc_raw_sample_t *raw);
+
+/* Timers, flash steps and a requested reset. */
+void sc_device_poll(sc_device_t *d);
+
+/* Encode one stream set: 4 frames (data[k][0..8)) for ids base+k. kind SC_STREAM_KIND_*;
+ * v[0..2] acc, v[3..5] gyro (counts, or Q12.20 / Q10.22). Shared with the host's decoder tests. */
+void sc_stream_encode(const int32_t v[6], sc_q16_16_t temp_degc, uint16_t seq, uint8_t flags,
+                      uint8_t kind, uint8_t data[SC_STREAM_FRAMES][8]);
+
+/* The active session's state, for ports and tests. */
+const sc_device_stats_t *sc_device_stats(const sc_device_t *d);
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif /* SC_DEVICE_H */

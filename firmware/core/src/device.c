@@ -1,0 +1,624 @@
+/* strapcal — the device core (sc/device.h): the glue between the protocol servers (UDS on
+ * ISO-TP, the I2C target), the parameter store, the compensation, the in-field routines and the
+ * sample stream. Layouts of every DID and record: docs/protocol.md, "Device simulator bus and
+ * sample stream".
+ *
+ * Rules this file enforces (issue: parameter protocol):
+ * - A written image is decoded and validated (sc_image_decode) before anything touches the
+ *   flash: an invalid one gets NRC 0x31 and changes nothing. The store writes it to the slot
+ *   that is not active, stepwise, while the server answers responsePending; only when the store
+ *   reports the write complete is the new image read back from the flash and installed in the
+ *   compensation. A failed write gets 0x72 and the old parameters stay active, in flash and in
+ *   RAM.
+ * - The image DID reads the active slot from the flash (sc_store_image_read checks its CRC), so
+ *   it returns exactly the bytes that were written.
+ * - One operation at a time per device, whichever bus started it: a second one gets 0x22.
+ * - A routine is refused (0x22) when the sensor moved in the last quarter second, or when no
+ *   calibration is active; a routine that sees motion while measuring is aborted by its gates
+ *   and reports why in its status record.
+ * - ECUReset is performed after its positive response has left: the store is mounted again,
+ *   the compensation re-initialised from it, the servers restarted (default session, locked).
+ *   The SecurityAccess attempt counter and lock-out survive the reset on purpose: otherwise a
+ *   reset would be a way around the lock-out (ISO 14229-1 §10.4: the delay applies after
+ *   power-on as well).
+ */
+#include "sc/device.h"
+
+#include "sc/image.h"
+#include "sc/le.h"
+#include "sc/version.h"
+
+/* Rate above which the sensor counts as moving: 0.035 rad/s (2 deg/s) in Q10.22. Far above a
+ * MEMS gyro's noise per sample at 200 Hz (~0.04 deg/s) and any plausible residual bias after a
+ * factory calibration (< 1 deg/s), far below a hand-held rotation (tens of deg/s). */
+#define SC_DEV_MOTION_RATE_Q22 146801
+/* micro-degrees -> Q3.29 rad: round(2^29 * pi / 180e6 * 2^32). */
+#define SC_DEV_UDEG_TO_Q29_Q32 40244552545LL
+#define SC_DEV_MAX_STEPS_PER_POLL 16u
+
+static const sc_uds_did_desc_t sc_dev_dids[] = {
+    {SC_DID_SERIAL_NUMBER, SC_UDS_DID_READ, 0},
+    {SC_DID_FW_VERSION, SC_UDS_DID_READ, 0},
+    /* Any length: the image decoder judges it (0x31), a later format may be longer. */
+    {SC_DID_PARAM_IMAGE, SC_UDS_DID_READ | SC_UDS_DID_WRITE, 0},
+    {SC_DID_STATUS, SC_UDS_DID_READ, 0},
+    {SC_DID_FIELD_BIAS, SC_UDS_DID_READ | SC_UDS_DID_WRITE, 12},
+    {SC_DID_STREAM, SC_UDS_DID_READ | SC_UDS_DID_WRITE, 1},
+};
+static const uint16_t sc_dev_rids[] = {SC_RID_ZERO_RATE, SC_RID_REVERSAL};
+
+void sc_device_config_default(sc_device_config_t *cfg) {
+  cfg->can_request_id = SC_CAN_ID_REQUEST;
+  cfg->can_response_id = SC_CAN_ID_RESPONSE;
+  cfg->stream_base_id = SC_CAN_ID_STREAM_BASE;
+  cfg->stream_mode = SC_STREAM_COMP;
+  cfg->sample_rate_hz = 200u;
+  for (unsigned i = 0; i < SC_UDS_SECRET_LEN; ++i) cfg->secret[i] = 0;
+}
+
+static uint32_t sc_dev_now(const sc_device_t *d) { return d->port->now_ms(d->port->ctx); }
+
+static void sc_dev_put_i32(uint8_t *p, int32_t v) { sc_le_put32(p, sc_i32_to_u32(v)); }
+
+static int sc_dev_routine_running(const sc_device_t *d) {
+  const sc_field_state_t st = sc_field_state(&d->field);
+  return d->routine_rid != 0 && (st == SC_FIELD_MEASURE || st == SC_FIELD_ROTATE);
+}
+
+static int sc_dev_moving(const sc_device_t *d) { return d->still_count < d->motion_hold; }
+
+/* Install the store's active image and field bias into the compensation. Leaves the previous
+ * compensation in place when the store has no valid image. */
+static void sc_dev_install(sc_device_t *d) {
+  uint8_t img[SC_IMAGE_SIZE];
+  uint32_t len = 0;
+  sc_status_t st = sc_store_image_read(&d->store, img, sizeof img, &len);
+  if (st == SC_ERR_CRC) st = sc_store_image_read(&d->store, img, sizeof img, &len); /* fallback */
+  sc_field_bias_t fb;
+  if (sc_store_field_read(&d->store, &fb) == SC_OK) {
+    d->field_bias = fb;
+    d->field_stored = 1;
+  } else {
+    for (unsigned i = 0; i < SC_AXES; ++i) {
+      d->field_bias.bias_rad_s[i] = 0;
+      d->field_bias.sigma_rad_s[i] = 0;
+    }
+    d->field_bias.source = (uint8_t)SC_FIELD_SRC_NONE;
+    d->field_stored = 0;
+  }
+  if (st != SC_OK) return;
+  sc_cal_t cal;
+  if (sc_image_decode(img, len, &cal) != SC_OK) return;
+  if (sc_comp_init(&d->comp, &cal, d->field_bias.bias_rad_s) == SC_OK) d->comp_valid = 1;
+}
+
+/* ---- routine status record ------------------------------------------------------------- */
+
+static void sc_dev_routine_record(const sc_device_t *d, uint8_t *out, size_t *out_len) {
+  sc_field_result_t r;
+  (void)sc_field_result(&d->field, &r); /* zeroed unless a window completed */
+  out[0] = (uint8_t)sc_field_state(&d->field);
+  out[1] = (uint8_t)sc_field_reason(&d->field);
+  out[2] = (uint8_t)d->field.pose;
+  out[3] = (uint8_t)sc_field_progress_pct(&d->field);
+  out[4] = d->routine_committed;
+  out[5] = (uint8_t)d->field.positions;
+  for (unsigned i = 0; i < SC_AXES; ++i) {
+    sc_dev_put_i32(out + 6 + 4 * i, r.bias_rad_s[i]);
+    sc_dev_put_i32(out + 18 + 4 * i, r.sigma_rad_s[i]);
+  }
+  *out_len = SC_ROUTINE_RECORD_LEN;
+}
+
+/* ---- handlers (sc_uds_ops_t, shared by the UDS server and the I2C target) --------------- */
+
+static void sc_dev_status(const sc_device_t *d, uint8_t *b) {
+  sc_store_status_t ss;
+  sc_store_status(&d->store, &ss);
+  uint8_t flags = 0;
+  if (d->comp_valid) flags |= SC_DEVICE_ST_IMAGE_VALID;
+  if (d->field_stored) flags |= SC_DEVICE_ST_FIELD_STORED;
+  if (ss.worn) flags |= SC_DEVICE_ST_WORN;
+  if (ss.op != SC_STORE_OP_NONE || d->op == SC_DEV_OP_IMAGE || d->op == SC_DEV_OP_FIELD ||
+      d->op == SC_DEV_OP_COMMIT)
+    flags |= SC_DEVICE_ST_WRITING;
+  if (sc_dev_routine_running(d)) flags |= SC_DEVICE_ST_ROUTINE;
+  if (sc_dev_moving(d)) flags |= SC_DEVICE_ST_MOVING;
+  if (sc_uds_unlocked(&d->uds)) flags |= SC_DEVICE_ST_UNLOCKED;
+  if (d->sa.locked_out) flags |= SC_DEVICE_ST_LOCKOUT;
+  uint32_t max_erase = 0;
+  for (unsigned i = 0; i < SC_STORE_SECTORS; ++i)
+    if (ss.erase_count[i] > max_erase) max_erase = ss.erase_count[i];
+  b[0] = (uint8_t)SC_DEVICE_STATUS_VERSION;
+  b[1] = flags;
+  b[2] = ss.active_slot < 0 ? 0xFFu : (uint8_t)ss.active_slot;
+  b[3] = sc_uds_session(&d->uds);
+  sc_le_put32(b + 4, ss.image_seq);
+  sc_le_put32(b + 8, d->comp_valid ? d->comp.cal.cal_id : 0u);
+  sc_le_put32(b + 12, ss.field_seq);
+  sc_le_put32(b + 16, d->comp.sample_count);
+  sc_le_put32(b + 20, d->comp.saturation_count);
+  sc_le_put32(b + 24, d->comp.temp_clamp_count);
+  sc_le_put32(b + 28, ss.corrupt_slot_count);
+  sc_le_put32(b + 32, ss.corrupt_field_count);
+  sc_le_put32(b + 36, ss.flash_error_count);
+  sc_le_put32(b + 40, ss.image_write_count);
+  sc_le_put32(b + 44, d->stats.resets);
+  sc_le_put32(b + 48, max_erase);
+  b[52] = d->field_bias.source;
+  b[53] = (uint8_t)sc_field_state(&d->field);
+  b[54] = (uint8_t)sc_field_reason(&d->field);
+  b[55] = d->stream_mode;
+}
+
+static sc_nrc_t sc_dev_read_did(void *ctx, uint16_t did, uint8_t *buf, size_t cap, size_t *len) {
+  sc_device_t *d = (sc_device_t *)ctx;
+  switch (did) {
+    case SC_DID_SERIAL_NUMBER:
+      if (cap < SC_SERIAL_LEN) return SC_NRC_RESPONSE_TOO_LONG;
+      /* Unknown (all NUL) until an image is active. */
+      for (unsigned i = 0; i < SC_SERIAL_LEN; ++i)
+        buf[i] = d->comp_valid ? (uint8_t)d->comp.cal.serial[i] : 0u;
+      *len = SC_SERIAL_LEN;
+      return SC_NRC_POSITIVE_RESPONSE;
+    case SC_DID_FW_VERSION: {
+      const char *v = sc_fw_version();
+      size_t n = 0;
+      while (v[n] != '\0') {
+        if (n == cap) return SC_NRC_RESPONSE_TOO_LONG;
+        buf[n] = (uint8_t)v[n];
+        ++n;
+      }
+      *len = n;
+      return SC_NRC_POSITIVE_RESPONSE;
+    }
+    case SC_DID_PARAM_IMAGE: {
+      if (cap < SC_IMAGE_SIZE) return SC_NRC_RESPONSE_TOO_LONG;
+      uint32_t n = 0;
+      sc_status_t st = sc_store_image_read(&d->store, buf, (uint32_t)cap, &n);
+      if (st == SC_ERR_CRC) st = sc_store_image_read(&d->store, buf, (uint32_t)cap, &n);
+      if (st != SC_OK) return SC_NRC_CONDITIONS_NOT_CORRECT; /* no image stored */
+      *len = n;
+      return SC_NRC_POSITIVE_RESPONSE;
+    }
+    case SC_DID_STATUS:
+      if (cap < SC_DEVICE_STATUS_LEN) return SC_NRC_RESPONSE_TOO_LONG;
+      sc_dev_status(d, buf);
+      *len = SC_DEVICE_STATUS_LEN;
+      return SC_NRC_POSITIVE_RESPONSE;
+    case SC_DID_FIELD_BIAS:
+      if (cap < 12u) return SC_NRC_RESPONSE_TOO_LONG;
+      for (unsigned i = 0; i < SC_AXES; ++i)
+        sc_dev_put_i32(buf + 4 * i, d->field_bias.bias_rad_s[i]);
+      *len = 12u;
+      return SC_NRC_POSITIVE_RESPONSE;
+    case SC_DID_STREAM:
+      if (cap < 5u) return SC_NRC_RESPONSE_TOO_LONG;
+      buf[0] = d->stream_mode;
+      sc_le_put16(buf + 1, (uint16_t)d->cfg.sample_rate_hz);
+      sc_le_put16(buf + 3, (uint16_t)d->cfg.stream_base_id);
+      *len = 5u;
+      return SC_NRC_POSITIVE_RESPONSE;
+    default: return SC_NRC_REQUEST_OUT_OF_RANGE;
+  }
+}
+
+static sc_nrc_t sc_dev_write_did(void *ctx, uint16_t did, const uint8_t *data, size_t len) {
+  sc_device_t *d = (sc_device_t *)ctx;
+  switch (did) {
+    case SC_DID_PARAM_IMAGE: {
+      if (d->op != SC_DEV_OP_NONE) return SC_NRC_CONDITIONS_NOT_CORRECT;
+      sc_cal_t cal;
+      if (sc_image_decode(data, len, &cal) != SC_OK) {
+        d->stats.image_rejects++;
+        return SC_NRC_REQUEST_OUT_OF_RANGE;
+      }
+      const sc_status_t st = sc_store_image_write_start(&d->store, data, (uint32_t)len);
+      if (st == SC_ERR_BUSY) return SC_NRC_CONDITIONS_NOT_CORRECT;
+      if (st != SC_OK) {
+        d->stats.store_errors++;
+        return SC_NRC_GENERAL_PROGRAMMING_FAILURE;
+      }
+      d->op = SC_DEV_OP_IMAGE;
+      d->op_started = 1;
+      return SC_NRC_RESPONSE_PENDING;
+    }
+    case SC_DID_FIELD_BIAS: {
+      if (d->op != SC_DEV_OP_NONE) return SC_NRC_CONDITIONS_NOT_CORRECT;
+      if (len != 12u) return SC_NRC_INCORRECT_LENGTH;
+      sc_field_bias_t fb;
+      for (unsigned i = 0; i < SC_AXES; ++i) {
+        fb.bias_rad_s[i] = sc_u32_to_i32(sc_le_get32(data + 4 * i));
+        fb.sigma_rad_s[i] = 0;
+      }
+      fb.source = (uint8_t)SC_FIELD_SRC_EXTERNAL;
+      const sc_status_t st = sc_store_field_write_start(&d->store, &fb);
+      if (st == SC_ERR_BUSY) return SC_NRC_CONDITIONS_NOT_CORRECT;
+      if (st != SC_OK) {
+        d->stats.store_errors++;
+        return SC_NRC_GENERAL_PROGRAMMING_FAILURE;
+      }
+      d->op_field = fb;
+      d->op = SC_DEV_OP_FIELD;
+      d->op_started = 1;
+      return SC_NRC_RESPONSE_PENDING;
+    }
+    case SC_DID_STREAM:
+      if (len != 1u) return SC_NRC_INCORRECT_LENGTH;
+      if (data[0] > SC_STREAM_BOTH) return SC_NRC_REQUEST_OUT_OF_RANGE;
+      d->stream_mode = data[0];
+      return SC_NRC_POSITIVE_RESPONSE;
+    default: return SC_NRC_REQUEST_OUT_OF_RANGE;
+  }
+}
+
+static int32_t sc_dev_udeg_to_q29(int32_t udeg) {
+  const int64_t p = (int64_t)udeg * SC_DEV_UDEG_TO_Q29_Q32;
+  /* Round to nearest: add half before the arithmetic shift (floor). */
+  return (int32_t)((p + ((int64_t)1 << 31)) >> 32);
+}
+
+static sc_nrc_t sc_dev_routine_start(sc_device_t *d, uint16_t rid, const uint8_t *opt,
+                                     size_t opt_len) {
+  const size_t need = rid == SC_RID_ZERO_RATE ? SC_ROUTINE_ZERO_OPT_LEN : SC_ROUTINE_REV_OPT_LEN;
+  if (opt_len != need) return SC_NRC_INCORRECT_LENGTH;
+  const int32_t lat_udeg = sc_u32_to_i32(sc_le_get32(opt));
+  const uint16_t duration_s = sc_le_get16(opt + 4);
+  if (lat_udeg < -90000000 || lat_udeg > 90000000) return SC_NRC_REQUEST_OUT_OF_RANGE;
+  if (duration_s < 1u || duration_s > 3600u) return SC_NRC_REQUEST_OUT_OF_RANGE;
+  uint32_t positions = 1;
+  if (rid == SC_RID_REVERSAL) {
+    positions = opt[6];
+    if (positions != 2u && positions != 4u) return SC_NRC_REQUEST_OUT_OF_RANGE;
+  }
+  if (d->op != SC_DEV_OP_NONE || sc_dev_routine_running(d)) return SC_NRC_CONDITIONS_NOT_CORRECT;
+  if (!d->comp_valid) return SC_NRC_CONDITIONS_NOT_CORRECT; /* no calibration to correct */
+  if (sc_dev_moving(d)) return SC_NRC_CONDITIONS_NOT_CORRECT;
+  sc_field_config_t fc;
+  sc_field_config_default(&fc, d->cfg.sample_rate_hz);
+  fc.latitude_rad = sc_dev_udeg_to_q29(lat_udeg);
+  /* The window: the requested duration in whole gate blocks, at least 4 blocks. */
+  uint32_t blocks = (duration_s * d->cfg.sample_rate_hz + fc.block_samples / 2u) / fc.block_samples;
+  if (blocks < 4u) blocks = 4u;
+  fc.window_samples = blocks * fc.block_samples;
+  fc.rev_positions = positions == 1u ? fc.rev_positions : positions;
+  if (sc_field_config_check(&fc) != SC_OK) return SC_NRC_REQUEST_OUT_OF_RANGE;
+  const sc_status_t st = rid == SC_RID_ZERO_RATE ? sc_field_start_zero_rate(&d->field, &fc)
+                                                 : sc_field_start_reversal(&d->field, &fc);
+  if (st != SC_OK) return SC_NRC_REQUEST_OUT_OF_RANGE;
+  d->field_cfg = fc;
+  d->routine_rid = rid;
+  d->routine_committed = 0;
+  return SC_NRC_POSITIVE_RESPONSE;
+}
+
+/* Start storing an accepted routine result. */
+static sc_nrc_t sc_dev_commit_start(sc_device_t *d) {
+  sc_field_bias_t fb;
+  if (sc_field_to_bias(&d->field, &fb) != SC_OK) return SC_NRC_CONDITIONS_NOT_CORRECT;
+  const sc_status_t st = sc_store_field_write_start(&d->store, &fb);
+  if (st == SC_ERR_BUSY) return SC_NRC_CONDITIONS_NOT_CORRECT;
+  if (st != SC_OK) {
+    d->stats.store_errors++;
+    return SC_NRC_GENERAL_PROGRAMMING_FAILURE;
+  }
+  d->op_field = fb;
+  d->op = SC_DEV_OP_COMMIT;
+  d->op_started = 1;
+  return SC_NRC_RESPONSE_PENDING;
+}
+
+static sc_nrc_t sc_dev_routine(void *ctx, uint8_t sub, uint16_t rid, const uint8_t *opt,
+                               size_t opt_len, uint8_t *out, size_t cap, size_t *out_len) {
+  sc_device_t *d = (sc_device_t *)ctx;
+  if (cap < SC_ROUTINE_RECORD_LEN) return SC_NRC_RESPONSE_TOO_LONG;
+  if (rid != SC_RID_ZERO_RATE && rid != SC_RID_REVERSAL) return SC_NRC_REQUEST_OUT_OF_RANGE;
+  switch (sub) {
+    case SC_UDS_ROUTINE_START: {
+      const sc_nrc_t nrc = sc_dev_routine_start(d, rid, opt, opt_len);
+      if (nrc != SC_NRC_POSITIVE_RESPONSE) return nrc;
+      break;
+    }
+    case SC_UDS_ROUTINE_STOP:
+      if (opt_len != 0) return SC_NRC_INCORRECT_LENGTH;
+      if (d->routine_rid != rid || !sc_dev_routine_running(d)) return SC_NRC_REQUEST_SEQUENCE_ERROR;
+      sc_field_abort(&d->field);
+      break;
+    case SC_UDS_ROUTINE_RESULTS: {
+      if (opt_len != 0) return SC_NRC_INCORRECT_LENGTH;
+      if (d->routine_rid != rid) return SC_NRC_REQUEST_SEQUENCE_ERROR;
+      const sc_field_state_t st = sc_field_state(&d->field);
+      if (st == SC_FIELD_MEASURE) {
+        if (d->op != SC_DEV_OP_NONE) return SC_NRC_CONDITIONS_NOT_CORRECT;
+        /* Answer when this window ends (0x78 meanwhile): the tester learns the outcome of each
+         * pose without polling, and can prompt the operator between poses. */
+        d->op = SC_DEV_OP_RESULTS;
+        d->op_started = 0;
+        return SC_NRC_RESPONSE_PENDING;
+      }
+      if (st == SC_FIELD_DONE && !d->routine_committed) {
+        if (d->op != SC_DEV_OP_NONE) return SC_NRC_CONDITIONS_NOT_CORRECT;
+        return sc_dev_commit_start(d);
+      }
+      break;
+    }
+    default: return SC_NRC_SUBFUNCTION_NOT_SUPPORTED;
+  }
+  sc_dev_routine_record(d, out, out_len);
+  return SC_NRC_POSITIVE_RESPONSE;
+}
+
+/* Runs the store's steps of the pending write; 0x78 while more remain. */
+static sc_nrc_t sc_dev_step_store(sc_device_t *d) {
+  for (uint32_t k = 0; k < SC_DEV_MAX_STEPS_PER_POLL; ++k) {
+    int done = 0;
+    const sc_status_t st = sc_store_step(&d->store, &done);
+    if (st != SC_OK) {
+      d->stats.store_errors++;
+      return SC_NRC_GENERAL_PROGRAMMING_FAILURE;
+    }
+    if (done) return SC_NRC_POSITIVE_RESPONSE;
+  }
+  return SC_NRC_RESPONSE_PENDING;
+}
+
+static void sc_dev_apply_field(sc_device_t *d, const sc_field_bias_t *fb) {
+  d->field_bias = *fb;
+  d->field_stored = 1;
+  if (d->comp_valid) sc_comp_set_field_bias(&d->comp, fb->bias_rad_s);
+}
+
+static sc_nrc_t sc_dev_poll_pending(void *ctx, uint8_t *out, size_t cap, size_t *out_len) {
+  sc_device_t *d = (sc_device_t *)ctx;
+  *out_len = 0;
+  switch (d->op) {
+    case SC_DEV_OP_IMAGE: {
+      const sc_nrc_t nrc = sc_dev_step_store(d);
+      if (nrc == SC_NRC_RESPONSE_PENDING) return nrc;
+      d->op = SC_DEV_OP_NONE;
+      if (nrc != SC_NRC_POSITIVE_RESPONSE) return nrc; /* old image still active */
+      /* The new parameters change what a running routine measures: stop it. */
+      if (sc_dev_routine_running(d)) sc_field_abort(&d->field);
+      sc_dev_install(d);
+      return SC_NRC_POSITIVE_RESPONSE;
+    }
+    case SC_DEV_OP_FIELD: {
+      const sc_nrc_t nrc = sc_dev_step_store(d);
+      if (nrc == SC_NRC_RESPONSE_PENDING) return nrc;
+      d->op = SC_DEV_OP_NONE;
+      if (nrc == SC_NRC_POSITIVE_RESPONSE) sc_dev_apply_field(d, &d->op_field);
+      return nrc;
+    }
+    case SC_DEV_OP_RESULTS: {
+      const sc_field_state_t st = sc_field_state(&d->field);
+      if (st == SC_FIELD_MEASURE) return SC_NRC_RESPONSE_PENDING;
+      d->op = SC_DEV_OP_NONE;
+      if (st == SC_FIELD_DONE && !d->routine_committed) {
+        const sc_nrc_t nrc = sc_dev_commit_start(d);
+        if (nrc != SC_NRC_RESPONSE_PENDING) return nrc;
+        return SC_NRC_RESPONSE_PENDING;
+      }
+      if (cap < SC_ROUTINE_RECORD_LEN) return SC_NRC_RESPONSE_TOO_LONG;
+      sc_dev_routine_record(d, out, out_len);
+      return SC_NRC_POSITIVE_RESPONSE;
+    }
+    case SC_DEV_OP_COMMIT: {
+      const sc_nrc_t nrc = sc_dev_step_store(d);
+      if (nrc == SC_NRC_RESPONSE_PENDING) return nrc;
+      d->op = SC_DEV_OP_NONE;
+      if (nrc != SC_NRC_POSITIVE_RESPONSE) return nrc;
+      sc_dev_apply_field(d, &d->op_field);
+      d->routine_committed = 1;
+      if (cap < SC_ROUTINE_RECORD_LEN) return SC_NRC_RESPONSE_TOO_LONG;
+      sc_dev_routine_record(d, out, out_len);
+      return SC_NRC_POSITIVE_RESPONSE;
+    }
+    default: return SC_NRC_GENERAL_REJECT; /* nothing pending: a server bug */
+  }
+}
+
+static sc_nrc_t sc_dev_ecu_reset(void *ctx, uint8_t type) {
+  sc_device_t *d = (sc_device_t *)ctx;
+  (void)type; /* hard and soft reset do the same here: the core has no hardware to reset */
+  if (d->op != SC_DEV_OP_NONE) return SC_NRC_CONDITIONS_NOT_CORRECT; /* never tear a write */
+  d->reset_pending = 1;
+  return SC_NRC_POSITIVE_RESPONSE;
+}
+
+/* ---- transport glue ----------------------------------------------------------------------- */
+
+static sc_status_t sc_dev_send_frame(void *ctx, uint32_t id, const uint8_t *data, uint8_t dlc) {
+  sc_device_t *d = (sc_device_t *)ctx;
+  return d->port->can_send(d->port->ctx, id, data, dlc);
+}
+
+static void sc_dev_on_rx(void *ctx, const uint8_t *msg, size_t len) {
+  sc_device_t *d = (sc_device_t *)ctx;
+  sc_uds_request(&d->uds, msg, len, sc_dev_now(d));
+}
+
+static sc_status_t sc_dev_uds_send(void *ctx, const uint8_t *msg, size_t len) {
+  sc_device_t *d = (sc_device_t *)ctx;
+  return sc_isotp_send(&d->isotp, msg, len, sc_dev_now(d));
+}
+
+/* (Re)start everything that a reset restarts; the SecurityAccess state is kept. */
+static sc_status_t sc_dev_boot(sc_device_t *d) {
+  const uint32_t now = sc_dev_now(d);
+  d->comp_valid = 0;
+  d->op = SC_DEV_OP_NONE;
+  d->op_started = 0;
+  d->reset_pending = 0;
+  d->routine_rid = 0;
+  d->routine_committed = 0;
+  d->stream_mode = d->cfg.stream_mode;
+  d->stream_seq = 0;
+  d->still_count = 0;
+  {
+    /* An idle routine: zero-filled state is SC_FIELD_IDLE. */
+    uint8_t *p = (uint8_t *)&d->field;
+    for (size_t i = 0; i < sizeof d->field; ++i) p[i] = 0;
+  }
+  sc_status_t st = sc_store_mount(&d->store, &d->port->flash);
+  if (st == SC_ERR_ARG) return st; /* the flash geometry does not suit the store */
+  /* SC_ERR_FLASH (unreadable flash): keep serving the protocol, reads report no image. */
+  sc_dev_install(d);
+
+  sc_isotp_config_t ic;
+  ic.tx_id = d->cfg.can_response_id;
+  ic.rx_id = d->cfg.can_request_id;
+  ic.block_size = 0; /* 4095 bytes of RAM for a request: the sender never has to wait */
+  ic.st_min = 0;
+  ic.wft_max = SC_ISOTP_DEFAULT_WFT_MAX;
+  ic.padding = 1;
+  ic.rx_limit = 0;
+  ic.n_bs_ms = 0;
+  ic.n_cr_ms = 0;
+  ic.send_frame = sc_dev_send_frame;
+  ic.on_rx = sc_dev_on_rx;
+  ic.on_tx_done = 0;
+  ic.ctx = d;
+  st = sc_isotp_init(&d->isotp, &ic);
+  if (st != SC_OK) return st;
+
+  sc_uds_config_t uc;
+  uc.ops = &d->ops;
+  uc.sa = &d->sa;
+  uc.send = sc_dev_uds_send;
+  uc.send_ctx = d;
+  st = sc_uds_init(&d->uds, &uc, now);
+  if (st != SC_OK) return st;
+
+  sc_i2c_config_t tc;
+  tc.ops = &d->ops;
+  tc.sa = &d->sa;
+  return sc_i2c_init(&d->i2c, &tc, now);
+}
+
+sc_status_t sc_device_init(sc_device_t *d, const sc_port_t *port, const sc_device_config_t *cfg) {
+  if (d == 0 || port == 0 || cfg == 0 || port->now_ms == 0 || port->entropy == 0 ||
+      port->can_send == 0 || port->flash.read == 0 || port->flash.erase == 0 ||
+      port->flash.program == 0)
+    return SC_ERR_ARG;
+  if (cfg->sample_rate_hz < 1u || cfg->sample_rate_hz > 8000u || cfg->stream_mode > SC_STREAM_BOTH)
+    return SC_ERR_ARG;
+  if (cfg->can_request_id > 0x7FFu || cfg->can_response_id > 0x7FFu ||
+      cfg->stream_base_id > 0x7FFu - (SC_STREAM_FRAMES - 1u) ||
+      cfg->can_request_id == cfg->can_response_id)
+    return SC_ERR_ARG;
+  {
+    uint8_t *p = (uint8_t *)d;
+    for (size_t i = 0; i < sizeof *d; ++i) p[i] = 0;
+  }
+  d->port = port;
+  d->cfg = *cfg;
+  d->motion_hold = cfg->sample_rate_hz / 4u > 0u ? cfg->sample_rate_hz / 4u : 1u;
+  d->ops.ctx = d;
+  d->ops.dids = sc_dev_dids;
+  d->ops.did_count = sizeof sc_dev_dids / sizeof sc_dev_dids[0];
+  d->ops.rids = sc_dev_rids;
+  d->ops.rid_count = sizeof sc_dev_rids / sizeof sc_dev_rids[0];
+  d->ops.read_did = sc_dev_read_did;
+  d->ops.write_did = sc_dev_write_did;
+  d->ops.routine = sc_dev_routine;
+  d->ops.poll_pending = sc_dev_poll_pending;
+  d->ops.ecu_reset = sc_dev_ecu_reset;
+  d->ops.session_changed = 0;
+  /* An entropy failure now is not fatal: seeds are refused (0x22) until the source works. */
+  const sc_status_t st =
+      sc_sa_init(&d->sa, cfg->secret, port->entropy, port->ctx, port->now_ms(port->ctx));
+  if (st == SC_ERR_ARG) return st;
+  return sc_dev_boot(d);
+}
+
+void sc_device_can_rx(sc_device_t *d, uint32_t id, const uint8_t *data, uint8_t dlc) {
+  if (d->reset_pending) return; /* the MCU is going down */
+  sc_isotp_on_frame(&d->isotp, id, data, dlc, sc_dev_now(d));
+}
+
+sc_status_t sc_device_i2c_write(sc_device_t *d, const uint8_t *data, size_t len) {
+  if (d->reset_pending) return SC_ERR_BUSY;
+  return sc_i2c_write(&d->i2c, data, len, sc_dev_now(d));
+}
+
+size_t sc_device_i2c_read(sc_device_t *d, uint8_t *out, size_t len) {
+  if (d->reset_pending) return 0;
+  return sc_i2c_read(&d->i2c, out, len, sc_dev_now(d));
+}
+
+void sc_stream_encode(const int32_t v[6], sc_q16_16_t temp_degc, uint16_t seq, uint8_t flags,
+                      uint8_t kind, uint8_t data[SC_STREAM_FRAMES][8]) {
+  for (unsigned k = 0; k < 3u; ++k) {
+    sc_dev_put_i32(data[k], v[2 * k]);
+    sc_dev_put_i32(data[k] + 4, v[2 * k + 1]);
+  }
+  sc_dev_put_i32(data[3], temp_degc);
+  sc_le_put16(data[3] + 4, seq);
+  data[3][6] = flags;
+  data[3][7] = kind;
+}
+
+static void sc_dev_stream_set(sc_device_t *d, const int32_t v[6], sc_q16_16_t temp, uint16_t seq,
+                              uint8_t flags, uint8_t kind) {
+  uint8_t fr[SC_STREAM_FRAMES][8];
+  sc_stream_encode(v, temp, seq, flags, kind, fr);
+  for (unsigned k = 0; k < SC_STREAM_FRAMES; ++k) {
+    if (d->port->can_send(d->port->ctx, d->cfg.stream_base_id + k, fr[k], 8u) == SC_OK)
+      d->stats.stream_frames++;
+    else
+      d->stats.stream_drops++;
+  }
+}
+
+void sc_device_sample(sc_device_t *d, const sc_raw_sample_t *raw) {
+  d->stats.samples++;
+  sc_comp_sample_t c;
+  uint8_t flags = 0;
+  if (d->comp_valid) {
+    sc_comp_apply(&d->comp, raw, &c);
+    flags = (uint8_t)(c.flags & (SC_FLAG_TEMP_CLAMPED | SC_FLAG_SATURATED));
+    int moving = (c.flags & SC_FLAG_SATURATED) != 0u;
+    for (unsigned i = 0; i < SC_AXES; ++i)
+      if (c.gyr_rad_s[i] > SC_DEV_MOTION_RATE_Q22 || c.gyr_rad_s[i] < -SC_DEV_MOTION_RATE_Q22)
+        moving = 1;
+    if (moving)
+      d->still_count = 0;
+    else if (d->still_count < d->motion_hold)
+      d->still_count++;
+    if (sc_dev_routine_running(d)) (void)sc_field_feed(&d->field, &c);
+  } else {
+    for (unsigned i = 0; i < SC_AXES; ++i) {
+      c.acc_mps2[i] = 0;
+      c.gyr_rad_s[i] = 0;
+    }
+    c.flags = 0;
+    flags = SC_STREAM_FLAG_UNCALIBRATED;
+    d->still_count = 0;
+  }
+  if (sc_dev_routine_running(d)) flags |= SC_STREAM_FLAG_ROUTINE;
+  const uint16_t seq = d->stream_seq++;
+  if (d->stream_mode == SC_STREAM_RAW || d->stream_mode == SC_STREAM_BOTH) {
+    const int32_t v[6] = {raw->acc_lsb[0], raw->acc_lsb[1], raw->acc_lsb[2],
+                          raw->gyr_lsb[0], raw->gyr_lsb[1], raw->gyr_lsb[2]};
+    sc_dev_stream_set(d, v, raw->temp_degc, seq, flags, SC_STREAM_KIND_RAW);
+  }
+  if (d->stream_mode == SC_STREAM_COMP || d->stream_mode == SC_STREAM_BOTH) {
+    const int32_t v[6] = {c.acc_mps2[0],  c.acc_mps2[1],  c.acc_mps2[2],
+                          c.gyr_rad_s[0], c.gyr_rad_s[1], c.gyr_rad_s[2]};
+    sc_dev_stream_set(d, v, raw->temp_degc, seq, flags, SC_STREAM_KIND_COMP);
+  }
+}
+
+void sc_device_poll(sc_device_t *d) {
+  const uint32_t now = sc_dev_now(d);
+  sc_isotp_poll(&d->isotp, now);
+  sc_uds_poll(&d->uds, now);
+  sc_i2c_poll(&d->i2c, now);
+  /* The reset waits until the positive response has left the ISO-TP link. */
+  if (d->reset_pending && !sc_isotp_tx_busy(&d->isotp) && !d->uds.out_queued) {
+    d->stats.resets++;
+    (void)sc_dev_boot(d);
+  }
+}
+
+const sc_device_stats_t *sc_device_stats(const sc_device_t *d) { return &d->stats; }

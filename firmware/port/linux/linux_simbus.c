@@ -1,0 +1,178 @@
+/* strapcal-device — simulator bus server: an AF_UNIX SOCK_SEQPACKET listener; every client is
+ * a node on a virtual CAN bus and an I2C controller on a virtual I2C bus (sc/simbus.h). */
+#include "linux_simbus.h"
+
+#include <errno.h>
+#include <poll.h>
+#include <stdio.h>
+#include <string.h>
+#include <sys/socket.h>
+#include <sys/stat.h>
+#include <sys/un.h>
+#include <unistd.h>
+
+#include "sc/le.h"
+#include "sc/simbus.h"
+
+int sc_simbus_open(sc_simbus_t *b, const char *path, const sc_simbus_handlers_t *h) {
+  memset(b, 0, sizeof *b);
+  b->listen_fd = -1;
+  for (int i = 0; i < SC_SIMBUS_MAX_CLIENTS; ++i) b->client_fd[i] = -1;
+  b->h = *h;
+  struct sockaddr_un sa;
+  memset(&sa, 0, sizeof sa);
+  sa.sun_family = AF_UNIX;
+  if (strlen(path) >= sizeof sa.sun_path) {
+    fprintf(stderr, "strapcal-device: bus path too long (max %zu bytes): %s\n",
+            sizeof sa.sun_path - 1, path);
+    return 1;
+  }
+  strcpy(sa.sun_path, path);
+  strcpy(b->path, path);
+  /* Replace a stale socket left by a killed simulator, but never delete anything else. */
+  struct stat st;
+  if (lstat(path, &st) == 0) {
+    if (!S_ISSOCK(st.st_mode)) {
+      fprintf(stderr, "strapcal-device: %s exists and is not a socket\n", path);
+      return 1;
+    }
+    unlink(path);
+  }
+  b->listen_fd = socket(AF_UNIX, SOCK_SEQPACKET | SOCK_CLOEXEC | SOCK_NONBLOCK, 0);
+  if (b->listen_fd < 0 || bind(b->listen_fd, (struct sockaddr *)&sa, sizeof sa) != 0 ||
+      listen(b->listen_fd, 8) != 0) {
+    fprintf(stderr, "strapcal-device: cannot listen on sim:%s: %s\n", path, strerror(errno));
+    if (b->listen_fd >= 0) close(b->listen_fd);
+    b->listen_fd = -1;
+    return 1;
+  }
+  return 0;
+}
+
+static void sc_sb_drop(sc_simbus_t *b, int i) {
+  close(b->client_fd[i]);
+  b->client_fd[i] = -1;
+  b->listening[i] = 0;
+}
+
+static void sc_sb_send_to(sc_simbus_t *b, int i, const uint8_t *pkt, size_t len) {
+  for (;;) {
+    const ssize_t n = send(b->client_fd[i], pkt, len, MSG_NOSIGNAL | MSG_DONTWAIT);
+    if (n == (ssize_t)len) return;
+    if (n < 0 && errno == EINTR) continue;
+    if (n < 0 && (errno == EAGAIN || errno == EWOULDBLOCK)) {
+      /* A client that stopped reading: wait a little (a real bus would stall too), then give
+       * up on it so that one stuck client cannot stop the device. */
+      struct pollfd p = {b->client_fd[i], POLLOUT, 0};
+      if (poll(&p, 1, 200) == 1 && (p.revents & POLLOUT)) continue;
+    }
+    sc_sb_drop(b, i);
+    return;
+  }
+}
+
+static void sc_sb_frame(uint8_t *pkt, uint32_t id, const uint8_t *data, uint8_t dlc) {
+  memset(pkt, 0, SC_SIMBUS_CAN_LEN);
+  pkt[0] = (uint8_t)SC_SIMBUS_CAN;
+  sc_le_put32(pkt + 1, id & 0x7FFu);
+  pkt[5] = dlc;
+  if (dlc > 0) memcpy(pkt + 6, data, dlc);
+}
+
+void sc_simbus_send_can(sc_simbus_t *b, uint32_t id, const uint8_t *data, uint8_t dlc) {
+  uint8_t pkt[SC_SIMBUS_CAN_LEN];
+  if (dlc > 8) return;
+  sc_sb_frame(pkt, id, data, dlc);
+  b->frames_from_device++;
+  for (int i = 0; i < SC_SIMBUS_MAX_CLIENTS; ++i)
+    if (b->client_fd[i] >= 0 && b->listening[i]) sc_sb_send_to(b, i, pkt, sizeof pkt);
+}
+
+static void sc_sb_handle(sc_simbus_t *b, int from, const uint8_t *pkt, size_t len) {
+  if (len == SC_SIMBUS_CAN_LEN && pkt[0] == SC_SIMBUS_CAN && pkt[5] <= 8) {
+    const uint32_t id = sc_le_get32(pkt + 1);
+    if (id > 0x7FFu) return; /* not a classic 11-bit frame: a real controller drops it too */
+    b->frames_from_clients++;
+    b->listening[from] = 1;
+    for (int i = 0; i < SC_SIMBUS_MAX_CLIENTS; ++i)
+      if (i != from && b->client_fd[i] >= 0 && b->listening[i]) sc_sb_send_to(b, i, pkt, len);
+    if (b->h.on_can != NULL) b->h.on_can(b->h.ctx, id, pkt + 6, pkt[5]);
+    return;
+  }
+  if (len >= 4 && pkt[0] == SC_SIMBUS_I2C_XFER && pkt[2] <= SC_SIMBUS_I2C_MAX_WRITE &&
+      pkt[3] <= SC_SIMBUS_I2C_MAX_READ && len == 4u + pkt[2]) {
+    uint8_t reply[2 + SC_SIMBUS_I2C_MAX_READ];
+    memset(reply, 0, sizeof reply);
+    reply[0] = (uint8_t)SC_SIMBUS_I2C_REPLY;
+    reply[1] = (uint8_t)SC_SIMBUS_I2C_NACK_ADDR;
+    if (b->h.on_i2c != NULL)
+      reply[1] = b->h.on_i2c(b->h.ctx, pkt[1], pkt + 4, pkt[2], reply + 2, pkt[3]);
+    const size_t rlen = reply[1] == SC_SIMBUS_I2C_ACK ? 2u + pkt[3] : 2u;
+    sc_sb_send_to(b, from, reply, rlen);
+    return;
+  }
+  if (len == 1 && pkt[0] == SC_SIMBUS_LISTEN) {
+    b->listening[from] = 1;
+    return;
+  }
+  /* Malformed packet: ignored, as a bus ignores a corrupted frame. */
+}
+
+int sc_simbus_poll(sc_simbus_t *b, int timeout_ms) {
+  struct pollfd p[1 + SC_SIMBUS_MAX_CLIENTS];
+  int map[1 + SC_SIMBUS_MAX_CLIENTS];
+  nfds_t n = 0;
+  p[n].fd = b->listen_fd;
+  p[n].events = POLLIN;
+  p[n].revents = 0;
+  map[n++] = -1;
+  for (int i = 0; i < SC_SIMBUS_MAX_CLIENTS; ++i)
+    if (b->client_fd[i] >= 0) {
+      p[n].fd = b->client_fd[i];
+      p[n].events = POLLIN;
+      p[n].revents = 0;
+      map[n++] = i;
+    }
+  const int r = poll(p, n, timeout_ms);
+  if (r < 0) return errno == EINTR ? -1 : 0;
+  if (p[0].revents & POLLIN) {
+    const int fd = accept4(b->listen_fd, NULL, NULL, SOCK_CLOEXEC | SOCK_NONBLOCK);
+    if (fd >= 0) {
+      int placed = 0;
+      for (int i = 0; i < SC_SIMBUS_MAX_CLIENTS && !placed; ++i)
+        if (b->client_fd[i] < 0) {
+          b->client_fd[i] = fd;
+          placed = 1;
+        }
+      if (!placed) close(fd); /* bus full */
+    }
+  }
+  for (nfds_t k = 1; k < n; ++k) {
+    const int i = map[k];
+    if (b->client_fd[i] < 0 || p[k].revents == 0) continue;
+    /* Drain what is queued, a bounded number of packets per poll so that the sample clock
+     * keeps running under a flood. */
+    for (int m = 0; m < 64 && b->client_fd[i] >= 0; ++m) {
+      uint8_t pkt[SC_SIMBUS_MAX_PACKET];
+      const ssize_t len = recv(b->client_fd[i], pkt, sizeof pkt, MSG_DONTWAIT);
+      if (len < 0 && errno == EINTR) continue;
+      if (len < 0 && (errno == EAGAIN || errno == EWOULDBLOCK)) break;
+      if (len <= 0) {
+        sc_sb_drop(b, i);
+        break;
+      }
+      sc_sb_handle(b, i, pkt, (size_t)len);
+    }
+  }
+  return 0;
+}
+
+void sc_simbus_close(sc_simbus_t *b) {
+  for (int i = 0; i < SC_SIMBUS_MAX_CLIENTS; ++i)
+    if (b->client_fd[i] >= 0) sc_sb_drop(b, i);
+  if (b->listen_fd >= 0) {
+    close(b->listen_fd);
+    unlink(b->path);
+  }
+  b->listen_fd = -1;
+}

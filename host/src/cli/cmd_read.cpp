@@ -1,0 +1,75 @@
+// strapcal read — identity, status, field bias and parameter image of the sensor.
+#include <cmath>
+#include <cstdio>
+#include <string>
+
+#include "cli/command.hpp"
+#include "io/error.hpp"
+#include "io/files.hpp"
+#include "io/params_json.hpp"
+#include "sc/device.h"
+#include "sc/image.h"
+#include "transport/ops.hpp"
+
+namespace {
+
+struct Opts {
+  std::string port, out, image_out;
+};
+
+void run(const Opts &o) {
+  using namespace sc::transport;
+  const PortUri port = parse_port_uri(o.port);
+  const DeviceInfo d = read_device(port);
+  const auto &s = d.status;
+  std::printf("device     %s\n", port.text.c_str());
+  std::printf("serial     %s\n", d.serial.empty() ? "(none: no image)" : d.serial.c_str());
+  std::printf("firmware   %s\n", d.fw_version.c_str());
+  if (s.flags & SC_DEVICE_ST_IMAGE_VALID)
+    std::printf("image      active, slot %u, sequence %u, calibration id %u\n", s.active_slot,
+                s.image_seq, s.cal_id);
+  else
+    std::printf("image      none stored\n");
+  const double lsb = std::ldexp(1.0, -22) * 180.0 / M_PI * 3600.0;
+  std::printf("field bias %.4f %.4f %.4f deg/h%s\n", d.field_bias_q22[0] * lsb,
+              d.field_bias_q22[1] * lsb, d.field_bias_q22[2] * lsb,
+              (s.flags & SC_DEVICE_ST_FIELD_STORED) ? "" : " (none stored)");
+  std::printf(
+      "counters   samples %u, saturated %u, temp clamped %u, corrupt slots %u, "
+      "corrupt field records %u, flash errors %u, resets %u, max erase count %u\n",
+      s.samples, s.saturations, s.temp_clamps, s.corrupt_slots, s.corrupt_field, s.flash_errors,
+      s.resets, s.max_erase);
+  std::printf("stream     mode %u at %u Hz from 0x%03X\n", d.stream_mode, d.stream_rate_hz,
+              d.stream_base_id);
+  if ((!o.out.empty() || !o.image_out.empty()) && d.image.empty())
+    throw sc::Error("the device has no parameter image to save: flash one first");
+  if (!o.image_out.empty()) {
+    sc::write_file_atomic(o.image_out, d.image.data(), d.image.size());
+    std::printf("wrote %s (%zu bytes)\n", o.image_out.c_str(), d.image.size());
+  }
+  if (!o.out.empty()) {
+    sc_cal_t cal;
+    sc::check(sc_image_decode(d.image.data(), d.image.size(), &cal), "device image");
+    sc::ParamsFile f;
+    sc_cal_to_params(&cal, &f.params);
+    for (int i = 0; i < 3; ++i) f.params.field_bias_rad_s[i] = std::ldexp(d.field_bias_q22[i], -22);
+    f.extra["provenance"] = {{"source", "read from " + port.text},
+                             {"firmware", d.fw_version},
+                             {"image_sequence", s.image_seq}};
+    sc::save_params_file(o.out, f);
+    std::printf("wrote %s\n", o.out.c_str());
+  }
+}
+
+const sc::cli::Registrar reg{
+    "read", [](CLI::App &app) {
+      static Opts o;
+      auto *cmd = app.add_subcommand("read", "Read the sensor's identity, status and parameters");
+      cmd->add_option("--port", o.port, "can:IFACE | sim:PATH | i2c:/dev/i2c-N@0x68 | sim-i2c:PATH")
+          ->required();
+      cmd->add_option("--out", o.out, "save the parameters as JSON");
+      cmd->add_option("--image-out", o.image_out, "save the binary image as read");
+      cmd->callback([] { run(o); });
+    }};
+
+}  // namespace

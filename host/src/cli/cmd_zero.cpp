@@ -1,0 +1,47 @@
+// strapcal zero — in-field zero-rate gyro bias (routine 0x0201): the sensor stands still for
+// --duration seconds; the device measures, checks and stores the field bias.
+#include <cmath>
+#include <cstdio>
+#include <string>
+
+#include "cli/command.hpp"
+#include "transport/ops.hpp"
+#include "transport/uds_client.hpp"
+
+namespace {
+
+struct Opts {
+  std::string port, key_file;
+  double lat = 0, duration = 30;
+};
+
+void print_result(const sc::transport::RoutineRecord &r) {
+  const double k = std::ldexp(1.0, -22) * 180.0 / M_PI * 3600.0;
+  std::printf("field bias stored: %.4f %.4f %.4f deg/h (1-sigma %.4f %.4f %.4f deg/h)\n",
+              r.bias_q22[0] * k, r.bias_q22[1] * k, r.bias_q22[2] * k, r.sigma_q22[0] * k,
+              r.sigma_q22[1] * k, r.sigma_q22[2] * k);
+}
+
+const sc::cli::Registrar reg{
+    "zero", [](CLI::App &app) {
+      static Opts o;
+      auto *cmd = app.add_subcommand("zero", "In-field zero-rate gyro bias (sensor still)");
+      cmd->add_option("--port", o.port, "can:IFACE | sim:PATH | i2c:... | sim-i2c:PATH")
+          ->required();
+      cmd->add_option("--key-file", o.key_file, "device secret: 32 hex characters")
+          ->required()
+          ->check(CLI::ExistingFile);
+      cmd->add_option("--lat", o.lat, "latitude in degrees (vertical Earth rate)")->required();
+      cmd->add_option("--duration", o.duration, "measurement window in seconds (default 30)");
+      cmd->callback([] {
+        using namespace sc::transport;
+        RoutineOptions ro;
+        ro.secret = load_key_file(o.key_file);
+        ro.lat_deg = o.lat;
+        ro.duration_s = o.duration;
+        ro.info = [](const std::string &s) { std::fprintf(stderr, "%s\n", s.c_str()); };
+        print_result(run_field_routine(parse_port_uri(o.port), false, ro));
+      });
+    }};
+
+}  // namespace

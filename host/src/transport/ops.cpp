@@ -1,0 +1,346 @@
+// strapcal host — sensor operations (transport/ops.hpp).
+#include "transport/ops.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <map>
+#include <thread>
+
+#include "io/files.hpp"
+#include "io/params_json.hpp"
+#include "sc/device.h"
+#include "sc/field.h"
+#include "sc/isotp.h"
+#include "sc/le.h"
+#include "transport/stream.hpp"
+
+namespace sc::transport {
+
+namespace {
+
+std::string image_error(const std::string &path, sc_status_t st) {
+  return path + ": not a valid parameter image (" + sc_status_str(st) + ")";
+}
+
+std::string serial_of(const std::vector<std::uint8_t> &b) {
+  std::string s;
+  for (auto c : b) {
+    if (c == 0) break;
+    s += static_cast<char>(c);
+  }
+  return s;
+}
+
+// Counts the messages a link carries, for the ISO-TP minimum of the bench.
+class CountingLink final : public MessageLink {
+ public:
+  explicit CountingLink(std::unique_ptr<MessageLink> inner) : inner_(std::move(inner)) {}
+  void send(const std::vector<std::uint8_t> &m) override {
+    inner_->send(m);
+    min_ += sc_isotp_min_frames(m.size(), 0);
+  }
+  bool recv(std::vector<std::uint8_t> &m, int timeout_ms) override {
+    const bool ok = inner_->recv(m, timeout_ms);
+    if (ok) min_ += sc_isotp_min_frames(m.size(), 0);
+    return ok;
+  }
+  std::string peer() const override { return inner_->peer(); }
+  FrameStats stats() const override { return inner_->stats(); }
+  std::uint64_t min_frames() const { return min_; }
+
+ private:
+  std::unique_ptr<MessageLink> inner_;
+  std::uint64_t min_ = 0;
+};
+
+// Runs f; an NRC becomes the one-line advice of explain().
+template <class F>
+auto guarded(const std::string &what, F &&f) -> decltype(f()) {
+  try {
+    return f();
+  } catch (const NrcError &e) {
+    throw sc::Error(explain(e, what));
+  }
+}
+
+void require_unlock(SensorClient &s, const std::vector<std::uint8_t> &secret, bool programming) {
+  guarded("unlock the device", [&] { s.unlock(secret, programming); });
+}
+
+}  // namespace
+
+std::vector<std::uint8_t> load_image_or_params(const std::string &path) {
+  const auto bytes = sc::read_file_bytes(path);
+  if (bytes.size() >= 4 && sc_le_get32(bytes.data()) == SC_IMAGE_MAGIC) {
+    sc_cal_t cal;
+    const sc_status_t st = sc_image_decode(bytes.data(), bytes.size(), &cal);
+    if (st != SC_OK) throw sc::Error(image_error(path, st));
+    return bytes;
+  }
+  const ParamsFile f = load_params_file(path);
+  sc_cal_t cal;
+  sc::check(sc_cal_from_params(&f.params, &cal), path + ": cannot quantise to the image formats");
+  std::vector<std::uint8_t> img(SC_IMAGE_SIZE);
+  std::size_t len = 0;
+  sc::check(sc_image_encode(&cal, img.data(), img.size(), &len), path + ": image encode");
+  img.resize(len);
+  return img;
+}
+
+FlashResult flash_image(const PortUri &port, const std::vector<std::uint8_t> &image,
+                        const FlashOptions &opt) {
+  sc_cal_t cal;
+  const sc_status_t st = sc_image_decode(image.data(), image.size(), &cal);
+  if (st != SC_OK)
+    throw sc::Error("refusing to flash an invalid image: " + std::string(sc_status_str(st)));
+  const auto t0 = std::chrono::steady_clock::now();
+  auto stage = [&](const std::string &s, std::size_t d, std::size_t t) {
+    if (opt.progress) opt.progress(s, d, t);
+  };
+  FlashResult res;
+  CountingLink *counter = nullptr;
+  std::unique_ptr<SensorClient> dev;
+  if (port.is_can_like()) {
+    auto link = std::make_unique<CountingLink>(open_message_link(port));
+    counter = link.get();
+    dev = open_sensor_over(std::move(link));
+  } else {
+    dev = open_sensor(port);
+  }
+  // Serial check before anything is changed: flashing another unit's calibration is the one
+  // mistake that passes every other check.
+  const std::string dev_serial =
+      serial_of(guarded("read the serial", [&] { return dev->read_did(SC_DID_SERIAL_NUMBER); }));
+  const std::string img_serial(cal.serial, strnlen(cal.serial, SC_SERIAL_LEN));
+  if (!opt.any_serial && !dev_serial.empty() && dev_serial != img_serial)
+    throw sc::Error("the image is for serial \"" + img_serial + "\" but the device is \"" +
+                    dev_serial + "\": nothing was changed (--any-serial to override)");
+  stage("unlock", 0, 1);
+  require_unlock(*dev, opt.secret, true);
+  stage("write", 0, image.size());
+  guarded("write the parameter image", [&] {
+    dev->write_did(SC_DID_PARAM_IMAGE, image,
+                   [&](std::size_t d, std::size_t t) { stage("write", d, t); });
+  });
+  stage("verify", 0, 1);
+  auto back = guarded("read the image back", [&] { return dev->read_did(SC_DID_PARAM_IMAGE); });
+  if (back != image) {
+    std::size_t at = 0;
+    while (at < back.size() && at < image.size() && back[at] == image[at]) ++at;
+    throw sc::Error("read-back differs from the image written (first at byte " +
+                    std::to_string(at) + "): the device did not store it correctly; flash again");
+  }
+  if (opt.reset) {
+    stage("commit", 0, 1);
+    if (opt.reset_gpio) {
+      pulse_reset(*opt.reset_gpio);
+    } else {
+      guarded("reset the device", [&] { dev->reset(); });
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    }
+    // After the reset the device mounted its store again: the image must have survived.
+    back = guarded("read the image after the reset",
+                   [&] { return dev->read_did(SC_DID_PARAM_IMAGE); });
+    if (back != image)
+      throw sc::Error(
+          "after the reset the device holds a different image: its flash did not "
+          "keep the new parameters; flash again and check the unit");
+  }
+  const auto s =
+      parse_status(guarded("read the status", [&] { return dev->read_did(SC_DID_STATUS); }));
+  if (!(s.flags & SC_DEVICE_ST_IMAGE_VALID) || s.cal_id != cal.cal_id)
+    throw sc::Error("the device does not report the new calibration as active; flash again");
+  res.image_seq = s.image_seq;
+  res.verified = true;
+  res.frames = dev->stats();
+  if (counter) res.frames_min = counter->min_frames();
+  res.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  stage("done", 1, 1);
+  return res;
+}
+
+DeviceInfo read_device(const PortUri &port) {
+  auto dev = open_sensor(port);
+  DeviceInfo info;
+  return guarded("read the device", [&] {
+    info.serial = serial_of(dev->read_did(SC_DID_SERIAL_NUMBER));
+    const auto v = dev->read_did(SC_DID_FW_VERSION);
+    info.fw_version.assign(v.begin(), v.end());
+    while (!info.fw_version.empty() && info.fw_version.back() == '\0') info.fw_version.pop_back();
+    info.status = parse_status(dev->read_did(SC_DID_STATUS));
+    const auto fb = dev->read_did(SC_DID_FIELD_BIAS);
+    if (fb.size() != 12) throw sc::Error("unexpected field-bias record length");
+    for (int i = 0; i < 3; ++i)
+      info.field_bias_q22[i] = sc_u32_to_i32(sc_le_get32(fb.data() + 4 * i));
+    const auto sm = dev->read_did(SC_DID_STREAM);
+    if (sm.size() >= 5) {
+      info.stream_mode = sm[0];
+      info.stream_rate_hz = sc_le_get16(sm.data() + 1);
+      info.stream_base_id = sc_le_get16(sm.data() + 3);
+    }
+    if (info.status.flags & SC_DEVICE_ST_IMAGE_VALID)
+      info.image = dev->read_did(SC_DID_PARAM_IMAGE);
+    return info;
+  });
+}
+
+RoutineRecord run_field_routine(const PortUri &port, bool reversal, const RoutineOptions &opt) {
+  if (!(std::fabs(opt.lat_deg) <= 90.0)) throw sc::Error("--lat must be within -90..90 degrees");
+  if (!(opt.duration_s >= 1 && opt.duration_s <= 3600))
+    throw sc::Error("--duration must be within 1..3600 s");
+  if (reversal && opt.positions != 2 && opt.positions != 4)
+    throw sc::Error("--positions must be 2 or 4");
+  auto dev = open_sensor(port);
+  require_unlock(*dev, opt.secret, false);
+  const std::uint16_t rid = reversal ? SC_RID_REVERSAL : SC_RID_ZERO_RATE;
+  std::vector<std::uint8_t> option(reversal ? SC_ROUTINE_REV_OPT_LEN : SC_ROUTINE_ZERO_OPT_LEN);
+  sc_le_put32(option.data(),
+              sc_i32_to_u32(static_cast<std::int32_t>(std::lround(opt.lat_deg * 1e6))));
+  sc_le_put16(option.data() + 4, static_cast<std::uint16_t>(std::lround(opt.duration_s)));
+  if (reversal) option[6] = static_cast<std::uint8_t>(opt.positions);
+  auto say = [&](const std::string &s) {
+    if (opt.info) opt.info(s);
+  };
+  RoutineRecord r = parse_routine_record(guarded(
+      "start the routine", [&] { return dev->routine(SC_UDS_ROUTINE_START, rid, option); }));
+  say(std::string(reversal ? "reversal" : "zero-rate") + " started: keep the sensor still");
+  int prompted_pose = 0;
+  for (;;) {
+    // Results answer (after responsePending) when the current window ends.
+    r = parse_routine_record(guarded("read the routine results",
+                                     [&] { return dev->routine(SC_UDS_ROUTINE_RESULTS, rid); }));
+    const auto st = static_cast<sc_field_state_t>(r.state);
+    if (st == SC_FIELD_DONE && r.committed) return r;
+    if (st == SC_FIELD_ABORTED || st == SC_FIELD_REJECTED) {
+      throw sc::Error(std::string("the routine was ") +
+                      (st == SC_FIELD_ABORTED ? "aborted" : "rejected") + ": " +
+                      sc_field_reason_str(static_cast<sc_field_reason_t>(r.reason)) +
+                      "; nothing was stored: keep the sensor still on a steady base and retry");
+    }
+    if (st == SC_FIELD_ROTATE) {
+      if (prompted_pose != r.pose + 1) {
+        prompted_pose = r.pose + 1;
+        if (opt.prompt) opt.prompt(prompted_pose, r.positions);
+        say("waiting for the sensor to come to rest in position " + std::to_string(prompted_pose) +
+            " of " + std::to_string(r.positions));
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(200));
+      continue;
+    }
+    if (st == SC_FIELD_IDLE)
+      throw sc::Error("the routine is not running on the device (was it reset?)");
+  }
+}
+
+Recording record_stream(const PortUri &port, const RecordOptions &opt) {
+  if (!port.is_can_like())
+    throw sc::Error("the sample stream is sent on CAN: record from a can: or sim: port");
+  if (!(opt.duration_s > 0 && opt.duration_s <= 24 * 3600))
+    throw sc::Error("--duration must be positive (at most 24 h)");
+  // The stream configuration (mode, rate, identifiers) from the device.
+  std::vector<std::uint8_t> sm;
+  {
+    auto dev = open_sensor(port);
+    sm = guarded("read the stream configuration", [&] { return dev->read_did(SC_DID_STREAM); });
+  }
+  if (sm.size() < 5) throw sc::Error("unexpected stream configuration record");
+  const std::uint8_t mode = sm[0];
+  Recording rec;
+  rec.rate_hz = sc_le_get16(sm.data() + 1);
+  const std::uint16_t base = sc_le_get16(sm.data() + 3);
+  const bool need_raw = !opt.compensated || !opt.also_raw_path.empty();
+  const bool need_comp = opt.compensated;
+  if ((need_raw && mode != SC_STREAM_RAW && mode != SC_STREAM_BOTH) ||
+      (need_comp && mode != SC_STREAM_COMP && mode != SC_STREAM_BOTH))
+    throw sc::Error(std::string("the device streams ") +
+                    (mode == SC_STREAM_OFF   ? "nothing"
+                     : mode == SC_STREAM_RAW ? "raw samples only"
+                                             : "compensated samples only") +
+                    ": switch its stream (DID FD03, or strapcal-device --stream both)");
+  if (rec.rate_hz == 0) throw sc::Error("the device reports a sample rate of 0");
+  auto src = open_frame_source(port, base, SC_STREAM_FRAMES);
+  StreamDecoder dec(base);
+  rec.main.acc_unit = opt.compensated ? AccUnit::Mps2 : AccUnit::Lsb;
+  rec.main.gyr_unit = opt.compensated ? GyrUnit::RadS : GyrUnit::Lsb;
+  rec.raw.acc_unit = AccUnit::Lsb;
+  rec.raw.gyr_unit = GyrUnit::Lsb;
+  rec.main.source = rec.raw.source = port.text;
+  const double dt = 1.0 / rec.rate_hz;
+  std::map<std::int64_t, StreamSet> raw_by_seq;
+  std::int64_t seq0 = -1, last_seq = -1, unwrapped = 0;
+  std::uint16_t prev = 0;
+  const std::int64_t deadline = now_ms() + static_cast<std::int64_t>(opt.duration_s * 1000);
+  std::int64_t last_frame = now_ms();
+  while (now_ms() < deadline) {
+    CanFrame f;
+    if (!src->recv(f, 100)) {
+      if (now_ms() - last_frame > 2000)
+        throw sc::Error("no sample frames on " + src->where() +
+                        ": is the sensor powered and streaming?");
+      continue;
+    }
+    last_frame = now_ms();
+    const auto set = dec.feed(f);
+    if (!set) continue;
+    // Unwrap the 16-bit sequence.
+    if (seq0 < 0) {
+      unwrapped = set->seq;
+    } else {
+      unwrapped += static_cast<std::uint16_t>(set->seq - prev);
+    }
+    prev = set->seq;
+    if (seq0 < 0) seq0 = unwrapped;
+    if (set->kind == SC_STREAM_KIND_RAW) {
+      if (need_raw) raw_by_seq[unwrapped] = *set;
+      if (!opt.compensated) {
+        if (unwrapped <= last_seq) continue;
+        last_seq = unwrapped;
+      } else {
+        continue;
+      }
+    } else if (set->kind == SC_STREAM_KIND_COMP) {
+      if (!opt.compensated || unwrapped <= last_seq) continue;
+      if (set->flags & SC_STREAM_FLAG_UNCALIBRATED)
+        throw sc::Error(
+            "the device has no calibration: its compensated samples are not "
+            "meaningful; flash parameters first or record --raw");
+      last_seq = unwrapped;
+    } else {
+      continue;
+    }
+    const StreamSet &s = *set;
+    Sample smp;
+    smp.t_s = static_cast<double>(unwrapped - seq0) * dt;
+    smp.temp_degc = s.temp_q16 / 65536.0;
+    for (int i = 0; i < 3; ++i) {
+      if (opt.compensated) {
+        smp.acc[i] = std::ldexp(static_cast<double>(s.v[i]), -20);
+        smp.gyr[i] = std::ldexp(static_cast<double>(s.v[3 + i]), -22);
+      } else {
+        smp.acc[i] = s.v[i];
+        smp.gyr[i] = s.v[3 + i];
+      }
+    }
+    if (opt.compensated && !opt.also_raw_path.empty()) {
+      const auto it = raw_by_seq.find(unwrapped);
+      if (it == raw_by_seq.end()) continue;  // only samples with both sets
+      Sample r;
+      r.t_s = smp.t_s;
+      r.temp_degc = it->second.temp_q16 / 65536.0;
+      for (int i = 0; i < 3; ++i) {
+        r.acc[i] = it->second.v[i];
+        r.gyr[i] = it->second.v[3 + i];
+      }
+      rec.raw.samples.push_back(r);
+      raw_by_seq.erase(raw_by_seq.begin(), std::next(it));
+    }
+    rec.main.samples.push_back(smp);
+  }
+  rec.dropped = dec.dropped();
+  if (rec.main.samples.empty()) throw sc::Error("no samples recorded from " + src->where());
+  return rec;
+}
+
+}  // namespace sc::transport

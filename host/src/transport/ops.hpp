@@ -1,0 +1,82 @@
+// strapcal host — the sensor operations behind the CLI commands flash, read, zero, reversal
+// and record (cli/cmd_*.cpp), as library functions so that tests and the bench run the same
+// code. Every failure is an sc::Error with one line saying what to do.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "io/session.hpp"
+#include "sc/image.h"
+#include "transport/gpio_reset.hpp"
+#include "transport/link.hpp"
+#include "transport/sensor_client.hpp"
+
+namespace sc::transport {
+
+// Reads a parameter source for flashing: a binary image (validated with sc_image_decode) or a
+// parameter JSON (quantised and encoded as `strapcal image encode` does).
+std::vector<std::uint8_t> load_image_or_params(const std::string &path);
+
+struct FlashOptions {
+  std::vector<std::uint8_t> secret;
+  std::optional<GpioSpec> reset_gpio;  // pulse this line instead of ECUReset after the commit
+  bool reset = true;                   // commit by a reset and verify again after it
+  bool any_serial = false;             // allow an image whose serial differs from the device's
+  std::function<void(const std::string &stage, std::size_t done, std::size_t total)> progress;
+};
+
+struct FlashResult {
+  bool verified = false;         // read-back (and, with reset, the read after it) matched
+  std::uint32_t image_seq = 0;   // store sequence of the new image (status after commit)
+  FrameStats frames;             // CAN frames on the request/response ids (CAN-like ports)
+  std::uint64_t frames_min = 0;  // ISO-TP minimum for the same UDS messages
+  double seconds = 0;
+};
+
+// session, unlock, write, read back, compare, commit (reset), read again, compare.
+FlashResult flash_image(const PortUri &port, const std::vector<std::uint8_t> &image,
+                        const FlashOptions &opt);
+
+struct DeviceInfo {
+  std::string serial, fw_version;
+  DeviceStatus status;
+  std::int32_t field_bias_q22[3] = {0, 0, 0};
+  std::vector<std::uint8_t> image;  // empty when none is stored
+  std::uint8_t stream_mode = 0;
+  std::uint16_t stream_rate_hz = 0, stream_base_id = 0;
+};
+DeviceInfo read_device(const PortUri &port);
+
+struct RoutineOptions {
+  std::vector<std::uint8_t> secret;
+  double lat_deg = 0;
+  double duration_s = 30;
+  int positions = 2;  // reversal
+  // Called between reversal poses (pose index of the next pose, 1-based; total); returns when
+  // the operator is ready. Null: do not wait.
+  std::function<void(int next_pose, int total)> prompt;
+  std::function<void(const std::string &line)> info;
+};
+// Runs zero-rate (positions 0) or reversal; returns the final record (committed on success).
+// Throws sc::Error naming the reason when the routine was refused, aborted or rejected.
+RoutineRecord run_field_routine(const PortUri &port, bool reversal, const RoutineOptions &opt);
+
+struct RecordOptions {
+  double duration_s = 10;
+  bool compensated = true;
+  std::string also_raw_path;  // compensated: also write the raw samples of the same sequence
+};
+// Records the stream into sessions (compensated: mps2/rad_s; raw: lsb). The raw session is
+// filled when also_raw_path is set or !compensated.
+struct Recording {
+  Session main, raw;
+  std::uint64_t dropped = 0;
+  std::uint16_t rate_hz = 0;
+};
+Recording record_stream(const PortUri &port, const RecordOptions &opt);
+
+}  // namespace sc::transport

@@ -1,0 +1,183 @@
+// strapcal host — UDS client (transport/uds_client.hpp).
+#include "transport/uds_client.hpp"
+
+#include <openssl/evp.h>
+#include <openssl/hmac.h>
+
+#include <cctype>
+#include <cstdio>
+
+#include "io/files.hpp"
+
+namespace sc::transport {
+
+const char *nrc_name(std::uint8_t nrc) {
+  switch (nrc) {
+    case 0x10: return "generalReject";
+    case 0x11: return "serviceNotSupported";
+    case 0x12: return "subFunctionNotSupported";
+    case 0x13: return "incorrectMessageLengthOrInvalidFormat";
+    case 0x14: return "responseTooLong";
+    case 0x21: return "busyRepeatRequest";
+    case 0x22: return "conditionsNotCorrect";
+    case 0x24: return "requestSequenceError";
+    case 0x31: return "requestOutOfRange";
+    case 0x33: return "securityAccessDenied";
+    case 0x35: return "invalidKey";
+    case 0x36: return "exceedNumberOfAttempts";
+    case 0x37: return "requiredTimeDelayNotExpired";
+    case 0x72: return "generalProgrammingFailure";
+    case 0x78: return "requestCorrectlyReceived-ResponsePending";
+    case 0x7E: return "subFunctionNotSupportedInActiveSession";
+    case 0x7F: return "serviceNotSupportedInActiveSession";
+    default: return "unknown NRC";
+  }
+}
+
+std::vector<std::uint8_t> compute_key(const std::vector<std::uint8_t> &secret,
+                                      const std::vector<std::uint8_t> &seed) {
+  unsigned char mac[EVP_MAX_MD_SIZE];
+  unsigned int len = 0;
+  if (HMAC(EVP_sha256(), secret.data(), static_cast<int>(secret.size()), seed.data(), seed.size(),
+           mac, &len) == nullptr ||
+      len < SC_UDS_KEY_LEN)
+    throw sc::Error("HMAC-SHA256 failed (OpenSSL)");
+  return std::vector<std::uint8_t>(mac, mac + SC_UDS_KEY_LEN);
+}
+
+std::vector<std::uint8_t> load_key_file(const std::string &path) {
+  const std::string text = sc::read_file_text(path);
+  std::string hex;
+  for (char c : text) {
+    if (std::isspace(static_cast<unsigned char>(c))) continue;
+    if (!std::isxdigit(static_cast<unsigned char>(c)))
+      throw sc::Error(path + ": a key file holds 32 hex characters (the 16-byte device secret)");
+    hex += c;
+  }
+  if (hex.size() != 2 * SC_UDS_SECRET_LEN)
+    throw sc::Error(path + ": a key file holds 32 hex characters (the 16-byte device secret), " +
+                    "found " + std::to_string(hex.size()));
+  std::vector<std::uint8_t> key(SC_UDS_SECRET_LEN);
+  for (std::size_t i = 0; i < key.size(); ++i)
+    key[i] = static_cast<std::uint8_t>(std::stoul(hex.substr(2 * i, 2), nullptr, 16));
+  return key;
+}
+
+namespace {
+std::string hex2(unsigned v) {
+  char b[8];
+  std::snprintf(b, sizeof b, "0x%02X", v);
+  return b;
+}
+}  // namespace
+
+std::vector<std::uint8_t> UdsClient::exchange(const std::vector<std::uint8_t> &req,
+                                              bool suppressed) {
+  link_.send(req);
+  last_tx_ms_ = now_ms();
+  const std::uint8_t sid = req.at(0);
+  int timeout = p2_ms;
+  for (;;) {
+    std::vector<std::uint8_t> rsp;
+    if (!link_.recv(rsp, timeout)) {
+      if (suppressed) return {};
+      throw TransportError("no response from " + link_.peer() +
+                           ": is the sensor powered and the bitrate right?");
+    }
+    if (rsp.empty()) continue;
+    if (rsp[0] == SC_UDS_NEGATIVE_RESPONSE && rsp.size() >= 3 && rsp[1] == sid) {
+      if (rsp[2] == SC_NRC_RESPONSE_PENDING) {
+        if (on_pending) on_pending();
+        timeout = p2_star_ms;
+        continue;
+      }
+      throw NrcError(sid, rsp[2],
+                     std::string("the device answered ") + nrc_name(rsp[2]) + " (" + hex2(rsp[2]) +
+                         ") to service " + hex2(sid));
+    }
+    if (rsp[0] == static_cast<std::uint8_t>(sid + SC_UDS_POSITIVE_OFFSET)) return rsp;
+    // Anything else (a late answer to an earlier request) is not ours: keep waiting.
+  }
+}
+
+std::vector<std::uint8_t> UdsClient::request(const std::vector<std::uint8_t> &req) {
+  return exchange(req, false);
+}
+
+void UdsClient::request_suppressed(const std::vector<std::uint8_t> &req) {
+  const int saved = p2_ms;
+  p2_ms = static_cast<int>(SC_UDS_P2_MS) * 4;
+  try {
+    (void)exchange(req, true);
+  } catch (...) {
+    p2_ms = saved;
+    throw;
+  }
+  p2_ms = saved;
+}
+
+void UdsClient::session(std::uint8_t type) {
+  const auto rsp = request({SC_UDS_SID_SESSION_CONTROL, type});
+  if (rsp.size() < 2 || rsp[1] != type)
+    throw TransportError("malformed DiagnosticSessionControl response from " + link_.peer());
+}
+
+bool UdsClient::unlock(const std::vector<std::uint8_t> &secret) {
+  const auto rsp = request({SC_UDS_SID_SECURITY_ACCESS, SC_UDS_SA_REQUEST_SEED});
+  if (rsp.size() != 2 + SC_UDS_SEED_LEN || rsp[1] != SC_UDS_SA_REQUEST_SEED)
+    throw TransportError("malformed seed from " + link_.peer());
+  std::vector<std::uint8_t> seed(rsp.begin() + 2, rsp.end());
+  bool zero = true;
+  for (auto b : seed) zero = zero && b == 0;
+  if (zero) return false;  // already unlocked (ISO 14229-1 §10.4)
+  std::vector<std::uint8_t> req = {SC_UDS_SID_SECURITY_ACCESS, SC_UDS_SA_SEND_KEY};
+  const auto key = compute_key(secret, seed);
+  req.insert(req.end(), key.begin(), key.end());
+  (void)request(req);
+  return true;
+}
+
+std::vector<std::uint8_t> UdsClient::read_did(std::uint16_t did) {
+  const auto rsp = request({SC_UDS_SID_READ_DID, static_cast<std::uint8_t>(did >> 8),
+                            static_cast<std::uint8_t>(did & 0xFF)});
+  if (rsp.size() < 3 || ((rsp[1] << 8) | rsp[2]) != did)
+    throw TransportError("malformed ReadDataByIdentifier response from " + link_.peer());
+  return std::vector<std::uint8_t>(rsp.begin() + 3, rsp.end());
+}
+
+void UdsClient::write_did(std::uint16_t did, const std::vector<std::uint8_t> &data) {
+  std::vector<std::uint8_t> req = {SC_UDS_SID_WRITE_DID, static_cast<std::uint8_t>(did >> 8),
+                                   static_cast<std::uint8_t>(did & 0xFF)};
+  req.insert(req.end(), data.begin(), data.end());
+  const auto rsp = request(req);
+  if (rsp.size() != 3 || rsp[1] != req[1] || rsp[2] != req[2])
+    throw TransportError("malformed WriteDataByIdentifier response from " + link_.peer());
+}
+
+std::vector<std::uint8_t> UdsClient::routine(std::uint8_t sub, std::uint16_t rid,
+                                             const std::vector<std::uint8_t> &option) {
+  std::vector<std::uint8_t> req = {SC_UDS_SID_ROUTINE_CONTROL, sub,
+                                   static_cast<std::uint8_t>(rid >> 8),
+                                   static_cast<std::uint8_t>(rid & 0xFF)};
+  req.insert(req.end(), option.begin(), option.end());
+  const auto rsp = request(req);
+  if (rsp.size() < 4 || rsp[1] != sub || rsp[2] != req[2] || rsp[3] != req[3])
+    throw TransportError("malformed RoutineControl response from " + link_.peer());
+  return std::vector<std::uint8_t>(rsp.begin() + 4, rsp.end());
+}
+
+void UdsClient::ecu_reset(std::uint8_t type) {
+  const auto rsp = request({SC_UDS_SID_ECU_RESET, type});
+  if (rsp.size() < 2 || rsp[1] != type)
+    throw TransportError("malformed ECUReset response from " + link_.peer());
+}
+
+void UdsClient::tester_present() {
+  request_suppressed({SC_UDS_SID_TESTER_PRESENT, 0x00 | SC_UDS_SUPPRESS_POS_RSP});
+}
+
+void UdsClient::keep_alive() {
+  if (now_ms() - last_tx_ms_ > 2000) tester_present();
+}
+
+}  // namespace sc::transport
