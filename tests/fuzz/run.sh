@@ -1,15 +1,23 @@
 #!/bin/sh
 # Run every libFuzzer harness for a bounded time, print its number of executions, fail on a crash.
 #   tests/fuzz/run.sh [seconds per harness, default 30] [build dir, default build/fuzz]
+# (the two arguments may come in either order: a number is the time, anything else the dir)
 # Build first: cmake --preset fuzz && cmake --build --preset fuzz
 # New inputs go to a temporary directory; the committed corpus (tests/fuzz/corpus/<name>) is
 # only read. A crashing input is kept as $OUT/crash-* and the script exits non-zero.
 set -u
 here=$(cd "$(dirname "$0")" && pwd)
 root=$(cd "$here/../.." && pwd)
-secs=${1:-30}
-build=${2:-$root/build/fuzz}
-case $secs in '' | *[!0-9]*) echo "run.sh: seconds must be a positive integer" >&2; exit 2 ;; esac
+secs=30
+build=$root/build/fuzz
+for arg in "$@"; do
+  case $arg in
+    '') ;;
+    *[!0-9]*) build=$arg ;;
+    *) secs=$arg ;;
+  esac
+done
+if [ "$secs" -lt 1 ]; then echo "run.sh: seconds must be at least 1" >&2; exit 2; fi
 out=$(mktemp -d "${TMPDIR:-/tmp}/sc-fuzz.XXXXXX")
 status=0
 for name in isotp_rx uds i2c image; do
