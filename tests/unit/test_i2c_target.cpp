@@ -331,6 +331,14 @@ TEST(I2cTarget, LoadDidRules) {
   d.cmd({SC_I2C_CMD_LOAD_DID, 0x03, 0xFD});
   EXPECT_EQ(d.result(), 0x00);
   EXPECT_EQ(d.read_window(2), hex("5E C2"));
+  // Regression: the window is readable without unlock, so locking must drop a secure DID's
+  // data, and a shorter load must not leave an earlier load's bytes behind it.
+  d.cmd({SC_I2C_CMD_LOCK});
+  EXPECT_EQ(d.read_window(4), hex("FF FF FF FF"));
+  EXPECT_EQ(d.status()[6], 0);               // buffer length 0
+  d.cmd({SC_I2C_CMD_LOAD_DID, 0x8C, 0xF1});  // 16-byte serial
+  d.cmd({SC_I2C_CMD_LOAD_DID, 0x95, 0xF1});  // 5-byte version
+  EXPECT_EQ(d.read_window(8), hex("31 2E 32 2E 33 FF FF FF"));
 }
 
 TEST(I2cTarget, UnlockLapsesWhenIdle) {

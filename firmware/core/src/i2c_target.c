@@ -15,16 +15,19 @@ static void sc_put_le16(uint8_t *p, uint16_t v) {
   p[1] = (uint8_t)(v >> 8);
 }
 
-static void sc_i2c_lock(sc_i2c_target_t *t) {
-  t->unlocked = 0;
-  t->seed_valid = 0;
-  sc_fill(t->seed, sizeof t->seed, 0);
-}
-
 static void sc_i2c_clear(sc_i2c_target_t *t) {
   sc_fill(t->buf, sizeof t->buf, 0xFFu);
   t->buf_len = 0;
   t->win_offset = 0;
+  t->buf_secure = 0;
+}
+
+/* Locking also drops a secure DID from the buffer: the window is readable without unlock. */
+static void sc_i2c_lock(sc_i2c_target_t *t) {
+  t->unlocked = 0;
+  t->seed_valid = 0;
+  sc_fill(t->seed, sizeof t->seed, 0);
+  if (t->buf_secure) sc_i2c_clear(t);
 }
 
 sc_status_t sc_i2c_init(sc_i2c_target_t *t, const sc_i2c_config_t *cfg, uint32_t now_ms) {
@@ -36,6 +39,7 @@ sc_status_t sc_i2c_init(sc_i2c_target_t *t, const sc_i2c_config_t *cfg, uint32_t
   t->cfg = *cfg;
   sc_fill((uint8_t *)&t->stats, sizeof t->stats, 0);
   t->reg = SC_I2C_REG_ID;
+  t->buf_secure = 0;
   sc_i2c_lock(t);
   t->result = SC_NRC_POSITIVE_RESPONSE;
   t->last_cmd = 0;
@@ -102,6 +106,7 @@ static sc_nrc_t sc_i2c_command(sc_i2c_target_t *t, const uint8_t *p, size_t n, u
       if ((d->access & SC_UDS_DID_READ_SECURE) != 0u && !t->unlocked)
         return SC_NRC_SECURITY_ACCESS_DENIED;
       size_t len = 0;
+      sc_i2c_clear(t); /* nothing of an earlier load survives past the new data */
       sc_nrc_t rc = o->read_did(o->ctx, d->did, t->buf, sizeof t->buf, &len);
       if (rc == SC_NRC_RESPONSE_PENDING) rc = SC_NRC_GENERAL_REJECT;
       if (rc == SC_NRC_POSITIVE_RESPONSE && len > sizeof t->buf) rc = SC_NRC_RESPONSE_TOO_LONG;
@@ -111,6 +116,7 @@ static sc_nrc_t sc_i2c_command(sc_i2c_target_t *t, const uint8_t *p, size_t n, u
       }
       t->buf_len = (uint16_t)len;
       t->win_offset = 0;
+      t->buf_secure = (d->access & SC_UDS_DID_READ_SECURE) != 0u;
       return SC_NRC_POSITIVE_RESPONSE;
     }
     case SC_I2C_CMD_COMMIT_DID: {

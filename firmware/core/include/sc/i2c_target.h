@@ -58,7 +58,8 @@ typedef struct {
   uint8_t pending_cmd;
   uint32_t last_activity_ms;
   uint16_t win_offset;
-  uint16_t buf_len; /* bytes loaded by LOAD_DID, or high-water mark of window writes */
+  uint16_t buf_len;   /* bytes loaded by LOAD_DID, or high-water mark of window writes */
+  uint8_t buf_secure; /* the buffer holds a DID readable only when unlocked */
   uint8_t result_len;
   uint8_t result_data[SC_I2C_BLOCK_MAX - 1u];
   uint8_t buf[SC_I2C_BUF_SIZE];
