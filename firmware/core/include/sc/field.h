@@ -126,7 +126,7 @@ typedef struct {
   uint8_t reason;             /* sc_field_reason_t */
 } sc_field_result_t;
 
-/* Routine state. Treat as opaque (visible so it can live in static memory, ~500 bytes). */
+/* Routine state. Treat as opaque (visible so it can live in static memory, ~1 KB). */
 typedef struct {
   sc_field_config_t cfg;
   uint8_t state;  /* sc_field_state_t */

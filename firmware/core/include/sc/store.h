@@ -17,13 +17,13 @@
  * unit, CRC and image (sc_image_decode) are valid, the one with the newest sequence number. A
  * write always goes to the slot that is not active, so the active image is never touched.
  *
- * Field log record (40 bytes, prog_unit-aligned): {tag, seq, bias[3], sigma[3], CRC-32C, pad};
+ * Field log record (40 bytes, prog_unit-aligned): {magic, seq, bias[3], sigma[3], source, CRC};
  * the newest valid record over both field sectors is the field bias. When the current field
  * sector is full, the other one is erased and the new record written there first; the old
  * sector keeps the previous value until then. The image slots are never touched by a field
  * update.
  *
- * Cost: sc_store_t is ~400 bytes (it holds one image buffer). Every flash operation is bounded:
+ * Cost: sc_store_t is ~550 bytes (it holds one image buffer). Every flash operation is bounded:
  * one erase, or one program of one prog_unit, or a read of at most one slot. The write API is
  * stepwise (start + step) so that a protocol server can answer responsePending between steps;
  * the blocking wrappers loop over the steps.
