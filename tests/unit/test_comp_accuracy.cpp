@@ -164,14 +164,14 @@ void random_triad(Rng &r, Env env, int f, bool int32_path, int count_bits, sc_ca
   const double wmax = int32_path ? std::ldexp(1.0, 32 - count_bits) : 65535.99;
   t->lsb_weight = q(std::exp2(r.uni(0.0, std::log2(wmax))), SC_Q17_15_FRAC);
   for (int i = 0; i < 3; ++i) {
-    // Bias: sum_k |c_k'| <= 2^30 (C1). kPhysical to 2^26 for c0 (16 m/s^2, 4 rad/s) and
+    // Bias: sum_k |c_k'| < 2^30 (C1). kPhysical to 2^26 for c0 (16 m/s^2, 4 rad/s) and
     // 2^24 for the temperature terms; the other envelopes to the admissible limit.
     const double b0 = env == Env::kPhysical ? 26.0 : 29.0;
     const double bk = env == Env::kPhysical ? 24.0 : 27.0;
     t->bias[i][0] = r.logsigned(b0);
     for (int k = 1; k < 4; ++k) t->bias[i][k] = r.logsigned(bk);
-    if (env != Env::kPhysical && r.coin(0.05)) {  // exactly at the limit of (C1)
-      t->bias[i][0] = (r.coin(0.5) ? 1 : -1) * ((1 << 30) - 3 * (1 << 28));
+    if (env != Env::kPhysical && r.coin(0.05)) {  // at the limit of (C1): sum = 2^30 - 1
+      t->bias[i][0] = (r.coin(0.5) ? 1 : -1) * ((1 << 30) - 3 * (1 << 28) - 1);
       for (int k = 1; k < 4; ++k) t->bias[i][k] = (r.coin(0.5) ? 1 : -1) * (1 << 28);
     }
     (void)f;

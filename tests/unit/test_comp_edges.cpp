@@ -127,9 +127,9 @@ TEST(CompEdges, Int16FullScaleAtMaxWeightStaysExact) {
 }
 
 TEST(CompEdges, BiasSaturatesU) {
-  // u_y = w r - c0 with c0 = -2^30 and w r = 2^31 - 2^16: beyond the chain, u_y = INT32_MAX.
+  // u_y = w r - c0 with c0 = 1 - 2^30 and w r = 2^31 - 2^16: beyond the chain, u_y = INT32_MAX.
   sc_cal_t cal = identity_cal(INT32_MAX);
-  cal.acc.bias[1][0] = -(1 << 30);
+  cal.acc.bias[1][0] = 1 - (1 << 30);
   sc_comp_t c;
   ASSERT_EQ(sc_comp_init(&c, &cal, nullptr), SC_OK);
   const sc_raw16_sample_t in = {{0, 32767, 0}, {0, 0, 0}, 25 * 65536};
@@ -196,11 +196,11 @@ TEST(CompEdges, InitRefusesInadmissibleAndInvalidSetsAndKeepsState) {
   sc_comp_t before;
   std::memcpy(&before, &c, sizeof c);
 
-  sc_cal_t bad = good;  // (C1) bias sum above 2^30
-  bad.gyr.bias[2][0] = (1 << 29) + 1;
+  sc_cal_t bad = good;  // (C1) bias sum reaching 2^30
+  bad.gyr.bias[2][0] = 1 << 29;
   bad.gyr.bias[2][3] = -(1 << 29);
   EXPECT_EQ(sc_comp_init(&c, &bad, nullptr), SC_ERR_RANGE);
-  bad.gyr.bias[2][0] = 1 << 29;  // exactly 2^30: admissible
+  bad.gyr.bias[2][0] = (1 << 29) - 1;  // 2^30 - 1: admissible
   sc_comp_t scratch;
   EXPECT_EQ(sc_comp_init(&scratch, &bad, nullptr), SC_OK);
 

@@ -11,7 +11,7 @@
  * Admissible parameter sets. sc_comp_init refuses (SC_ERR_RANGE) a set for which one of the
  * 64-bit sums could overflow; inside these limits no sum can wrap (each paragraph gives its
  * bound), so the saturation points named below are the only ones:
- *   (C1) per axis  sum_k |c_k'| <= 2^30 internal LSB      |bias sum| <= 2^61
+ *   (C1) per axis  sum_k |c_k'| < 2^30 internal LSB       |bias sum| < 2^61
  *   (C2) per row   sum_j |M_ij| < 4  (raw < 2^31)          |M u| * 2^29 < 2^62
  *   (C3) per axis  |s1'| + |s2'| < 1/2 (raw < 2^30)        |sf - 1| < 1/2
  *   (C4) per row   sum_j |G_ij| < 2^-5 (raw < 2^32)         |G a| * 2^57 < 2^63
@@ -31,14 +31,29 @@
 #define SC_COMP_DSP 0
 #endif
 
-/* ---- primitives (portable definitions; the DSP variants compute the same values) ----
- * Arithmetic right shifts of negative values: GCC and Clang define them as floor shifts. */
+#define SC_K30 ((int32_t)1 << 30)
+#if defined(__GNUC__)
+#define SC_INLINE __attribute__((always_inline))
+#else
+#define SC_INLINE
+#endif
+#if defined(__GNUC__) && !defined(__clang__)
+#define SC_UNROLL _Pragma("GCC unroll 3")
+#else
+#define SC_UNROLL
+#endif
+#define SC_K29 ((int32_t)1 << 29)
 
-static inline int64_t sc_rshr64(int64_t x, unsigned n) {
+/* ---- primitives ----
+ * Each has a portable C definition and, on DSP cores, one or two instructions computing exactly
+ * the same value. Arithmetic right shifts of negative values: GCC and Clang define them as
+ * floor shifts. */
+
+static inline SC_INLINE int64_t sc_rshr64(int64_t x, unsigned n) {
   return (x + ((int64_t)1 << (n - 1u))) >> n;
 }
 
-static inline int32_t sc_sat32(int64_t x, uint32_t *sat) {
+static inline SC_INLINE int32_t sc_sat32(int64_t x, uint32_t *sat) {
   if (x > INT32_MAX) {
     *sat = 1u;
     return INT32_MAX;
@@ -50,24 +65,42 @@ static inline int32_t sc_sat32(int64_t x, uint32_t *sat) {
   return (int32_t)x;
 }
 
-/* sat32(rshr(acc, 31)): the chain's one rounding-and-saturation step (u and the outputs).
- * DSP: ADDS/ADC add 2^30 to the 64-bit value (hi:lo); the result is 2*hi + bit31(lo),
- * saturated. QADD(hi, QADD(hi, bit)) is exactly sat32(2*hi + bit): the inner QADD can only
- * saturate when hi = INT32_MAX, where the outer one saturates anyway. Q flag = saturation. */
-static inline int32_t sc_sat_rshr31(int64_t acc, uint32_t *sat) {
+/* acc + a*b, exact (SMLAL). */
+static inline SC_INLINE int64_t sc_mla64(int64_t acc, int32_t a, int32_t b) {
 #if SC_COMP_DSP
-  (void)sat;
-  uint32_t lo = (uint32_t)acc;
-  uint32_t hi = (uint32_t)((uint64_t)acc >> 32);
-  __asm__("adds %0, %0, #0x40000000\n\tadc %1, %1, #0" : "+r"(lo), "+r"(hi) : : "cc");
-  const int32_t h = (int32_t)hi;
-  return __qadd(h, __qadd(h, (int32_t)(lo >> 31)));
+  __asm__("smlal %Q0, %R0, %1, %2" : "+r"(acc) : "r"(a), "r"(b));
+  return acc;
 #else
-  return sc_sat32(sc_rshr64(acc, 31u), sat);
+  return acc + (int64_t)a * b;
 #endif
 }
 
-static inline int32_t sc_sat_sub(int32_t a, int32_t b, uint32_t *sat) {
+/* k + floor(a*b / 2^32) (SMMLA). */
+static inline SC_INLINE int32_t sc_mmla(int32_t a, int32_t b, int32_t k) {
+#if SC_COMP_DSP
+  int32_t r;
+  __asm__("smmla %0, %1, %2, %3" : "=r"(r) : "r"(a), "r"(b), "r"(k));
+  return r;
+#else
+  return (int32_t)((uint32_t)k + (uint32_t)(int32_t)(((int64_t)a * b) >> 32));
+#endif
+}
+
+/* sat32(floor(x / 2^31)): the chain's saturating narrowing (u and the outputs; the rounding
+ * constant 2^30 is already inside x). DSP: with x = hi*2^32 + lo, the value is
+ * 2*hi + bit31(lo); QADD(hi, QADD(hi, bit)) is exactly its saturation (the inner QADD can only
+ * saturate when hi = INT32_MAX, where the outer one saturates anyway) and sets the Q flag. */
+static inline SC_INLINE int32_t sc_narrow31(int64_t x, uint32_t *sat) {
+#if SC_COMP_DSP
+  (void)sat;
+  const int32_t hi = (int32_t)(x >> 32);
+  return __qadd(hi, __qadd(hi, (int32_t)((uint32_t)x >> 31)));
+#else
+  return sc_sat32(x >> 31, sat);
+#endif
+}
+
+static inline SC_INLINE int32_t sc_sat_sub(int32_t a, int32_t b, uint32_t *sat) {
 #if SC_COMP_DSP
   (void)sat;
   return __qsub(a, b);
@@ -89,7 +122,8 @@ typedef struct {
   int32_t tau[2];  /* tau, tau^2, Q1.31 */
 } sc_comp_tau_t;
 
-static inline uint32_t sc_comp_temperature(const sc_cal_t *cal, sc_q16_16_t t, sc_comp_tau_t *tp) {
+static inline SC_INLINE uint32_t sc_comp_temperature(const sc_cal_t *cal, sc_q16_16_t t,
+                                                     sc_comp_tau_t *tp) {
   uint32_t flags = 0u;
   if (t < cal->t_min_degc) {
     t = cal->t_min_degc;
@@ -112,21 +146,22 @@ static inline uint32_t sc_comp_temperature(const sc_cal_t *cal, sc_q16_16_t t, s
 /* ---- u = w*r - b(tau) [- G a] ----
  * Accumulator: int64, Q.(f+31). Terms: the scaled reading wr = w*r*2^16 (Q17.15 weight times
  * counts is Q.(f+15); |wr| < 2^62: int16 counts are <= 2^15, the int32 path bounds w*r by
- * 2^46), c0 * (-2^31), and c_k * (-tau^k) for k = 1..3 (the bias sum is <= 2^61 by (C1)); for
- * the gyro also -G a / 4 (< 2^61, below). Total < 2^63: no guard bits are needed because
- * nothing is rounded before the single rshr 31 to Q.f (|error| <= 1/2 internal LSB) and the
- * saturation to int32 there: the chain's range, +-512 m/s^2 or +-128 rad/s.
+ * 2^46), -c0 * 2^31 + 2^30 (with the rounding constant; prepared once by sc_comp_init as one
+ * int64), and c_k * (-tau^k), k = 1..3 (the bias
+ * sum is < 2^61 by (C1)); for the gyro also -G a / 4 (< 2^61, below). Total < 2^63: no guard
+ * bits are needed because nothing is rounded before the single rounding to Q.f (floor of
+ * /2^31 after the +2^30: rshr 31, |error| <= 1/2 internal LSB) and the saturation to int32
+ * there, the chain's range (+-512 m/s^2, +-128 rad/s).
  * The polynomial is evaluated in power form on the shared tau^k (the reference's Horner form
  * is the same polynomial; in 32 bits Horner would round three times, the power form rounds
  * only tau^k): its error is |c2'| 2^-32 + |c3'| 2^-31 at most, below 1/4 internal LSB for
  * |c2'|, |c3'| < 2^29 (128 m/s^2, 32 rad/s at 128 degC from T_ref). */
-static inline int64_t sc_comp_bias_acc(int64_t acc, const int32_t c[SC_BIAS_TERMS],
-                                       const sc_comp_tau_t *tp) {
-  acc += (int64_t)c[0] * INT32_MIN;
-  acc += (int64_t)c[1] * tp->ntau[0];
-  acc += (int64_t)c[2] * tp->ntau[1];
-  acc += (int64_t)c[3] * tp->ntau[2];
-  return acc;
+static inline SC_INLINE int32_t sc_comp_u(int64_t acc, const int32_t c[SC_BIAS_TERMS],
+                                          const sc_comp_tau_t *tp, uint32_t *sat) {
+  acc = sc_mla64(acc, c[1], tp->ntau[0]);
+  acc = sc_mla64(acc, c[2], tp->ntau[1]);
+  acc = sc_mla64(acc, c[3], tp->ntau[2]);
+  return sc_narrow31(acc, sat);
 }
 
 /* ---- v = M u, y = (1 + s1 dT + s2 dT^2) .* v, to the output format ----
@@ -135,32 +170,35 @@ static inline int64_t sc_comp_bias_acc(int64_t acc, const int32_t c[SC_BIAS_TERM
  * d = sf - 1 = rshr(s1' tau + s2' tau^2, 30) in Q0.32 (the products are Q.62, their sum
  * |.| < 2^61 by (C3), so |d| < 2^31 raw): |error| <= 2^-33 relative to v.
  * y = v + d*v/2^32, with v = vh*2^32 + vl (vh signed high word, vl unsigned low word):
- * d*vh exactly, plus floor(d * floor(vl/2) / 2^31), whose two floors lose < 2 units of
- * Q.(f+29) (< 2^-28 internal LSB). |y| < 2^62 + 2^61 + 2^31 < 2^63.
- * Output: sat32(rshr(y, 31)), Q.(f+29) -> Q.(f-2): one rounding (<= 1/2 output LSB), and the
- * output format's saturation (+-2048 m/s^2, +-512 rad/s): the only saturation point of y. */
-static inline int32_t sc_comp_scale_out(int64_t v, const int32_t s[SC_SCALE_TERMS],
-                                        const sc_comp_tau_t *tp, uint32_t *sat) {
-  const int64_t dsum = (int64_t)s[0] * tp->tau[0] + (int64_t)s[1] * tp->tau[1];
+ * d*vh exactly (SMLAL), plus 2*floor(d * floor(vl/2) / 2^32) (SMMLA), which loses < 4 units
+ * of Q.(f+29) (< 2^-27 internal LSB). The output's rounding constant 2^30 rides in the SMMLA's
+ * addend (2 * 2^29). |y| < 2^62 + 2^61 + 2^31 < 2^63.
+ * Output: sat32(floor(y / 2^31)), Q.(f+29) -> Q.(f-2): one rounding (<= 1/2 output LSB) and
+ * the output format's saturation (+-2048 m/s^2, +-512 rad/s), the only saturation point of y. */
+static inline SC_INLINE int32_t sc_comp_out(int64_t v, const int32_t s[SC_SCALE_TERMS],
+                                            const sc_comp_tau_t *tp, uint32_t *sat) {
+  const int64_t dsum = sc_mla64((int64_t)s[0] * tp->tau[0], s[1], tp->tau[1]);
   const int32_t d = (int32_t)sc_rshr64(dsum, 30u);
   const int32_t vh = (int32_t)(v >> 32);
   const int32_t vl2 = (int32_t)((uint32_t)v >> 1);
-  const int64_t lo = (int64_t)d * vl2;
-  const int64_t y = v + (int64_t)d * vh + (lo >> 31);
-  return sc_sat_rshr31(y, sat);
+  const int32_t t = sc_mmla(d, vl2, SC_K29); /* floor(d*vl2 / 2^32) + 2^29 */
+  const int64_t y = sc_mla64(v, d, vh) + 2 * (int64_t)t;
+  return sc_narrow31(y, sat);
 }
 
-/* One triad from its partial u accumulators acc[i] (Q.(f+31): scaled reading, and for the
+/* One triad from its partial u accumulators acc[i] (Q.(f+31): the scaled reading, and for the
  * gyro the g-sensitivity term, already in). */
-static inline void sc_comp_triad(const sc_cal_triad_t *t, const sc_comp_tau_t *tp,
-                                 const int64_t acc[SC_AXES], int32_t out[SC_AXES], uint32_t *sat) {
+static inline SC_INLINE void sc_comp_triad(const sc_cal_triad_t *t, const sc_comp_tau_t *tp,
+                                           const int64_t acc[SC_AXES], int32_t out[SC_AXES],
+                                           uint32_t *sat) {
   int32_t u[SC_AXES];
-  for (int i = 0; i < SC_AXES; ++i)
-    u[i] = sc_sat_rshr31(sc_comp_bias_acc(acc[i], t->bias[i], tp), sat);
+  SC_UNROLL
+  for (int i = 0; i < SC_AXES; ++i) u[i] = sc_comp_u(acc[i], t->bias[i], tp, sat);
+  SC_UNROLL
   for (int i = 0; i < SC_AXES; ++i) {
     const int32_t *m = t->m[i];
-    const int64_t v = (int64_t)m[0] * u[0] + (int64_t)m[1] * u[1] + (int64_t)m[2] * u[2];
-    out[i] = sc_comp_scale_out(v, t->scale_tc[i], tp, sat);
+    const int64_t v = sc_mla64(sc_mla64((int64_t)m[0] * u[0], m[1], u[1]), m[2], u[2]);
+    out[i] = sc_comp_out(v, t->scale_tc[i], tp, sat);
   }
 }
 
@@ -171,32 +209,40 @@ static inline void sc_comp_triad(const sc_cal_triad_t *t, const sc_comp_tau_t *t
  * G * na is Q.(37+20) = Q.(f+33) rad/s, |.| < 2^63 by (C4); floor(/4) brings it to Q.(f+31)
  * (error < 2^-31 internal LSB). Field bias last: a saturating int32 subtraction in the output
  * format. */
-static inline void sc_comp_run(sc_comp_t *c, const int64_t wa[SC_AXES], const int64_t wg[SC_AXES],
-                               sc_q16_16_t temp, uint32_t sat, sc_comp_sample_t *out) {
+static inline SC_INLINE void sc_comp_run(sc_comp_t *c, const int64_t wa[SC_AXES],
+                                         const int64_t wg[SC_AXES], sc_q16_16_t temp, uint32_t sat,
+                                         sc_comp_sample_t *out) {
   sc_comp_tau_t tp;
   uint32_t flags = sc_comp_temperature(&c->cal, temp, &tp);
-  sc_comp_triad(&c->cal.acc, &tp, wa, out->acc_mps2, &sat);
-  int32_t na[SC_AXES];
-  for (int j = 0; j < SC_AXES; ++j) na[j] = sc_sat_sub(0, out->acc_mps2[j], &sat);
   int64_t acc[SC_AXES];
+  SC_UNROLL
+  for (int i = 0; i < SC_AXES; ++i) acc[i] = wa[i] + c->c0t_acc[i];
+  sc_comp_triad(&c->cal.acc, &tp, acc, out->acc_mps2, &sat);
+  int32_t na[SC_AXES];
+  SC_UNROLL
+  for (int j = 0; j < SC_AXES; ++j) na[j] = sc_sat_sub(0, out->acc_mps2[j], &sat);
+  SC_UNROLL
   for (int i = 0; i < SC_AXES; ++i) {
     const int32_t *g = c->cal.g_sens_rad_s_per_mps2[i];
-    const int64_t ga = (int64_t)g[0] * na[0] + (int64_t)g[1] * na[1] + (int64_t)g[2] * na[2];
-    acc[i] = wg[i] + (ga >> 2);
+    const int64_t ga = sc_mla64(sc_mla64((int64_t)g[0] * na[0], g[1], na[1]), g[2], na[2]);
+    acc[i] = wg[i] + (ga >> 2) + c->c0t_gyr[i];
   }
   int32_t w[SC_AXES];
   sc_comp_triad(&c->cal.gyr, &tp, acc, w, &sat);
+  SC_UNROLL
   for (int i = 0; i < SC_AXES; ++i)
     out->gyr_rad_s[i] = sc_sat_sub(w[i], c->field_bias_rad_s[i], &sat);
 #if SC_COMP_DSP
-  if (__saturation_occurred()) sat = 1u;
+  sat |= (uint32_t)__saturation_occurred();
 #endif
-  if (sat != 0u) flags |= SC_FLAG_SATURATED;
+  sat = (sat != 0u) ? 1u : 0u;
+  flags |= sat * SC_FLAG_SATURATED;
   out->flags = flags;
-  if (c->sample_count != UINT32_MAX) ++c->sample_count;
-  if (sat != 0u && c->saturation_count != UINT32_MAX) ++c->saturation_count;
-  if ((flags & SC_FLAG_TEMP_CLAMPED) != 0u && c->temp_clamp_count != UINT32_MAX)
-    ++c->temp_clamp_count;
+  /* Counters stop at UINT32_MAX instead of wrapping. */
+  c->sample_count += (c->sample_count != UINT32_MAX) ? 1u : 0u;
+  c->saturation_count += (sat != 0u && c->saturation_count != UINT32_MAX) ? 1u : 0u;
+  c->temp_clamp_count +=
+      ((flags & SC_FLAG_TEMP_CLAMPED) != 0u && c->temp_clamp_count != UINT32_MAX) ? 1u : 0u;
 }
 
 /* ---- entry points ----
@@ -210,6 +256,7 @@ void sc_comp_apply16(sc_comp_t *c, const sc_raw16_sample_t *in, sc_comp_sample_t
   __set_saturation_occurred(0);
 #endif
   int64_t wa[SC_AXES], wg[SC_AXES];
+  SC_UNROLL
   for (int i = 0; i < SC_AXES; ++i) {
     wa[i] = (int64_t)c->cal.acc.lsb_weight * (in->acc_lsb[i] * 65536);
     wg[i] = (int64_t)c->cal.gyr.lsb_weight * (in->gyr_lsb[i] * 65536);
@@ -217,7 +264,7 @@ void sc_comp_apply16(sc_comp_t *c, const sc_raw16_sample_t *in, sc_comp_sample_t
   sc_comp_run(c, wa, wg, in->temp_degc, 0u, out);
 }
 
-static inline int64_t sc_comp_scaled32(int32_t w, int32_t r, uint32_t *sat) {
+static inline SC_INLINE int64_t sc_comp_scaled32(int32_t w, int32_t r, uint32_t *sat) {
   const int32_t rmax = (1 << 23) - 1;
   if (r > rmax) {
     r = rmax;
@@ -259,7 +306,7 @@ static int sc_comp_triad_admissible(const sc_cal_triad_t *t) {
     for (int k = 0; k < SC_BIAS_TERMS; ++k) cs += sc_abs64(t->bias[i][k]);
     for (int j = 0; j < SC_AXES; ++j) ms += sc_abs64(t->m[i][j]);
     const int64_t ss = sc_abs64(t->scale_tc[i][0]) + sc_abs64(t->scale_tc[i][1]);
-    if (cs > ((int64_t)1 << 30) || ms >= ((int64_t)1 << 31) || ss >= ((int64_t)1 << 30)) return 0;
+    if (cs >= ((int64_t)1 << 30) || ms >= ((int64_t)1 << 31) || ss >= ((int64_t)1 << 30)) return 0;
   }
   return 1;
 }
@@ -280,7 +327,12 @@ sc_status_t sc_comp_init(sc_comp_t *c, const sc_cal_t *cal, const sc_q10_22_t *f
   if (st != SC_OK) return st;
   if (!sc_comp_admissible(cal)) return SC_ERR_RANGE;
   c->cal = *cal;
-  for (int i = 0; i < SC_AXES; ++i) c->field_bias_rad_s[i] = field_bias ? field_bias[i] : 0;
+  for (int i = 0; i < SC_AXES; ++i) {
+    /* -c0 * 2^31 plus the rounding constant 2^30 of u's narrowing (comp.c, u). */
+    c->c0t_acc[i] = (int64_t)cal->acc.bias[i][0] * INT32_MIN + SC_K30;
+    c->c0t_gyr[i] = (int64_t)cal->gyr.bias[i][0] * INT32_MIN + SC_K30;
+    c->field_bias_rad_s[i] = field_bias ? field_bias[i] : 0;
+  }
   c->saturation_count = 0u;
   c->temp_clamp_count = 0u;
   c->sample_count = 0u;

@@ -44,7 +44,7 @@ typedef struct {
  * SC_ERR_RANGE a set whose terms could overflow the chain's 64-bit accumulators (comp.c,
  * "Admissible parameter sets"). Every single field may still span its whole format; only
  * these sums are limited, all far beyond any physical part:
- *   - per axis, |c0'| + |c1'| + |c2'| + |c3'| <= 2^30 internal LSB (the bias polynomial stays
+ *   - per axis, |c0'| + |c1'| + |c2'| + |c3'| < 2^30 internal LSB (the bias polynomial stays
  *     within half the internal range, 256 m/s^2 or 64 rad/s, at every temperature);
  *   - per row of M_a and M_g, |M_i0| + |M_i1| + |M_i2| < 4;
  *   - per axis, |s1'| + |s2'| < 1/2 (the scale correction stays within +-50 %);
@@ -53,6 +53,8 @@ typedef struct {
 typedef struct {
   sc_cal_t cal; /* the active parameter set */
   sc_q10_22_t field_bias_rad_s[SC_AXES];
+  int64_t c0t_acc[SC_AXES]; /* prepared by sc_comp_init: -c0' * 2^31 + 2^30 (comp.c, u) */
+  int64_t c0t_gyr[SC_AXES];
   uint32_t saturation_count; /* samples with at least one saturated output */
   uint32_t temp_clamp_count; /* samples whose temperature was clamped */
   uint32_t sample_count;
