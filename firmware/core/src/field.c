@@ -466,19 +466,25 @@ static void compute_result(sc_field_t *f) {
   f->res.source = f->source;
 }
 
+/* One axis of the rotation integration: w = rate minus the last pose's mean (its bias and Earth
+ * rate), clamped to 64 rad/s; adds w * up[i] to *dot (< 2^28 * 2^30 * 3 in total). */
+static int64_t rate_about_up_term(const sc_field_t *f, const sc_comp_sample_t *s, uint32_t i,
+                                  int64_t *dot) {
+  int64_t w = (int64_t)s->gyr_rad_s[i] - f->pose_mean_rad_s[f->pose - 1u][i];
+  if (w > ROT_CLAMP) w = ROT_CLAMP;
+  if (w < -ROT_CLAMP) w = -ROT_CLAMP;
+  *dot += w * f->pose_up[0][i];
+  return w;
+}
+
 /* Rotation phase (reversal): integrate the rate about pose 1's up, wait for rest. */
 static sc_field_state_t rotate_sample(sc_field_t *f, const sc_comp_sample_t *s) {
   const sc_field_config_t *c = &f->cfg;
-  const int32_t *up = f->pose_up[0];
-  const int32_t *m = f->pose_mean_rad_s[f->pose - 1u];
   int64_t dot = 0;
   uint32_t i;
   int t;
   for (i = 0; i < SC_AXES; ++i) {
-    int64_t w = (int64_t)s->gyr_rad_s[i] - m[i]; /* minus bias and Earth rate of the last pose */
-    if (w > ROT_CLAMP) w = ROT_CLAMP;
-    if (w < -ROT_CLAMP) w = -ROT_CLAMP;
-    dot += w * up[i]; /* < 2^28 * 2^30 * 3 */
+    int64_t w = rate_about_up_term(f, s, i, &dot);
     f->rot_bsum[i] += w;
   }
   f->angle_sum_q30 += div_round(dot, 1 << 21); /* LSB Q22 * Q29 / 2^21 = rad/s Q30 */
@@ -566,11 +572,9 @@ sc_field_state_t sc_field_feed(sc_field_t *f, const sc_comp_sample_t *s) {
     if (measure_sample(f, s)) return (sc_field_state_t)f->state;
     /* during the next pose's window the turn is integrated too (it should add ~nothing) */
     if (f->pose > 0u) {
-      const int32_t *up = f->pose_up[0];
-      const int32_t *m = f->pose_mean_rad_s[f->pose - 1u];
       int64_t dot = 0;
       uint32_t i;
-      for (i = 0; i < SC_AXES; ++i) dot += ((int64_t)s->gyr_rad_s[i] - m[i]) * up[i];
+      for (i = 0; i < SC_AXES; ++i) (void)rate_about_up_term(f, s, i, &dot);
       f->angle_sum_q30 += div_round(dot, 1 << 21);
     }
     if (f->n < f->cfg.window_samples) return SC_FIELD_MEASURE;
