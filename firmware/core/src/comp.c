@@ -264,15 +264,33 @@ void sc_comp_apply16(sc_comp_t *c, const sc_raw16_sample_t *in, sc_comp_sample_t
   sc_comp_run(c, wa, wg, in->temp_degc, 0u, out);
 }
 
-static inline SC_INLINE int64_t sc_comp_scaled32(int32_t w, int32_t r, uint32_t *sat) {
+/* Count clamp of the int32 path: SSAT #24 (sets Q) or its portable equivalent. */
+static inline SC_INLINE int32_t sc_comp_clamp24(int32_t r, uint32_t *sat) {
+#if SC_COMP_DSP
+  (void)sat;
+  int32_t q;
+  __asm__ volatile("ssat %0, #24, %1"
+                   : "=r"(q)
+                   : "r"(r)
+                   : "cc"); /* ACLE's __ssat trips -Wsign-conversion */
+  return q;
+#else
   const int32_t rmax = (1 << 23) - 1;
   if (r > rmax) {
-    r = rmax;
     *sat = 1u;
-  } else if (r < -rmax - 1) {
-    r = -rmax - 1;
-    *sat = 1u;
+    return rmax;
   }
+  if (r < -rmax - 1) {
+    *sat = 1u;
+    return -rmax - 1;
+  }
+  return r;
+#endif
+}
+
+/* w*r*2^16 for a clamped count r and a weight of 2^23 raw (256 LSB/count) or more: w*r is
+ * clamped to +-2^46 first. */
+static int64_t sc_comp_scaled32_wide(int32_t w, int32_t r, uint32_t *sat) {
   const int64_t lim = (int64_t)1 << 46;
   int64_t p = (int64_t)w * r;
   if (p > lim) {
@@ -285,17 +303,41 @@ static inline SC_INLINE int64_t sc_comp_scaled32(int32_t w, int32_t r, uint32_t 
   return p * 65536;
 }
 
+/* The int32 path runs the same chain as a called function (one more copy of the inlined chain
+ * would double the flash for a path that is rarely the hot one). */
+static void __attribute__((noinline))
+sc_comp_run_called(sc_comp_t *c, const int64_t wa[SC_AXES], const int64_t wg[SC_AXES],
+                   sc_q16_16_t temp, uint32_t sat, sc_comp_sample_t *out) {
+  sc_comp_run(c, wa, wg, temp, sat, out);
+}
+
 void sc_comp_apply(sc_comp_t *c, const sc_raw_sample_t *in, sc_comp_sample_t *out) {
 #if SC_COMP_DSP
   __set_saturation_occurred(0);
 #endif
   int64_t wa[SC_AXES], wg[SC_AXES];
   uint32_t sat = 0u;
+  int32_t ra[SC_AXES], rg[SC_AXES];
+  SC_UNROLL
   for (int i = 0; i < SC_AXES; ++i) {
-    wa[i] = sc_comp_scaled32(c->cal.acc.lsb_weight, in->acc_lsb[i], &sat);
-    wg[i] = sc_comp_scaled32(c->cal.gyr.lsb_weight, in->gyr_lsb[i], &sat);
+    ra[i] = sc_comp_clamp24(in->acc_lsb[i], &sat);
+    rg[i] = sc_comp_clamp24(in->gyr_lsb[i], &sat);
   }
-  sc_comp_run(c, wa, wg, in->temp_degc, sat, out);
+  if (c->w8_acc != 0 && c->w8_gyr != 0) {
+    /* Both weights below 2^23 raw (set-up decides, not the data): |w*r| < 2^46 always, and
+     * w*r*2^16 = (w*2^8) * (r*2^8) is one SMULL with both factors inside int32. */
+    SC_UNROLL
+    for (int i = 0; i < SC_AXES; ++i) {
+      wa[i] = (int64_t)c->w8_acc * (ra[i] * 256);
+      wg[i] = (int64_t)c->w8_gyr * (rg[i] * 256);
+    }
+  } else {
+    for (int i = 0; i < SC_AXES; ++i) {
+      wa[i] = sc_comp_scaled32_wide(c->cal.acc.lsb_weight, ra[i], &sat);
+      wg[i] = sc_comp_scaled32_wide(c->cal.gyr.lsb_weight, rg[i], &sat);
+    }
+  }
+  sc_comp_run_called(c, wa, wg, in->temp_degc, sat, out);
 }
 
 /* ---- set-up (not on the per-sample path) ---- */
@@ -327,6 +369,9 @@ sc_status_t sc_comp_init(sc_comp_t *c, const sc_cal_t *cal, const sc_q10_22_t *f
   if (st != SC_OK) return st;
   if (!sc_comp_admissible(cal)) return SC_ERR_RANGE;
   c->cal = *cal;
+  /* int32 path: w * 2^8 when the weight is below 2^23 raw (else 0: the clamping path). */
+  c->w8_acc = cal->acc.lsb_weight < (1 << 23) ? cal->acc.lsb_weight * 256 : 0;
+  c->w8_gyr = cal->gyr.lsb_weight < (1 << 23) ? cal->gyr.lsb_weight * 256 : 0;
   for (int i = 0; i < SC_AXES; ++i) {
     /* -c0 * 2^31 plus the rounding constant 2^30 of u's narrowing (comp.c, u). */
     c->c0t_acc[i] = (int64_t)cal->acc.bias[i][0] * INT32_MIN + SC_K30;

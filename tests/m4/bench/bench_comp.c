@@ -5,8 +5,9 @@
  * Regions (plugin output "sc_insn_count <k> <n>"):
  *   0  empty (the fixed cost of the markers, subtracted from the others)
  *   1  sc_comp_apply16: one full 6-axis sample, every term of the model active
- *   2  sc_comp_apply (int32 counts), same sample
+ *   2  sc_comp_apply (int32 counts), a parameter set of a 24-bit part (weight < 256 LSB/count)
  *   3  sc_comp_apply16 on a sample that clamps its temperature and saturates outputs
+ *   4  sc_comp_apply with the 16-bit part's set (weights >= 256 LSB/count: the clamping path)
  * Then an on-target accuracy run: seeded parameter sets and samples (sc_comp_gen.h), the
  * fixed-point outputs against the double reference computed on the M4 itself
  * (sc_cal_to_params + sc_ref_compensate in soft-float double), max |error| in output LSB over
@@ -101,7 +102,13 @@ int main(void) {
   const sc_raw16_sample_t in16 = {{1234, -20345, 16001}, {-321, 7777, -30000}, 47 * 65536 + 1234};
   const sc_raw_sample_t in32 = {{1234, -20345, 16001}, {-321, 7777, -30000}, 47 * 65536 + 1234};
   const sc_raw16_sample_t in_sat = {{32767, -32768, 32767}, {-32768, 32767, -32768}, 99 * 65536};
-  sc_comp_sample_t o16, o32, osat;
+  sc_comp_sample_t o16, o32, osat, owide;
+  static sc_comp_t comp24;
+  sc_cal_t cal24;
+  sc_gen_cal(&g, 24u, &cal24);
+  if (sc_comp_init(&comp24, &cal24, fb) != SC_OK) return 2;
+  const sc_raw_sample_t in24 = {
+      {1234567, -2034567, 8000001}, {-32100, 777777, -3000000}, 47 * 65536 + 1234};
 
   sc_bench_begin();
   sc_bench_end();
@@ -109,16 +116,19 @@ int main(void) {
   sc_comp_apply16(&comp, &in16, &o16);
   sc_bench_end();
   sc_bench_begin();
-  sc_comp_apply(&comp, &in32, &o32);
+  sc_comp_apply(&comp24, &in24, &o32);
   sc_bench_end();
   sc_bench_begin();
   sc_comp_apply16(&comp, &in_sat, &osat);
   sc_bench_end();
+  sc_bench_begin();
+  sc_comp_apply(&comp, &in32, &owide);
+  sc_bench_end();
 
   int bad = 0;
   for (int i = 0; i < 3; ++i) /* both paths compute the same sample */
-    bad |= (o16.acc_mps2[i] != o32.acc_mps2[i]) | (o16.gyr_rad_s[i] != o32.gyr_rad_s[i]);
-  bad |= (o16.flags != 0u) | ((osat.flags & SC_FLAG_TEMP_CLAMPED) == 0u);
+    bad |= (o16.acc_mps2[i] != owide.acc_mps2[i]) | (o16.gyr_rad_s[i] != owide.gyr_rad_s[i]);
+  bad |= (o16.flags != 0u) | (o32.flags != 0u) | ((osat.flags & SC_FLAG_TEMP_CLAMPED) == 0u);
 
   sc_m4_puts("fixed_out");
   for (int i = 0; i < 3; ++i) {
