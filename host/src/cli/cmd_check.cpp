@@ -1,0 +1,98 @@
+// strapcal check — apply a calibration to another session and print the residuals before
+// (nominal count weights only) and after (the full model). fit/evaluate.hpp.
+#include <cmath>
+#include <cstdio>
+
+#include "cli/command.hpp"
+#include "fit/detect.hpp"
+#include "fit/evaluate.hpp"
+#include "fit/fit.hpp"
+#include "io/error.hpp"
+#include "io/params_json.hpp"
+#include "io/session_csv.hpp"
+
+namespace {
+
+struct Opts {
+  std::string params, session, acc_file, gyr_file;
+  double g_mps2 = 0, lat_deg = 1000, alt_m = 0;
+};
+
+void run(const Opts &o) {
+  const sc::ParamsFile pf = sc::load_params_file(o.params);
+  sc::Session s;
+  if (!o.acc_file.empty() || !o.gyr_file.empty()) {
+    if (o.acc_file.empty() || o.gyr_file.empty())
+      throw sc::Error("--acc and --gyr go together (the imu_tk two-file format)");
+    s = sc::read_imutk(o.acc_file, o.gyr_file);
+  } else {
+    if (o.session.empty()) throw sc::Error("no session: give SESSION.csv or --acc/--gyr");
+    s = sc::read_session_csv(o.session);
+  }
+  double g = sc::fit::kStandardGravity_mps2;
+  if (o.g_mps2 > 0)
+    g = o.g_mps2;
+  else if (o.lat_deg != 1000)
+    g = sc::fit::normal_gravity_mps2(o.lat_deg, o.alt_m);
+  else if (pf.extra.contains("provenance") && pf.extra["provenance"].contains("gravity_mps2"))
+    g = pf.extra["provenance"]["gravity_mps2"].get<double>();
+  const sc::fit::Detection det = sc::fit::detect_static(s);
+  const sc_params_t after = sc::fit::params_for_session(pf.params, s);
+  sc_params_t before;
+  sc_params_identity(&before, after.acc.lsb_weight, after.gyr.lsb_weight);
+  before.t_ref_degc = after.t_ref_degc;
+  before.t_min_degc = -1e9;
+  before.t_max_degc = 1e9;
+  const auto eb = sc::fit::evaluate(s, det, before, g);
+  const auto ea = sc::fit::evaluate(s, det, after, g);
+  std::printf("session %s: %zu samples, %zu static poses, %zu motions; gravity %.6f m/s^2\n",
+              s.source.c_str(), s.samples.size(), ea.poses.size(), ea.motions.size(), g);
+  std::printf(
+      "\npose  t_start_s  temp_degc  |a|-g before m/s^2  after m/s^2  rest rate after "
+      "deg/h\n");
+  for (std::size_t k = 0; k < ea.poses.size(); ++k)
+    std::printf("%4zu %10.2f %10.2f %19.6f %12.6f %12.2f\n", k, ea.poses[k].t_start_s,
+                ea.poses[k].temp_degc, eb.poses[k].g_err_after_mps2, ea.poses[k].g_err_after_mps2,
+                ea.rest_rate_rad_s[k] * 180 / M_PI * 3600);
+  std::printf("\nmotion from->to  direction error before deg  after deg\n");
+  for (std::size_t k = 0; k < ea.motions.size(); ++k)
+    std::printf("%6zu %4d->%-4d %26.4f %10.4f%s\n", k, ea.motions[k].from_pose,
+                ea.motions[k].to_pose, eb.motions[k].dir_err_after_deg,
+                ea.motions[k].dir_err_after_deg, ea.motions[k].used ? "" : "  (saturated)");
+  const double dph = 180 / M_PI * 3600;
+  std::printf("\n                                 before        after\n");
+  std::printf("gravity magnitude rms, m/s^2   %10.4g   %10.4g\n", eb.g_rms_mps2, ea.g_rms_mps2);
+  std::printf("gravity magnitude max, m/s^2   %10.4g   %10.4g\n", eb.g_max_mps2, ea.g_max_mps2);
+  std::printf("gravity direction rms, deg     %10.4g   %10.4g\n", eb.dir_rms_deg, ea.dir_rms_deg);
+  std::printf("gravity direction max, deg     %10.4g   %10.4g\n", eb.dir_max_deg, ea.dir_max_deg);
+  std::printf(
+      "gyro rate at rest rms, deg/h   %10.4g   %10.4g   (includes the Earth rate, "
+      "<= 15.04 deg/h)\n",
+      eb.rest_rate_rms_rad_s * dph, ea.rest_rate_rms_rad_s * dph);
+  std::printf("gyro rate at rest max, deg/h   %10.4g   %10.4g\n", eb.rest_rate_max_rad_s * dph,
+              ea.rest_rate_max_rad_s * dph);
+  if (ea.temp_clamped > 0)
+    std::printf(
+        "warning: %zu static samples outside the calibrated range %.2f..%.2f degC "
+        "(clamped)\n",
+        ea.temp_clamped, pf.params.t_min_degc, pf.params.t_max_degc);
+}
+
+const sc::cli::Registrar reg{
+    "check", [](CLI::App &app) {
+      static Opts o;
+      auto *cmd = app.add_subcommand(
+          "check", "Apply a calibration to a session and print residuals before and after");
+      cmd->add_option("params", o.params, "parameter set (JSON)")
+          ->required()
+          ->check(CLI::ExistingFile);
+      cmd->add_option("session", o.session, "session CSV")->check(CLI::ExistingFile);
+      cmd->add_option("--acc", o.acc_file, "imu_tk accelerometer file")->check(CLI::ExistingFile);
+      cmd->add_option("--gyr", o.gyr_file, "imu_tk gyroscope file")->check(CLI::ExistingFile);
+      cmd->add_option("--g", o.g_mps2, "local gravity, m/s^2 (default: the fit's)");
+      cmd->add_option("--lat", o.lat_deg, "latitude, deg (normal gravity)");
+      cmd->add_option("--alt", o.alt_m, "height, m");
+      cmd->callback([] { run(o); });
+    }};
+
+}  // namespace
