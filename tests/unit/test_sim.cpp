@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <set>
 
@@ -262,18 +263,19 @@ TEST(SimNoise, WhiteNoiseLevelMatchesDensity) {
 
 TEST(SimNoise, BiasInstabilityAllanFloor) {
   // Bias instability only: the Allan deviation of a long static run has its maximum close to
-  // 0.664 B (the GM sum is scaled to that). Averaged to 1 Hz to keep it quick.
+  // 0.664 B (the GM sum is scaled to that). Sampled at 1 Hz to keep it quick (also under ASan);
+  // the maximum lies between ~10 and ~2000 s.
   sc::sim::Config cfg;
   cfg.noise = sc::sim::no_noise();
   const double B = 1e-3;
   cfg.noise.acc.bias_instability[0] = B;
-  cfg.rate_hz = 10;
+  cfg.rate_hz = 1;
   const sc_params_t truth = sc::sim::random_unit(11);
   double worst_rel = 0;
   double best = 0;
-  const int runs = 4;
-  std::vector<double> avar(7, 0.0);
-  const double taus[7] = {1, 3, 10, 30, 100, 300, 1000};
+  const int runs = 6;
+  std::vector<double> avar(6, 0.0);
+  const double taus[6] = {3, 10, 30, 100, 300, 1000};
   for (int run = 0; run < runs; ++run) {
     cfg.seed = 100 + std::uint64_t(run);
     const auto r = sc::sim::simulate(truth, sc::sim::static_plan(40000), cfg);
@@ -286,7 +288,7 @@ TEST(SimNoise, BiasInstabilityAllanFloor) {
       // back to the sensor axis (M_a lower-triangular: x_b is the sensor x axis)
       x.push_back(a[0] - it.f_body_mps2[0]);
     }
-    for (int ti = 0; ti < 7; ++ti) {
+    for (int ti = 0; ti < 6; ++ti) {
       const std::size_t m = std::size_t(taus[ti] * cfg.rate_hz);
       std::vector<double> means;
       for (std::size_t b = 0; b + m <= x.size(); b += m) {
@@ -300,8 +302,9 @@ TEST(SimNoise, BiasInstabilityAllanFloor) {
       avar[std::size_t(ti)] += acc / double(means.size() - 1) / runs;
     }
   }
-  for (int ti = 0; ti < 7; ++ti) best = std::max(best, std::sqrt(avar[std::size_t(ti)]));
+  for (int ti = 0; ti < 6; ++ti) best = std::max(best, std::sqrt(avar[std::size_t(ti)]));
   worst_rel = std::fabs(best / (0.664 * B * truth.acc.m[0][0]) - 1);
+  std::printf("Allan maximum %.4g, 0.664 B = %.4g\n", best, 0.664 * B * truth.acc.m[0][0]);
   EXPECT_LT(worst_rel, 0.25) << "Allan maximum " << best << " vs 0.664 B = " << 0.664 * B;
 }
 
