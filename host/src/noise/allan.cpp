@@ -325,14 +325,14 @@ NoiseTerms fit_noise_terms(const std::vector<AllanPoint> &pts, const std::string
     }
   }
 
-  // Joint weighted least squares. Start from every power-law term (bias instability only when
-  // a flat run is visible), drop negative coefficients, then drop terms that neither show
-  // their slope in a segment nor are needed by the data: a term the slope test missed (an
-  // octave segment at edf 30 has a slope error of ~0.25) is kept when it carries at least half
-  // of the model variance at some measured tau and its coefficient is above 3 sigma.
+  // Joint weighted least squares. Start from every term (the bias-instability floor as a
+  // constant: left out, a flicker floor would be read into N or K), drop negative coefficients,
+  // then drop terms that neither show their slope in a segment nor are needed by the data: a term
+  // the slope test missed (an octave segment at edf 30 has a slope error of ~0.25) is kept when it
+  // carries at least half of the model variance at some measured tau and its coefficient is above 3
+  // sigma.
   std::vector<int> active;
-  for (int k = 0; k < 5; ++k)
-    if (k != 2 || visible[2]) active.push_back(k);
+  for (int k = 0; k < 5; ++k) active.push_back(k);
   std::map<int, double> c;
   std::vector<bool> dominant(5, false);
   for (int iter = 0; iter < 12 && !active.empty(); ++iter) {
@@ -405,27 +405,26 @@ NoiseTerms fit_noise_terms(const std::vector<AllanPoint> &pts, const std::string
                             : ": not visible in the data");
       continue;
     }
-    // Reading point (IEEE 952 reads a term where its slope shows): at every tau the term's own
-    // variance lies in [lo^2 - rest, hi^2 - rest], rest = the other fitted terms there; the
-    // point whose interval is the narrowest relative to the term gives the term's interval.
+    // Reading point (IEEE 952 reads a term where its slope shows): at a tau where the data
+    // give the term's own variance as own = adev^2 - rest (rest = the other fitted terms), the
+    // chi-square interval [lo^2, hi^2] of avar maps to [lo^2 - rest, hi^2 - rest] / own, a
+    // relative interval of the term's variance. The point with the narrowest one sets the
+    // term's interval around the joint value.
     std::size_t best = 0;
     double best_width = std::numeric_limits<double>::infinity();
-    double best_lo = kNaN, best_hi = kNaN;
+    double rel_lo = kNaN, rel_hi = kNaN;
     for (std::size_t i = 0; i < p.size(); ++i) {
-      const double f = basis(k, p[i].tau_s);
-      const double own = c[k] * f;
-      const double rest = model(p[i].tau_s) - own;
-      const double vlo = std::max(0.0, p[i].lo * p[i].lo - rest);
-      const double vhi = p[i].hi * p[i].hi - rest;
-      if (!(vhi > 0)) continue;
-      const double tlo = std::sqrt(vlo / f), thi = std::sqrt(vhi / f);
-      const double width = (thi - tlo) / std::sqrt(c[k]);
-      if (width < best_width) best_width = width, best = i, best_lo = tlo, best_hi = thi;
+      const double rest = model(p[i].tau_s) - c[k] * basis(k, p[i].tau_s);
+      const double own = p[i].adev * p[i].adev - rest;
+      if (!(own > 0)) continue;
+      const double rl = std::sqrt(std::max(0.0, p[i].lo * p[i].lo - rest) / own);
+      const double rh = std::sqrt((p[i].hi * p[i].hi - rest) / own);
+      if (rh - rl < best_width) best_width = rh - rl, best = i, rel_lo = rl, rel_hi = rh;
     }
     nt.found = true;
     nt.value = std::sqrt(c[k]);
-    nt.lo = std::min(best_lo, nt.value);
-    nt.hi = std::max(best_hi, nt.value);
+    nt.lo = nt.value * rel_lo;
+    nt.hi = nt.value * rel_hi;
     nt.tau_s = defs[k].tau_read > 0 ? defs[k].tau_read : p[best].tau_s;
     std::ostringstream os;
     os << defs[k].what << (visible[k] ? ": slope seen" : ": dominates part of the curve")
@@ -452,6 +451,10 @@ NoiseTerms fit_noise_terms(const std::vector<AllanPoint> &pts, const std::string
       nt.found = true;
       os << "flat region tau " << p[flat_begin].tau_s << ".." << p[flat_end].tau_s
          << " s: its minimum / 0.664";
+    } else if (interior && c.count(2)) {
+      nt.found = true;
+      os << "no flat run, but the floor carries half the variance near the minimum: minimum / "
+            "0.664";
     } else if (interior) {
       os << "no flat region: the minimum / 0.664 is only an upper bound";
     } else {
