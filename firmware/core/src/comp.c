@@ -14,13 +14,16 @@
  *   (C1) per axis  sum_k |c_k'| < 2^30 internal LSB       |bias sum| < 2^61
  *   (C2) per row   sum_j |M_ij| < 4  (raw < 2^31)          |M u| * 2^29 < 2^62
  *   (C3) per axis  |s1'| + |s2'| < 1/2 (raw < 2^30)        |sf - 1| < 1/2
- *   (C4) per row   sum_j |G_ij| < 2^-5 (raw < 2^32)         |G a| * 2^57 < 2^63
+ *   (C4) per row   sum_j |G_ij| < 2^-5 (raw < 2^32)         |G a| raw (Q.57) < 2^63
  *
  * Two implementations of the same arithmetic: portable C, and on cores with the DSP extension
- * (__ARM_FEATURE_DSP: Cortex-M4/M7/M33) ACLE intrinsics (QADD, QSUB) with the sticky Q flag as
- * the saturation detector. They agree bit for bit by construction (each DSP sequence computes
- * exactly the portable expression next to it); tests/portable/test_comp_golden.c proves it on
- * x86-64 and on the emulated Cortex-M4.
+ * (__ARM_FEATURE_DSP: Cortex-M4/M7/M33) ACLE intrinsics (QADD, QSUB) and one-instruction inline
+ * asm (SMLAL, SMMLA, SSAT), with the sticky Q flag as the saturation detector: cleared at entry
+ * (__set_saturation_occurred), read once at the end. GCC models APSR.Q for the ACLE saturating
+ * intrinsics and the SSAT asm is volatile, so none of them moves across the clear or the read
+ * (checked in the disassembly). The two agree bit for bit by construction (each DSP sequence
+ * computes exactly the portable expression next to it); tests/portable/test_comp_golden.c
+ * proves it on x86-64 and on the emulated Cortex-M4.
  */
 #include "sc/comp.h"
 
