@@ -13,13 +13,16 @@
  *     1  id     uint32, 11-bit identifier (bits 11..31 zero)
  *     5  dlc    0..8
  *     6  data   8 bytes, bytes past dlc are zero and ignored
- *   A frame sent by one node reaches every other listening node (the device relays clients'
- *   frames to the other clients), as on a real bus; a node does not receive its own frames.
- *   A client listens once it has sent a CAN frame or the listen message below; an I2C-only
- *   client never does, so the sample stream cannot fill its socket.
+ *   A frame sent by one node reaches every other node that listens for its identifier (the
+ *   device relays clients' frames to the other clients), as on a real bus; a node never
+ *   receives its own frames. A node whose socket is full misses the frame (counted by the
+ *   device), as a CAN controller whose receive FIFO overflowed: it is not disconnected.
  *
- *   Listen, client -> device, 1 byte:
+ *   Listen, client -> device, 1 + 8 k bytes (k = 0..SC_SIMBUS_MAX_FILTERS):
  *     0  type   SC_SIMBUS_LISTEN (0x03)
+ *     1  k filters {first id u32, count u32}: receive identifiers first..first+count-1;
+ *        k = 0: every identifier. Replaces the client's previous filters. A client that never
+ *        sent this receives no CAN frames (an I2C-only client, a pure sender).
  *
  *   I2C transaction request, client -> device, 4 + wlen bytes:
  *     0  type   SC_SIMBUS_I2C_XFER (0x02)
@@ -42,6 +45,7 @@
 #define SC_SIMBUS_I2C_XFER 0x02u
 #define SC_SIMBUS_I2C_REPLY 0x82u
 #define SC_SIMBUS_LISTEN 0x03u
+#define SC_SIMBUS_MAX_FILTERS 4u
 #define SC_SIMBUS_CAN_LEN 14u
 #define SC_SIMBUS_I2C_MAX_WRITE 33u
 #define SC_SIMBUS_I2C_MAX_READ 32u

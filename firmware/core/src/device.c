@@ -54,6 +54,10 @@ void sc_device_config_default(sc_device_config_t *cfg) {
   cfg->stream_mode = SC_STREAM_COMP;
   cfg->sample_rate_hz = 200u;
   for (unsigned i = 0; i < SC_UDS_SECRET_LEN; ++i) cfg->secret[i] = 0;
+  cfg->gyr_density_rad_s = 0;
+  cfg->gyr_bias_instability_rad_s = 0;
+  cfg->acc_density_mps2 = 0;
+  cfg->acc_bias_instability_mps2 = 0;
 }
 
 static uint32_t sc_dev_now(const sc_device_t *d) { return d->port->now_ms(d->port->ctx); }
@@ -277,6 +281,13 @@ static sc_nrc_t sc_dev_routine_start(sc_device_t *d, uint16_t rid, const uint8_t
   sc_field_config_t fc;
   sc_field_config_default(&fc, d->cfg.sample_rate_hz);
   fc.latitude_rad = sc_dev_udeg_to_q29(lat_udeg);
+  /* The gates need the noise of this sensor model, not of a generic one. */
+  if (d->cfg.gyr_density_rad_s > 0) fc.gyr_density_rad_s = d->cfg.gyr_density_rad_s;
+  if (d->cfg.gyr_bias_instability_rad_s > 0)
+    fc.gyr_bias_instability_rad_s = d->cfg.gyr_bias_instability_rad_s;
+  if (d->cfg.acc_density_mps2 > 0) fc.acc_density_mps2 = d->cfg.acc_density_mps2;
+  if (d->cfg.acc_bias_instability_mps2 > 0)
+    fc.acc_bias_instability_mps2 = d->cfg.acc_bias_instability_mps2;
   /* The window: the requested duration in whole gate blocks, at least 4 blocks. */
   uint32_t blocks = (duration_s * d->cfg.sample_rate_hz + fc.block_samples / 2u) / fc.block_samples;
   if (blocks < 4u) blocks = 4u;

@@ -17,7 +17,10 @@
 int sc_simbus_open(sc_simbus_t *b, const char *path, const sc_simbus_handlers_t *h) {
   memset(b, 0, sizeof *b);
   b->listen_fd = -1;
-  for (int i = 0; i < SC_SIMBUS_MAX_CLIENTS; ++i) b->client_fd[i] = -1;
+  for (int i = 0; i < SC_SIMBUS_MAX_CLIENTS; ++i) {
+    b->client_fd[i] = -1;
+    b->nfilt[i] = -1;
+  }
   b->h = *h;
   struct sockaddr_un sa;
   memset(&sa, 0, sizeof sa);
@@ -52,23 +55,36 @@ int sc_simbus_open(sc_simbus_t *b, const char *path, const sc_simbus_handlers_t 
 static void sc_sb_drop(sc_simbus_t *b, int i) {
   close(b->client_fd[i]);
   b->client_fd[i] = -1;
-  b->listening[i] = 0;
+  b->nfilt[i] = -1;
 }
 
-static void sc_sb_send_to(sc_simbus_t *b, int i, const uint8_t *pkt, size_t len) {
+/* One packet to client i. CAN frames (may_drop) are missed when the client's socket is full, as
+ * a CAN controller with a full FIFO misses them; an I2C reply waits up to 200 ms for room. */
+static void sc_sb_send_to(sc_simbus_t *b, int i, const uint8_t *pkt, size_t len, int may_drop) {
   for (;;) {
     const ssize_t n = send(b->client_fd[i], pkt, len, MSG_NOSIGNAL | MSG_DONTWAIT);
     if (n == (ssize_t)len) return;
     if (n < 0 && errno == EINTR) continue;
-    if (n < 0 && (errno == EAGAIN || errno == EWOULDBLOCK)) {
-      /* A client that stopped reading: wait a little (a real bus would stall too), then give
-       * up on it so that one stuck client cannot stop the device. */
+    if (n < 0 && (errno == EAGAIN || errno == EWOULDBLOCK || errno == ENOBUFS)) {
+      if (may_drop) {
+        b->frames_missed++;
+        return;
+      }
       struct pollfd p = {b->client_fd[i], POLLOUT, 0};
       if (poll(&p, 1, 200) == 1 && (p.revents & POLLOUT)) continue;
+      return;
     }
-    sc_sb_drop(b, i);
+    sc_sb_drop(b, i); /* the client went away */
     return;
   }
+}
+
+static int sc_sb_wants(const sc_simbus_t *b, int i, uint32_t id) {
+  if (b->client_fd[i] < 0 || b->nfilt[i] < 0) return 0;
+  if (b->nfilt[i] == 0) return 1;
+  for (int k = 0; k < b->nfilt[i]; ++k)
+    if (id >= b->filt_first[i][k] && id - b->filt_first[i][k] < b->filt_count[i][k]) return 1;
+  return 0;
 }
 
 static void sc_sb_frame(uint8_t *pkt, uint32_t id, const uint8_t *data, uint8_t dlc) {
@@ -85,7 +101,7 @@ void sc_simbus_send_can(sc_simbus_t *b, uint32_t id, const uint8_t *data, uint8_
   sc_sb_frame(pkt, id, data, dlc);
   b->frames_from_device++;
   for (int i = 0; i < SC_SIMBUS_MAX_CLIENTS; ++i)
-    if (b->client_fd[i] >= 0 && b->listening[i]) sc_sb_send_to(b, i, pkt, sizeof pkt);
+    if (sc_sb_wants(b, i, id & 0x7FFu)) sc_sb_send_to(b, i, pkt, sizeof pkt, 1);
 }
 
 static void sc_sb_handle(sc_simbus_t *b, int from, const uint8_t *pkt, size_t len) {
@@ -93,9 +109,8 @@ static void sc_sb_handle(sc_simbus_t *b, int from, const uint8_t *pkt, size_t le
     const uint32_t id = sc_le_get32(pkt + 1);
     if (id > 0x7FFu) return; /* not a classic 11-bit frame: a real controller drops it too */
     b->frames_from_clients++;
-    b->listening[from] = 1;
     for (int i = 0; i < SC_SIMBUS_MAX_CLIENTS; ++i)
-      if (i != from && b->client_fd[i] >= 0 && b->listening[i]) sc_sb_send_to(b, i, pkt, len);
+      if (i != from && sc_sb_wants(b, i, id)) sc_sb_send_to(b, i, pkt, len, 1);
     if (b->h.on_can != NULL) b->h.on_can(b->h.ctx, id, pkt + 6, pkt[5]);
     return;
   }
@@ -108,11 +123,17 @@ static void sc_sb_handle(sc_simbus_t *b, int from, const uint8_t *pkt, size_t le
     if (b->h.on_i2c != NULL)
       reply[1] = b->h.on_i2c(b->h.ctx, pkt[1], pkt + 4, pkt[2], reply + 2, pkt[3]);
     const size_t rlen = reply[1] == SC_SIMBUS_I2C_ACK ? 2u + pkt[3] : 2u;
-    sc_sb_send_to(b, from, reply, rlen);
+    sc_sb_send_to(b, from, reply, rlen, 0);
     return;
   }
-  if (len == 1 && pkt[0] == SC_SIMBUS_LISTEN) {
-    b->listening[from] = 1;
+  if (len >= 1 && pkt[0] == SC_SIMBUS_LISTEN && (len - 1) % 8u == 0 &&
+      (len - 1) / 8u <= SC_SIMBUS_MAX_FILTERS) {
+    const int k = (int)((len - 1) / 8u);
+    for (int f = 0; f < k; ++f) {
+      b->filt_first[from][f] = sc_le_get32(pkt + 1 + 8 * f);
+      b->filt_count[from][f] = sc_le_get32(pkt + 5 + 8 * f);
+    }
+    b->nfilt[from] = k;
     return;
   }
   /* Malformed packet: ignored, as a bus ignores a corrupted frame. */

@@ -114,6 +114,12 @@ static void sc_usage(FILE *out) {
           "  --stream-id ID        first of the 4 stream identifiers (default 0x180)\n"
           "  --stream MODE         off | raw | compensated | both (default both)\n"
           "  --i2c-addr ADDR       I2C target address on the simulator bus (default 0x68)\n"
+          "  --acc-noise UG        accelerometer white noise, ug/sqrt(Hz) (default 70)\n"
+          "  --acc-bi UG           accelerometer bias instability, ug (default 20)\n"
+          "  --gyr-noise DPS       gyro white noise, deg/s/sqrt(Hz) (default 0.004)\n"
+          "  --gyr-bi DPH          gyro bias instability, deg/h (default 3)\n"
+          "                        (the noise model of the in-field routines' gates; the\n"
+          "                        defaults are those of `strapcal simulate`)\n"
           "  --quiet               no start/stop messages\n",
           SC_STORE_SECTORS);
 }
@@ -177,6 +183,8 @@ int main(int argc, char **argv) {
   double speed = 1.0;
   uint32_t rate = 200, sector_size = 4096, i2c_addr = SC_I2C_ADDR_DEFAULT;
   int quiet = 0;
+  /* Noise model of the routines' gates: the default MEMS part of `strapcal simulate`. */
+  double acc_noise_ug = 70.0, acc_bi_ug = 20.0, gyr_noise_dps = 0.004, gyr_bi_dph = 3.0;
   sc_device_config_t cfg;
   sc_device_config_default(&cfg);
   cfg.stream_mode = SC_STREAM_BOTH;
@@ -235,6 +243,18 @@ int main(int argc, char **argv) {
         fprintf(stderr, "strapcal-device: --i2c-addr: use 0x08..0x77\n");
         return 2;
       }
+    } else if (strcmp(o, "--acc-noise") == 0 || strcmp(o, "--acc-bi") == 0 ||
+               strcmp(o, "--gyr-noise") == 0 || strcmp(o, "--gyr-bi") == 0) {
+      char *end = NULL;
+      const double x = strtod(v, &end);
+      if (*end != '\0' || !(x > 0.0) || x > 1e4) {
+        fprintf(stderr, "strapcal-device: %s: bad value '%s' (positive)\n", o, v);
+        return 2;
+      }
+      if (strcmp(o, "--acc-noise") == 0) acc_noise_ug = x;
+      if (strcmp(o, "--acc-bi") == 0) acc_bi_ug = x;
+      if (strcmp(o, "--gyr-noise") == 0) gyr_noise_dps = x;
+      if (strcmp(o, "--gyr-bi") == 0) gyr_bi_dph = x;
     } else if (strcmp(o, "--stream") == 0) {
       if (strcmp(v, "off") == 0)
         cfg.stream_mode = SC_STREAM_OFF;
@@ -276,6 +296,13 @@ int main(int argc, char **argv) {
     }
   }
   cfg.sample_rate_hz = rate;
+  {
+    const double g = 9.80665, deg = 3.14159265358979323846 / 180.0;
+    cfg.acc_density_mps2 = (sc_q10_22_t)lround(acc_noise_ug * 1e-6 * g * 4194304.0);
+    cfg.acc_bias_instability_mps2 = (sc_q10_22_t)lround(acc_bi_ug * 1e-6 * g * 4194304.0);
+    cfg.gyr_density_rad_s = (sc_q8_24_t)lround(gyr_noise_dps * deg * 16777216.0);
+    cfg.gyr_bias_instability_rad_s = (sc_q8_24_t)lround(gyr_bi_dph / 3600.0 * deg * 16777216.0);
+  }
 
   static sc_app_t app;
   static sc_device_t dev;

@@ -1,6 +1,7 @@
 // strapcal host — port URI parsing (transport/link.hpp).
 #include <cstdlib>
 
+#include "transport/i2c_trace.hpp"
 #include "transport/link.hpp"
 
 namespace sc::transport {
@@ -96,8 +97,8 @@ std::unique_ptr<MessageLink> open_message_link(const PortUri &p) {
 
 std::unique_ptr<I2cBus> open_i2c_bus(const PortUri &p) {
   switch (p.kind) {
-    case PortUri::Kind::I2c: return open_i2c_dev(p.path, p.i2c_addr);
-    case PortUri::Kind::SimI2c: return open_sim_i2c(p.path, p.i2c_addr);
+    case PortUri::Kind::I2c: return maybe_trace_i2c(open_i2c_dev(p.path, p.i2c_addr));
+    case PortUri::Kind::SimI2c: return maybe_trace_i2c(open_sim_i2c(p.path, p.i2c_addr));
     default: throw sc::Error("port " + p.text + " is a CAN port, not an I2C port");
   }
 }

@@ -57,9 +57,11 @@ void SimBusClient::send_can(std::uint32_t id, const std::uint8_t *data, std::uin
   }
 }
 
-void SimBusClient::listen() {
-  const std::uint8_t pkt[1] = {SC_SIMBUS_LISTEN};
-  if (::send(fd_, pkt, 1, MSG_NOSIGNAL) != 1)
+void SimBusClient::listen(std::uint32_t first, std::uint32_t count) {
+  std::uint8_t pkt[9] = {SC_SIMBUS_LISTEN};
+  sc_le_put32(pkt + 1, first);
+  sc_le_put32(pkt + 5, count);
+  if (::send(fd_, pkt, sizeof pkt, MSG_NOSIGNAL) != static_cast<ssize_t>(sizeof pkt))
     throw TransportError("sim:" + path_ + ": the device simulator went away");
 }
 
@@ -147,7 +149,7 @@ class SimIsoTpLink final : public MessageLink {
     cfg.ctx = this;
     if (sc_isotp_init(tp_.get(), &cfg) != SC_OK)
       throw TransportError("sim:" + path + ": invalid CAN identifiers");
-    bus_.listen();
+    bus_.listen(rx_id, 1);
   }
 
   void send(const std::vector<std::uint8_t> &msg) override {
@@ -262,7 +264,7 @@ class SimFrameSource final : public FrameSource {
  public:
   SimFrameSource(const std::string &path, std::uint32_t first, std::uint32_t count)
       : bus_(path), first_(first), count_(count) {
-    bus_.listen();
+    bus_.listen(first, count);
   }
   bool recv(CanFrame &f, int timeout_ms) override {
     const std::int64_t deadline = now_ms() + timeout_ms;

@@ -17,8 +17,8 @@ class SimBusClient {
   SimBusClient &operator=(const SimBusClient &) = delete;
 
   void send_can(std::uint32_t id, const std::uint8_t *data, std::uint8_t dlc);
-  // Asks the device to forward every CAN frame on the bus to this client.
-  void listen();
+  // Asks the device to forward the CAN frames with ids [first, first + count) to this client.
+  void listen(std::uint32_t first, std::uint32_t count);
   // Waits up to timeout_ms for the next CAN frame; false on timeout.
   bool recv_can(CanFrame &f, int timeout_ms);
   // One I2C transaction (write wdata, then read rlen bytes). Returns the SC_SIMBUS_I2C_* status.

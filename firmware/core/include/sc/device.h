@@ -85,9 +85,16 @@ typedef struct {
   uint8_t stream_mode;      /* SC_STREAM_* at boot */
   uint32_t sample_rate_hz;  /* the sensor's output rate, 1..8000 */
   uint8_t secret[SC_UDS_SECRET_LEN];
+  /* Noise model of the sensor, for the gates of the in-field routines (units and formats of
+   * sc_field_config_t); 0 = the sc_field_config_default value. */
+  sc_q8_24_t gyr_density_rad_s;          /* white rate noise, (rad/s)/sqrt(Hz) */
+  sc_q8_24_t gyr_bias_instability_rad_s; /* rad/s */
+  sc_q10_22_t acc_density_mps2;          /* (m/s^2)/sqrt(Hz) */
+  sc_q10_22_t acc_bias_instability_mps2; /* m/s^2 */
 } sc_device_config_t;
 
-/* Defaults: 0x7E0 / 0x7E8, stream at 0x180 compensated, 200 Hz, secret all zero (set it). */
+/* Defaults: 0x7E0 / 0x7E8, stream at 0x180 compensated, 200 Hz, secret all zero (set it),
+ * the routines' default noise model. */
 void sc_device_config_default(sc_device_config_t *cfg);
 
 typedef enum {
