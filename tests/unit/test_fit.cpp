@@ -5,7 +5,9 @@
 #include <cmath>
 #include <cstdlib>
 #include <cstdio>
+#include <array>
 #include <map>
+#include <vector>
 #include <string>
 
 #include "fit/fit.hpp"
@@ -175,6 +177,103 @@ TEST(Fit, RecoveryWhiteNoise) {
 // The realistic MEMS noise of the simulator (white + bias instability + random walk).
 TEST(Fit, RecoveryDefaultPlanUncertaintiesHonest) {
   expect_honest(recovery(sc::sim::default_plan(), 40, 100.0, 100));
+}
+
+}  // namespace
+// ---- sessions that cannot determine the model: one clear error naming what is missing ----
+
+namespace {
+
+sc::sim::Plan plan_of(const std::vector<std::array<double, 3>> &ups, double first_rest_s = 50) {
+  sc::sim::Plan p;
+  p.name = "test";
+  if (first_rest_s > 0) {
+    sc::sim::Segment r;
+    r.kind = sc::sim::Segment::Kind::Rest;
+    r.duration_s = first_rest_s;
+    p.segments.push_back(r);
+  }
+  for (const auto &u : ups) {
+    sc::sim::Segment f;
+    f.kind = sc::sim::Segment::Kind::FaceUp;
+    f.duration_s = 1.5;
+    for (int i = 0; i < 3; ++i) f.up[i] = u[static_cast<std::size_t>(i)];
+    p.segments.push_back(f);
+    sc::sim::Segment r;
+    r.kind = sc::sim::Segment::Kind::Rest;
+    r.duration_s = 3.0;
+    p.segments.push_back(r);
+  }
+  return p;
+}
+
+std::string fit_error(const sc::sim::SimResult &sim) {
+  try {
+    sc::fit::fit_session(sim.session, options_for(sim));
+  } catch (const sc::Error &e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(FitErrors, TooFewPoses) {
+  const auto sim = simulate(7, plan_of({{1, 0, 0}, {0, 1, 0}, {-1, 0, 0}, {0, -1, 0}, {0, 0, -1}}));
+  EXPECT_NE(fit_error(sim).find("too few poses"), std::string::npos) << fit_error(sim);
+}
+
+TEST(FitErrors, PosesNotDiverse) {
+  // Twelve gravity directions, all in the body y-z plane: x never sees gravity.
+  std::vector<std::array<double, 3>> ups;
+  for (int k = 0; k < 12; ++k) {
+    const double a = (k + 1) * 2 * M_PI / 13;
+    ups.push_back({0, std::sin(a), std::cos(a)});
+  }
+  const auto sim = simulate(8, plan_of(ups));
+  EXPECT_NE(fit_error(sim).find("poses not diverse"), std::string::npos) << fit_error(sim);
+}
+
+TEST(FitErrors, NoInitialRest) {
+  auto plan = sc::sim::default_plan();
+  plan.segments.erase(plan.segments.begin());  // drop the 50 s rest: starts with a rotation
+  const auto sim = simulate(9, plan);
+  EXPECT_NE(fit_error(sim).find("no initial rest"), std::string::npos) << fit_error(sim);
+}
+
+TEST(FitErrors, RotationsBeyondRateRange) {
+  sc::sim::Config cfg;
+  cfg.rate_hz = 100;
+  cfg.seed = 10;
+  cfg.sensor.gyr_range_dps = 20;  // the default plan turns at up to ~100 deg/s
+  const auto sim =
+      sc::sim::simulate(sc::sim::random_unit(10, cfg.sensor), sc::sim::default_plan(), cfg);
+  ASSERT_GT(sim.saturated_samples, 0u);
+  EXPECT_NE(fit_error(sim).find("saturation"), std::string::npos) << fit_error(sim);
+}
+
+TEST(FitErrors, EmptyAndTinySessions) {
+  sc::Session s;
+  s.source = "empty.csv";
+  sc::fit::FitOptions o;
+  EXPECT_THROW(sc::fit::fit_session(s, o), sc::Error);
+  for (int i = 0; i < 50; ++i) {
+    sc::Sample x;
+    x.t_s = 0.01 * i;
+    x.acc[2] = 2048;
+    s.samples.push_back(x);
+  }
+  EXPECT_THROW(sc::fit::fit_session(s, o), sc::Error);
+}
+
+TEST(FitErrors, TempOrderWithoutTemperatureSpan) {
+  const auto sim = simulate(11, sc::sim::default_plan());
+  auto o = options_for(sim);
+  o.temp_order = 2;
+  try {
+    sc::fit::fit_session(sim.session, o);
+    ADD_FAILURE() << "no error";
+  } catch (const sc::Error &e) {
+    EXPECT_NE(std::string(e.what()).find("spans temperature"), std::string::npos) << e.what();
+  }
 }
 
 }  // namespace

@@ -1,0 +1,184 @@
+// Fit-engine benchmark. Prints:
+//   BENCH fit_z_rms <x>            rms of (estimate - truth) / sigma over every fitted parameter
+//                                  of 50 default-plan seeds and 10 thermal-plan seeds
+//   BENCH fit_crlb_ratio_acc <x>   accelerometer parameters of static poses with white noise:
+//                                  rms of (estimate - truth) / CRLB sigma over 50 seeds
+//   BENCH fit_seconds <x>          fit_session() wall time on a 1-hour 1 kHz thermal session
+//   BENCH fit_samples <N>          samples of that session
+//   BENCH fit_peak_rss_mb <x>      peak resident set of the process (session + fit)
+// plus per-group tables on stderr-free stdout lines starting with '#'.
+#include <sys/resource.h>
+
+#include <Eigen/Dense>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <map>
+#include <string>
+
+#include "fit/fit.hpp"
+#include "sim/sim.hpp"
+
+namespace {
+
+double truth_value(const sc_params_t &t, const std::string &name) {
+  int a = 0, b = 0;
+  char c = 0;
+  if (std::sscanf(name.c_str(), "acc.m.%d.%d", &a, &b) == 2) return t.acc.m[a][b];
+  if (std::sscanf(name.c_str(), "gyr.m.%d.%d", &a, &b) == 2) return t.gyr.m[a][b];
+  if (std::sscanf(name.c_str(), "gyr.g_sens.%d.%d", &a, &b) == 2)
+    return t.g_sens_rad_s_per_mps2[a][b];
+  if (std::sscanf(name.c_str(), "acc.bias.%c.c%d", &c, &b) == 2) return t.acc.bias[c - 'x'][b];
+  if (std::sscanf(name.c_str(), "gyr.bias.%c.c%d", &c, &b) == 2) return t.gyr.bias[c - 'x'][b];
+  if (std::sscanf(name.c_str(), "acc.scale_tc.%c.s%d", &c, &b) == 2)
+    return t.acc.scale_tc[c - 'x'][b - 1];
+  if (std::sscanf(name.c_str(), "gyr.scale_tc.%c.s%d", &c, &b) == 2)
+    return t.gyr.scale_tc[c - 'x'][b - 1];
+  return NAN;
+}
+
+std::string group_of(const std::string &name) {
+  const auto p1 = name.find('.');
+  const auto p2 = name.find('.', p1 + 1);
+  std::string g = name.substr(0, p2);
+  if (g.find(".m") != std::string::npos || g.find("g_sens") != std::string::npos) return g;
+  return g + name.substr(name.rfind('.'));
+}
+
+sc::sim::Config config(std::uint64_t seed, double rate, bool white_only) {
+  sc::sim::Config cfg;
+  cfg.rate_hz = rate;
+  cfg.seed = seed;
+  cfg.lat_deg = 45;
+  if (white_only)
+    for (int i = 0; i < 3; ++i) {
+      cfg.noise.acc.bias_instability[i] = cfg.noise.acc.bias_random_walk[i] = 0;
+      cfg.noise.gyr.bias_instability[i] = cfg.noise.gyr.bias_random_walk[i] = 0;
+    }
+  return cfg;
+}
+
+sc::fit::FitOptions options(const sc::sim::SimResult &r) {
+  sc::fit::FitOptions o;
+  o.g_mps2 = r.g_mps2;
+  o.has_lat = true;
+  o.lat_deg = r.lat_deg;
+  o.acc_lsb_mps2 = r.truth.acc.lsb_weight;
+  o.gyr_lsb_rad_s = r.truth.gyr.lsb_weight;
+  return o;
+}
+
+struct Acc {
+  double s = 0, s2 = 0;
+  int n = 0;
+  void add(double z) {
+    s += z;
+    s2 += z * z;
+    ++n;
+  }
+  double rms() const { return n ? std::sqrt(s2 / n) : NAN; }
+  double mean() const { return n ? s / n : NAN; }
+};
+
+void zscores(const sc::sim::Plan &base, int seeds, std::uint64_t seed0, Acc &all,
+             std::map<std::string, Acc> &groups) {
+  for (int k = 0; k < seeds; ++k) {
+    const std::uint64_t seed = seed0 + static_cast<std::uint64_t>(k);
+    sc::sim::Plan plan = base;
+    plan.initial_rpy_deg[2] = std::fmod(137.5 * static_cast<double>(seed), 360.0);
+    const auto cfg = config(seed, 100, false);
+    const auto sim = sc::sim::simulate(sc::sim::random_unit(seed, cfg.sensor), plan, cfg);
+    const auto fr = sc::fit::fit_session(sim.session, options(sim));
+    for (const auto &e : fr.entries) {
+      if (!e.fitted) continue;
+      const double z = (e.value - truth_value(sim.truth, e.name)) / e.sigma;
+      all.add(z);
+      groups[base.name + ":" + group_of(e.name)].add(z);
+    }
+  }
+}
+
+// CRLB of the 9 accelerometer parameters (c0, lower M) for the scalar measurement of every
+// rest of the session with white noise: Fisher information sum_k N_k / s_k^2 j_k j_k^T with
+// j_k = d|a_k|/dtheta at the truth and s_k^2 the per-sample variance of |a| (white density^2 *
+// rate + quantisation w^2/12, projected on the gravity direction through M).
+Eigen::VectorXd crlb_sigma(const sc::sim::SimResult &sim, const sc::sim::Config &cfg) {
+  const sc_params_t &t = sim.truth;
+  Eigen::Matrix3d M, Minv;
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) M(i, j) = t.acc.m[i][j];
+  Minv = M.inverse();
+  Eigen::Vector3d var;
+  for (int i = 0; i < 3; ++i)
+    var[i] = cfg.noise.acc.white[i] * cfg.noise.acc.white[i] * cfg.rate_hz +
+             t.acc.lsb_weight * t.acc.lsb_weight / 12.0;
+  const int L[6][2] = {{0, 0}, {1, 0}, {1, 1}, {2, 0}, {2, 1}, {2, 2}};
+  Eigen::MatrixXd F = Eigen::MatrixXd::Zero(9, 9);
+  for (std::size_t ri : sim.rest_intervals) {
+    const auto &iv = sim.intervals[ri];
+    const Eigen::Vector3d f(iv.f_body_mps2[0], iv.f_body_mps2[1], iv.f_body_mps2[2]);
+    const Eigen::Vector3d nh = f.normalized();
+    const Eigen::Vector3d u = Minv * f;  // scale terms are zero at dT = 0 (constant 25 degC)
+    const Eigen::Vector3d db = -(M.transpose() * nh);
+    Eigen::VectorXd j(9);
+    for (int i = 0; i < 3; ++i) j[i] = db[i];
+    for (int e = 0; e < 6; ++e) j[3 + e] = nh[L[e][0]] * u[L[e][1]];
+    const double s2 = db.cwiseAbs2().dot(var);
+    F += (static_cast<double>(iv.end - iv.begin) / s2) * j * j.transpose();
+  }
+  return F.inverse().diagonal().cwiseSqrt();
+}
+
+double peak_rss_mb() {
+  rusage ru{};
+  getrusage(RUSAGE_SELF, &ru);
+  return static_cast<double>(ru.ru_maxrss) / 1024.0;
+}
+
+}  // namespace
+
+int main() {
+  // ---- honesty of the uncertainties
+  Acc all;
+  std::map<std::string, Acc> groups;
+  zscores(sc::sim::default_plan(), 50, 1000, all, groups);
+  zscores(sc::sim::thermal_plan(), 10, 2000, all, groups);
+  for (const auto &[g, a] : groups)
+    std::printf("# %-28s n %5d mean z %7.3f rms z %7.3f\n", g.c_str(), a.n, a.mean(), a.rms());
+  std::printf("BENCH fit_z_rms %.3f\n", all.rms());
+
+  // ---- efficiency against the CRLB (accelerometer, white noise, default poses)
+  Acc cr;
+  const char *names[9] = {"acc.bias.x.c0", "acc.bias.y.c0", "acc.bias.z.c0",
+                          "acc.m.0.0",     "acc.m.1.0",     "acc.m.1.1",
+                          "acc.m.2.0",     "acc.m.2.1",     "acc.m.2.2"};
+  for (int k = 0; k < 50; ++k) {
+    const std::uint64_t seed = 3000 + static_cast<std::uint64_t>(k);
+    const auto cfg = config(seed, 100, true);
+    const auto sim =
+        sc::sim::simulate(sc::sim::random_unit(seed, cfg.sensor), sc::sim::default_plan(), cfg);
+    const auto fr = sc::fit::fit_session(sim.session, options(sim));
+    const Eigen::VectorXd sc = crlb_sigma(sim, cfg);
+    for (int p = 0; p < 9; ++p)
+      for (const auto &e : fr.entries)
+        if (e.name == names[p]) cr.add((e.value - truth_value(sim.truth, e.name)) / sc[p]);
+  }
+  std::printf("BENCH fit_crlb_ratio_acc %.3f\n", cr.rms());
+
+  // ---- speed: 1-hour 1 kHz thermal session
+  {
+    const auto cfg = config(4242, 1000, false);
+    const auto sim =
+        sc::sim::simulate(sc::sim::random_unit(4242, cfg.sensor), sc::sim::thermal_plan(), cfg);
+    const auto t0 = std::chrono::steady_clock::now();
+    const auto fr = sc::fit::fit_session(sim.session, options(sim));
+    const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    std::printf("# thermal 1 kHz: %zu poses, %zu motions, orders acc %d/%d gyr %d/%d\n",
+                fr.poses.size(), fr.motions.size(), fr.acc_bias_order, fr.acc_scale_order,
+                fr.gyr_bias_order, fr.gyr_scale_order);
+    std::printf("BENCH fit_seconds %.3f s\n", s);
+    std::printf("BENCH fit_samples %zu\n", sim.session.samples.size());
+    std::printf("BENCH fit_peak_rss_mb %.1f MB\n", peak_rss_mb());
+  }
+  return 0;
+}
