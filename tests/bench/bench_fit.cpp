@@ -13,6 +13,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <ctime>
 #include <map>
 #include <string>
 
@@ -137,33 +138,36 @@ double peak_rss_mb() {
 
 }  // namespace
 
-int main() {
+int main(int argc, char **argv) {
+  const bool speed_only = argc > 1 && std::string(argv[1]) == "--speed";
   // ---- honesty of the uncertainties
-  Acc all;
-  std::map<std::string, Acc> groups;
-  zscores(sc::sim::default_plan(), 50, 1000, all, groups);
-  zscores(sc::sim::thermal_plan(), 10, 2000, all, groups);
-  for (const auto &[g, a] : groups)
-    std::printf("# %-28s n %5d mean z %7.3f rms z %7.3f\n", g.c_str(), a.n, a.mean(), a.rms());
-  std::printf("BENCH fit_z_rms %.3f\n", all.rms());
+  if (!speed_only) {
+    Acc all;
+    std::map<std::string, Acc> groups;
+    zscores(sc::sim::default_plan(), 50, 1000, all, groups);
+    zscores(sc::sim::thermal_plan(), 10, 2000, all, groups);
+    for (const auto &[g, a] : groups)
+      std::printf("# %-28s n %5d mean z %7.3f rms z %7.3f\n", g.c_str(), a.n, a.mean(), a.rms());
+    std::printf("BENCH fit_z_rms %.3f\n", all.rms());
 
-  // ---- efficiency against the CRLB (accelerometer, white noise, default poses)
-  Acc cr;
-  const char *names[9] = {"acc.bias.x.c0", "acc.bias.y.c0", "acc.bias.z.c0",
-                          "acc.m.0.0",     "acc.m.1.0",     "acc.m.1.1",
-                          "acc.m.2.0",     "acc.m.2.1",     "acc.m.2.2"};
-  for (int k = 0; k < 50; ++k) {
-    const std::uint64_t seed = 3000 + static_cast<std::uint64_t>(k);
-    const auto cfg = config(seed, 100, true);
-    const auto sim =
-        sc::sim::simulate(sc::sim::random_unit(seed, cfg.sensor), sc::sim::default_plan(), cfg);
-    const auto fr = sc::fit::fit_session(sim.session, options(sim));
-    const Eigen::VectorXd sc = crlb_sigma(sim, cfg);
-    for (int p = 0; p < 9; ++p)
-      for (const auto &e : fr.entries)
-        if (e.name == names[p]) cr.add((e.value - truth_value(sim.truth, e.name)) / sc[p]);
+    // ---- efficiency against the CRLB (accelerometer, white noise, default poses)
+    Acc cr;
+    const char *names[9] = {"acc.bias.x.c0", "acc.bias.y.c0", "acc.bias.z.c0",
+                            "acc.m.0.0",     "acc.m.1.0",     "acc.m.1.1",
+                            "acc.m.2.0",     "acc.m.2.1",     "acc.m.2.2"};
+    for (int k = 0; k < 50; ++k) {
+      const std::uint64_t seed = 3000 + static_cast<std::uint64_t>(k);
+      const auto cfg = config(seed, 100, true);
+      const auto sim =
+          sc::sim::simulate(sc::sim::random_unit(seed, cfg.sensor), sc::sim::default_plan(), cfg);
+      const auto fr = sc::fit::fit_session(sim.session, options(sim));
+      const Eigen::VectorXd sc = crlb_sigma(sim, cfg);
+      for (int p = 0; p < 9; ++p)
+        for (const auto &e : fr.entries)
+          if (e.name == names[p]) cr.add((e.value - truth_value(sim.truth, e.name)) / sc[p]);
+    }
+    std::printf("BENCH fit_crlb_ratio_acc %.3f\n", cr.rms());
   }
-  std::printf("BENCH fit_crlb_ratio_acc %.3f\n", cr.rms());
 
   // ---- speed: 1-hour 1 kHz thermal session
   {
@@ -171,12 +175,21 @@ int main() {
     const auto sim =
         sc::sim::simulate(sc::sim::random_unit(4242, cfg.sensor), sc::sim::thermal_plan(), cfg);
     const auto t0 = std::chrono::steady_clock::now();
-    const auto fr = sc::fit::fit_session(sim.session, options(sim));
+    auto opt = options(sim);
+    const std::clock_t c0 = std::clock();
+    opt.progress = [t0](double, const char *stage) {
+      std::printf("# %8.3f s  %s\n",
+                  std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(),
+                  stage);
+    };
+    const auto fr = sc::fit::fit_session(sim.session, opt);
+    const double cpu_s = static_cast<double>(std::clock() - c0) / CLOCKS_PER_SEC;
     const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     std::printf("# thermal 1 kHz: %zu poses, %zu motions, orders acc %d/%d gyr %d/%d\n",
                 fr.poses.size(), fr.motions.size(), fr.acc_bias_order, fr.acc_scale_order,
                 fr.gyr_bias_order, fr.gyr_scale_order);
     std::printf("BENCH fit_seconds %.3f s\n", s);
+    std::printf("BENCH fit_cpu_seconds %.3f s\n", cpu_s);
     std::printf("BENCH fit_samples %zu\n", sim.session.samples.size());
     std::printf("BENCH fit_peak_rss_mb %.1f MB\n", peak_rss_mb());
   }
