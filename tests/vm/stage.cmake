@@ -1,0 +1,9 @@
+# VM stage (label vm): real kernel paths — SocketCAN vcan + CAN_ISOTP, i2c-dev + i2c-stub,
+# libgpiod error handling — and interop with udsoncan, in a virtme-ng VM (tests/vm/run.sh).
+add_executable(vm_i2c_replay ${CMAKE_CURRENT_LIST_DIR}/vm_i2c_replay.cpp)
+target_link_libraries(vm_i2c_replay PRIVATE sc_host)
+sc_host_target(vm_i2c_replay)
+add_test(NAME vm.kernel_transports
+         COMMAND bash ${CMAKE_CURRENT_LIST_DIR}/run.sh ${CMAKE_BINARY_DIR})
+set_tests_properties(vm.kernel_transports PROPERTIES LABELS "vm" TIMEOUT 900 SKIP_RETURN_CODE 77
+                     RUN_SERIAL TRUE)
