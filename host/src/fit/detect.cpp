@@ -143,8 +143,8 @@ Detection detect_static(const Session &s) {
                 fmt("%.0f s", kMinInitialRestS) + " (found " + fmt("%.1f s", found) + ")");
   }
 
-  // Gyro rails: an axis whose extreme value is held for >= 3 consecutive samples, far (> 100
-  // rest sigmas) from the rest mean, is saturated there.
+  // Gyro rails: an axis whose extreme value is a rail (below), far (> 100 rest sigmas) from the
+  // rest mean, is saturated where it holds that value.
   d.gyr_saturated.assign(n, 0);
   for (int ax = 0; ax < 3; ++ax) {
     double mx = v[0].gyr[ax], mn = mx, rest = 0;
@@ -157,12 +157,22 @@ Detection detect_static(const Session &s) {
     const double sig = std::sqrt(nv[3 + ax]);
     for (double ext : {mx, mn}) {
       if (std::abs(ext - rest) < 100 * sig) continue;
+      // Counts: a rail is the end of a two's-complement range, 2^k - 1 or -2^k (k >= 7), held
+      // for >= 2 samples. Physical columns: the same value held for >= 5 samples (noisy data
+      // never repeats exactly unless clipped).
+      std::size_t need = 5;
+      if (lsb_g) {
+        const double m = ext > 0 ? ext + 1 : -ext;
+        const double l2 = std::log2(m);
+        if (!(m >= 128 && std::abs(l2 - std::round(l2)) < 1e-12)) continue;
+        need = 2;
+      }
       std::size_t run = 0;
       for (std::size_t i = 0; i < n; ++i) {
         run = v[i].gyr[ax] == ext ? run + 1 : 0;
-        if (run == 3)
-          for (std::size_t k = i - 2; k <= i; ++k) d.gyr_saturated[k] = 1;
-        else if (run > 3)
+        if (run == need)
+          for (std::size_t k = i + 1 - need; k <= i; ++k) d.gyr_saturated[k] = 1;
+        else if (run > need)
           d.gyr_saturated[i] = 1;
       }
     }
