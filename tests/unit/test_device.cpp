@@ -1,0 +1,465 @@
+// Device core (firmware/core/src/device.c) in-process: a fake port (millisecond clock that the
+// test advances, RAM NOR flash with fault injection, captured CAN frames) and the common ISO-TP
+// as the tester. Request bytes -> response bytes for every DID and routine path of the glue,
+// the pending (0x78) paths, the store failure path, reset semantics, the stream layout and the
+// I2C front-end on the same handlers.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+#include <deque>
+#include <memory>
+#include <random>
+#include <vector>
+
+#include "flash_emul.hpp"
+#include "sc/comp.h"
+#include "sc/device.h"
+#include "sc/image.h"
+#include "sc/isotp.h"
+#include "sc/le.h"
+#include "sc/version.h"
+#include "transport/stream.hpp"
+
+namespace {
+
+using Bytes = std::vector<std::uint8_t>;
+
+const std::uint8_t kSecret[SC_UDS_SECRET_LEN] = {1, 2,  3,  4,  5,  6,  7,  8,
+                                                 9, 10, 11, 12, 13, 14, 15, 16};
+constexpr double kAccLsb = 16 * 9.80665 / 32768.0;           // m/s^2 per count
+constexpr double kGyrLsb = 2000.0 * M_PI / 180.0 / 32768.0;  // rad/s per count
+
+Bytes make_image(std::uint32_t cal_id, const char *serial = "DEV-1") {
+  sc_params_t p;
+  sc_params_identity(&p, kAccLsb, kGyrLsb);
+  std::strncpy(p.serial, serial, SC_SERIAL_LEN);
+  p.cal_id = cal_id;
+  p.gyr.bias[0][0] = 1e-3;
+  sc_cal_t cal;
+  EXPECT_EQ(sc_cal_from_params(&p, &cal), SC_OK);
+  Bytes img(SC_IMAGE_SIZE);
+  std::size_t len = 0;
+  EXPECT_EQ(sc_image_encode(&cal, img.data(), img.size(), &len), SC_OK);
+  return img;
+}
+
+struct Frame {
+  std::uint32_t id;
+  std::uint8_t dlc;
+  std::uint8_t data[8];
+};
+
+class DeviceTest : public ::testing::Test {
+ protected:
+  void SetUp() override { boot(); }
+
+  void boot(std::uint8_t stream_mode = SC_STREAM_BOTH) {
+    port_ = sc_port_t{};
+    port_.flash = flash_.flash();
+    port_.now_ms = [](void *ctx) { return static_cast<DeviceTest *>(ctx)->now_; };
+    port_.entropy = [](void *ctx, std::uint8_t *buf, std::uint32_t len) {
+      auto *self = static_cast<DeviceTest *>(ctx);
+      for (std::uint32_t i = 0; i < len; ++i) buf[i] = static_cast<std::uint8_t>(self->rng_());
+      return SC_OK;
+    };
+    port_.can_send = [](void *ctx, std::uint32_t id, const std::uint8_t *d, std::uint8_t dlc) {
+      auto *self = static_cast<DeviceTest *>(ctx);
+      Frame f{id, dlc, {0}};
+      std::memcpy(f.data, d, dlc);
+      if (id == SC_CAN_ID_RESPONSE)
+        self->to_tester_.push_back(f);
+      else
+        self->stream_.push_back(f);
+      return SC_OK;
+    };
+    port_.ctx = this;
+    sc_device_config_t cfg;
+    sc_device_config_default(&cfg);
+    std::memcpy(cfg.secret, kSecret, sizeof kSecret);
+    cfg.stream_mode = stream_mode;
+    dev_ = std::make_unique<sc_device_t>();
+    ASSERT_EQ(sc_device_init(dev_.get(), &port_, &cfg), SC_OK);
+    tester_ = std::make_unique<sc_isotp_t>();
+    sc_isotp_config_t tc{};
+    tc.tx_id = SC_CAN_ID_REQUEST;
+    tc.rx_id = SC_CAN_ID_RESPONSE;
+    tc.padding = 1;
+    tc.wft_max = SC_ISOTP_DEFAULT_WFT_MAX;
+    tc.send_frame = [](void *ctx, std::uint32_t id, const std::uint8_t *d, std::uint8_t dlc) {
+      auto *self = static_cast<DeviceTest *>(ctx);
+      Frame f{id, dlc, {0}};
+      std::memcpy(f.data, d, dlc);
+      self->to_device_.push_back(f);
+      return SC_OK;
+    };
+    tc.on_rx = [](void *ctx, const std::uint8_t *m, std::size_t n) {
+      static_cast<DeviceTest *>(ctx)->responses_.emplace_back(m, m + n);
+    };
+    tc.ctx = this;
+    ASSERT_EQ(sc_isotp_init(tester_.get(), &tc), SC_OK);
+  }
+
+  // One millisecond of bus traffic and polling.
+  void tick() {
+    while (!to_device_.empty()) {
+      const Frame f = to_device_.front();
+      to_device_.pop_front();
+      sc_device_can_rx(dev_.get(), f.id, f.data, f.dlc);
+    }
+    while (!to_tester_.empty()) {
+      const Frame f = to_tester_.front();
+      to_tester_.pop_front();
+      sc_isotp_on_frame(tester_.get(), f.id, f.data, f.dlc, now_);
+    }
+    sc_isotp_poll(tester_.get(), now_);
+    sc_device_poll(dev_.get());
+    ++now_;
+  }
+
+  // Request -> final response; pending_ counts the 0x78 seen. samples: feed still samples
+  // while waiting (a routine needs them).
+  Bytes uds(const Bytes &req, bool feed_still = false, int max_ms = 600000) {
+    responses_.clear();
+    pending_ = 0;
+    EXPECT_EQ(sc_isotp_send(tester_.get(), req.data(), req.size(), now_), SC_OK);
+    for (int t = 0; t < max_ms; ++t) {
+      tick();
+      if (feed_still && now_ % 5 == 0) still_sample();
+      while (!responses_.empty()) {
+        Bytes r = responses_.front();
+        responses_.pop_front();
+        if (r.size() == 3 && r[0] == 0x7F && r[2] == 0x78) {
+          ++pending_;
+          continue;
+        }
+        return r;
+      }
+    }
+    ADD_FAILURE() << "no response";
+    return {};
+  }
+
+  void unlock(std::uint8_t session) {
+    ASSERT_EQ(uds({0x10, 0x03}).at(0), 0x50);
+    if (session == SC_UDS_SESSION_PROGRAMMING) {
+      ASSERT_EQ(uds({0x10, 0x02}).at(0), 0x50);
+    }
+    const Bytes seed = uds({0x27, 0x01});
+    ASSERT_EQ(seed.size(), 18u);
+    std::uint8_t key[SC_UDS_KEY_LEN];
+    sc_sa_compute_key(kSecret, seed.data() + 2, key);
+    Bytes req = {0x27, 0x02};
+    req.insert(req.end(), key, key + sizeof key);
+    ASSERT_EQ(uds(req), (Bytes{0x67, 0x02}));
+  }
+
+  Bytes write_image(const Bytes &img) {
+    Bytes req = {0x2E, 0xFD, 0x00};
+    req.insert(req.end(), img.begin(), img.end());
+    return uds(req);
+  }
+
+  // A still sensor: 1 g on z, a small constant rate on x (the residual bias to find).
+  void still_sample() { sample(0, 0, 2048, 2, 0, 0); }
+  void sample(int ax, int ay, int az, int gx, int gy, int gz) {
+    sc_raw_sample_t s{};
+    s.acc_lsb[0] = ax;
+    s.acc_lsb[1] = ay;
+    s.acc_lsb[2] = az;
+    s.gyr_lsb[0] = gx;
+    s.gyr_lsb[1] = gy;
+    s.gyr_lsb[2] = gz;
+    s.temp_degc = 25 << 16;
+    sc_device_sample(dev_.get(), &s);
+  }
+
+  Bytes status() {
+    const Bytes r = uds({0x22, 0xFD, 0x01});
+    EXPECT_EQ(r.size(), 3u + SC_DEVICE_STATUS_LEN);
+    return Bytes(r.begin() + 3, r.end());
+  }
+
+  sc_test::FlashEmul flash_{4096, 4, 8};
+  sc_port_t port_{};
+  std::unique_ptr<sc_device_t> dev_;
+  std::unique_ptr<sc_isotp_t> tester_;
+  std::deque<Frame> to_device_, to_tester_;
+  std::vector<Frame> stream_;
+  std::deque<Bytes> responses_;
+  std::uint32_t now_ = 1000;
+  int pending_ = 0;
+  std::minstd_rand rng_{42};
+};
+
+TEST_F(DeviceTest, IdentificationAndEmptyDevice) {
+  const std::string v = sc_fw_version();
+  Bytes want = {0x62, 0xF1, 0x95};
+  want.insert(want.end(), v.begin(), v.end());
+  EXPECT_EQ(uds({0x22, 0xF1, 0x95}), want);
+  Bytes serial = {0x62, 0xF1, 0x8C};
+  serial.resize(3 + 16, 0);  // no image: unknown serial, all NUL
+  EXPECT_EQ(uds({0x22, 0xF1, 0x8C}), serial);
+  EXPECT_EQ(uds({0x22, 0xFD, 0x00}), (Bytes{0x7F, 0x22, 0x22}));  // no image stored
+  Bytes fb = {0x62, 0xFD, 0x02};
+  fb.resize(3 + 12, 0);
+  EXPECT_EQ(uds({0x22, 0xFD, 0x02}), fb);
+  EXPECT_EQ(uds({0x22, 0xFD, 0x03}), (Bytes{0x62, 0xFD, 0x03, 0x03, 0xC8, 0x00, 0x80, 0x01}));
+  EXPECT_EQ(uds({0x22, 0xFD, 0x09}), (Bytes{0x7F, 0x22, 0x31}));
+  const Bytes st = status();
+  EXPECT_EQ(st[0], 1u);
+  EXPECT_EQ(st[1], SC_DEVICE_ST_MOVING);  // no image, no samples: not known to be still
+  EXPECT_EQ(st[2], 0xFFu);
+  EXPECT_EQ(st[3], SC_UDS_SESSION_DEFAULT);
+  // Two DIDs in one request.
+  const Bytes two = uds({0x22, 0xFD, 0x02, 0xFD, 0x03});
+  ASSERT_EQ(two.size(), 1u + 2 + 12 + 2 + 5);
+  EXPECT_EQ(two[15], 0xFD);
+  EXPECT_EQ(two[16], 0x03);
+}
+
+TEST_F(DeviceTest, ImageWriteIsPendingThenActiveAndReadsBackIdentical) {
+  const Bytes img = make_image(111);
+  EXPECT_EQ(write_image(img), (Bytes{0x7F, 0x2E, 0x33}));  // locked
+  unlock(SC_UDS_SESSION_PROGRAMMING);
+  EXPECT_EQ(write_image(img), (Bytes{0x6E, 0xFD, 0x00}));
+  EXPECT_GE(pending_, 1);  // 7F 2E 78 while the store wrote the flash
+  Bytes want = {0x62, 0xFD, 0x00};
+  want.insert(want.end(), img.begin(), img.end());
+  EXPECT_EQ(uds({0x22, 0xFD, 0x00}), want);
+  const Bytes st = status();
+  EXPECT_TRUE(st[1] & SC_DEVICE_ST_IMAGE_VALID);
+  EXPECT_TRUE(st[1] & SC_DEVICE_ST_UNLOCKED);
+  EXPECT_EQ(st[2], 0u);                       // slot A
+  EXPECT_EQ(sc_le_get32(st.data() + 4), 1u);  // sequence
+  EXPECT_EQ(sc_le_get32(st.data() + 8), 111u);
+  EXPECT_EQ(st[3], SC_UDS_SESSION_PROGRAMMING);
+  // The second image goes to the other slot.
+  EXPECT_EQ(write_image(make_image(222)), (Bytes{0x6E, 0xFD, 0x00}));
+  const Bytes st2 = status();
+  EXPECT_EQ(st2[2], 1u);
+  EXPECT_EQ(sc_le_get32(st2.data() + 4), 2u);
+  EXPECT_EQ(sc_le_get32(st2.data() + 8), 222u);
+  Bytes serial = {0x62, 0xF1, 0x8C, 'D', 'E', 'V', '-', '1'};
+  serial.resize(3 + 16, 0);
+  EXPECT_EQ(uds({0x22, 0xF1, 0x8C}), serial);
+}
+
+TEST_F(DeviceTest, InvalidImageRefusedWithoutTouchingTheFlash) {
+  unlock(SC_UDS_SESSION_PROGRAMMING);
+  ASSERT_EQ(write_image(make_image(5)), (Bytes{0x6E, 0xFD, 0x00}));
+  const auto ops = flash_.ops();
+  Bytes bad = make_image(6);
+  bad[50] ^= 0x10;  // CRC
+  EXPECT_EQ(write_image(bad), (Bytes{0x7F, 0x2E, 0x31}));
+  EXPECT_EQ(pending_, 0);
+  EXPECT_EQ(write_image(Bytes(bad.begin(), bad.begin() + 303)), (Bytes{0x7F, 0x2E, 0x31}));
+  EXPECT_EQ(flash_.ops(), ops);
+  EXPECT_EQ(sc_le_get32(status().data() + 8), 5u);
+}
+
+TEST_F(DeviceTest, FlashFailureGives0x72AndKeepsTheOldParameters) {
+  unlock(SC_UDS_SESSION_PROGRAMMING);
+  const Bytes old_img = make_image(7);
+  ASSERT_EQ(write_image(old_img), (Bytes{0x6E, 0xFD, 0x00}));
+  flash_.cut_after(5);  // the flash dies in the middle of the next write
+  EXPECT_EQ(write_image(make_image(8)), (Bytes{0x7F, 0x2E, 0x72}));
+  EXPECT_GE(pending_, 1);
+  EXPECT_EQ(sc_le_get32(status().data() + 8), 7u);  // compensation still the old set
+  flash_.reboot();
+  // After a reset (mount again) the old image is the active one.
+  EXPECT_EQ(uds({0x11, 0x01}), (Bytes{0x51, 0x01}));
+  for (int i = 0; i < 5; ++i) tick();
+  Bytes want = {0x62, 0xFD, 0x00};
+  want.insert(want.end(), old_img.begin(), old_img.end());
+  EXPECT_EQ(uds({0x22, 0xFD, 0x00}), want);
+  EXPECT_EQ(sc_le_get32(status().data() + 8), 7u);
+}
+
+TEST_F(DeviceTest, ResetRemountsRestartsSessionsAndKeepsTheLockOut) {
+  unlock(SC_UDS_SESSION_PROGRAMMING);
+  ASSERT_EQ(write_image(make_image(9)), (Bytes{0x6E, 0xFD, 0x00}));
+  EXPECT_EQ(uds({0x11, 0x01}), (Bytes{0x51, 0x01}));
+  for (int i = 0; i < 5; ++i) tick();
+  const Bytes st = status();
+  EXPECT_EQ(st[3], SC_UDS_SESSION_DEFAULT);
+  EXPECT_FALSE(st[1] & SC_DEVICE_ST_UNLOCKED);
+  EXPECT_EQ(sc_le_get32(st.data() + 44), 1u);  // resets
+  EXPECT_EQ(sc_le_get32(st.data() + 8), 9u);   // image installed again
+  // Three wrong keys, then a reset: still locked out.
+  ASSERT_EQ(uds({0x10, 0x03}).at(0), 0x50);
+  for (int i = 0; i < 3; ++i) {
+    const Bytes seed = uds({0x27, 0x01});
+    ASSERT_EQ(seed.size(), 18u);
+    Bytes req = {0x27, 0x02};
+    req.resize(2 + SC_UDS_KEY_LEN, 0xAB);
+    EXPECT_EQ(uds(req), (Bytes{0x7F, 0x27, static_cast<std::uint8_t>(i < 2 ? 0x35 : 0x36)}));
+  }
+  EXPECT_EQ(uds({0x11, 0x01}), (Bytes{0x51, 0x01}));
+  for (int i = 0; i < 5; ++i) tick();
+  ASSERT_EQ(uds({0x10, 0x03}).at(0), 0x50);
+  EXPECT_EQ(uds({0x27, 0x01}), (Bytes{0x7F, 0x27, 0x37}));
+  EXPECT_TRUE(status()[1] & SC_DEVICE_ST_LOCKOUT);
+}
+
+TEST_F(DeviceTest, RoutineRefusedWithoutImageOrWhileMoving) {
+  unlock(SC_UDS_SESSION_EXTENDED);
+  const Bytes start = {0x31, 0x01, 0x02, 0x01, 0, 0, 0, 0, 10, 0};  // lat 0, 10 s
+  EXPECT_EQ(uds(start), (Bytes{0x7F, 0x31, 0x22}));                 // no calibration
+  ASSERT_EQ(uds({0x10, 0x02}).at(0), 0x50);
+  unlock(SC_UDS_SESSION_PROGRAMMING);
+  ASSERT_EQ(write_image(make_image(10)), (Bytes{0x6E, 0xFD, 0x00}));
+  unlock(SC_UDS_SESSION_EXTENDED);
+  for (int i = 0; i < 100; ++i) sample(0, 0, 2048, 0, 0, 300);  // turning at 18 deg/s
+  EXPECT_EQ(uds(start), (Bytes{0x7F, 0x31, 0x22}));
+  EXPECT_TRUE(status()[1] & SC_DEVICE_ST_MOVING);
+  // Bad option records.
+  for (int i = 0; i < 60; ++i) still_sample();
+  EXPECT_EQ(uds({0x31, 0x01, 0x02, 0x01, 0, 0}), (Bytes{0x7F, 0x31, 0x13}));
+  EXPECT_EQ(uds({0x31, 0x01, 0x02, 0x01, 0, 0, 0, 0, 0, 0}), (Bytes{0x7F, 0x31, 0x31}));  // 0 s
+  EXPECT_EQ(uds({0x31, 0x01, 0x02, 0x02, 0, 0, 0, 0, 10, 0, 3}),
+            (Bytes{0x7F, 0x31, 0x31}));                                 // 3 positions
+  EXPECT_EQ(uds({0x31, 0x03, 0x02, 0x01}), (Bytes{0x7F, 0x31, 0x24}));  // results first
+  EXPECT_EQ(uds({0x31, 0x02, 0x02, 0x01}), (Bytes{0x7F, 0x31, 0x24}));  // stop first
+  // Still for 0.3 s: accepted; moving during the window aborts it with a reason.
+  const Bytes ok = uds(start);
+  ASSERT_EQ(ok.size(), 4u + SC_ROUTINE_RECORD_LEN);
+  EXPECT_EQ(ok[4], SC_FIELD_MEASURE);
+  for (int i = 0; i < 400; ++i) still_sample();
+  for (int i = 0; i < 50; ++i) sample(0, 0, 2048, 400, 0, 0);
+  const Bytes res = uds({0x31, 0x03, 0x02, 0x01});
+  ASSERT_EQ(res.size(), 4u + SC_ROUTINE_RECORD_LEN);
+  EXPECT_EQ(res[4], SC_FIELD_ABORTED);
+  EXPECT_NE(res[5], SC_FIELD_OK);
+  EXPECT_EQ(res[8], 0u);  // not committed
+  EXPECT_FALSE(status()[1] & SC_DEVICE_ST_FIELD_STORED);
+}
+
+TEST_F(DeviceTest, ZeroRateMeasuresCommitsAndApplies) {
+  unlock(SC_UDS_SESSION_PROGRAMMING);
+  ASSERT_EQ(write_image(make_image(11)), (Bytes{0x6E, 0xFD, 0x00}));
+  unlock(SC_UDS_SESSION_EXTENDED);
+  for (int i = 0; i < 60; ++i) still_sample();
+  const Bytes start = {0x31, 0x01, 0x02, 0x01, 0, 0, 0, 0, 5, 0};  // equator, 5 s
+  ASSERT_EQ(uds(start).at(0), 0x71);
+  // Results wait (0x78) until the window ends, then the result is stored and applied.
+  const Bytes res = uds({0x31, 0x03, 0x02, 0x01}, /*feed_still=*/true);
+  ASSERT_EQ(res.size(), 4u + SC_ROUTINE_RECORD_LEN) << int(res.at(0));
+  EXPECT_GE(pending_, 1);
+  EXPECT_EQ(res[4], SC_FIELD_DONE);
+  EXPECT_EQ(res[8], 1u);  // committed
+  // The residual rate: raw 2 counts on x after the image's own 1e-3 rad/s bias.
+  sc_cal_t cal;
+  const Bytes img = make_image(11);
+  ASSERT_EQ(sc_image_decode(img.data(), img.size(), &cal), SC_OK);
+  sc_comp_t emu;
+  ASSERT_EQ(sc_comp_init(&emu, &cal, nullptr), SC_OK);
+  sc_raw_sample_t in{};
+  in.acc_lsb[2] = 2048;
+  in.gyr_lsb[0] = 2;
+  in.temp_degc = 25 << 16;
+  sc_comp_sample_t o;
+  sc_comp_apply(&emu, &in, &o);
+  const std::int32_t bias_x = sc_u32_to_i32(sc_le_get32(res.data() + 10));
+  EXPECT_NEAR(bias_x, o.gyr_rad_s[0], 2);
+  const Bytes fb = uds({0x22, 0xFD, 0x02});
+  ASSERT_EQ(fb.size(), 15u);
+  EXPECT_EQ(sc_u32_to_i32(sc_le_get32(fb.data() + 3)), bias_x);
+  const Bytes st = status();
+  EXPECT_TRUE(st[1] & SC_DEVICE_ST_FIELD_STORED);
+  EXPECT_EQ(st[52], SC_FIELD_SRC_ZERO_RATE);
+  // The compensated stream now has the bias removed.
+  stream_.clear();
+  still_sample();
+  ASSERT_EQ(stream_.size(), 8u);  // raw then compensated
+  const Frame &f = stream_[5];    // compensated base+1: acc z, gyro x
+  ASSERT_EQ(f.id, SC_CAN_ID_STREAM_BASE + 1);
+  EXPECT_EQ(sc_u32_to_i32(sc_le_get32(f.data + 4)), o.gyr_rad_s[0] - bias_x);
+}
+
+TEST_F(DeviceTest, StreamCarriesRawAndCompensatedSetsOfOneSample) {
+  unlock(SC_UDS_SESSION_PROGRAMMING);
+  const Bytes img = make_image(12);
+  ASSERT_EQ(write_image(img), (Bytes{0x6E, 0xFD, 0x00}));
+  stream_.clear();
+  sample(100, -200, 2048, 7, -8, 9);
+  ASSERT_EQ(stream_.size(), 8u);
+  sc::transport::StreamDecoder dec(SC_CAN_ID_STREAM_BASE);
+  std::vector<sc::transport::StreamSet> sets;
+  for (const auto &f : stream_) {
+    EXPECT_EQ(f.dlc, 8u);
+    sc::transport::CanFrame cf;
+    cf.id = f.id;
+    cf.dlc = f.dlc;
+    std::memcpy(cf.data, f.data, 8);
+    if (auto s = dec.feed(cf)) sets.push_back(*s);
+  }
+  ASSERT_EQ(sets.size(), 2u);
+  EXPECT_EQ(sets[0].kind, SC_STREAM_KIND_RAW);
+  EXPECT_EQ(sets[1].kind, SC_STREAM_KIND_COMP);
+  EXPECT_EQ(sets[0].seq, sets[1].seq);
+  EXPECT_EQ(sets[0].v[0], 100);
+  EXPECT_EQ(sets[0].v[1], -200);
+  EXPECT_EQ(sets[0].v[5], 9);
+  EXPECT_EQ(sets[0].temp_q16, 25 << 16);
+  sc_cal_t cal;
+  ASSERT_EQ(sc_image_decode(img.data(), img.size(), &cal), SC_OK);
+  sc_comp_t emu;
+  ASSERT_EQ(sc_comp_init(&emu, &cal, nullptr), SC_OK);
+  sc_raw_sample_t in{{100, -200, 2048}, {7, -8, 9}, 25 << 16};
+  sc_comp_sample_t o;
+  sc_comp_apply(&emu, &in, &o);
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_EQ(sets[1].v[i], o.acc_mps2[i]);
+    EXPECT_EQ(sets[1].v[3 + i], o.gyr_rad_s[i]);
+  }
+  // Mode off through the DID (unlocked session): no frames.
+  unlock(SC_UDS_SESSION_EXTENDED);
+  EXPECT_EQ(uds({0x2E, 0xFD, 0x03, 0x00}), (Bytes{0x6E, 0xFD, 0x03}));
+  EXPECT_EQ(uds({0x2E, 0xFD, 0x03, 0x04}), (Bytes{0x7F, 0x2E, 0x31}));
+  stream_.clear();
+  still_sample();
+  EXPECT_TRUE(stream_.empty());
+}
+
+TEST_F(DeviceTest, I2cFrontEndWritesTheSameImage) {
+  const Bytes img = make_image(13);
+  auto i2c_w = [&](const Bytes &b) { return sc_device_i2c_write(dev_.get(), b.data(), b.size()); };
+  auto i2c_r = [&](std::uint8_t reg, std::size_t n) {
+    Bytes out(n);
+    EXPECT_EQ(i2c_w({reg}), SC_OK);
+    EXPECT_EQ(sc_device_i2c_read(dev_.get(), out.data(), n), n);
+    return out;
+  };
+  ASSERT_EQ(i2c_w({SC_I2C_REG_COMMAND, SC_I2C_CMD_REQUEST_SEED}), SC_OK);
+  const Bytes seed = i2c_r(SC_I2C_REG_SEED, 16);
+  std::uint8_t key[16];
+  sc_sa_compute_key(kSecret, seed.data(), key);
+  Bytes kw = {SC_I2C_REG_KEY};
+  kw.insert(kw.end(), key, key + 16);
+  ASSERT_EQ(i2c_w(kw), SC_OK);
+  EXPECT_EQ(i2c_r(SC_I2C_REG_STATUS, 8)[1], 0u);
+  ASSERT_EQ(i2c_w({SC_I2C_REG_WIN_OFFSET, 0, 0}), SC_OK);
+  for (std::size_t off = 0; off < img.size(); off += 32) {
+    Bytes w = {SC_I2C_REG_WIN_DATA};
+    w.insert(w.end(), img.begin() + off, img.begin() + std::min(img.size(), off + 32));
+    ASSERT_EQ(i2c_w(w), SC_OK);
+  }
+  ASSERT_EQ(i2c_w({SC_I2C_REG_COMMAND, SC_I2C_CMD_COMMIT_DID, 0x00, 0xFD,
+                   static_cast<std::uint8_t>(img.size() & 0xFF),
+                   static_cast<std::uint8_t>(img.size() >> 8)}),
+            SC_OK);
+  EXPECT_EQ(i2c_r(SC_I2C_REG_STATUS, 8)[1], SC_NRC_RESPONSE_PENDING);
+  int polls = 0;
+  while (i2c_r(SC_I2C_REG_STATUS, 8)[1] == SC_NRC_RESPONSE_PENDING && polls < 1000) {
+    tick();
+    ++polls;
+  }
+  EXPECT_EQ(i2c_r(SC_I2C_REG_STATUS, 8)[1], 0u);
+  // While the I2C write was pending, a UDS write would have been refused; now UDS reads it.
+  Bytes want = {0x62, 0xFD, 0x00};
+  want.insert(want.end(), img.begin(), img.end());
+  EXPECT_EQ(uds({0x22, 0xFD, 0x00}), want);
+}
+
+}  // namespace
