@@ -18,7 +18,8 @@
 
 namespace {
 
-const std::string kHeader = "t_s,acc_x_lsb,acc_y_lsb,acc_z_lsb,gyr_x_lsb,gyr_y_lsb,gyr_z_lsb,temp_degc\n";
+const std::string kHeader =
+    "t_s,acc_x_lsb,acc_y_lsb,acc_z_lsb,gyr_x_lsb,gyr_y_lsb,gyr_z_lsb,temp_degc\n";
 
 sc::Session parse(const std::string &text, const std::string &name = "s.csv") {
   return sc::parse_session_csv(text.data(), text.size(), name);

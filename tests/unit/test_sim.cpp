@@ -149,7 +149,7 @@ TEST(SimInversion, NoiseFreeCompensationGivesTruthEverywhere) {
   p.initial_temp_degc = -10;
   p.self_heat_degc = 5;
   p.self_heat_tau_s = 30;
-  p.segments.front().temp_end_degc = 60;  // ramp during the initial rest
+  p.segments.front().temp_end_degc = 85;  // ramp during the initial rest, beyond T_max = 85
   sc::sim::Config cfg;
   cfg.noise = sc::sim::no_noise();
   cfg.sensor.temp_lsb_degc = 0;
@@ -177,7 +177,7 @@ TEST(SimInversion, NoiseFreeCompensationGivesTruthEverywhere) {
   EXPECT_LT(max_dw, 1e-14);
   EXPECT_GT(max_rate, 1.0);  // the motions are there
   EXPECT_LT(tmin, -9);
-  EXPECT_GT(tmax, 60);
+  EXPECT_GT(tmax, 89);  // clamped in both the inversion and the compensation
 }
 
 TEST(SimInversion, NoisyStaticIntervalsGiveGravityAndEarthRate) {
