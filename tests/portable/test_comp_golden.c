@@ -27,7 +27,7 @@ int main(void);
 #define GOLD_SAMPLES 64
 
 /* CRC-32C of all outputs (acc[3], gyr[3], flags as little-endian int32) of both paths. */
-#define GOLD_CRC 0x49ed2c51u
+#define GOLD_CRC 0xfc5d666du
 
 /* Set 0, samples 0 and 1, int16 path; set 1, sample 0, int32 path. */
 static const int32_t gold_vec[3][7] = {

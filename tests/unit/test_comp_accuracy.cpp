@@ -1,7 +1,7 @@
 // Fixed-point compensation (firmware/core/src/comp.c) against the double reference of
 // common/src/params.c: >= 1e6 seeded random cases on each input path (int16 and int32), parameter
-// sets drawn raw in the firmware formats across their ranges, temperatures across and beyond
-// -40..+85 degC, plus the clamp and saturation edges.
+// sets drawn raw in the firmware formats across their (admissible) ranges, temperatures across and
+// beyond -40..+85 degC, plus the clamp and saturation edges.
 //
 // The reference is sc_cal_to_params(cal) (the exact double value of every fixed-point field)
 // followed by sc_ref_compensate, with the Q16.16 temperature converted exactly. Where the chain
@@ -53,6 +53,7 @@ double sfac(const double s[2], double dt) { return 1.0 + s[0] * dt + s[1] * dt *
 // 4 internal LSB of its limit (the flag may legitimately go either way there).
 struct ModelOut {
   double acc[3], gyr[3], v_abs_max = 0;
+  int acc_sat[3] = {0, 0, 0}, gyr_sat[3] = {0, 0, 0};  // +-1: the output is beyond its range
   bool clipped = false, near_edge = false;
   unsigned tflags = 0;
 };
@@ -60,6 +61,14 @@ struct ModelOut {
 void edge(double x, double lsb, bool *near) {
   const double m = 4.0 * lsb;
   if (std::fabs(x - kI32Max * lsb) < m || std::fabs(x - kI32Min * lsb) < m) *near = true;
+}
+
+// +1 / -1 when x is beyond the int32 range of its format by more than 2 LSB (the fixed-point
+// output must then be exactly INT32_MAX / INT32_MIN), else 0.
+int beyond(double x, double lsb) {
+  if (x > (kI32Max + 2.0) * lsb) return 1;
+  if (x < (kI32Min - 2.0) * lsb) return -1;
+  return 0;
 }
 
 double clip_counts(double r, bool *clipped) {
@@ -103,6 +112,7 @@ ModelOut model_saturating(const sc_params_t &p, const double ra_in[3], const dou
     o.v_abs_max = std::max(o.v_abs_max, std::fabs(v) / kAccIntLsb);
     const double y = sfac(p.acc.scale_tc[i], dt) * v;
     edge(y, kAccOutLsb, &o.near_edge);
+    o.acc_sat[i] = beyond(y, kAccOutLsb);
     o.acc[i] = clip(y, kAccOutLsb, &o.clipped);
   }
   for (int i = 0; i < 3; ++i) {
@@ -121,6 +131,7 @@ ModelOut model_saturating(const sc_params_t &p, const double ra_in[3], const dou
     edge(y, kGyrOutLsb, &o.near_edge);
     const double w = clip(y, kGyrOutLsb, &o.clipped) - p.field_bias_rad_s[i];
     edge(w, kGyrOutLsb, &o.near_edge);
+    o.gyr_sat[i] = beyond(w, kGyrOutLsb);
     o.gyr[i] = clip(w, kGyrOutLsb, &o.clipped);
   }
   return o;
@@ -149,7 +160,7 @@ struct Rng {
 // misalignments to 0.3, scale terms to +-0.24 (s1 to +-1900 ppm/degC), biases and G across their
 // whole admissible range; also <= 1 LSB. kFormat: M and the scale terms across the whole
 // admissible range (sum |M_ij| < 4, |s1'| + |s2'| < 1/2): the error grows with the gain
-// sum_j |M_ij| * |sf|, and is asserted against the bound derived in comp.c, not 1 LSB.
+// sum_j |M_ij| * |sf| only through the tau^k rounding; also <= 1 LSB.
 enum class Env { kPhysical, kWide, kFormat };
 
 std::int32_t q(double v, int frac) {
@@ -223,21 +234,6 @@ sc_cal_t random_cal(Rng &r, Env env, bool int32_path, int count_bits) {
   return c;
 }
 
-// Error bound of comp.c's scaling paragraphs, in output LSB, for one row of one triad: u is
-// rounded once (1/2 internal LSB) plus the tau^k rounding times c_k; M and the scale factor carry
-// that error unrounded; d = sf - 1 is rounded to 2^-33 relative to v; the output rounding adds
-// 1/2 output LSB. extra_u_int adds the error of the gyro's G * a term.
-double bound_out_lsb(const sc_cal_triad_t &t, int i, double sf, double v_int, double extra_u_int) {
-  double msum = 0;
-  for (int j = 0; j < 3; ++j) msum += std::fabs(t.m[i][j] / 536870912.0);
-  double eb = 0;
-  for (int k = 0; k < 3; ++k)
-    eb = std::max(eb, std::ldexp(std::fabs(t.bias[k][2]) + 2.0 * std::fabs(t.bias[k][3]), -32));
-  const double eu = 0.5 + eb + extra_u_int;
-  const double ey = std::fabs(sf) * msum * eu + std::ldexp(v_int, -33) + 1e-6;
-  return ey / 4.0 + 0.5;
-}
-
 struct Stats {
   double max_err = 0, sum_sq = 0;
   std::uint64_t n = 0;
@@ -251,7 +247,8 @@ struct Stats {
 
 struct RunResult {
   Stats acc, gyr, acc_sat, gyr_sat;
-  std::uint64_t cases = 0, saturated = 0, clamped = 0, edge = 0, bound_violations = 0;
+  std::uint64_t cases = 0, saturated = 0, clamped = 0, edge = 0;
+  std::uint64_t out_saturated = 0;  // outputs beyond their format, checked to be exactly saturated
 };
 
 // Draw `sets` parameter sets and `per_set` samples each; check every output.
@@ -315,25 +312,22 @@ void run_into(std::uint64_t seed, Env env, bool int32_path, int sets, int per_se
           ASSERT_NEAR(gr[i], m.gyr[i], 1e-9 * std::fabs(gr[i]) + 1e-12);
         }
       }
-      double dtc = std::clamp(t, p.t_min_degc, p.t_max_degc) - p.t_ref_degc;
       for (int i = 0; i < 3; ++i) {
+        // Where the model's output is beyond its format, the output is the saturated value.
+        if (m.acc_sat[i] != 0) {
+          ASSERT_EQ(out.acc_mps2[i], m.acc_sat[i] > 0 ? INT32_MAX : INT32_MIN);
+          ++res.out_saturated;
+        }
+        if (m.gyr_sat[i] != 0) {
+          ASSERT_EQ(out.gyr_rad_s[i], m.gyr_sat[i] > 0 ? INT32_MAX : INT32_MIN);
+          ++res.out_saturated;
+        }
         const double ea = out.acc_mps2[i] - m.acc[i] / kAccOutLsb;
         const double eg = out.gyr_rad_s[i] - m.gyr[i] / kGyrOutLsb;
         (m.clipped ? res.acc_sat : res.acc).add(ea);
         (m.clipped ? res.gyr_sat : res.gyr).add(eg);
-        if (env == Env::kFormat) {
-          const double ba =
-              bound_out_lsb(cal.acc, i, sfac(p.acc.scale_tc[i], dtc), m.v_abs_max, 0.0);
-          double gsum = 0;
-          for (int j = 0; j < 3; ++j) gsum += std::fabs(p.g_sens_rad_s_per_mps2[i][j]);
-          // The gyro's u also carries G times the error of the acceleration outputs.
-          const double bg = bound_out_lsb(cal.gyr, i, sfac(p.gyr.scale_tc[i], dtc), m.v_abs_max,
-                                          gsum * ba * kAccOutLsb / kGyrIntLsb);
-          if (std::fabs(ea) > ba + 1e-6 || std::fabs(eg) > bg + 1e-6) ++res.bound_violations;
-        } else {
-          ASSERT_LE(std::fabs(ea), 1.0) << "acc axis " << i << " set " << s << " case " << k;
-          ASSERT_LE(std::fabs(eg), 1.0) << "gyr axis " << i << " set " << s << " case " << k;
-        }
+        ASSERT_LE(std::fabs(ea), 1.0) << "acc axis " << i << " set " << s << " case " << k;
+        ASSERT_LE(std::fabs(eg), 1.0) << "gyr axis " << i << " set " << s << " case " << k;
       }
     }
   }
@@ -347,13 +341,14 @@ RunResult run(std::uint64_t seed, Env env, bool int32_path, int sets, int per_se
 
 void print(const char *name, const RunResult &r) {
   std::printf(
-      "%s: %llu cases (%llu saturated, %llu temperature-clamped, %llu near a clip point)\n"
+      "%s: %llu cases (%llu saturated, %llu outputs beyond their format, %llu temperature-clamped,"
+      " %llu near a clip point)\n"
       "  acc  max %.4f LSB  rms %.4f LSB   | saturated cases: max %.4f rms %.4f\n"
       "  gyro max %.4f LSB  rms %.4f LSB   | saturated cases: max %.4f rms %.4f\n",
       name, static_cast<unsigned long long>(r.cases), static_cast<unsigned long long>(r.saturated),
-      static_cast<unsigned long long>(r.clamped), static_cast<unsigned long long>(r.edge),
-      r.acc.max_err, r.acc.rms(), r.acc_sat.max_err, r.acc_sat.rms(), r.gyr.max_err, r.gyr.rms(),
-      r.gyr_sat.max_err, r.gyr_sat.rms());
+      static_cast<unsigned long long>(r.out_saturated), static_cast<unsigned long long>(r.clamped),
+      static_cast<unsigned long long>(r.edge), r.acc.max_err, r.acc.rms(), r.acc_sat.max_err,
+      r.acc_sat.rms(), r.gyr.max_err, r.gyr.rms(), r.gyr_sat.max_err, r.gyr_sat.rms());
 }
 
 // 1,000,000 cases per input path: 500 sets x 1000 samples in each of two envelopes.
@@ -375,15 +370,15 @@ TEST(CompAccuracy, Int32PathWithin1Lsb) {
   EXPECT_GE(a.cases + b.cases, 1000000u);
 }
 
-// The admissible extremes of M and the scale terms: every output stays inside the error bound of
-// comp.c's scaling paragraphs (which exceeds 1 LSB once sum_j |M_ij| * |sf| passes ~3).
-TEST(CompAccuracy, FormatExtremesWithinDerivedBound) {
+// The admissible extremes of M and the scale terms (sum_j |M_ij| to 4, |sf - 1| to 1/2): still
+// <= 1 LSB (u's rounding residual keeps M's gain from amplifying it), and outputs beyond their
+// format come out exactly saturated.
+TEST(CompAccuracy, FormatExtremesWithin1Lsb) {
   const RunResult a = run(0x5C0305u, Env::kFormat, false, 200, 500);
   print("int16 format-extreme", a);
   const RunResult b = run(0x5C0306u, Env::kFormat, true, 200, 500);
   print("int32 format-extreme", b);
-  EXPECT_EQ(a.bound_violations, 0u);
-  EXPECT_EQ(b.bound_violations, 0u);
+  EXPECT_GT(b.out_saturated, 0u);
 }
 
 }  // namespace

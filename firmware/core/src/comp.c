@@ -37,8 +37,11 @@
 #define SC_K30 ((int32_t)1 << 30)
 #if defined(__GNUC__)
 #define SC_INLINE __attribute__((always_inline))
+/* Set-up and rare paths: optimised for size (GCC optimises cold functions with -Os). */
+#define SC_COLD __attribute__((cold))
 #else
 #define SC_INLINE
+#define SC_COLD
 #endif
 #if defined(__GNUC__) && !defined(__clang__)
 #define SC_UNROLL _Pragma("GCC unroll 3")
@@ -121,8 +124,7 @@ static int64_t sc_abs64(int32_t x) { return x < 0 ? -(int64_t)x : (int64_t)x; }
  * <= 2^-32 * (1 + |tau|); both stay inside (-1, 1). The bias terms use the negated powers
  * (-tau^k fits int32: |tau^k| < 2^31), so the whole u sum is one chain of multiply-adds. */
 typedef struct {
-  int32_t ntau[3]; /* -tau, -tau^2, -tau^3, Q1.31 */
-  int32_t tau[2];  /* tau, tau^2, Q1.31 */
+  int32_t tau[3]; /* tau, tau^2, tau^3, Q1.31 */
 } sc_comp_tau_t;
 
 static inline SC_INLINE uint32_t sc_comp_temperature(const sc_cal_t *cal, sc_q16_16_t t,
@@ -140,9 +142,7 @@ static inline SC_INLINE uint32_t sc_comp_temperature(const sc_cal_t *cal, sc_q16
   const int32_t tau3 = (int32_t)sc_rshr64((int64_t)tau2 * tau1, 31u);
   tp->tau[0] = tau1;
   tp->tau[1] = tau2;
-  tp->ntau[0] = -tau1;
-  tp->ntau[1] = -tau2;
-  tp->ntau[2] = -tau3;
+  tp->tau[2] = tau3;
   return flags;
 }
 
@@ -150,25 +150,37 @@ static inline SC_INLINE uint32_t sc_comp_temperature(const sc_cal_t *cal, sc_q16
  * Accumulator: int64, Q.(f+31). Terms: the scaled reading wr = w*r*2^16 (Q17.15 weight times
  * counts is Q.(f+15); |wr| < 2^62: int16 counts are <= 2^15, the int32 path bounds w*r by
  * 2^46), -c0 * 2^31 + 2^30 (with the rounding constant; prepared once by sc_comp_init as one
- * int64), and c_k * (-tau^k), k = 1..3 (the bias
- * sum is < 2^61 by (C1)); for the gyro also -G a / 4 (< 2^61, below). Total < 2^63: no guard
- * bits are needed because nothing is rounded before the single rounding to Q.f (floor of
- * /2^31 after the +2^30: rshr 31, |error| <= 1/2 internal LSB) and the saturation to int32
- * there, the chain's range (+-512 m/s^2, +-128 rad/s).
+ * int64), and (-c_k) * tau^k, k = 1..3 (-c_k prepared; the bias sum is < 2^61 by (C1)); for
+ * the gyro also -G a / 4 (< 2^61, below). Total < 2^63, exact: nothing is rounded before the
+ * single rounding to Q.f (floor of /2^31 after the +2^30: rshr 31) and the saturation to
+ * int32 there, the chain's range (+-512 m/s^2, +-128 rad/s). The 31 bits below u are kept as
+ * the residual eps = (u_exact - u) * 2^32, so that M (below) sees u to 2^-32 internal LSB:
+ * without it M's gain (sum |M_ij| up to 4, times sf up to 1.5) would amplify u's rounding to
+ * more than one output LSB. The residual of a saturated u is meaningless but bounded
+ * (|eps| < 2^31, i.e. < 1/2 internal LSB); such a sample is flagged anyway.
  * The polynomial is evaluated in power form on the shared tau^k (the reference's Horner form
  * is the same polynomial; in 32 bits Horner would round three times, the power form rounds
  * only tau^k): its error is |c2'| 2^-32 + |c3'| 2^-31 at most, below 1/4 internal LSB for
  * |c2'|, |c3'| < 2^29 (128 m/s^2, 32 rad/s at 128 degC from T_ref). */
-static inline SC_INLINE int32_t sc_comp_u(int64_t acc, const int32_t c[SC_BIAS_TERMS],
-                                          const sc_comp_tau_t *tp, uint32_t *sat) {
-  acc = sc_mla64(acc, c[1], tp->ntau[0]);
-  acc = sc_mla64(acc, c[2], tp->ntau[1]);
-  acc = sc_mla64(acc, c[3], tp->ntau[2]);
+static inline SC_INLINE int32_t sc_comp_u(int64_t acc, const int32_t nc[SC_BIAS_TERMS - 1],
+                                          const sc_comp_tau_t *tp, int32_t *eps, uint32_t *sat) {
+  acc = sc_mla64(acc, nc[0], tp->tau[0]);
+  acc = sc_mla64(acc, nc[1], tp->tau[1]);
+  acc = sc_mla64(acc, nc[2], tp->tau[2]);
+  /* The residual of the rounding, eps = (u_exact - u) * 2^32 in [-2^31, 2^31): the 31 bits
+   * below u, re-centred. (2*low - 2^31 computed as (low << 1) XOR 2^31.) */
+  const uint32_t lo = (uint32_t)acc;
+#if SC_COMP_DSP
+  *eps = (int32_t)((lo << 1) ^ 0x80000000u);
+#else
+  *eps = (int32_t)(2 * (int64_t)(lo & 0x7FFFFFFFu) - 2147483648LL);
+#endif
   return sc_narrow31(acc, sat);
 }
 
 /* ---- v = M u, y = (1 + s1 dT + s2 dT^2) .* v, to the output format ----
- * v: three 32x32->64 products, Q3.29 * Q.f = Q.(f+29), summed exactly: |v| < 2^62 by (C2).
+ * v: three 32x32->64 products, Q3.29 * Q.f = Q.(f+29), summed exactly: |v| < 2^62 by (C2),
+ * plus M eps / 2^32 (three SMMUL/SMMLA, in the same Q.(f+29); three floors lose < 3 units).
  * Not rounded: the scale factor is applied to the 64-bit v.
  * d = sf - 1 = rshr(s1' tau + s2' tau^2, 30) in Q0.32 (the products are Q.62, their sum
  * |.| < 2^61 by (C3), so |d| < 2^31 raw): |error| <= 2^-33 relative to v.
@@ -178,10 +190,13 @@ static inline SC_INLINE int32_t sc_comp_u(int64_t acc, const int32_t c[SC_BIAS_T
  * addend (2 * 2^29). |y| < 2^62 + 2^61 + 2^31 < 2^63.
  * Output: sat32(floor(y / 2^31)), Q.(f+29) -> Q.(f-2): one rounding (<= 1/2 output LSB) and
  * the output format's saturation (+-2048 m/s^2, +-512 rad/s), the only saturation point of y. */
-static inline SC_INLINE int32_t sc_comp_out(int64_t v, const int32_t s[SC_SCALE_TERMS],
-                                            const sc_comp_tau_t *tp, uint32_t *sat) {
+static inline SC_INLINE int32_t sc_comp_d(const int32_t s[SC_SCALE_TERMS],
+                                          const sc_comp_tau_t *tp) {
   const int64_t dsum = sc_mla64((int64_t)s[0] * tp->tau[0], s[1], tp->tau[1]);
-  const int32_t d = (int32_t)sc_rshr64(dsum, 30u);
+  return (int32_t)sc_rshr64(dsum, 30u);
+}
+
+static inline SC_INLINE int32_t sc_comp_out(int64_t v, int32_t d, uint32_t *sat) {
   const int32_t vh = (int32_t)(v >> 32);
   const int32_t vl2 = (int32_t)((uint32_t)v >> 1);
   const int32_t t = sc_mmla(d, vl2, SC_K29); /* floor(d*vl2 / 2^32) + 2^29 */
@@ -191,17 +206,22 @@ static inline SC_INLINE int32_t sc_comp_out(int64_t v, const int32_t s[SC_SCALE_
 
 /* One triad from its partial u accumulators acc[i] (Q.(f+31): the scaled reading, and for the
  * gyro the g-sensitivity term, already in). */
-static inline SC_INLINE void sc_comp_triad(const sc_cal_triad_t *t, const sc_comp_tau_t *tp,
+static inline SC_INLINE void sc_comp_triad(const sc_cal_triad_t *t,
+                                           const int32_t nc[SC_AXES][SC_BIAS_TERMS - 1],
+                                           const sc_comp_tau_t *tp, const int32_t d[SC_AXES],
                                            const int64_t acc[SC_AXES], int32_t out[SC_AXES],
                                            uint32_t *sat) {
-  int32_t u[SC_AXES];
+  int32_t u[SC_AXES], e[SC_AXES];
   SC_UNROLL
-  for (int i = 0; i < SC_AXES; ++i) u[i] = sc_comp_u(acc[i], t->bias[i], tp, sat);
+  for (int i = 0; i < SC_AXES; ++i) u[i] = sc_comp_u(acc[i], nc[i], tp, &e[i], sat);
   SC_UNROLL
   for (int i = 0; i < SC_AXES; ++i) {
     const int32_t *m = t->m[i];
-    const int64_t v = sc_mla64(sc_mla64((int64_t)m[0] * u[0], m[1], u[1]), m[2], u[2]);
-    out[i] = sc_comp_out(v, t->scale_tc[i], tp, sat);
+    /* M (u + eps/2^32): the residuals' products land in the same Q.(f+29) after the SMMUL's
+     * /2^32, three floors losing < 3 units (2^-27 internal LSB). */
+    const int32_t corr = sc_mmla(m[2], e[2], sc_mmla(m[1], e[1], sc_mmla(m[0], e[0], 0)));
+    const int64_t v = sc_mla64(sc_mla64(sc_mla64(corr, m[0], u[0]), m[1], u[1]), m[2], u[2]);
+    out[i] = sc_comp_out(v, d[i], sat);
   }
 }
 
@@ -217,10 +237,16 @@ static inline SC_INLINE void sc_comp_run(sc_comp_t *c, const int64_t wa[SC_AXES]
                                          sc_comp_sample_t *out) {
   sc_comp_tau_t tp;
   uint32_t flags = sc_comp_temperature(&c->cal, temp, &tp);
+  int32_t da[SC_AXES], dg[SC_AXES];
+  SC_UNROLL
+  for (int i = 0; i < SC_AXES; ++i) {
+    da[i] = sc_comp_d(c->cal.acc.scale_tc[i], &tp);
+    dg[i] = sc_comp_d(c->cal.gyr.scale_tc[i], &tp);
+  }
   int64_t acc[SC_AXES];
   SC_UNROLL
   for (int i = 0; i < SC_AXES; ++i) acc[i] = wa[i] + c->c0t_acc[i];
-  sc_comp_triad(&c->cal.acc, &tp, acc, out->acc_mps2, &sat);
+  sc_comp_triad(&c->cal.acc, c->nc_acc, &tp, da, acc, out->acc_mps2, &sat);
   int32_t na[SC_AXES];
   SC_UNROLL
   for (int j = 0; j < SC_AXES; ++j) na[j] = sc_sat_sub(0, out->acc_mps2[j], &sat);
@@ -231,7 +257,7 @@ static inline SC_INLINE void sc_comp_run(sc_comp_t *c, const int64_t wa[SC_AXES]
     acc[i] = wg[i] + (ga >> 2) + c->c0t_gyr[i];
   }
   int32_t w[SC_AXES];
-  sc_comp_triad(&c->cal.gyr, &tp, acc, w, &sat);
+  sc_comp_triad(&c->cal.gyr, c->nc_gyr, &tp, dg, acc, w, &sat);
   SC_UNROLL
   for (int i = 0; i < SC_AXES; ++i)
     out->gyr_rad_s[i] = sc_sat_sub(w[i], c->field_bias_rad_s[i], &sat);
@@ -293,7 +319,7 @@ static inline SC_INLINE int32_t sc_comp_clamp24(int32_t r, uint32_t *sat) {
 
 /* w*r*2^16 for a clamped count r and a weight of 2^23 raw (256 LSB/count) or more: w*r is
  * clamped to +-2^46 first. */
-static int64_t sc_comp_scaled32_wide(int32_t w, int32_t r, uint32_t *sat) {
+SC_COLD static int64_t sc_comp_scaled32_wide(int32_t w, int32_t r, uint32_t *sat) {
   const int64_t lim = (int64_t)1 << 46;
   int64_t p = (int64_t)w * r;
   if (p > lim) {
@@ -345,7 +371,7 @@ void sc_comp_apply(sc_comp_t *c, const sc_raw_sample_t *in, sc_comp_sample_t *ou
 
 /* ---- set-up (not on the per-sample path) ---- */
 
-static int sc_comp_triad_admissible(const sc_cal_triad_t *t) {
+SC_COLD static int sc_comp_triad_admissible(const sc_cal_triad_t *t) {
   for (int i = 0; i < SC_AXES; ++i) {
     int64_t cs = 0, ms = 0;
     for (int k = 0; k < SC_BIAS_TERMS; ++k) cs += sc_abs64(t->bias[i][k]);
@@ -356,7 +382,7 @@ static int sc_comp_triad_admissible(const sc_cal_triad_t *t) {
   return 1;
 }
 
-static int sc_comp_admissible(const sc_cal_t *cal) {
+SC_COLD static int sc_comp_admissible(const sc_cal_t *cal) {
   if (!sc_comp_triad_admissible(&cal->acc) || !sc_comp_triad_admissible(&cal->gyr)) return 0;
   for (int i = 0; i < SC_AXES; ++i) {
     int64_t gs = 0;
@@ -366,7 +392,7 @@ static int sc_comp_admissible(const sc_cal_t *cal) {
   return 1;
 }
 
-sc_status_t sc_comp_init(sc_comp_t *c, const sc_cal_t *cal, const sc_q10_22_t *field_bias) {
+SC_COLD sc_status_t sc_comp_init(sc_comp_t *c, const sc_cal_t *cal, const sc_q10_22_t *field_bias) {
   if (c == 0 || cal == 0) return SC_ERR_ARG;
   const sc_status_t st = sc_cal_validate(cal);
   if (st != SC_OK) return st;
@@ -379,6 +405,10 @@ sc_status_t sc_comp_init(sc_comp_t *c, const sc_cal_t *cal, const sc_q10_22_t *f
     /* -c0 * 2^31 plus the rounding constant 2^30 of u's narrowing (comp.c, u). */
     c->c0t_acc[i] = (int64_t)cal->acc.bias[i][0] * INT32_MIN + SC_K30;
     c->c0t_gyr[i] = (int64_t)cal->gyr.bias[i][0] * INT32_MIN + SC_K30;
+    for (int k = 1; k < SC_BIAS_TERMS; ++k) { /* -c_k fits: |c_k| < 2^30 by (C1) */
+      c->nc_acc[i][k - 1] = -cal->acc.bias[i][k];
+      c->nc_gyr[i][k - 1] = -cal->gyr.bias[i][k];
+    }
     c->field_bias_rad_s[i] = field_bias ? field_bias[i] : 0;
   }
   c->saturation_count = 0u;
@@ -387,7 +417,7 @@ sc_status_t sc_comp_init(sc_comp_t *c, const sc_cal_t *cal, const sc_q10_22_t *f
   return SC_OK;
 }
 
-void sc_comp_set_field_bias(sc_comp_t *c, const sc_q10_22_t field_bias[SC_AXES]) {
+SC_COLD void sc_comp_set_field_bias(sc_comp_t *c, const sc_q10_22_t field_bias[SC_AXES]) {
   if (c == 0 || field_bias == 0) return;
   for (int i = 0; i < SC_AXES; ++i) c->field_bias_rad_s[i] = field_bias[i];
 }

@@ -55,6 +55,8 @@ typedef struct {
   sc_q10_22_t field_bias_rad_s[SC_AXES];
   int64_t c0t_acc[SC_AXES]; /* prepared by sc_comp_init: -c0' * 2^31 + 2^30 (comp.c, u) */
   int64_t c0t_gyr[SC_AXES];
+  int32_t nc_acc[SC_AXES][SC_BIAS_TERMS - 1]; /* prepared: -c1', -c2', -c3' (comp.c, u) */
+  int32_t nc_gyr[SC_AXES][SC_BIAS_TERMS - 1];
   int32_t w8_acc; /* prepared: weight * 2^8 for the int32 path, or 0 (comp.c, entry points) */
   int32_t w8_gyr;
   uint32_t saturation_count; /* samples with at least one saturated output */
