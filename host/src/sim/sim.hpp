@@ -129,7 +129,7 @@ struct Plan {
 Plan default_plan();
 // The default pose sequence at temperature plateaus (default -20, 0, 25, 50, 70 degC) with ramps
 // at ramp_degc_per_min between them (the sensor rests in one pose during a ramp) and a soak of
-// soak_s at the start of every plateau. With the defaults about 58 minutes.
+// soak_s at the start of every plateau. With the defaults about 57 minutes.
 Plan thermal_plan(const std::vector<double> &plateaus_degc = {-20, 0, 25, 50, 70},
                   double ramp_degc_per_min = 2.0, double soak_s = 60.0);
 // One pose, at rest, for duration_s (Allan deviation and noise tests).
@@ -198,7 +198,7 @@ struct SimResult {
 };
 
 // Runs the simulation. Throws sc::Error for an empty plan, a rate <= 0 or a truth set whose M
-// matrices are singular. Cost: about 0.3 s per million samples on one core.
+// matrices are singular. Cost: about 0.25 s per million samples on one core.
 SimResult simulate(const sc_params_t &truth, const Plan &plan, const Config &cfg);
 
 // Provenance block saved next to the truth (ParamsFile::extra["simulation"]): seed, plan name,
