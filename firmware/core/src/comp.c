@@ -27,6 +27,13 @@
  */
 #include "sc/comp.h"
 
+/* GCC's first scheduling pass (before register allocation) lengthens the live ranges of this
+ * straight-line chain past the M4's 13 usable registers: on GCC 12 -O2 it costs ~20 spill
+ * instructions per sample (469 vs 449 measured) and ~300 bytes. Results do not depend on it. */
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC optimize("no-schedule-insns")
+#endif
+
 #if defined(__ARM_FEATURE_DSP) && defined(__ARM_FEATURE_QBIT) && defined(__ARM_FEATURE_SAT)
 #define SC_COMP_DSP 1
 #include <arm_acle.h>
