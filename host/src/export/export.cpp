@@ -1,0 +1,428 @@
+#include "export/export.hpp"
+
+#include <Eigen/Dense>
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <sstream>
+
+#include "io/error.hpp"
+#include "io/params_json.hpp"
+#include "io/session_csv.hpp"
+
+namespace sc::exporter {
+
+namespace {
+
+double clampd(double v, double lo, double hi) { return std::min(std::max(v, lo), hi); }
+
+Eigen::Matrix3d mat(const double m[3][3]) {
+  Eigen::Matrix3d r;
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) r(i, j) = m[i][j];
+  return r;
+}
+
+// Gyro offset that stands in for the in-field bias, which our model subtracts after M_g:
+// w = M_g u - b_field = M_g (u - M_g^-1 b_field).
+Eigen::Vector3d field_offset(const sc_params_t &p) {
+  const Eigen::Vector3d bf(p.field_bias_rad_s[0], p.field_bias_rad_s[1], p.field_bias_rad_s[2]);
+  return mat(p.gyr.m).fullPivLu().solve(bf);
+}
+
+// b(T) = sum_k c_k (T - T_ref)^k re-expanded about T0: sum_j e_j (T - T0)^j (binomial theorem
+// with d = T0 - T_ref: (u + d)^k = sum_j C(k, j) d^(k-j) u^j).
+void reexpand(const double c[4], double t_ref, double t0, double e[4]) {
+  const double d = t0 - t_ref;
+  const double binom[4][4] = {{1, 0, 0, 0}, {1, 1, 0, 0}, {1, 2, 1, 0}, {1, 3, 3, 1}};
+  for (int j = 0; j < 4; ++j) {
+    e[j] = 0;
+    for (int k = j; k < 4; ++k) e[j] += c[k] * binom[k][j] * std::pow(d, k - j);
+  }
+}
+
+std::string num(double v) {
+  char b[40];
+  std::snprintf(b, sizeof b, "%.9g", v);
+  return b;
+}
+
+}  // namespace
+
+Px4Cal to_px4(const sc_params_t &p) {
+  Px4Cal c{};
+  const Eigen::Vector3d fo = field_offset(p);
+  for (int i = 0; i < 3; ++i) {
+    c.acc_scale[i] = p.acc.m[i][i];
+    // The constant term goes into CAL_*OFF (it then also holds when TC_*_ENABLE is off), the
+    // temperature terms into TC_x0_X1..X3; PX4 subtracts both (X0 = 0).
+    c.acc_off[i] = p.acc.bias[i][0];
+    c.gyr_off[i] = p.gyr.bias[i][0] + fo(i);
+    c.acc_tc[0][i] = 0;
+    c.gyr_tc[0][i] = 0;
+    for (int k = 1; k < 4; ++k) {
+      c.acc_tc[k][i] = p.acc.bias[i][k];
+      c.gyr_tc[k][i] = p.gyr.bias[i][k];
+    }
+  }
+  c.t_ref_degc = p.t_ref_degc;
+  c.t_min_degc = p.t_min_degc;
+  c.t_max_degc = p.t_max_degc;
+  return c;
+}
+
+ArduPilotCal to_ardupilot(const sc_params_t &p) {
+  ArduPilotCal c{};
+  const Eigen::Vector3d fo = field_offset(p);
+  for (int i = 0; i < 3; ++i) {
+    double ea[4], eg[4];
+    reexpand(p.acc.bias[i], p.t_ref_degc, kArduPilotTref_degc, ea);
+    reexpand(p.gyr.bias[i], p.t_ref_degc, kArduPilotTref_degc, eg);
+    for (int k = 1; k < 4; ++k) {
+      c.acc_tcal[k - 1][i] = ea[k] * kArduPilotTcalScale;
+      c.gyr_tcal[k - 1][i] = eg[k] * kArduPilotTcalScale;
+    }
+    // With CALTEMP = T_ref the offsets are b(T_ref) = c0: ArduPilot adds P(CALTEMP - 35) back.
+    c.acc_off[i] = p.acc.bias[i][0];
+    c.gyr_off[i] = p.gyr.bias[i][0] + fo(i);
+    c.acc_scale[i] = p.acc.m[i][i];
+  }
+  c.t_min_degc = p.t_min_degc;
+  c.t_max_degc = p.t_max_degc;
+  c.acc_caltemp_degc = p.t_ref_degc;
+  c.gyr_caltemp_degc = p.t_ref_degc;
+  return c;
+}
+
+void px4_apply(const Px4Cal &c, const double xa[3], const double xg[3], double temp_degc,
+               double acc[3], double gyr[3]) {
+  const double d = clampd(temp_degc, c.t_min_degc, c.t_max_degc) - c.t_ref_degc;
+  for (int i = 0; i < 3; ++i) {
+    const double ta =
+        c.acc_tc[0][i] + d * (c.acc_tc[1][i] + d * (c.acc_tc[2][i] + d * c.acc_tc[3][i]));
+    const double tg =
+        c.gyr_tc[0][i] + d * (c.gyr_tc[1][i] + d * (c.gyr_tc[2][i] + d * c.gyr_tc[3][i]));
+    acc[i] = (xa[i] - ta - c.acc_off[i]) * c.acc_scale[i];
+    gyr[i] = xg[i] - tg - c.gyr_off[i];
+  }
+}
+
+void ardupilot_apply(const ArduPilotCal &c, const double xa[3], const double xg[3],
+                     double temp_degc, double acc[3], double gyr[3]) {
+  const double t = clampd(temp_degc, c.t_min_degc, c.t_max_degc);
+  const double ta = clampd(c.acc_caltemp_degc, c.t_min_degc, c.t_max_degc);
+  const double tg = clampd(c.gyr_caltemp_degc, c.t_min_degc, c.t_max_degc);
+  auto poly = [](const double k[3][3], int i, double u) {
+    return (k[0][i] + (k[1][i] + k[2][i] * u) * u) * u / kArduPilotTcalScale;
+  };
+  for (int i = 0; i < 3; ++i) {
+    const double va = xa[i] - poly(c.acc_tcal, i, t - kArduPilotTref_degc) +
+                      poly(c.acc_tcal, i, ta - kArduPilotTref_degc);
+    const double vg = xg[i] - poly(c.gyr_tcal, i, t - kArduPilotTref_degc) +
+                      poly(c.gyr_tcal, i, tg - kArduPilotTref_degc);
+    acc[i] = (va - c.acc_off[i]) * c.acc_scale[i];
+    gyr[i] = vg - c.gyr_off[i];
+  }
+}
+
+namespace {
+
+struct Acc {
+  double sa = 0, sg = 0;
+  Residual r;
+  void add(const sc_params_t &p, Target t, const Px4Cal &px, const ArduPilotCal &ap,
+           const double ra[3], const double rg[3], double temp) {
+    double oa[3], og[3], ta[3], tg[3];
+    sc_ref_compensate(&p, ra, rg, temp, oa, og);
+    const double xa[3] = {ra[0] * p.acc.lsb_weight, ra[1] * p.acc.lsb_weight,
+                          ra[2] * p.acc.lsb_weight};
+    const double xg[3] = {rg[0] * p.gyr.lsb_weight, rg[1] * p.gyr.lsb_weight,
+                          rg[2] * p.gyr.lsb_weight};
+    if (t == Target::Px4)
+      px4_apply(px, xa, xg, temp, ta, tg);
+    else
+      ardupilot_apply(ap, xa, xg, temp, ta, tg);
+    const double ea =
+        std::sqrt((ta[0] - oa[0]) * (ta[0] - oa[0]) + (ta[1] - oa[1]) * (ta[1] - oa[1]) +
+                  (ta[2] - oa[2]) * (ta[2] - oa[2]));
+    const double eg =
+        std::sqrt((tg[0] - og[0]) * (tg[0] - og[0]) + (tg[1] - og[1]) * (tg[1] - og[1]) +
+                  (tg[2] - og[2]) * (tg[2] - og[2]));
+    sa += ea * ea;
+    sg += eg * eg;
+    r.acc_max_mps2 = std::max(r.acc_max_mps2, ea);
+    r.gyr_max_rad_s = std::max(r.gyr_max_rad_s, eg);
+    ++r.n;
+  }
+  Residual done() {
+    if (r.n) {
+      r.acc_rms_mps2 = std::sqrt(sa / static_cast<double>(r.n));
+      r.gyr_rms_rad_s = std::sqrt(sg / static_cast<double>(r.n));
+    }
+    return r;
+  }
+};
+
+}  // namespace
+
+Residual residual_grid(const sc_params_t &p, Target t) {
+  const Px4Cal px = to_px4(p);
+  const ArduPilotCal ap = to_ardupilot(p);
+  Acc acc;
+  acc.r.where =
+      "synthetic grid: 1 g in 26 directions x rates 0 and 1 rad/s about each axis x "
+      "temperatures T_min..T_max every 5 degC";
+  const Eigen::Matrix3d ma_inv = mat(p.acc.m).inverse(), mg_inv = mat(p.gyr.m).inverse();
+  const Eigen::Matrix3d G = mat(p.g_sens_rad_s_per_mps2);
+  std::vector<double> temps;
+  for (double T = p.t_min_degc; T < p.t_max_degc; T += 5.0) temps.push_back(T);
+  temps.push_back(p.t_max_degc);
+  const double g = 9.80665;
+  for (double T : temps) {
+    const double dT = clampd(T, p.t_min_degc, p.t_max_degc) - p.t_ref_degc;
+    for (int dx = -1; dx <= 1; ++dx)
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dz = -1; dz <= 1; ++dz) {
+          if (!dx && !dy && !dz) continue;
+          Eigen::Vector3d f(dx, dy, dz);
+          f *= g / f.norm();
+          for (int ra = -1; ra < 3; ++ra) {
+            Eigen::Vector3d w = Eigen::Vector3d::Zero();
+            if (ra >= 0) w(ra) = 1.0;
+            // Invert the model (sc/params.h) to the raw counts that give f and w.
+            Eigen::Vector3d va, vg;
+            for (int i = 0; i < 3; ++i) {
+              const double sfa = 1 + p.acc.scale_tc[i][0] * dT + p.acc.scale_tc[i][1] * dT * dT;
+              const double sfg = 1 + p.gyr.scale_tc[i][0] * dT + p.gyr.scale_tc[i][1] * dT * dT;
+              va(i) = f(i) / sfa;
+              vg(i) = (w(i) + p.field_bias_rad_s[i]) / sfg;
+            }
+            const Eigen::Vector3d ua = ma_inv * va, ug = mg_inv * vg + G * f;
+            double rawa[3], rawg[3];
+            for (int i = 0; i < 3; ++i) {
+              const double *ca = p.acc.bias[i], *cg = p.gyr.bias[i];
+              rawa[i] =
+                  (ua(i) + ca[0] + dT * (ca[1] + dT * (ca[2] + dT * ca[3]))) / p.acc.lsb_weight;
+              rawg[i] =
+                  (ug(i) + cg[0] + dT * (cg[1] + dT * (cg[2] + dT * cg[3]))) / p.gyr.lsb_weight;
+            }
+            acc.add(p, t, px, ap, rawa, rawg, T);
+          }
+        }
+  }
+  return acc.done();
+}
+
+Residual residual_session(const sc_params_t &p, Target t, const sc::Session &s) {
+  const Px4Cal px = to_px4(p);
+  const ArduPilotCal ap = to_ardupilot(p);
+  Acc acc;
+  acc.r.where = "session " + s.source;
+  const double fa =
+      s.acc_unit == AccUnit::Lsb ? 1.0 : acc_unit_to_mps2(s.acc_unit) / p.acc.lsb_weight;
+  const double fg =
+      s.gyr_unit == GyrUnit::Lsb ? 1.0 : gyr_unit_to_rad_s(s.gyr_unit) / p.gyr.lsb_weight;
+  for (const auto &smp : s.samples) {
+    const double ra[3] = {smp.acc[0] * fa, smp.acc[1] * fa, smp.acc[2] * fa};
+    const double rg[3] = {smp.gyr[0] * fg, smp.gyr[1] * fg, smp.gyr[2] * fg};
+    acc.add(p, t, px, ap, ra, rg, s.has_temp ? smp.temp_degc : p.t_ref_degc);
+  }
+  if (!acc.r.n) throw Error(s.source + ": no samples");
+  return acc.done();
+}
+
+namespace {
+
+// Largest off-diagonal term of a matrix, for the "cannot represent" lines.
+double max_offdiag(const double m[3][3]) {
+  double v = 0;
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j)
+      if (i != j) v = std::max(v, std::fabs(m[i][j]));
+  return v;
+}
+double max_abs(const double m[3][3]) {
+  double v = 0;
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) v = std::max(v, std::fabs(m[i][j]));
+  return v;
+}
+double max_scale_tc(const sc_triad_params_t &t) {
+  double v = 0;
+  for (int i = 0; i < 3; ++i)
+    v = std::max({v, std::fabs(t.scale_tc[i][0]), std::fabs(t.scale_tc[i][1])});
+  return v;
+}
+
+void header(std::ostringstream &o, const char *target, const sc_params_t &p,
+            const ExportOptions &opt, const std::vector<Residual> &res, bool ardupilot) {
+  o << "# strapcal export for " << target << "\n";
+  o << "# parameters: " << (opt.source.empty() ? "(memory)" : opt.source) << ", serial \""
+    << sc::serial_string(p) << "\", calibration id " << p.cal_id << "\n";
+  o << "# calibrated temperature range " << num(p.t_min_degc) << " .. " << num(p.t_max_degc)
+    << " degC, T_ref " << num(p.t_ref_degc) << " degC\n";
+  o << "#\n# What " << target << " cannot represent (left out of this file):\n";
+  o << "#  - accelerometer non-orthogonality (largest off-diagonal of M_a: "
+    << num(max_offdiag(p.acc.m)) << ")\n";
+  o << "#  - gyro misalignment (largest off-diagonal of M_g: " << num(max_offdiag(p.gyr.m))
+    << ")\n";
+  if (ardupilot)
+    o << "#  - gyro scale factors (ArduPilot has no gyro scale; M_g diagonal " << num(p.gyr.m[0][0])
+      << " " << num(p.gyr.m[1][1]) << " " << num(p.gyr.m[2][2]) << ")\n";
+  o << "#  - gyro g-sensitivity (largest |G|: " << num(max_abs(p.g_sens_rad_s_per_mps2))
+    << " rad/s per m/s^2)\n";
+  o << "#  - temperature dependence of the scale factors (largest |s1|, |s2|: acc "
+    << num(max_scale_tc(p.acc)) << ", gyro " << num(max_scale_tc(p.gyr)) << ")\n";
+  o << "# Residual error this leaves (target's output minus the full strapcal model):\n";
+  for (const auto &r : res) {
+    char b[512];
+    std::snprintf(b, sizeof b,
+                  "#  %s (%zu states):\n#    acc rms %.3g max %.3g m/s^2 (max %.3g mg); gyro "
+                  "rms %.3g max %.3g rad/s (max %.3g deg/s)\n",
+                  r.where.c_str(), r.n, r.acc_rms_mps2, r.acc_max_mps2, r.acc_max_mps2 / 9.80665e-3,
+                  r.gyr_rms_rad_s, r.gyr_max_rad_s, r.gyr_max_rad_s * 180.0 / M_PI);
+    o << b;
+  }
+  o << "#\n";
+}
+
+}  // namespace
+
+std::string export_px4(const sc_params_t &p, const ExportOptions &opt,
+                       const std::vector<Residual> &res) {
+  const Px4Cal c = to_px4(p);
+  std::ostringstream o;
+  header(o, "PX4", p, opt, res, false);
+  o << "# PX4 applies acc = CAL_ACC0_xSCALE * (x - TC(T) - CAL_ACC0_xOFF), gyro = x - TC(T) - "
+       "CAL_GYRO0_xOFF,\n# TC(T) = X0 + X1 d + X2 d^2 + X3 d^3, d = clamp(T, TMIN, TMAX) - TREF; "
+       "X0 = 0, the constant term\n# is in CAL_*_xOFF. Units m/s^2 and rad/s. The in-field gyro "
+       "bias is folded into CAL_GYRO0_xOFF.\n";
+  if (!opt.px4_acc_device_id || !opt.px4_gyr_device_id)
+    o << "# NOTE: TC_A0_ID / TC_G0_ID must equal this sensor's CAL_ACC0_ID / CAL_GYRO0_ID for PX4 "
+         "to apply\n# the thermal terms; they are not written (pass --px4-acc-id / "
+         "--px4-gyro-id).\n";
+  o << "#\n# Vehicle-Id\tComponent-Id\tName\tValue\tType\n";
+  auto f = [&](const std::string &name, double v) {
+    o << "1\t1\t" << name << "\t" << num(v) << "\t9\n";
+  };
+  auto i32 = [&](const std::string &name, long long v) {
+    o << "1\t1\t" << name << "\t" << v << "\t6\n";
+  };
+  const char *ax = "XYZ";
+  for (int i = 0; i < 3; ++i) f(std::string("CAL_ACC0_") + ax[i] + "OFF", c.acc_off[i]);
+  for (int i = 0; i < 3; ++i) f(std::string("CAL_ACC0_") + ax[i] + "SCALE", c.acc_scale[i]);
+  for (int i = 0; i < 3; ++i) f(std::string("CAL_GYRO0_") + ax[i] + "OFF", c.gyr_off[i]);
+  for (int g = 0; g < 2; ++g) {
+    const std::string pre = g ? "TC_G" : "TC_A";
+    const std::uint32_t id = g ? opt.px4_gyr_device_id : opt.px4_acc_device_id;
+    i32(pre + "_ENABLE", 1);
+    if (id) i32(pre + "0_ID", id);
+    f(pre + "0_TREF", c.t_ref_degc);
+    f(pre + "0_TMIN", c.t_min_degc);
+    f(pre + "0_TMAX", c.t_max_degc);
+    for (int k = 0; k < 4; ++k)
+      for (int i = 0; i < 3; ++i)
+        f(pre + "0_X" + std::to_string(k) + "_" + std::to_string(i),
+          g ? c.gyr_tc[k][i] : c.acc_tc[k][i]);
+  }
+  return o.str();
+}
+
+std::string export_ardupilot(const sc_params_t &p, const ExportOptions &opt,
+                             const std::vector<Residual> &res) {
+  const ArduPilotCal c = to_ardupilot(p);
+  std::ostringstream o;
+  header(o, "ArduPilot", p, opt, res, true);
+  o << "# ArduPilot applies, in the sensor frame: v = x - P(T - 35) + P(CALTEMP - 35), acc = "
+       "INS_ACCSCAL * (v - INS_ACCOFFS),\n# gyro = v - INS_GYROFFS; P(u) = (C1 u + C2 u^2 + C3 "
+       "u^3) "
+       "* 1e-6 with C_k = INS_TCAL1_ACCk_* / GYRk_*\n# (stored x1e6, no constant term, fixed 35 "
+       "degC reference), T clamped to INS_TCAL1_TMIN..TMAX. Our bias polynomial\n# about T_ref is "
+       "re-expanded about 35 degC; CALTEMP = T_ref, so the offsets are the biases at T_ref. The "
+       "in-field\n# gyro bias is folded into INS_GYROFFS.\n";
+  if (p.t_min_degc < -70 || p.t_max_degc > 80)
+    o << "# NOTE: ArduPilot documents INS_TCAL1_TMIN/TMAX for -70..80 degC.\n";
+  o << "#\n";
+  auto f = [&](const std::string &name, double v) { o << name << "," << num(v) << "\n"; };
+  const char *ax = "XYZ";
+  for (int i = 0; i < 3; ++i) f(std::string("INS_ACCOFFS_") + ax[i], c.acc_off[i]);
+  for (int i = 0; i < 3; ++i) f(std::string("INS_ACCSCAL_") + ax[i], c.acc_scale[i]);
+  for (int i = 0; i < 3; ++i) f(std::string("INS_GYROFFS_") + ax[i], c.gyr_off[i]);
+  f("INS_ACC1_CALTEMP", c.acc_caltemp_degc);
+  f("INS_GYR1_CALTEMP", c.gyr_caltemp_degc);
+  o << "INS_TCAL1_ENABLE,1\n";
+  f("INS_TCAL1_TMIN", c.t_min_degc);
+  f("INS_TCAL1_TMAX", c.t_max_degc);
+  for (int k = 0; k < 3; ++k)
+    for (int i = 0; i < 3; ++i)
+      f("INS_TCAL1_ACC" + std::to_string(k + 1) + "_" + ax[i], c.acc_tcal[k][i]);
+  for (int k = 0; k < 3; ++k)
+    for (int i = 0; i < 3; ++i)
+      f("INS_TCAL1_GYR" + std::to_string(k + 1) + "_" + ax[i], c.gyr_tcal[k][i]);
+  return o.str();
+}
+
+std::string export_kalibr(const sc::noise::AllanResult &a, const ExportOptions &opt) {
+  struct Pick {
+    double value = 0;
+    std::string how;
+  };
+  // Largest axis value of a term; a term not found is bounded from above by the curve itself
+  // (every noise adds to the Allan variance): N <= min adev(tau) sqrt(tau), K <= adev sqrt(3 /
+  // tau) at the largest tau.
+  auto pick = [&](const char *triad, bool walk) {
+    Pick out;
+    std::ostringstream how;
+    const std::string si = triad[0] == 'a' ? "m/s^2" : "rad/s";
+    for (const char *axn : {"_x", "_y", "_z"}) {
+      const std::string name = std::string(triad) + axn;
+      const sc::noise::AllanCurve *c = nullptr;
+      for (const auto &cv : a.curves)
+        if (cv.name == name) c = &cv;
+      if (!c || c->points.empty()) throw Error("Allan result has no curve " + name);
+      if (c->unit != si)
+        throw Error("Allan curve " + name + " is in " + c->unit + ", Kalibr needs " + si +
+                    " (run strapcal allan with --params or the lsb weights)");
+      const auto &t = walk ? c->terms.rate_random_walk : c->terms.random_walk;
+      double v;
+      if (t.found) {
+        v = t.value;
+        how << " " << name << " " << num(v);
+      } else {
+        if (walk) {
+          v = c->points.back().adev * std::sqrt(3.0 / c->points.back().tau_s);
+        } else {
+          v = INFINITY;
+          for (const auto &p : c->points) v = std::min(v, p.adev * std::sqrt(p.tau_s));
+        }
+        how << " " << name << " <= " << num(v) << " (not visible: upper bound)";
+      }
+      out.value = std::max(out.value, v);
+    }
+    out.how = how.str();
+    return out;
+  };
+  const Pick an = pick("acc", false), ak = pick("acc", true), gn = pick("gyr", false),
+             gk = pick("gyr", true);
+  std::ostringstream o;
+  o << "# strapcal export for Kalibr (imu.yaml), from the Allan analysis of " << a.source << "\n"
+    << "# " << a.n_samples << " samples at " << num(a.rate_hz) << " Hz; the largest axis value "
+    << "of each term (IEEE Std 952: N read at tau = 1 s, K at tau = 3 s).\n"
+    << "# Kalibr takes one isotropic value per sensor: no per-axis noise, no bias instability "
+       "(flicker) term.\n"
+    << "# Kalibr's documentation advises inflating these for a moving, vibrating platform; they "
+       "are not inflated here.\n"
+    << "# accelerometer_noise_density per axis:" << an.how << "\n"
+    << "# accelerometer_random_walk per axis:" << ak.how << "\n"
+    << "# gyroscope_noise_density per axis:" << gn.how << "\n"
+    << "# gyroscope_random_walk per axis:" << gk.how << "\n"
+    << "accelerometer_noise_density: " << num(an.value) << "  # [ m / s^2 / sqrt(Hz) ]\n"
+    << "accelerometer_random_walk: " << num(ak.value) << "  # [ m / s^3 / sqrt(Hz) ]\n"
+    << "gyroscope_noise_density: " << num(gn.value) << "  # [ rad / s / sqrt(Hz) ]\n"
+    << "gyroscope_random_walk: " << num(gk.value) << "  # [ rad / s^2 / sqrt(Hz) ]\n"
+    << "rostopic: " << opt.kalibr_topic << "\n"
+    << "update_rate: " << num(a.rate_hz) << "  # [ Hz ]\n";
+  return o.str();
+}
+
+}  // namespace sc::exporter
