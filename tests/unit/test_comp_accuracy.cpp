@@ -5,10 +5,11 @@
 //
 // The reference is sc_cal_to_params(cal) (the exact double value of every fixed-point field)
 // followed by sc_ref_compensate, with the Q16.16 temperature converted exactly. Where the chain
-// saturates (an intermediate u or v of the model outside the chain's range +-2^31 internal LSB,
-// comp.c), the expected value is the same double model evaluated with those intermediates
-// clipped (model_saturating below, checked to equal sc_ref_compensate whenever nothing clips),
-// and the sample must carry SC_FLAG_SATURATED.
+// saturates (u outside the chain's range +-2^31 internal LSB, an output outside its format, the
+// int32 path's count/product clamps: comp.c), the expected value is the same double model
+// evaluated with those quantities clipped (model_saturating below, checked to equal
+// sc_ref_compensate whenever nothing clips), the sample must carry SC_FLAG_SATURATED, and an
+// output whose model value lies beyond its format must be exactly INT32_MAX / INT32_MIN.
 #include <gtest/gtest.h>
 
 #include <algorithm>
