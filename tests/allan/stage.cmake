@@ -13,3 +13,9 @@ set_tests_properties(allan.allantools_reference PROPERTIES LABELS "allan;slow" T
 
 sc_add_bench(allan COMMAND sh ${CMAKE_CURRENT_LIST_DIR}/run_ref.sh bench
              $<TARGET_FILE:allan_probe> ${CMAKE_BINARY_DIR}/allan_ref DEPENDS allan_probe)
+
+# The commands end to end (simulate -> allan -> export), a few seconds.
+add_test(NAME allan.cli_allan_export
+         COMMAND sh ${CMAKE_CURRENT_LIST_DIR}/cli_allan_export.sh $<TARGET_FILE:strapcal>
+                 ${CMAKE_BINARY_DIR}/allan_cli)
+set_tests_properties(allan.cli_allan_export PROPERTIES LABELS "allan;cli" TIMEOUT 120)
