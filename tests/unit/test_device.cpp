@@ -377,6 +377,44 @@ TEST_F(DeviceTest, ZeroRateMeasuresCommitsAndApplies) {
   EXPECT_EQ(sc_u32_to_i32(sc_le_get32(f.data + 4)), o.gyr_rad_s[0] - bias_x);
 }
 
+// Reversal, 2 poses: the first window ends in ROTATE (answered at once, so the tester can
+// prompt), the device follows the 180 deg turn about the vertical, measures the second pose,
+// then stores the result.
+TEST_F(DeviceTest, ReversalAnswersBetweenPosesAndCommits) {
+  unlock(SC_UDS_SESSION_PROGRAMMING);
+  ASSERT_EQ(write_image(make_image(14)), (Bytes{0x6E, 0xFD, 0x00}));
+  unlock(SC_UDS_SESSION_EXTENDED);
+  for (int i = 0; i < 60; ++i) still_sample();
+  const Bytes start = {0x31, 0x01, 0x02, 0x02, 0, 0, 0, 0, 4, 0, 2};  // equator, 4 s, 2 poses
+  ASSERT_EQ(uds(start).at(0), 0x71);
+  Bytes res = uds({0x31, 0x03, 0x02, 0x02}, /*feed_still=*/true);
+  ASSERT_EQ(res.size(), 4u + SC_ROUTINE_RECORD_LEN);
+  EXPECT_GE(pending_, 1);
+  ASSERT_EQ(res[4], SC_FIELD_ROTATE) << "reason " << int(res[5]);
+  EXPECT_EQ(res[6], 1u);  // the next pose
+  // While rotating, results answer at once.
+  res = uds({0x31, 0x03, 0x02, 0x02});
+  EXPECT_EQ(res[4], SC_FIELD_ROTATE);
+  EXPECT_EQ(pending_, 0);
+  // 180 deg about z at ~90 deg/s (1475 counts), then still again.
+  for (int i = 0; i < 400; ++i) {
+    sample(0, 0, 2048, 2, 0, 1475);
+    if (i % 5 == 0) tick();
+  }
+  res = uds({0x31, 0x03, 0x02, 0x02}, /*feed_still=*/true);
+  for (int k = 0; k < 100 && res.size() == 4u + SC_ROUTINE_RECORD_LEN && res[4] == SC_FIELD_ROTATE;
+       ++k) {
+    for (int i = 0; i < 20; ++i) still_sample();
+    res = uds({0x31, 0x03, 0x02, 0x02}, /*feed_still=*/true);
+  }
+  ASSERT_EQ(res.size(), 4u + SC_ROUTINE_RECORD_LEN);
+  EXPECT_EQ(res[4], SC_FIELD_DONE) << "reason " << int(res[5]);
+  EXPECT_EQ(res[8], 1u);  // committed
+  EXPECT_EQ(res[9], 2u);  // positions
+  const Bytes st = status();
+  EXPECT_EQ(st[52], SC_FIELD_SRC_REVERSAL2);
+}
+
 TEST_F(DeviceTest, StreamCarriesRawAndCompensatedSetsOfOneSample) {
   unlock(SC_UDS_SESSION_PROGRAMMING);
   const Bytes img = make_image(12);
