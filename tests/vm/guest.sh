@@ -42,7 +42,10 @@ echo "i2c-stub is /dev/i2c-$i2cbus"
 echo 00112233445566778899aabbccddeeff >"$tmp/key.hex"
 echo ffeeddccbbaa99887766554433221100 >"$tmp/wrong.hex"
 "$tool" image encode "$src/tests/data/params_example.json" -o "$tmp/p.bin" >/dev/null
-"$tool" simulate --plan static --duration 30 --rate 200 --seed 3 -q --out "$tmp/rest.csv"
+# The replayed sensor is the unit the example parameters describe, so its compensated output at
+# rest is gravity and the Earth rate (the routines' gates check exactly that).
+"$tool" simulate --truth "$src/tests/data/params_example.json" --plan static --duration 60 \
+  --rate 200 --seed 3 -q --out "$tmp/rest.csv"
 
 start_device() {  # start_device STREAM-MODE
   "$dev" --can vcan0 --flash "$tmp/flash.bin" --secret-file "$tmp/key.hex" --stream "$1" \
@@ -66,10 +69,10 @@ check can_flash_verify_reset flash_cycle
 sleep 0.5
 kill "$dumppid"; wait "$dumppid" 2>/dev/null
 cp "$tmp/capture.log" "$logs/candump.log"
-check candump_frames python3 "$src/tests/vm/check_candump.py" "$tmp/capture.log"
+check candump_frames /usr/bin/python3 "$src/tests/vm/check_candump.py" "$tmp/capture.log"
 
 # 2. Refusals: wrong key, invalid image; the old parameters stay.
-python3 - "$tmp/p.bin" "$tmp/bad.bin" <<'PY'
+/usr/bin/python3 - "$tmp/p.bin" "$tmp/bad.bin" <<'PY'
 import sys
 b = bytearray(open(sys.argv[1], 'rb').read()); b[60] ^= 0x01
 open(sys.argv[2], 'wb').write(b)
@@ -119,7 +122,7 @@ stop_device
 # 6. I2C: every register write and read strapcal issues for a flash, replayed through the host's
 #    i2c-dev backend onto i2c-stub and checked byte by byte with i2cget / i2cset.
 if [ -x "$build/tests/vm_i2c_replay" ] && [ -n "$i2cbus" ]; then
-  check i2c_stub_block_transfers python3 "$src/tests/vm/i2c_check.py" "$build" "$tmp" "$i2cbus" "$dev"
+  check i2c_stub_block_transfers /usr/bin/python3 "$src/tests/vm/i2c_check.py" "$build" "$tmp" "$i2cbus" "$dev"
 else
   echo "CHECK i2c_stub_block_transfers FAIL (no i2c-stub bus or no replay tool)"; fails=$((fails + 1))
 fi

@@ -29,6 +29,30 @@ lines = [l.split() for l in open(trace)]
 print("%d transactions in the flash (%d writes, %d reads)" % (
     len(lines), sum(1 for l in lines if l[0] == "W"), sum(1 for l in lines if l[0] == "R")))
 errors = 0
+rep = subprocess.Popen([replay, "/dev/i2c-" + bus, "0x68", trace], stdin=subprocess.PIPE,
+                       stdout=subprocess.PIPE, text=True)
+
+
+def transact(k):
+    rep.stdin.write("%d\n" % k)
+    rep.stdin.flush()
+    return rep.stdout.readline().strip()
+
+
+def stub_bytes(reg, n):
+    """The stub's registers reg..reg+n-1, read with i2cdump (byte mode, the range only)."""
+    out = subprocess.run(["i2cdump", "-y", "-r", "0x%02x-0x%02x" % (reg, reg + n - 1), bus, "0x68",
+                          "b"], check=True, capture_output=True, text=True).stdout
+    vals = {}
+    for line in out.splitlines()[1:]:
+        row, _, rest = line.partition(":")
+        cells = rest.split()[:16]
+        for i, c in enumerate(cells):
+            if c != "XX" and len(c) == 2:
+                vals[int(row, 16) + i] = int(c, 16)
+    return bytes(vals.get(reg + i, 0x100 - 1) for i in range(n))
+
+
 for k, l in enumerate(lines):
     reg = int(l[1], 16)
     data = bytes.fromhex(l[2] if l[0] == "W" else l[3])
@@ -37,19 +61,25 @@ for k, l in enumerate(lines):
         errors += 1
         continue
     if l[0] == "W":
-        subprocess.run([replay, "/dev/i2c-" + bus, "0x68", trace, str(k)], check=True)
-        got = bytes(int(subprocess.run(["i2cget", "-y", bus, "0x68", hex(reg + i)], check=True,
+        transact(k)
+        got = stub_bytes(reg, len(data))
+        if k < 3:  # spot-check the first writes byte by byte with i2cget too
+            for i in range(len(data)):
+                v = int(subprocess.run(["i2cget", "-y", bus, "0x68", hex(reg + i)], check=True,
                                        capture_output=True, text=True).stdout, 16)
-                    for i in range(len(data)))
+                if v != data[i]:
+                    print("transaction %d: i2cget 0x%02x = 0x%02x, expected 0x%02x" % (
+                        k, reg + i, v, data[i]))
+                    errors += 1
     else:
         subprocess.run(["i2cset", "-y", bus, "0x68", hex(reg)] + [hex(b) for b in data] + ["i"],
                        check=True)
-        out = subprocess.run([replay, "/dev/i2c-" + bus, "0x68", trace, str(k)], check=True,
-                             capture_output=True, text=True).stdout.strip()
-        got = bytes.fromhex(out)
+        got = bytes.fromhex(transact(k))
     if got != data:
-        print("transaction %d (%s reg 0x%02x): stub has %s, expected %s" % (
+        print("transaction %d (%s reg 0x%02x): got %s, expected %s" % (
             k, l[0], reg, got.hex(), data.hex()))
         errors += 1
+rep.stdin.close()
+rep.wait()
 print("%d transactions replayed onto i2c-stub, %d mismatches" % (len(lines), errors))
 sys.exit(1 if errors else 0)

@@ -21,7 +21,7 @@ cannot() {
 }
 
 # Install what the stage needs (idempotent, quiet when present).
-need=(qemu-system-x86 linux-image-amd64 busybox-static can-utils i2c-tools python3-venv)
+need=(qemu-system-x86 linux-image-amd64 busybox-static can-utils i2c-tools python3 python3-venv)
 missing=()
 for p in "${need[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
@@ -35,11 +35,12 @@ fi
 venv="$build/vm-venv"
 if [ ! -x "$venv/bin/vng" ] || ! "$venv/bin/python" -c 'import udsoncan, isotp, can' 2>/dev/null; then
   echo "vm: creating $venv (virtme-ng, udsoncan, can-isotp, python-can from PyPI)"
-  python3 -m venv "$venv" && "$venv/bin/pip" install -q virtme-ng udsoncan can-isotp python-can \
+  /usr/bin/python3 -m venv "$venv" && "$venv/bin/pip" install -q virtme-ng udsoncan can-isotp python-can \
     >"$work/pip.log" 2>&1 || { tail -5 "$work/pip.log"; cannot "pip install failed"; }
 fi
 kernel=$(ls /boot/vmlinuz-*-amd64 2>/dev/null | sort -V | tail -n 1)
 [ -n "$kernel" ] || cannot "no /boot/vmlinuz-*-amd64 (linux-image-amd64)"
+[ -x /usr/bin/python3 ] || cannot "no /usr/bin/python3"
 command -v qemu-system-x86_64 >/dev/null || cannot "qemu-system-x86_64 not found"
 [ "$(id -u)" = 0 ] || cannot "the VM runs the guest as root and needs root here"
 
@@ -47,7 +48,7 @@ logs="$work/logs"
 rm -rf "$logs"
 mkdir -p "$logs"
 echo "vm: booting $kernel under TCG (no KVM: with KVM the guest hangs on these machines)"
-PATH="$venv/bin:$PATH" timeout 600 vng -r "$kernel" --disable-kvm --user root --memory 2G \
+PATH="$venv/bin:$PATH" timeout 1200 vng -r "$kernel" --disable-kvm --user root --memory 2G \
   --rwdir="$logs" -- "bash $here/guest.sh $src $build $logs $venv" </dev/null >"$work/console.log" 2>&1
 rc=$?
 t1=$(date +%s)

@@ -5,5 +5,5 @@ target_link_libraries(vm_i2c_replay PRIVATE sc_host)
 sc_host_target(vm_i2c_replay)
 add_test(NAME vm.kernel_transports
          COMMAND bash ${CMAKE_CURRENT_LIST_DIR}/run.sh ${CMAKE_BINARY_DIR})
-set_tests_properties(vm.kernel_transports PROPERTIES LABELS "vm" TIMEOUT 900 SKIP_RETURN_CODE 77
+set_tests_properties(vm.kernel_transports PROPERTIES LABELS "vm" TIMEOUT 1500 SKIP_RETURN_CODE 77
                      RUN_SERIAL TRUE)

@@ -77,6 +77,9 @@ def main():
     config["security_algo"] = key_algo
     config["data_identifiers"] = {0xF18C: RawCodec(16), 0xF195: RawCodec(), image_did: RawCodec()}
     config["request_timeout"] = 20
+    # The server announces P2 = 50 ms; under QEMU/TCG the guest is slower than a real bus, so
+    # the client uses its own, longer timings instead of the server's.
+    config["use_server_timing"] = False
     config["p2_timeout"] = 1
     config["p2_star_timeout"] = 6
     with Client(conn, config=config) as client:
