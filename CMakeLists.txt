@@ -19,16 +19,15 @@ include(ScHelpers)
 # sc_add_bench().
 add_custom_target(bench COMMENT "strapcal benchmarks")
 
+enable_testing()
 add_subdirectory(common)
 add_subdirectory(firmware)
 
 if(CMAKE_CROSSCOMPILING)
-  enable_testing()
   add_subdirectory(tests/m4)
 elseif(SC_FUZZ)
   add_subdirectory(tests/fuzz)
 else()
-  enable_testing()
   add_subdirectory(host)
   add_subdirectory(tests)
 endif()

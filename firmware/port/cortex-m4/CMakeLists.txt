@@ -18,3 +18,6 @@ target_link_libraries(strapcal-fw PRIVATE sc_fw_core sc_common)
 sc_embedded_target(strapcal-fw)
 add_custom_command(TARGET strapcal-fw POST_BUILD
                    COMMAND arm-none-eabi-size $<TARGET_FILE:strapcal-fw> VERBATIM)
+# The image boots the device core and answers one UDS request under QEMU (see fw_main.c).
+add_test(NAME m4.fw_boot COMMAND strapcal-fw)
+set_tests_properties(m4.fw_boot PROPERTIES LABELS "m4" TIMEOUT 120)
