@@ -54,7 +54,7 @@ double logv(double v) { return v == 0 ? NAN : std::fabs(v); }
 const char *kCommon =
     "set datafile missing 'nan'\n"
     "set grid lc rgb '#d0d0d0'\n"
-    "set key outside bottom center horizontal box\n"
+    "set key outside right top vertical box\n"
     "set border lw 1\n";
 
 std::string poses_plot(Gnuplot &gp, const std::vector<StaticPose> &poses) {
