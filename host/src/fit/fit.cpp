@@ -621,6 +621,66 @@ struct Engine {
     return L;
   }
 
+  // Slow bias noise across the whole session (thermal sessions): the gyro bias random walk and
+  // the slowest bias-instability components drift over an hour like a temperature trend. Model:
+  // per axis, the chunk residuals have covariance
+  //   Sigma = diag(var_g / N_c) + f^2 [same interval] + K^2 min(t_c, t_c')
+  // (white, pose floor, Wiener process from the session start), the same for the three axes.
+  // K^2 (and the floor's scale) by maximum likelihood on a grid: one Cholesky of n_chunks^2
+  // per point. The Wiener model over-predicts the drift at the longest lags of a
+  // Gauss-Markov-like bias instability, so these sigmas err on the large side (docs/fit.md).
+  struct RwWhitener {
+    Eigen::LLT<MatrixXd> llt;
+    double logdet = 0;
+  };
+
+  RwWhitener rw_whitener(double K2, double floor_scale) const {
+    const int n = static_cast<int>(chunks.size());
+    MatrixXd S = MatrixXd::Zero(n, n);
+    const double t0 = s.samples.front().t_s;
+    std::vector<double> tc(chunks.size());
+    for (std::size_t c = 0; c < chunks.size(); ++c)
+      tc[c] = 0.5 * (s.samples[chunks[c].first].t_s + s.samples[chunks[c].last - 1].t_s) - t0;
+    for (int i = 0; i < n; ++i) {
+      const Chunk &ci = chunks[static_cast<std::size_t>(i)];
+      S(i, i) += var_g / ci.n;
+      for (int j = 0; j <= i; ++j) {
+        const Chunk &cj = chunks[static_cast<std::size_t>(j)];
+        double v = K2 * std::min(tc[static_cast<std::size_t>(i)], tc[static_cast<std::size_t>(j)]);
+        if (ci.interval == cj.interval) v += floor_scale * gyr_floor2;
+        S(i, j) += v;
+        if (j != i) S(j, i) += v;
+      }
+    }
+    RwWhitener w;
+    w.llt.compute(S);
+    const MatrixXd &L = w.llt.matrixLLT();
+    for (int i = 0; i < n; ++i) w.logdet += 2.0 * std::log(L(i, i));
+    return w;
+  }
+
+  LinearLs rw_system(const GyrStaticModel &m, const RwWhitener &w) const {
+    const LinearLs raw = gyr_static_system(m, true);
+    const int n = static_cast<int>(chunks.size()), np = static_cast<int>(raw.A.cols());
+    LinearLs L;
+    L.A.resize(3 * n, np);
+    L.y.resize(3 * n);
+    for (int ax = 0; ax < 3; ++ax) {
+      MatrixXd A(n, np);
+      VectorXd y(n);
+      for (int c = 0; c < n; ++c) {
+        A.row(c) = raw.A.row(3 * c + ax);
+        y[c] = raw.y[3 * c + ax];
+      }
+      L.A.middleRows(ax * n, n) = w.llt.matrixL().solve(A);
+      L.y.segment(ax * n, n) = w.llt.matrixL().solve(y);
+    }
+    return L;
+  }
+
+  double gyr_rw_K2 = 0;
+  std::string rw_note;
+
   LsqResult solve_linear(const LinearLs &L) const {
     LsqProblem p;
     p.n_res = static_cast<int>(L.y.size());
@@ -681,6 +741,43 @@ struct Engine {
       if (!r.full_rank) break;
       gyr_floor2 = gyr_floor_estimate(mm, r.x);
     }
+    // Slow drift (final pass of a session that spans temperature): K^2 by maximum likelihood.
+    gyr_rw_K2 = 0;
+    RwWhitener rw;
+    const bool use_rw = final_pass && have_chain && temp_span;
+    if (use_rw) {
+      const GyrStaticModel &mm = cands.back();
+      double best_ll = -std::numeric_limits<double>::infinity(), best_e = -100;
+      rw_note.clear();
+      double best_fs = 1;
+      // K = 10^e rad/s/sqrt(s) (e = -100: no drift); fs scales the pose floor, which is
+      // re-estimated jointly (the drift explains part of the pose-to-pose scatter).
+      auto try_k = [&](double e, double fs) {
+        const double K = e < -50 ? 0.0 : std::pow(10.0, e);
+        RwWhitener w = rw_whitener(K * K, fs);
+        if (w.llt.info() != Eigen::Success) return;
+        const LsqResult r = solve_linear(rw_system(mm, w));
+        const double ll = -0.5 * (r.chi2 + 3.0 * w.logdet);
+        if (ll > best_ll) {
+          best_ll = ll;
+          best_e = e;
+          best_fs = fs;
+          gyr_rw_K2 = K * K;
+          rw = std::move(w);
+        }
+      };
+      try_k(-100, 1.0);
+      for (double fsc : {0.0, 0.25, 1.0})
+        for (int i = 0; i <= 8; ++i) try_k(-8.0 + 0.375 * i, fsc);  // coarse grid
+      if (best_e > -50) {
+        const double c = best_e, f = best_fs;
+        for (int i = -2; i <= 2; ++i)
+          if (i != 0) try_k(c + 0.125 * i, f);  // fine about the best
+      }
+      gyr_floor2 *= best_fs;
+      rw_note = "; slow bias drift K = " + fmt("%.3g rad/s/sqrt(s)", std::sqrt(gyr_rw_K2)) +
+                fmt(", pose floor x%.2f", best_fs) + " (maximum likelihood)";
+    }
     double best_bic = std::numeric_limits<double>::infinity();
     LsqResult best;
     GyrStaticModel bm;
@@ -688,7 +785,7 @@ struct Engine {
     for (int pass = 0; pass < 2 && !std::isfinite(best_bic); ++pass) {
       for (auto m : cands) {
         m.with_g = pass == 0;
-        const LinearLs L = gyr_static_system(m);
+        const LinearLs L = use_rw ? rw_system(m, rw) : gyr_static_system(m);
         if (L.y.size() <= m.np()) continue;
         LsqResult r = solve_linear(L);
         if (!r.full_rank) continue;
@@ -713,7 +810,9 @@ struct Engine {
         for (int j = 0; j < 3; ++j) G(i, j) = best.x[3 * (bm.kb + 1) + 3 * i + j];
     res.gyr_bias_order = bm.kb;
     cov_gs = best.cov;
-    for (int i = 0; i < 3; ++i) cov_gs(i, i) += kCommonFloorFactor * gyr_floor2;  // as for acc
+    // As for the accelerometer; with the drift model the session-common offset is part of it.
+    if (!use_rw)
+      for (int i = 0; i < 3; ++i) cov_gs(i, i) += kCommonFloorFactor * gyr_floor2;
     gs_names.clear();
     for (int q = 0; q <= bm.kb; ++q)
       for (int i = 0; i < 3; ++i)
@@ -733,6 +832,7 @@ struct Engine {
       st.rank = best.rank;
       st.optimiser = best.optimiser;
       if (cands.size() > 1) st.optimiser += "; temperature order by BIC {" + note + "}";
+      if (use_rw) st.optimiser += rw_note;
       res.stages.push_back(st);
       if (!g_fitted)
         res.warnings.push_back(
