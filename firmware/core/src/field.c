@@ -427,6 +427,7 @@ static void compute_result(sc_field_t *f) {
   uint32_t n = f->positions, k, i;
   int64_t acc_up[SC_AXES];
   int32_t up[SC_AXES];
+  if (n == 0u) return; /* unreachable: positions is 2 or 4 (checked at start) */
   for (i = 0; i < SC_AXES; ++i) {
     int64_t s = 0, v = 0;
     for (k = 0; k < n; ++k) {

@@ -158,10 +158,9 @@ static sc_status_t scan_field_sector(sc_store_t *s, uint32_t sector) {
   uint8_t rec[SC_STORE_FIELD_RECORD];
   uint32_t off, seq;
   sc_field_bias_t b;
-  sc_status_t st;
   for (off = SC_STORE_SECTOR_HDR; off + SC_STORE_FIELD_RECORD <= s->flash.sector_size;
        off += SC_STORE_FIELD_RECORD) {
-    st = fl_read(s, sect_addr(s, sector) + off, rec, SC_STORE_FIELD_RECORD);
+    const sc_status_t st = fl_read(s, sect_addr(s, sector) + off, rec, SC_STORE_FIELD_RECORD);
     if (st != SC_OK) return st;
     if (all_ff(rec, SC_STORE_FIELD_RECORD)) continue;
     if (!field_decode(rec, &b, &seq)) {
@@ -356,6 +355,9 @@ sc_status_t sc_store_image_write_start(sc_store_t *s, const uint8_t *image, uint
   /* The older slot: the one that is not active (an invalid or blank one if there is one). */
   target = (s->active_slot == 0) ? 1u : 0u;
   s->new_seq = s->image_seq + 1u;
+  /* 0 is reserved for "never written": skip it when the counter wraps after 2^32 writes
+   * (cppcheck does not model the unsigned wrap). */
+  /* cppcheck-suppress knownConditionTrueFalse */
   if (s->new_seq == 0u) s->new_seq = 1u;
   s->buf_len = slot_body_len(s);
   fill_ff(s->buf, sizeof(s->buf));
@@ -380,6 +382,9 @@ sc_status_t sc_store_field_write_start(sc_store_t *s, const sc_field_bias_t *bia
   if (bias->source > SC_FIELD_SRC_EXTERNAL) return SC_ERR_ARG;
   s->pending_field = *bias;
   s->new_seq = s->field_seq + 1u;
+  /* 0 is reserved for "never written": skip it when the counter wraps after 2^32 writes
+   * (cppcheck does not model the unsigned wrap). */
+  /* cppcheck-suppress knownConditionTrueFalse */
   if (s->new_seq == 0u) s->new_seq = 1u;
   if (s->field_valid && s->field_next_off + SC_STORE_FIELD_RECORD <= s->flash.sector_size) {
     s->target = (uint32_t)s->field_sector;
