@@ -51,7 +51,9 @@ start_device() {  # start_device STREAM-MODE
   "$dev" --can vcan0 --flash "$tmp/flash.bin" --secret-file "$tmp/key.hex" --stream "$1" \
     --session "$tmp/rest.csv" --quiet &
   devpid=$!
-  sleep 1
+  # Ready when it answers a read (the guest is slow under TCG: do not race its start-up).
+  for _ in $(seq 40); do "$tool" read --port can:vcan0 >/dev/null 2>&1 && return 0; sleep 0.5; done
+  echo "the device did not come up on vcan0"
 }
 stop_device() { kill "$devpid" 2>/dev/null; wait "$devpid" 2>/dev/null; }
 

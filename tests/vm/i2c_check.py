@@ -45,11 +45,13 @@ def stub_bytes(reg, n):
                           "b"], check=True, capture_output=True, text=True).stdout
     vals = {}
     for line in out.splitlines()[1:]:
-        row, _, rest = line.partition(":")
-        cells = rest.split()[:16]
-        for i, c in enumerate(cells):
-            if c != "XX" and len(c) == 2:
-                vals[int(row, 16) + i] = int(c, 16)
+        if len(line) < 4 or line[2] != ":":
+            continue
+        row = int(line[:2], 16)
+        for i in range(16):  # fixed columns: "RR: xx xx ..."; cells outside the range are blank
+            cell = line[4 + 3 * i:6 + 3 * i]
+            if len(cell) == 2 and cell.strip() == cell and cell != "XX":
+                vals[row + i] = int(cell, 16)
     return bytes(vals.get(reg + i, 0x100 - 1) for i in range(n))
 
 
