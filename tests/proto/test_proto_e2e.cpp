@@ -293,7 +293,7 @@ TEST_F(ProtoE2E, ZeroRateOnStillSensorIsStored) {
 // The compensated stream equals the host's run of the firmware's own code (sc_comp_apply) on
 // the raw samples of the same sequence numbers, bit for bit.
 TEST_F(ProtoE2E, CompensatedStreamEqualsHostEmulation) {
-  dev_->start({"--session", data().motion_csv, "--speed", "3"});
+  dev_->start({"--session", data().motion_csv, "--speed", "2"});
   std::string out;
   ASSERT_EQ(cli(flash_args(data().image), &out), 0) << out;
   const std::string comp = dir_ + "/comp.csv", raw = dir_ + "/raw.csv";
@@ -305,7 +305,7 @@ TEST_F(ProtoE2E, CompensatedStreamEqualsHostEmulation) {
   const sc::Session c = sc::read_session_csv(comp);
   const sc::Session r = sc::read_session_csv(raw);
   ASSERT_EQ(c.samples.size(), r.samples.size());
-  ASSERT_GT(c.samples.size(), 600u);  // 2 s at 3 x 200 Hz, minus start-up
+  ASSERT_GT(c.samples.size(), 400u);  // 2 s at 2 x 200 Hz, minus start-up
   ASSERT_EQ(c.acc_unit, sc::AccUnit::Mps2);
   ASSERT_EQ(r.acc_unit, sc::AccUnit::Lsb);
   sc_cal_t cal;

@@ -159,6 +159,11 @@ int sc_simbus_poll(sc_simbus_t *b, int timeout_ms) {
   if (p[0].revents & POLLIN) {
     const int fd = accept4(b->listen_fd, NULL, NULL, SOCK_CLOEXEC | SOCK_NONBLOCK);
     if (fd >= 0) {
+      /* Room for a burst of the sample stream (1600 frames/s and more with --speed) while a
+       * client is descheduled: AF_UNIX charges queued packets to the sender's buffer. */
+      const int want = 4 << 20;
+      if (setsockopt(fd, SOL_SOCKET, SO_SNDBUFFORCE, &want, sizeof want) != 0)
+        (void)setsockopt(fd, SOL_SOCKET, SO_SNDBUF, &want, sizeof want);
       int placed = 0;
       for (int i = 0; i < SC_SIMBUS_MAX_CLIENTS && !placed; ++i)
         if (b->client_fd[i] < 0) {

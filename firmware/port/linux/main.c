@@ -417,9 +417,10 @@ int main(int argc, char **argv) {
   if (!quiet) {
     const sc_device_stats_t *s = sc_device_stats(&dev);
     fprintf(stderr,
-            "strapcal-device: stopped after %u samples, %u stream frames, %u resets; flash: %u "
-            "erases, %u programs\n",
-            s->samples, s->stream_frames, s->resets, flash.erase_count, flash.program_count);
+            "strapcal-device: stopped after %u samples, %u stream frames (%u missed by full "
+            "clients), %u resets; flash: %u erases, %u programs\n",
+            s->samples, s->stream_frames, app.bus ? bus.frames_missed : 0u, s->resets,
+            flash.erase_count, flash.program_count);
   }
   if (app.bus != NULL) sc_simbus_close(&bus);
   if (app.can != NULL) sc_linux_can_close(&can);

@@ -41,11 +41,14 @@ const sc::cli::Registrar reg{
                                  std::to_string(r.rate_hz) + " Hz";
         sc::write_session_csv(o.out, r.main, note);
         if (!o.also_raw.empty()) sc::write_session_csv(o.also_raw, r.raw, note + " (raw pair)");
-        std::printf("recorded %zu samples at %u Hz to %s%s\n", r.main.samples.size(), r.rate_hz,
-                    o.out.c_str(),
-                    r.dropped
-                        ? (" (" + std::to_string(r.dropped) + " incomplete sets dropped)").c_str()
-                        : "");
+        std::printf("recorded %zu samples at %u Hz to %s\n", r.main.samples.size(), r.rate_hz,
+                    o.out.c_str());
+        if (r.missed > 0 || r.dropped > 0)
+          std::fprintf(stderr,
+                       "strapcal: warning: %llu samples missed (%llu incomplete): the reader "
+                       "could not keep up or the bus lost frames\n",
+                       static_cast<unsigned long long>(r.missed),
+                       static_cast<unsigned long long>(r.dropped));
       });
     }};
 

@@ -1,6 +1,7 @@
 // strapcal host — sensor operations (transport/ops.hpp).
 #include "transport/ops.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -339,6 +340,11 @@ Recording record_stream(const PortUri &port, const RecordOptions &opt) {
     rec.main.samples.push_back(smp);
   }
   rec.dropped = dec.dropped();
+  if (!rec.main.samples.empty()) {
+    const double span = rec.main.samples.back().t_s - rec.main.samples.front().t_s;
+    const auto expected = static_cast<std::uint64_t>(std::llround(span * rec.rate_hz)) + 1;
+    rec.missed = expected - std::min<std::uint64_t>(expected, rec.main.samples.size());
+  }
   if (rec.main.samples.empty()) throw sc::Error("no samples recorded from " + src->where());
   return rec;
 }

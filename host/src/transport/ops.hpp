@@ -74,7 +74,8 @@ struct RecordOptions {
 // filled when also_raw_path is set or !compensated.
 struct Recording {
   Session main, raw;
-  std::uint64_t dropped = 0;
+  std::uint64_t dropped = 0;  // incomplete sets (a frame missing)
+  std::uint64_t missed = 0;   // sequence numbers never seen (gaps in the recording)
   std::uint16_t rate_hz = 0;
 };
 Recording record_stream(const PortUri &port, const RecordOptions &opt);

@@ -27,6 +27,10 @@ SimBusClient::SimBusClient(const std::string &path) : path_(path) {
   std::memcpy(sa.sun_path, path.c_str(), path.size() + 1);
   fd_ = ::socket(AF_UNIX, SOCK_SEQPACKET | SOCK_CLOEXEC, 0);
   if (fd_ < 0) throw TransportError(std::string("cannot create a socket: ") + std::strerror(errno));
+  // A large receive queue: the sample stream keeps coming while this process is descheduled.
+  const int want = 4 << 20;
+  if (::setsockopt(fd_, SOL_SOCKET, SO_RCVBUFFORCE, &want, sizeof want) != 0)
+    (void)::setsockopt(fd_, SOL_SOCKET, SO_RCVBUF, &want, sizeof want);
   if (::connect(fd_, reinterpret_cast<sockaddr *>(&sa), sizeof sa) != 0) {
     const int e = errno;
     ::close(fd_);
