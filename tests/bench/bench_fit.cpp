@@ -66,6 +66,7 @@ sc::fit::FitOptions options(const sc::sim::SimResult &r) {
   o.lat_deg = r.lat_deg;
   o.acc_lsb_mps2 = r.truth.acc.lsb_weight;
   o.gyr_lsb_rad_s = r.truth.gyr.lsb_weight;
+  o.t_ref_degc = r.truth.t_ref_degc;  // coefficients compare only about the same reference
   return o;
 }
 

@@ -38,6 +38,7 @@ sc::fit::FitOptions options_for(const sc::sim::SimResult &r) {
   o.lat_deg = r.lat_deg;
   o.acc_lsb_mps2 = r.truth.acc.lsb_weight;
   o.gyr_lsb_rad_s = r.truth.gyr.lsb_weight;
+  o.t_ref_degc = r.truth.t_ref_degc;  // coefficients compare only about the same reference
   return o;
 }
 
@@ -118,12 +119,34 @@ void report(const sc::fit::FitResult &fr, const sc_params_t &truth, bool print_a
   }
 }
 
+// A shorter thermal session (4 plateaus, 5 degC/min ramps): temperature terms are fitted, the
+// residuals drop like on the default plan, and no fitted term is off by more than 5 sigma.
 TEST(Fit, ThermalSession) {
-  const auto sim = simulate(2, sc::sim::thermal_plan());
+  const auto sim = simulate(2, sc::sim::thermal_plan({-10, 15, 40, 65}, 5.0, 20.0));
   const auto fr = sc::fit::fit_session(sim.session, options_for(sim));
-  report(fr, sim.truth, true);
+  report(fr, sim.truth, false);
   std::printf("orders acc %d/%d gyr %d/%d\n", fr.acc_bias_order, fr.acc_scale_order,
               fr.gyr_bias_order, fr.gyr_scale_order);
+  EXPECT_GE(fr.acc_bias_order, 1);
+  EXPECT_GE(fr.gyr_bias_order, 1);
+  double gb = 0, ga = 0, db = 0, da = 0;
+  for (const auto &p : fr.poses) {
+    gb += p.g_err_before_mps2 * p.g_err_before_mps2;
+    ga += p.g_err_after_mps2 * p.g_err_after_mps2;
+  }
+  for (const auto &m : fr.motions) {
+    db += m.dir_err_before_deg * m.dir_err_before_deg;
+    da += m.dir_err_after_deg * m.dir_err_after_deg;
+  }
+  EXPECT_LT(std::sqrt(ga) * 20, std::sqrt(gb));
+  EXPECT_LT(std::sqrt(da) * 5, std::sqrt(db));
+  for (const auto &e : fr.entries)
+    if (e.fitted) {
+      EXPECT_GT(e.sigma, 0) << e.name;
+      EXPECT_LT(std::abs((e.value - truth_value(sim.truth, e.name)) / e.sigma), 5.0) << e.name;
+    }
+  EXPECT_DOUBLE_EQ(fr.params.t_min_degc, std::floor(fr.session_t_min_degc * 100) / 100);
+  EXPECT_DOUBLE_EQ(fr.params.t_max_degc, std::ceil(fr.session_t_max_degc * 100) / 100);
 }
 
 }  // namespace

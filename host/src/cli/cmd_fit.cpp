@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <ctime>
 #include <fstream>
+#include <limits>
 #include <regex>
 
 #include "cli/command.hpp"
@@ -29,6 +30,7 @@ struct Opts {
   std::string temp_order = "auto";
   double g_mps2 = 0, lat_deg = 1000, alt_m = 0;
   double acc_lsb = 0, gyr_lsb = 0;
+  double t_ref = std::numeric_limits<double>::quiet_NaN();
   bool quiet = false;
 };
 
@@ -199,6 +201,12 @@ void run(const Opts &o) {
   sc::ParamsFile truth;
   const bool has_truth = !o.truth.empty();
   if (has_truth) truth = sc::load_params_file(o.truth);
+  fo.t_ref_degc = o.t_ref;
+  if (has_truth && !std::isfinite(fo.t_ref_degc)) {
+    // Coefficients compare with the truth's only about the same reference temperature.
+    fo.t_ref_degc = truth.params.t_ref_degc;
+    if (!o.quiet) std::printf("T_ref %.2f degC from --truth\n", fo.t_ref_degc);
+  }
   fo.acc_lsb_mps2 = o.acc_lsb;
   fo.gyr_lsb_rad_s = o.gyr_lsb;
   std::string weight_source = "options";
@@ -506,6 +514,9 @@ const sc::cli::Registrar reg{
           ->capture_default_str();
       cmd->add_option("--truth", o.truth, "truth parameters (JSON): print error / sigma")
           ->check(CLI::ExistingFile);
+      cmd->add_option("--t-ref", o.t_ref,
+                      "reference temperature of the polynomials, degC (default: the midpoint "
+                      "of the session's range; with --truth: the truth's)");
       cmd->add_option("--serial", o.serial, "sensor serial number (<= 16 ASCII characters)");
       cmd->add_option("--report", o.report, "write an HTML report");
       cmd->add_option("--acc", o.acc_file, "imu_tk accelerometer file (t x y z, counts)")

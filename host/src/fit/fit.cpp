@@ -178,6 +178,12 @@ struct Engine {
     res.session_t_max_degc = t_max;
     temp_span = s.has_temp && (t_max - t_min) >= kMinTempSpanDegc;
     t_ref = std::round(0.5 * (t_min + t_max) * 10.0) / 10.0;
+    if (std::isfinite(opt.t_ref_degc)) {
+      if (s.has_temp && (opt.t_ref_degc < t_min - 0.5 || opt.t_ref_degc > t_max + 0.5))
+        throw Error(s.source + ": reference temperature " + fmt("%.2f degC", opt.t_ref_degc) +
+                    " is outside the session's range " + fmt2("%.2f..%.2f degC", t_min, t_max));
+      t_ref = opt.t_ref_degc;
+    }
     if (t_max - t_min < 1.0) {
       // Calibrated range at least 1 degC wide about the session's temperature; outside it the
       // firmware clamps and flags (never a silent extrapolation).
@@ -188,6 +194,8 @@ struct Engine {
       t_min = std::floor(t_min * 100.0) / 100.0;
       t_max = std::ceil(t_max * 100.0) / 100.0;
     }
+    t_min = std::min(t_min, t_ref);  // a given T_ref up to 0.5 degC outside the data
+    t_max = std::max(t_max, t_ref);
 
     // Weights.
     const auto &rest = det.statics[0];
@@ -626,7 +634,7 @@ struct Engine {
   // per axis, the chunk residuals have covariance
   //   Sigma = diag(var_g / N_c) + f^2 [same interval] + K^2 min(t_c, t_c')
   // (white, pose floor, Wiener process from the session start), the same for the three axes.
-  // K^2 (and the floor's scale) by maximum likelihood on a grid: one Cholesky of n_chunks^2
+  // K^2 by maximum likelihood on a grid: one Cholesky of n_chunks^2
   // per point. The Wiener model over-predicts the drift at the longest lags of a
   // Gauss-Markov-like bias instability, so these sigmas err on the large side (docs/fit.md).
   struct RwWhitener {
@@ -767,8 +775,9 @@ struct Engine {
         }
       };
       try_k(-100, 1.0);
-      for (double fsc : {0.0, 0.25, 1.0})
-        for (int i = 0; i <= 8; ++i) try_k(-8.0 + 0.375 * i, fsc);  // coarse grid
+      // (A joint grid over the floor's scale was tried: maximum likelihood then drives the floor
+      // to 0 on short sessions and the sigmas become optimistic. The floor stays as estimated.)
+      for (int i = 0; i <= 8; ++i) try_k(-8.0 + 0.375 * i, 1.0);  // coarse grid
       if (best_e > -50) {
         const double c = best_e, f = best_fs;
         for (int i = -2; i <= 2; ++i)
@@ -776,7 +785,7 @@ struct Engine {
       }
       gyr_floor2 *= best_fs;
       rw_note = "; slow bias drift K = " + fmt("%.3g rad/s/sqrt(s)", std::sqrt(gyr_rw_K2)) +
-                fmt(", pose floor x%.2f", best_fs) + " (maximum likelihood)";
+                " (maximum likelihood)";
     }
     double best_bic = std::numeric_limits<double>::infinity();
     LsqResult best;
@@ -811,7 +820,7 @@ struct Engine {
     res.gyr_bias_order = bm.kb;
     cov_gs = best.cov;
     // As for the accelerometer; with the drift model the session-common offset is part of it.
-    if (!use_rw)
+    if (!use_rw || gyr_rw_K2 == 0)
       for (int i = 0; i < 3; ++i) cov_gs(i, i) += kCommonFloorFactor * gyr_floor2;
     gs_names.clear();
     for (int q = 0; q <= bm.kb; ++q)

@@ -13,6 +13,7 @@
 
 #include <cstddef>
 #include <functional>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -38,6 +39,9 @@ struct FitOptions {
   double lat_deg = 0;
   double alt_m = 0;
   int temp_order = -1;  // -1 = auto (BIC), 0..3 = bias order (scale order = min(N, 2))
+  // Reference temperature of the polynomials; NaN = the midpoint of the session's range. Must
+  // lie in the session's range.
+  double t_ref_degc = std::numeric_limits<double>::quiet_NaN();
   // Nominal weight of one count for `lsb` columns (datasheet sensitivity). 0 = not given: the
   // accelerometer weight is then taken from the initial rest (|r| = g), the gyro weight must
   // come from here or from the session.
