@@ -24,7 +24,7 @@ int sc_linux_can_open(sc_linux_can_t *c, const char *iface, uint32_t rx_id) {
     fprintf(stderr, "strapcal-device: interface name too long: %s\n", iface);
     return 1;
   }
-  strcpy(c->iface, iface);
+  memcpy(c->iface, iface, strlen(iface) + 1); /* length checked above */
   c->fd = socket(PF_CAN, SOCK_RAW | SOCK_CLOEXEC | SOCK_NONBLOCK, CAN_RAW);
   if (c->fd < 0) {
     if (errno == EAFNOSUPPORT || errno == EPROTONOSUPPORT)

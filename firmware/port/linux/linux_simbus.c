@@ -30,8 +30,9 @@ int sc_simbus_open(sc_simbus_t *b, const char *path, const sc_simbus_handlers_t 
             sizeof sa.sun_path - 1, path);
     return 1;
   }
-  strcpy(sa.sun_path, path);
-  strcpy(b->path, path);
+  const size_t plen = strlen(path) + 1; /* fits both: checked above, sizeof b->path is 108 */
+  memcpy(sa.sun_path, path, plen);
+  memcpy(b->path, path, plen);
   /* Replace a stale socket left by a killed simulator, but never delete anything else. */
   struct stat st;
   if (lstat(path, &st) == 0) {
