@@ -336,4 +336,33 @@ TEST_F(ProtoE2E, CompensatedStreamEqualsHostEmulation) {
   (void)moving;
 }
 
+// The raw stream carries exactly the replayed session's counts and temperature, in order.
+TEST_F(ProtoE2E, RawStreamIsTheReplayedSession) {
+  dev_->start({"--session", data().motion_csv, "--speed", "2", "--stream", "raw"});
+  const std::string raw = dir_ + "/raw_only.csv";
+  std::string out;
+  ASSERT_EQ(cli("record --port " + dev_->port() + " --duration 1 --raw --out " + raw, &out), 0)
+      << out;
+  // --compensated needs a compensated stream: a clear refusal in raw mode.
+  EXPECT_NE(cli("record --port " + dev_->port() + " --duration 1 --out " + dir_ + "/c.csv", &out),
+            0);
+  EXPECT_NE(out.find("raw samples only"), std::string::npos) << out;
+  const sc::Session rec = sc::read_session_csv(raw);
+  const sc::Session src = sc::read_session_csv(data().motion_csv);
+  ASSERT_GT(rec.samples.size(), 200u);
+  auto same = [](const sc::Sample &a, const sc::Sample &b) {
+    for (int k = 0; k < 3; ++k)
+      if (a.acc[k] != std::lround(b.acc[k]) || a.gyr[k] != std::lround(b.gyr[k])) return false;
+    return std::lround(b.temp_degc * 65536.0) == std::lround(a.temp_degc * 65536.0);
+  };
+  // Find the first recorded sample in the session, then every next one must follow it.
+  std::size_t at = 0;
+  while (at < src.samples.size() && !same(rec.samples[0], src.samples[at])) ++at;
+  ASSERT_LT(at, src.samples.size()) << "first recorded sample not in the session";
+  std::size_t mismatches = 0;
+  for (std::size_t i = 0; i < rec.samples.size(); ++i)
+    mismatches += !same(rec.samples[i], src.samples[(at + i) % src.samples.size()]);
+  EXPECT_EQ(mismatches, 0u);
+}
+
 }  // namespace
