@@ -12,6 +12,7 @@
 #include <algorithm>
 #include <atomic>
 #include <cstdio>
+#include <filesystem>
 #include <thread>
 
 #include "sim_device.hpp"
@@ -67,6 +68,8 @@ int main() {
       sniffed = count;
     }
     dev.stop();
+    std::error_code ec;
+    std::filesystem::remove_all(dir, ec);
     if (sniffed != r.frames.tx_frames + r.frames.rx_frames)
       std::fprintf(stderr, "bench_flash: the bus saw %llu frames, the host counted %llu\n",
                    static_cast<unsigned long long>(sniffed),

@@ -6,6 +6,7 @@
 
 #include <cmath>
 #include <cstring>
+#include <filesystem>
 
 #include "io/session_csv.hpp"
 #include "sc/comp.h"
@@ -32,6 +33,10 @@ const std::string kDev = SC_DEVICE_EXE;
 struct Data {
   std::string dir, truth, image, static_csv, motion_csv, moving_csv;
   std::vector<unsigned char> image_bytes;
+  ~Data() {
+    std::error_code ec;
+    if (!dir.empty()) std::filesystem::remove_all(dir, ec);
+  }
 };
 
 const Data &data() {
@@ -76,6 +81,9 @@ class ProtoE2E : public ::testing::Test {
     if (dev_) {
       EXPECT_EQ(dev_->stop(), 0) << "strapcal-device did not shut down cleanly";
     }
+    // Keep the directory (flash file, device log) of a failed test for inspection.
+    std::error_code ec;
+    if (!HasFailure()) std::filesystem::remove_all(dir_, ec);
   }
   int cli(const std::string &args, std::string *out = nullptr) {
     std::string o;
