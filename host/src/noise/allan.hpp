@@ -98,7 +98,9 @@ AllanResult analyse_session(const sc::Session &s, const AllanOptions &opt,
 NoiseTerms fit_noise_terms(const std::vector<AllanPoint> &points, const std::string &unit);
 
 // The noise model other modules consume (simulator, field-routine gates, Kalibr export):
-// white-noise densities and random walks per axis, SI units. A term not found is NaN.
+// white-noise densities and random walks per axis, SI units; NaN where not found. The bias
+// instability is the floor read off the curve even when no flat region was found (then an upper
+// bound, see docs/allan.md), NaN when the curve has no interior minimum.
 struct NoiseModel {
   double rate_hz = 0;
   std::array<double, 3> acc_noise_density{};     // VRW  [m/s^2/sqrt(Hz)]
