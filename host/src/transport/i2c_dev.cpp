@@ -3,9 +3,8 @@
 // Only SMBus "I2C block" transfers (I2C_SMBUS_I2C_BLOCK_DATA, at most 32 data bytes) are used:
 // they are what i2c-stub and most USB-I2C bridges support; I2C_RDWR and plain read()/write()
 // are not (EOPNOTSUPP on i2c-stub). The adapter's functionality is checked once at open.
-// With STRAPCAL_I2C_TRACE=FILE every transfer is appended to FILE as one line
-// "W|R <reg hex> <n> <data hex>" (after it succeeded), so a test can compare what landed on the
-// bus (e.g. with i2cdump against i2c-stub) with what strapcal sent.
+// Transfers can be logged with SC_I2C_TRACE=FILE (transport/i2c_trace.hpp, applied by
+// open_i2c_bus).
 #include <fcntl.h>
 #include <linux/i2c-dev.h>
 #include <linux/i2c.h>
@@ -14,7 +13,6 @@
 
 #include <cerrno>
 #include <cstdio>
-#include <cstdlib>
 #include <cstring>
 
 #include "transport/link.hpp"
@@ -63,7 +61,6 @@ class I2cDev final : public I2cBus {
     d.block[0] = static_cast<std::uint8_t>(n);
     if (n > 0) std::memcpy(d.block + 1, data, n);
     xfer(I2C_SMBUS_WRITE, reg, &d, "write");
-    trace('W', reg, data, n);
   }
 
   void read_block(std::uint8_t reg, std::uint8_t *data, std::size_t n) override {
@@ -74,7 +71,6 @@ class I2cDev final : public I2cBus {
     xfer(I2C_SMBUS_READ, reg, &d, "read");
     if (d.block[0] != n) throw TransportError("short I2C read from " + peer());
     std::memcpy(data, d.block + 1, n);
-    trace('R', reg, data, n);
   }
 
   std::string peer() const override {
@@ -84,16 +80,6 @@ class I2cDev final : public I2cBus {
   }
 
  private:
-  void trace(char dir, std::uint8_t reg, const std::uint8_t *data, std::size_t n) {
-    const char *path = std::getenv("STRAPCAL_I2C_TRACE");
-    if (path == nullptr || *path == '\0') return;
-    std::FILE *f = std::fopen(path, "a");
-    if (f == nullptr) return;
-    std::fprintf(f, "%c %02X %zu ", dir, reg, n);
-    for (std::size_t i = 0; i < n; ++i) std::fprintf(f, "%02X", data[i]);
-    std::fprintf(f, "\n");
-    std::fclose(f);
-  }
   void xfer(std::uint8_t rw, std::uint8_t reg, i2c_smbus_data *d, const char *what) {
     i2c_smbus_ioctl_data a{};
     a.read_write = rw;
