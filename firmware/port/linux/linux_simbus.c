@@ -59,20 +59,20 @@ static void sc_sb_drop(sc_simbus_t *b, int i) {
   b->nfilt[i] = -1;
 }
 
-/* One packet to client i. CAN frames (may_drop) are missed when the client's socket is full, as
- * a CAN controller with a full FIFO misses them; an I2C reply waits up to 200 ms for room. */
+/* One packet to client i. A CAN frame (may_drop) waits up to 50 ms for room in the client's
+ * socket and is then missed, as a CAN controller with a full FIFO misses it: the wait absorbs a
+ * host that is briefly descheduled (a loaded machine, a replay faster than real time) without
+ * losing samples, and a client that stopped reading costs at most 50 ms per frame. An I2C reply
+ * waits up to 200 ms. Only clients whose filters accept the frame get it (sc_sb_wants). */
 static void sc_sb_send_to(sc_simbus_t *b, int i, const uint8_t *pkt, size_t len, int may_drop) {
   for (;;) {
     const ssize_t n = send(b->client_fd[i], pkt, len, MSG_NOSIGNAL | MSG_DONTWAIT);
     if (n == (ssize_t)len) return;
     if (n < 0 && errno == EINTR) continue;
     if (n < 0 && (errno == EAGAIN || errno == EWOULDBLOCK || errno == ENOBUFS)) {
-      if (may_drop) {
-        b->frames_missed++;
-        return;
-      }
       struct pollfd p = {b->client_fd[i], POLLOUT, 0};
-      if (poll(&p, 1, 200) == 1 && (p.revents & POLLOUT)) continue;
+      if (poll(&p, 1, may_drop ? 50 : 200) == 1 && (p.revents & POLLOUT)) continue;
+      if (may_drop) b->frames_missed++;
       return;
     }
     sc_sb_drop(b, i); /* the client went away */

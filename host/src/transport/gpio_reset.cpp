@@ -28,7 +28,11 @@ GpioSpec parse_gpio_spec(const std::string &text) {
   return s;
 }
 
-void pulse_reset(const GpioSpec &spec, int pulse_ms, int settle_ms) {
+namespace {
+
+// Opens the chip and looks the line up; throws TransportError (no such chip / line, permission).
+// The caller closes *chip_out.
+gpiod_line *open_line(const GpioSpec &spec, gpiod_chip **chip_out) {
   errno = 0;
   gpiod_chip *chip = ::gpiod_chip_open_lookup(spec.chip.c_str());
   if (chip == nullptr) {
@@ -52,6 +56,21 @@ void pulse_reset(const GpioSpec &spec, int pulse_ms, int settle_ms) {
     throw TransportError("GPIO " + spec.chip + ":" + std::to_string(spec.line) + ": " +
                          std::strerror(e));
   }
+  *chip_out = chip;
+  return line;
+}
+
+}  // namespace
+
+void check_reset_line(const GpioSpec &spec) {
+  gpiod_chip *chip = nullptr;
+  (void)open_line(spec, &chip);
+  ::gpiod_chip_close(chip);
+}
+
+void pulse_reset(const GpioSpec &spec, int pulse_ms, int settle_ms) {
+  gpiod_chip *chip = nullptr;
+  gpiod_line *line = open_line(spec, &chip);
   // Request the line at its released level, then assert: no glitch if it was already driven.
   const int released = spec.active_low ? 1 : 0;
   if (::gpiod_line_request_output(line, "strapcal-reset", released) != 0) {

@@ -96,6 +96,9 @@ FlashResult flash_image(const PortUri &port, const std::vector<std::uint8_t> &im
   const sc_status_t st = sc_image_decode(image.data(), image.size(), &cal);
   if (st != SC_OK)
     throw sc::Error("refusing to flash an invalid image: " + std::string(sc_status_str(st)));
+  // The reset line is checked before the device is touched, so a wrong --reset-gpio changes
+  // nothing.
+  if (opt.reset && opt.reset_gpio) check_reset_line(*opt.reset_gpio);
   const auto t0 = std::chrono::steady_clock::now();
   auto stage = [&](const std::string &s, std::size_t d, std::size_t t) {
     if (opt.progress) opt.progress(s, d, t);
