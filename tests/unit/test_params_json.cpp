@@ -37,7 +37,8 @@ TEST(ParamsJson, RoundTripIsExact) {
   const sc_params_t p = sample_params();
   const auto text = sc::params_to_json(p).dump();
   const sc_params_t back = sc::params_from_json(nlohmann::json::parse(text));
-  EXPECT_EQ(std::memcmp(&p, &back, sizeof p), 0);
+  EXPECT_EQ(sc::params_to_json(p), sc::params_to_json(back));  // value by value, not padding
+  EXPECT_EQ(sc::serial_string(p), sc::serial_string(back));
 }
 
 // JSON -> image -> JSON: every field within half an LSB of its format; the field bias is not

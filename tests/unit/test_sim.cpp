@@ -4,6 +4,8 @@
 // plans have what a calibration needs.
 #include <gtest/gtest.h>
 
+#include "io/params_json.hpp"
+
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -68,7 +70,8 @@ TEST(SimUnit, EveryTermNonZeroAndQuantisable) {
     ASSERT_EQ(sc_cal_from_params(&p, &cal), SC_OK);
     sc_params_t q;
     sc_cal_to_params(&cal, &q);
-    EXPECT_EQ(std::memcmp(&p, &q, sizeof p), 0);
+    // Compared value by value (a memcmp would also compare the struct's padding bytes).
+    EXPECT_EQ(sc::params_to_json(p), sc::params_to_json(q));
     // The weight is the quantised nominal weight of a 16-bit +-16 g / +-2000 deg/s part.
     EXPECT_NEAR(p.acc.lsb_weight, 32 * 9.80665 / 65536, sc_cal_lsb_weight(0));
     EXPECT_NEAR(p.gyr.lsb_weight, 4000 * kDeg / 65536, sc_cal_lsb_weight(1));
