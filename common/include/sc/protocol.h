@@ -12,10 +12,10 @@ extern "C" {
 #endif
 
 /* Default CAN identifiers (configurable on both sides). */
-#define SC_CAN_ID_REQUEST 0x7E0u     /* tester -> sensor (physical request) */
-#define SC_CAN_ID_RESPONSE 0x7E8u    /* sensor -> tester */
-#define SC_CAN_ID_STREAM_BASE 0x180u /* periodic sample frames 0x180..0x183, see docs/protocol.md \
-                                      */
+#define SC_CAN_ID_REQUEST 0x7E0u  /* tester -> sensor (physical request) */
+#define SC_CAN_ID_RESPONSE 0x7E8u /* sensor -> tester */
+/* Periodic sample frames 0x180..0x183 (docs/protocol.md, "Sample stream"). */
+#define SC_CAN_ID_STREAM_BASE 0x180u
 #define SC_ISOTP_PAD_BYTE 0xCCu
 #define SC_ISOTP_MAX_MSG 4095u
 
