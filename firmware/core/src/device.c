@@ -207,6 +207,21 @@ static sc_nrc_t sc_dev_read_did(void *ctx, uint16_t did, uint8_t *buf, size_t ca
   }
 }
 
+/* Start storing a field-bias record (a written DID FD02 or an accepted routine result); the
+ * answer is 0x78 while the store's steps run (sc_dev_poll_pending), `op` says which. */
+static sc_nrc_t sc_dev_field_write_start(sc_device_t *d, const sc_field_bias_t *fb, uint8_t op) {
+  const sc_status_t st = sc_store_field_write_start(&d->store, fb);
+  if (st == SC_ERR_BUSY) return SC_NRC_CONDITIONS_NOT_CORRECT;
+  if (st != SC_OK) {
+    d->stats.store_errors++;
+    return SC_NRC_GENERAL_PROGRAMMING_FAILURE;
+  }
+  d->op_field = *fb;
+  d->op = op;
+  d->op_started = 1;
+  return SC_NRC_RESPONSE_PENDING;
+}
+
 static sc_nrc_t sc_dev_write_did(void *ctx, uint16_t did, const uint8_t *data, size_t len) {
   sc_device_t *d = (sc_device_t *)ctx;
   switch (did) {
@@ -236,16 +251,7 @@ static sc_nrc_t sc_dev_write_did(void *ctx, uint16_t did, const uint8_t *data, s
         fb.sigma_rad_s[i] = 0;
       }
       fb.source = (uint8_t)SC_FIELD_SRC_EXTERNAL;
-      const sc_status_t st = sc_store_field_write_start(&d->store, &fb);
-      if (st == SC_ERR_BUSY) return SC_NRC_CONDITIONS_NOT_CORRECT;
-      if (st != SC_OK) {
-        d->stats.store_errors++;
-        return SC_NRC_GENERAL_PROGRAMMING_FAILURE;
-      }
-      d->op_field = fb;
-      d->op = SC_DEV_OP_FIELD;
-      d->op_started = 1;
-      return SC_NRC_RESPONSE_PENDING;
+      return sc_dev_field_write_start(d, &fb, SC_DEV_OP_FIELD);
     }
     case SC_DID_STREAM:
       if (len != 1u) return SC_NRC_INCORRECT_LENGTH;
@@ -307,16 +313,7 @@ static sc_nrc_t sc_dev_routine_start(sc_device_t *d, uint16_t rid, const uint8_t
 static sc_nrc_t sc_dev_commit_start(sc_device_t *d) {
   sc_field_bias_t fb;
   if (sc_field_to_bias(&d->field, &fb) != SC_OK) return SC_NRC_CONDITIONS_NOT_CORRECT;
-  const sc_status_t st = sc_store_field_write_start(&d->store, &fb);
-  if (st == SC_ERR_BUSY) return SC_NRC_CONDITIONS_NOT_CORRECT;
-  if (st != SC_OK) {
-    d->stats.store_errors++;
-    return SC_NRC_GENERAL_PROGRAMMING_FAILURE;
-  }
-  d->op_field = fb;
-  d->op = SC_DEV_OP_COMMIT;
-  d->op_started = 1;
-  return SC_NRC_RESPONSE_PENDING;
+  return sc_dev_field_write_start(d, &fb, SC_DEV_OP_COMMIT);
 }
 
 static sc_nrc_t sc_dev_routine(void *ctx, uint8_t sub, uint16_t rid, const uint8_t *opt,

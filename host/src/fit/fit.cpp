@@ -1220,28 +1220,21 @@ struct Engine {
       res.entries.push_back(e);
     };
     const char *pw[4] = {"", "/degC", "/degC^2", "/degC^3"};
-    for (int i = 0; i < 3; ++i)
-      for (int q = 0; q < 4; ++q)
-        add(std::string("acc.bias.") + kAxis[i] + ".c" + std::to_string(q),
-            std::string("m/s^2") + pw[q], &p.acc.bias[i][q]);
-    for (int i = 0; i < 3; ++i)
-      for (int j = 0; j < 3; ++j)
-        add("acc.m." + std::to_string(i) + "." + std::to_string(j), "1", &p.acc.m[i][j]);
-    for (int i = 0; i < 3; ++i)
-      for (int q = 0; q < 2; ++q)
-        add(std::string("acc.scale_tc.") + kAxis[i] + ".s" + std::to_string(q + 1),
-            std::string("1") + pw[q + 1], &p.acc.scale_tc[i][q]);
-    for (int i = 0; i < 3; ++i)
-      for (int q = 0; q < 4; ++q)
-        add(std::string("gyr.bias.") + kAxis[i] + ".c" + std::to_string(q),
-            std::string("rad/s") + pw[q], &p.gyr.bias[i][q]);
-    for (int i = 0; i < 3; ++i)
-      for (int j = 0; j < 3; ++j)
-        add("gyr.m." + std::to_string(i) + "." + std::to_string(j), "1", &p.gyr.m[i][j]);
-    for (int i = 0; i < 3; ++i)
-      for (int q = 0; q < 2; ++q)
-        add(std::string("gyr.scale_tc.") + kAxis[i] + ".s" + std::to_string(q + 1),
-            std::string("1") + pw[q + 1], &p.gyr.scale_tc[i][q]);
+    // One triad's entries: bias c0..c3, M, scale terms s1, s2.
+    auto add_triad = [&](const std::string &name, const std::string &unit, sc_triad_params_t &t) {
+      for (int i = 0; i < 3; ++i)
+        for (int q = 0; q < 4; ++q)
+          add(name + ".bias." + kAxis[i] + ".c" + std::to_string(q), unit + pw[q], &t.bias[i][q]);
+      for (int i = 0; i < 3; ++i)
+        for (int j = 0; j < 3; ++j)
+          add(name + ".m." + std::to_string(i) + "." + std::to_string(j), "1", &t.m[i][j]);
+      for (int i = 0; i < 3; ++i)
+        for (int q = 0; q < 2; ++q)
+          add(name + ".scale_tc." + kAxis[i] + ".s" + std::to_string(q + 1),
+              std::string("1") + pw[q + 1], &t.scale_tc[i][q]);
+    };
+    add_triad("acc", "m/s^2", p.acc);
+    add_triad("gyr", "rad/s", p.gyr);
     for (int i = 0; i < 3; ++i)
       for (int j = 0; j < 3; ++j)
         add("gyr.g_sens." + std::to_string(i) + "." + std::to_string(j), "(rad/s)/(m/s^2)",
