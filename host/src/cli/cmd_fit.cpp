@@ -32,6 +32,7 @@ struct Opts {
   double acc_lsb = 0, gyr_lsb = 0;
   double t_ref = std::numeric_limits<double>::quiet_NaN();
   bool quiet = false;
+  bool force = false;
 };
 
 // The simulator (and other tools) write the nominal count weights into a comment line:
@@ -179,6 +180,7 @@ void run(const Opts &o) {
 
   sc::fit::FitOptions fo;
   fo.serial = o.serial;
+  fo.force = o.force;
   if (o.g_mps2 != 0) {
     if (!(o.g_mps2 > 9.7 && o.g_mps2 < 9.9))
       throw sc::Error("--g " + std::to_string(o.g_mps2) + " is not a local gravity on Earth");
@@ -303,6 +305,12 @@ void run(const Opts &o) {
       "(%.0fx)\n",
       rms(db), rms(da), rms(da) > 0 ? rms(db) / rms(da) : 0.0);
 
+  const double dph = 180.0 / M_PI * 3600.0;
+  std::printf(
+      "gyro rate at rest after calibration: rms %.4g deg/h, max %.4g deg/h (Earth rate and rest "
+      "noise allow %.4g deg/h)\n",
+      r.rest_rate_rms_rad_s * dph, r.rest_rate_max_rad_s * dph, r.rest_rate_allowance_rad_s * dph);
+
   // ---- truth comparison
   json truth_json;
   if (has_truth) {
@@ -393,7 +401,10 @@ void run(const Opts &o) {
                       {"gravity_magnitude_max_after_mps2", maxabs(ga)},
                       {"gravity_direction_rms_before_deg", rms(db)},
                       {"gravity_direction_rms_after_deg", rms(da)},
-                      {"gravity_direction_max_after_deg", maxabs(da)}};
+                      {"gravity_direction_max_after_deg", maxabs(da)},
+                      {"rest_rate_rms_after_dph", r.rest_rate_rms_rad_s * dph},
+                      {"rest_rate_max_after_dph", r.rest_rate_max_rad_s * dph},
+                      {"rest_rate_allowance_dph", r.rest_rate_allowance_rad_s * dph}};
   json poses = json::array();
   for (const auto &p : r.poses)
     poses.push_back({p.t_start_s, p.t_end_s, p.temp_degc, p.g_err_after_mps2});
@@ -448,6 +459,10 @@ void run(const Opts &o) {
                    std::to_string(rms(gb)) + " / " + std::to_string(rms(ga))},
                   {"gravity direction rms before / after (deg)",
                    std::to_string(rms(db)) + " / " + std::to_string(rms(da))},
+                  {"gyro rate at rest after, rms / max / allowance (deg/h)",
+                   std::to_string(r.rest_rate_rms_rad_s * dph) + " / " +
+                       std::to_string(r.rest_rate_max_rad_s * dph) + " / " +
+                       std::to_string(r.rest_rate_allowance_rad_s * dph)},
                   {"static threshold (x rest variance)", std::to_string(r.threshold_factor)}};
     for (const auto &st : r.stages)
       ri.summary.push_back({"stage " + st.name, "chi2/dof " + std::to_string(st.chi2_dof) +
@@ -510,7 +525,7 @@ const sc::cli::Registrar reg{
                       "latitude, deg (Earth rate; normal gravity unless --g is given)");
       cmd->add_option("--alt", o.alt_m, "height, m (normal gravity with --lat)");
       cmd->add_option("--temp-order", o.temp_order,
-                      "temperature polynomial order of the biases: 0..3 or auto (BIC)")
+                      "temperature polynomial order of the biases: 0..3 or auto (held-out error, within what the poses support)")
           ->capture_default_str();
       cmd->add_option("--truth", o.truth, "truth parameters (JSON): print error / sigma")
           ->check(CLI::ExistingFile);
@@ -526,6 +541,10 @@ const sc::cli::Registrar reg{
       cmd->add_option("--acc-lsb", o.acc_lsb, "accelerometer count weight, m/s^2 (nominal)");
       cmd->add_option("--gyr-lsb", o.gyr_lsb, "gyro count weight, rad/s (nominal)");
       cmd->add_flag("-q,--quiet", o.quiet, "print only the summary lines");
+      cmd->add_flag("--force", o.force,
+                    "write the result even when a check fails (a stage far from its noise "
+                    "model, worse than uncalibrated on held-out poses, an unsupported forced "
+                    "order); each failure becomes a warning");
       cmd->callback([] { run(o); });
     }};
 

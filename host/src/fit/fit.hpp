@@ -48,6 +48,10 @@ struct FitOptions {
   double acc_lsb_mps2 = 0;
   double gyr_lsb_rad_s = 0;
   std::string serial;
+  // Write the result even when a check fails (a stage far from its noise model, a calibration
+  // that predicts held-out poses worse than none, a forced order the poses cannot support):
+  // each failure becomes a warning instead of an error.
+  bool force = false;
   // Called with a fraction 0..1 and a stage name during long fits (may be empty).
   std::function<void(double, const char *)> progress;
 };
@@ -57,8 +61,9 @@ struct Pose {
   std::size_t first = 0, last = 0;  // sample indices [first, last)
   double t_start_s = 0, t_end_s = 0;
   double temp_degc = 0;
-  double g_err_before_mps2 = 0;  // |w*r| - g with the nominal weights only
-  double g_err_after_mps2 = 0;   // |a| - g with the fitted model
+  double g_err_before_mps2 = 0;      // |w*r| - g with the nominal weights only
+  double g_err_after_mps2 = 0;       // |a| - g with the fitted model
+  double rest_rate_after_rad_s = 0;  // |mean compensated rate| (includes the Earth rate)
 };
 
 struct MotionResidual {
@@ -108,6 +113,11 @@ struct FitResult {
   double acc_noise_mps2[3] = {0, 0, 0};   // per-sample std at the initial rest
   double gyr_noise_rad_s[3] = {0, 0, 0};  // per-sample std at the initial rest
   std::size_t n_samples = 0;
+  // The gyro at rest after calibration, as `strapcal check` reports it: rms and max over the
+  // poses of |mean compensated rate|, and what it may be: the Earth rate plus 3 sigma of the
+  // noise of a pose's mean (white and pose floor).
+  double rest_rate_rms_rad_s = 0, rest_rate_max_rad_s = 0;
+  double rest_rate_allowance_rad_s = 0;
 };
 
 // Fits the full model. Throws sc::Error with one line naming what the session lacks.

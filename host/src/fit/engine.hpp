@@ -1,0 +1,294 @@
+// strapcal host — the fit engine's internal state, shared by its stage units (not an API: use
+// fit/fit.hpp). One Engine per fit: setup and static statistics (engine_setup.cpp), the
+// accelerometer stage (stage_acc.cpp), the gyro static stage (stage_gyr_static.cpp), the gyro
+// motion stage and the attitude chain (stage_gyr_motion.cpp), residuals, parameters and the
+// order of the stages (fit.cpp). Method and derivations: docs/fit.md.
+#pragma once
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include "fit/detect.hpp"
+#include "fit/fit.hpp"
+#include "fit/lsq.hpp"
+#include "fit/motion.hpp"
+#include "fit/priors.hpp"
+#include "fit/temp_support.hpp"
+#include "io/error.hpp"
+
+namespace sc::fit::detail {
+
+using Eigen::Matrix3d;
+using Eigen::MatrixXd;
+using Eigen::Vector3d;
+using Eigen::VectorXd;
+
+constexpr const char *kAxis[3] = {"x", "y", "z"};
+constexpr double kMinTempSpanDegc = 2.0;  // temperature terms need at least this span
+// A stage whose chi2/dof exceeds this is a failure, not a result: the model does not describe
+// the data (refit simpler, or refuse). Honest stages sit near 1 (the pose floors absorb the
+// bias instability); real sessions reach a few.
+constexpr double kChi2FailFactor = 30.0;
+// Variance of the session-common bias offset, in units of the pose-to-pose floor f^2. For a
+// flicker-type bias instability the offset of a session-long average from the long-term mean
+// has no finite "true" value (it grows with the logarithm of the time span); 2 f^2 is our
+// convention: the Allan variance is half the mean square difference of two averages, so an
+// offset between the session and the long-term mean is taken as a difference of two
+// averages, 2 sigma_A^2 ~ 2 f^2. Checked against the simulator's Gauss-Markov bank
+// (tests/unit/test_fit.cpp, recovery tests).
+constexpr double kCommonFloorFactor = 2.0;
+
+inline std::string fmt(const char *f, double a) {
+  char b[128];
+  std::snprintf(b, sizeof b, f, a);
+  return b;
+}
+inline std::string fmt2(const char *f, double a, double b2) {
+  char b[160];
+  std::snprintf(b, sizeof b, f, a, b2);
+  return b;
+}
+
+// A static chunk: sufficient statistics of <= kChunkS of one static interval.
+struct Chunk {
+  std::size_t first = 0, last = 0;
+  int interval = 0;
+  double n = 0;
+  Vector3d xa = Vector3d::Zero(), xg = Vector3d::Zero();  // mean nominal (weighted) readings
+  double P[4] = {1, 0, 0, 0};                             // mean dT^k
+  double temp = 0;
+  Vector3d a = Vector3d::Zero();  // compensated acceleration (after the accelerometer stage)
+};
+
+struct StaticInt {
+  std::size_t first = 0, last = 0;
+  int c_begin = 0, c_end = 0;  // chunk range
+  double n = 0;
+  double temp = 0;
+  Vector3d xa = Vector3d::Zero(), xg = Vector3d::Zero();
+  double P[4] = {1, 0, 0, 0};
+  Vector3d a = Vector3d::Zero();
+  Matrix3d R0 = Matrix3d::Identity();  // body-this-pose -> body of its segment's first pose
+  int seg = 0;
+};
+
+struct MotionData {
+  int from = 0, to = 0;
+  std::size_t first = 0, last = 0;  // samples [first, last] inclusive
+  bool saturated = false;
+  double duration = 0;
+  // per sample: u (3) = nominal gyro minus bias minus G a, dT, time step to the next sample
+  std::vector<double> buf;
+  double sigma = 1;  // of one tangent component of the direction residual (rad)
+};
+
+inline double temp_of(const Session &s, const Sample &x, double t_ref) {
+  return s.has_temp ? x.temp_degc : t_ref;
+}
+
+// Parameter packing of the accelerometer stage: c0 (3), M lower (6), c1..cKb (3 each),
+// s1..sKs (3 each).
+constexpr int kLower[6][2] = {{0, 0}, {1, 0}, {1, 1}, {2, 0}, {2, 1}, {2, 2}};
+
+struct Engine {
+  const Session &s;
+  const FitOptions &opt;
+  FitResult res;
+  Detection det;
+  double wa = 1, wg = 1;
+  double g = kStandardGravity_mps2;
+  double t_ref = 25, t_min = 25, t_max = 25;
+  bool temp_span = false;
+  double lat_s = 0, lat_c = 0;  // sin, cos of the latitude (if known)
+  std::vector<Chunk> chunks;
+  std::vector<StaticInt> ints;
+  std::vector<MotionData> motions;
+  double var_a = 0, var_g = 0;            // mean per-sample noise variance (physical units)
+  double acc_floor2 = 0, gyr_floor2 = 0;  // pose-level noise floors (variance components)
+  bool have_chain = false;                // StaticInt::R0 / seg valid (after the motion stage)
+  int n_seg = 0;
+  std::vector<int> seg_first;  // first interval of every chain segment
+  // results
+  Vector3d acc_c[4];
+  Matrix3d Ma = Matrix3d::Identity();
+  Vector3d acc_s[3];
+  Vector3d gyr_c[4];
+  Matrix3d G = Matrix3d::Zero();
+  Matrix3d Mg = Matrix3d::Identity();
+  Vector3d gyr_s[3];
+  bool g_fitted = false;
+  MatrixXd cov_acc, cov_gs, cov_gm;
+  std::vector<std::string> acc_names, gs_names, gm_names;
+
+  Engine(const Session &ss, const FitOptions &o) : s(ss), opt(o) {
+    for (int k = 0; k < 4; ++k) acc_c[k] = gyr_c[k] = Vector3d::Zero();
+    for (int k = 0; k < 3; ++k) acc_s[k] = gyr_s[k] = Vector3d::Zero();
+  }
+
+  void progress(double f, const char *stage) const {
+    if (opt.progress) opt.progress(f, stage);
+  }
+
+  // ---------------------------------------------------------------- setup
+  void setup();
+
+  void build_statics();
+
+  void apply_gyro_weight();
+
+  void finish_intervals();
+
+  // ---------------------------------------------------------------- pose diversity
+  void check_poses();
+
+  // ---------------------------------------------------------------- accelerometer stage
+  struct AccModel {
+    int kb = 0, ks = 0;
+    int np() const { return 9 + 3 * kb + 3 * ks; }
+  };
+
+  void acc_unpack(const AccModel &m, const VectorXd &x, Vector3d c[4], Matrix3d &M,
+                  Vector3d sc[3]) const;
+
+  // keep: per chunk, 0 = held out (its residual and Jacobian row are zero).
+  LsqProblem acc_problem(const AccModel &m, const std::vector<unsigned char> *keep = nullptr) const;
+  static std::vector<std::string> acc_names_for(const AccModel &m);
+  double acc_heldout(const AccModel *m, const VectorXd *x, const std::vector<int> &fold, int f,
+                     int *n) const;
+  std::vector<int> interval_folds(int K) const;
+  double acc_cv(const AccModel &m, const VectorXd &x_full, const std::vector<int> &fold, int K);
+  TempSupport tsup;
+  int temp_cap = 0;  // highest temperature order the poses support (temp_support.hpp)
+  struct Validation {
+    double acc_heldout_score = 0, acc_uncal_score = 0;
+    double motion_heldout_deg = 0, motion_uncal_deg = 0;
+    double rest_heldout = 0, rest_uncal = 0;
+  } validation;
+
+  // Pose-level noise floor of the accelerometer (variance-component estimate): the bias
+  // instability and random walk make every pose's mean differ from the model by more than the
+  // white noise says, the same for all chunks of the pose. From the raw residuals e_k of a fit,
+  // per interval the weighted mean e_i and its white variance v_i:
+  //   f^2 = max(0, (sum e_i^2 * n / (n - p) - sum v_i) / n)        (n intervals, p parameters)
+  double acc_floor_estimate(const AccModel &m, const VectorXd &x);
+
+  VectorXd acc_x0(const AccModel &m) const;
+
+  void fit_acc();
+
+  Vector3d acc_apply(const Vector3d &xa, const double P[4]) const;
+
+  // ---------------------------------------------------------------- gyro static stage
+  // Mean rate at every static chunk: xg = b(dT) + G a + C^-1 w_earth + noise, C = diag(S) M_g.
+  // w_earth = W sin(lat) n_up + (horizontal part, unknown heading). The horizontal part is the
+  // same for all chunks of one interval: it enters as correlated noise with covariance
+  // (W cos lat)^2 / 2 (I - n n^T) shared by the interval's chunks (GLS with the interval's full
+  // covariance, whitened by its Cholesky factor). Without a latitude the whole Earth rate is
+  // such noise, W^2/3 I.
+  struct GyrStaticModel {
+    int kb = 0;
+    bool with_g = true;
+    int np() const { return 3 * (kb + 1) + (with_g ? 9 : 0); }
+  };
+
+  struct LinearLs {
+    MatrixXd A;
+    VectorXd y;
+  };
+
+  // Earth-rate unknowns: per chain segment 2 (the horizontal part in the tangent plane of the
+  // segment's first pose); without a latitude one more for the whole session, the vertical
+  // rate v = W sin(lat), bounded by the Earth rate (a prior row, see append_lat_prior).
+  int earth_cols() const { return have_chain ? 2 * n_seg + (opt.has_lat ? 0 : 1) : 0; }
+  int lat_col(const GyrStaticModel &m) const { return m.np() + 2 * n_seg; }
+
+  // Without a latitude the vertical Earth rate v is confounded with the isotropic part of G
+  // (k I adds k g along the vertical at every pose, exactly as v does): only v + k g is seen.
+  // Physics bounds v to [-W, W]; as a prior uniform on that interval (variance W^2 / 3) it makes
+  // k observable to within W / g, instead of letting k absorb any vertical rate (docs/fit.md).
+  void append_lat_prior(const GyrStaticModel &m, LinearLs &L) const;
+
+  LinearLs gyr_static_system(const GyrStaticModel &m, bool raw = false) const;
+
+  // Slow bias noise across the whole session (thermal sessions): the gyro bias random walk and
+  // the slowest bias-instability components drift over an hour like a temperature trend. Model:
+  // per axis, the chunk residuals have covariance
+  //   Sigma = diag(var_g / N_c) + f^2 [same interval] + K^2 min(t_c, t_c')
+  // (white, pose floor, Wiener process from the session start), the same for the three axes.
+  // K^2 by maximum likelihood on a grid: one Cholesky of n_chunks^2
+  // per point. The Wiener model over-predicts the drift at the longest lags of a
+  // Gauss-Markov-like bias instability, so these sigmas err on the large side (docs/fit.md).
+  struct RwWhitener {
+    Eigen::LLT<MatrixXd> llt;
+    double logdet = 0;
+  };
+
+  RwWhitener rw_whitener(double K2, double floor_scale) const;
+
+  LinearLs rw_system(const GyrStaticModel &m, const RwWhitener &w) const;
+
+  double gyr_rw_K2 = 0;
+  std::string rw_note;
+  double g_sigma_unsupported = 0;  // > 0: G was fitted but not determined (held at 0)
+
+  LsqResult solve_linear(const LinearLs &L) const;
+
+  // Pose-level floor of the gyro (as acc_floor_estimate): per interval the N-weighted mean raw
+  // residual e_i (3-vector); E|e_i|^2 = 3 var_g / N_i + tr(H_i) + 3 f^2.
+  double gyr_floor_estimate(const GyrStaticModel &m, const VectorXd &x) const;
+
+  void fit_gyr_static(bool final_pass);
+
+  // ---------------------------------------------------------------- motions
+  void build_motions();
+
+  // Fills the per-sample buffers with u = w_g r_g - b(dT) - G a(t) (current stage-B values).
+  void fill_motion_buffers();
+
+  struct GyrMotionModel {
+    int ks = 0;
+    int np() const { return 9 + 3 * ks; }
+  };
+
+  // Integrates motion md with M, sc; returns the end rotation and optionally the 3 x np
+  // sensitivity of the end rotation vector (start frame) to the parameters.
+  Matrix3d integrate(const MotionData &md, const Matrix3d &M, const Vector3d sc[3], int ks,
+                     MatrixXd *Jm) const;
+
+  static Eigen::Matrix<double, 3, 2> tangent_basis(const Vector3d &n);
+
+  std::vector<int> used_motions() const;
+
+  LsqProblem gyr_motion_problem(const GyrMotionModel &m, const std::vector<int> &use) const;
+
+  void motion_sigmas();
+
+  // Gyro weight from the motions when the counts' weight is unknown: the scalar k that best
+  // matches the gravity directions with M = k I (log grid, then golden section).
+  double estimate_gyro_weight();
+
+  void fit_gyr_motion();
+  void validate_motions(const GyrMotionModel &m, const VectorXd &x_full, const std::vector<int> &use);
+
+  // Attitude of every pose relative to the first pose of its chain segment, from the motions
+  // integrated with the fitted gyro (rests add no rotation relative to the Earth). A saturated
+  // motion breaks the chain: a new segment (with its own Earth-rate unknowns) starts after it.
+  void build_chain();
+
+  // ---------------------------------------------------------------- residuals and output
+  // Mean compensated rate of a pose with the final model (chunk means; exact for the linear
+  // terms): w = S(dT) .* (M_g (x_g - b(dT) - G a)).
+  Vector3d rest_rate(const StaticInt &si) const;
+
+  void residuals();
+
+  void fill_params();
+
+  void run();
+};
+
+}  // namespace sc::fit::detail

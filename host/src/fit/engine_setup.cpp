@@ -1,0 +1,206 @@
+// strapcal host — fit engine: setup, weights, static statistics, pose diversity (see engine.hpp,
+// docs/fit.md).
+#include "fit/engine.hpp"
+#include "io/session_csv.hpp"
+
+namespace sc::fit::detail {
+
+void Engine::setup() {
+  if (s.samples.empty()) throw Error(s.source + ": the session has no samples");
+  if (opt.g_mps2 > 0) {
+    g = opt.g_mps2;
+  } else if (opt.has_lat) {
+    g = normal_gravity_mps2(opt.lat_deg, opt.alt_m);
+  } else {
+    g = kStandardGravity_mps2;
+    res.warnings.push_back(
+        "local gravity not given (--g or --lat/--alt): standard gravity 9.80665 m/s^2 assumed; "
+        "an error of dg in g becomes a common scale error dg/g of the accelerometer");
+  }
+  if (opt.has_lat) {
+    lat_s = std::sin(opt.lat_deg * M_PI / 180.0);
+    lat_c = std::cos(opt.lat_deg * M_PI / 180.0);
+  } else {
+    res.warnings.push_back(
+        "latitude not given (--lat): the vertical Earth rate is one unknown bounded by the "
+        "Earth rate (15.04 deg/h), which it cannot be told from the isotropic part of the "
+        "g-sensitivity: expect up to 15 deg/h of Earth rate in the rest rate after calibration");
+  }
+  res.g_mps2 = g;
+  progress(0.0, "detecting static intervals");
+  det = detect_static(s);
+  res.threshold_factor = det.threshold_factor;
+  res.window_s = det.window_s;
+  res.rate_hz = det.rate_hz;
+  res.n_samples = s.samples.size();
+
+  // Temperature range of the session.
+  if (s.has_temp) {
+    double mn = std::numeric_limits<double>::infinity(), mx = -mn;
+    for (const auto &x : s.samples) {
+      mn = std::min(mn, x.temp_degc);
+      mx = std::max(mx, x.temp_degc);
+    }
+    if (!std::isfinite(mn) || !std::isfinite(mx))
+      throw Error(s.source + ": temperature is not finite");
+    t_min = mn;
+    t_max = mx;
+  } else {
+    t_min = t_max = 25.0;
+  }
+  res.session_t_min_degc = t_min;
+  res.session_t_max_degc = t_max;
+  temp_span = s.has_temp && (t_max - t_min) >= kMinTempSpanDegc;
+  t_ref = std::round(0.5 * (t_min + t_max) * 10.0) / 10.0;
+  if (std::isfinite(opt.t_ref_degc)) {
+    if (s.has_temp && (opt.t_ref_degc < t_min - 0.5 || opt.t_ref_degc > t_max + 0.5))
+      throw Error(s.source + ": reference temperature " + fmt("%.2f degC", opt.t_ref_degc) +
+                  " is outside the session's range " + fmt2("%.2f..%.2f degC", t_min, t_max));
+    t_ref = opt.t_ref_degc;
+  }
+  if (t_max - t_min < 1.0) {
+    // Calibrated range at least 1 degC wide about the session's temperature; outside it the
+    // firmware clamps and flags (never a silent extrapolation).
+    const double mid = 0.5 * (t_min + t_max);
+    t_min = std::floor((mid - 0.5) * 100.0) / 100.0;
+    t_max = std::ceil((mid + 0.5) * 100.0) / 100.0;
+  } else {
+    t_min = std::floor(t_min * 100.0) / 100.0;
+    t_max = std::ceil(t_max * 100.0) / 100.0;
+  }
+  t_min = std::min(t_min, t_ref);  // a given T_ref up to 0.5 degC outside the data
+  t_max = std::max(t_max, t_ref);
+
+  // Weights.
+  const auto &rest = det.statics[0];
+  if (s.acc_unit == AccUnit::Lsb) {
+    if (opt.acc_lsb_mps2 > 0) {
+      wa = opt.acc_lsb_mps2;
+    } else {
+      Vector3d m = Vector3d::Zero();
+      for (std::size_t i = rest.first; i < rest.last; ++i)
+        m += Vector3d(s.samples[i].acc[0], s.samples[i].acc[1], s.samples[i].acc[2]);
+      m /= static_cast<double>(rest.last - rest.first);
+      wa = g / m.norm();
+      res.warnings.push_back(
+          "accelerometer count weight not given (--acc-lsb): taken from the initial rest as "
+          "g/|r| = " +
+          fmt("%.6g m/s^2 per count", wa) + "; M_a is relative to it");
+    }
+  } else {
+    wa = acc_unit_to_mps2(s.acc_unit);
+  }
+  if (s.gyr_unit == GyrUnit::Lsb) {
+    wg = opt.gyr_lsb_rad_s > 0 ? opt.gyr_lsb_rad_s : 0.0;  // 0: estimated after stage B
+  } else {
+    wg = gyr_unit_to_rad_s(s.gyr_unit);
+  }
+  for (int k = 0; k < 3; ++k) {
+    res.acc_noise_mps2[k] = std::sqrt(det.acc_var[k]) * wa;
+    var_a += det.acc_var[k] * wa * wa / 3.0;
+  }
+}
+
+void Engine::build_statics() {
+  progress(0.1, "static statistics");
+  const std::size_t chunk_len =
+      std::max<std::size_t>(1, static_cast<std::size_t>(std::lround(kChunkS * det.rate_hz)));
+  for (std::size_t k = 0; k < det.statics.size(); ++k) {
+    const auto &iv = det.statics[k];
+    StaticInt si;
+    si.first = iv.first;
+    si.last = iv.last;
+    si.c_begin = static_cast<int>(chunks.size());
+    const std::size_t len = iv.last - iv.first;
+    const std::size_t nch = (len + chunk_len - 1) / chunk_len;
+    for (std::size_t c = 0; c < nch; ++c) {
+      Chunk ch;
+      ch.first = iv.first + c * len / nch;
+      ch.last = iv.first + (c + 1) * len / nch;
+      ch.interval = static_cast<int>(k);
+      Vector3d sa = Vector3d::Zero(), sg = Vector3d::Zero();
+      double st = 0, p1 = 0, p2 = 0, p3 = 0;
+      for (std::size_t i = ch.first; i < ch.last; ++i) {
+        const Sample &x = s.samples[i];
+        sa += Vector3d(x.acc[0], x.acc[1], x.acc[2]);
+        sg += Vector3d(x.gyr[0], x.gyr[1], x.gyr[2]);
+        const double T = temp_of(s, x, t_ref);
+        const double dt = std::clamp(T, t_min, t_max) - t_ref;
+        st += T;
+        p1 += dt;
+        p2 += dt * dt;
+        p3 += dt * dt * dt;
+      }
+      ch.n = static_cast<double>(ch.last - ch.first);
+      ch.xa = sa * (wa / ch.n);
+      ch.xg = sg / ch.n;  // in input units until the gyro weight is known
+      ch.temp = st / ch.n;
+      ch.P[1] = p1 / ch.n;
+      ch.P[2] = p2 / ch.n;
+      ch.P[3] = p3 / ch.n;
+      chunks.push_back(ch);
+    }
+    si.c_end = static_cast<int>(chunks.size());
+    ints.push_back(si);
+  }
+}
+
+void Engine::apply_gyro_weight() {
+  for (auto &c : chunks) c.xg *= wg;
+  var_g = 0;
+  for (int k = 0; k < 3; ++k) {
+    res.gyr_noise_rad_s[k] = std::sqrt(det.gyr_var[k]) * wg;
+    var_g += det.gyr_var[k] * wg * wg / 3.0;
+  }
+}
+
+void Engine::finish_intervals() {
+  for (auto &si : ints) {
+    si.n = 0;
+    si.xa = si.xg = si.a = Vector3d::Zero();
+    double T = 0, P[4] = {0, 0, 0, 0};
+    for (int c = si.c_begin; c < si.c_end; ++c) {
+      const Chunk &ch = chunks[static_cast<std::size_t>(c)];
+      si.n += ch.n;
+      si.xa += ch.n * ch.xa;
+      si.xg += ch.n * ch.xg;
+      si.a += ch.n * ch.a;
+      T += ch.n * ch.temp;
+      for (int k = 1; k < 4; ++k) P[k] += ch.n * ch.P[k];
+    }
+    si.xa /= si.n;
+    si.xg /= si.n;
+    si.a /= si.n;
+    si.temp = T / si.n;
+    for (int k = 1; k < 4; ++k) si.P[k] = P[k] / si.n;
+  }
+}
+
+void Engine::check_poses() {
+  // Distinct orientations: gravity directions more than 10 degrees apart.
+  std::vector<Vector3d> dirs;
+  for (const auto &si : ints) {
+    const Vector3d d = si.xa.normalized();
+    bool dup = false;
+    for (const auto &e : dirs)
+      if (angle_deg(d, e) < 10.0) dup = true;
+    if (!dup) dirs.push_back(d);
+  }
+  if (dirs.size() < 9)
+    throw Error(s.source + ": too few poses: " + std::to_string(dirs.size()) +
+                " distinct static orientations found (" + std::to_string(ints.size()) +
+                " static intervals of >= 1 s); the 9 accelerometer terms need at least 9, "
+                "12 or more are recommended");
+  // Diversity: the gravity directions must span 3-D (not all in one plane / cone).
+  Matrix3d S = Matrix3d::Zero();
+  for (const auto &d : dirs) S += d * d.transpose();
+  Eigen::SelfAdjointEigenSolver<Matrix3d> es(S / static_cast<double>(dirs.size()));
+  if (es.eigenvalues()[0] < 0.02)
+    throw Error(s.source + ": poses not diverse: the gravity directions of the " +
+                std::to_string(dirs.size()) +
+                " poses lie close to one plane (smallest second moment " +
+                fmt("%.3f", es.eigenvalues()[0]) +
+                "); turn the sensor so that every axis points up and down");
+}
+
+}  // namespace sc::fit::detail

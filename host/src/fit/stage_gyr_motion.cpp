@@ -1,0 +1,355 @@
+// strapcal host — fit engine: the gyro motion stage (misalignment and scale) and the attitude chain
+// (see engine.hpp, docs/fit.md).
+#include "fit/engine.hpp"
+
+namespace sc::fit::detail {
+
+void Engine::build_motions() {
+  progress(0.5, "motions");
+  motions.clear();
+  const auto &v = s.samples;
+  for (std::size_t k = 0; k + 1 < ints.size(); ++k) {
+    MotionData md;
+    md.from = static_cast<int>(k);
+    md.to = static_cast<int>(k + 1);
+    md.first = ints[k].last - 1;
+    md.last = ints[k + 1].first;
+    md.duration = v[md.last].t_s - v[md.first].t_s;
+    for (std::size_t i = md.first; i <= md.last; ++i)
+      if (det.gyr_saturated[i]) md.saturated = true;
+    motions.push_back(std::move(md));
+  }
+}
+
+void Engine::fill_motion_buffers() {
+  const auto &v = s.samples;
+  for (auto &md : motions) {
+    md.buf.resize(5 * (md.last - md.first + 1));
+    for (std::size_t i = md.first; i <= md.last; ++i) {
+      const Sample &x = v[i];
+      const double T = temp_of(s, x, t_ref);
+      const double dT = std::clamp(T, t_min, t_max) - t_ref;
+      const double P[4] = {1, dT, dT * dT, dT * dT * dT};
+      const Vector3d a = acc_apply(Vector3d(x.acc[0], x.acc[1], x.acc[2]) * wa, P);
+      const Vector3d b = gyr_c[0] + gyr_c[1] * P[1] + gyr_c[2] * P[2] + gyr_c[3] * P[3];
+      const Vector3d u = Vector3d(x.gyr[0], x.gyr[1], x.gyr[2]) * wg - b - G * a;
+      double *o = &md.buf[5 * (i - md.first)];
+      o[0] = u[0];
+      o[1] = u[1];
+      o[2] = u[2];
+      o[3] = dT;
+      o[4] = i < md.last ? v[i + 1].t_s - x.t_s : 0.0;
+    }
+  }
+}
+
+Matrix3d Engine::integrate(const MotionData &md, const Matrix3d &M, const Vector3d sc[3], int ks,
+                           MatrixXd *Jm) const {
+  const std::size_t n = md.last - md.first + 1;
+  Quat q;
+  if (Jm) Jm->setZero(3, 9 + 3 * ks);
+  double w0[3], w1[3], wm[3];
+  auto rate = [&](std::size_t i, double *w, Vector3d *uo, Vector3d *So, Vector3d *vo) {
+    const double *o = &md.buf[5 * i];
+    const Vector3d u(o[0], o[1], o[2]);
+    const double dT = o[3];
+    Vector3d S = Vector3d::Ones();
+    if (ks >= 1) S += sc[1] * dT;
+    if (ks >= 2) S += sc[2] * dT * dT;
+    const Vector3d vv = M * u;
+    const Vector3d ww = S.cwiseProduct(vv);
+    w[0] = ww[0];
+    w[1] = ww[1];
+    w[2] = ww[2];
+    if (uo) *uo = u;
+    if (So) *So = S;
+    if (vo) *vo = vv;
+  };
+  Vector3d u, S, vv;
+  rate(0, w0, &u, &S, &vv);
+  for (std::size_t i = 0; i < n; ++i) {
+    const double h = md.buf[5 * i + 4];
+    if (Jm) {
+      const double hp = i > 0 ? md.buf[5 * (i - 1) + 4] : 0.0;
+      const double tau = 0.5 * (h + hp);
+      const Matrix3d R = quat_to_matrix(q);
+      const double dT = md.buf[5 * i + 3];
+      for (int k = 0; k < 3; ++k) {
+        const Vector3d rk = R.col(k) * tau;
+        for (int j = 0; j < 3; ++j) Jm->col(3 * k + j) += rk * (S[k] * u[j]);
+        double p = 1;
+        for (int qq = 1; qq <= ks; ++qq) {
+          p *= dT;
+          Jm->col(9 + 3 * (qq - 1) + k) += rk * (p * vv[k]);
+        }
+      }
+    }
+    if (i + 1 == n) break;
+    rate(i + 1, w1, &u, &S, &vv);
+    for (int k = 0; k < 3; ++k) wm[k] = 0.5 * (w0[k] + w1[k]);
+    rk4_step(q, w0, wm, w1, h);
+    for (int k = 0; k < 3; ++k) w0[k] = w1[k];
+  }
+  return quat_to_matrix(q);
+}
+
+Eigen::Matrix<double, 3, 2> Engine::tangent_basis(const Vector3d &n) {
+  Vector3d a = std::abs(n[0]) < 0.9 ? Vector3d::UnitX() : Vector3d::UnitY();
+  Vector3d e1 = (a - n * n.dot(a)).normalized();
+  Vector3d e2 = n.cross(e1);
+  Eigen::Matrix<double, 3, 2> B;
+  B.col(0) = e1;
+  B.col(1) = e2;
+  return B;
+}
+
+std::vector<int> Engine::used_motions() const {
+  std::vector<int> u;
+  for (std::size_t k = 0; k < motions.size(); ++k)
+    if (!motions[k].saturated) u.push_back(static_cast<int>(k));
+  return u;
+}
+
+LsqProblem Engine::gyr_motion_problem(const GyrMotionModel &m, const std::vector<int> &use) const {
+  LsqProblem p;
+  p.n_res = 2 * static_cast<int>(use.size());
+  p.n_par = m.np();
+  p.eval = [this, m, use](const VectorXd &x, VectorXd &r, MatrixXd *J) {
+    Matrix3d M;
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j) M(i, j) = x[3 * i + j];
+    Vector3d sc[3] = {Vector3d::Zero(), Vector3d::Zero(), Vector3d::Zero()};
+    for (int q = 1; q <= m.ks; ++q) sc[q] = x.segment<3>(9 + 3 * (q - 1));
+    r.resize(2 * static_cast<int>(use.size()));
+    if (J) J->setZero(r.size(), m.np());
+    MatrixXd Jm;
+    for (std::size_t k = 0; k < use.size(); ++k) {
+      const MotionData &md = motions[static_cast<std::size_t>(use[k])];
+      const Matrix3d R = integrate(md, M, sc, m.ks, J ? &Jm : nullptr);
+      const Vector3d g0 = ints[static_cast<std::size_t>(md.from)].a.normalized();
+      const Vector3d g1 = ints[static_cast<std::size_t>(md.to)].a.normalized();
+      const auto B = tangent_basis(g1);
+      const Vector3d pred = R.transpose() * g0;
+      const Eigen::Vector2d e = B.transpose() * (pred - g1) / md.sigma;
+      r.segment<2>(2 * static_cast<int>(k)) = e;
+      if (J) {
+        Matrix3d gx;
+        gx << 0, -g0[2], g0[1], g0[2], 0, -g0[0], -g0[1], g0[0], 0;
+        J->middleRows(2 * static_cast<int>(k), 2) =
+            (B.transpose() * R.transpose() * gx * Jm) / md.sigma;
+      }
+    }
+  };
+  return p;
+}
+
+void Engine::motion_sigmas() {
+  const double W = kEarthRate_rad_s;
+  const double sh2 = opt.has_lat ? 0.5 * W * W * lat_c * lat_c : W * W / 3.0;
+  double sb2 = 0;  // gyro bias uncertainty (mean over axes)
+  for (int i = 0; i < 3 && i < cov_gs.rows(); ++i) sb2 += cov_gs(i, i) / 3.0;
+  for (auto &md : motions) {
+    const double n0 = ints[static_cast<std::size_t>(md.from)].n;
+    const double n1 = ints[static_cast<std::size_t>(md.to)].n;
+    const double v = var_g * det.dt_s * md.duration + var_a / (g * g) * (1.0 / n0 + 1.0 / n1) +
+                     (sh2 + sb2) * md.duration * md.duration;
+    md.sigma = std::sqrt(v);
+  }
+}
+
+double Engine::estimate_gyro_weight() {
+  const std::vector<int> use = used_motions();
+  if (use.size() < 3)
+    throw Error(s.source +
+                ": too few usable motions to find the gyro count weight; give it "
+                "with --gyr-lsb");
+  std::vector<int> sub(use.begin(), use.begin() + std::min<std::size_t>(use.size(), 24));
+  for (auto &md : motions) md.sigma = 1.0;
+  const GyrMotionModel m{0};
+  const LsqProblem p = gyr_motion_problem(m, sub);
+  auto cost = [&](double lk) {
+    VectorXd x = VectorXd::Zero(9), r;
+    x[0] = x[4] = x[8] = std::exp(lk);
+    p.eval(x, r, nullptr);
+    return r.squaredNorm();
+  };
+  double best = 0, bc = std::numeric_limits<double>::infinity();
+  const double lo = std::log(1e-7), hi = std::log(1.0);
+  const int N = 200;
+  for (int i = 0; i <= N; ++i) {
+    const double lk = lo + (hi - lo) * i / N;
+    const double c = cost(lk);
+    if (c < bc) {
+      bc = c;
+      best = lk;
+    }
+  }
+  double a = best - (hi - lo) / N, b = best + (hi - lo) / N;
+  const double gr = 0.5 * (std::sqrt(5.0) - 1);
+  for (int it = 0; it < 60; ++it) {
+    const double c1 = b - gr * (b - a), c2 = a + gr * (b - a);
+    if (cost(c1) < cost(c2))
+      b = c2;
+    else
+      a = c1;
+  }
+  return std::exp(0.5 * (a + b));
+}
+
+void Engine::fit_gyr_motion() {
+  progress(0.6, "gyroscope misalignment and scale (motions)");
+  const std::vector<int> use = used_motions();
+  const std::size_t n_sat = motions.size() - use.size();
+  if (n_sat > 0)
+    res.warnings.push_back(std::to_string(n_sat) + " of " + std::to_string(motions.size()) +
+                           " motions excluded: the gyro saturated (rotation beyond the rate "
+                           "range)");
+  std::vector<GyrMotionModel> cands;
+  const int kmax = std::min(2, std::max(temp_cap, opt.temp_order));
+  for (int k = 0; k <= kmax; ++k)
+    if (opt.temp_order < 0 || k == std::min(opt.temp_order, 2)) cands.push_back({k});
+  if (cands.empty()) cands.push_back({0});
+  if (2 * use.size() <= 9) {
+    if (n_sat > 0)
+      throw Error(s.source + ": rotations beyond the gyro's rate range (saturation) in " +
+                  std::to_string(n_sat) + " of " + std::to_string(motions.size()) +
+                  " motions; too few usable motions remain for M_g (need 5)");
+    throw Error(s.source + ": too few motions between poses for the gyro (" +
+                std::to_string(use.size()) + "; need at least 5)");
+  }
+  double best_bic = std::numeric_limits<double>::infinity();
+  LsqResult best;
+  GyrMotionModel bm;
+  std::string note;
+  for (const auto &m : cands) {
+    if (2 * use.size() <= static_cast<std::size_t>(m.np())) continue;
+    VectorXd x0 = VectorXd::Zero(m.np());
+    x0[0] = x0[4] = x0[8] = 1.0;
+    LsqOptions lo;
+    // Each evaluation integrates every motion; Gauss-Newton with the preintegrated Jacobian
+    // converges in 2-4 evaluations where L-BFGS needs dozens (docs/fit.md).
+    lo.use_nlopt = false;
+    lo.max_gn_iter = 10;
+    LsqResult r = solve_lsq(gyr_motion_problem(m, use), x0, lo);
+    if (!r.full_rank) continue;
+    const double n = 2.0 * use.size();
+    const double bic = n * std::log(std::max(r.chi2, 1e-300) / n) + m.np() * std::log(n);
+    note += (note.empty() ? "" : ", ") + std::to_string(m.ks) + ": " + fmt("%.1f", bic);
+    if (bic < best_bic) {
+      best_bic = bic;
+      best = r;
+      bm = m;
+    }
+  }
+  if (!std::isfinite(best_bic))
+    throw Error(s.source +
+                ": the gyro misalignment M_g is not observable: the rotations "
+                "between poses do not turn about all three axes");
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) Mg(i, j) = best.x[3 * i + j];
+  for (int q = 0; q < 3; ++q) gyr_s[q] = Vector3d::Zero();
+  for (int q = 1; q <= bm.ks; ++q) gyr_s[q] = best.x.segment<3>(9 + 3 * (q - 1));
+  res.gyr_scale_order = bm.ks;
+  cov_gm = best.cov;
+  gm_names.clear();
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j)
+      gm_names.push_back("gyr.m." + std::to_string(i) + "." + std::to_string(j));
+  for (int q = 1; q <= bm.ks; ++q)
+    for (int i = 0; i < 3; ++i)
+      gm_names.push_back(std::string("gyr.scale_tc.") + kAxis[i] + ".s" + std::to_string(q));
+  StageStats st;
+  st.name = "gyroscope motions";
+  st.n_residuals = 2 * use.size();
+  st.n_params = static_cast<std::size_t>(bm.np());
+  st.chi2 = best.chi2;
+  st.chi2_dof = best.chi2_dof;
+  st.condition = best.condition;
+  st.rank = best.rank;
+  st.optimiser = best.optimiser;
+  if (cands.size() > 1) st.optimiser += "; scale temperature order by BIC {" + note + "}";
+  res.stages.push_back(st);
+  validate_motions(bm, best.x, use);
+  if (best.chi2_dof > kChi2FailFactor) {
+    const std::string what =
+        "gyroscope motion stage chi2/dof " + fmt("%.3g", best.chi2_dof) +
+        ": the integrated gyro does not carry the gravity direction from pose to pose as the "
+        "noise allows (timing gaps, rotations beyond the gyro's range, or a wrong "
+        "accelerometer model)";
+    if (!opt.force) throw Error(s.source + ": " + what + " (--force to write it anyway)");
+    res.warnings.push_back(what);
+  }
+}
+
+void Engine::build_chain() {
+  n_seg = 1;
+  seg_first.assign(1, 0);
+  ints[0].R0.setIdentity();
+  ints[0].seg = 0;
+  for (std::size_t k = 0; k < motions.size(); ++k) {
+    StaticInt &nx = ints[k + 1];
+    if (motions[k].saturated) {
+      nx.R0.setIdentity();
+      nx.seg = n_seg++;
+      seg_first.push_back(static_cast<int>(k + 1));
+    } else {
+      nx.R0 = ints[k].R0 * integrate(motions[k], Mg, gyr_s, 2, nullptr);
+      nx.seg = ints[k].seg;
+    }
+  }
+  have_chain = true;
+}
+
+// Never worse than uncalibrated: K-fold over the motions, M_g refitted (Gauss-Newton from the
+// full solution) without the held-out ones, their direction error against the one with the
+// nominal weights only (no bias removed, M = I).
+void Engine::validate_motions(const GyrMotionModel &m, const VectorXd &x_full,
+                              const std::vector<int> &use) {
+  constexpr int K = 3;
+  if (use.size() < static_cast<std::size_t>(3 * K)) return;
+  double s_after = 0, s_before = 0;
+  const Vector3d zero[3] = {Vector3d::Zero(), Vector3d::Zero(), Vector3d::Zero()};
+  for (int f = 0; f < K; ++f) {
+    std::vector<int> train, test;
+    for (std::size_t k = 0; k < use.size(); ++k)
+      (static_cast<int>(k % K) == f ? test : train).push_back(use[k]);
+    LsqOptions lo;
+    lo.use_nlopt = false;
+    lo.max_gn_iter = 2;
+    const LsqResult r = solve_lsq(gyr_motion_problem(m, train), x_full, lo);
+    Matrix3d M;
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j) M(i, j) = r.x[3 * i + j];
+    Vector3d sc[3] = {Vector3d::Zero(), Vector3d::Zero(), Vector3d::Zero()};
+    for (int q = 1; q <= m.ks; ++q) sc[q] = r.x.segment<3>(9 + 3 * (q - 1));
+    for (int k : test) {
+      const MotionData &md = motions[static_cast<std::size_t>(k)];
+      const StaticInt &a = ints[static_cast<std::size_t>(md.from)];
+      const StaticInt &b = ints[static_cast<std::size_t>(md.to)];
+      const Matrix3d R = integrate(md, M, sc, m.ks, nullptr);
+      const double ea = angle_deg(R.transpose() * a.a, b.a);
+      MotionData raw = md;
+      for (std::size_t i = md.first; i <= md.last; ++i)
+        for (int c = 0; c < 3; ++c) raw.buf[5 * (i - md.first) + static_cast<std::size_t>(c)] =
+            s.samples[i].gyr[c] * wg;
+      const Matrix3d R0 = integrate(raw, Matrix3d::Identity(), zero, 0, nullptr);
+      const double eb = angle_deg(R0.transpose() * a.xa, b.xa);
+      s_after += ea * ea;
+      s_before += eb * eb;
+    }
+  }
+  const double n = static_cast<double>(use.size());
+  validation.motion_heldout_deg = std::sqrt(s_after / n);
+  validation.motion_uncal_deg = std::sqrt(s_before / n);
+  if (validation.motion_heldout_deg > validation.motion_uncal_deg) {
+    const std::string what =
+        "the calibration predicts held-out motions worse than no calibration (gravity "
+        "direction after motions " +
+        fmt("%.3g deg rms", validation.motion_heldout_deg) + " against " +
+        fmt("%.3g deg", validation.motion_uncal_deg) + ")";
+    if (!opt.force) throw Error(s.source + ": " + what + "; nothing written (--force to write it)");
+    res.warnings.push_back(what);
+  }
+}
+
+}  // namespace sc::fit::detail
