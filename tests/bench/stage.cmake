@@ -11,3 +11,4 @@ endfunction()
 
 sc_bench_program(store) # power cuts at every step, random cut storms, endurance
 sc_bench_program(field) # zero-rate / reversal statistics and Earth-rate residuals
+sc_bench_program(fit_sweep) # fit across plans x options x seeds, checked on a second session

@@ -2,6 +2,7 @@
 // (nominal count weights only) and after (the full model). fit/evaluate.hpp.
 #include <cmath>
 #include <cstdio>
+#include <string>
 
 #include "cli/command.hpp"
 #include "fit/detect.hpp"
@@ -30,12 +31,20 @@ void run(const Opts &o) {
     s = sc::read_session_csv(o.session);
   }
   double g = sc::fit::kStandardGravity_mps2;
-  if (o.g_mps2 > 0)
+  std::string g_from = "standard gravity: pass --g or --lat/--alt to validate with the true one";
+  if (o.g_mps2 > 0) {
     g = o.g_mps2;
-  else if (o.lat_deg != 1000)
+    g_from = "--g";
+  } else if (o.lat_deg != 1000) {
     g = sc::fit::normal_gravity_mps2(o.lat_deg, o.alt_m);
-  else if (pf.extra.contains("provenance") && pf.extra["provenance"].contains("gravity_mps2"))
+    g_from = "normal gravity at --lat/--alt";
+  } else if (pf.extra.contains("provenance") && pf.extra["provenance"].contains("gravity_mps2")) {
     g = pf.extra["provenance"]["gravity_mps2"].get<double>();
+    g_from =
+        "the fit's own gravity (from the parameter file): a gravity error of the fit cancels "
+        "here; pass --g or --lat/--alt to validate with the true one";
+  }
+  std::printf("gravity %.6f m/s^2: %s\n", g, g_from.c_str());
   const sc::fit::Detection det = sc::fit::detect_static(s);
   const sc_params_t after = sc::fit::params_for_session(pf.params, s);
   sc_params_t before;
