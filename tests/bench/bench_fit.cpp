@@ -22,30 +22,6 @@
 
 namespace {
 
-double truth_value(const sc_params_t &t, const std::string &name) {
-  int a = 0, b = 0;
-  char c = 0;
-  if (std::sscanf(name.c_str(), "acc.m.%d.%d", &a, &b) == 2) return t.acc.m[a][b];
-  if (std::sscanf(name.c_str(), "gyr.m.%d.%d", &a, &b) == 2) return t.gyr.m[a][b];
-  if (std::sscanf(name.c_str(), "gyr.g_sens.%d.%d", &a, &b) == 2)
-    return t.g_sens_rad_s_per_mps2[a][b];
-  if (std::sscanf(name.c_str(), "acc.bias.%c.c%d", &c, &b) == 2) return t.acc.bias[c - 'x'][b];
-  if (std::sscanf(name.c_str(), "gyr.bias.%c.c%d", &c, &b) == 2) return t.gyr.bias[c - 'x'][b];
-  if (std::sscanf(name.c_str(), "acc.scale_tc.%c.s%d", &c, &b) == 2)
-    return t.acc.scale_tc[c - 'x'][b - 1];
-  if (std::sscanf(name.c_str(), "gyr.scale_tc.%c.s%d", &c, &b) == 2)
-    return t.gyr.scale_tc[c - 'x'][b - 1];
-  return NAN;
-}
-
-std::string group_of(const std::string &name) {
-  const auto p1 = name.find('.');
-  const auto p2 = name.find('.', p1 + 1);
-  std::string g = name.substr(0, p2);
-  if (g.find(".m") != std::string::npos || g.find("g_sens") != std::string::npos) return g;
-  return g + name.substr(name.rfind('.'));
-}
-
 sc::sim::Config config(std::uint64_t seed, double rate, bool white_only) {
   sc::sim::Config cfg;
   cfg.rate_hz = rate;
@@ -93,9 +69,9 @@ void zscores(const sc::sim::Plan &base, int seeds, std::uint64_t seed0, Acc &all
     const auto fr = sc::fit::fit_session(sim.session, options(sim));
     for (const auto &e : fr.entries) {
       if (!e.fitted) continue;
-      const double z = (e.value - truth_value(sim.truth, e.name)) / e.sigma;
+      const double z = (e.value - e.id.in(sim.truth)) / e.sigma;
       all.add(z);
-      groups[base.name + ":" + group_of(e.name)].add(z);
+      groups[base.name + ":" + e.id.group()].add(z);
     }
   }
 }
@@ -165,7 +141,7 @@ int main(int argc, char **argv) {
       const Eigen::VectorXd sc = crlb_sigma(sim, cfg);
       for (int p = 0; p < 9; ++p)
         for (const auto &e : fr.entries)
-          if (e.name == names[p]) cr.add((e.value - truth_value(sim.truth, e.name)) / sc[p]);
+          if (e.name == names[p]) cr.add((e.value - e.id.in(sim.truth)) / sc[p]);
     }
     std::printf("BENCH fit_crlb_ratio_acc %.3f\n", cr.rms());
   }

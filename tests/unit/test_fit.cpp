@@ -42,34 +42,6 @@ sc::fit::FitOptions options_for(const sc::sim::SimResult &r) {
   return o;
 }
 
-// The value of an entry's parameter in another parameter set, by name.
-double truth_value(const sc_params_t &t, const std::string &name) {
-  int a = 0, b = 0;
-  auto axis = [](char c) { return c - 'x'; };
-  if (std::sscanf(name.c_str(), "acc.m.%d.%d", &a, &b) == 2) return t.acc.m[a][b];
-  if (std::sscanf(name.c_str(), "gyr.m.%d.%d", &a, &b) == 2) return t.gyr.m[a][b];
-  if (std::sscanf(name.c_str(), "gyr.g_sens.%d.%d", &a, &b) == 2)
-    return t.g_sens_rad_s_per_mps2[a][b];
-  char c = 0;
-  if (std::sscanf(name.c_str(), "acc.bias.%c.c%d", &c, &b) == 2) return t.acc.bias[axis(c)][b];
-  if (std::sscanf(name.c_str(), "gyr.bias.%c.c%d", &c, &b) == 2) return t.gyr.bias[axis(c)][b];
-  if (std::sscanf(name.c_str(), "acc.scale_tc.%c.s%d", &c, &b) == 2)
-    return t.acc.scale_tc[axis(c)][b - 1];
-  if (std::sscanf(name.c_str(), "gyr.scale_tc.%c.s%d", &c, &b) == 2)
-    return t.gyr.scale_tc[axis(c)][b - 1];
-  ADD_FAILURE() << "unknown parameter " << name;
-  return 0;
-}
-
-[[maybe_unused]] std::string group_of(const std::string &name) {
-  // "acc.bias.x.c0" -> "acc.bias.c0"; "acc.m.1.0" -> "acc.m"
-  const auto p1 = name.find('.');
-  const auto p2 = name.find('.', p1 + 1);
-  std::string g = name.substr(0, p2);
-  if (g.find(".m") != std::string::npos || g.find("g_sens") != std::string::npos) return g;
-  return g + name.substr(name.rfind('.'));
-}
-
 TEST(Fit, DefaultSessionRecoversUnitAndReducesResiduals) {
   const auto sim = simulate(1, sc::sim::default_plan());
   const auto fr = sc::fit::fit_session(sim.session, options_for(sim));
@@ -93,7 +65,7 @@ TEST(Fit, DefaultSessionRecoversUnitAndReducesResiduals) {
   for (const auto &w : fr.warnings) std::printf("warning: %s\n", w.c_str());
   for (const auto &e : fr.entries) {
     if (!e.fitted) continue;
-    const double t = truth_value(sim.truth, e.name);
+    const double t = e.id.in(sim.truth);
     std::printf("%-22s %14.7g +- %10.3g  truth %14.7g  z %6.2f\n", e.name.c_str(), e.value, e.sigma,
                 t, (e.value - t) / e.sigma);
   }
@@ -112,7 +84,7 @@ void report(const sc::fit::FitResult &fr, const sc_params_t &truth, bool print_a
   for (const auto &w : fr.warnings) std::printf("warning: %s\n", w.c_str());
   for (const auto &e : fr.entries) {
     if (!e.fitted) continue;
-    const double t = truth_value(truth, e.name);
+    const double t = e.id.in(truth);
     if (print_all || std::abs((e.value - t) / e.sigma) > 3)
       std::printf("%-22s %14.7g +- %10.3g  truth %14.7g  z %6.2f\n", e.name.c_str(), e.value,
                   e.sigma, t, (e.value - t) / e.sigma);
@@ -143,7 +115,7 @@ TEST(Fit, ThermalSession) {
   for (const auto &e : fr.entries)
     if (e.fitted) {
       EXPECT_GT(e.sigma, 0) << e.name;
-      EXPECT_LT(std::abs((e.value - truth_value(sim.truth, e.name)) / e.sigma), 5.0) << e.name;
+      EXPECT_LT(std::abs((e.value - e.id.in(sim.truth)) / e.sigma), 5.0) << e.name;
     }
   EXPECT_DOUBLE_EQ(fr.params.t_min_degc, std::floor(fr.session_t_min_degc * 100) / 100);
   EXPECT_DOUBLE_EQ(fr.params.t_max_degc, std::ceil(fr.session_t_max_degc * 100) / 100);
@@ -169,8 +141,8 @@ std::map<std::string, GroupStats> recovery(const sc::sim::Plan &base, int seeds,
     const auto fr = sc::fit::fit_session(sim.session, options_for(sim));
     for (const auto &e : fr.entries) {
       if (!e.fitted) continue;
-      const double z = (e.value - truth_value(sim.truth, e.name)) / e.sigma;
-      auto &s = g[group_of(e.name)];
+      const double z = (e.value - e.id.in(sim.truth)) / e.sigma;
+      auto &s = g[e.id.group()];
       s.sum += z;
       s.sum2 += z * z;
       ++s.n;

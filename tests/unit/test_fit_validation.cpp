@@ -23,26 +23,6 @@ bool has_warning(const sc::fit::FitResult &r, const std::string &part) {
   return false;
 }
 
-double truth_of(const sc_params_t &t, const std::string &name) {
-  int a = 0, b = 0;
-  char c = 0;
-  if (std::sscanf(name.c_str(), "acc.m.%d.%d", &a, &b) == 2) return t.acc.m[a][b];
-  if (std::sscanf(name.c_str(), "gyr.m.%d.%d", &a, &b) == 2) return t.gyr.m[a][b];
-  if (std::sscanf(name.c_str(), "gyr.g_sens.%d.%d", &a, &b) == 2)
-    return t.g_sens_rad_s_per_mps2[a][b];
-  if (std::sscanf(name.c_str(), "acc.bias.%c.c%d", &c, &b) == 2) return t.acc.bias[c - 'x'][b];
-  if (std::sscanf(name.c_str(), "gyr.bias.%c.c%d", &c, &b) == 2) return t.gyr.bias[c - 'x'][b];
-  ADD_FAILURE() << "no truth for " << name;
-  return 0;
-}
-
-std::string group_of(const std::string &name) {
-  if (name.rfind("acc.m.", 0) == 0) return "acc.m";
-  if (name.rfind("gyr.m.", 0) == 0) return "gyr.m";
-  if (name.rfind("gyr.g_sens.", 0) == 0) return "gyr.g_sens";
-  return name.substr(0, name.find('.', 4)) + name.substr(name.rfind('.'));
-}
-
 void print(const FitCase &c, const CaseResult &r) {
   if (r.refused) {
     std::printf("%-44s refused: %s\n", c.label().c_str(), r.error.c_str());
@@ -101,8 +81,8 @@ TEST(FitNoLatitude, HonestAcrossSeedsWithoutAndWithWrongLatitude) {
       EXPECT_FALSE(r.worse()) << c.label();
       for (const auto &e : r.fit.entries) {
         if (!e.fitted) continue;
-        const double ze = (e.value - truth_of(r.truth, e.name)) / e.sigma;
-        auto &g = z[group_of(e.name)];
+        const double ze = (e.value - e.id.in(r.truth)) / e.sigma;
+        auto &g = z[e.id.group()];
         g.s2 += ze * ze;
         ++g.n;
       }

@@ -319,24 +319,7 @@ void run(const Opts &o) {
     std::printf("\nparameter               error/sigma   (error = fit - truth)\n");
     for (const auto &e : r.entries) {
       if (!e.fitted) continue;
-      double tv = 0;
-      const sc_params_t &t = truth.params;
-      int a = 0, b = 0;
-      char c = 0;
-      if (std::sscanf(e.name.c_str(), "acc.m.%d.%d", &a, &b) == 2)
-        tv = t.acc.m[a][b];
-      else if (std::sscanf(e.name.c_str(), "gyr.m.%d.%d", &a, &b) == 2)
-        tv = t.gyr.m[a][b];
-      else if (std::sscanf(e.name.c_str(), "gyr.g_sens.%d.%d", &a, &b) == 2)
-        tv = t.g_sens_rad_s_per_mps2[a][b];
-      else if (std::sscanf(e.name.c_str(), "acc.bias.%c.c%d", &c, &b) == 2)
-        tv = t.acc.bias[c - 'x'][b];
-      else if (std::sscanf(e.name.c_str(), "gyr.bias.%c.c%d", &c, &b) == 2)
-        tv = t.gyr.bias[c - 'x'][b];
-      else if (std::sscanf(e.name.c_str(), "acc.scale_tc.%c.s%d", &c, &b) == 2)
-        tv = t.acc.scale_tc[c - 'x'][b - 1];
-      else if (std::sscanf(e.name.c_str(), "gyr.scale_tc.%c.s%d", &c, &b) == 2)
-        tv = t.gyr.scale_tc[c - 'x'][b - 1];
+      const double tv = e.id.in(truth.params);
       const double z = (e.value - tv) / e.sigma;
       s2 += z * z;
       ++n;
@@ -525,7 +508,8 @@ const sc::cli::Registrar reg{
                       "latitude, deg (Earth rate; normal gravity unless --g is given)");
       cmd->add_option("--alt", o.alt_m, "height, m (normal gravity with --lat)");
       cmd->add_option("--temp-order", o.temp_order,
-                      "temperature polynomial order of the biases: 0..3 or auto (held-out error, within what the poses support)")
+                      "temperature polynomial order of the biases: 0..3 or auto (held-out error, "
+                      "within what the poses support)")
           ->capture_default_str();
       cmd->add_option("--truth", o.truth, "truth parameters (JSON): print error / sigma")
           ->check(CLI::ExistingFile);

@@ -272,7 +272,8 @@ struct Engine {
   double estimate_gyro_weight();
 
   void fit_gyr_motion();
-  void validate_motions(const GyrMotionModel &m, const VectorXd &x_full, const std::vector<int> &use);
+  void validate_motions(const GyrMotionModel &m, const VectorXd &x_full,
+                        const std::vector<int> &use);
 
   // Attitude of every pose relative to the first pose of its chain segment, from the motions
   // integrated with the fitted gyro (rests add no rotation relative to the Earth). A saturated

@@ -119,35 +119,30 @@ void Engine::fill_params() {
       p.g_sens_rad_s_per_mps2[i][j] = G(i, j);
     }
   }
-  // Entries: every parameter of the model, fitted or held.
-  auto add = [&](const std::string &name, const std::string &unit, double *slot) {
+  // Entries: every parameter of the model, fitted or held, in this order.
+  const char *pw[4] = {"", "/degC", "/degC^2", "/degC^3"};
+  auto add = [&](const ParamId &id, const std::string &unit) {
     ParamEntry e;
-    e.name = name;
+    e.id = id;
+    e.name = id.name();
     e.unit = unit;
-    e.slot = slot;
-    e.value = *slot;
+    e.slot = &id.in(p);
+    e.value = *e.slot;
     res.entries.push_back(e);
   };
-  const char *pw[4] = {"", "/degC", "/degC^2", "/degC^3"};
-  // One triad's entries: bias c0..c3, M, scale terms s1, s2.
-  auto add_triad = [&](const std::string &name, const std::string &unit, sc_triad_params_t &t) {
+  using T = ParamId::Triad;
+  using K = ParamId::Kind;
+  for (T t : {T::Acc, T::Gyr}) {
+    const std::string unit = t == T::Acc ? "m/s^2" : "rad/s";
     for (int i = 0; i < 3; ++i)
-      for (int q = 0; q < 4; ++q)
-        add(name + ".bias." + kAxis[i] + ".c" + std::to_string(q), unit + pw[q], &t.bias[i][q]);
+      for (int q = 0; q < 4; ++q) add({t, K::Bias, i, q}, unit + pw[q]);
     for (int i = 0; i < 3; ++i)
-      for (int j = 0; j < 3; ++j)
-        add(name + ".m." + std::to_string(i) + "." + std::to_string(j), "1", &t.m[i][j]);
+      for (int j = 0; j < 3; ++j) add({t, K::Matrix, i, j}, "1");
     for (int i = 0; i < 3; ++i)
-      for (int q = 0; q < 2; ++q)
-        add(name + ".scale_tc." + kAxis[i] + ".s" + std::to_string(q + 1),
-            std::string("1") + pw[q + 1], &t.scale_tc[i][q]);
-  };
-  add_triad("acc", "m/s^2", p.acc);
-  add_triad("gyr", "rad/s", p.gyr);
+      for (int q = 1; q <= 2; ++q) add({t, K::ScaleTc, i, q}, std::string("1") + pw[q]);
+  }
   for (int i = 0; i < 3; ++i)
-    for (int j = 0; j < 3; ++j)
-      add("gyr.g_sens." + std::to_string(i) + "." + std::to_string(j), "(rad/s)/(m/s^2)",
-          &p.g_sens_rad_s_per_mps2[i][j]);
+    for (int j = 0; j < 3; ++j) add({T::Gyr, K::GSens, i, j}, "(rad/s)/(m/s^2)");
   auto mark = [&](const std::vector<std::string> &names, const MatrixXd &cov) {
     for (std::size_t k = 0; k < names.size(); ++k)
       for (auto &e : res.entries)

@@ -17,6 +17,7 @@
 #include <string>
 #include <vector>
 
+#include "fit/param_id.hpp"
 #include "io/session.hpp"
 #include "sc/params.h"
 
@@ -76,7 +77,8 @@ struct MotionResidual {
 
 // One fitted (or held) scalar parameter.
 struct ParamEntry {
-  std::string name;  // e.g. "acc.bias.x.c0", "acc.m.1.0", "gyr.g_sens.2.1"
+  ParamId id;        // what the term is (find terms by this, not by name)
+  std::string name;  // id.name(): e.g. "acc.bias.x.c0", "acc.m.1.0", "gyr.g_sens.2.1"
   std::string unit;
   double value = 0;
   double sigma = 0;        // 1-sigma; meaningless when !fitted

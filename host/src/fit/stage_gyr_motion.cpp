@@ -330,8 +330,8 @@ void Engine::validate_motions(const GyrMotionModel &m, const VectorXd &x_full,
       const double ea = angle_deg(R.transpose() * a.a, b.a);
       MotionData raw = md;
       for (std::size_t i = md.first; i <= md.last; ++i)
-        for (int c = 0; c < 3; ++c) raw.buf[5 * (i - md.first) + static_cast<std::size_t>(c)] =
-            s.samples[i].gyr[c] * wg;
+        for (int c = 0; c < 3; ++c)
+          raw.buf[5 * (i - md.first) + static_cast<std::size_t>(c)] = s.samples[i].gyr[c] * wg;
       const Matrix3d R0 = integrate(raw, Matrix3d::Identity(), zero, 0, nullptr);
       const double eb = angle_deg(R0.transpose() * a.xa, b.xa);
       s_after += ea * ea;
