@@ -183,7 +183,7 @@ double Engine::acc_cv(const AccModel &m, const VectorXd &x_full, const std::vect
       keep[c] = fold[static_cast<std::size_t>(chunks[c].interval)] != f;
     LsqOptions lo;
     lo.use_nlopt = false;
-    lo.max_gn_iter = 4;
+    lo.max_gn_iter = 2;
     const LsqResult r = solve_lsq(acc_problem(m, &keep), x_full, lo);
     int nf = 0;
     score += acc_heldout(&m, &r.x, fold, f, &nf);

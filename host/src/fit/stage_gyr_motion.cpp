@@ -315,7 +315,8 @@ void Engine::validate_motions(const GyrMotionModel &m, const VectorXd &x_full,
       (static_cast<int>(k % K) == f ? test : train).push_back(use[k]);
     LsqOptions lo;
     lo.use_nlopt = false;
-    lo.max_gn_iter = 2;
+    lo.max_gn_iter = 1;  // one Gauss-Newton step from the full solution: the problem is
+                         // nearly linear and the held-out motions move it little
     const LsqResult r = solve_lsq(gyr_motion_problem(m, train), x_full, lo);
     Matrix3d M;
     for (int i = 0; i < 3; ++i)
