@@ -300,41 +300,43 @@ void Engine::build_chain() {
   have_chain = true;
 }
 
-// Never worse than uncalibrated: K-fold over the motions, M_g refitted (Gauss-Newton from the
-// full solution) without the held-out ones, their direction error against the one with the
-// nominal weights only (no bias removed, M = I).
+// Never worse than uncalibrated: K-fold over the motions, M_g refitted without the held-out
+// ones by one Gauss-Newton step from the full solution (the problem is nearly linear and the
+// held-out motions move it little: the step uses the full fit's Jacobian, no re-integration),
+// their predicted gravity-direction error against the one with the nominal weights only (no
+// bias removed, M = I).
 void Engine::validate_motions(const GyrMotionModel &m, const VectorXd &x_full,
                               const std::vector<int> &use) {
   constexpr int K = 3;
   if (use.size() < static_cast<std::size_t>(3 * K)) return;
+  VectorXd r;
+  MatrixXd J;
+  gyr_motion_problem(m, use).eval(x_full, r, &J);
   double s_after = 0, s_before = 0;
   const Vector3d zero[3] = {Vector3d::Zero(), Vector3d::Zero(), Vector3d::Zero()};
+  const Eigen::Index np = J.cols();
   for (int f = 0; f < K; ++f) {
-    std::vector<int> train, test;
+    std::vector<Eigen::Index> tr, te;
     for (std::size_t k = 0; k < use.size(); ++k)
-      (static_cast<int>(k % K) == f ? test : train).push_back(use[k]);
-    LsqOptions lo;
-    lo.use_nlopt = false;
-    lo.max_gn_iter = 1;  // one Gauss-Newton step from the full solution: the problem is
-                         // nearly linear and the held-out motions move it little
-    const LsqResult r = solve_lsq(gyr_motion_problem(m, train), x_full, lo);
-    Matrix3d M;
-    for (int i = 0; i < 3; ++i)
-      for (int j = 0; j < 3; ++j) M(i, j) = r.x[3 * i + j];
-    Vector3d sc[3] = {Vector3d::Zero(), Vector3d::Zero(), Vector3d::Zero()};
-    for (int q = 1; q <= m.ks; ++q) sc[q] = r.x.segment<3>(9 + 3 * (q - 1));
-    for (int k : test) {
-      const MotionData &md = motions[static_cast<std::size_t>(k)];
-      const StaticInt &a = ints[static_cast<std::size_t>(md.from)];
-      const StaticInt &b = ints[static_cast<std::size_t>(md.to)];
-      const Matrix3d R = integrate(md, M, sc, m.ks, nullptr);
-      const double ea = angle_deg(R.transpose() * a.a, b.a);
+      (static_cast<int>(k % K) == f ? te : tr).push_back(static_cast<Eigen::Index>(k));
+    MatrixXd Jt(2 * static_cast<Eigen::Index>(tr.size()), np);
+    VectorXd rt(Jt.rows());
+    for (std::size_t q = 0; q < tr.size(); ++q) {
+      Jt.middleRows(2 * static_cast<Eigen::Index>(q), 2) = J.middleRows(2 * tr[q], 2);
+      rt.segment<2>(2 * static_cast<Eigen::Index>(q)) = r.segment<2>(2 * tr[q]);
+    }
+    const VectorXd dx = -Jt.colPivHouseholderQr().solve(rt);
+    for (Eigen::Index k : te) {
+      const MotionData &md = motions[static_cast<std::size_t>(use[static_cast<std::size_t>(k)])];
+      const Eigen::Vector2d e = r.segment<2>(2 * k) + J.middleRows(2 * k, 2) * dx;
+      const double ea = e.norm() * md.sigma * 180.0 / M_PI;
       MotionData raw = md;
       for (std::size_t i = md.first; i <= md.last; ++i)
         for (int c = 0; c < 3; ++c)
           raw.buf[5 * (i - md.first) + static_cast<std::size_t>(c)] = s.samples[i].gyr[c] * wg;
       const Matrix3d R0 = integrate(raw, Matrix3d::Identity(), zero, 0, nullptr);
-      const double eb = angle_deg(R0.transpose() * a.xa, b.xa);
+      const double eb = angle_deg(R0.transpose() * ints[static_cast<std::size_t>(md.from)].xa,
+                                  ints[static_cast<std::size_t>(md.to)].xa);
       s_after += ea * ea;
       s_before += eb * eb;
     }
