@@ -3,6 +3,7 @@ add_library(sc_common STATIC
   src/status.c
   src/crc32c.c
   src/fixed.c
+  src/geo.c
   src/image.c
   src/params.c
   src/quantise.c)

@@ -7,13 +7,6 @@
 
 namespace sc::fit {
 
-double normal_gravity_mps2(double lat_deg, double alt_m) {
-  // WGS84: g = g_e (1 + k sin^2 phi) / sqrt(1 - e^2 sin^2 phi), free-air -3.086e-6 /m.
-  const double s2 = std::pow(std::sin(lat_deg * M_PI / 180.0), 2);
-  const double ge = 9.7803253359, k = 0.00193185265241, e2 = 0.00669437999013;
-  return ge * (1 + k * s2) / std::sqrt(1 - e2 * s2) - 3.086e-6 * alt_m;
-}
-
 namespace detail {
 
 Vector3d Engine::rest_rate(const StaticInt &si) const {

@@ -19,18 +19,19 @@
 
 #include "fit/param_id.hpp"
 #include "io/session.hpp"
+#include "sc/geo.h"
 #include "sc/params.h"
 
 namespace sc::fit {
 
-// Earth's rotation rate (WGS84), rad/s.
-constexpr double kEarthRate_rad_s = 7.292115e-5;
-// Standard gravity (the weight of one "g" in input columns), m/s^2.
-constexpr double kStandardGravity_mps2 = 9.80665;
+// The Earth's constants are defined once, in common/include/sc/geo.h.
+constexpr double kEarthRate_rad_s = SC_EARTH_RATE_RAD_S;
+constexpr double kStandardGravity_mps2 = SC_STANDARD_GRAVITY_MPS2;
 
-// Normal gravity at a latitude and height: WGS84 Somigliana formula with the free-air
-// correction -3.086e-6 (m/s^2)/m (valid for heights of a few km).
-double normal_gravity_mps2(double lat_deg, double alt_m);
+// WGS-84 normal gravity at a latitude and height (sc_geo_normal_gravity_mps2).
+inline double normal_gravity_mps2(double lat_deg, double alt_m) {
+  return sc_geo_normal_gravity_mps2(lat_deg, alt_m);
+}
 
 struct FitOptions {
   // Local gravity. g_mps2 > 0 wins; otherwise normal_gravity(lat, alt); with neither given the
