@@ -29,7 +29,14 @@ struct Opts {
   int acc_bits = 16, gyr_bits = 16;
   double acc_range_g = 16, gyr_range_dps = 2000;
   bool quiet = false;
+  // handheld / faces plans and logger traits (docs/formats.md, "Plans"). NaN: the plan's default.
+  bool offset_binary = false, no_initial_rest = false;
+  double jitter = std::numeric_limits<double>::quiet_NaN();
+  double drop_rate = std::numeric_limits<double>::quiet_NaN();
 };
+
+// Logger traits on by default for the handheld plan, off for the others.
+constexpr double kHandheldJitter = 0.3, kHandheldDropRate = 0.003;
 
 void scale_noise(sc::sim::TriadNoise &t, double k) {
   for (int i = 0; i < 3; ++i) {
@@ -62,13 +69,28 @@ void run(const Opts &o) {
     plan = sc::sim::thermal_plan(o.plateaus, o.ramp_degc_per_min, o.soak_s);
   else if (o.plan == "static")
     plan = sc::sim::static_plan(o.duration_s);
-  else
+  else if (o.plan == "handheld") {
+    sc::sim::HandheldOptions h;
+    h.seed = o.seed;
+    h.initial_rest = !o.no_initial_rest;
+    plan = sc::sim::handheld_plan(h);
+  } else if (o.plan == "faces") {
+    sc::sim::FacesOptions f;
+    f.seed = o.seed;
+    plan = sc::sim::faces_plan(f);
+  } else
     plan = sc::sim::load_plan_file(o.plan);
   if (std::isfinite(o.self_heat_degc)) {
     plan.self_heat_degc = o.self_heat_degc;
     if (!(o.self_heat_tau_s > 0)) throw sc::Error("--self-heat-tau must be > 0");
     plan.self_heat_tau_s = o.self_heat_tau_s;
   }
+
+  if (o.no_initial_rest && o.plan != "handheld")
+    throw sc::Error("--no-initial-rest is an option of the handheld plan");
+  const bool hand = o.plan == "handheld";
+  cfg.jitter_frac = std::isnan(o.jitter) ? (hand ? kHandheldJitter : 0.0) : o.jitter;
+  cfg.drop_rate = std::isnan(o.drop_rate) ? (hand ? kHandheldDropRate : 0.0) : o.drop_rate;
 
   sc_params_t truth;
   if (!o.truth.empty())
@@ -85,7 +107,8 @@ void run(const Opts &o) {
     };
   }
   const auto t0 = std::chrono::steady_clock::now();
-  const sc::sim::SimResult r = sc::sim::simulate(truth, plan, cfg);
+  sc::sim::SimResult r = sc::sim::simulate(truth, plan, cfg);
+  if (o.offset_binary) sc::sim::to_offset_binary(r.session, o.acc_bits, o.gyr_bits);
   if (cfg.progress)
     std::fprintf(stderr, "\rsimulated %zu samples, writing...\n", r.session.samples.size());
 
@@ -95,6 +118,12 @@ void run(const Opts &o) {
           << o.lat_deg << " deg, serial " << sc::serial_string(truth) << "\n"
           << "raw counts: acc weight " << truth.acc.lsb_weight << " m/s^2, gyr weight "
           << truth.gyr.lsb_weight << " rad/s per count (nominal)";
+  if (cfg.jitter_frac > 0 || cfg.drop_rate > 0)
+    comment << "\nsampling: jitter " << cfg.jitter_frac << " of the period, drop rate "
+            << cfg.drop_rate << " (" << r.dropped_samples << " samples dropped)";
+  if (o.offset_binary)
+    comment << "\nencoding: offset binary (unsigned counts = two's complement + 2^(bits-1)), acc "
+            << o.acc_bits << " bits, gyr " << o.gyr_bits << " bits";
   sc::write_session_csv(o.out, r.session, comment.str());
   if (!o.imutk_acc.empty() || !o.imutk_gyr.empty()) {
     if (o.imutk_acc.empty() || o.imutk_gyr.empty())
@@ -132,7 +161,7 @@ const sc::cli::Registrar reg{
       cmd->add_option("-o,--out", o.out, "session CSV to write (raw counts)")->required();
       cmd->add_option("--truth", o.truth, "truth parameter set (JSON, the fit's schema)")
           ->check(CLI::ExistingFile);
-      cmd->add_option("--plan", o.plan, "default | thermal | static | PLAN.json")
+      cmd->add_option("--plan", o.plan, "default | thermal | static | handheld | faces | PLAN.json")
           ->capture_default_str();
       cmd->add_option("--seed", o.seed, "seed of the unit draw and of the noise")
           ->capture_default_str();
@@ -169,6 +198,14 @@ const sc::cli::Registrar reg{
           ->capture_default_str();
       cmd->add_option("--imutk-acc", o.imutk_acc, "also write the imu_tk accelerometer file");
       cmd->add_option("--imutk-gyr", o.imutk_gyr, "also write the imu_tk gyro file");
+      cmd->add_flag("--offset-binary", o.offset_binary,
+                    "write the counts as offset binary (unsigned, + 2^(bits-1))");
+      cmd->add_flag("--no-initial-rest", o.no_initial_rest,
+                    "handheld plan: start with a turn, no initial rest");
+      cmd->add_option("--jitter", o.jitter,
+                      "sample-time jitter, fraction of the period 0..0.5 (handheld: 0.3, else 0)");
+      cmd->add_option("--drop-rate", o.drop_rate,
+                      "probability that a sample is missing, 0..0.5 (handheld: 0.003, else 0)");
       cmd->add_flag("-q,--quiet", o.quiet, "no summary line, no progress");
       cmd->callback([] { run(o); });
     }};

@@ -60,8 +60,10 @@ std::uint64_t splitmix64(std::uint64_t x) {
   x = (x ^ (x >> 27)) * 0x94D049BB133111EBull;
   return x ^ (x >> 31);
 }
-constexpr std::uint64_t kUnitStream = 0x756E6974ull;   // "unit"
-constexpr std::uint64_t kNoiseStream = 0x6E6F6973ull;  // "nois"
+constexpr std::uint64_t kUnitStream = 0x756E6974ull;    // "unit"
+constexpr std::uint64_t kNoiseStream = 0x6E6F6973ull;   // "nois"
+constexpr std::uint64_t kTimeStream = 0x74696D65ull;    // "time": jitter and dropped samples
+constexpr std::uint64_t kTremorStream = 0x7472656Dull;  // "trem": tremor waveform
 
 void quat_mul(const double a[4], const double b[4], double out[4]) {
   const double w = a[0] * b[0] - a[1] * b[1] - a[2] * b[2] - a[3] * b[3];
@@ -321,7 +323,10 @@ Plan named_plan(const std::string &name) {
   if (name == "default") return default_plan();
   if (name == "thermal") return thermal_plan();
   if (name == "static") return static_plan();
-  throw Error("unknown plan \"" + name + "\" (default, thermal, static, or a JSON file)");
+  if (name == "handheld") return handheld_plan();
+  if (name == "faces") return faces_plan();
+  throw Error("unknown plan \"" + name +
+              "\" (default, thermal, static, handheld, faces, or a JSON file)");
 }
 
 namespace {
@@ -375,7 +380,7 @@ Plan plan_from_json(const json &j, const std::string &where) {
     const std::string w = where + ".segments[" + std::to_string(i) + "]";
     const json &s = segs[i];
     if (!s.is_object()) throw Error(w + ": expected an object");
-    only(s, {"rest_s", "rotate", "face_up", "duration_s", "temp_end_degc"}, w);
+    only(s, {"rest_s", "rotate", "face_up", "duration_s", "temp_end_degc", "tremor_rms_mrad"}, w);
     const int kinds =
         int(s.contains("rest_s")) + int(s.contains("rotate")) + int(s.contains("face_up"));
     if (kinds != 1) throw Error(w + ": needs exactly one of \"rest_s\", \"rotate\", \"face_up\"");
@@ -408,6 +413,12 @@ Plan plan_from_json(const json &j, const std::string &where) {
     if (!(seg.duration_s > 0)) throw Error(w + ": duration must be > 0");
     if (s.contains("temp_end_degc"))
       seg.temp_end_degc = jnum(s["temp_end_degc"], w + ".temp_end_degc");
+    if (s.contains("tremor_rms_mrad")) {
+      if (seg.kind != Segment::Kind::Rest) throw Error(w + ": only a rest can have a tremor");
+      seg.tremor_rms_rad = 1e-3 * jnum(s["tremor_rms_mrad"], w + ".tremor_rms_mrad");
+      if (!(seg.tremor_rms_rad >= 0) || seg.tremor_rms_rad > 0.1)
+        throw Error(w + ".tremor_rms_mrad: must be 0..100");
+    }
     p.segments.push_back(seg);
   }
   return p;
@@ -436,6 +447,7 @@ json plan_to_json(const Plan &p) {
         break;
     }
     if (std::isfinite(s.temp_end_degc)) o["temp_end_degc"] = s.temp_end_degc;
+    if (s.tremor_rms_rad > 0) o["tremor_rms_mrad"] = 1e3 * s.tremor_rms_rad;
     segs.push_back(o);
   }
   j["segments"] = segs;
@@ -464,7 +476,70 @@ struct Leg {
   double n[3];            // unit axis (body)
   double angle;           // rad
   double f_b[3], w_b[3];  // at rest: specific force and Earth rate in the body frame
+  double tremor;          // rest: tremor rms per axis, rad
 };
+
+// Hand tremor waveform: per axis a sum of kComp sinusoids of unit total rms (Segment docs).
+struct Tremor {
+  static constexpr int kComp = 4;
+  double amp[3][kComp], omega[3][kComp], phase[3][kComp];
+  explicit Tremor(std::uint64_t seed) {
+    Normal r(seed);
+    for (int i = 0; i < 3; ++i) {
+      double p2 = 0;
+      for (int m = 0; m < kComp; ++m) {
+        amp[i][m] = 0.5 + 0.5 * r.uniform();
+        omega[i][m] = 2 * kPi * (kTremorMinHz + (kTremorMaxHz - kTremorMinHz) * r.uniform());
+        phase[i][m] = 2 * kPi * r.uniform();
+        p2 += 0.5 * amp[i][m] * amp[i][m];
+      }
+      for (int m = 0; m < kComp; ++m) amp[i][m] /= std::sqrt(p2);
+    }
+  }
+  // Rotation vector theta and its time derivative at time t inside the rest [t0, t1).
+  void at(double t, double t0, double t1, double rms, double th[3], double dth[3]) const {
+    const double D = t1 - t0;
+    const double fade = std::min(kTremorFadeS, 0.25 * D);
+    double e = 1, de = 0;
+    const double x = t - t0, y = t1 - t;
+    if (x < fade) {
+      e = 0.5 * (1 - std::cos(kPi * x / fade));
+      de = 0.5 * kPi / fade * std::sin(kPi * x / fade);
+    } else if (y < fade) {
+      e = 0.5 * (1 - std::cos(kPi * y / fade));
+      de = -0.5 * kPi / fade * std::sin(kPi * y / fade);
+    }
+    for (int i = 0; i < 3; ++i) {
+      double v = 0, dv = 0;
+      for (int m = 0; m < kComp; ++m) {
+        const double a = omega[i][m] * t + phase[i][m];
+        v += amp[i][m] * std::sin(a);
+        dv += amp[i][m] * omega[i][m] * std::cos(a);
+      }
+      th[i] = rms * e * v;
+      dth[i] = rms * (de * v + e * dv);
+    }
+  }
+};
+
+// Body rate of q0 (x) Exp(theta(t)): Jr(theta) theta' (right Jacobian of SO(3)).
+void right_jacobian_times(const double th[3], const double v[3], double out[3]) {
+  const double a2 = th[0] * th[0] + th[1] * th[1] + th[2] * th[2];
+  const double a = std::sqrt(a2);
+  double c1, c2;  // (1 - cos a) / a^2, (a - sin a) / a^3
+  if (a < 1e-2) {
+    c1 = 0.5 - a2 / 24.0;
+    c2 = 1.0 / 6.0 - a2 / 120.0;
+  } else {
+    c1 = (1 - std::cos(a)) / a2;
+    c2 = (a - std::sin(a)) / (a2 * a);
+  }
+  const double tv[3] = {th[1] * v[2] - th[2] * v[1], th[2] * v[0] - th[0] * v[2],
+                        th[0] * v[1] - th[1] * v[0]};
+  const double ttv[3] = {th[1] * tv[2] - th[2] * tv[1], th[2] * tv[0] - th[0] * tv[2],
+                         th[0] * tv[1] - th[1] * tv[0]};
+  for (int i = 0; i < 3; ++i) out[i] = v[i] - c1 * tv[i] + c2 * ttv[i];
+}
 
 // Piecewise-linear temperature with self-heating.
 class TempProfile {
@@ -584,6 +659,9 @@ SimResult simulate(const sc_params_t &truth, const Plan &plan, const Config &cfg
       l.n[0] = 1;
       l.n[1] = l.n[2] = 0;
       l.angle = 0;
+      l.tremor = s.kind == Segment::Kind::Rest ? s.tremor_rms_rad : 0.0;
+      if (!(l.tremor >= 0) || !std::isfinite(l.tremor))
+        throw Error("simulate: segment " + std::to_string(i) + ": tremor must be >= 0");
       if (s.kind == Segment::Kind::Rotate) {
         if (!normalise3(s.axis, l.n))
           throw Error("simulate: segment " + std::to_string(i) + ": zero axis");
@@ -638,16 +716,49 @@ SimResult simulate(const sc_params_t &truth, const Plan &plan, const Config &cfg
     while (k / rate < t) k += 1;
     return static_cast<std::size_t>(k);
   };
-  const std::size_t n_samples = first_at_or_after(total_s);
-  if (n_samples == 0) throw Error("simulate: the plan is shorter than one sample period");
+  const std::size_t n_nominal = first_at_or_after(total_s);
+  if (n_nominal == 0) throw Error("simulate: the plan is shorter than one sample period");
+  if (!(cfg.jitter_frac >= 0 && cfg.jitter_frac <= 0.5))
+    throw Error("simulate: jitter must be 0..0.5 of the sample period");
+  if (!(cfg.drop_rate >= 0 && cfg.drop_rate <= 0.5))
+    throw Error("simulate: drop rate must be 0..0.5");
+  // Sample times (jitter) and dropped samples, from their own stream.
+  std::vector<double> times;
+  std::vector<unsigned char> dropped(n_nominal, 0);
+  times.reserve(n_nominal);
+  {
+    Normal trng(splitmix64(cfg.seed ^ splitmix64(kTimeStream)));
+    int run = 0;
+    for (std::size_t k = 0; k < n_nominal; ++k) {
+      double t = double(k) / rate;
+      if (cfg.jitter_frac > 0) {
+        t = (double(k) + cfg.jitter_frac * (2 * trng.uniform() - 1)) / rate;
+        t = std::min(std::max(t, 0.0), std::nextafter(total_s, 0.0));
+      }
+      if (cfg.drop_rate > 0 && k > 0 && run < kMaxDropRun && trng.uniform() < cfg.drop_rate) {
+        dropped[k] = 1;
+        ++run;
+        ++res.dropped_samples;
+        continue;
+      }
+      run = 0;
+      times.push_back(t);
+    }
+  }
+  const std::size_t n_samples = times.size();
+  auto index_at_or_after = [&](double t) -> std::size_t {
+    return static_cast<std::size_t>(std::lower_bound(times.begin(), times.end(), t) -
+                                    times.begin());
+  };
+  const Tremor tremor(splitmix64(cfg.seed ^ splitmix64(kTremorStream)));
 
   TempProfile temp(plan);
   const TempProfile &temp_c = temp;
   for (const Leg &l : legs) {
     IntervalTruth it;
     it.kind = l.kind;
-    it.begin = first_at_or_after(l.t0);
-    it.end = std::min(first_at_or_after(l.t1), n_samples);
+    it.begin = index_at_or_after(l.t0);
+    it.end = index_at_or_after(l.t1);
     it.t_begin_s = l.t0;
     it.t_end_s = l.t1;
     std::memcpy(it.q_begin, l.q0, sizeof it.q_begin);
@@ -713,16 +824,43 @@ SimResult simulate(const sc_params_t &truth, const Plan &plan, const Config &cfg
   ses.samples.resize(n_samples);
   if (cfg.record_truth) res.truth_samples.resize(n_samples);
 
-  const std::size_t progress_every = std::max<std::size_t>(1, n_samples / 100);
+  const std::size_t progress_every = std::max<std::size_t>(1, n_nominal / 100);
   std::size_t li = 0;
+  std::size_t out = 0;  // index of the next kept sample
   double f_b[3], w_b[3];
   double slow_val[6] = {0, 0, 0, 0, 0, 0};
   for (int a = 0; a < 6; ++a) slow_val[a] = slow[a].sum();
-  for (std::size_t k = 0; k < n_samples; ++k) {
-    const double t = double(k) / rate;
+  for (std::size_t k = 0; k < n_nominal; ++k) {
+    // Slow noise on its sub-grid of the nominal sample clock (dropped samples included).
+    if (any_slow && k % slow_every == 0 && k > 0) {
+      ++tick;
+      for (int a = 0; a < 6; ++a) {
+        if (gm_sig[a] > 0)
+          for (std::size_t c = 0; c < taus.size(); ++c)
+            if (tick % gm_every[c] == 0)
+              slow[a].gm[c] = gm_phi[c] * slow[a].gm[c] + gm_sig[a] * gm_q[c] * rng();
+        if (rw_sig[a] > 0) slow[a].rw += rw_sig[a] * rng();
+        slow_val[a] = slow[a].sum();
+      }
+    }
+    if (dropped[k]) continue;
+    const double t = times[out];
     while (li + 1 < legs.size() && t >= legs[li].t1) ++li;
     const Leg &l = legs[li];
-    if (l.kind == Segment::Kind::Rest || l.angle == 0) {
+    if (l.kind == Segment::Kind::Rest && l.tremor > 0) {
+      double th[3], dth[3], dq[4], q[4], jr[3];
+      tremor.at(t, l.t0, l.t1, l.tremor, th, dth);
+      const double a = std::sqrt(th[0] * th[0] + th[1] * th[1] + th[2] * th[2]);
+      double n[3] = {1, 0, 0};
+      if (a > 0)
+        for (int i = 0; i < 3; ++i) n[i] = th[i] / a;
+      quat_axis_angle(n, a, dq);
+      quat_mul(l.q0, dq, q);
+      quat_rotate_inv(q, f_world, f_b);
+      quat_rotate_inv(q, wie_world, w_b);
+      right_jacobian_times(th, dth, jr);
+      for (int i = 0; i < 3; ++i) w_b[i] += jr[i];
+    } else if (l.kind == Segment::Kind::Rest || l.angle == 0) {
       std::memcpy(f_b, l.f_b, sizeof f_b);
       std::memcpy(w_b, l.w_b, sizeof w_b);
     } else {
@@ -741,19 +879,6 @@ SimResult simulate(const sc_params_t &truth, const Plan &plan, const Config &cfg
     }
     const double T_true = temp.at(t);
 
-    // Slow noise on its sub-grid.
-    if (any_slow && k % slow_every == 0 && k > 0) {
-      ++tick;
-      for (int a = 0; a < 6; ++a) {
-        if (gm_sig[a] > 0)
-          for (std::size_t c = 0; c < taus.size(); ++c)
-            if (tick % gm_every[c] == 0)
-              slow[a].gm[c] = gm_phi[c] * slow[a].gm[c] + gm_sig[a] * gm_q[c] * rng();
-        if (rw_sig[a] > 0) slow[a].rw += rw_sig[a] * rng();
-        slow_val[a] = slow[a].sum();
-      }
-    }
-
     // Invert the model (sc/params.h) with the true temperature.
     double Tc = T_true;
     if (!(Tc >= truth.t_min_degc))
@@ -761,7 +886,7 @@ SimResult simulate(const sc_params_t &truth, const Plan &plan, const Config &cfg
     else if (Tc > truth.t_max_degc)
       Tc = truth.t_max_degc;
     const double dT = Tc - truth.t_ref_degc;
-    Sample &smp = ses.samples[k];
+    Sample &smp = ses.samples[out];
     smp.t_s = t;
     bool sat = false;
     {
@@ -818,15 +943,31 @@ SimResult simulate(const sc_params_t &truth, const Plan &plan, const Config &cfg
     if (temp_lsb > 0) Trec = std::nearbyint(Trec / temp_lsb) * temp_lsb;
     smp.temp_degc = Trec;
     if (cfg.record_truth) {
-      TruthSample &ts = res.truth_samples[k];
+      TruthSample &ts = res.truth_samples[out];
       std::memcpy(ts.f_body_mps2, f_b, sizeof f_b);
       std::memcpy(ts.w_body_rad_s, w_b, sizeof w_b);
       ts.temp_degc = T_true;
     }
-    if (cfg.progress && k % progress_every == 0) cfg.progress(double(k) / double(n_samples));
+    if (cfg.progress && k % progress_every == 0) cfg.progress(double(k) / double(n_nominal));
+    ++out;
   }
   if (cfg.progress) cfg.progress(1.0);
   return res;
+}
+
+void to_offset_binary(Session &s, int acc_bits, int gyr_bits) {
+  if (s.acc_unit != AccUnit::Lsb || s.gyr_unit != GyrUnit::Lsb)
+    throw Error("offset binary: the session is not in counts");
+  if (acc_bits < 2 || acc_bits > 32 || gyr_bits < 2 || gyr_bits > 32)
+    throw Error("offset binary: bit widths must be 2..32");
+  const double ha = std::ldexp(1.0, acc_bits - 1), hg = std::ldexp(1.0, gyr_bits - 1);
+  for (Sample &x : s.samples)
+    for (int i = 0; i < 3; ++i) {
+      if (!(x.acc[i] >= -ha && x.acc[i] < ha) || !(x.gyr[i] >= -hg && x.gyr[i] < hg))
+        throw Error("offset binary: a count is outside the bit width");
+      x.acc[i] += ha;
+      x.gyr[i] += hg;
+    }
 }
 
 nlohmann::json simulation_info(const SimResult &r, const Config &cfg) {
@@ -852,6 +993,9 @@ nlohmann::json simulation_info(const SimResult &r, const Config &cfg) {
             {"earth_rate_rad_s", r.earth_rate_rad_s},
             {"samples", r.session.samples.size()},
             {"saturated_samples", r.saturated_samples},
+            {"jitter_frac", cfg.jitter_frac},
+            {"drop_rate", cfg.drop_rate},
+            {"dropped_samples", r.dropped_samples},
             {"sensor",
              {{"acc_bits", cfg.sensor.acc_bits},
               {"acc_range_g", cfg.sensor.acc_range_g},

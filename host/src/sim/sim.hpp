@@ -110,7 +110,17 @@ struct Segment {
   // Temperature at the END of this segment (NaN: none). The profile is piecewise linear between
   // such breakpoints, starting at Plan::initial_temp_degc at t = 0, constant after the last.
   double temp_end_degc = std::numeric_limits<double>::quiet_NaN();
+  // Rest only: hand tremor, rms rotation per body axis (rad). The attitude is the rest's times
+  // Exp(theta(t)), theta a sum of 4 sinusoids per axis at kTremorMinHz..kTremorMaxHz (random
+  // frequencies and phases drawn from the seed), faded in and out over kTremorFadeS at both ends
+  // of the rest so that the rest starts and ends at its nominal attitude. The gyro sees the exact
+  // body rate Jr(theta) theta', the accelerometer gravity in the perturbed attitude. 0: none.
+  double tremor_rms_rad = 0;
 };
+
+constexpr double kTremorMinHz = 2.0;
+constexpr double kTremorMaxHz = 7.0;
+constexpr double kTremorFadeS = 0.25;
 
 struct Plan {
   std::string name = "custom";
@@ -134,7 +144,42 @@ Plan thermal_plan(const std::vector<double> &plateaus_degc = {-20, 0, 25, 50, 70
                   double ramp_degc_per_min = 2.0, double soak_s = 60.0);
 // One pose, at rest, for duration_s (Allan deviation and noise tests).
 Plan static_plan(double duration_s = 600.0);
-// "default", "thermal" or "static"; throws sc::Error for another name.
+// Hand-held multi-position session (plans_handheld.cpp): >= 12 distinct poses (all six faces,
+// all eight corners, six edges, each tilted by up to kHandPoseTiltDeg from the cube direction as
+// a hand places it), held 2-6 s with hand tremor, 1-2 s rest-to-rest turns between them, and an
+// initial rest of 2-4 s whose first 0.8-1.5 s are in the hand (stronger tremor), or none.
+struct HandheldOptions {
+  std::uint64_t seed = 1;             // pose order, durations, tilts (the noise uses Config::seed)
+  bool initial_rest = true;           // false: the session starts with a turn
+  bool start_in_hand = true;          // the initial rest begins with the sensor still in the hand
+  double tremor_rms_mrad = 0.5;       // held in the hand during the poses, rms per axis
+  double hand_tremor_rms_mrad = 1.2;  // picked up, at the start of the initial rest
+};
+constexpr double kHandPoseTiltDeg = 6.0;
+Plan handheld_plan(const HandheldOptions &o = HandheldOptions{});
+
+// The six-face protocol (Ferraris et al. 1995; the imucal package): an initial rest of
+// initial_rest_s with the box's +z face up, then the six faces (+x, -x, +y, -y, -z, +z up; each
+// held face_s), then one full 360 deg turn about each box axis while that axis points up
+// (z, then x, then y; turn_s each, rests of turn_rest_s before and after). The box's faces are
+// misaligned from the sensor (body) axes by a fixed small rotation drawn from the seed (each
+// rotation-vector component uniform in +-box_misalign_mrad): every face and turn axis is a box
+// axis. The initial yaw is drawn from the seed.
+struct FacesOptions {
+  std::uint64_t seed = 1;
+  double initial_rest_s = 2.5;
+  double face_s = 4.0;
+  double tip_s = 2.0;  // move between faces
+  double turn_s = 4.0;
+  double turn_rest_s = 3.0;
+  double box_misalign_mrad = 8.0;
+};
+Plan faces_plan(const FacesOptions &o = FacesOptions{});
+// The rotation box -> body of faces_plan(o): box axis i in body coordinates is column i.
+void faces_box_axes(const FacesOptions &o, double axes_body[3][3]);
+
+// "default", "thermal", "static", "handheld" or "faces" (default options); throws sc::Error for
+// another name.
 Plan named_plan(const std::string &name);
 
 // Plan JSON, schema "strapcal-plan/1" (docs/formats.md):
@@ -160,6 +205,13 @@ struct Config {
   SensorSpec sensor;
   NoiseModel noise = default_noise();
   bool record_truth = false;  // fill SimResult::truth_samples (memory: 56 bytes per sample)
+  // Sampling as a real logger does it (draws from their own stream of the seed, so the noise is
+  // the same with or without them). Sample k is taken at t_k = (k + u_k) / rate, u_k uniform in
+  // [-jitter, +jitter] (a fraction of the period, 0..0.5; sample 0 at t >= 0): the timestamps are
+  // the true sample times. Each sample is missing with probability drop_rate (0..0.5), never
+  // more than kMaxDropRun in a row.
+  double jitter_frac = 0;
+  double drop_rate = 0;
   // Called now and then with the fraction done (0..1), e.g. for a progress bar.
   std::function<void(double)> progress;
 };
@@ -194,12 +246,20 @@ struct SimResult {
   std::vector<IntervalTruth> intervals;     // one per plan segment, in order
   std::vector<std::size_t> rest_intervals;  // indices into `intervals` of the rests
   std::size_t saturated_samples = 0;        // samples with at least one saturated axis
+  std::size_t dropped_samples = 0;          // samples left out (Config::drop_rate)
   std::vector<TruthSample> truth_samples;   // only with Config::record_truth
 };
 
 // Runs the simulation. Throws sc::Error for an empty plan, a rate <= 0 or a truth set whose M
 // matrices are singular. Cost: about 0.25 s per million samples on one core.
 SimResult simulate(const sc_params_t &truth, const Plan &plan, const Config &cfg);
+
+constexpr int kMaxDropRun = 3;
+
+// Re-encodes the `lsb` columns as offset binary, as many loggers write them: unsigned counts,
+// value = two's complement + 2^(bits-1) (0 .. 2^bits - 1). Throws sc::Error when a triad is not
+// in counts or a value is outside the width.
+void to_offset_binary(Session &s, int acc_bits, int gyr_bits);
 
 // Provenance block saved next to the truth (ParamsFile::extra["simulation"]): seed, plan name,
 // rate, latitude, altitude, gravity, sensor spec and noise model.
