@@ -843,7 +843,14 @@ SimResult simulate(const sc_params_t &truth, const Plan &plan, const Config &cfg
         slow_val[a] = slow[a].sum();
       }
     }
-    if (dropped[k]) continue;
+    if (dropped[k]) {
+      // The draws of the missing sample, so that the kept samples have the same noise as with
+      // no sample dropped (same count and order as below).
+      for (int a = 0; a < 6; ++a)
+        if (white_sig[a] > 0) rng();
+      if (nm.temp_white_degc > 0) rng();
+      continue;
+    }
     const double t = times[out];
     while (li + 1 < legs.size() && t >= legs[li].t1) ++li;
     const Leg &l = legs[li];

@@ -153,7 +153,7 @@ struct HandheldOptions {
   bool initial_rest = true;           // false: the session starts with a turn
   bool start_in_hand = true;          // the initial rest begins with the sensor still in the hand
   double tremor_rms_mrad = 0.5;       // held in the hand during the poses, rms per axis
-  double hand_tremor_rms_mrad = 1.2;  // picked up, at the start of the initial rest
+  double hand_tremor_rms_mrad = 1.0;  // picked up, at the start of the initial rest
 };
 constexpr double kHandPoseTiltDeg = 6.0;
 Plan handheld_plan(const HandheldOptions &o = HandheldOptions{});
