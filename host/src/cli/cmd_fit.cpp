@@ -33,6 +33,7 @@ struct Opts {
   double t_ref = std::numeric_limits<double>::quiet_NaN();
   bool quiet = false;
   bool force = false;
+  std::string method = "auto";
 };
 
 // The simulator (and other tools) write the nominal count weights into a comment line:
@@ -181,6 +182,9 @@ void run(const Opts &o) {
   sc::fit::FitOptions fo;
   fo.serial = o.serial;
   fo.force = o.force;
+  fo.method = o.method == "faces"    ? sc::fit::FitMethod::Faces
+              : o.method == "scalar" ? sc::fit::FitMethod::Scalar
+                                     : sc::fit::FitMethod::Auto;
   if (o.g_mps2 != 0) {
     if (!(o.g_mps2 > 9.7 && o.g_mps2 < 9.9))
       throw sc::Error("--g " + std::to_string(o.g_mps2) + " is not a local gravity on Earth");
@@ -256,6 +260,8 @@ void run(const Opts &o) {
     std::printf("session %s: %zu samples at %.1f Hz, temperature %.2f..%.2f degC\n",
                 s.source.c_str(), r.n_samples, r.rate_hz, r.session_t_min_degc,
                 r.session_t_max_degc);
+    std::printf("method: %s\n", r.method == "faces" ? "six-face protocol (--method faces)"
+                                                    : "scalar, multi-position (--method scalar)");
     std::printf(
         "static detection: window %.3f s, threshold %.2f x the initial rest's variance "
         "(acc noise %.3g m/s^2, gyro noise %.3g rad/s per sample, rms of axes)\n",
@@ -357,6 +363,7 @@ void run(const Opts &o) {
   f.extra["provenance"] = prov;
   f.extra["uncertainty"] = uncertainty_json(r);
   json fit;
+  fit["method"] = r.method;
   fit["samples"] = r.n_samples;
   fit["rate_hz"] = r.rate_hz;
   fit["static_window_s"] = r.window_s;
@@ -525,6 +532,12 @@ const sc::cli::Registrar reg{
       cmd->add_option("--acc-lsb", o.acc_lsb, "accelerometer count weight, m/s^2 (nominal)");
       cmd->add_option("--gyr-lsb", o.gyr_lsb, "gyro count weight, rad/s (nominal)");
       cmd->add_flag("-q,--quiet", o.quiet, "print only the summary lines");
+      cmd->add_option("--method", o.method,
+                      "scalar (multi-position), faces (six faces and three full turns) or auto "
+                      "(scalar; faces when the session follows that protocol and the scalar "
+                      "method cannot fit it)")
+          ->check(CLI::IsMember({"auto", "scalar", "faces"}))
+          ->capture_default_str();
       cmd->add_flag("--force", o.force,
                     "write the result even when a check fails (a stage far from its noise "
                     "model, worse than uncalibrated on held-out poses, an unsupported forced "

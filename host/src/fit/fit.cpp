@@ -3,6 +3,7 @@
 #include "fit/fit.hpp"
 
 #include "fit/engine.hpp"
+#include "fit/faces.hpp"
 #include "io/params_json.hpp"
 
 namespace sc::fit {
@@ -227,12 +228,47 @@ void Engine::run() {
 
 }  // namespace detail
 
-FitResult fit_session(const Session &s, const FitOptions &opt) {
+namespace {
+
+FitResult fit_scalar(const Session &s, const FitOptions &opt) {
   detail::Engine e(s, opt);
   e.run();
   FitResult r = std::move(e.res);
   for (auto &en : r.entries) en.slot = nullptr;
+  r.method = "scalar";
   return r;
+}
+
+}  // namespace
+
+FitResult fit_session(const Session &s, const FitOptions &opt) {
+  if (opt.method == FitMethod::Faces) {
+    FitResult r = fit_faces(s, detect_static(s), opt);
+    r.method = "faces";
+    return r;
+  }
+  try {
+    return fit_scalar(s, opt);
+  } catch (const Error &scalar_error) {
+    if (opt.method == FitMethod::Scalar) throw;
+    // Auto: a six-face session (six faces and three turns) cannot support the scalar method's
+    // nine accelerometer terms; fit it with the method it was recorded for.
+    Detection det;
+    try {
+      det = detect_static(s);
+    } catch (const Error &) {
+      throw scalar_error;
+    }
+    if (!faces_protocol_match(s, det, nullptr)) throw;
+    FitResult r = fit_faces(s, det, opt);
+    r.method = "faces";
+    r.warnings.insert(r.warnings.begin(),
+                      std::string("the scalar method cannot fit this session (") +
+                          scalar_error.what() +
+                          "); it follows the six-face protocol and was fitted with it "
+                          "(--method faces)");
+    return r;
+  }
 }
 
 }  // namespace sc::fit

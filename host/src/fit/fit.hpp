@@ -33,7 +33,13 @@ inline double normal_gravity_mps2(double lat_deg, double alt_m) {
   return sc_geo_normal_gravity_mps2(lat_deg, alt_m);
 }
 
+// Which method fits the session: the scalar (multi-position) method of the stages above, the
+// six-face protocol (fit/faces.hpp), or auto: scalar, and the six-face method when the
+// session follows that protocol and its poses cannot support the scalar method.
+enum class FitMethod { Auto, Scalar, Faces };
+
 struct FitOptions {
+  FitMethod method = FitMethod::Auto;
   // Local gravity. g_mps2 > 0 wins; otherwise normal_gravity(lat, alt); with neither given the
   // standard gravity is used and a warning says so.
   double g_mps2 = 0;
@@ -99,6 +105,7 @@ struct StageStats {
 };
 
 struct FitResult {
+  std::string method = "scalar";  // the method used: "scalar" or "faces"
   sc_params_t params{};
   std::vector<ParamEntry> entries;
   std::vector<Pose> poses;
