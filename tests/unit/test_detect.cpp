@@ -40,18 +40,58 @@ sc::fit::DetectOptions lenient() {
   return o;
 }
 
-TEST(DetectReal, Mikoff) {
+// Five MPU-9150 sessions (PROVENANCE.txt: 100 Hz, about 160 s, the first ~7 s handled). The
+// gyro norm over 0.5 s blocks (see docs/fit.md, section 1) shows 22 still stretches between the
+// turns of every file: the handled start (gyro sd 0.006-0.017 rad/s, ten times the clean rests'
+// 0.0009), six hand-held poses with a similar tremor, and 15 clean rests; one slow drift at
+// 15.8-18 s (gyro sd 0.03-0.05 rad/s, a rotation of a few deg/s) is not still. Each stretch is at
+// its own orientation. The handled start is a pose for the accelerometer but not an initial
+// rest (its gyro window variance is 50-80 times the rest noise).
+TEST(DetectReal, MikoffMpu9150) {
   for (int f = 0; f < 5; ++f) {
     const auto s = sc::testdata::mikoff(f);
     const auto d = sc::fit::detect_static(s, lenient());
     print(("imu" + std::to_string(f)).c_str(), s, d);
+    EXPECT_EQ(d.statics.size(), 22u) << f;
+    EXPECT_EQ(d.n_orientations, 22u) << f;
+    EXPECT_FALSE(d.has_initial_rest) << f;
+    EXPECT_GT(d.initial_gyr_stat, 20.0) << f;
+    EXPECT_EQ(d.noise_from, "quietest windows") << f;
+    ASSERT_FALSE(d.statics.empty());
+    EXPECT_LT(s.samples[d.statics[0].first].t_s, 1.0) << f;  // the handled start, as a pose
+    // Clean-rest gyro noise: the quantisation step 0.00106 rad/s (sd 0.0003) plus white noise.
+    for (int a = 0; a < 3; ++a) {
+      EXPECT_GT(std::sqrt(d.gyr_var[a]), 0.0006) << f;
+      EXPECT_LT(std::sqrt(d.gyr_var[a]), 0.0013) << f;
+    }
+    EXPECT_TRUE(d.ellipsoid.ok) << f;
+    EXPECT_TRUE(d.candidates[d.chosen].eligible) << f;
+    EXPECT_LT(d.candidates[d.chosen].score, 2.0) << f;  // consistent with white noise
+    EXPECT_EQ(d.n_saturated + d.n_acc_saturated, 0u) << f;
   }
+  // Without the relaxed option, the fit's current contract: no initial rest is an error.
+  EXPECT_THROW(sc::fit::detect_static(sc::testdata::mikoff(0)), sc::Error);
 }
 
-TEST(DetectReal, Tomisuarez) {
+// MPU-6050 calibration session (PROVENANCE.txt: 36.5 s initial rest by the header, 9 poses of
+// 2.5-6.5 s, the gyro at +-32768 in 18 samples).
+TEST(DetectReal, Mpu6050CalibrationSession) {
   const auto s = sc::testdata::tomisuarez("example_data_calibration.csv");
-  const auto d = sc::fit::detect_static(s, lenient());
+  const auto d = sc::fit::detect_static(s);
   print("mpu6050", s, d);
+  EXPECT_EQ(d.statics.size(), 10u);
+  EXPECT_GE(d.n_orientations, 9u);
+  EXPECT_EQ(d.n_orientations, 10u);
+  EXPECT_TRUE(d.has_initial_rest);
+  EXPECT_NEAR(d.initial_rest_s, 37.0, 1.0);
+  EXPECT_EQ(d.noise_from, "initial rest");
+  EXPECT_EQ(d.n_saturated, 18u);
+  EXPECT_EQ(d.n_acc_saturated, 0u);
+  EXPECT_TRUE(d.ellipsoid.ok);
+  // Offset removed: the ellipsoid's bias is tens to hundreds of counts, its radius ~16384.
+  const double r = 1.0 / std::cbrt(d.ellipsoid.m.determinant());
+  EXPECT_GT(r, 14000);
+  EXPECT_LT(r, 19000);
 }
 
 }  // namespace
@@ -144,6 +184,69 @@ TEST(DetectSim, NoInitialRest) {
   EXPECT_GE(d.statics.front().first, sim.intervals[0].end);  // first static after the motion
   EXPECT_EQ(d.n_orientations, 18u);
   for (int a = 0; a < 3; ++a) EXPECT_NEAR(d.acc_var[a] / sim_acc_var(sim, a), 1.0, 0.15) << a;
+}
+
+}  // namespace
+
+namespace {
+
+// Hand tremor (9 Hz, 10 counts amplitude on every gyro axis, 14x the noise sd) on every third
+// pose and, in a second session, on the initial rest: every rest is still found; a trembling
+// start is a pose, not an initial rest.
+void add_tremor(sc::Session &s, std::size_t first, std::size_t last) {
+  for (std::size_t i = first; i < last; ++i)
+    for (int a = 0; a < 3; ++a)
+      s.samples[i].gyr[a] += std::round(10.0 * std::sin(2 * M_PI * 9.0 * s.samples[i].t_s + a));
+}
+
+TEST(DetectSim, TremorOnPosesAndStart) {
+  auto sim = simulate(24, sc::sim::default_plan());
+  for (std::size_t k = 1; k < sim.rest_intervals.size(); k += 3) {
+    const auto &iv = sim.intervals[sim.rest_intervals[k]];
+    add_tremor(sim.session, iv.begin, iv.end);
+  }
+  const auto d = sc::fit::detect_static(sim.session);
+  print("sim tremor poses", sim.session, d);
+  expect_rests_match(sim, d);
+  EXPECT_TRUE(d.has_initial_rest);
+  EXPECT_EQ(d.n_orientations, 18u);
+  const auto &r0 = sim.intervals[sim.rest_intervals[0]];
+  add_tremor(sim.session, r0.begin, r0.end);
+  const auto d2 = sc::fit::detect_static(sim.session, lenient());
+  expect_rests_match(sim, d2);
+  EXPECT_FALSE(d2.has_initial_rest);
+  EXPECT_EQ(d2.noise_from, "quietest windows");
+  for (int a = 0; a < 3; ++a) EXPECT_NEAR(d2.gyr_var[a] / d.gyr_var[a], 1.0, 0.15) << a;
+}
+
+// coarse_ellipsoid on exact means of a known ellipsoid with a large offset (offset-binary
+// counts): bias and matrix recovered; means in one plane: not determined.
+TEST(CoarseEllipsoid, RecoversOffsetAndMatrixAndRefusesAPlane) {
+  Eigen::Matrix3d m;
+  m << 1.0 / 16000, 2e-7, -1e-7, 2e-7, 1.0 / 16500, 3e-7, -1e-7, 3e-7, 1.0 / 15800;
+  const Eigen::Vector3d b(32768 + 120, 32768 - 340, 32768 + 55);
+  std::vector<Eigen::Vector3d> means, plane;
+  const Eigen::Matrix3d minv = m.inverse();
+  for (int x = -1; x <= 1; ++x)
+    for (int y = -1; y <= 1; ++y)
+      for (int z = -1; z <= 1; ++z) {
+        if (!x && !y && !z) continue;
+        means.push_back(b + minv * Eigen::Vector3d(x, y, z).normalized());
+        if (z == 0) plane.push_back(b + minv * Eigen::Vector3d(x, y, 0).normalized());
+      }
+  const auto e = sc::fit::coarse_ellipsoid(means);
+  ASSERT_TRUE(e.ok);
+  EXPECT_LT((e.bias - b).norm(), 1e-3);
+  EXPECT_LT((e.m - m).norm() / m.norm(), 1e-8);
+  EXPECT_LT(e.rms_rel, 1e-10);
+  EXPECT_EQ(sc::fit::count_distinct_directions([&] {
+              std::vector<Eigen::Vector3d> d;
+              for (const auto &x : means) d.push_back(e.direction(x));
+              return d;
+            }()),
+            26u);
+  EXPECT_FALSE(sc::fit::coarse_ellipsoid(plane).ok);
+  EXPECT_FALSE(sc::fit::coarse_ellipsoid({means.begin(), means.begin() + 8}).ok);
 }
 
 }  // namespace
