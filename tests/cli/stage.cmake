@@ -3,3 +3,7 @@ add_test(NAME cli.image_roundtrip
          COMMAND bash ${CMAKE_CURRENT_LIST_DIR}/image_roundtrip.sh $<TARGET_FILE:strapcal>
                  ${CMAKE_SOURCE_DIR}/tests/data/params_example.json)
 set_tests_properties(cli.image_roundtrip PROPERTIES LABELS "cli")
+
+# CLI test of `strapcal inspect`: JSON figures on a simulated session, text, plot, refusal.
+add_test(NAME cli.inspect COMMAND bash ${CMAKE_CURRENT_LIST_DIR}/inspect.sh $<TARGET_FILE:strapcal>)
+set_tests_properties(cli.inspect PROPERTIES LABELS "cli")
