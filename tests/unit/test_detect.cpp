@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <ctime>
 
 #include "fit/detect.hpp"
 #include "io/error.hpp"
@@ -247,6 +248,24 @@ TEST(CoarseEllipsoid, RecoversOffsetAndMatrixAndRefusesAPlane) {
             26u);
   EXPECT_FALSE(sc::fit::coarse_ellipsoid(plane).ok);
   EXPECT_FALSE(sc::fit::coarse_ellipsoid({means.begin(), means.begin() + 8}).ok);
+}
+
+}  // namespace
+
+namespace {
+
+// Speed: the 1-hour 1 kHz thermal session of the fit benchmark (3.4 M samples) detects in well
+// under a second of CPU.
+TEST(DetectSpeed, OneHourAtOneKilohertz) {
+  const auto sim = simulate(4242, sc::sim::thermal_plan(), 1000);
+  const std::clock_t c0 = std::clock();
+  const auto d = sc::fit::detect_static(sim.session);
+  const double cpu_s = static_cast<double>(std::clock() - c0) / CLOCKS_PER_SEC;
+  std::printf("detect_static: %zu samples, %zu statics, %.3f s CPU\n", sim.session.samples.size(),
+              d.statics.size(), cpu_s);
+  EXPECT_LT(cpu_s, 1.0);
+  EXPECT_TRUE(d.has_initial_rest);
+  EXPECT_GE(d.n_orientations, 18u);
 }
 
 }  // namespace

@@ -295,12 +295,13 @@ Detection detect_static(const Session &s, const DetectOptions &opt) {
     std::copy(mean, mean + 6, p.mean);
     probes.push_back(p);
   });
-  double nv[6];
+  double nv[6], floor_var[6];
   const double cut_1 = chi2_ratio_quantile(0.999, nu);
   for (int ch = 0; ch < 6; ++ch) {
     const bool lsb = ch < 3 ? lsb_a : lsb_g;
     const double step = lsb ? 1.0 : min_step(v, ch);
     const double floor_v = std::max(step * step / 12.0, 1e-30);
+    floor_var[ch] = floor_v;
     std::vector<double> vars;
     vars.reserve(probes.size());
     for (const auto &p : probes) vars.push_back(p.var[ch]);
@@ -476,9 +477,7 @@ Detection detect_static(const Session &s, const DetectOptions &opt) {
     if (!wv[0].empty()) {
       const double med = chi2_ratio_quantile(0.5, nu);
       for (int ch = 0; ch < 6; ++ch) {
-        const bool lsb = ch < 3 ? lsb_a : lsb_g;
-        const double step = lsb ? 1.0 : min_step(v, ch);
-        nv[ch] = std::max(quantile(wv[ch], 0.5) / med, std::max(step * step / 12.0, 1e-30));
+        nv[ch] = std::max(quantile(wv[ch], 0.5) / med, floor_var[ch]);
       }
       d.noise_from = "initial rest";
     }
