@@ -45,7 +45,9 @@ void run(const Opts &o) {
         "here; pass --g or --lat/--alt to validate with the true one";
   }
   std::printf("gravity %.6f m/s^2: %s\n", g, g_from.c_str());
-  const sc::fit::Detection det = sc::fit::detect_static(s);
+  sc::fit::DetectOptions dopt;
+  dopt.require_initial_rest = false;  // the poses alone carry what check compares
+  const sc::fit::Detection det = sc::fit::detect_static(s, dopt);
   const sc_params_t after = sc::fit::params_for_session(pf.params, s);
   sc_params_t before;
   sc_params_identity(&before, after.acc.lsb_weight, after.gyr.lsb_weight);

@@ -144,6 +144,12 @@ struct Engine {
 
   // ---------------------------------------------------------------- pose diversity
   void check_poses();
+  void check_outliers() const;
+  // Gravity direction of a mean accelerometer vector (nominal weights applied) with the
+  // detector's coarse ellipsoid removed, so that a large offset (raw counts) does not bend it.
+  Vector3d pose_direction(const Vector3d &xa) const {
+    return det.ellipsoid.ok ? det.ellipsoid.direction(xa / wa) : xa.normalized();
+  }
 
   // ---------------------------------------------------------------- accelerometer stage
   struct AccModel {

@@ -28,7 +28,14 @@ void Engine::setup() {
   }
   res.g_mps2 = g;
   progress(0.0, "detecting static intervals");
-  det = detect_static(s);
+  check_outliers();
+  // The gyro bias comes from all the rests; a session without an initial rest is accepted.
+  DetectOptions dopt;
+  dopt.require_initial_rest = false;
+  det = detect_static(s, dopt);
+  res.has_initial_rest = det.has_initial_rest;
+  res.initial_rest_s = det.initial_rest_s;
+  res.noise_from = det.noise_from;
   res.threshold_factor = det.threshold_factor;
   res.window_s = det.window_s;
   res.rate_hz = det.rate_hz;
@@ -176,21 +183,58 @@ void Engine::finish_intervals() {
   }
 }
 
+// A single wild row (a logger's glitch: 1e23 counts, a temperature of 1e6 degC) is named as an
+// outlier with its time, before it can masquerade as a motion, a pose or a quantisation limit.
+void Engine::check_outliers() const {
+  const auto &v = s.samples;
+  auto at = [&](std::size_t i) { return fmt("t = %.6g s", v[i].t_s); };
+  if (s.has_temp)
+    for (std::size_t i = 0; i < v.size(); ++i)
+      if (!(v[i].temp_degc >= -100.0 && v[i].temp_degc <= 250.0))
+        throw Error(s.source + ": outlier at " + at(i) + ": temperature " +
+                    fmt("%.6g degC", v[i].temp_degc) +
+                    " is not physical (-100..250 degC); remove the row");
+  // Per channel: the 0.1 % and 99.9 % quantiles of a subsample give the session's spread; a
+  // value farther than 100 spreads from the median is not a reading.
+  const std::size_t stride = std::max<std::size_t>(1, v.size() / 20000);
+  for (int ch = 0; ch < 6; ++ch) {
+    std::vector<double> q;
+    for (std::size_t i = 0; i < v.size(); i += stride)
+      q.push_back(ch < 3 ? v[i].acc[ch] : v[i].gyr[ch - 3]);
+    std::sort(q.begin(), q.end());
+    const double lo = q[q.size() / 1000], hi = q[q.size() - 1 - q.size() / 1000];
+    const double med = q[q.size() / 2], spread = std::max(hi - lo, 1e-9 * (1 + std::abs(med)));
+    for (std::size_t i = 0; i < v.size(); ++i) {
+      const double x = ch < 3 ? v[i].acc[ch] : v[i].gyr[ch - 3];
+      if (std::abs(x - med) > 100.0 * spread)
+        throw Error(s.source + ": outlier at " + at(i) + ": " + (ch < 3 ? "acc_" : "gyr_") +
+                    kAxis[ch % 3] + " = " + fmt("%.6g", x) + " (the session's values span " +
+                    fmt2("%.6g..%.6g", lo, hi) + "); remove the row");
+    }
+  }
+}
+
 void Engine::check_poses() {
   // Distinct orientations: gravity directions more than 10 degrees apart.
   std::vector<Vector3d> dirs;
   for (const auto &si : ints) {
-    const Vector3d d = si.xa.normalized();
+    const Vector3d d = pose_direction(si.xa);
     bool dup = false;
     for (const auto &e : dirs)
       if (angle_deg(d, e) < 10.0) dup = true;
     if (!dup) dirs.push_back(d);
   }
+  const std::string sat = det.n_acc_saturated > 0
+                              ? "; the accelerometer saturated in " +
+                                    std::to_string(det.n_acc_saturated) +
+                                    " samples (beyond its range: those poses cannot be used)"
+                              : "";
   if (dirs.size() < 9)
     throw Error(s.source + ": too few poses: " + std::to_string(dirs.size()) +
                 " distinct static orientations found (" + std::to_string(ints.size()) +
-                " static intervals of >= 1 s); the 9 accelerometer terms need at least 9, "
-                "12 or more are recommended");
+                " static intervals); the 9 accelerometer terms need at least 9, 12 or more are "
+                "recommended" +
+                sat + " (`strapcal inspect` shows the rests found and the directions missing)");
   // Diversity: the gravity directions must span 3-D (not all in one plane / cone).
   Matrix3d S = Matrix3d::Zero();
   for (const auto &d : dirs) S += d * d.transpose();
@@ -200,7 +244,8 @@ void Engine::check_poses() {
                 std::to_string(dirs.size()) +
                 " poses lie close to one plane (smallest second moment " +
                 fmt("%.3f", es.eigenvalues()[0]) +
-                "); turn the sensor so that every axis points up and down");
+                "); turn the sensor so that every axis points up and down" + sat +
+                " (`strapcal inspect` shows the directions covered)");
 }
 
 }  // namespace sc::fit::detail

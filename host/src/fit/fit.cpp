@@ -230,6 +230,12 @@ void Engine::run() {
 
 namespace {
 
+DetectOptions fit_detect_options() {
+  DetectOptions d;
+  d.require_initial_rest = false;
+  return d;
+}
+
 FitResult fit_scalar(const Session &s, const FitOptions &opt) {
   detail::Engine e(s, opt);
   e.run();
@@ -243,7 +249,7 @@ FitResult fit_scalar(const Session &s, const FitOptions &opt) {
 
 FitResult fit_session(const Session &s, const FitOptions &opt) {
   if (opt.method == FitMethod::Faces) {
-    FitResult r = fit_faces(s, detect_static(s), opt);
+    FitResult r = fit_faces(s, detect_static(s, fit_detect_options()), opt);
     r.method = "faces";
     return r;
   }
@@ -255,7 +261,7 @@ FitResult fit_session(const Session &s, const FitOptions &opt) {
     // nine accelerometer terms; fit it with the method it was recorded for.
     Detection det;
     try {
-      det = detect_static(s);
+      det = detect_static(s, fit_detect_options());
     } catch (const Error &) {
       throw scalar_error;
     }

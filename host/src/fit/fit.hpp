@@ -123,6 +123,11 @@ struct FitResult {
   double acc_noise_mps2[3] = {0, 0, 0};   // per-sample std at the initial rest
   double gyr_noise_rad_s[3] = {0, 0, 0};  // per-sample std at the initial rest
   std::size_t n_samples = 0;
+  // Where the noise levels came from ("initial rest" or "quietest windows") and the initial
+  // rest, if the session has one (the gyro bias comes from all the rests either way).
+  std::string noise_from;
+  bool has_initial_rest = false;
+  double initial_rest_s = 0;
   // The gyro at rest after calibration, as `strapcal check` reports it: rms and max over the
   // poses of |mean compensated rate|, and what it may be: the Earth rate plus 3 sigma of the
   // noise of a pose's mean (white and pose floor).

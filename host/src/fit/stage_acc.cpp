@@ -207,7 +207,7 @@ void Engine::fit_acc() {
     std::vector<Vector3d> dd;
     for (const auto &ch : chunks) {
       tt.push_back(ch.temp);
-      dd.push_back(ch.xa.normalized());
+      dd.push_back(pose_direction(ch.xa));
     }
     tsup = temp_support(tt, dd);
   }
