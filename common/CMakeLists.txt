@@ -5,6 +5,7 @@ add_library(sc_common STATIC
   src/fixed.c
   src/image.c
   src/params.c
-  src/quantise.c)
+  src/quantise.c
+  src/wire.c)
 target_include_directories(sc_common PUBLIC include)
 sc_embedded_target(sc_common)

@@ -82,6 +82,35 @@ static int sc_triad_ok(const sc_cal_triad_t *t) {
   return 1;
 }
 
+static int64_t sc_abs64(int32_t x) { return x < 0 ? -(int64_t)x : (int64_t)x; }
+
+/* The accumulator limits of the fixed-point chain (firmware/core/src/comp.c, "Admissible
+ * parameter sets", (C1)-(C4)): inside them no 64-bit sum of sc_comp_apply can wrap. Part of
+ * the one admissibility rule (issue 13, defect 1): image encode and decode, the store, the
+ * device's write (0x31) and sc_comp_init all refuse exactly the same sets. */
+static int sc_triad_admissible(const sc_cal_triad_t *t) {
+  for (unsigned i = 0; i < SC_AXES; ++i) {
+    int64_t cs = 0, ms = 0;
+    for (unsigned k = 0; k < SC_BIAS_TERMS; ++k) cs += sc_abs64(t->bias[i][k]);
+    for (unsigned j = 0; j < SC_AXES; ++j) ms += sc_abs64(t->m[i][j]);
+    const int64_t ss = sc_abs64(t->scale_tc[i][0]) + sc_abs64(t->scale_tc[i][1]);
+    /* (C1) sum |c_k'| < 2^30 internal LSB; (C2) sum |M_ij| < 4 (Q3.29: 2^31);
+     * (C3) |s1'| + |s2'| < 1/2 (Q1.31: 2^30) */
+    if (cs >= ((int64_t)1 << 30) || ms >= ((int64_t)1 << 31) || ss >= ((int64_t)1 << 30)) return 0;
+  }
+  return 1;
+}
+
+static int sc_cal_admissible(const sc_cal_t *cal) {
+  if (!sc_triad_admissible(&cal->acc) || !sc_triad_admissible(&cal->gyr)) return 0;
+  for (unsigned i = 0; i < SC_AXES; ++i) {
+    int64_t gs = 0; /* (C4) sum |G_ij| < 2^-5 (rad/s)/(m/s^2) (Qm5.37: 2^32) */
+    for (unsigned j = 0; j < SC_AXES; ++j) gs += sc_abs64(cal->g_sens_rad_s_per_mps2[i][j]);
+    if (gs >= ((int64_t)1 << 32)) return 0;
+  }
+  return 1;
+}
+
 sc_status_t sc_cal_validate(const sc_cal_t *cal) {
   if (cal == 0) return SC_ERR_ARG;
   if (!(cal->t_min_degc < cal->t_max_degc)) return SC_ERR_FIELD;
@@ -90,6 +119,7 @@ sc_status_t sc_cal_validate(const sc_cal_t *cal) {
   if ((int64_t)cal->t_max_degc - cal->t_ref_degc >= SC_TAU_SPAN_Q16) return SC_ERR_FIELD;
   if ((int64_t)cal->t_ref_degc - cal->t_min_degc >= SC_TAU_SPAN_Q16) return SC_ERR_FIELD;
   if (!sc_triad_ok(&cal->acc) || !sc_triad_ok(&cal->gyr)) return SC_ERR_FIELD;
+  if (!sc_cal_admissible(cal)) return SC_ERR_FIELD;
   /* Serial: printable ASCII, then NULs only. */
   unsigned i = 0;
   while (i < SC_SERIAL_LEN && cal->serial[i] != '\0') {

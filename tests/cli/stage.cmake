@@ -3,3 +3,9 @@ add_test(NAME cli.image_roundtrip
          COMMAND bash ${CMAKE_CURRENT_LIST_DIR}/image_roundtrip.sh $<TARGET_FILE:strapcal>
                  ${CMAKE_SOURCE_DIR}/tests/data/params_example.json)
 set_tests_properties(cli.image_roundtrip PROPERTIES LABELS "cli")
+
+# Issue 13 regressions (outputs all-or-none, symlinks, argument and range checks, sizes).
+add_test(NAME cli.issue13
+         COMMAND bash ${CMAKE_CURRENT_LIST_DIR}/issue13_cli.sh $<TARGET_FILE:strapcal>
+                 ${CMAKE_SOURCE_DIR}/tests/data/params_example.json)
+set_tests_properties(cli.issue13 PROPERTIES LABELS "cli" TIMEOUT 300)

@@ -20,7 +20,7 @@ done
 if [ "$secs" -lt 1 ]; then echo "run.sh: seconds must be at least 1" >&2; exit 2; fi
 out=$(mktemp -d "${TMPDIR:-/tmp}/sc-fuzz.XXXXXX")
 status=0
-for name in isotp_rx uds i2c image; do
+for name in isotp_rx uds i2c image wire; do
   bin="$build/tests/fuzz/fuzz_$name"
   if [ ! -x "$bin" ]; then
     echo "run.sh: $bin not built (cmake --preset fuzz && cmake --build --preset fuzz)" >&2

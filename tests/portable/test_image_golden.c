@@ -23,8 +23,10 @@ static void golden_cal(sc_cal_t *c) {
     c->acc.m[i][i] = 1 << 29;
     c->gyr.m[i][i] = 1 << 29;
   }
-  c->acc.bias[0][0] = -2;                                /* fe ff ff ff */
-  c->gyr.scale_tc[2][1] = (int32_t)0x7FFFFFFF;           /* ff ff ff 7f */
+  c->acc.bias[0][0] = -2; /* fe ff ff ff */
+  /* Just inside the admissibility rule |s1'| + |s2'| < 1/2 (sc/image.h; 0x7FFFFFFF before
+   * issue 13, which the compensation refused): */
+  c->gyr.scale_tc[2][1] = (int32_t)0x3FFFFFFF;           /* ff ff ff 3f */
   c->g_sens_rad_s_per_mps2[2][2] = -(int32_t)0x01000000; /* 00 00 00 ff */
 }
 
@@ -49,12 +51,12 @@ int main(void) {
   SC_CHECK(memcmp(img + 40 + 52, m00, 4) == 0);
   static const uint8_t gw[4] = {0x00, 0x00, 0x01, 0x00};
   SC_CHECK(memcmp(img + 152, gw, 4) == 0);
-  static const uint8_t s21[4] = {0xff, 0xff, 0xff, 0x7f};
+  static const uint8_t s21[4] = {0xff, 0xff, 0xff, 0x3f};
   SC_CHECK(memcmp(img + 152 + 88 + 20, s21, 4) == 0);
   static const uint8_t g22[4] = {0x00, 0x00, 0x00, 0xff};
   SC_CHECK(memcmp(img + 264 + 32, g22, 4) == 0);
   /* CRC-32C of bytes 0..299, from tests/tools/crc32c.py over this exact image. */
-  static const uint8_t crc[4] = {0x67, 0x38, 0x30, 0x94};
+  static const uint8_t crc[4] = {0x88, 0x16, 0xc3, 0x98};
   SC_CHECK(memcmp(img + 300, crc, 4) == 0);
 
   sc_cal_t back;

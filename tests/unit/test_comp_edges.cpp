@@ -199,7 +199,7 @@ TEST(CompEdges, InitRefusesInadmissibleAndInvalidSetsAndKeepsState) {
   sc_cal_t bad = good;  // (C1) bias sum reaching 2^30
   bad.gyr.bias[2][0] = 1 << 29;
   bad.gyr.bias[2][3] = -(1 << 29);
-  EXPECT_EQ(sc_comp_init(&c, &bad, nullptr), SC_ERR_RANGE);
+  EXPECT_EQ(sc_comp_init(&c, &bad, nullptr), SC_ERR_FIELD);
   bad.gyr.bias[2][0] = (1 << 29) - 1;  // 2^30 - 1: admissible
   sc_comp_t scratch;
   EXPECT_EQ(sc_comp_init(&scratch, &bad, nullptr), SC_OK);
@@ -207,21 +207,21 @@ TEST(CompEdges, InitRefusesInadmissibleAndInvalidSetsAndKeepsState) {
   bad = good;                    // (C2) row sum of |M| reaching 4
   bad.acc.m[1][0] = -(1 << 30);  // -2
   bad.acc.m[1][1] = 1 << 30;     // 2
-  EXPECT_EQ(sc_comp_init(&c, &bad, nullptr), SC_ERR_RANGE);
+  EXPECT_EQ(sc_comp_init(&c, &bad, nullptr), SC_ERR_FIELD);
   bad.acc.m[1][1] = (1 << 30) - 1;
   EXPECT_EQ(sc_comp_init(&scratch, &bad, nullptr), SC_OK);
 
   bad = good;  // (C3) |s1'| + |s2'| reaching 1/2
   bad.acc.scale_tc[0][0] = 1 << 29;
   bad.acc.scale_tc[0][1] = -(1 << 29);
-  EXPECT_EQ(sc_comp_init(&c, &bad, nullptr), SC_ERR_RANGE);
+  EXPECT_EQ(sc_comp_init(&c, &bad, nullptr), SC_ERR_FIELD);
   bad.acc.scale_tc[0][1] = -(1 << 29) + 1;
   EXPECT_EQ(sc_comp_init(&scratch, &bad, nullptr), SC_OK);
 
   bad = good;  // (C4) row sum of |G| reaching 2^32 raw; each entry alone may be full scale
   bad.g_sens_rad_s_per_mps2[2][0] = INT32_MIN;
   bad.g_sens_rad_s_per_mps2[2][2] = INT32_MIN;
-  EXPECT_EQ(sc_comp_init(&c, &bad, nullptr), SC_ERR_RANGE);
+  EXPECT_EQ(sc_comp_init(&c, &bad, nullptr), SC_ERR_FIELD);
   bad.g_sens_rad_s_per_mps2[2][2] = INT32_MAX;
   EXPECT_EQ(sc_comp_init(&scratch, &bad, nullptr), SC_OK);
 

@@ -162,7 +162,13 @@ TEST(SimBackend, NoSimulatorSaysHowToStartIt) {
 TEST(Stream, DecodesTheDocumentedLayout) {
   const std::int32_t v[6] = {1, -2, 2048, 0x7FFFFFFF, -0x7FFFFFFF - 1, 9};
   std::uint8_t fr[SC_STREAM_FRAMES][8];
-  sc_stream_encode(v, -5 * 65536, 0xFFFE, 0x81, SC_STREAM_KIND_COMP, fr);
+  sc_stream_set_t w{};
+  for (int i = 0; i < 6; ++i) w.v[i] = v[i];
+  w.temp_degc = -5 * 65536;
+  w.seq = 0xFFFE;
+  w.flags = 0x81;
+  w.kind = SC_STREAM_KIND_COMP;
+  sc_stream_set_encode(&w, fr);
   tr::StreamDecoder dec(0x180);
   std::optional<tr::StreamSet> got;
   for (unsigned k = 0; k < 4; ++k) {

@@ -43,9 +43,13 @@ typedef struct {
   sc_qm5_37_t g_sens_rad_s_per_mps2[SC_AXES][SC_AXES];
 } sc_cal_t;
 
-/* Semantic checks shared by decode and quantise: T_min < T_max, T_ref in [T_min, T_max],
+/* The one admissibility rule of a parameter set, shared by encode, decode, quantise, the store,
+ * the device's image write and sc_comp_init: T_min < T_max, T_ref in [T_min, T_max],
  * |T - T_ref| < 128 degC over the range, weights > 0, diagonal of M in [0.25, 4), serial
- * printable ASCII followed by NULs only. Returns SC_OK or SC_ERR_FIELD. */
+ * printable ASCII followed by NULs only, and the accumulator limits of the compensation
+ * (sc/comp.h, "Admissible parameter sets": per row sum |M_ij| < 4, per axis sum |c_k'| < 2^30
+ * internal LSB and |s1'| + |s2'| < 1/2, per row sum |G_ij| < 2^-5 (rad/s)/(m/s^2)).
+ * Returns SC_OK or SC_ERR_FIELD. */
 sc_status_t sc_cal_validate(const sc_cal_t *cal);
 
 /* Serialise. buf must hold SC_IMAGE_SIZE bytes (else SC_ERR_BUF); *len receives the size.

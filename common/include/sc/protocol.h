@@ -67,6 +67,7 @@ extern "C" {
 #define SC_DID_PARAM_IMAGE 0xFD00u   /* the parameter image, SC_IMAGE_SIZE bytes (read/write) */
 #define SC_DID_STATUS 0xFD01u        /* active status, docs/protocol.md (read) */
 #define SC_DID_FIELD_BIAS 0xFD02u    /* 3 x int32 LE, Q10.22 rad/s (read/write) */
+#define SC_DID_STREAM 0xFD03u        /* stream configuration, sc/wire.h (read/write) */
 
 /* Routine identifiers (0x0200..0xDFFF: vehicle-manufacturer specific, ISO 14229-1 annex F). */
 #define SC_RID_ZERO_RATE 0x0201u

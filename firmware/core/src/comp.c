@@ -122,8 +122,6 @@ static inline SC_INLINE int32_t sc_sat_sub(int32_t a, int32_t b, uint32_t *sat) 
 #endif
 }
 
-static int64_t sc_abs64(int32_t x) { return x < 0 ? -(int64_t)x : (int64_t)x; }
-
 /* ---- temperature ----
  * T (Q16.16) clamps to [T_min, T_max] (SC_FLAG_TEMP_CLAMPED); dT = T - T_ref, |dT| < 2^23 raw
  * (sc_cal_validate: |T - T_ref| < 128 degC). tau = dT/128 in Q1.31 is dT * 2^8: exact.
@@ -378,32 +376,11 @@ void sc_comp_apply(sc_comp_t *c, const sc_raw_sample_t *in, sc_comp_sample_t *ou
 
 /* ---- set-up (not on the per-sample path) ---- */
 
-SC_COLD static int sc_comp_triad_admissible(const sc_cal_triad_t *t) {
-  for (int i = 0; i < SC_AXES; ++i) {
-    int64_t cs = 0, ms = 0;
-    for (int k = 0; k < SC_BIAS_TERMS; ++k) cs += sc_abs64(t->bias[i][k]);
-    for (int j = 0; j < SC_AXES; ++j) ms += sc_abs64(t->m[i][j]);
-    const int64_t ss = sc_abs64(t->scale_tc[i][0]) + sc_abs64(t->scale_tc[i][1]);
-    if (cs >= ((int64_t)1 << 30) || ms >= ((int64_t)1 << 31) || ss >= ((int64_t)1 << 30)) return 0;
-  }
-  return 1;
-}
-
-SC_COLD static int sc_comp_admissible(const sc_cal_t *cal) {
-  if (!sc_comp_triad_admissible(&cal->acc) || !sc_comp_triad_admissible(&cal->gyr)) return 0;
-  for (int i = 0; i < SC_AXES; ++i) {
-    int64_t gs = 0;
-    for (int j = 0; j < SC_AXES; ++j) gs += sc_abs64(cal->g_sens_rad_s_per_mps2[i][j]);
-    if (gs >= ((int64_t)1 << 32)) return 0;
-  }
-  return 1;
-}
-
 SC_COLD sc_status_t sc_comp_init(sc_comp_t *c, const sc_cal_t *cal, const sc_q10_22_t *field_bias) {
   if (c == 0 || cal == 0) return SC_ERR_ARG;
+  /* One rule for every reader and writer (sc/image.h): the accumulator limits are in it. */
   const sc_status_t st = sc_cal_validate(cal);
   if (st != SC_OK) return st;
-  if (!sc_comp_admissible(cal)) return SC_ERR_RANGE;
   c->cal = *cal;
   /* int32 path: w * 2^8 when the weight is below 2^23 raw (else 0: the clamping path). */
   c->w8_acc = cal->acc.lsb_weight < (1 << 23) ? cal->acc.lsb_weight * 256 : 0;

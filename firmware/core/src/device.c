@@ -62,8 +62,6 @@ void sc_device_config_default(sc_device_config_t *cfg) {
 
 static uint32_t sc_dev_now(const sc_device_t *d) { return d->port->now_ms(d->port->ctx); }
 
-static void sc_dev_put_i32(uint8_t *p, int32_t v) { sc_le_put32(p, sc_i32_to_u32(v)); }
-
 static int sc_dev_routine_running(const sc_device_t *d) {
   const sc_field_state_t st = sc_field_state(&d->field);
   return d->routine_rid != 0 && (st == SC_FIELD_MEASURE || st == SC_FIELD_ROTATE);
@@ -72,7 +70,11 @@ static int sc_dev_routine_running(const sc_device_t *d) {
 static int sc_dev_moving(const sc_device_t *d) { return d->still_count < d->motion_hold; }
 
 /* Install the store's active image and field bias into the compensation. Leaves the previous
- * compensation in place when the store has no valid image. */
+ * compensation in place when the store has no valid image, or when the compensation refuses
+ * the stored image (counted in install_refused; the status DID then reports that the stored
+ * image is not the one in use). Since sc_cal_validate holds the accumulator limits of
+ * sc_comp_init (issue 13, defect 1), a written image is refused before it is stored; a
+ * refusal here means an image stored by another firmware, or a flash read that changed. */
 static void sc_dev_install(sc_device_t *d) {
   uint8_t img[SC_IMAGE_SIZE];
   uint32_t len = 0;
@@ -90,10 +92,16 @@ static void sc_dev_install(sc_device_t *d) {
     d->field_bias.source = (uint8_t)SC_FIELD_SRC_NONE;
     d->field_stored = 0;
   }
+  d->stored_in_use = 0;
   if (st != SC_OK) return;
   sc_cal_t cal;
-  if (sc_image_decode(img, len, &cal) != SC_OK) return;
-  if (sc_comp_init(&d->comp, &cal, d->field_bias.bias_rad_s) == SC_OK) d->comp_valid = 1;
+  if (sc_image_decode(img, len, &cal) != SC_OK ||
+      sc_comp_init(&d->comp, &cal, d->field_bias.bias_rad_s) != SC_OK) {
+    d->stats.install_refused++;
+    return;
+  }
+  d->comp_valid = 1;
+  d->stored_in_use = 1;
 }
 
 /* ---- routine status record ------------------------------------------------------------- */
@@ -101,22 +109,24 @@ static void sc_dev_install(sc_device_t *d) {
 static void sc_dev_routine_record(const sc_device_t *d, uint8_t *out, size_t *out_len) {
   sc_field_result_t r;
   (void)sc_field_result(&d->field, &r); /* zeroed unless a window completed */
-  out[0] = (uint8_t)sc_field_state(&d->field);
-  out[1] = (uint8_t)sc_field_reason(&d->field);
-  out[2] = (uint8_t)d->field.pose;
-  out[3] = (uint8_t)sc_field_progress_pct(&d->field);
-  out[4] = d->routine_committed;
-  out[5] = (uint8_t)d->field.positions;
+  sc_routine_record_t rec;
+  rec.state = (uint8_t)sc_field_state(&d->field);
+  rec.reason = (uint8_t)sc_field_reason(&d->field);
+  rec.pose = (uint8_t)d->field.pose;
+  rec.progress_pct = (uint8_t)sc_field_progress_pct(&d->field);
+  rec.committed = d->routine_committed;
+  rec.positions = (uint8_t)d->field.positions;
   for (unsigned i = 0; i < SC_AXES; ++i) {
-    sc_dev_put_i32(out + 6 + 4 * i, r.bias_rad_s[i]);
-    sc_dev_put_i32(out + 18 + 4 * i, r.sigma_rad_s[i]);
+    rec.bias_rad_s[i] = r.bias_rad_s[i];
+    rec.sigma_rad_s[i] = r.sigma_rad_s[i];
   }
-  *out_len = SC_ROUTINE_RECORD_LEN;
+  /* The callers checked cap >= SC_ROUTINE_RECORD_LEN. */
+  (void)sc_routine_record_encode(&rec, out, SC_ROUTINE_RECORD_LEN, out_len);
 }
 
 /* ---- handlers (sc_uds_ops_t, shared by the UDS server and the I2C target) --------------- */
 
-static void sc_dev_status(const sc_device_t *d, uint8_t *b) {
+static void sc_dev_status(sc_device_t *d, uint8_t *b, size_t *len) {
   sc_store_status_t ss;
   sc_store_status(&d->store, &ss);
   uint8_t flags = 0;
@@ -133,26 +143,34 @@ static void sc_dev_status(const sc_device_t *d, uint8_t *b) {
   uint32_t max_erase = 0;
   for (unsigned i = 0; i < SC_STORE_SECTORS; ++i)
     if (ss.erase_count[i] > max_erase) max_erase = ss.erase_count[i];
-  b[0] = (uint8_t)SC_DEVICE_STATUS_VERSION;
-  b[1] = flags;
-  b[2] = ss.active_slot < 0 ? 0xFFu : (uint8_t)ss.active_slot;
-  b[3] = sc_uds_session(&d->uds);
-  sc_le_put32(b + 4, ss.image_seq);
-  sc_le_put32(b + 8, d->comp_valid ? d->comp.cal.cal_id : 0u);
-  sc_le_put32(b + 12, ss.field_seq);
-  sc_le_put32(b + 16, d->comp.sample_count);
-  sc_le_put32(b + 20, d->comp.saturation_count);
-  sc_le_put32(b + 24, d->comp.temp_clamp_count);
-  sc_le_put32(b + 28, ss.corrupt_slot_count);
-  sc_le_put32(b + 32, ss.corrupt_field_count);
-  sc_le_put32(b + 36, ss.flash_error_count);
-  sc_le_put32(b + 40, ss.image_write_count);
-  sc_le_put32(b + 44, d->stats.resets);
-  sc_le_put32(b + 48, max_erase);
-  b[52] = d->field_bias.source;
-  b[53] = (uint8_t)sc_field_state(&d->field);
-  b[54] = (uint8_t)sc_field_reason(&d->field);
-  b[55] = d->stream_mode;
+  sc_status_record_t r;
+  r.version = (uint8_t)SC_DEVICE_STATUS_VERSION;
+  r.flags = flags;
+  r.active_slot = ss.active_slot < 0 ? 0xFFu : (uint8_t)ss.active_slot;
+  r.session = sc_uds_session(&d->uds);
+  r.image_seq = ss.image_seq;
+  r.cal_id = d->comp_valid ? d->comp.cal.cal_id : 0u;
+  r.field_seq = ss.field_seq;
+  r.samples = d->comp.sample_count;
+  r.saturations = d->comp.saturation_count;
+  r.temp_clamps = d->comp.temp_clamp_count;
+  r.corrupt_slots = ss.corrupt_slot_count;
+  r.corrupt_field = ss.corrupt_field_count;
+  r.flash_errors = ss.flash_error_count;
+  r.image_writes = ss.image_write_count;
+  r.resets = d->stats.resets;
+  r.max_erase = max_erase;
+  r.field_source = d->field_bias.source;
+  r.routine_state = (uint8_t)sc_field_state(&d->field);
+  r.routine_reason = (uint8_t)sc_field_reason(&d->field);
+  r.stream_mode = d->stream_mode;
+  r.flags2 = 0;
+  if (d->stored_in_use && ss.active_slot >= 0) r.flags2 |= SC_DEVICE_ST2_STORED_IN_USE;
+  if (sc_sa_locked_out(&d->sa, sc_dev_now(d))) r.flags2 |= SC_DEVICE_ST2_SA_DELAY;
+  r.sa_failed = d->sa.failed;
+  r.stream_epoch = d->stream_epoch;
+  r.install_refused = d->stats.install_refused;
+  (void)sc_status_record_encode(&r, b, SC_DEVICE_STATUS_LEN, len);
 }
 
 static sc_nrc_t sc_dev_read_did(void *ctx, uint16_t did, uint8_t *buf, size_t cap, size_t *len) {
@@ -187,22 +205,22 @@ static sc_nrc_t sc_dev_read_did(void *ctx, uint16_t did, uint8_t *buf, size_t ca
     }
     case SC_DID_STATUS:
       if (cap < SC_DEVICE_STATUS_LEN) return SC_NRC_RESPONSE_TOO_LONG;
-      sc_dev_status(d, buf);
-      *len = SC_DEVICE_STATUS_LEN;
+      sc_dev_status(d, buf, len);
       return SC_NRC_POSITIVE_RESPONSE;
     case SC_DID_FIELD_BIAS:
-      if (cap < 12u) return SC_NRC_RESPONSE_TOO_LONG;
-      for (unsigned i = 0; i < SC_AXES; ++i)
-        sc_dev_put_i32(buf + 4 * i, d->field_bias.bias_rad_s[i]);
-      *len = 12u;
+      if (sc_field_bias_record_encode(d->field_bias.bias_rad_s, buf, cap, len) != SC_OK)
+        return SC_NRC_RESPONSE_TOO_LONG;
       return SC_NRC_POSITIVE_RESPONSE;
-    case SC_DID_STREAM:
-      if (cap < 5u) return SC_NRC_RESPONSE_TOO_LONG;
-      buf[0] = d->stream_mode;
-      sc_le_put16(buf + 1, (uint16_t)d->cfg.sample_rate_hz);
-      sc_le_put16(buf + 3, (uint16_t)d->cfg.stream_base_id);
-      *len = 5u;
+    case SC_DID_STREAM: {
+      /* rate_hz: the sensor's sample clock (cfg.sample_rate_hz), also when a simulator
+       * replays it faster than real time (docs/protocol.md, "Sample stream"). */
+      sc_stream_config_t sc;
+      sc.mode = d->stream_mode;
+      sc.rate_hz = (uint16_t)d->cfg.sample_rate_hz;
+      sc.base_id = (uint16_t)d->cfg.stream_base_id;
+      if (sc_stream_config_encode(&sc, buf, cap, len) != SC_OK) return SC_NRC_RESPONSE_TOO_LONG;
       return SC_NRC_POSITIVE_RESPONSE;
+    }
     default: return SC_NRC_REQUEST_OUT_OF_RANGE;
   }
 }
@@ -244,12 +262,10 @@ static sc_nrc_t sc_dev_write_did(void *ctx, uint16_t did, const uint8_t *data, s
     }
     case SC_DID_FIELD_BIAS: {
       if (d->op != SC_DEV_OP_NONE) return SC_NRC_CONDITIONS_NOT_CORRECT;
-      if (len != 12u) return SC_NRC_INCORRECT_LENGTH;
       sc_field_bias_t fb;
-      for (unsigned i = 0; i < SC_AXES; ++i) {
-        fb.bias_rad_s[i] = sc_u32_to_i32(sc_le_get32(data + 4 * i));
-        fb.sigma_rad_s[i] = 0;
-      }
+      if (sc_field_bias_record_decode(data, len, fb.bias_rad_s) != SC_OK)
+        return SC_NRC_INCORRECT_LENGTH;
+      for (unsigned i = 0; i < SC_AXES; ++i) fb.sigma_rad_s[i] = 0;
       fb.source = (uint8_t)SC_FIELD_SRC_EXTERNAL;
       return sc_dev_field_write_start(d, &fb, SC_DEV_OP_FIELD);
     }
@@ -270,17 +286,16 @@ static int32_t sc_dev_udeg_to_q29(int32_t udeg) {
 
 static sc_nrc_t sc_dev_routine_start(sc_device_t *d, uint16_t rid, const uint8_t *opt,
                                      size_t opt_len) {
-  const size_t need = rid == SC_RID_ZERO_RATE ? SC_ROUTINE_ZERO_OPT_LEN : SC_ROUTINE_REV_OPT_LEN;
-  if (opt_len != need) return SC_NRC_INCORRECT_LENGTH;
-  const int32_t lat_udeg = sc_u32_to_i32(sc_le_get32(opt));
-  const uint16_t duration_s = sc_le_get16(opt + 4);
+  sc_routine_opt_t o;
+  if (opt == 0 || sc_routine_opt_decode(opt, opt_len, rid == SC_RID_REVERSAL, &o) != SC_OK)
+    return SC_NRC_INCORRECT_LENGTH;
+  const int32_t lat_udeg = o.lat_udeg;
+  const uint16_t duration_s = o.duration_s;
   if (lat_udeg < -90000000 || lat_udeg > 90000000) return SC_NRC_REQUEST_OUT_OF_RANGE;
   if (duration_s < 1u || duration_s > 3600u) return SC_NRC_REQUEST_OUT_OF_RANGE;
-  uint32_t positions = 1;
-  if (rid == SC_RID_REVERSAL) {
-    positions = opt[6];
-    if (positions != 2u && positions != 4u) return SC_NRC_REQUEST_OUT_OF_RANGE;
-  }
+  const uint32_t positions = o.positions;
+  if (rid == SC_RID_REVERSAL && positions != 2u && positions != 4u)
+    return SC_NRC_REQUEST_OUT_OF_RANGE;
   if (d->op != SC_DEV_OP_NONE || sc_dev_routine_running(d)) return SC_NRC_CONDITIONS_NOT_CORRECT;
   if (!d->comp_valid) return SC_NRC_CONDITIONS_NOT_CORRECT; /* no calibration to correct */
   if (sc_dev_moving(d)) return SC_NRC_CONDITIONS_NOT_CORRECT;
@@ -421,7 +436,8 @@ static sc_nrc_t sc_dev_poll_pending(void *ctx, uint8_t *out, size_t cap, size_t 
       sc_dev_routine_record(d, out, out_len);
       return SC_NRC_POSITIVE_RESPONSE;
     }
-    default: return SC_NRC_GENERAL_REJECT; /* nothing pending: a server bug */
+    case SC_DEV_OP_SA: return SC_NRC_CONDITIONS_NOT_CORRECT; /* not a protocol operation */
+    default: return SC_NRC_GENERAL_REJECT;                   /* nothing pending: a server bug */
   }
 }
 
@@ -460,7 +476,10 @@ static sc_status_t sc_dev_boot(sc_device_t *d) {
   d->routine_rid = 0;
   d->routine_committed = 0;
   d->stream_mode = d->cfg.stream_mode;
+  /* The sequence restarts at 0: mark it (sc/wire.h, SC_STREAM_FLAG_RESTART; issue 13 defect 3). */
   d->stream_seq = 0;
+  d->stream_epoch++;
+  d->stream_restart_left = (uint8_t)SC_STREAM_RESTART_SETS;
   d->still_count = 0;
   {
     /* An idle routine: zero-filled state is SC_FIELD_IDLE. */
@@ -536,7 +555,11 @@ sc_status_t sc_device_init(sc_device_t *d, const sc_port_t *port, const sc_devic
   const sc_status_t st =
       sc_sa_init(&d->sa, cfg->secret, port->entropy, port->ctx, port->now_ms(port->ctx));
   if (st == SC_ERR_ARG) return st;
-  return sc_dev_boot(d);
+  const sc_status_t bst = sc_dev_boot(d);
+  /* Power-on: the failed-attempt counter from the store; > 0 starts the power-up delay
+   * (sc/uds.h; an ECUReset keeps the RAM state instead, see sc_dev_boot). */
+  sc_sa_power_up(&d->sa, sc_store_sa_failed(&d->store), port->now_ms(port->ctx));
+  return bst;
 }
 
 void sc_device_can_rx(sc_device_t *d, uint32_t id, const uint8_t *data, uint8_t dlc) {
@@ -554,22 +577,16 @@ size_t sc_device_i2c_read(sc_device_t *d, uint8_t *out, size_t len) {
   return sc_i2c_read(&d->i2c, out, len, sc_dev_now(d));
 }
 
-void sc_stream_encode(const int32_t v[6], sc_q16_16_t temp_degc, uint16_t seq, uint8_t flags,
-                      uint8_t kind, uint8_t data[SC_STREAM_FRAMES][8]) {
-  for (unsigned k = 0; k < 3u; ++k) {
-    sc_dev_put_i32(data[k], v[2 * k]);
-    sc_dev_put_i32(data[k] + 4, v[2 * k + 1]);
-  }
-  sc_dev_put_i32(data[3], temp_degc);
-  sc_le_put16(data[3] + 4, seq);
-  data[3][6] = flags;
-  data[3][7] = kind;
-}
-
 static void sc_dev_stream_set(sc_device_t *d, const int32_t v[6], sc_q16_16_t temp, uint16_t seq,
                               uint8_t flags, uint8_t kind) {
   uint8_t fr[SC_STREAM_FRAMES][8];
-  sc_stream_encode(v, temp, seq, flags, kind, fr);
+  sc_stream_set_t set;
+  for (unsigned i = 0; i < 6u; ++i) set.v[i] = v[i];
+  set.temp_degc = temp;
+  set.seq = seq;
+  set.flags = flags;
+  set.kind = kind;
+  sc_stream_set_encode(&set, fr);
   for (unsigned k = 0; k < SC_STREAM_FRAMES; ++k) {
     if (d->port->can_send(d->port->ctx, d->cfg.stream_base_id + k, fr[k], 8u) == SC_OK)
       d->stats.stream_frames++;
@@ -604,6 +621,11 @@ void sc_device_sample(sc_device_t *d, const sc_raw_sample_t *raw) {
     d->still_count = 0;
   }
   if (sc_dev_routine_running(d)) flags |= SC_STREAM_FLAG_ROUTINE;
+  if (d->stream_restart_left > 0u) {
+    flags |= SC_STREAM_FLAG_RESTART;
+    d->stream_restart_left--;
+  }
+  flags |= (uint8_t)((d->stream_epoch << SC_STREAM_EPOCH_SHIFT) & SC_STREAM_EPOCH_MASK);
   const uint16_t seq = d->stream_seq++;
   if (d->stream_mode == SC_STREAM_RAW || d->stream_mode == SC_STREAM_BOTH) {
     const int32_t v[6] = {raw->acc_lsb[0], raw->acc_lsb[1], raw->acc_lsb[2],
@@ -617,11 +639,43 @@ void sc_device_sample(sc_device_t *d, const sc_raw_sample_t *raw) {
   }
 }
 
+/* Keeps the store's copy of the SecurityAccess failed-attempt counter equal to the one in RAM
+ * after every key check (issue 13, defect 2). Runs when no other write is in progress; the
+ * record is a few flash program steps (one erase when the log sector is full), done within
+ * one or two polls. The expiry of a delay restarts the counter in RAM only: the store keeps
+ * the value of the last key checked, so a restart during the delay starts it again. */
+static void sc_dev_persist_sa(sc_device_t *d) {
+  if (d->op == SC_DEV_OP_SA) {
+    const sc_nrc_t nrc = sc_dev_step_store(d);
+    if (nrc == SC_NRC_RESPONSE_PENDING) return;
+    d->op = SC_DEV_OP_NONE;
+    if (nrc != SC_NRC_POSITIVE_RESPONSE) d->sa.changed = 1; /* retry at the next poll */
+    return;
+  }
+  if (!d->sa.changed || d->op != SC_DEV_OP_NONE) return;
+  sc_store_status_t ss;
+  sc_store_status(&d->store, &ss);
+  if (ss.op != SC_STORE_OP_NONE) return;
+  d->sa.changed = 0;
+  if (sc_store_sa_failed(&d->store) == d->sa.failed) return;
+  if (sc_store_sa_write_start(&d->store, d->sa.failed) != SC_OK) {
+    d->stats.store_errors++;
+    return;
+  }
+  d->op = SC_DEV_OP_SA;
+  d->op_started = 1;
+  const sc_nrc_t nrc = sc_dev_step_store(d);
+  if (nrc == SC_NRC_RESPONSE_PENDING) return;
+  d->op = SC_DEV_OP_NONE;
+  if (nrc != SC_NRC_POSITIVE_RESPONSE) d->sa.changed = 1;
+}
+
 void sc_device_poll(sc_device_t *d) {
   const uint32_t now = sc_dev_now(d);
   sc_isotp_poll(&d->isotp, now);
   sc_uds_poll(&d->uds, now);
   sc_i2c_poll(&d->i2c, now);
+  sc_dev_persist_sa(d);
   /* The reset waits until the positive response has left the ISO-TP link. */
   if (d->reset_pending && !sc_isotp_tx_busy(&d->isotp) && !d->uds.out_queued) {
     d->stats.resets++;

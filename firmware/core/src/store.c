@@ -76,7 +76,10 @@ static void sect_header(uint32_t erase_count, uint8_t out[SC_STORE_SECTOR_HDR]) 
 }
 
 /* The field record in its byte form. */
-static void field_encode(const sc_field_bias_t *b, uint32_t seq,
+/* Word 32 ("meta"): byte 0 the source, byte 1 the SecurityAccess failed-attempt counter
+ * (sc/uds.h, power-up delay), bytes 2-3 zero. Records written before the counter existed have
+ * byte 1 = 0: no failed attempt. */
+static void field_encode(const sc_field_bias_t *b, uint8_t sa_failed, uint32_t seq,
                          uint8_t out[SC_STORE_FIELD_RECORD]) {
   uint32_t i;
   sc_le_put32(out + 0, FIELD_MAGIC);
@@ -85,24 +88,25 @@ static void field_encode(const sc_field_bias_t *b, uint32_t seq,
     sc_le_put32(out + 8 + 4 * i, sc_i32_to_u32(b->bias_rad_s[i]));
     sc_le_put32(out + 20 + 4 * i, sc_i32_to_u32(b->sigma_rad_s[i]));
   }
-  sc_le_put32(out + 32, (uint32_t)b->source);
+  sc_le_put32(out + 32, (uint32_t)b->source | ((uint32_t)sa_failed << 8));
   sc_le_put32(out + 36, sc_crc32c(out, 36));
 }
 
 static int field_decode(const uint8_t in[SC_STORE_FIELD_RECORD], sc_field_bias_t *b,
-                        uint32_t *seq) {
+                        uint8_t *sa_failed, uint32_t *seq) {
   uint32_t i, meta;
   if (sc_le_get32(in + 0) != FIELD_MAGIC) return 0;
   if (sc_le_get32(in + 36) != sc_crc32c(in, 36)) return 0;
   meta = sc_le_get32(in + 32);
-  if (meta > 0xFFu) return 0;
+  if (meta > 0xFFFFu) return 0;
   *seq = sc_le_get32(in + 4);
   if (*seq == 0u) return 0;
   for (i = 0; i < SC_AXES; ++i) {
     b->bias_rad_s[i] = sc_u32_to_i32(sc_le_get32(in + 8 + 4 * i));
     b->sigma_rad_s[i] = sc_u32_to_i32(sc_le_get32(in + 20 + 4 * i));
   }
-  b->source = (uint8_t)meta;
+  b->source = (uint8_t)(meta & 0xFFu);
+  *sa_failed = (uint8_t)(meta >> 8);
   return 1;
 }
 
@@ -158,12 +162,13 @@ static sc_status_t scan_field_sector(sc_store_t *s, uint32_t sector) {
   uint8_t rec[SC_STORE_FIELD_RECORD];
   uint32_t off, seq;
   sc_field_bias_t b;
+  uint8_t sa_failed = 0;
   for (off = SC_STORE_SECTOR_HDR; off + SC_STORE_FIELD_RECORD <= s->flash.sector_size;
        off += SC_STORE_FIELD_RECORD) {
     const sc_status_t st = fl_read(s, sect_addr(s, sector) + off, rec, SC_STORE_FIELD_RECORD);
     if (st != SC_OK) return st;
     if (all_ff(rec, SC_STORE_FIELD_RECORD)) continue;
-    if (!field_decode(rec, &b, &seq)) {
+    if (!field_decode(rec, &b, &sa_failed, &seq)) {
       ++s->corrupt_field_count;
       continue;
     }
@@ -173,6 +178,7 @@ static sc_status_t scan_field_sector(sc_store_t *s, uint32_t sector) {
       s->field_valid = 1;
       s->field_seq = seq;
       s->field = b;
+      s->sa_failed = sa_failed;
       s->field_sector = (int32_t)sector;
     }
   }
@@ -281,7 +287,8 @@ sc_status_t sc_store_image_read(sc_store_t *s, uint8_t *buf, uint32_t cap, uint3
 sc_status_t sc_store_field_read(const sc_store_t *s, sc_field_bias_t *out) {
   if (!s || !out) return SC_ERR_ARG;
   if (!s->mounted) return SC_ERR_STATE;
-  if (!s->field_valid) return SC_ERR_EMPTY;
+  /* A log holding only SecurityAccess counters (source NONE) holds no field bias. */
+  if (!s->field_valid || s->field.source == (uint8_t)SC_FIELD_SRC_NONE) return SC_ERR_EMPTY;
   *out = s->field;
   return SC_OK;
 }
@@ -375,12 +382,14 @@ sc_status_t sc_store_image_write_start(sc_store_t *s, const uint8_t *image, uint
   return SC_OK;
 }
 
-sc_status_t sc_store_field_write_start(sc_store_t *s, const sc_field_bias_t *bias) {
-  if (!s || !bias) return SC_ERR_ARG;
+/* A new field-log record: the field bias and the SecurityAccess counter (store.h). */
+static sc_status_t field_record_start(sc_store_t *s, const sc_field_bias_t *bias,
+                                      uint8_t sa_failed) {
   if (!s->mounted) return SC_ERR_STATE;
   if (s->op != SC_STORE_OP_NONE) return SC_ERR_BUSY;
   if (bias->source > SC_FIELD_SRC_EXTERNAL) return SC_ERR_ARG;
   s->pending_field = *bias;
+  s->pending_sa_failed = sa_failed;
   s->new_seq = s->field_seq + 1u;
   /* 0 is reserved for "never written": skip it when the counter wraps after 2^32 writes
    * (cppcheck does not model the unsigned wrap). */
@@ -397,11 +406,33 @@ sc_status_t sc_store_field_write_start(sc_store_t *s, const sc_field_bias_t *bia
     s->gc = 1;
   }
   s->buf_len = SC_STORE_FIELD_RECORD;
-  field_encode(bias, s->new_seq, s->buf);
+  field_encode(bias, sa_failed, s->new_seq, s->buf);
   s->op = SC_STORE_OP_FIELD;
   s->step = 0;
   return SC_OK;
 }
+
+sc_status_t sc_store_field_write_start(sc_store_t *s, const sc_field_bias_t *bias) {
+  if (!s || !bias) return SC_ERR_ARG;
+  return field_record_start(s, bias, s->sa_failed);
+}
+
+sc_status_t sc_store_sa_write_start(sc_store_t *s, uint8_t sa_failed) {
+  if (!s) return SC_ERR_ARG;
+  sc_field_bias_t none;
+  if (s->field_valid) {
+    none = s->field; /* carried over unchanged */
+  } else {
+    for (unsigned i = 0; i < SC_AXES; ++i) {
+      none.bias_rad_s[i] = 0;
+      none.sigma_rad_s[i] = 0;
+    }
+    none.source = (uint8_t)SC_FIELD_SRC_NONE;
+  }
+  return field_record_start(s, &none, sa_failed);
+}
+
+uint8_t sc_store_sa_failed(const sc_store_t *s) { return s ? s->sa_failed : 0u; }
 
 static sc_status_t fail(sc_store_t *s, sc_status_t st) {
   ++s->flash_error_count;
@@ -512,6 +543,7 @@ static sc_status_t step_field(sc_store_t *s, int *done) {
     st = do_verify(s, base, s->buf, SC_STORE_FIELD_RECORD);
     if (st == SC_OK) {
       s->field = s->pending_field;
+      s->sa_failed = s->pending_sa_failed;
       s->field_seq = s->new_seq;
       s->field_valid = 1;
       s->field_sector = (int32_t)s->target;
@@ -551,6 +583,12 @@ static sc_status_t run(sc_store_t *s) {
 sc_status_t sc_store_image_write(sc_store_t *s, const uint8_t *image, uint32_t len) {
   sc_status_t st = sc_store_image_write_start(s, image, len);
   return st == SC_OK ? run(s) : st;
+}
+
+sc_status_t sc_store_sa_write(sc_store_t *s, uint8_t sa_failed) {
+  const sc_status_t st = sc_store_sa_write_start(s, sa_failed);
+  if (st != SC_OK) return st;
+  return run(s);
 }
 
 sc_status_t sc_store_field_write(sc_store_t *s, const sc_field_bias_t *bias) {

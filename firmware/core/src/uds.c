@@ -40,6 +40,7 @@ sc_status_t sc_sa_init(sc_sa_t *sa, const uint8_t secret[SC_UDS_SECRET_LEN],
   sa->failed = 0;
   sa->locked_out = 0;
   sa->lockout_start_ms = 0;
+  sa->changed = 0;
   /* pool = SHA-256("sc-pool" || secret || now || E): with the secret mixed in, seeds stay
    * unpredictable to anyone without it even if the entropy source is weak. */
   uint8_t e[32] = {0};
@@ -63,6 +64,16 @@ int sc_sa_locked_out(sc_sa_t *sa, uint32_t now_ms) {
     sa->failed = 0;
   }
   return sa->locked_out ? 1 : 0;
+}
+
+void sc_sa_power_up(sc_sa_t *sa, uint8_t failed, uint32_t now_ms) {
+  sa->failed = failed;
+  if (failed > 0u) {
+    /* The same timer as the lock-out: its expiry restarts the counter in RAM, while the store
+     * keeps the last value checked, so a restart inside the delay starts it again. */
+    sa->locked_out = 1;
+    sa->lockout_start_ms = now_ms;
+  }
 }
 
 sc_nrc_t sc_sa_new_seed(sc_sa_t *sa, uint32_t now_ms, uint8_t seed[SC_UDS_SEED_LEN]) {
@@ -118,6 +129,7 @@ sc_nrc_t sc_sa_check_key(sc_sa_t *sa, uint32_t now_ms, const uint8_t seed[SC_UDS
   sc_sa_compute_key(sa->secret, seed, expect);
   const int ok = sc_ct_equal(expect, key, SC_UDS_KEY_LEN);
   sc_wipe(expect, sizeof expect);
+  sa->changed = 1;
   if (ok) {
     sa->failed = 0;
     return SC_NRC_POSITIVE_RESPONSE;
@@ -160,31 +172,6 @@ sc_status_t sc_uds_init(sc_uds_server_t *s, const sc_uds_config_t *cfg, uint32_t
 uint8_t sc_uds_session(const sc_uds_server_t *s) { return s->session; }
 int sc_uds_unlocked(const sc_uds_server_t *s) { return s->unlocked ? 1 : 0; }
 int sc_uds_busy(const sc_uds_server_t *s) { return (s->out_queued || s->pending) ? 1 : 0; }
-
-const char *sc_nrc_name(sc_nrc_t nrc) {
-  switch (nrc) {
-    case SC_NRC_POSITIVE_RESPONSE: return "positiveResponse";
-    case SC_NRC_GENERAL_REJECT: return "generalReject";
-    case SC_NRC_SERVICE_NOT_SUPPORTED: return "serviceNotSupported";
-    case SC_NRC_SUBFUNCTION_NOT_SUPPORTED: return "subFunctionNotSupported";
-    case SC_NRC_INCORRECT_LENGTH: return "incorrectMessageLengthOrInvalidFormat";
-    case SC_NRC_RESPONSE_TOO_LONG: return "responseTooLong";
-    case SC_NRC_BUSY_REPEAT_REQUEST: return "busyRepeatRequest";
-    case SC_NRC_CONDITIONS_NOT_CORRECT: return "conditionsNotCorrect";
-    case SC_NRC_REQUEST_SEQUENCE_ERROR: return "requestSequenceError";
-    case SC_NRC_REQUEST_OUT_OF_RANGE: return "requestOutOfRange";
-    case SC_NRC_SECURITY_ACCESS_DENIED: return "securityAccessDenied";
-    case SC_NRC_INVALID_KEY: return "invalidKey";
-    case SC_NRC_EXCEEDED_ATTEMPTS: return "exceededNumberOfAttempts";
-    case SC_NRC_REQUIRED_TIME_DELAY_NOT_EXPIRED: return "requiredTimeDelayNotExpired";
-    case SC_NRC_GENERAL_PROGRAMMING_FAILURE: return "generalProgrammingFailure";
-    case SC_NRC_RESPONSE_PENDING: return "requestCorrectlyReceived-ResponsePending";
-    case SC_NRC_SUBFUNCTION_NOT_SUPPORTED_IN_SESSION:
-      return "subFunctionNotSupportedInActiveSession";
-    case SC_NRC_SERVICE_NOT_SUPPORTED_IN_SESSION: return "serviceNotSupportedInActiveSession";
-    default: return "unknownNRC";
-  }
-}
 
 /* Emit s->out[0..len). */
 static void sc_emit(sc_uds_server_t *s, size_t len) {

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <cstdio>
 
+#include "cli/args.hpp"
 #include "cli/command.hpp"
 #include "fit/detect.hpp"
 #include "fit/evaluate.hpp"
@@ -92,7 +93,13 @@ const sc::cli::Registrar reg{
       cmd->add_option("--g", o.g_mps2, "local gravity, m/s^2 (default: the fit's)");
       cmd->add_option("--lat", o.lat_deg, "latitude, deg (normal gravity)");
       cmd->add_option("--alt", o.alt_m, "height, m");
-      cmd->callback([] { run(o); });
+      cmd->callback([cmd] {
+        // Physical arguments, when given, are finite and in range (issue 13, defect 8).
+        if (cmd->count("--g") > 0) sc::cli::check_gravity_mps2("--g", o.g_mps2);
+        if (cmd->count("--lat") > 0) sc::cli::check_latitude_deg("--lat", o.lat_deg);
+        if (cmd->count("--alt") > 0) sc::cli::check_altitude_m("--alt", o.alt_m);
+        run(o);
+      });
     }};
 
 }  // namespace

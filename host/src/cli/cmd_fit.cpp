@@ -9,6 +9,7 @@
 #include <limits>
 #include <regex>
 
+#include "cli/args.hpp"
 #include "cli/command.hpp"
 #include "fit/evaluate.hpp"
 #include "fit/fit.hpp"
@@ -161,7 +162,19 @@ QuantError emulate(const sc::Session &s, const sc_params_t &p, const sc_cal_t &c
   return q;
 }
 
+// Physical arguments, when given, are finite and in range (cli/args.hpp; issue 13 defect 8).
+void check_args(const CLI::App &cmd, const Opts &o) {
+  namespace a = sc::cli;
+  if (cmd.count("--g") > 0) a::check_gravity_mps2("--g", o.g_mps2);
+  if (cmd.count("--lat") > 0) a::check_latitude_deg("--lat", o.lat_deg);
+  if (cmd.count("--alt") > 0) a::check_altitude_m("--alt", o.alt_m);
+  if (cmd.count("--acc-lsb") > 0) a::check_positive("--acc-lsb", o.acc_lsb, 1.0, "m/s^2");
+  if (cmd.count("--gyr-lsb") > 0) a::check_positive("--gyr-lsb", o.gyr_lsb, 1.0, "rad/s");
+  if (cmd.count("--t-ref") > 0) a::check_temperature_degc("--t-ref", o.t_ref);
+}
+
 void run(const Opts &o) {
+  sc::OutputTransaction outputs;  // all outputs or none (io/files.hpp; issue 13 defect 5)
   const auto t_start = std::chrono::steady_clock::now();
   sc::Session s;
   std::vector<std::string> inputs;
@@ -493,6 +506,7 @@ void run(const Opts &o) {
     sc::report::write_report(o.report, ri);
     std::printf("wrote %s\n", o.report.c_str());
   }
+  outputs.commit();
 }
 
 const sc::cli::Registrar reg{
@@ -526,7 +540,10 @@ const sc::cli::Registrar reg{
       cmd->add_option("--acc-lsb", o.acc_lsb, "accelerometer count weight, m/s^2 (nominal)");
       cmd->add_option("--gyr-lsb", o.gyr_lsb, "gyro count weight, rad/s (nominal)");
       cmd->add_flag("-q,--quiet", o.quiet, "print only the summary lines");
-      cmd->callback([] { run(o); });
+      cmd->callback([cmd] {
+        check_args(*cmd, o);
+        run(o);
+      });
     }};
 
 }  // namespace

@@ -4,6 +4,8 @@
 #include <string>
 
 #include "cli/command.hpp"
+#include "io/error.hpp"
+#include "io/files.hpp"
 #include "io/session_csv.hpp"
 #include "transport/ops.hpp"
 
@@ -36,11 +38,24 @@ const sc::cli::Registrar reg{
         if (o.raw && !o.also_raw.empty()) throw sc::Error("--also-raw needs --compensated");
         ro.also_raw_path = o.also_raw;
         const Recording r = record_stream(parse_port_uri(o.port), ro);
+        sc::OutputTransaction outputs;  // the CSV and its raw pair: both or none
         const std::string note = std::string("strapcal record from ") + o.port + ", " +
                                  (ro.compensated ? "compensated" : "raw") + ", " +
                                  std::to_string(r.rate_hz) + " Hz";
         sc::write_session_csv(o.out, r.main, note);
         if (!o.also_raw.empty()) sc::write_session_csv(o.also_raw, r.raw, note + " (raw pair)");
+        outputs.commit();
+        if (r.restarted) {
+          // Issue 13, defect 3: a restarted stream is not a sequence wrap. The file ends with
+          // the last sample before the restart; the command fails so that a script notices.
+          char after[32];
+          std::snprintf(after, sizeof after, "%.1f", r.restarted_after_s);
+          throw sc::Error("the device's sample stream restarted " + std::string(after) +
+                          " s into the recording (the device was reset or power-cycled, e.g. "
+                          "by a flash from another client): " +
+                          o.out + " ends with the " + std::to_string(r.main.samples.size()) +
+                          " samples before the restart; record again");
+        }
         std::printf("recorded %zu samples at %u Hz to %s\n", r.main.samples.size(), r.rate_hz,
                     o.out.c_str());
         if (r.missed > 0 || r.dropped > 0)

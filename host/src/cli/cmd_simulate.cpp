@@ -7,6 +7,7 @@
 #include <limits>
 #include <sstream>
 
+#include "cli/args.hpp"
 #include "cli/command.hpp"
 #include "io/error.hpp"
 #include "io/files.hpp"
@@ -19,6 +20,7 @@ namespace {
 
 struct Opts {
   std::string out, truth, plan = "default", save_truth, save_plan, imutk_acc, imutk_gyr;
+  std::string seed_text = "1";
   std::uint64_t seed = 1;
   double rate_hz = 100, lat_deg = 45, alt_m = 0, g_mps2 = 0;
   double duration_s = 600;  // static plan
@@ -39,7 +41,39 @@ void scale_noise(sc::sim::TriadNoise &t, double k) {
   }
 }
 
-void run(const Opts &o) {
+// The largest session simulated in memory: 64 bytes per sample plus ~100 bytes of CSV text,
+// about 3.4 GB at the limit (e.g. 5.5 h at 1 kHz).
+constexpr double kMaxSamples = 2e7;
+// The sample rates of MEMS IMUs (the device core accepts 1..8000 Hz).
+constexpr double kMaxRateHz = 8000;
+
+// Every physical argument checked before anything is simulated or written (cli/args.hpp).
+void check_args(Opts &o) {
+  namespace a = sc::cli;
+  o.seed = a::parse_unsigned("--seed", o.seed_text, UINT64_MAX);
+  a::check_latitude_deg("--lat", o.lat_deg);
+  a::check_altitude_m("--alt", o.alt_m);
+  if (o.g_mps2 != 0) a::check_gravity_mps2("--g", o.g_mps2);
+  a::check_positive("--rate", o.rate_hz, kMaxRateHz, "Hz");
+  a::check_positive("--duration", o.duration_s, kMaxSamples / o.rate_hz, "s");
+  for (double t : o.plateaus) a::check_temperature_degc("--plateaus", t);
+  a::check_positive("--ramp", o.ramp_degc_per_min, 1000, "degC/min");
+  a::check_range("--soak", o.soak_s, 0, 1e6, "s");
+  if (!std::isnan(o.self_heat_degc))  // NaN: not given
+    a::check_range("--self-heat", o.self_heat_degc, -50, 50, "degC");
+  a::check_positive("--self-heat-tau", o.self_heat_tau_s, 1e6, "s");
+  a::check_range("--noise-scale", o.noise_scale, 0, 1e3, "");
+  // 8 bits and more: the quantiser's weight; 24 bits at most: the firmware's int32 path takes
+  // counts within +-2^23.
+  a::check_range("--acc-bits", o.acc_bits, 8, 24, "bits");
+  a::check_range("--gyr-bits", o.gyr_bits, 8, 24, "bits");
+  a::check_positive("--acc-range", o.acc_range_g, 1000, "g");
+  a::check_positive("--gyr-range", o.gyr_range_dps, 1e5, "deg/s");
+}
+
+void run(Opts &o) {
+  check_args(o);
+  sc::OutputTransaction outputs;  // all outputs or none (files.hpp)
   sc::sim::Config cfg;
   cfg.rate_hz = o.rate_hz;
   cfg.lat_deg = o.lat_deg;
@@ -78,6 +112,11 @@ void run(const Opts &o) {
 
   const bool tty = !o.quiet && ::isatty(STDERR_FILENO);
   const double samples_est = plan.duration_s() * o.rate_hz;
+  if (!(samples_est <= kMaxSamples))
+    throw sc::Error("the plan (" + std::to_string(plan.duration_s()) + " s at " +
+                    std::to_string(o.rate_hz) + " Hz) needs " + std::to_string(samples_est) +
+                    " samples, more than the limit of " + std::to_string(kMaxSamples) +
+                    " samples held in memory: lower --rate or the duration");
   if (tty && samples_est > 2e5) {
     cfg.progress = [](double f) {
       std::fprintf(stderr, "\rsimulating %3d%%", static_cast<int>(std::lround(100 * f)));
@@ -112,6 +151,7 @@ void run(const Opts &o) {
     const std::string text = sc::sim::plan_to_json(plan).dump(2) + "\n";
     sc::write_file_atomic(o.save_plan, text);
   }
+  outputs.commit();
   const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   if (!o.quiet) {
     std::printf("wrote %s: %zu samples, %.1f s at %g Hz, plan %s (%zu rests), seed %llu, serial %s",
@@ -134,7 +174,7 @@ const sc::cli::Registrar reg{
           ->check(CLI::ExistingFile);
       cmd->add_option("--plan", o.plan, "default | thermal | static | PLAN.json")
           ->capture_default_str();
-      cmd->add_option("--seed", o.seed, "seed of the unit draw and of the noise")
+      cmd->add_option("--seed", o.seed_text, "seed of the unit draw and of the noise (0..2^64-1)")
           ->capture_default_str();
       cmd->add_option("--save-truth", o.save_truth, "write the truth parameter set (JSON)");
       cmd->add_option("--save-plan", o.save_plan, "write the plan used (plan JSON)");

@@ -2,6 +2,8 @@
 
 #include <fcntl.h>
 #include <openssl/evp.h>
+#include <sys/random.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <cerrno>
@@ -13,6 +15,112 @@
 #include "io/error.hpp"
 
 namespace sc {
+namespace {
+
+struct Prepared {
+  std::string tmp, path;
+};
+
+// The outputs prepared by the live transaction of this thread (files.hpp).
+struct TxState {
+  int depth = 0;
+  std::vector<Prepared> files;
+};
+thread_local TxState g_tx;
+
+std::string random_hex64() {
+  std::uint8_t b[8];
+  std::size_t got = 0;
+  while (got < sizeof b) {
+    const ssize_t n = ::getrandom(b + got, sizeof b - got, 0);
+    if (n < 0 && errno == EINTR) continue;
+    if (n < 0) throw Error(std::string("getrandom failed: ") + std::strerror(errno));
+    got += static_cast<std::size_t>(n);
+  }
+  static const char *hex = "0123456789abcdef";
+  std::string s;
+  for (std::uint8_t x : b) {
+    s += hex[x >> 4];
+    s += hex[x & 0xF];
+  }
+  return s;
+}
+
+void sync_dir_of(const std::string &path) {
+  const auto slash = path.rfind('/');
+  const std::string dir = slash == std::string::npos ? "."
+                          : slash == 0               ? "/"
+                                                     : path.substr(0, slash);
+  const int fd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+  if (fd < 0) return;  // durability only: the rename has happened
+  (void)::fsync(fd);
+  ::close(fd);
+}
+
+// Writes data to a new temporary file next to path; returns its name. Throws (and leaves
+// nothing behind) on any failure.
+std::string prepare(const std::string &path, const void *data, std::size_t size) {
+  if (path.empty()) throw Error("empty output file name");
+  struct stat st {};
+  if (::lstat(path.c_str(), &st) == 0) {
+    if (S_ISLNK(st.st_mode))
+      throw Error(path +
+                  ": is a symbolic link; refusing to write through or replace it (name the "
+                  "file it points to)");
+    if (S_ISDIR(st.st_mode)) throw Error(path + ": is a directory, not a file name");
+  } else if (errno != ENOENT) {
+    throw Error(path + ": " + std::strerror(errno));
+  }
+  const auto slash = path.rfind('/');
+  const std::string dir = slash == std::string::npos ? "" : path.substr(0, slash + 1);
+  const std::string base = slash == std::string::npos ? path : path.substr(slash + 1);
+  if (base.empty()) throw Error(path + ": names a directory, not a file");
+  std::string tmp;
+  int fd = -1;
+  for (int attempt = 0; attempt < 8 && fd < 0; ++attempt) {
+    tmp = dir + "." + base + ".tmp-" + random_hex64();
+    fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC, 0644);
+    if (fd < 0 && errno != EEXIST) break;
+  }
+  if (fd < 0) throw Error(path + ": cannot create: " + std::strerror(errno));
+  const auto *p = static_cast<const char *>(data);
+  std::size_t left = size;
+  while (left > 0) {
+    const ssize_t n = ::write(fd, p, left);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) {
+      const int e = n == 0 ? EIO : errno;
+      ::close(fd);
+      ::unlink(tmp.c_str());
+      throw Error(path + ": write failed: " + std::strerror(e));
+    }
+    p += n;
+    left -= static_cast<std::size_t>(n);
+  }
+  if (::fsync(fd) != 0) {
+    const int e = errno;
+    ::close(fd);
+    ::unlink(tmp.c_str());
+    throw Error(path + ": write failed: " + std::strerror(e));
+  }
+  if (::close(fd) != 0) {
+    const int e = errno;
+    ::unlink(tmp.c_str());
+    throw Error(path + ": write failed: " + std::strerror(e));
+  }
+  return tmp;
+}
+
+void rename_into_place(const Prepared &f) {
+  if (::rename(f.tmp.c_str(), f.path.c_str()) != 0) {
+    const int e = errno;
+    ::unlink(f.tmp.c_str());
+    throw Error(f.path + ": cannot rename into place: " + std::strerror(e));
+  }
+  sync_dir_of(f.path);
+}
+
+}  // namespace
 
 std::vector<std::uint8_t> read_file_bytes(const std::string &path) {
   std::ifstream in(path, std::ios::binary);
@@ -32,32 +140,48 @@ std::string read_file_text(const std::string &path) {
 }
 
 void write_file_atomic(const std::string &path, const void *data, std::size_t size) {
-  const std::string tmp = path + ".tmp." + std::to_string(::getpid());
-  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-  if (fd < 0) throw Error(path + ": cannot create: " + std::strerror(errno));
-  const auto *p = static_cast<const char *>(data);
-  std::size_t left = size;
-  while (left > 0) {
-    const ssize_t n = ::write(fd, p, left);
-    if (n < 0 && errno == EINTR) continue;
-    if (n <= 0) {
-      const int e = errno;
-      ::close(fd);
-      ::unlink(tmp.c_str());
-      throw Error(path + ": write failed: " + std::strerror(e));
+  Prepared f{prepare(path, data, size), path};
+  if (g_tx.depth == 0) {
+    rename_into_place(f);
+    return;
+  }
+  // A second write of the same output within one transaction replaces the first.
+  for (auto &old : g_tx.files)
+    if (old.path == path) {
+      ::unlink(old.tmp.c_str());
+      old.tmp = f.tmp;
+      return;
     }
-    p += n;
-    left -= static_cast<std::size_t>(n);
-  }
-  if (::fsync(fd) != 0 || ::close(fd) != 0) {
-    const int e = errno;
-    ::unlink(tmp.c_str());
-    throw Error(path + ": write failed: " + std::strerror(e));
-  }
-  if (::rename(tmp.c_str(), path.c_str()) != 0) {
-    const int e = errno;
-    ::unlink(tmp.c_str());
-    throw Error(path + ": cannot rename into place: " + std::strerror(e));
+  g_tx.files.push_back(f);
+}
+
+OutputTransaction::OutputTransaction() : outer_(g_tx.depth == 0) { ++g_tx.depth; }
+
+OutputTransaction::~OutputTransaction() {
+  --g_tx.depth;
+  if (!outer_ || done_) return;
+  for (const auto &f : g_tx.files) ::unlink(f.tmp.c_str());
+  g_tx.files.clear();
+}
+
+std::size_t OutputTransaction::prepared() const { return g_tx.files.size(); }
+
+void OutputTransaction::commit() {
+  if (!outer_ || done_) return;
+  done_ = true;
+  std::vector<Prepared> files;
+  files.swap(g_tx.files);
+  std::string written;
+  for (std::size_t i = 0; i < files.size(); ++i) {
+    try {
+      rename_into_place(files[i]);
+    } catch (const Error &e) {
+      for (std::size_t k = i + 1; k < files.size(); ++k) ::unlink(files[k].tmp.c_str());
+      throw Error(std::string(e.what()) +
+                  (written.empty() ? "; no output was written"
+                                   : "; already written: " + written + "; the others were not"));
+    }
+    written += (written.empty() ? "" : ", ") + files[i].path;
   }
 }
 

@@ -1,6 +1,7 @@
 #include "io/params_json.hpp"
 
 #include <cmath>
+#include <cstdio>
 #include <set>
 
 #include "io/error.hpp"
@@ -32,6 +33,29 @@ json triad_to_json(const sc_triad_params_t &t, const char *unit) {
   return j;
 }
 
+// The temperature fields must fit the image's format, whichever command reads them (issue 13,
+// defect 7): finite, T_min < T_max, T_ref within [T_min, T_max], and the polynomial variable
+// tau = (T - T_ref) / 128 degC within (-1, 1) over the range (sc/fixed.h, SC_TAU_SPAN_DEGC).
+// Every loop over the range is then bounded (at most 2 * 128 degC).
+void check_temperatures(const sc_params_t &p) {
+  const auto f = [](double v) {
+    char b[32];
+    std::snprintf(b, sizeof b, "%.9g", v);
+    return std::string(b);
+  };
+  if (!(p.t_min_degc < p.t_max_degc))
+    throw Error("temperature: t_min_degc " + f(p.t_min_degc) + " is not below t_max_degc " +
+                f(p.t_max_degc));
+  if (p.t_ref_degc < p.t_min_degc || p.t_ref_degc > p.t_max_degc)
+    throw Error("temperature: t_ref_degc " + f(p.t_ref_degc) + " is outside t_min..t_max (" +
+                f(p.t_min_degc) + ".." + f(p.t_max_degc) + " degC)");
+  if (!(p.t_max_degc - p.t_ref_degc < SC_TAU_SPAN_DEGC) ||
+      !(p.t_ref_degc - p.t_min_degc < SC_TAU_SPAN_DEGC))
+    throw Error("temperature: the range " + f(p.t_min_degc) + ".." + f(p.t_max_degc) +
+                " degC reaches " + f(SC_TAU_SPAN_DEGC) + " degC or more from t_ref_degc " +
+                f(p.t_ref_degc) + ", beyond the image's format (|T - T_ref| < 128 degC)");
+}
+
 double num(const json &j, const std::string &where) {
   if (!j.is_number()) throw Error(where + ": expected a number");
   const double v = j.get<double>();
@@ -59,7 +83,8 @@ void matrix(const json &j, double m[3][3], const std::string &where) {
 
 void only_keys(const json &j, const std::set<std::string> &allowed, const std::string &where) {
   for (auto it = j.begin(); it != j.end(); ++it)
-    if (!allowed.count(it.key())) throw Error(where + ": unknown key \"" + it.key() + "\"");
+    if (!allowed.count(it.key()))
+      throw Error(where + ": unknown key " + quote_for_message(it.key()));
 }
 
 void triad_from_json(const json &j, const std::string &unit, sc_triad_params_t &t,
@@ -81,6 +106,28 @@ void triad_from_json(const json &j, const std::string &unit, sc_triad_params_t &
 
 }  // namespace
 
+std::string quote_for_message(const std::string &field, std::size_t max_chars) {
+  static const char *hex = "0123456789abcdef";
+  std::string out = "\"";
+  std::size_t i = 0;
+  for (; i < field.size() && i < max_chars; ++i) {
+    const auto c = static_cast<unsigned char>(field[i]);
+    if (c == '"' || c == '\\') {
+      out += '\\';
+      out += static_cast<char>(c);
+    } else if (c < 0x20 || c > 0x7E) {
+      out += "\\x";
+      out += hex[c >> 4];
+      out += hex[c & 0xF];
+    } else {
+      out += static_cast<char>(c);
+    }
+  }
+  out += '"';
+  if (i < field.size()) out += "... (" + std::to_string(field.size()) + " bytes)";
+  return out;
+}
+
 std::string serial_string(const sc_params_t &p) {
   std::size_t n = 0;
   while (n < SC_SERIAL_LEN && p.serial[n] != '\0') ++n;
@@ -89,10 +136,11 @@ std::string serial_string(const sc_params_t &p) {
 
 void set_serial(sc_params_t &p, const std::string &s) {
   if (s.size() > SC_SERIAL_LEN)
-    throw Error("serial \"" + s + "\" is longer than " + std::to_string(SC_SERIAL_LEN));
+    throw Error("serial " + quote_for_message(s) + " is longer than " +
+                std::to_string(SC_SERIAL_LEN));
   for (char c : s)
     if (static_cast<unsigned char>(c) < 0x20 || static_cast<unsigned char>(c) > 0x7E)
-      throw Error("serial \"" + s + "\" is not printable ASCII");
+      throw Error("serial " + quote_for_message(s) + " is not printable ASCII");
   for (std::size_t i = 0; i < SC_SERIAL_LEN; ++i) p.serial[i] = i < s.size() ? s[i] : '\0';
 }
 
@@ -117,7 +165,7 @@ sc_params_t params_from_json(const json &j) {
   sc_params_t p{};
   if (!j.is_object()) throw Error("parameters: expected a JSON object");
   const json &schema = member(j, "schema", "parameters");
-  if (!schema.is_string() || schema.get<std::string>() != kSchema)
+  if (!schema.is_string() || schema.get_ref<const std::string &>() != kSchema)
     throw Error(std::string("parameters: schema is not \"") + kSchema + "\"");
   const json &serial = member(j, "serial", "parameters");
   if (!serial.is_string()) throw Error("parameters.serial: expected a string");
@@ -131,6 +179,7 @@ sc_params_t params_from_json(const json &j) {
   p.t_ref_degc = num(member(t, "t_ref_degc", "temperature"), "temperature.t_ref_degc");
   p.t_min_degc = num(member(t, "t_min_degc", "temperature"), "temperature.t_min_degc");
   p.t_max_degc = num(member(t, "t_max_degc", "temperature"), "temperature.t_max_degc");
+  check_temperatures(p);
   triad_from_json(member(j, "accelerometer", "parameters"), "mps2", p.acc, "accelerometer", {});
   const json &g = member(j, "gyroscope", "parameters");
   triad_from_json(g, "rad_s", p.gyr, "gyroscope", {"g_sens_rad_s_per_mps2", "field_bias_rad_s"});
@@ -145,8 +194,12 @@ ParamsFile load_params_file(const std::string &path) {
   json j;
   try {
     j = json::parse(read_file_text(path));
-  } catch (const json::parse_error &e) {
-    throw Error(path + ": not valid JSON: " + e.what());
+  } catch (const json::out_of_range &e) {
+    // e.g. a number such as 1e400 that no double holds (nlohmann's out_of_range.406)
+    throw Error(path + ": a number is out of the range of a double (|x| < 1.8e308): " +
+                quote_for_message(e.what()));
+  } catch (const json::exception &e) {
+    throw Error(path + ": not valid JSON: " + quote_for_message(e.what(), 200));
   }
   ParamsFile f;
   try {

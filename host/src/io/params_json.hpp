@@ -32,6 +32,10 @@ struct ParamsFile {
 ParamsFile load_params_file(const std::string &path);
 void save_params_file(const std::string &path, const ParamsFile &f);
 
+// A field quoted for an error message: at most max_chars characters (then "... (N bytes)"),
+// quotes and backslashes escaped, bytes outside printable ASCII as \xHH (issue 13, defect 10).
+std::string quote_for_message(const std::string &field, std::size_t max_chars = 80);
+
 std::string serial_string(const sc_params_t &p);        // serial without NUL padding
 void set_serial(sc_params_t &p, const std::string &s);  // throws if longer than 16 or not ASCII
 

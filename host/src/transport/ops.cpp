@@ -66,8 +66,34 @@ auto guarded(const std::string &what, F &&f) -> decltype(f()) {
   }
 }
 
+// Issue 13, defect 11: the device has one diagnostic session, whichever tester talks to it. A
+// second client that unlocks at the same time gets its key checked against the other
+// client's seed (invalidKey), or finds its seed already used (requestSequenceError). When the
+// device then reports that it is unlocked or writing although this client failed, another
+// client holds the session: say so rather than blame the key file.
 void require_unlock(SensorClient &s, const std::vector<std::uint8_t> &secret, bool programming) {
-  guarded("unlock the device", [&] { s.unlock(secret, programming); });
+  try {
+    s.unlock(secret, programming);
+  } catch (const NrcError &e) {
+    if (e.nrc() == SC_NRC_INVALID_KEY || e.nrc() == SC_NRC_REQUEST_SEQUENCE_ERROR) {
+      bool other = false;
+      for (int k = 0; k < 5 && !other; ++k) {
+        std::this_thread::sleep_for(std::chrono::milliseconds(60));
+        try {
+          const auto st = parse_status(s.read_did(SC_DID_STATUS));
+          other = (st.flags & (SC_DEVICE_ST_UNLOCKED | SC_DEVICE_ST_WRITING)) != 0;
+        } catch (const TransportError &) {
+          break;  // no status: fall back to the NRC's own advice
+        }
+      }
+      if (other)
+        throw sc::Error(
+            "cannot unlock the device: another client holds its diagnostic session (it "
+            "unlocked or is writing while this one was unlocking); wait until it has finished "
+            "and retry (this attempt counted as a wrong key towards the lock-out)");
+    }
+    throw sc::Error(explain(e, "unlock the device"));
+  }
 }
 
 }  // namespace
@@ -124,10 +150,19 @@ FlashResult flash_image(const PortUri &port, const std::vector<std::uint8_t> &im
   stage("unlock", 0, 1);
   require_unlock(*dev, opt.secret, true);
   stage("write", 0, image.size());
-  guarded("write the parameter image", [&] {
+  try {
     dev->write_did(SC_DID_PARAM_IMAGE, image,
                    [&](std::size_t d, std::size_t t) { stage("write", d, t); });
-  });
+  } catch (const NrcError &e) {
+    // Unlocked a moment ago: a lock now means another client changed the session (which
+    // locks SecurityAccess), i.e. another tester took the device over (issue 13, defect 11).
+    if (e.nrc() == SC_NRC_SECURITY_ACCESS_DENIED)
+      throw sc::Error(
+          "cannot write the parameter image: another client took over the device's "
+          "diagnostic session after this one unlocked it; nothing was written by this client: "
+          "wait until the other client has finished and retry");
+    throw sc::Error(explain(e, "write the parameter image"));
+  }
   stage("verify", 0, 1);
   auto back = guarded("read the image back", [&] { return dev->read_did(SC_DID_PARAM_IMAGE); });
   if (back != image) {
@@ -175,14 +210,14 @@ DeviceInfo read_device(const PortUri &port) {
     while (!info.fw_version.empty() && info.fw_version.back() == '\0') info.fw_version.pop_back();
     info.status = parse_status(dev->read_did(SC_DID_STATUS));
     const auto fb = dev->read_did(SC_DID_FIELD_BIAS);
-    if (fb.size() != 12) throw sc::Error("unexpected field-bias record length");
-    for (int i = 0; i < 3; ++i)
-      info.field_bias_q22[i] = sc_u32_to_i32(sc_le_get32(fb.data() + 4 * i));
+    if (sc_field_bias_record_decode(fb.data(), fb.size(), info.field_bias_q22) != SC_OK)
+      throw sc::Error("unexpected field-bias record length " + std::to_string(fb.size()));
     const auto sm = dev->read_did(SC_DID_STREAM);
-    if (sm.size() >= 5) {
-      info.stream_mode = sm[0];
-      info.stream_rate_hz = sc_le_get16(sm.data() + 1);
-      info.stream_base_id = sc_le_get16(sm.data() + 3);
+    sc_stream_config_t sc;
+    if (sc_stream_config_decode(sm.data(), sm.size(), &sc) == SC_OK) {
+      info.stream_mode = sc.mode;
+      info.stream_rate_hz = sc.rate_hz;
+      info.stream_base_id = sc.base_id;
     }
     if (info.status.flags & SC_DEVICE_ST_IMAGE_VALID)
       info.image = dev->read_did(SC_DID_PARAM_IMAGE);
@@ -199,11 +234,15 @@ RoutineRecord run_field_routine(const PortUri &port, bool reversal, const Routin
   auto dev = open_sensor(port);
   require_unlock(*dev, opt.secret, false);
   const std::uint16_t rid = reversal ? SC_RID_REVERSAL : SC_RID_ZERO_RATE;
-  std::vector<std::uint8_t> option(reversal ? SC_ROUTINE_REV_OPT_LEN : SC_ROUTINE_ZERO_OPT_LEN);
-  sc_le_put32(option.data(),
-              sc_i32_to_u32(static_cast<std::int32_t>(std::lround(opt.lat_deg * 1e6))));
-  sc_le_put16(option.data() + 4, static_cast<std::uint16_t>(std::lround(opt.duration_s)));
-  if (reversal) option[6] = static_cast<std::uint8_t>(opt.positions);
+  sc_routine_opt_t ro;
+  ro.lat_udeg = static_cast<std::int32_t>(std::lround(opt.lat_deg * 1e6));
+  ro.duration_s = static_cast<std::uint16_t>(std::lround(opt.duration_s));
+  ro.positions = static_cast<std::uint8_t>(reversal ? opt.positions : 1);
+  std::vector<std::uint8_t> option(SC_ROUTINE_REV_OPT_LEN);
+  std::size_t option_len = 0;
+  sc::check(sc_routine_opt_encode(&ro, reversal, option.data(), option.size(), &option_len),
+            "routine option record");
+  option.resize(option_len);
   auto say = [&](const std::string &s) {
     if (opt.info) opt.info(s);
   };
@@ -249,11 +288,14 @@ Recording record_stream(const PortUri &port, const RecordOptions &opt) {
     auto dev = open_sensor(port);
     sm = guarded("read the stream configuration", [&] { return dev->read_did(SC_DID_STREAM); });
   }
-  if (sm.size() < 5) throw sc::Error("unexpected stream configuration record");
-  const std::uint8_t mode = sm[0];
+  sc_stream_config_t cfg;
+  if (sc_stream_config_decode(sm.data(), sm.size(), &cfg) != SC_OK)
+    throw sc::Error("unexpected stream configuration record (" + std::to_string(sm.size()) +
+                    " bytes)");
+  const std::uint8_t mode = cfg.mode;
   Recording rec;
-  rec.rate_hz = sc_le_get16(sm.data() + 1);
-  const std::uint16_t base = sc_le_get16(sm.data() + 3);
+  rec.rate_hz = cfg.rate_hz;
+  const std::uint16_t base = cfg.base_id;
   const bool need_raw = !opt.compensated || !opt.also_raw_path.empty();
   const bool need_comp = opt.compensated;
   if ((need_raw && mode != SC_STREAM_RAW && mode != SC_STREAM_BOTH) ||
@@ -266,6 +308,7 @@ Recording record_stream(const PortUri &port, const RecordOptions &opt) {
   if (rec.rate_hz == 0) throw sc::Error("the device reports a sample rate of 0");
   auto src = open_frame_source(port, base, SC_STREAM_FRAMES);
   StreamDecoder dec(base);
+  StreamRestartDetector restart;
   rec.main.acc_unit = opt.compensated ? AccUnit::Mps2 : AccUnit::Lsb;
   rec.main.gyr_unit = opt.compensated ? GyrUnit::RadS : GyrUnit::Lsb;
   rec.raw.acc_unit = AccUnit::Lsb;
@@ -275,7 +318,8 @@ Recording record_stream(const PortUri &port, const RecordOptions &opt) {
   std::map<std::int64_t, StreamSet> raw_by_seq;
   std::int64_t seq0 = -1, last_seq = -1, unwrapped = 0;
   std::uint16_t prev = 0;
-  const std::int64_t deadline = now_ms() + static_cast<std::int64_t>(opt.duration_s * 1000);
+  const std::int64_t t_begin = now_ms();
+  const std::int64_t deadline = t_begin + static_cast<std::int64_t>(opt.duration_s * 1000);
   std::int64_t last_frame = now_ms();
   while (now_ms() < deadline) {
     CanFrame f;
@@ -288,6 +332,13 @@ Recording record_stream(const PortUri &port, const RecordOptions &opt) {
     last_frame = now_ms();
     const auto set = dec.feed(f);
     if (!set) continue;
+    // A new stream (the device restarted: its sequence began again at 0) is not a wrap: the
+    // recording ends with the last sample of the old stream.
+    if (restart.restarted(*set)) {
+      rec.restarted = true;
+      rec.restarted_after_s = static_cast<double>(now_ms() - t_begin) / 1000.0;
+      break;
+    }
     // Unwrap the 16-bit sequence.
     if (seq0 < 0) {
       unwrapped = set->seq;

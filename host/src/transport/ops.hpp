@@ -77,6 +77,10 @@ struct Recording {
   std::uint64_t dropped = 0;  // incomplete sets (a frame missing)
   std::uint64_t missed = 0;   // sequence numbers never seen (gaps in the recording)
   std::uint16_t rate_hz = 0;
+  // The device's stream restarted (reset, power cycle: sc/wire.h SC_STREAM_FLAG_RESTART): the
+  // recording ended at the last sample before it (issue 13, defect 3).
+  bool restarted = false;
+  double restarted_after_s = 0;  // wall time into the recording
 };
 Recording record_stream(const PortUri &port, const RecordOptions &opt);
 

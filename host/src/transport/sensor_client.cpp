@@ -9,51 +9,24 @@
 #include "sc/i2c_target.h"
 #include "sc/le.h"
 #include "sc/protocol.h"
+#include "sc/wire.h"
 
 namespace sc::transport {
 
 DeviceStatus parse_status(const std::vector<std::uint8_t> &b) {
-  if (b.size() < 56 || b[0] != 1)
-    throw TransportError("unexpected status record (" + std::to_string(b.size()) +
-                         " bytes): is the firmware newer than this tool?");
-  DeviceStatus s;
-  s.version = b[0];
-  s.flags = b[1];
-  s.active_slot = b[2];
-  s.session = b[3];
-  const std::uint8_t *p = b.data();
-  s.image_seq = sc_le_get32(p + 4);
-  s.cal_id = sc_le_get32(p + 8);
-  s.field_seq = sc_le_get32(p + 12);
-  s.samples = sc_le_get32(p + 16);
-  s.saturations = sc_le_get32(p + 20);
-  s.temp_clamps = sc_le_get32(p + 24);
-  s.corrupt_slots = sc_le_get32(p + 28);
-  s.corrupt_field = sc_le_get32(p + 32);
-  s.flash_errors = sc_le_get32(p + 36);
-  s.image_writes = sc_le_get32(p + 40);
-  s.resets = sc_le_get32(p + 44);
-  s.max_erase = sc_le_get32(p + 48);
-  s.field_source = b[52];
-  s.routine_state = b[53];
-  s.routine_reason = b[54];
-  s.stream_mode = b[55];
-  return s;
+  sc_status_record_t r;
+  const sc_status_t st = sc_status_record_decode(b.data(), b.size(), &r);
+  if (st != SC_OK)
+    throw TransportError("unexpected status record (" + std::to_string(b.size()) + " bytes, " +
+                         sc_status_str(st) + "): is the firmware newer than this tool?");
+  return r;
 }
 
 RoutineRecord parse_routine_record(const std::vector<std::uint8_t> &b) {
-  if (b.size() < 30) throw TransportError("short routine status record");
-  RoutineRecord r;
-  r.state = b[0];
-  r.reason = b[1];
-  r.pose = b[2];
-  r.progress = b[3];
-  r.committed = b[4];
-  r.positions = b[5];
-  for (int i = 0; i < 3; ++i) {
-    r.bias_q22[i] = sc_u32_to_i32(sc_le_get32(b.data() + 6 + 4 * i));
-    r.sigma_q22[i] = sc_u32_to_i32(sc_le_get32(b.data() + 18 + 4 * i));
-  }
+  sc_routine_record_t r;
+  if (sc_routine_record_decode(b.data(), b.size(), &r) != SC_OK)
+    throw TransportError("unexpected routine status record (" + std::to_string(b.size()) +
+                         " bytes, expected " + std::to_string(SC_ROUTINE_RECORD_LEN) + ")");
   return r;
 }
 
@@ -66,7 +39,8 @@ std::string explain(const NrcError &e, const std::string &what) {
              std::to_string(SC_UDS_SA_LOCKOUT_MS / 1000) +
              " s after 3 wrong keys: check the key file, then retry";
     case SC_NRC_REQUIRED_TIME_DELAY_NOT_EXPIRED:
-      return "security access is locked after wrong keys: wait " +
+      return "security access is locked after wrong keys (the lock-out, or the power-up delay "
+             "of a device restarted after a wrong key): wait " +
              std::to_string(SC_UDS_SA_LOCKOUT_MS / 1000) + " s and retry with the right key file";
     case SC_NRC_SECURITY_ACCESS_DENIED:
       return head + "the device is locked (securityAccessDenied): pass --key-file";
@@ -85,8 +59,10 @@ std::string explain(const NrcError &e, const std::string &what) {
              (e.sid() == SC_UDS_SID_ROUTINE_CONTROL
                   ? "keep the sensor still (and calibrated) before starting"
               : e.sid() == SC_UDS_SID_READ_DID ? "no parameter image stored on the device yet"
-                                               : "the device is busy; retry in a moment");
-    case SC_NRC_BUSY_REPEAT_REQUEST: return head + "the device is busy: retry in a moment";
+                                               : "the device is busy (another client may be "
+                                                 "writing to it); retry in a moment");
+    case SC_NRC_BUSY_REPEAT_REQUEST:
+      return head + "the device is busy (another client may be using it): retry in a moment";
     case SC_NRC_REQUEST_SEQUENCE_ERROR:
       return head + "request out of sequence (requestSequenceError): start the routine first";
     case SC_NRC_SERVICE_NOT_SUPPORTED:

@@ -9,26 +9,18 @@
 #include <string>
 #include <vector>
 
+#include "sc/wire.h"
 #include "transport/link.hpp"
 #include "transport/uds_client.hpp"
 
 namespace sc::transport {
 
-// Decoded status DID FD01 (layout in docs/protocol.md).
-struct DeviceStatus {
-  std::uint8_t version = 0, flags = 0, active_slot = 0xFF, session = 0;
-  std::uint32_t image_seq = 0, cal_id = 0, field_seq = 0, samples = 0, saturations = 0,
-                temp_clamps = 0, corrupt_slots = 0, corrupt_field = 0, flash_errors = 0,
-                image_writes = 0, resets = 0, max_erase = 0;
-  std::uint8_t field_source = 0, routine_state = 0, routine_reason = 0, stream_mode = 0;
-};
+// Decoded status DID FD01 and routine status record: the records of sc/wire.h, decoded by
+// the same code the device's encoders are tested against (layouts in docs/protocol.md).
+using DeviceStatus = sc_status_record_t;
 DeviceStatus parse_status(const std::vector<std::uint8_t> &b);
 
-// Decoded routine status record (docs/protocol.md).
-struct RoutineRecord {
-  std::uint8_t state = 0, reason = 0, pose = 0, progress = 0, committed = 0, positions = 0;
-  std::int32_t bias_q22[3] = {0, 0, 0}, sigma_q22[3] = {0, 0, 0};
-};
+using RoutineRecord = sc_routine_record_t;
 RoutineRecord parse_routine_record(const std::vector<std::uint8_t> &b);
 
 using Progress = std::function<void(std::size_t done, std::size_t total)>;

@@ -11,28 +11,7 @@
 
 namespace sc::transport {
 
-const char *nrc_name(std::uint8_t nrc) {
-  switch (nrc) {
-    case 0x10: return "generalReject";
-    case 0x11: return "serviceNotSupported";
-    case 0x12: return "subFunctionNotSupported";
-    case 0x13: return "incorrectMessageLengthOrInvalidFormat";
-    case 0x14: return "responseTooLong";
-    case 0x21: return "busyRepeatRequest";
-    case 0x22: return "conditionsNotCorrect";
-    case 0x24: return "requestSequenceError";
-    case 0x31: return "requestOutOfRange";
-    case 0x33: return "securityAccessDenied";
-    case 0x35: return "invalidKey";
-    case 0x36: return "exceedNumberOfAttempts";
-    case 0x37: return "requiredTimeDelayNotExpired";
-    case 0x72: return "generalProgrammingFailure";
-    case 0x78: return "requestCorrectlyReceived-ResponsePending";
-    case 0x7E: return "subFunctionNotSupportedInActiveSession";
-    case 0x7F: return "serviceNotSupportedInActiveSession";
-    default: return "unknown NRC";
-  }
-}
+const char *nrc_name(std::uint8_t nrc) { return sc_nrc_name(nrc); }
 
 std::vector<std::uint8_t> compute_key(const std::vector<std::uint8_t> &secret,
                                       const std::vector<std::uint8_t> &seed) {

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "sc/protocol.h"
+#include "sc/wire.h"
 #include "transport/link.hpp"
 
 namespace sc::transport {
@@ -25,7 +26,8 @@ class NrcError : public TransportError {
   std::uint8_t sid_, nrc_;
 };
 
-// ISO 14229-1 annex A name of an NRC ("securityAccessDenied").
+// ISO 14229-1 annex A name of an NRC ("securityAccessDenied"): sc_nrc_name of sc/wire.h, the
+// table the device uses too.
 const char *nrc_name(std::uint8_t nrc);
 
 // The key for a seed: the first SC_UDS_KEY_LEN bytes of HMAC-SHA256(secret, seed) (OpenSSL).

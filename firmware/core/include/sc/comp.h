@@ -40,10 +40,11 @@ typedef struct {
 } sc_comp_sample_t;
 
 /* Prepared compensation state. Counters only grow (until sc_comp_init) and stop at UINT32_MAX.
- * Besides the image's own range checks (sc_cal_validate), sc_comp_init refuses with
- * SC_ERR_RANGE a set whose terms could overflow the chain's 64-bit accumulators (comp.c,
- * "Admissible parameter sets"). Every single field may still span its whole format; only
- * these sums are limited, all far beyond any physical part:
+ * sc_comp_init refuses (SC_ERR_FIELD) what sc_cal_validate refuses; that rule includes the
+ * sets whose terms could overflow the chain's 64-bit accumulators (comp.c, "Admissible
+ * parameter sets"), so an image that decodes is one the compensation accepts. Every single
+ * field may still span its whole format; only these sums are limited, all far beyond any
+ * physical part:
  *   - per axis, |c0'| + |c1'| + |c2'| + |c3'| < 2^30 internal LSB (the bias polynomial stays
  *     within half the internal range, 256 m/s^2 or 64 rad/s, at every temperature);
  *   - per row of M_a and M_g, |M_i0| + |M_i1| + |M_i2| < 4;

@@ -31,52 +31,14 @@
 #include "sc/status.h"
 #include "sc/store.h"
 #include "sc/uds.h"
+#include "sc/wire.h"
 
 #ifdef __cplusplus
 extern "C" {
 #endif
 
-/* Stream configuration DID (system-supplier range, next to those of sc/protocol.h):
- * read: [mode u8][rate_hz u16 LE][base id u16 LE]; write: [mode u8] (unlocked session). */
-#define SC_DID_STREAM 0xFD03u
-
-/* Sample stream modes. */
-#define SC_STREAM_OFF 0u
-#define SC_STREAM_RAW 1u  /* raw counts */
-#define SC_STREAM_COMP 2u /* compensated: acc Q12.20 m/s^2, gyro Q10.22 rad/s */
-#define SC_STREAM_BOTH 3u /* per sample the raw set, then the compensated set (same sequence) */
-
-/* Stream frames per set and the "kind" byte of the last frame of a set. */
-#define SC_STREAM_FRAMES 4u
-#define SC_STREAM_KIND_RAW 0x01u
-#define SC_STREAM_KIND_COMP 0x02u
-/* Stream flags (last frame, byte 6): the SC_FLAG_* of the sample plus */
-#define SC_STREAM_FLAG_UNCALIBRATED 0x80u /* no valid image: compensated values are zero */
-#define SC_STREAM_FLAG_ROUTINE 0x40u      /* an in-field routine is running */
-
-/* Status DID FD01 layout version and length. */
-#define SC_DEVICE_STATUS_VERSION 1u
-#define SC_DEVICE_STATUS_LEN 56u
-/* FD01 flags (byte 1). */
-#define SC_DEVICE_ST_IMAGE_VALID 0x01u
-#define SC_DEVICE_ST_FIELD_STORED 0x02u
-#define SC_DEVICE_ST_WORN 0x04u
-#define SC_DEVICE_ST_WRITING 0x08u
-#define SC_DEVICE_ST_ROUTINE 0x10u
-#define SC_DEVICE_ST_MOVING 0x20u
-#define SC_DEVICE_ST_UNLOCKED 0x40u
-#define SC_DEVICE_ST_LOCKOUT 0x80u
-
-/* Routine status record (start/stop/results of 0x0201 and 0x0202), 30 bytes so that it also
- * fits the I2C RESULT register:
- *   0 state (sc_field_state_t)  1 reason (sc_field_reason_t)  2 pose (0-based)
- *   3 progress %  4 committed (1 = stored and active)  5 positions
- *   6 bias[3] int32 LE Q10.22 rad/s   18 sigma[3] int32 LE Q10.22 rad/s */
-#define SC_ROUTINE_RECORD_LEN 30u
-/* Start option records: zero-rate [lat int32 LE, micro-degrees][duration u16 LE, s];
- * reversal the same plus [positions u8: 2 or 4]. */
-#define SC_ROUTINE_ZERO_OPT_LEN 6u
-#define SC_ROUTINE_REV_OPT_LEN 7u
+/* The DIDs' records, the routine records, the stream frames and their constants (SC_STREAM_*,
+ * SC_DEVICE_ST_*, SC_ROUTINE_*) are defined once, for the device and the host, in sc/wire.h. */
 
 typedef struct {
   uint32_t can_request_id;  /* tester -> device (ISO-TP rx) */
@@ -102,15 +64,17 @@ typedef enum {
   SC_DEV_OP_IMAGE = 1,   /* image write in progress (0x78) */
   SC_DEV_OP_FIELD = 2,   /* field-bias DID write in progress */
   SC_DEV_OP_RESULTS = 3, /* routine results requested while measuring */
-  SC_DEV_OP_COMMIT = 4   /* routine result being stored */
+  SC_DEV_OP_COMMIT = 4,  /* routine result being stored */
+  SC_DEV_OP_SA = 5       /* SecurityAccess failed-attempt counter being stored */
 } sc_device_op_t;
 
 typedef struct {
   uint32_t samples;
   uint32_t stream_frames;
-  uint32_t stream_drops; /* stream frames refused by can_send */
-  uint32_t resets;       /* ECU resets performed since power-on */
-  uint32_t image_rejects;
+  uint32_t stream_drops;    /* stream frames refused by can_send */
+  uint32_t resets;          /* ECU resets performed since power-on */
+  uint32_t image_rejects;   /* image writes refused (0x31) */
+  uint32_t install_refused; /* stored images the compensation refused (since power-on) */
   uint32_t store_errors;
 } sc_device_stats_t;
 
@@ -130,6 +94,9 @@ typedef struct {
   uint8_t routine_committed;
   uint8_t stream_mode;
   uint16_t stream_seq;
+  uint16_t stream_epoch;       /* (re)starts of the stream since power-on (sc/wire.h) */
+  uint8_t stream_restart_left; /* sets still to carry SC_STREAM_FLAG_RESTART */
+  uint8_t stored_in_use;       /* the store's active image is the compensation's */
   /* motion detector: |rate| above the threshold in the last motion_hold samples */
   uint32_t motion_hold;
   uint32_t still_count;
@@ -166,11 +133,6 @@ void sc_device_sample(sc_device_t *d, const sc_raw_sample_t *raw);
 
 /* Timers, flash steps and a requested reset. */
 void sc_device_poll(sc_device_t *d);
-
-/* Encode one stream set: 4 frames (data[k][0..8)) for ids base+k. kind SC_STREAM_KIND_*;
- * v[0..2] acc, v[3..5] gyro (counts, or Q12.20 / Q10.22). Shared with the host's decoder tests. */
-void sc_stream_encode(const int32_t v[6], sc_q16_16_t temp_degc, uint16_t seq, uint8_t flags,
-                      uint8_t kind, uint8_t data[SC_STREAM_FRAMES][8]);
 
 /* The active session's state, for ports and tests. */
 const sc_device_stats_t *sc_device_stats(const sc_device_t *d);

@@ -17,8 +17,10 @@
  * unit, CRC and image (sc_image_decode) are valid, the one with the newest sequence number. A
  * write always goes to the slot that is not active, so the active image is never touched.
  *
- * Field log record (40 bytes, prog_unit-aligned): {magic, seq, bias[3], sigma[3], source, CRC};
- * the newest valid record over both field sectors is the field bias. When the current field
+ * Field log record (40 bytes, prog_unit-aligned): {magic, seq, bias[3], sigma[3], source and
+ * SecurityAccess failed-attempt counter, CRC}; the newest valid record over both field sectors
+ * is the field bias and the counter (a counter update carries the field bias over unchanged;
+ * source NONE: no field bias stored yet). When the current field
  * sector is full, the other one is erased and the new record written there first; the old
  * sector keeps the previous value until then. The image slots are never touched by a field
  * update.
@@ -109,6 +111,7 @@ typedef struct {
   uint32_t field_next_off; /* append offset in field_sector; sector_size = full */
   uint8_t field_valid;
   sc_field_bias_t field;
+  uint8_t sa_failed; /* SecurityAccess failed-attempt counter of the newest record */
   /* counters */
   uint32_t erase_count[SC_STORE_SECTORS];
   uint8_t erase_count_known[SC_STORE_SECTORS];
@@ -126,6 +129,7 @@ typedef struct {
   uint32_t off;     /* offset of the record being written (field) */
   uint8_t gc;       /* field write needs a sector erase first */
   sc_field_bias_t pending_field;
+  uint8_t pending_sa_failed;
   uint8_t buf[SC_STORE_SLOT_HDR + SC_IMAGE_SIZE + 8u]; /* slot body being written */
   uint32_t buf_len;
 } sc_store_t;
@@ -164,6 +168,13 @@ uint32_t sc_store_steps_total(const sc_store_t *s);
 /* Blocking forms: start + sc_store_step until done. */
 sc_status_t sc_store_image_write(sc_store_t *s, const uint8_t *image, uint32_t len);
 sc_status_t sc_store_field_write(sc_store_t *s, const sc_field_bias_t *bias);
+
+/* Store the SecurityAccess failed-attempt counter (sc/uds.h, power-up delay): a new field-log
+ * record carrying the current field bias unchanged. Stepwise like a field write. */
+sc_status_t sc_store_sa_write_start(sc_store_t *s, uint8_t sa_failed);
+sc_status_t sc_store_sa_write(sc_store_t *s, uint8_t sa_failed);
+/* The stored counter (0 when nothing was ever stored). */
+uint8_t sc_store_sa_failed(const sc_store_t *s);
 
 /* The stored field bias; SC_ERR_EMPTY when none was ever stored (the caller uses zero). */
 sc_status_t sc_store_field_read(const sc_store_t *s, sc_field_bias_t *out);

@@ -32,6 +32,7 @@
 
 #include "sc/protocol.h"
 #include "sc/status.h"
+#include "sc/wire.h"
 
 #ifdef __cplusplus
 extern "C" {
@@ -53,7 +54,16 @@ extern "C" {
  * Key = first SC_UDS_KEY_LEN bytes of HMAC-SHA256(secret, seed), compared in constant time.
  * SC_UDS_SA_MAX_ATTEMPTS failed keys in a row -> 0x36 and a lock-out of SC_UDS_SA_LOCKOUT_MS
  * during which requestSeed and sendKey get 0x37; after it the counter restarts at 0. A valid
- * key resets the counter. */
+ * key resets the counter.
+ *
+ * Power-up delay (ISO 14229-1 §9.4, delay timer on power-up; issue 13 defect 2): the device
+ * keeps the failed-attempt counter in its parameter store (sc/store.h) and hands it back with
+ * sc_sa_power_up after every power-on. A device that left its last session with failed keys
+ * (counter > 0) starts with the delay running: no seed (0x37) for SC_UDS_SA_POWERUP_DELAY_MS.
+ * A power cycle is thus no way around the lock-out: at most SC_UDS_SA_MAX_ATTEMPTS keys per
+ * delay, however often the unit is restarted. A device whose last key was valid (counter 0)
+ * answers at once. `changed` tells the device glue that the counter moved (a key was checked)
+ * and must be stored again. */
 typedef struct {
   uint8_t secret[SC_UDS_SECRET_LEN];
   sc_status_t (*entropy)(void *ctx, uint8_t *buf, uint32_t len);
@@ -63,7 +73,10 @@ typedef struct {
   uint8_t failed;        /* failed keys in a row */
   uint8_t locked_out;    /* lock-out running */
   uint32_t lockout_start_ms;
+  uint8_t changed; /* failed changed by a key check since the glue last stored it */
 } sc_sa_t;
+
+#define SC_UDS_SA_POWERUP_DELAY_MS SC_UDS_SA_LOCKOUT_MS
 
 /* Copy the secret and mix the first entropy into the pool. entropy is required (SC_ERR_ARG);
  * an entropy error is returned (the state is still usable: seeds then fail with 0x22 until the
@@ -84,6 +97,10 @@ sc_nrc_t sc_sa_check_key(sc_sa_t *sa, uint32_t now_ms, const uint8_t seed[SC_UDS
 
 /* 1 while the lock-out delay runs (ends it when expired). */
 int sc_sa_locked_out(sc_sa_t *sa, uint32_t now_ms);
+
+/* After power-on: the failed-attempt counter kept in the store. failed > 0 starts the
+ * power-up delay (SC_UDS_SA_POWERUP_DELAY_MS from now_ms). */
+void sc_sa_power_up(sc_sa_t *sa, uint8_t failed, uint32_t now_ms);
 
 /* The key for a seed: first SC_UDS_KEY_LEN bytes of HMAC-SHA256(secret, seed). Used by the
  * server and by the host client. */
@@ -195,9 +212,7 @@ int sc_uds_unlocked(const sc_uds_server_t *s);
  * pending: an ECU reset must wait until this is 0 and the transport is idle. */
 int sc_uds_busy(const sc_uds_server_t *s);
 
-/* The ISO 14229-1 annex A name of an NRC ("securityAccessDenied"), "positiveResponse" for 0,
- * "unknownNRC" for values this server never sends. Never NULL. */
-const char *sc_nrc_name(sc_nrc_t nrc);
+/* sc_nrc_name (the ISO 14229-1 annex A names) is in sc/wire.h, shared with the host. */
 
 #ifdef __cplusplus
 }
