@@ -57,9 +57,10 @@ for f in o.json o.bin r.html; do [ -s "$dir/$f" ] || bad "fit did not write $f";
 # ---- 6: symlinks
 echo "precious" >"$dir/victim.txt"
 "$tool" image encode "$params" -o "$dir/p.bin" || bad "image encode failed"
-# The old temporary name PATH.tmp.<pid> was predictable; plant links for a range of pids.
-for p in $(seq $$ $(($$ + 200))); do ln -sf "$dir/victim.txt" "$dir/back.json.tmp.$p"; done
-"$tool" image decode "$dir/p.bin" -o "$dir/back.json" >/dev/null 2>&1 || bad "image decode failed"
+# The old temporary name PATH.tmp.<pid> was predictable: plant a link under the very pid the
+# tool will run as (sh's $$, kept by exec).
+sh -c 'ln -s "$1/victim.txt" "$1/back.json.tmp.$$" && exec "$2" image decode "$1/p.bin" -o "$1/back.json"' \
+  sh "$dir" "$tool" >/dev/null 2>&1 || bad "image decode failed"
 [ "$(cat "$dir/victim.txt")" = "precious" ] || bad "a planted symlink was followed"
 ln -s "$dir/victim.txt" "$dir/link.json"
 expect_error "symbolic link" "$tool" image decode "$dir/p.bin" -o "$dir/link.json"
