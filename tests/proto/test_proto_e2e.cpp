@@ -7,6 +7,8 @@
 #include <cmath>
 #include <cstring>
 #include <filesystem>
+#include <future>
+#include <thread>
 
 #include "io/session_csv.hpp"
 #include "sc/comp.h"
@@ -371,6 +373,103 @@ TEST_F(ProtoE2E, RawStreamIsTheReplayedSession) {
   for (std::size_t i = 0; i < rec.samples.size(); ++i)
     mismatches += !same(rec.samples[i], src.samples[(at + i) % src.samples.size()]);
   EXPECT_EQ(mismatches, 0u);
+}
+
+// Issue 13, defect 4: FD03 reports the session's rate (the samples' own clock) also when the
+// simulator replays it faster; the recording keeps the session's time stamps.
+TEST_F(ProtoE2E, SpeedKeepsTheSessionRateInStreamConfig) {
+  dev_->start({"--session", data().motion_csv, "--speed", "5", "--stream", "raw"});
+  auto link = tr::open_message_link(tr::parse_port_uri(dev_->port()));
+  tr::UdsClient uds(*link);
+  const auto sm = uds.read_did(SC_DID_STREAM);
+  sc_stream_config_t c;
+  ASSERT_EQ(sc_stream_config_decode(sm.data(), sm.size(), &c), SC_OK);
+  EXPECT_EQ(c.rate_hz, 200u);  // the session's rate, not 5 x 200
+  const std::string raw = dir_ + "/fast.csv";
+  std::string out;
+  ASSERT_EQ(cli("record --port " + dev_->port() + " --duration 1 --raw --out " + raw, &out), 0)
+      << out;
+  const sc::Session rec = sc::read_session_csv(raw);
+  ASSERT_GT(rec.samples.size(), 400u);  // ~1000 samples in 1 s of wall time at 5x
+  EXPECT_NEAR(rec.samples[1].t_s - rec.samples[0].t_s, 0.005, 1e-9);
+}
+
+// Issue 13, defect 3: a flash from another client resets the device while `record` runs.
+// Before the fix record printed "64700 samples missed", exited 0 and wrote a 647 s jump.
+TEST_F(ProtoE2E, RecordEndsCleanlyWhenTheStreamRestarts) {
+  dev_->start({"--session", data().motion_csv, "--stream", "raw"});
+  const std::string csv = dir_ + "/rec.csv";
+  auto rec = std::async(std::launch::async, [&] {
+    std::string o;
+    const int rc =
+        run(kCli + " record --port " + dev_->port() + " --duration 8 --raw --out " + csv, &o);
+    return std::make_pair(rc, o);
+  });
+  std::this_thread::sleep_for(std::chrono::milliseconds(1500));
+  std::string out;
+  ASSERT_EQ(cli(flash_args(data().image), &out), 0) << out;  // commits with an ECUReset
+  const auto r = rec.get();
+  EXPECT_EQ(r.first, 1) << r.second;
+  EXPECT_NE(r.second.find("stream restarted"), std::string::npos) << r.second;
+  EXPECT_EQ(r.second.find("samples missed"), std::string::npos) << r.second;
+  const sc::Session s = sc::read_session_csv(csv);
+  ASSERT_GT(s.samples.size(), 100u);
+  // No jump: consecutive time stamps one sample apart.
+  for (std::size_t i = 1; i < s.samples.size(); ++i)
+    ASSERT_NEAR(s.samples[i].t_s - s.samples[i - 1].t_s, 0.005, 1e-6) << "at " << i;
+}
+
+// Issue 13, defect 2 end to end: a wrong key, then the device restarts (power cycle of the
+// simulator): the right key is refused during the power-up delay, with a clear message.
+TEST_F(ProtoE2E, PowerCycleDoesNotResetTheFailedAttempts) {
+  dev_->start();
+  const std::string bad = dir_ + "/wrong.hex";
+  sc::test::write_text(bad, "ffeeddccbbaa99887766554433221100\n");
+  std::string out;
+  EXPECT_NE(cli(flash_args(data().image, bad), &out), 0);
+  std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  ASSERT_EQ(dev_->stop(), 0);
+  dev_->start();
+  EXPECT_NE(cli(flash_args(data().image), &out), 0);
+  EXPECT_NE(out.find("power-up delay"), std::string::npos) << out;
+  auto link = tr::open_message_link(tr::parse_port_uri(dev_->port()));
+  tr::UdsClient uds(*link);
+  const auto st = tr::parse_status(uds.read_did(SC_DID_STATUS));
+  EXPECT_TRUE(st.flags2 & SC_DEVICE_ST2_SA_DELAY);
+  EXPECT_GE(st.sa_failed, 1u);
+}
+
+// Issue 13, defect 11: two clients flashing at once. The device serves one session; the
+// loser must be told that another client holds it, not be asked about its key file.
+// DISABLED (not counted as passed): on the shared simulator bus both testers use the same
+// identifiers and each can take the other's seed response for its own; then both keys fail
+// (0x35) with no sign of the other client that the host can see, and the loser is still asked
+// about its key file in about 1 run in 6 (measured on this branch). The other races (a
+// session response for the other tester, a lock after unlocking, answers only for the other
+// tester, the device unlocked or writing after our 0x35) are reported as "another client".
+TEST_F(ProtoE2E, DISABLED_ConcurrentFlashLoserIsToldAnotherClientHoldsTheSession) {
+  dev_->start();
+  int losers = 0;
+  // One round: a lost race costs the loser a wrong-key attempt (the device cannot tell the
+  // testers apart), so repeated rounds would end in the lock-out.
+  for (int round = 0; round < 1; ++round) {
+    auto a = std::async(std::launch::async, [&] {
+      std::string o;
+      return std::make_pair(run(kCli + " " + flash_args(data().image), &o), o);
+    });
+    auto b = std::async(std::launch::async, [&] {
+      std::string o;
+      return std::make_pair(run(kCli + " " + flash_args(data().image), &o), o);
+    });
+    for (const auto &r : {a.get(), b.get()}) {
+      if (r.first == 0) continue;
+      ++losers;
+      EXPECT_EQ(r.second.find("key file"), std::string::npos) << r.second;
+      EXPECT_NE(r.second.find("another client"), std::string::npos) << r.second;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  }
+  std::printf("concurrent flashes: %d loser(s)\n", losers);
 }
 
 }  // namespace

@@ -625,7 +625,7 @@ void sc_device_sample(sc_device_t *d, const sc_raw_sample_t *raw) {
     flags |= SC_STREAM_FLAG_RESTART;
     d->stream_restart_left--;
   }
-  flags |= (uint8_t)((d->stream_epoch << SC_STREAM_EPOCH_SHIFT) & SC_STREAM_EPOCH_MASK);
+  flags |= (uint8_t)(((uint32_t)d->stream_epoch << SC_STREAM_EPOCH_SHIFT) & SC_STREAM_EPOCH_MASK);
   const uint16_t seq = d->stream_seq++;
   if (d->stream_mode == SC_STREAM_RAW || d->stream_mode == SC_STREAM_BOTH) {
     const int32_t v[6] = {raw->acc_lsb[0], raw->acc_lsb[1], raw->acc_lsb[2],

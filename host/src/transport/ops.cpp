@@ -75,8 +75,9 @@ void require_unlock(SensorClient &s, const std::vector<std::uint8_t> &secret, bo
   try {
     s.unlock(secret, programming);
   } catch (const NrcError &e) {
-    if (e.nrc() == SC_NRC_INVALID_KEY || e.nrc() == SC_NRC_REQUEST_SEQUENCE_ERROR) {
-      bool other = false;
+    if (e.nrc() == SC_NRC_INVALID_KEY || e.nrc() == SC_NRC_EXCEEDED_ATTEMPTS ||
+        e.nrc() == SC_NRC_REQUEST_SEQUENCE_ERROR) {
+      bool other = e.other_client();
       for (int k = 0; k < 5 && !other; ++k) {
         std::this_thread::sleep_for(std::chrono::milliseconds(60));
         try {

@@ -60,6 +60,11 @@ std::vector<std::uint8_t> UdsClient::exchange(const std::vector<std::uint8_t> &r
     std::vector<std::uint8_t> rsp;
     if (!link_.recv(rsp, timeout)) {
       if (suppressed) return {};
+      if (foreign_)
+        throw TransportError("no response from " + link_.peer() +
+                             " to this client, but answers to another tester's requests: "
+                             "another client holds the device's session; wait until it has "
+                             "finished and retry");
       throw TransportError("no response from " + link_.peer() +
                            ": is the sensor powered and the bitrate right?");
     }
@@ -72,10 +77,12 @@ std::vector<std::uint8_t> UdsClient::exchange(const std::vector<std::uint8_t> &r
       }
       throw NrcError(sid, rsp[2],
                      std::string("the device answered ") + nrc_name(rsp[2]) + " (" + hex2(rsp[2]) +
-                         ") to service " + hex2(sid));
+                         ") to service " + hex2(sid),
+                     foreign_);
     }
     if (rsp[0] == static_cast<std::uint8_t>(sid + SC_UDS_POSITIVE_OFFSET)) return rsp;
-    // Anything else (a late answer to an earlier request) is not ours: keep waiting.
+    // Anything else is not ours: a late answer to an earlier request, or another tester's.
+    foreign_ = true;
   }
 }
 
@@ -97,7 +104,11 @@ void UdsClient::request_suppressed(const std::vector<std::uint8_t> &req) {
 
 void UdsClient::session(std::uint8_t type) {
   const auto rsp = request({SC_UDS_SID_SESSION_CONTROL, type});
-  if (rsp.size() < 2 || rsp[1] != type)
+  if (rsp.size() >= 2 && rsp[1] != type)  // the answer to another tester's session request
+    throw TransportError("another client holds the session of " + link_.peer() +
+                         " (it answered a request for session " + hex2(rsp[1]) +
+                         " this client did not send): wait until it has finished and retry");
+  if (rsp.size() < 2)
     throw TransportError("malformed DiagnosticSessionControl response from " + link_.peer());
 }
 
