@@ -43,6 +43,12 @@ void run(const Opts &o) {
               d.stream_base_id);
   if ((!o.out.empty() || !o.image_out.empty()) && d.image.empty())
     throw sc::Error("the device has no parameter image to save: flash one first");
+  if (s.version >= 2)
+    std::printf("image      stored image %s, %u refused install(s); security %u failed key(s)%s\n",
+                (s.flags2 & SC_DEVICE_ST2_STORED_IN_USE) ? "in use" : "NOT in use",
+                s.install_refused, s.sa_failed,
+                (s.flags2 & SC_DEVICE_ST2_SA_DELAY) ? ", delay running" : "");
+  sc::OutputTransaction outputs;  // --out and --image-out: both or none
   if (!o.image_out.empty()) {
     sc::write_file_atomic(o.image_out, d.image.data(), d.image.size());
     std::printf("wrote %s (%zu bytes)\n", o.image_out.c_str(), d.image.size());
@@ -59,6 +65,7 @@ void run(const Opts &o) {
     sc::save_params_file(o.out, f);
     std::printf("wrote %s\n", o.out.c_str());
   }
+  outputs.commit();
 }
 
 const sc::cli::Registrar reg{
