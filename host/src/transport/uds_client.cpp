@@ -11,28 +11,7 @@
 
 namespace sc::transport {
 
-const char *nrc_name(std::uint8_t nrc) {
-  switch (nrc) {
-    case 0x10: return "generalReject";
-    case 0x11: return "serviceNotSupported";
-    case 0x12: return "subFunctionNotSupported";
-    case 0x13: return "incorrectMessageLengthOrInvalidFormat";
-    case 0x14: return "responseTooLong";
-    case 0x21: return "busyRepeatRequest";
-    case 0x22: return "conditionsNotCorrect";
-    case 0x24: return "requestSequenceError";
-    case 0x31: return "requestOutOfRange";
-    case 0x33: return "securityAccessDenied";
-    case 0x35: return "invalidKey";
-    case 0x36: return "exceedNumberOfAttempts";
-    case 0x37: return "requiredTimeDelayNotExpired";
-    case 0x72: return "generalProgrammingFailure";
-    case 0x78: return "requestCorrectlyReceived-ResponsePending";
-    case 0x7E: return "subFunctionNotSupportedInActiveSession";
-    case 0x7F: return "serviceNotSupportedInActiveSession";
-    default: return "unknown NRC";
-  }
-}
+const char *nrc_name(std::uint8_t nrc) { return sc_nrc_name(nrc); }
 
 std::vector<std::uint8_t> compute_key(const std::vector<std::uint8_t> &secret,
                                       const std::vector<std::uint8_t> &seed) {
@@ -81,6 +60,11 @@ std::vector<std::uint8_t> UdsClient::exchange(const std::vector<std::uint8_t> &r
     std::vector<std::uint8_t> rsp;
     if (!link_.recv(rsp, timeout)) {
       if (suppressed) return {};
+      if (foreign_)
+        throw TransportError("no response from " + link_.peer() +
+                             " to this client, but answers to another tester's requests: "
+                             "another client holds the device's session; wait until it has "
+                             "finished and retry");
       throw TransportError("no response from " + link_.peer() +
                            ": is the sensor powered and the bitrate right?");
     }
@@ -93,10 +77,12 @@ std::vector<std::uint8_t> UdsClient::exchange(const std::vector<std::uint8_t> &r
       }
       throw NrcError(sid, rsp[2],
                      std::string("the device answered ") + nrc_name(rsp[2]) + " (" + hex2(rsp[2]) +
-                         ") to service " + hex2(sid));
+                         ") to service " + hex2(sid),
+                     foreign_);
     }
     if (rsp[0] == static_cast<std::uint8_t>(sid + SC_UDS_POSITIVE_OFFSET)) return rsp;
-    // Anything else (a late answer to an earlier request) is not ours: keep waiting.
+    // Anything else is not ours: a late answer to an earlier request, or another tester's.
+    foreign_ = true;
   }
 }
 
@@ -118,7 +104,11 @@ void UdsClient::request_suppressed(const std::vector<std::uint8_t> &req) {
 
 void UdsClient::session(std::uint8_t type) {
   const auto rsp = request({SC_UDS_SID_SESSION_CONTROL, type});
-  if (rsp.size() < 2 || rsp[1] != type)
+  if (rsp.size() >= 2 && rsp[1] != type)  // the answer to another tester's session request
+    throw TransportError("another client holds the session of " + link_.peer() +
+                         " (it answered a request for session " + hex2(rsp[1]) +
+                         " this client did not send): wait until it has finished and retry");
+  if (rsp.size() < 2)
     throw TransportError("malformed DiagnosticSessionControl response from " + link_.peer());
 }
 
