@@ -8,6 +8,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <algorithm>
 #include <cstdlib>
 #include <map>
 #include <string>
@@ -20,8 +21,12 @@
 namespace {
 
 sc::sim::SimResult simulate_faces(std::uint64_t seed, bool white_only, double rate_hz = 100,
-                                  double initial_rest_s = 2.5) {
+                                  double initial_rest_s = 2.5, bool logger = false) {
   sc::sim::Config cfg;
+  if (logger) {  // a logger's timestamps: jitter and dropped samples
+    cfg.jitter_frac = 0.4;
+    cfg.drop_rate = 0.01;
+  }
   if (white_only)
     for (int i = 0; i < 3; ++i) {
       cfg.noise.acc.bias_instability[i] = cfg.noise.acc.bias_random_walk[i] = 0;
@@ -40,8 +45,12 @@ sc::sim::SimResult simulate_faces(std::uint64_t seed, bool white_only, double ra
 // pooled over them (each rest's own mean removed), in counts^2.
 sc::fit::Detection truth_detection(const sc::sim::SimResult &r) {
   sc::fit::Detection d;
-  d.rate_hz = 1.0 / (r.session.samples[1].t_s - r.session.samples[0].t_s);
-  d.dt_s = 1.0 / d.rate_hz;
+  std::vector<double> dt;
+  for (std::size_t i = 1; i < r.session.samples.size(); ++i)
+    dt.push_back(r.session.samples[i].t_s - r.session.samples[i - 1].t_s);
+  std::nth_element(dt.begin(), dt.begin() + static_cast<std::ptrdiff_t>(dt.size() / 2), dt.end());
+  d.dt_s = dt[dt.size() / 2];
+  d.rate_hz = 1.0 / d.dt_s;
   d.window_s = 0.2;
   d.window = 21;
   d.threshold_factor = 0;
@@ -207,11 +216,12 @@ struct Z {
   int n = 0;
 };
 
-std::map<std::string, Z> recovery(int seeds, std::uint64_t seed0, bool white_only) {
+std::map<std::string, Z> recovery(int seeds, std::uint64_t seed0, bool white_only,
+                                  bool logger = false) {
   std::map<std::string, Z> g;
   for (int k = 0; k < seeds; ++k) {
     const std::uint64_t seed = seed0 + static_cast<std::uint64_t>(k);
-    const auto sim = simulate_faces(seed, white_only);
+    const auto sim = simulate_faces(seed, white_only, 100, 2.5, logger);
     const auto fr = sc::fit::fit_faces(sim.session, truth_detection(sim), options_for(sim));
     for (const auto &t : fitted_terms(fr, sim.truth)) {
       const double z = (t.fit - t.truth) / t.sigma;
@@ -244,6 +254,12 @@ int n_seeds() {
 TEST(Faces, UncertaintiesHonestWhiteNoise) { expect_honest(recovery(n_seeds(), 200, true)); }
 
 TEST(Faces, UncertaintiesHonestRealisticNoise) { expect_honest(recovery(n_seeds(), 300, false)); }
+
+// The same with a logger's timestamps (jitter 0.4 of the period, 1 % of the samples dropped):
+// the turns are integrated over the actual time steps.
+TEST(Faces, UncertaintiesHonestJitterAndDrops) {
+  expect_honest(recovery(n_seeds(), 400, false, true));
+}
 
 // Offset-binary counts: the faces are still found (the coarse bias is taken from the extremes)
 // and the fit is the same but for the offset in the biases.
