@@ -193,6 +193,14 @@ TEST(Faces, RecoversOneUnit) {
                 st.n_residuals, st.n_params, st.chi2_dof, st.condition, st.optimiser.c_str());
   EXPECT_GE(fr.poses.size(), 10u);  // 6 faces + initial rest + turn rests
   EXPECT_LT(std::sqrt(ga / n) * 100, std::sqrt(gb / n));
+  std::map<std::string, std::pair<double, double>> sig;  // per group: smallest, largest sigma
+  for (const auto &t : fitted_terms(fr, sim.truth)) {
+    auto &m = sig.emplace(t.group, std::make_pair(t.sigma, t.sigma)).first->second;
+    m.first = std::min(m.first, t.sigma);
+    m.second = std::max(m.second, t.sigma);
+  }
+  for (const auto &[g, m] : sig)
+    std::printf("%-12s sigma %.3g .. %.3g\n", g.c_str(), m.first, m.second);
   for (const auto &t : fitted_terms(fr, sim.truth)) {
     EXPECT_GT(t.sigma, 0) << t.group;
     EXPECT_LT(std::fabs(t.fit - t.truth), 4.5 * t.sigma)

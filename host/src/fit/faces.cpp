@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <numeric>
 
 #include "fit/lsq.hpp"
 #include "fit/motion.hpp"
@@ -181,8 +182,9 @@ Analysis analyse(const Session &s, const Detection &det) {
   }
   if (w_unit == 0 && !cand.empty()) {
     // Counts of unknown weight: keep the turns whose angle agrees with the median's.
-    std::vector<double> m;
-    for (const auto &t : cand) m.push_back(t.v_raw.norm());
+    std::vector<double> m(cand.size());
+    std::transform(cand.begin(), cand.end(), m.begin(),
+                   [](const Turn &t) { return t.v_raw.norm(); });
     std::nth_element(m.begin(), m.begin() + static_cast<std::ptrdiff_t>(m.size() / 2), m.end());
     const double med = m[m.size() / 2];
     for (const auto &t : cand)
@@ -344,8 +346,9 @@ struct Engine {
       if (opt.acc_lsb_mps2 > 0) {
         wa = opt.acc_lsb_mps2;
       } else {
-        double m = 0;
-        for (int j : faces) m += (A.st[static_cast<std::size_t>(j)].ra - A.coarse_bias).norm();
+        const double m = std::accumulate(faces.begin(), faces.end(), 0.0, [&](double a, int j) {
+          return a + (A.st[static_cast<std::size_t>(j)].ra - A.coarse_bias).norm();
+        });
         wa = g * static_cast<double>(faces.size()) / m;
         res.warnings.push_back(
             "accelerometer count weight not given (--acc-lsb): taken from the faces as g/|r| = " +
@@ -358,8 +361,9 @@ struct Engine {
       if (opt.gyr_lsb_rad_s > 0) {
         wg = opt.gyr_lsb_rad_s;
       } else {
-        double m = 0;
-        for (const auto &t : A.turns) m += t.v_raw.norm();
+        const double m =
+            std::accumulate(A.turns.begin(), A.turns.end(), 0.0,
+                            [](double a, const Turn &t) { return a + t.v_raw.norm(); });
         wg = kTwoPi * static_cast<double>(A.turns.size()) / m;
         res.warnings.push_back(
             "gyro count weight not given (--gyr-lsb): taken from the turns as 2 pi / |integral| "
