@@ -29,7 +29,8 @@ struct Opts {
   int acc_bits = 16, gyr_bits = 16;
   double acc_range_g = 16, gyr_range_dps = 2000;
   bool quiet = false;
-  // handheld / faces plans and logger traits (docs/formats.md, "Plans"). NaN: the plan's default.
+  // handheld / faces plans, logger traits (docs/formats.md, "Hand tremor and logger traits"). NaN:
+  // the plan's default.
   bool offset_binary = false, no_initial_rest = false;
   double jitter = std::numeric_limits<double>::quiet_NaN();
   double drop_rate = std::numeric_limits<double>::quiet_NaN();

@@ -1,5 +1,5 @@
 // strapcal host — the hand-procedure plans "handheld" and "faces" (sim.hpp; docs/formats.md,
-// "Plans").
+// "Plan JSON", built-in plans).
 #include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
