@@ -8,29 +8,31 @@
 //               chi2(W-1)/(W-1) taken at 10 % / (fraction of windows at rest), so no long initial
 //               rest is needed; floored at the quantisation variance (1/12 count^2 for counts,
 //               step^2/12 with the step measured from the data for physical columns). With an
-//               initial rest of >= kMinInitialRestS the per-sample noise reported is that rest's
+//               initial rest of >= kNoiseRestS the per-sample noise reported is that rest's
 //               (median window variance, corrected for the median's bias) -- `noise_from`.
 //   statistics  accelerometer: mean over the axes of window variance / noise variance.
 //               gyro: mean over the axes of the window's mean square about the gyro bias (a
 //               10 s track of the median rate of the quiet windows) / noise variance: a
 //               zero-mean tremor raises it only by its own power, a turn at a steady rate by
 //               its rate squared (the variance alone would miss the middle of a steady turn).
-//   gate        static where acc <= k and gyro <= kGyroGateRatio * k: mainly the accelerometer;
-//               the gyro gate is looser (tremor tolerated) but still refuses turns of more than
-//               about sqrt(kGyroGateRatio * k) gyro noise sigmas.
+//   gate        static where acc <= k and gyro <= kGyroGate (fixed): the gyro gate tolerates a
+//               hand's tremor (up to ~30 noise sd) and refuses turns faster than ~30 noise sd.
 //   threshold   k is chosen from geometric candidates kCandidates between 1 + 4 sd of the white
 //               statistic and kMaxFactor: for each, runs of static samples trimmed by W/2 and
 //               lasting >= kMinPoseS give intervals whose mean accelerometer vectors go through
 //               coarse_ellipsoid(); a candidate is eligible with >= 9 distinct orientations
 //               (bias-removed directions more than 10 deg apart) and >= 10 intervals; its score
-//               is the ellipsoid's rms residual |M (x - b)| - 1 (dof-corrected). The chosen k is
+//               is the reduced chi of the residuals |M (x - b)| - 1 against the white-noise
+//               sigma of each interval's mean (about 1 for consistent poses). The chosen k is
 //               the LARGEST eligible k whose score is <= kScoreSlack * the best eligible score:
 //               as consistent as the best within a margin, with as many and as long poses as
 //               possible (the minimum alone favours the strictest k, which drops tremor poses
 //               and, with only 9-10 intervals, fits the noise).
-//   initial rest  statics[0] when it starts within 0.5 s + W of the first sample and lasts >=
-//               kMinInitialRestS; without one the session is still accepted (has_initial_rest
-//               false) unless DetectOptions::require_initial_rest.
+//   initial rest  statics[0] when it starts within 0.5 s + W of the first sample, lasts >=
+//               kMinInitialRestS and is still (median gyro window variance / noise within the
+//               white-noise threshold: a sensor in the hand is a pose, not a rest); without one the
+//               session is still accepted (has_initial_rest false) unless
+//               DetectOptions::require_initial_rest.
 //   saturation  per triad, an axis whose extreme value lies more than 100 noise sigmas beyond
 //               every rest mean and is a rail -- for counts an end of a two's-complement range
 //               (2^k - 1 or -2^k, k >= 7) or of an offset-binary range (0 or 2^k - 1) held for
