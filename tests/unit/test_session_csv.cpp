@@ -186,12 +186,47 @@ TEST(SessionCsvBad, RepeatedTimestamp) {
   expect_error(kHeader + rows(5) + "0.04,1,2,3,4,5,6,25\n", 7, "repeated timestamp");
 }
 TEST(SessionCsvBad, Gap) {
-  // 10 ms steps, then one of 60 ms (> 5 x median), reported on the row after the gap; a comment
-  // line before it must not shift the line number.
-  const std::string t = kHeader + rows(10) + "# note\n" + rows(5, 0.01, 0.15);
-  expect_error(t, 13, "gap of 0.06");
-  // 45 ms (4.5 x) is still accepted.
-  EXPECT_NO_THROW(parse(kHeader + rows(10) + rows(5, 0.01, 0.135)));
+  // Policy (io/time_quality.hpp): gaps up to the limit (default: the longer of 0.1 s and 5
+  // median steps) are accepted and counted; a longer one is an error on the row after it. A
+  // comment line before it must not shift the line number.
+  // 10 ms steps, then 60 ms (5 samples dropped): accepted and counted.
+  const sc::Session s = parse(kHeader + rows(10) + "# note\n" + rows(5, 0.01, 0.15));
+  EXPECT_EQ(s.time.gaps, 1u);
+  EXPECT_EQ(s.time.dropped, 5u);
+  EXPECT_NEAR(s.time.longest_gap_s, 0.06, 1e-12);
+  EXPECT_NEAR(s.time.rate_hz, 100, 1e-6);
+  // 10 ms steps, then 0.2 s: beyond the 0.1 s limit.
+  expect_error(kHeader + rows(10) + "# note\n" + rows(5, 0.01, 0.29), 13, "gap of 0.2 s");
+  // ... unless the limit is raised.
+  const std::string t = kHeader + rows(10) + rows(5, 0.01, 0.29);
+  EXPECT_EQ(sc::parse_session_csv(t.data(), t.size(), "s.csv", 0.25).time.dropped, 19u);
+}
+TEST(SessionCsvBad, LongFieldsAreQuotedShortWithBytesEscaped) {
+  // A damaged 2 MB field with control bytes must not be printed whole.
+  std::string junk(2000000, '7');
+  junk[2] = '\x02';
+  const std::string text = kHeader + rows(2) + "0.02,1,2," + junk + "x,4,5,6,25\n";
+  try {
+    parse(text, "bad.csv");
+    ADD_FAILURE();
+  } catch (const sc::Error &e) {
+    const std::string m = e.what();
+    EXPECT_LT(m.size(), 200u);
+    EXPECT_EQ(m.rfind("bad.csv:4: not a number in field 4 (acc_z): \"77\\x02777", 0), 0u) << m;
+    EXPECT_NE(m.find("(2000001 bytes)"), std::string::npos) << m;
+  }
+  // The same in a header.
+  expect_error(std::string(300, 'q') + "\n", 1, "...\" (300 bytes)");
+}
+TEST(SessionCsv, ByteOrderMarkAndEpochComment) {
+  const std::string text = "\xEF\xBB\xBF# t0_s = 1700000000.25\n" + kHeader + rows(3);
+  const sc::Session s = parse(text);
+  EXPECT_EQ(s.samples.size(), 3u);
+  EXPECT_EQ(s.t0_s, 1700000000.25);
+  // The writer emits t0_s, and the text reads back to the same.
+  const std::string w = sc::session_csv_text(s);
+  EXPECT_NE(w.find("# t0_s = 1700000000.25\n"), std::string::npos);
+  EXPECT_EQ(parse(w).t0_s, s.t0_s);
 }
 TEST(SessionCsvBad, NothingReturnedAndFileNamedFromDisk) {
   const std::string path = tmp_path("bad.csv");
@@ -295,7 +330,7 @@ TEST(ImuTkBad, EachKindNamesFileAndLine) {
   err(tk_rows(3, 0.01, 0) + "0.03 1 nan 3\n", "gyr.txt:4: NaN or infinity");
   err(tk_rows(3, 0.01, 0) + "0.01 1 2 3\n", "gyr.txt:4: timestamps not sorted");
   err(tk_rows(3, 0.01, 0) + "0.02 1 2 3\n", "gyr.txt:4: repeated timestamp");
-  err(tk_rows(3, 0.01, 0) + "0.5 1 2 3\n", "gyr.txt:4: gap");
+  err(tk_rows(3, 0.01, 0) + "0.5 1 2 3\n", "gyr.txt:4: gap of 0.48 s");
 }
 
 }  // namespace

@@ -1,9 +1,11 @@
-// strapcal allan SESSION.csv --out ALLAN.csv [--plot ALLAN.svg] [--dense] — noise
+// strapcal allan SESSION.csv --out ALLAN.csv [--plot ALLAN.svg] [--dense] [session input
+// options, cli/session_input.hpp] — noise
 // characterisation: overlapping Allan deviation of the six axes and the IEEE 952 terms.
 #include <cmath>
 #include <cstdio>
 
 #include "cli/command.hpp"
+#include "cli/session_input.hpp"
 #include "io/error.hpp"
 #include "io/files.hpp"
 #include "io/params_json.hpp"
@@ -15,6 +17,7 @@ namespace {
 
 struct Opts {
   std::string session, out, plot, params;
+  sc::cli::SessionInput input;
   bool dense = false;
   double acc_lsb = 0, gyr_lsb = 0, confidence = 0.683;
 };
@@ -27,7 +30,14 @@ void run(const Opts &o) {
     if (acc_w <= 0) acc_w = pf.params.acc.lsb_weight;
     if (gyr_w <= 0) gyr_w = pf.params.gyr.lsb_weight;
   }
-  const sc::Session s = sc::read_session_csv(o.session);
+  std::string summary;
+  const sc::Session s = sc::cli::load_session(o.session, o.input, &summary);
+  std::fputs(summary.c_str(), stdout);
+  if (s.time.gaps > 0)
+    std::printf(
+        "warning: %zu time gaps (about %zu samples dropped): the Allan deviation assumes uniform "
+        "sampling, so taus spanning a gap are slightly biased\n",
+        s.time.gaps, s.time.dropped);
   sc::noise::AllanOptions opt;
   opt.spacing = o.dense ? sc::noise::TauSpacing::Dense : sc::noise::TauSpacing::Octave;
   opt.confidence = o.confidence;
@@ -66,9 +76,12 @@ const sc::cli::Registrar reg{
       auto *cmd = app.add_subcommand(
           "allan",
           "Overlapping Allan deviation of a (static) session and the IEEE 952 noise terms");
-      cmd->add_option("session", o.session, "session CSV (sensor at rest)")
+      cmd->add_option("session", o.session,
+                      "session CSV, or a recording read with the session input options (sensor "
+                      "at rest)")
           ->required()
           ->check(CLI::ExistingFile);
+      sc::cli::add_session_input_options(cmd, o.input);
       cmd->add_option("--out", o.out, "Allan CSV to write (docs/allan.md)")->required();
       cmd->add_option("--plot", o.plot, "also write the log-log plot as SVG (needs gnuplot)");
       cmd->add_flag("--dense", o.dense, "8 taus per octave instead of 1");

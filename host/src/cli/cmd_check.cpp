@@ -4,6 +4,7 @@
 #include <cstdio>
 
 #include "cli/command.hpp"
+#include "cli/session_input.hpp"
 #include "fit/detect.hpp"
 #include "fit/evaluate.hpp"
 #include "fit/fit.hpp"
@@ -15,6 +16,7 @@ namespace {
 
 struct Opts {
   std::string params, session, acc_file, gyr_file;
+  sc::cli::SessionInput input;
   double g_mps2 = 0, lat_deg = 1000, alt_m = 0;
 };
 
@@ -27,7 +29,9 @@ void run(const Opts &o) {
     s = sc::read_imutk(o.acc_file, o.gyr_file);
   } else {
     if (o.session.empty()) throw sc::Error("no session: give SESSION.csv or --acc/--gyr");
-    s = sc::read_session_csv(o.session);
+    std::string summary;
+    s = sc::cli::load_session(o.session, o.input, &summary);
+    std::fputs(summary.c_str(), stdout);
   }
   double g = sc::fit::kStandardGravity_mps2;
   if (o.g_mps2 > 0)
@@ -86,7 +90,9 @@ const sc::cli::Registrar reg{
       cmd->add_option("params", o.params, "parameter set (JSON)")
           ->required()
           ->check(CLI::ExistingFile);
-      cmd->add_option("session", o.session, "session CSV")->check(CLI::ExistingFile);
+      cmd->add_option("session", o.session, "session CSV (or see the session input options)")
+          ->check(CLI::ExistingFile);
+      sc::cli::add_session_input_options(cmd, o.input);
       cmd->add_option("--acc", o.acc_file, "imu_tk accelerometer file")->check(CLI::ExistingFile);
       cmd->add_option("--gyr", o.gyr_file, "imu_tk gyroscope file")->check(CLI::ExistingFile);
       cmd->add_option("--g", o.g_mps2, "local gravity, m/s^2 (default: the fit's)");

@@ -10,6 +10,7 @@
 #include <regex>
 
 #include "cli/command.hpp"
+#include "cli/session_input.hpp"
 #include "fit/evaluate.hpp"
 #include "fit/fit.hpp"
 #include "io/error.hpp"
@@ -27,6 +28,7 @@ using nlohmann::json;
 
 struct Opts {
   std::string session, out, image, truth, serial, report, acc_file, gyr_file;
+  sc::cli::SessionInput input;
   std::string temp_order = "auto";
   double g_mps2 = 0, lat_deg = 1000, alt_m = 0;
   double acc_lsb = 0, gyr_lsb = 0;
@@ -173,7 +175,9 @@ void run(const Opts &o) {
     inputs = {o.acc_file, o.gyr_file};
   } else {
     if (o.session.empty()) throw sc::Error("no input: give SESSION.csv or --acc FILE --gyr FILE");
-    s = sc::read_session_csv(o.session);
+    std::string summary;
+    s = sc::cli::load_session(o.session, o.input, &summary);
+    if (!o.quiet) std::fputs(summary.c_str(), stdout);
     inputs = {o.session};
   }
 
@@ -500,8 +504,11 @@ const sc::cli::Registrar reg{
       static Opts o;
       auto *cmd = app.add_subcommand(
           "fit", "Fit the full error model (with uncertainties) to a recorded session");
-      cmd->add_option("session", o.session, "session CSV (docs/formats.md)")
+      cmd->add_option("session", o.session,
+                      "session CSV (docs/formats.md), or a recording read with the session "
+                      "input options")
           ->check(CLI::ExistingFile);
+      sc::cli::add_session_input_options(cmd, o.input);
       cmd->add_option("-o,--out", o.out, "parameter set to write (JSON)")->required();
       cmd->add_option("--image", o.image,
                       "also write the binary image and emulate the firmware's fixed-point core");

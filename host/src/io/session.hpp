@@ -1,8 +1,9 @@
 // strapcal host — a recorded (or simulated) session: raw samples and temperature.
 // Reading and writing live in io/session_csv.{hpp,cpp} (session CSV of docs/formats.md and the
-// two-file imu_tk format).
+// two-file imu_tk format); other layouts are imported by io/import.{hpp,cpp}.
 #pragma once
 
+#include <cstddef>
 #include <string>
 #include <vector>
 
@@ -18,12 +19,42 @@ struct Sample {
   double temp_degc = 0;
 };
 
+// How the recorder's timestamps behaved (io/time_quality.hpp computes it; docs/formats.md,
+// "Import", defines every figure). Steps are t[i] - t[i-1]; the nominal step is their median.
+struct TimeQuality {
+  bool from_rate = false;    // no time column: times made from a stated rate, nothing measured
+  double rate_hz = 0;        // 1 / nominal step
+  double step_s = 0;         // nominal step (median)
+  double jitter_rms_s = 0;   // rms of (step - nominal) over the steps that are not gaps
+  double jitter_max_s = 0;   // largest |step - nominal| over the steps that are not gaps
+  std::size_t gaps = 0;      // steps longer than 1.5 nominal steps
+  double longest_gap_s = 0;  // longest such step (0 without gaps)
+  std::size_t dropped = 0;   // samples missing in the gaps: sum of round(step / nominal) - 1
+  double max_gap_s = 0;      // the gap limit the reader applied (longer steps are errors)
+};
+
+// How raw counts were written by the recorder. Downstream code always sees signed counts: the
+// readers convert at import, and these fields only record what was found.
+enum class CountEncoding {
+  Signed,        // two's complement written as signed numbers (nothing converted)
+  OffsetBinary,  // unsigned, zero at 2^(bits-1): bits-wide counts had 2^(bits-1) subtracted
+  TwosUnsigned,  // two's complement register values written unsigned: v >= 2^(bits-1) -> v - 2^bits
+};
+
 struct Session {
   AccUnit acc_unit = AccUnit::Lsb;
   GyrUnit gyr_unit = GyrUnit::Lsb;
   bool has_temp = true;  // false for imu_tk input: temperature unknown (taken as T_ref)
   std::vector<Sample> samples;
   std::string source;  // file name(s), for messages and provenance
+  // Recorder clock time of t_s = 0, in seconds (e.g. a Unix epoch of 1.7e9 s). Imported files
+  // are stored relative to their first sample so that no precision is lost; 0 when the times
+  // are used as written.
+  double t0_s = 0;
+  TimeQuality time;
+  CountEncoding acc_encoding = CountEncoding::Signed;
+  CountEncoding gyr_encoding = CountEncoding::Signed;
+  int acc_bits = 0, gyr_bits = 0;  // width of the counts where known (0: not stated)
 };
 
 }  // namespace sc

@@ -2,10 +2,6 @@
 // and docs/formats.md.
 #include "io/session_csv.hpp"
 
-#include <fcntl.h>
-#include <sys/stat.h>
-#include <unistd.h>
-
 #include <algorithm>
 #include <cerrno>
 #include <charconv>
@@ -18,6 +14,8 @@
 
 #include "io/error.hpp"
 #include "io/files.hpp"
+#include "io/text_scan.hpp"
+#include "io/time_quality.hpp"
 
 namespace sc {
 
@@ -59,125 +57,17 @@ double gyr_unit_to_rad_s(GyrUnit u) {
 
 namespace {
 
-// ---- low-level scanning -------------------------------------------------------------------------
-
-inline bool is_blank(char c) { return c == ' ' || c == '\t'; }
-
-// One line of the buffer: [b, e) without the line end ("\n" or "\r\n").
-struct Line {
-  const char *b;
-  const char *e;
-};
-
-class LineReader {
- public:
-  LineReader(const char *data, std::size_t size) : p_(data), end_(data + size) {}
-  // Next line; false at the end. lineno() is the 1-based number of the line returned.
-  bool next(Line &l) {
-    if (p_ >= end_) return false;
-    const char *nl = static_cast<const char *>(std::memchr(p_, '\n', std::size_t(end_ - p_)));
-    const char *e = nl ? nl : end_;
-    l.b = p_;
-    l.e = e;
-    if (l.e > l.b && l.e[-1] == '\r') --l.e;
-    p_ = nl ? nl + 1 : end_;
-    ++lineno_;
-    return true;
-  }
-  std::size_t lineno() const { return lineno_; }
-
- private:
-  const char *p_;
-  const char *end_;
-  std::size_t lineno_ = 0;
-};
-
-inline bool is_empty_line(const Line &l) {
-  for (const char *c = l.b; c < l.e; ++c)
-    if (!is_blank(*c)) return false;
-  return true;
-}
-inline bool is_comment(const Line &l) {
-  const char *c = l.b;
-  while (c < l.e && is_blank(*c)) ++c;
-  return c < l.e && *c == '#';
-}
-
-[[noreturn]] void fail(const std::string &name, std::size_t line, const std::string &what) {
-  throw Error(name + ":" + std::to_string(line) + ": " + what);
-}
-
-// Numbers in messages: 9 significant digits (enough to tell neighbouring timestamps apart at
-// 1 MHz over a day, short enough to read).
-std::string fmt_num(double v) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.9g", v);
-  return buf;
-}
-
-// Parses one number starting at p (after leading blanks), ending at a separator or the line end.
-// Integers of up to 15 digits (raw counts) take a fast exact path; everything else goes through
-// std::from_chars (correctly rounded). Returns the position after the number, or nullptr with
-// `why` set.
-const char *parse_number(const char *p, const char *e, double &out, const char *&why) {
-  while (p < e && is_blank(*p)) ++p;
-  if (p == e || *p == ',') {
-    why = "empty field";
-    return nullptr;
-  }
-  const char *s = p;
-  bool neg = false;
-  if (*s == '-' || *s == '+') {
-    neg = *s == '-';
-    ++s;
-  }
-  // Fast path: [-+]digits followed by a separator, a blank or the line end.
-  {
-    const char *d = s;
-    std::int64_t v = 0;
-    while (d < e && d - s < 16 && *d >= '0' && *d <= '9') v = v * 10 + (*d++ - '0');
-    if (d > s && d - s < 16 && (d == e || *d == ',' || is_blank(*d))) {
-      out = neg ? -static_cast<double>(v) : static_cast<double>(v);
-      return d;
-    }
-  }
-  // std::from_chars does not accept a leading '+'.
-  const char *q = (*p == '+') ? p + 1 : p;
-  if (q < e && *p == '+' && *q == '-') {
-    why = "not a number";
-    return nullptr;
-  }
-  const auto r = std::from_chars(q, e, out);
-  if (r.ec == std::errc::result_out_of_range) {
-    why = "number out of range";
-    return nullptr;
-  }
-  if (r.ec != std::errc() || r.ptr == q) {
-    why = "not a number";
-    return nullptr;
-  }
-  if (!std::isfinite(out)) {
-    why = "NaN or infinity";
-    return nullptr;
-  }
-  const char *t = r.ptr;
-  if (t < e && *t != ',' && !is_blank(*t)) {
-    why = "not a number";
-    return nullptr;
-  }
-  return t;
-}
-
-// Median of positive steps (copy; nth_element).
-double median_step(const std::vector<double> &t) {
-  std::vector<double> d;
-  d.reserve(t.size() > 0 ? t.size() - 1 : 0);
-  for (std::size_t i = 1; i < t.size(); ++i) d.push_back(t[i] - t[i - 1]);
-  if (d.empty()) return 0.0;
-  const std::size_t mid = d.size() / 2;
-  std::nth_element(d.begin(), d.begin() + static_cast<std::ptrdiff_t>(mid), d.end());
-  return d[mid];
-}
+using text::fail;
+using text::fmt_num;
+using text::is_blank;
+using text::is_comment;
+using text::is_empty_line;
+using text::Line;
+using text::LineReader;
+using text::median_step;
+using text::parse_number;
+using text::quote;
+using text::trim;
 
 // Maps a sample index back to its line: data rows are consecutive except where comment or blank
 // lines were skipped; `skips` holds (index of the next sample, lines skipped) at each skip.
@@ -206,6 +96,19 @@ enum Slot { kT = 0, kAx, kAy, kAz, kGx, kGy, kGz, kTemp, kSlots };
 const char *const kSlotBase[kSlots] = {"t_s",   "acc_x", "acc_y", "acc_z",
                                        "gyr_x", "gyr_y", "gyr_z", "temp_degc"};
 
+// "# t0_s = <number>": the recorder clock time of t_s = 0 (written by session_csv_text when
+// Session::t0_s is not 0). Other comments are free text.
+void t0_comment(const Line &l, double &t0_s) {
+  static const char kKey[] = "t0_s =";
+  const char *c = l.b;
+  while (c < l.e && (is_blank(*c) || *c == '#')) ++c;
+  const std::size_t n = sizeof kKey - 1;
+  if (std::size_t(l.e - c) <= n || std::memcmp(c, kKey, n) != 0) return;
+  double v = 0;
+  const char *why = nullptr;
+  if (text::parse_field(c + n, l.e, v, why)) t0_s = v;
+}
+
 bool parse_acc_unit(const std::string &u, AccUnit &out) {
   if (u == "lsb")
     out = AccUnit::Lsb;
@@ -229,15 +132,10 @@ bool parse_gyr_unit(const std::string &u, GyrUnit &out) {
   return true;
 }
 
-std::string trim(const char *b, const char *e) {
-  while (b < e && is_blank(*b)) ++b;
-  while (e > b && is_blank(e[-1])) --e;
-  return std::string(b, e);
-}
-
 }  // namespace
 
-Session parse_session_csv(const char *data, std::size_t size, const std::string &name) {
+Session parse_session_csv(const char *data, std::size_t size, const std::string &name,
+                          double max_gap_s) {
   Session s;
   s.source = name;
   if (size == 0) fail(name, 1, "empty file");
@@ -246,7 +144,11 @@ Session parse_session_csv(const char *data, std::size_t size, const std::string 
   // Header: the first line that is neither a comment nor blank.
   bool have_header = false;
   while (lr.next(l)) {
-    if (is_comment(l) || is_empty_line(l)) continue;
+    if (is_comment(l)) {
+      t0_comment(l, s.t0_s);
+      continue;
+    }
+    if (is_empty_line(l)) continue;
     have_header = true;
     break;
   }
@@ -283,10 +185,11 @@ Session parse_session_csv(const char *data, std::size_t size, const std::string 
           AccUnit u;
           if (!parse_acc_unit(unit, u))
             fail(name, header_line,
-                 "unknown unit \"" + unit + "\" in column \"" + col +
-                     "\" (accelerometer units: lsb, mps2, g)");
+                 "unknown unit " + quote(unit) + " in column " + quote(col) +
+                     " (accelerometer units: lsb, mps2, g)");
           if (acc_unit_set && u != s.acc_unit)
-            fail(name, header_line, "column \"" + col + "\": the accelerometer columns mix units");
+            fail(name, header_line,
+                 "column " + quote(col) + ": the accelerometer columns mix units");
           s.acc_unit = u;
           acc_unit_set = true;
           slot = kAx + axis;
@@ -294,20 +197,21 @@ Session parse_session_csv(const char *data, std::size_t size, const std::string 
           GyrUnit u;
           if (!parse_gyr_unit(unit, u))
             fail(name, header_line,
-                 "unknown unit \"" + unit + "\" in column \"" + col +
-                     "\" (gyro units: lsb, rad_s, dps)");
+                 "unknown unit " + quote(unit) + " in column " + quote(col) +
+                     " (gyro units: lsb, rad_s, dps)");
           if (gyr_unit_set && u != s.gyr_unit)
-            fail(name, header_line, "column \"" + col + "\": the gyro columns mix units");
+            fail(name, header_line, "column " + quote(col) + ": the gyro columns mix units");
           s.gyr_unit = u;
           gyr_unit_set = true;
           slot = kGx + axis;
         }
       } else {
         fail(name, header_line,
-             "unknown column \"" + col +
-                 "\" (expected t_s, acc_{x,y,z}_<unit>, gyr_{x,y,z}_<unit>, temp_degc)");
+             "unknown column " + quote(col) +
+                 " (expected t_s, acc_{x,y,z}_<unit>, gyr_{x,y,z}_<unit>, temp_degc; a file in "
+                 "another layout: strapcal import --columns, docs/formats.md)");
       }
-      if (slot_col[slot] >= 0) fail(name, header_line, "repeated column \"" + col + "\"");
+      if (slot_col[slot] >= 0) fail(name, header_line, "repeated column " + quote(col));
       slot_col[slot] = index;
       col_slot.push_back(slot);
       if (!c) break;
@@ -349,8 +253,8 @@ Session parse_session_csv(const char *data, std::size_t size, const std::string 
         const int slot = col_slot[col];
         std::string colname = kSlotBase[slot];
         fail(name, line,
-             std::string(why) + " in field " + std::to_string(col + 1) + " (" + colname + "): \"" +
-                 trim(p, std::find(p, l.e, ',')) + "\"");
+             std::string(why) + " in field " + std::to_string(col + 1) + " (" + colname +
+                 "): " + quote(p, std::find(p, l.e, ',')));
       }
       vals[col_slot[col]] = v;
       ++col;
@@ -382,53 +286,18 @@ Session parse_session_csv(const char *data, std::size_t size, const std::string 
   }
   if (s.samples.empty()) fail(name, header_line + 1, "no data rows after the header");
 
-  // Gaps: a step larger than kGapFactor x the median step.
-  if (s.samples.size() >= 3) {
-    std::vector<double> ts(s.samples.size());
-    for (std::size_t i = 0; i < ts.size(); ++i) ts[i] = s.samples[i].t_s;
-    const double med = median_step(ts);
-    for (std::size_t i = 1; i < ts.size(); ++i) {
-      const double dt = ts[i] - ts[i - 1];
-      if (dt > kGapFactor * med)
-        fail(name, map.line_of(i),
-             "gap of " + fmt_num(dt) + " s before this row (more than " + fmt_num(kGapFactor) +
-                 " x the median step of " + fmt_num(med) + " s)");
-    }
-  }
+  // Gaps (time_quality.hpp): counted up to the limit, an error beyond it.
+  std::size_t long_gap = SIZE_MAX;
+  s.time = measure_time_quality(s, max_gap_s, &long_gap);
+  if (long_gap != SIZE_MAX)
+    fail(name, map.line_of(long_gap),
+         long_gap_message(s.samples[long_gap].t_s - s.samples[long_gap - 1].t_s, s.time));
   return s;
 }
 
-namespace {
-
-// The whole file in one buffer with fstat + read (read_file_bytes goes through an iostream
-// iterator, byte by byte: a sixth of the time of a 140 MB session).
-std::string slurp(const std::string &path) {
-  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
-  if (fd < 0) throw Error(path + ": cannot open: " + std::strerror(errno));
-  struct stat st {};
-  std::string buf;
-  if (::fstat(fd, &st) == 0 && st.st_size > 0) buf.reserve(std::size_t(st.st_size));
-  char chunk[1 << 16];
-  while (true) {
-    const ssize_t n = ::read(fd, chunk, sizeof chunk);
-    if (n < 0 && errno == EINTR) continue;
-    if (n < 0) {
-      const int e = errno;
-      ::close(fd);
-      throw Error(path + ": read error: " + std::strerror(e));
-    }
-    if (n == 0) break;
-    buf.append(chunk, std::size_t(n));
-  }
-  ::close(fd);
-  return buf;
-}
-
-}  // namespace
-
-Session read_session_csv(const std::string &path) {
-  const std::string bytes = slurp(path);
-  return parse_session_csv(bytes.data(), bytes.size(), path);
+Session read_session_csv(const std::string &path, double max_gap_s) {
+  const std::string bytes = text::slurp(path);
+  return parse_session_csv(bytes.data(), bytes.size(), path, max_gap_s);
 }
 
 namespace {
@@ -469,6 +338,11 @@ std::string session_csv_text(const Session &s, const std::string &comment) {
       out += '\n';
       b = e + 1;
     }
+  }
+  if (s.t0_s != 0) {
+    out += "# t0_s = ";
+    append_num(out, s.t0_s);
+    out += '\n';
   }
   const std::string au = unit_suffix(s.acc_unit), gu = unit_suffix(s.gyr_unit);
   out += "t_s,acc_x_" + au + ",acc_y_" + au + ",acc_z_" + au + ",gyr_x_" + gu + ",gyr_y_" + gu +
@@ -530,9 +404,8 @@ TkFile parse_tk(const char *data, std::size_t size, const std::string &name) {
       const char *q = parse_number(p, l.e, vals[n], why);
       if (!q)
         fail(name, line,
-             std::string(why) + " in field " + std::to_string(n + 1) + ": \"" +
-                 trim(p, std::find_if(p, l.e, [](char c) { return is_blank(c) || c == ','; })) +
-                 "\"");
+             std::string(why) + " in field " + std::to_string(n + 1) + ": " +
+                 quote(p, std::find_if(p, l.e, [](char c) { return is_blank(c) || c == ','; })));
       ++n;
       p = q;
     }
@@ -547,15 +420,11 @@ TkFile parse_tk(const char *data, std::size_t size, const std::string &name) {
     f.line.push_back(static_cast<std::uint32_t>(line));
   }
   if (f.t.empty()) fail(name, lr.lineno() == 0 ? 1 : lr.lineno(), "empty file (no data rows)");
-  if (f.t.size() >= 3) {
-    const double med = median_step(f.t);
-    for (std::size_t i = 1; i < f.t.size(); ++i) {
-      const double dt = f.t[i] - f.t[i - 1];
-      if (dt > kGapFactor * med)
-        fail(name, f.line[i],
-             "gap of " + fmt_num(dt) + " s before this row (more than " + fmt_num(kGapFactor) +
-                 " x the median step of " + fmt_num(med) + " s)");
-    }
+  std::size_t long_gap = SIZE_MAX;
+  measure_time_quality(f.t, 0.0, &long_gap);
+  if (long_gap != SIZE_MAX) {
+    const TimeQuality q = measure_time_quality(f.t, 0.0);
+    fail(name, f.line[long_gap], long_gap_message(f.t[long_gap] - f.t[long_gap - 1], q));
   }
   return f;
 }
@@ -613,12 +482,13 @@ Session parse_imutk(const char *acc, std::size_t acc_size, const std::string &ac
              " s in " + acc_name);
   if (s.samples.empty())
     fail(acc_name, a.line.front(), "no sample matches a gyro sample of " + gyr_name + " in time");
+  s.time = measure_time_quality(s, 0.0);
   return s;
 }
 
 Session read_imutk(const std::string &acc_path, const std::string &gyr_path) {
-  const std::string a = slurp(acc_path);
-  const std::string g = slurp(gyr_path);
+  const std::string a = text::slurp(acc_path);
+  const std::string g = text::slurp(gyr_path);
   return parse_imutk(a.data(), a.size(), acc_path, g.data(), g.size(), gyr_path);
 }
 

@@ -15,15 +15,18 @@
 // - a row with too few or too many fields (a truncated row), an empty field, text that is not
 //   a number, NaN or infinity
 // - a timestamp that does not increase (repeated or out of order)
-// - a gap: a time step larger than kGapFactor (5) times the median time step of the file
-// Nothing is returned on error. Parsing works on the file's bytes in memory with
+// - a gap longer than the limit of io/time_quality.hpp (by default the longer of 0.1 s and 5
+//   median steps); shorter gaps are accepted and counted in Session::time
+// Nothing is returned on error. A comment "# t0_s = <number>" before the header sets
+// Session::t0_s (the recorder clock time of t_s = 0; the writer emits it when t0_s != 0). A
+// UTF-8 byte order mark at the start is skipped. Parsing works on the file's bytes in memory with
 // std::from_chars (a 1-hour 1 kHz session, 3.6 M rows, reads in about a second).
 //
 // imu_tk two-file format: one file per sensor, one sample per line `t x y z` (blank or tab
-// separated; time in seconds, raw counts). The two files are matched by timestamp: each
-// accelerometer sample is paired with the gyro sample whose time differs from it by at most
-// half the median accelerometer period (the rows of both files are read in order, a merge, no
-// search). Samples of either file that lie before the other file's first or after its last
+// separated; time in seconds, raw counts; the same gap policy). The two files are matched by
+// timestamp: each accelerometer sample is paired with the gyro sample whose time differs from it by
+// at most half the median accelerometer period (the rows of both files are read in order, a merge,
+// no search). Samples of either file that lie before the other file's first or after its last
 // sample are dropped (recorders start the two streams at slightly different times); an
 // unmatched sample between them is an error naming the file and line. The session takes the
 // accelerometer timestamps, units Lsb/Lsb, has_temp = false and temp_degc = NaN (the fit must
@@ -37,9 +40,6 @@
 
 namespace sc {
 
-// Gap rule of the reader: dt > kGapFactor * median(dt) is an error.
-constexpr double kGapFactor = 5.0;
-
 // Unit suffixes as they appear in the column names ("lsb", "mps2", "g", "rad_s", "dps").
 const char *unit_suffix(AccUnit u);
 const char *unit_suffix(GyrUnit u);
@@ -51,10 +51,12 @@ double gyr_unit_to_rad_s(GyrUnit u);
 // Standard gravity (CGPM 1901), the value of the `g` unit: 9.80665 m/s^2.
 constexpr double kStandardGravity = 9.80665;
 
-// Reads a session CSV file (see above). Session::source is set to `path`.
-Session read_session_csv(const std::string &path);
+// Reads a session CSV file (see above). Session::source is set to `path`. max_gap_s: the gap
+// limit (<= 0: the default of io/time_quality.hpp).
+Session read_session_csv(const std::string &path, double max_gap_s = 0);
 // The same on a buffer (tests, fuzzing); `name` is used in messages and as Session::source.
-Session parse_session_csv(const char *data, std::size_t size, const std::string &name);
+Session parse_session_csv(const char *data, std::size_t size, const std::string &name,
+                          double max_gap_s = 0);
 
 // Writes a session CSV atomically (io/files.hpp). Every number is written with the shortest
 // text that reads back to the same double (std::to_chars), so a write/read round trip is exact.

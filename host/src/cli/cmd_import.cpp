@@ -1,0 +1,56 @@
+// strapcal import IN --out S.csv [session input options] — read a recording in a logger's own
+// layout (io/import.hpp, docs/formats.md "Import") and write it as a session CSV, saying what was
+// detected. Nothing is written when the input has a problem.
+#include <cstdio>
+
+#include "cli/command.hpp"
+#include "cli/session_input.hpp"
+#include "io/error.hpp"
+#include "io/import.hpp"
+#include "io/session_csv.hpp"
+#include "sc/host_version.hpp"
+
+namespace {
+
+struct Opts {
+  std::string in, out;
+  sc::cli::SessionInput input;
+  bool quiet = false;
+};
+
+void run(const Opts &o) {
+  if (o.out == o.in) throw sc::Error("--out must not be the input file");
+  sc::ImportReport rep;
+  const sc::Session s = sc::import_session_file(o.in, o.input.import_options(), &rep);
+  const std::string summary = sc::describe_import(s, rep);
+  std::string comment = std::string("strapcal ") + sc::kToolVersion + " import of " + o.in;
+  std::string opts;
+  if (!o.input.columns.empty()) opts += " --columns " + o.input.columns;
+  if (o.input.rate_hz > 0) opts += " --rate " + std::to_string(o.input.rate_hz);
+  if (o.input.skip_lines >= 0) opts += " --skip-lines " + std::to_string(o.input.skip_lines);
+  if (o.input.encoding != "auto") opts += " --encoding " + o.input.encoding;
+  if (o.input.bits > 0) opts += " --bits " + std::to_string(o.input.bits);
+  if (o.input.max_gap_s > 0) opts += " --max-gap-s " + std::to_string(o.input.max_gap_s);
+  if (!opts.empty()) comment += " with" + opts;
+  // The summary's lines go in as comments (what was detected travels with the data).
+  comment += "\n" + summary.substr(0, summary.size() - 1);
+  sc::write_session_csv(o.out, s, comment);
+  if (!o.quiet) std::fputs(summary.c_str(), stdout);
+  std::printf("wrote %s (%zu samples)\n", o.out.c_str(), s.samples.size());
+}
+
+const sc::cli::Registrar reg{
+    "import", [](CLI::App &app) {
+      static Opts o;
+      auto *cmd = app.add_subcommand(
+          "import", "Read a recording in a logger's layout and write it as a session CSV");
+      cmd->add_option("input", o.in, "the recording (text: any separator, header or none)")
+          ->required()
+          ->check(CLI::ExistingFile);
+      cmd->add_option("-o,--out", o.out, "session CSV to write (docs/formats.md)")->required();
+      sc::cli::add_session_input_options(cmd, o.input);
+      cmd->add_flag("-q,--quiet", o.quiet, "print only the last line");
+      cmd->callback([] { run(o); });
+    }};
+
+}  // namespace

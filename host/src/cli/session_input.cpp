@@ -1,0 +1,75 @@
+// strapcal host — shared session input options (session_input.hpp).
+#include "cli/session_input.hpp"
+
+#include "io/error.hpp"
+#include "io/session_csv.hpp"
+#include "io/time_quality.hpp"
+
+namespace sc::cli {
+
+bool SessionInput::any_import_option() const {
+  return !columns.empty() || rate_hz != 0 || skip_lines >= 0 || encoding != "auto" || bits != 0;
+}
+
+sc::ImportOptions SessionInput::import_options() const {
+  sc::ImportOptions o;
+  if (!columns.empty()) o.columns = sc::parse_column_list(columns);
+  if (rate_hz < 0 || (rate_hz != 0 && !(rate_hz > 0))) throw sc::Error("--rate must be positive");
+  o.rate_hz = rate_hz;
+  o.skip_lines = skip_lines;
+  if (encoding == "auto")
+    o.encoding = sc::EncodingChoice::Auto;
+  else if (encoding == "twos")
+    o.encoding = sc::EncodingChoice::Twos;
+  else if (encoding == "offset")
+    o.encoding = sc::EncodingChoice::Offset;
+  else
+    throw sc::Error("--encoding must be auto, twos or offset (got \"" + encoding + "\")");
+  o.bits = bits;
+  if (max_gap_s < 0) throw sc::Error("--max-gap-s must be positive");
+  o.max_gap_s = max_gap_s;
+  return o;
+}
+
+void add_session_input_options(CLI::App *cmd, SessionInput &in) {
+  const char *g = "Session input (docs/formats.md, Import)";
+  cmd->add_option("--columns", in.columns,
+                  "the file's columns in order, with the session CSV's names (t_s, t_ms, t_us, "
+                  "t_ns, acc_x_lsb|mps2|g, ..., gyr_z_lsb|rad_s|dps, temp_degc; - skips one), "
+                  "comma separated")
+      ->group(g);
+  cmd->add_option("--rate", in.rate_hz, "sample rate, Hz, for a file without a time column")
+      ->group(g);
+  cmd->add_option("--skip-lines", in.skip_lines,
+                  "lines to skip at the top (metadata) before the header or the data; default: "
+                  "detected")
+      ->group(g);
+  cmd->add_option("--encoding", in.encoding,
+                  "count encoding of lsb columns: auto (detected), twos (two's complement; with "
+                  "--bits, values written unsigned are wrapped) or offset (offset binary)")
+      ->check(CLI::IsMember({"auto", "twos", "offset"}))
+      ->group(g);
+  cmd->add_option("--bits", in.bits, "width of the counts, bits (offset: zero at 2^(bits-1))")
+      ->check(CLI::Range(1, 32))
+      ->group(g);
+  cmd->add_option("--max-gap-s", in.max_gap_s,
+                  "longest time gap accepted, s (default: the longer of 0.1 s and 5 median "
+                  "steps)")
+      ->group(g);
+}
+
+sc::Session load_session(const std::string &path, const SessionInput &in, std::string *summary) {
+  if (!in.any_import_option()) {
+    sc::Session s = sc::read_session_csv(path, in.max_gap_s);
+    if (summary)
+      *summary = path + ": " + std::to_string(s.samples.size()) + " samples (session CSV)\n  " +
+                 sc::describe(s.time) + "\n";
+    return s;
+  }
+  sc::ImportReport rep;
+  sc::Session s = sc::import_session_file(path, in.import_options(), &rep);
+  if (summary) *summary = sc::describe_import(s, rep);
+  return s;
+}
+
+}  // namespace sc::cli

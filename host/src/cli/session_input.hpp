@@ -1,0 +1,37 @@
+// strapcal host — the session input options shared by every command that reads a session
+// (import, fit, check, allan, inspect): the file's layout (--columns, --rate, --skip-lines), its
+// count encoding (--encoding, --bits) and the gap limit (--max-gap-s). io/import.hpp has the
+// rules; docs/formats.md, "Import", documents them.
+#pragma once
+
+#include <CLI/CLI.hpp>
+#include <string>
+
+#include "io/import.hpp"
+#include "io/session.hpp"
+
+namespace sc::cli {
+
+struct SessionInput {
+  std::string columns;  // --columns, as given
+  double rate_hz = 0;
+  long skip_lines = -1;
+  std::string encoding = "auto";
+  int bits = 0;
+  double max_gap_s = 0;
+  // Any layout or encoding option given (the native reader takes none of them; --max-gap-s
+  // applies to both readers).
+  bool any_import_option() const;
+  sc::ImportOptions import_options() const;
+};
+
+// Adds the options to a subcommand.
+void add_session_input_options(CLI::App *cmd, SessionInput &in);
+
+// Reads a session: the session CSV reader when no import option is given (the native format),
+// else the importer. *summary (if given) receives what was read and detected: layout, counts,
+// time quality (lines ending in '\n').
+sc::Session load_session(const std::string &path, const SessionInput &in,
+                         std::string *summary = nullptr);
+
+}  // namespace sc::cli
