@@ -63,4 +63,27 @@ if "$tool" allan "$data/mikoff_mpu9150/imu0.log" --out "$dir/x.csv" 2> "$dir/err
 fi
 grep -q "imu0.log:1: unknown column .*strapcal import --columns" "$dir/err3.txt" || { cat "$dir/err3.txt"; exit 1; }
 [ ! -e "$dir/x.csv" ]
-echo "import of $n real files ok"
+# A simulated session rewritten as a logger would (tab separated, foreign header, epoch times of
+# 1.7e9 s, offset-binary counts, a text status column) fits through the options exactly as the
+# native session does: same residual lines.
+"$tool" simulate --out "$dir/sim.csv" --seed 3 > /dev/null
+python3 - "$dir/sim.csv" "$dir/sim.tsv" <<'PY'
+import sys
+rows = [l.strip().split(',') for l in open(sys.argv[1]) if not l.startswith('#')][1:]
+with open(sys.argv[2], 'w') as out:
+    out.write("time\tax\tay\taz\tgx\tgy\tgz\ttemp\tstatus\n")
+    for f in rows:
+        us = 1700000000 * 10**6 + round(float(f[0]) * 1e6)
+        counts = "\t".join(str(int(float(x)) + 32768) for x in f[1:7])
+        out.write("%d.%06d\t%s\t%s\tOK\n" % (us // 10**6, us % 10**6, counts, f[7]))
+PY
+w="--acc-lsb 4.788e-3 --gyr-lsb 1.065e-3"
+# shellcheck disable=SC2086
+"$tool" fit "$dir/sim.csv" --out "$dir/p_native.json" -q $w | tail -3 | head -2 > "$dir/native.txt"
+# shellcheck disable=SC2086
+"$tool" fit "$dir/sim.tsv" --out "$dir/p_import.json" $w \
+  --columns t_s,acc_x_lsb,acc_y_lsb,acc_z_lsb,gyr_x_lsb,gyr_y_lsb,gyr_z_lsb,temp_degc,- > "$dir/fit.txt"
+grep -q "accelerometer counts: offset binary, 16 bits" "$dir/fit.txt" || { cat "$dir/fit.txt"; exit 1; }
+grep -q "first sample at 1700000000 s" "$dir/fit.txt" || { head -8 "$dir/fit.txt"; exit 1; }
+tail -3 "$dir/fit.txt" | head -2 | cmp - "$dir/native.txt" || { tail -3 "$dir/fit.txt"; cat "$dir/native.txt"; exit 1; }
+echo "import of $n real files ok; offset-binary epoch logger file fits as the native session"

@@ -565,7 +565,7 @@ std::string describe_import(const Session &s, const ImportReport &r) {
     out += "none (--rate)";
   else {
     char t0[40];
-    const auto e = std::to_chars(t0, t0 + sizeof t0, s.t0_s);
+    const auto e = std::to_chars(t0, t0 + sizeof t0, s.t0_s, std::chars_format::fixed);
     out += r.time_column + ", first sample at " + std::string(t0, e.ptr) +
            " s on the recorder's clock, times stored relative to it";
   }

@@ -63,8 +63,8 @@ namespace {
 std::string dur(double s) {
   char b[48];
   const double a = std::abs(s);
-  if (a == 0)
-    std::snprintf(b, sizeof b, "0 s");
+  if (a < 1e-9)  // rounding of the time arithmetic, not jitter
+    std::snprintf(b, sizeof b, "%s", a == 0 ? "0 s" : "< 1 ns");
   else if (a < 1e-3)
     std::snprintf(b, sizeof b, "%.3g us", s * 1e6);
   else if (a < 1)
