@@ -12,3 +12,8 @@ add_test(NAME cli.issue13
          COMMAND bash ${CMAKE_CURRENT_LIST_DIR}/issue13_cli.sh $<TARGET_FILE:strapcal>
                  ${CMAKE_SOURCE_DIR}/tests/data/params_example.json)
 set_tests_properties(cli.issue13 PROPERTIES LABELS "cli" TIMEOUT 300)
+# strapcal import on the real recordings of tests/data/real (the README's command lines).
+add_test(NAME cli.import_real
+         COMMAND bash ${CMAKE_CURRENT_LIST_DIR}/import_real.sh $<TARGET_FILE:strapcal>
+                 ${CMAKE_SOURCE_DIR}/tests/data/real)
+set_tests_properties(cli.import_real PROPERTIES LABELS "cli")
