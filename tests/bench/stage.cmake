@@ -5,10 +5,12 @@ function(sc_bench_program name)
   add_executable(bench_prog_${name} ${CMAKE_CURRENT_FUNCTION_LIST_DIR}/bench_${name}.cpp)
   target_link_libraries(bench_prog_${name} PRIVATE sc_host)
   target_include_directories(bench_prog_${name} PRIVATE ${CMAKE_SOURCE_DIR}/tests/unit)
+  target_compile_definitions(bench_prog_${name} PRIVATE SC_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
   sc_host_target(bench_prog_${name})
   sc_add_bench(${name} COMMAND bench_prog_${name} DEPENDS bench_prog_${name})
 endfunction()
 
 sc_bench_program(store) # power cuts at every step, random cut storms, endurance
 sc_bench_program(field) # zero-rate / reversal statistics and Earth-rate residuals
+sc_bench_program(real) # the fit on tests/data/real and on the handheld plan
 sc_bench_program(fit_sweep) # fit across plans x options x seeds, checked on a second session

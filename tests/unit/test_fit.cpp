@@ -227,11 +227,18 @@ TEST(FitErrors, PosesNotDiverse) {
   EXPECT_NE(fit_error(sim).find("poses not diverse"), std::string::npos) << fit_error(sim);
 }
 
-TEST(FitErrors, NoInitialRest) {
+// Without an initial rest the session is still fitted (the gyro bias comes from all the
+// rests, the noise from the quietest windows), and the result says so.
+TEST(FitErrors, NoInitialRestFitsFromThePoses) {
   auto plan = sc::sim::default_plan();
   plan.segments.erase(plan.segments.begin());  // drop the 50 s rest: starts with a rotation
   const auto sim = simulate(9, plan);
-  EXPECT_NE(fit_error(sim).find("no initial rest"), std::string::npos) << fit_error(sim);
+  const auto fr = sc::fit::fit_session(sim.session, options_for(sim));
+  EXPECT_FALSE(fr.has_initial_rest);
+  EXPECT_EQ(fr.noise_from, "quietest windows");
+  double ga = 0;
+  for (const auto &p : fr.poses) ga += p.g_err_after_mps2 * p.g_err_after_mps2;
+  EXPECT_LT(std::sqrt(ga / static_cast<double>(fr.poses.size())), 0.005);
 }
 
 TEST(FitErrors, RotationsBeyondRateRange) {

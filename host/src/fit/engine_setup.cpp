@@ -36,6 +36,27 @@ void Engine::setup() {
   res.has_initial_rest = det.has_initial_rest;
   res.initial_rest_s = det.initial_rest_s;
   res.noise_from = det.noise_from;
+  // Rests with a saturated accelerometer sample are not poses (the reading is clipped).
+  if (det.n_acc_saturated > 0) {
+    std::size_t dropped = 0;
+    for (std::size_t k = det.statics.size(); k-- > 0;) {
+      const auto &iv = det.statics[k];
+      bool sat = false;
+      for (std::size_t i = iv.first; i < iv.last && !sat; ++i) sat = det.acc_saturated[i] != 0;
+      if (sat) {
+        det.statics.erase(det.statics.begin() + static_cast<std::ptrdiff_t>(k));
+        if (k < det.interval_noise.size())
+          det.interval_noise.erase(det.interval_noise.begin() + static_cast<std::ptrdiff_t>(k));
+        ++dropped;
+      }
+    }
+    if (dropped > 0)
+      res.warnings.push_back(std::to_string(dropped) +
+                             " rests excluded: the accelerometer saturated in them (beyond its "
+                             "range)");
+    if (det.statics.empty())
+      throw Error(s.source + ": every rest has a saturated accelerometer (beyond its range)");
+  }
   res.threshold_factor = det.threshold_factor;
   res.window_s = det.window_s;
   res.rate_hz = det.rate_hz;
@@ -88,11 +109,15 @@ void Engine::setup() {
       for (std::size_t i = rest.first; i < rest.last; ++i)
         m += Vector3d(s.samples[i].acc[0], s.samples[i].acc[1], s.samples[i].acc[2]);
       m /= static_cast<double>(rest.last - rest.first);
-      wa = g / m.norm();
-      res.warnings.push_back(
-          "accelerometer count weight not given (--acc-lsb): taken from the initial rest as "
-          "g/|r| = " +
-          fmt("%.6g m/s^2 per count", wa) + "; M_a is relative to it");
+      // From the detector's coarse ellipsoid (|m (r - b)| = 1 over all the rests: robust to an
+      // offset, offset-binary counts and a first rest that is a handled pose), else from the
+      // first rest.
+      const bool ell = det.ellipsoid.ok;
+      wa = ell ? g * std::cbrt(det.ellipsoid.m.determinant()) : g / m.norm();
+      res.warnings.push_back(std::string("accelerometer count weight not given (--acc-lsb): ") +
+                             (ell ? "taken from the ellipsoid of the rests as g det(m)^(1/3) = "
+                                  : "taken from the first rest as g/|r| = ") +
+                             fmt("%.6g m/s^2 per count", wa) + "; M_a is relative to it");
     }
   } else {
     wa = acc_unit_to_mps2(s.acc_unit);
