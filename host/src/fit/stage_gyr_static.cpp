@@ -296,6 +296,11 @@ void Engine::fit_gyr_static(bool final_pass) {
     if (cands.size() > 1) st.optimiser += "; temperature order by BIC {" + note + "}";
     if (use_rw) st.optimiser += rw_note;
     res.stages.push_back(st);
+    if (best.chi2_dof > kChi2FailFactor)
+      res.warnings.push_back(
+          "gyroscope static stage chi2/dof " + fmt("%.3g", best.chi2_dof) +
+          ": the rests are noisier than the white noise of the quietest windows (tremor, or a "
+          "rate that wanders); its sigmas are scaled by that factor");
     if (!g_fitted && g_sigma_unsupported > 0)
       res.warnings.push_back(
           "gyro g-sensitivity G is not determined by these poses (1-sigma up to " +
