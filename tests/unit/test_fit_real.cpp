@@ -114,9 +114,10 @@ TEST(FitReal, Mpu6050CalibrationAndTheNinetyDegreeTurn) {
   nominal.t_min_degc = -1e9;
   nominal.t_max_degc = 1e9;
   const auto ev0 = sc::fit::evaluate(s, det, nominal, sc::fit::kStandardGravity_mps2);
-  std::printf("turn: %.3f deg integrated after calibration; gravity direction after the turn: "
-              "%.3f deg (datasheet weight only: %.3f deg)\n",
-              angle, ev.dir_rms_deg, ev0.dir_rms_deg);
+  std::printf(
+      "turn: %.3f deg integrated after calibration; gravity direction after the turn: "
+      "%.3f deg (datasheet weight only: %.3f deg)\n",
+      angle, ev.dir_rms_deg, ev0.dir_rms_deg);
   EXPECT_LT(ev.dir_max_deg, ev0.dir_max_deg);
 }
 
