@@ -6,6 +6,7 @@
 #include <cstdio>
 
 #include "cli/command.hpp"
+#include "cli/session_input.hpp"
 #include "fit/fit.hpp"
 #include "fit/inspect.hpp"
 #include "io/error.hpp"
@@ -17,6 +18,7 @@ struct Opts {
   std::string session, plot, acc_file, gyr_file;
   bool json = false;
   double g_mps2 = 0, lat_deg = 1000, alt_m = 0, acc_lsb = 0, gyr_lsb = 0;
+  sc::cli::SessionInput input;
 };
 
 void run(const Opts &o) {
@@ -27,7 +29,7 @@ void run(const Opts &o) {
     s = sc::read_imutk(o.acc_file, o.gyr_file);
   } else {
     if (o.session.empty()) throw sc::Error("no session: give SESSION.csv or --acc/--gyr");
-    s = sc::read_session_csv(o.session);
+    s = sc::cli::load_session(o.session, o.input);  // the same import options as fit
   }
   sc::fit::FitOptions fo;
   fo.g_mps2 = o.g_mps2;
@@ -68,6 +70,7 @@ const sc::cli::Registrar reg{
           ->check(CLI::ExistingFile);
       cmd->add_option("--gyr", o.gyr_file, "imu_tk gyroscope file (t x y z, counts)")
           ->check(CLI::ExistingFile);
+      sc::cli::add_session_input_options(cmd, o.input);
       cmd->add_option("--acc-lsb", o.acc_lsb, "accelerometer count weight, m/s^2 (nominal)");
       cmd->add_option("--gyr-lsb", o.gyr_lsb, "gyro count weight, rad/s (nominal)");
       cmd->callback([] { run(o); });
