@@ -6,6 +6,7 @@
 
 #include "fit/fit.hpp"
 #include "sc/geo.h"
+#include "sim/sim.hpp"
 
 TEST(Geo, NormalGravityOnTheEllipsoidMatchesWgs84) {
   EXPECT_NEAR(sc_geo_normal_gravity_mps2(0, 0), 9.7803253359, 1e-10);   // gamma_e
@@ -39,4 +40,10 @@ TEST(Geo, FitUsesTheCommonDefinition) {
   EXPECT_EQ(sc::fit::normal_gravity_mps2(33.3, 120), sc_geo_normal_gravity_mps2(33.3, 120));
   EXPECT_EQ(sc::fit::kEarthRate_rad_s, SC_EARTH_RATE_RAD_S);
   EXPECT_NEAR(SC_EARTH_RATE_RAD_S * 180 / M_PI * 3600, 15.041, 1e-3);
+}
+
+TEST(Geo, SimulatorAndFitAgree) {
+  for (double lat : {0.0, 37.5, 60.0})
+    EXPECT_EQ(sc::sim::normal_gravity_mps2(lat, 250.0), sc::fit::normal_gravity_mps2(lat, 250.0));
+  EXPECT_EQ(sc::sim::kEarthRate_rad_s, sc::fit::kEarthRate_rad_s);
 }

@@ -159,17 +159,6 @@ void quat_rotate_inv(const double q[4], const double v[3], double out[3]) {
   quat_rotate(c, v, out);
 }
 
-double normal_gravity_mps2(double lat_deg, double alt_m) {
-  // WGS-84 (NIMA TR8350.2): Somigliana closed form on the ellipsoid, then the free-air
-  // correction to second order in h.
-  const double a = 6378137.0, f = 1.0 / 298.257223563, m = 0.00344978650684;
-  const double ge = 9.7803253359, k = 0.00193185265241, e2 = 6.69437999014e-3;
-  const double s2 = std::sin(lat_deg * kDeg) * std::sin(lat_deg * kDeg);
-  const double g0 = ge * (1.0 + k * s2) / std::sqrt(1.0 - e2 * s2);
-  return g0 *
-         (1.0 - 2.0 / a * (1.0 + f + m - 2.0 * f * s2) * alt_m + 3.0 / (a * a) * alt_m * alt_m);
-}
-
 double nominal_acc_weight_mps2(const SensorSpec &s) {
   return 2.0 * s.acc_range_g * kStandardGravity / std::ldexp(1.0, s.acc_bits);
 }

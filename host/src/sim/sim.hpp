@@ -42,16 +42,18 @@
 #include <vector>
 
 #include "io/session.hpp"
+#include "sc/geo.h"
 #include "sc/params.h"
 
 namespace sc::sim {
 
-// Earth rotation rate (WGS-84), rad/s.
-constexpr double kEarthRate_rad_s = 7.292115e-5;
+// The Earth's constants are defined once, in common/include/sc/geo.h (the fit uses the same).
+constexpr double kEarthRate_rad_s = SC_EARTH_RATE_RAD_S;
 
-// WGS-84 normal gravity at a latitude (Somigliana) with the second-order free-air correction for
-// the height above the ellipsoid (NIMA TR8350.2, eqs. 4-1 and 4-3), m/s^2.
-double normal_gravity_mps2(double lat_deg, double alt_m);
+// WGS-84 normal gravity (sc_geo_normal_gravity_mps2: TR8350.2 eqs. 4-1 and 4-3), m/s^2.
+inline double normal_gravity_mps2(double lat_deg, double alt_m) {
+  return sc_geo_normal_gravity_mps2(lat_deg, alt_m);
+}
 
 // ---- sensor and noise ---------------------------------------------------------------------------
 

@@ -36,6 +36,7 @@
 
 #include "sc/comp.h"
 #include "sc/fixed.h"
+#include "sc/geo.h"
 #include "sc/params.h"
 #include "sc/status.h"
 #include "sc/store.h"
@@ -44,8 +45,7 @@
 extern "C" {
 #endif
 
-/* Earth rotation rate (WGS-84), rad/s. */
-#define SC_EARTH_RATE_RAD_S 7.2921150e-5
+/* Earth rotation rate (WGS-84), rad/s: SC_EARTH_RATE_RAD_S of sc/geo.h (defined once). */
 
 /* Configuration. sc_field_config_default fills a consistent set for a good MEMS IMU. */
 typedef struct {
