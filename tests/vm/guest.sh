@@ -107,6 +107,9 @@ stop_device; start_device off
 check udsoncan_detects_broken_key expect_fail "STEP security_access FAIL" \
   "$venv/bin/python" "$src/tests/vm/uds_interop.py" --secret-file "$tmp/key.hex" --image "$tmp/p.bin" --break key
 stop_device; start_device off
+# The wrong key above was the last one checked before this restart: the device now runs the
+# ISO 14229-1 power-up delay (10 s, no seed; docs/protocol.md) -- wait it out.
+sleep 11
 check udsoncan_detects_broken_did expect_fail "STEP read_image FAIL" \
   "$venv/bin/python" "$src/tests/vm/uds_interop.py" --secret-file "$tmp/key.hex" --image "$tmp/p.bin" --break did
 stop_device
