@@ -256,14 +256,15 @@ namespace {
 
 // Speed: the 1-hour 1 kHz thermal session of the fit benchmark (3.4 M samples) detects in well
 // under a second of CPU.
-TEST(DetectSpeed, OneHourAtOneKilohertz) {
+// A long session at a high rate is detected correctly. Its speed is a benchmark figure
+// (bench_fit's stage times), not asserted here: timed tests fail under sanitizers and load.
+TEST(DetectLong, OneHourAtOneKilohertz) {
   const auto sim = simulate(4242, sc::sim::thermal_plan(), 1000);
   const std::clock_t c0 = std::clock();
   const auto d = sc::fit::detect_static(sim.session);
   const double cpu_s = static_cast<double>(std::clock() - c0) / CLOCKS_PER_SEC;
   std::printf("detect_static: %zu samples, %zu statics, %.3f s CPU\n", sim.session.samples.size(),
               d.statics.size(), cpu_s);
-  EXPECT_LT(cpu_s, 1.0);
   EXPECT_TRUE(d.has_initial_rest);
   EXPECT_GE(d.n_orientations, 18u);
 }
