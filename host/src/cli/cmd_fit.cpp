@@ -33,6 +33,7 @@ struct Opts {
   std::string temp_order = "auto";
   double g_mps2 = 0, lat_deg = 1000, alt_m = 0;
   double acc_lsb = 0, gyr_lsb = 0;
+  double acc_bi = 0, gyr_bi = 0;  // bias instability, m/s^2 and rad/s
   double t_ref = std::numeric_limits<double>::quiet_NaN();
   bool quiet = false;
   bool force = false;
@@ -175,6 +176,10 @@ void check_args(const CLI::App &cmd, const Opts &o) {
   if (cmd.count("--acc-lsb") > 0) a::check_positive("--acc-lsb", o.acc_lsb, 1.0, "m/s^2");
   if (cmd.count("--gyr-lsb") > 0) a::check_positive("--gyr-lsb", o.gyr_lsb, 1.0, "rad/s");
   if (cmd.count("--t-ref") > 0) a::check_temperature_degc("--t-ref", o.t_ref);
+  if (cmd.count("--acc-bias-instability") > 0)
+    a::check_range("--acc-bias-instability", o.acc_bi, 0.0, 1.0, "m/s^2");
+  if (cmd.count("--gyr-bias-instability") > 0)
+    a::check_range("--gyr-bias-instability", o.gyr_bi, 0.0, 0.1, "rad/s");
 }
 
 void run(const Opts &o) {
@@ -231,6 +236,8 @@ void run(const Opts &o) {
     if (!o.quiet) std::printf("T_ref %.2f degC from --truth\n", fo.t_ref_degc);
   }
   fo.acc_lsb_mps2 = o.acc_lsb;
+  fo.acc_bias_instability_mps2 = o.acc_bi;
+  fo.gyr_bias_instability_rad_s = o.gyr_bi;
   fo.gyr_lsb_rad_s = o.gyr_lsb;
   std::string weight_source = "options";
   if (s.acc_unit == sc::AccUnit::Lsb || s.gyr_unit == sc::GyrUnit::Lsb) {
@@ -552,6 +559,12 @@ const sc::cli::Registrar reg{
           ->check(CLI::ExistingFile);
       cmd->add_option("--acc-lsb", o.acc_lsb, "accelerometer count weight, m/s^2 (nominal)");
       cmd->add_option("--gyr-lsb", o.gyr_lsb, "gyro count weight, rad/s (nominal)");
+      cmd->add_option("--acc-bias-instability", o.acc_bi,
+                      "accelerometer bias instability B, m/s^2 (from `strapcal allan`): counted "
+                      "in the bias sigmas");
+      cmd->add_option("--gyr-bias-instability", o.gyr_bi,
+                      "gyro bias instability B, rad/s (from `strapcal allan`): counted in the "
+                      "bias sigmas");
       cmd->add_flag("-q,--quiet", o.quiet, "print only the summary lines");
       cmd->add_option("--method", o.method,
                       "scalar (multi-position), faces (six faces and three full turns) or auto "

@@ -41,6 +41,8 @@ constexpr double kChi2FailFactor = 30.0;
 // averages, 2 sigma_A^2 ~ 2 f^2. Checked against the simulator's Gauss-Markov bank
 // (tests/unit/test_fit.cpp, recovery tests).
 constexpr double kCommonFloorFactor = 2.0;
+// The Allan deviation floor of a flicker bias instability B (IEEE Std 952): 0.664 B.
+constexpr double kAllanFloorPerB = 0.664;
 
 inline std::string fmt(const char *f, double a) {
   char b[128];
@@ -58,8 +60,13 @@ struct Chunk {
   std::size_t first = 0, last = 0;
   int interval = 0;
   double n = 0;
-  Vector3d xa = Vector3d::Zero(), xg = Vector3d::Zero();  // mean nominal (weighted) readings
-  double P[4] = {1, 0, 0, 0};                             // mean dT^k
+  // Mean nominal (weighted) readings. xg is the Welch-windowed mean of the gyro (weights
+  // (i+1)(n-i)): the slope of the integrated rate, so a hand's tremor (a bounded angle) barely
+  // moves it, while the rectangular mean carries (theta_end - theta_begin) / T in full. ng is its
+  // effective sample count (var = var_g / ng, ng = 5/6 n for large n).
+  Vector3d xa = Vector3d::Zero(), xg = Vector3d::Zero();
+  double ng = 0;
+  double P[4] = {1, 0, 0, 0};  // mean dT^k
   double temp = 0;
   Vector3d a = Vector3d::Zero();  // compensated acceleration (after the accelerometer stage)
 };
@@ -68,6 +75,7 @@ struct StaticInt {
   std::size_t first = 0, last = 0;
   int c_begin = 0, c_end = 0;  // chunk range
   double n = 0;
+  double ng = 0;  // effective sample count of xg (see Chunk)
   double temp = 0;
   Vector3d xa = Vector3d::Zero(), xg = Vector3d::Zero();
   double P[4] = {1, 0, 0, 0};
@@ -83,6 +91,12 @@ struct MotionData {
   double duration = 0;
   // per sample: u (3) = nominal gyro minus bias minus G a, dT, time step to the next sample
   std::vector<double> buf;
+  // Attitude at the motion's ends relative to the mean attitude of the adjacent rests (small
+  // rotation vectors, body axes, from the rests' own gyro samples): a hand's tremor keeps the
+  // sensor moving during a rest, so the attitude at a rest's last sample is not the one its
+  // mean gravity direction belongs to. phi_from: rest `from`, at sample `first`; phi_to: rest
+  // `to`, at sample `last`. Gravity in body axes at that instant: g - phi x g.
+  Vector3d phi_from = Vector3d::Zero(), phi_to = Vector3d::Zero();
   double sigma = 1;  // of one tangent component of the direction residual (rad)
 };
 
@@ -254,6 +268,8 @@ struct Engine {
 
   // Fills the per-sample buffers with u = w_g r_g - b(dT) - G a(t) (current stage-B values).
   void fill_motion_buffers();
+  Vector3d rate_less_bias(const Sample &x, double *dT_out) const;
+  Vector3d rest_end_attitude(const StaticInt &si, bool at_end) const;
 
   struct GyrMotionModel {
     int ks = 0;

@@ -151,11 +151,16 @@ void Engine::build_statics() {
       ch.last = iv.first + (c + 1) * len / nch;
       ch.interval = static_cast<int>(k);
       Vector3d sa = Vector3d::Zero(), sg = Vector3d::Zero();
-      double st = 0, p1 = 0, p2 = 0, p3 = 0;
+      double st = 0, p1 = 0, p2 = 0, p3 = 0, sw = 0, sw2 = 0;
+      const double m_len = static_cast<double>(ch.last - ch.first);
       for (std::size_t i = ch.first; i < ch.last; ++i) {
         const Sample &x = s.samples[i];
+        const double j = static_cast<double>(i - ch.first);
+        const double w = (j + 1) * (m_len - j);  // Welch window (see Chunk::xg)
         sa += Vector3d(x.acc[0], x.acc[1], x.acc[2]);
-        sg += Vector3d(x.gyr[0], x.gyr[1], x.gyr[2]);
+        sg += w * Vector3d(x.gyr[0], x.gyr[1], x.gyr[2]);
+        sw += w;
+        sw2 += w * w;
         const double T = temp_of(s, x, t_ref);
         const double dt = std::clamp(T, t_min, t_max) - t_ref;
         st += T;
@@ -165,7 +170,8 @@ void Engine::build_statics() {
       }
       ch.n = static_cast<double>(ch.last - ch.first);
       ch.xa = sa * (wa / ch.n);
-      ch.xg = sg / ch.n;  // in input units until the gyro weight is known
+      ch.xg = sg / sw;  // in input units until the gyro weight is known
+      ch.ng = sw * sw / sw2;
       ch.temp = st / ch.n;
       ch.P[1] = p1 / ch.n;
       ch.P[2] = p2 / ch.n;
@@ -190,18 +196,20 @@ void Engine::finish_intervals() {
   for (auto &si : ints) {
     si.n = 0;
     si.xa = si.xg = si.a = Vector3d::Zero();
-    double T = 0, P[4] = {0, 0, 0, 0};
+    double T = 0, P[4] = {0, 0, 0, 0}, vg = 0;
     for (int c = si.c_begin; c < si.c_end; ++c) {
       const Chunk &ch = chunks[static_cast<std::size_t>(c)];
       si.n += ch.n;
       si.xa += ch.n * ch.xa;
       si.xg += ch.n * ch.xg;
+      vg += ch.n * ch.n / ch.ng;
       si.a += ch.n * ch.a;
       T += ch.n * ch.temp;
       for (int k = 1; k < 4; ++k) P[k] += ch.n * ch.P[k];
     }
     si.xa /= si.n;
     si.xg /= si.n;
+    si.ng = si.n * si.n / vg;
     si.a /= si.n;
     si.temp = T / si.n;
     for (int k = 1; k < 4; ++k) si.P[k] = P[k] / si.n;

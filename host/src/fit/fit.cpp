@@ -49,7 +49,7 @@ void Engine::residuals() {
     s2 += p.rest_rate_after_rad_s * p.rest_rate_after_rad_s;
     mx = std::max(mx, p.rest_rate_after_rad_s);
   }
-  for (const auto &si : ints) v2 += 3.0 * var_g / si.n + 3.0 * gyr_floor2;
+  for (const auto &si : ints) v2 += 3.0 * var_g / si.ng + 3.0 * gyr_floor2;
   const double np = static_cast<double>(std::max<std::size_t>(1, res.poses.size()));
   res.rest_rate_rms_rad_s = std::sqrt(s2 / np);
   res.rest_rate_max_rad_s = mx;

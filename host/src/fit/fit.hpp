@@ -55,6 +55,14 @@ struct FitOptions {
   // come from here or from the session.
   double acc_lsb_mps2 = 0;
   double gyr_lsb_rad_s = 0;
+  // The sensor's bias instability (IEEE B, as `strapcal allan` reads it from a long static
+  // recording), 0 = not known. A session shorter than the instability's correlation times
+  // cannot see its slow part: the session-mean bias sits off the long-term bias by about the
+  // Allan floor 0.664 B, which then enters the bias sigmas as the session-common offset
+  // (kCommonFloorFactor (0.664 B)^2, or the pose floor's term if larger). Not known: only the
+  // part the session shows (the pose-to-pose floor) is counted.
+  double acc_bias_instability_mps2 = 0;
+  double gyr_bias_instability_rad_s = 0;
   std::string serial;
   // Write the result even when a check fails (a stage far from its noise model, a calibration
   // that predicts held-out poses worse than none, a forced order the poses cannot support):

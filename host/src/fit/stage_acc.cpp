@@ -333,8 +333,11 @@ void Engine::fit_acc() {
   cov_acc = best.cov;
   // The bias the session sees is the model's c0 plus the bias-instability process averaged
   // over the session. Its pose-to-pose part is the floor f^2; the part common to the whole
-  // session cannot be told from c0: added with kCommonFloorFactor * f^2.
-  for (int i = 0; i < 3; ++i) cov_acc(i, i) += kCommonFloorFactor * acc_floor2;
+  // session cannot be told from c0: added with kCommonFloorFactor * f^2, or with the Allan
+  // floor of a stated bias instability when that is larger (FitOptions).
+  const double sa_bi = kAllanFloorPerB * opt.acc_bias_instability_mps2;
+  for (int i = 0; i < 3; ++i)
+    cov_acc(i, i) += kCommonFloorFactor * std::max(acc_floor2, sa_bi * sa_bi);
   StageStats st;
   st.name = "accelerometer";
   st.n_residuals = chunks.size();

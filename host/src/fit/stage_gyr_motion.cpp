@@ -21,24 +21,73 @@ void Engine::build_motions() {
   }
 }
 
+// One sample's nominal rate minus the bias polynomial and G a (the motion buffers' u); *dT_out:
+// its clamped temperature minus T_ref.
+Vector3d Engine::rate_less_bias(const Sample &x, double *dT_out) const {
+  const double T = temp_of(s, x, t_ref);
+  const double dT = std::clamp(T, t_min, t_max) - t_ref;
+  const double P[4] = {1, dT, dT * dT, dT * dT * dT};
+  const Vector3d a = acc_apply(Vector3d(x.acc[0], x.acc[1], x.acc[2]) * wa, P);
+  const Vector3d b = gyr_c[0] + gyr_c[1] * P[1] + gyr_c[2] * P[2] + gyr_c[3] * P[3];
+  *dT_out = dT;
+  return Vector3d(x.gyr[0], x.gyr[1], x.gyr[2]) * wg - b - G * a;
+}
+
+// Attitude at one end of a static interval relative to its mean attitude (MotionData::phi_*),
+// from the interval's gyro samples (nominal weight, bias and G removed; M_g is applied where
+// they are used, in gyr_motion_problem). With phi(t_k) - phi(t_f) = sum_{j<k} w_j h_j
+// over samples f..l-1 (N of them): phi(t_{l-1}) - mean_k phi(t_k) = 1/N sum_j w_j h_j (j - f + 1)
+// and phi(t_f) - mean_k phi(t_k) = -1/N sum_j w_j h_j (l - 1 - j), j = f..l-2.
+// w_j is the rate relative to the Earth-fixed frame: the rest's own constant rate is removed
+// first (the Earth rate, which turns the sensor with the Earth and leaves gravity where it is in
+// body axes, and what is left of the bias), so only the hand's motion about the mean remains.
+// That constant is the Welch-windowed mean (as Chunk::xg): the rectangular mean would carry the
+// tremor's (theta_end - theta_begin) / T and remove half of what is measured here.
+Vector3d Engine::rest_end_attitude(const StaticInt &si, bool at_end) const {
+  const auto &v = s.samples;
+  const std::size_t f = si.first, l = si.last;
+  if (l < f + 2) return Vector3d::Zero();
+  const double N = static_cast<double>(l - f);
+  std::vector<Vector3d> u_of(l - 1 - f);
+  std::vector<double> h_of(l - 1 - f);
+  Vector3d mean_u = Vector3d::Zero();
+  double sum_w = 0;
+  const double n_u = static_cast<double>(l - 1 - f);
+  for (std::size_t j = f; j + 1 < l; ++j) {
+    double dT = 0;
+    const Vector3d u = rate_less_bias(v[j], &dT);
+    const double h = v[j + 1].t_s - v[j].t_s;
+    u_of[j - f] = u;
+    h_of[j - f] = h;
+    const double i = static_cast<double>(j - f);
+    const double w = (i + 1) * (n_u - i);  // Welch window
+    mean_u += u * w;
+    sum_w += w;
+  }
+  if (sum_w > 0) mean_u /= sum_w;
+  Vector3d phi = Vector3d::Zero();
+  for (std::size_t j = f; j + 1 < l; ++j) {
+    const double k = at_end ? static_cast<double>(j - f + 1) : -static_cast<double>(l - 1 - j);
+    phi += (u_of[j - f] - mean_u) * (h_of[j - f] * k / N);
+  }
+  return phi;
+}
+
 void Engine::fill_motion_buffers() {
   const auto &v = s.samples;
   for (auto &md : motions) {
+    md.phi_from = rest_end_attitude(ints[static_cast<std::size_t>(md.from)], true);
+    md.phi_to = rest_end_attitude(ints[static_cast<std::size_t>(md.to)], false);
     md.buf.resize(5 * (md.last - md.first + 1));
     for (std::size_t i = md.first; i <= md.last; ++i) {
-      const Sample &x = v[i];
-      const double T = temp_of(s, x, t_ref);
-      const double dT = std::clamp(T, t_min, t_max) - t_ref;
-      const double P[4] = {1, dT, dT * dT, dT * dT * dT};
-      const Vector3d a = acc_apply(Vector3d(x.acc[0], x.acc[1], x.acc[2]) * wa, P);
-      const Vector3d b = gyr_c[0] + gyr_c[1] * P[1] + gyr_c[2] * P[2] + gyr_c[3] * P[3];
-      const Vector3d u = Vector3d(x.gyr[0], x.gyr[1], x.gyr[2]) * wg - b - G * a;
+      double dT = 0;
+      const Vector3d u = rate_less_bias(v[i], &dT);
       double *o = &md.buf[5 * (i - md.first)];
       o[0] = u[0];
       o[1] = u[1];
       o[2] = u[2];
       o[3] = dT;
-      o[4] = i < md.last ? v[i + 1].t_s - x.t_s : 0.0;
+      o[4] = i < md.last ? v[i + 1].t_s - v[i].t_s : 0.0;
     }
   }
 }
@@ -126,8 +175,12 @@ LsqProblem Engine::gyr_motion_problem(const GyrMotionModel &m, const std::vector
     for (std::size_t k = 0; k < use.size(); ++k) {
       const MotionData &md = motions[static_cast<std::size_t>(use[k])];
       const Matrix3d R = integrate(md, M, sc, m.ks, J ? &Jm : nullptr);
-      const Vector3d g0 = ints[static_cast<std::size_t>(md.from)].a.normalized();
-      const Vector3d g1 = ints[static_cast<std::size_t>(md.to)].a.normalized();
+      const Vector3d a0 = ints[static_cast<std::size_t>(md.from)].a.normalized();
+      const Vector3d a1 = ints[static_cast<std::size_t>(md.to)].a.normalized();
+      // The end attitudes scale with M like the motion itself (they are in the nominal units;
+      // their dependence on M is left out of the Jacobian: ~1 mrad times M - I).
+      const Vector3d g0 = (a0 - (M * md.phi_from).cross(a0)).normalized();  // at `first`
+      const Vector3d g1 = (a1 - (M * md.phi_to).cross(a1)).normalized();    // at `last`
       const auto B = tangent_basis(g1);
       const Vector3d pred = R.transpose() * g0;
       const Eigen::Vector2d e = B.transpose() * (pred - g1) / md.sigma;
@@ -151,8 +204,10 @@ void Engine::motion_sigmas() {
   for (auto &md : motions) {
     const double n0 = ints[static_cast<std::size_t>(md.from)].n;
     const double n1 = ints[static_cast<std::size_t>(md.to)].n;
+    // The white part of the end attitudes phi_from/phi_to: var_g h^2 N / 3 per axis each.
+    const double v_ends = var_g * det.dt_s * det.dt_s * (n0 + n1) / 3.0;
     const double v = var_g * det.dt_s * md.duration + var_a / (g * g) * (1.0 / n0 + 1.0 / n1) +
-                     (sh2 + sb2) * md.duration * md.duration;
+                     v_ends + (sh2 + sb2) * md.duration * md.duration;
     md.sigma = std::sqrt(v);
   }
 }

@@ -66,7 +66,7 @@ Engine::LinearLs Engine::gyr_static_system(const GyrStaticModel &m, bool raw) co
           for (int j = 0; j < ne; ++j) A(r, m.np() + ne * si.seg + j) = Ae(i, j);
           if (!opt.has_lat) A(r, lat_col(m)) = (CS * nup)[i];
         }
-        Sig(r, r) += var_g / ch.n;
+        Sig(r, r) += var_g / ch.ng;
       }
       for (int c2 = 0; c2 < m_ch; ++c2) Sig.block<3, 3>(3 * c, 3 * c2) += H;
     }
@@ -93,7 +93,7 @@ Engine::RwWhitener Engine::rw_whitener(double K2, double floor_scale) const {
     tc[c] = 0.5 * (s.samples[chunks[c].first].t_s + s.samples[chunks[c].last - 1].t_s) - t0;
   for (int i = 0; i < n; ++i) {
     const Chunk &ci = chunks[static_cast<std::size_t>(i)];
-    S(i, i) += var_g / ci.n;
+    S(i, i) += var_g / ci.ng;
     for (int j = 0; j <= i; ++j) {
       const Chunk &cj = chunks[static_cast<std::size_t>(j)];
       double v = K2 * std::min(tc[static_cast<std::size_t>(i)], tc[static_cast<std::size_t>(j)]);
@@ -162,7 +162,7 @@ double Engine::gyr_floor_estimate(const GyrStaticModel &m, const VectorXd &x) co
     }
     ei /= n;
     se += ei.squaredNorm();
-    sv += 3.0 * var_g / n + trH;
+    sv += 3.0 * var_g / si.ng + trH;
   }
   const double n = static_cast<double>(ints.size());
   const double p = (m.np() + earth_cols()) / 3.0;
@@ -273,8 +273,11 @@ void Engine::fit_gyr_static(bool final_pass) {
   res.gyr_bias_order = bm.kb;
   cov_gs = best.cov;
   // As for the accelerometer; with the drift model the session-common offset is part of it.
-  if (!use_rw || gyr_rw_K2 == 0)
-    for (int i = 0; i < 3; ++i) cov_gs(i, i) += kCommonFloorFactor * gyr_floor2;
+  if (!use_rw || gyr_rw_K2 == 0) {
+    const double sg_bi = kAllanFloorPerB * opt.gyr_bias_instability_rad_s;
+    for (int i = 0; i < 3; ++i)
+      cov_gs(i, i) += kCommonFloorFactor * std::max(gyr_floor2, sg_bi * sg_bi);
+  }
   gs_names.clear();
   for (int q = 0; q <= bm.kb; ++q)
     for (int i = 0; i < 3; ++i)
