@@ -1,0 +1,41 @@
+// strapcal host — the parts of `strapcal fit`'s outputs that need more than the fit's result:
+// the firmware core run over the session (the --image check), the provenance of the parameter
+// file (input hashes, tool version), and the count weights a session's comment line states.
+#pragma once
+
+#include <cstddef>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "fit/fit.hpp"
+#include "io/session.hpp"
+#include "sc/image.h"
+
+namespace sc::cli {
+
+// The firmware's fixed-point core against the double model over every sample of a session.
+struct QuantError {
+  double acc_max = 0, acc_rms = 0, gyr_max = 0, gyr_rms = 0;  // vs the double model
+  double acc_max_a = 0, gyr_max_a = 0;                        // arithmetic only
+  std::size_t n = 0;
+};
+// Runs sc_comp_apply over every sample and compares with the double reference of the fitted
+// (unquantised) set p, and of the quantised set cal (the arithmetic alone).
+QuantError firmware_core_error(const sc::Session &s, const sc_params_t &p, const sc_cal_t &cal);
+
+struct FitProvenance {
+  std::vector<std::string> inputs;  // files read (hashed)
+  std::string serial;
+  bool has_lat = false;
+  double lat_deg = 0, alt_m = 0;
+};
+nlohmann::json provenance_json(const sc::fit::FitResult &r, const FitProvenance &p);
+
+// The simulator (and other tools) write the nominal count weights into a comment line:
+//   "# ... raw counts: acc weight <x> m/s^2, gyr weight <y> rad/s per count (nominal)"
+// Reads them from the leading comment lines if present (a hint only; options win); leaves
+// wa / wg unchanged otherwise.
+void weights_from_comment(const std::string &path, double &wa, double &wg);
+
+}  // namespace sc::cli
