@@ -138,7 +138,7 @@ TEST(Export, SessionResidual) {
 TEST(Export, Px4FileShape) {
   const sc_params_t p = representable();
   sc::exporter::ExportOptions o;
-  o.px4_acc_device_id = 1310988;
+  o.acc_device_id = 1310988;
   const std::string txt =
       sc::exporter::export_px4(p, o, {sc::exporter::residual_grid(p, Target::Px4)});
   std::istringstream is(txt);
@@ -155,9 +155,14 @@ TEST(Export, Px4FileShape) {
     if (name.rfind("TC_A0_X", 0) == 0 || name.rfind("TC_G0_X", 0) == 0) ++tc;
   }
   EXPECT_EQ(tc, 24);
-  EXPECT_EQ(params, 9 + 2 * (1 + 3 + 12) + 1);  // CAL_*, TC_x_ENABLE/TREF/TMIN/TMAX/X, TC_A0_ID
+  // CAL_*, TC_x_ENABLE/TREF/TMIN/TMAX/X, and the accelerometer's CAL_ACC0_ID and TC_A0_ID
+  EXPECT_EQ(params, 9 + 2 * (1 + 3 + 12) + 2);
+  EXPECT_NE(txt.find("\tCAL_ACC0_ID\t1310988\t6"), std::string::npos);
   EXPECT_NE(txt.find("\tTC_A0_ID\t1310988\t6"), std::string::npos);
   EXPECT_EQ(txt.find("\tTC_G0_ID\t"), std::string::npos);  // unknown: not overwritten
+  EXPECT_EQ(txt.find("\tCAL_GYRO0_ID\t"), std::string::npos);
+  EXPECT_NE(txt.find("# NOTE: no gyro device id"), std::string::npos);
+  EXPECT_NE(txt.find("gyro scale factors (PX4 has no gyro scale"), std::string::npos);
   EXPECT_NE(txt.find("cannot represent"), std::string::npos);
   EXPECT_NE(txt.find("g-sensitivity"), std::string::npos);
 }
@@ -200,6 +205,28 @@ TEST(Export, KalibrYaml) {
   EXPECT_NE(y.find("\nupdate_rate: 200 "), std::string::npos);
   EXPECT_NE(y.find("\nrostopic: /imu0\n"), std::string::npos);
   EXPECT_THROW(sc::exporter::export_kalibr(allan_sample("lsb"), {}), sc::Error);
+}
+
+// An Allan result whose session had motions is refused unless forced, and the forced file
+// says so; the motion note survives the CSV round trip that separates `allan` and `export`.
+TEST(Export, KalibrRefusesASessionWithMotions) {
+  auto a = allan_sample("m/s^2");
+  a.motion = "5 rests in 5 orientations with 40.0 s of motion between them (static detector)";
+  try {
+    sc::exporter::export_kalibr(a, {});
+    ADD_FAILURE() << "no refusal";
+  } catch (const sc::Error &e) {
+    EXPECT_NE(std::string(e.what()).find("had motions"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("--force"), std::string::npos) << e.what();
+  }
+  sc::exporter::ExportOptions o;
+  o.kalibr_force = true;
+  const std::string y = sc::exporter::export_kalibr(a, o);
+  EXPECT_NE(y.find("# WARNING: written with --force"), std::string::npos);
+  const auto back = sc::noise::allan_from_csv(sc::noise::allan_to_csv(a), "mem.csv");
+  EXPECT_EQ(back.motion, a.motion);
+  EXPECT_TRUE(sc::noise::allan_from_csv(sc::noise::allan_to_csv(allan_sample("m/s^2")), "m")
+                  .motion.empty());
 }
 
 }  // namespace

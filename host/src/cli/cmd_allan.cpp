@@ -1,11 +1,14 @@
 // strapcal allan SESSION.csv --out ALLAN.csv [--plot ALLAN.svg] [--dense] [session input
 // options, cli/session_input.hpp] — noise
 // characterisation: overlapping Allan deviation of the six axes and the IEEE 952 terms.
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 
 #include "cli/command.hpp"
 #include "cli/session_input.hpp"
+#include "fit/detect.hpp"
 #include "io/error.hpp"
 #include "io/files.hpp"
 #include "io/params_json.hpp"
@@ -14,6 +17,80 @@
 #include "report/plots.hpp"
 
 namespace {
+
+// Whether the session holds motions (rests and turns) rather than one rest: an Allan curve of
+// such a session measures the motions. Two independent signs, either suffices:
+//  - the static detector (fit/detect.hpp, no initial rest required) finds rests in two or more
+//    orientations, or rests separated by more than max(1 s, 1 % of the session) of motion;
+//  - the gyro: some 1 s mean of the rate vector differs from the median of those means by more
+//    than kTurnRate_rad_s (a turn; a rest's bias drift stays far below). Needs SI gyro units.
+// Returns "" at rest, else what was seen (stored in the Allan CSV as "# motion=").
+constexpr double kTurnRate_rad_s = 0.1;  // 5.7 deg/s
+
+std::string session_motion(const sc::Session &s, double gyr_w, std::string *not_checked) {
+  std::string out;
+  auto add = [&](const std::string &m) { out += (out.empty() ? "" : "; ") + m; };
+  const std::size_t n = s.samples.size();
+  const double dur = n > 1 ? s.samples.back().t_s - s.samples.front().t_s : 0.0;
+  try {
+    sc::fit::DetectOptions dopt;
+    dopt.require_initial_rest = false;
+    const sc::fit::Detection d = sc::fit::detect_static(s, dopt);
+    double static_s = 0;
+    for (const auto &iv : d.statics) static_s += static_cast<double>(iv.last - iv.first) * d.dt_s;
+    const double moving_s = std::max(0.0, dur - static_s);
+    char b[200];
+    if (d.statics.empty()) {
+      add("the static detector finds no rest");
+    } else if (d.n_orientations >= 2 ||
+               (d.statics.size() >= 2 && moving_s > std::max(1.0, 0.01 * dur))) {
+      std::snprintf(b, sizeof b,
+                    "%zu rests in %zu orientations with %.1f s of motion between them (static "
+                    "detector)",
+                    d.statics.size(), d.n_orientations, moving_s);
+      add(b);
+    }
+  } catch (const sc::Error &e) {
+    *not_checked = std::string("static detector: ") + e.what();
+  }
+  double f = 0;
+  if (s.gyr_unit == sc::GyrUnit::Lsb)
+    f = gyr_w;
+  else
+    f = sc::gyr_unit_to_rad_s(s.gyr_unit);
+  if (f > 0 && dur > 2.0) {
+    const std::size_t w = std::max<std::size_t>(
+        1, static_cast<std::size_t>(std::lround(static_cast<double>(n - 1) / dur)));
+    std::vector<std::array<double, 3>> means;
+    for (std::size_t i = 0; i + w <= n; i += w) {
+      std::array<double, 3> m{0, 0, 0};
+      for (std::size_t k = i; k < i + w; ++k)
+        for (int a = 0; a < 3; ++a) m[a] += s.samples[k].gyr[a];
+      for (int a = 0; a < 3; ++a) m[a] *= f / static_cast<double>(w);
+      means.push_back(m);
+    }
+    std::array<double, 3> med{};
+    for (int a = 0; a < 3; ++a) {
+      std::vector<double> v;
+      for (const auto &m : means) v.push_back(m[a]);
+      std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2), v.end());
+      med[a] = v[v.size() / 2];
+    }
+    double worst = 0;
+    for (const auto &m : means)
+      worst = std::max(worst, std::hypot(m[0] - med[0], m[1] - med[1], m[2] - med[2]));
+    if (worst > kTurnRate_rad_s) {
+      char b[120];
+      std::snprintf(b, sizeof b, "turns up to %.3g deg/s in 1 s means of the gyro",
+                    worst * 180.0 / M_PI);
+      add(b);
+    }
+  } else if (f <= 0) {
+    if (!not_checked->empty()) *not_checked += "; ";
+    *not_checked += "gyro in lsb without a weight: turn check skipped";
+  }
+  return out;
+}
 
 struct Opts {
   std::string session, out, plot, params;
@@ -41,7 +118,17 @@ void run(const Opts &o) {
   sc::noise::AllanOptions opt;
   opt.spacing = o.dense ? sc::noise::TauSpacing::Dense : sc::noise::TauSpacing::Octave;
   opt.confidence = o.confidence;
-  const auto r = sc::noise::analyse_session(s, opt, acc_w, gyr_w);
+  auto r = sc::noise::analyse_session(s, opt, acc_w, gyr_w);
+  std::string not_checked;
+  r.motion = session_motion(s, gyr_w, &not_checked);
+  if (!r.motion.empty())
+    std::printf(
+        "warning: the session has motions (%s): the Allan deviation then measures the motions, "
+        "not only the sensor's noise (random walks orders of magnitude too large); record the "
+        "sensor at rest. export --format kalibr refuses this result unless --force\n",
+        r.motion.c_str());
+  else if (!not_checked.empty())
+    std::printf("note: motion check incomplete (%s)\n", not_checked.c_str());
   // Plot first: a failing gnuplot must not leave a CSV that looks like a complete run.
   if (!o.plot.empty()) sc::report::write_allan_svg(o.plot, r);
   sc::write_file_atomic(o.out, sc::noise::allan_to_csv(r));

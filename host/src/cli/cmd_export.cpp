@@ -1,5 +1,7 @@
 // strapcal export PARAMS.json --format px4|ardupilot|kalibr [-o FILE] [--allan ALLAN.csv]
-// [--session SESSION.csv] — parameter files for the autopilots and Kalibr's imu.yaml.
+// [--session SESSION.csv] [--instance N] [--acc-id ID --gyro-id ID] [--rotation NAME]
+// [--ap-keep-gyro-cal] [--force] — parameter files for the autopilots and Kalibr's imu.yaml
+// (docs/export.md).
 #include <cstdio>
 #include <iostream>
 
@@ -14,14 +16,23 @@
 namespace {
 
 struct Opts {
-  std::string params, format, out, allan, session, topic = "/imu0";
+  std::string params, format, out, allan, session, topic = "/imu0", rotation = "ROTATION_NONE";
   std::uint32_t acc_id = 0, gyr_id = 0;
+  int instance = -1;
+  bool keep_gyro_cal = false, force = false;
 };
 
 void run(const Opts &o) {
   sc::exporter::ExportOptions eo;
-  eo.px4_acc_device_id = o.acc_id;
-  eo.px4_gyr_device_id = o.gyr_id;
+  // The ids come from the options. A session read from an autopilot log that carries the
+  // sensor's device id would fill them here when none is given (the session type has no such
+  // field yet).
+  eo.acc_device_id = o.acc_id;
+  eo.gyr_device_id = o.gyr_id;
+  eo.instance = o.instance;
+  eo.rotation = sc::exporter::rotation_by_name(o.rotation);
+  eo.ardupilot_keep_gyro_cal = o.keep_gyro_cal;
+  eo.kalibr_force = o.force;
   eo.kalibr_topic = o.topic;
   std::string text;
   if (o.format == "kalibr") {
@@ -30,15 +41,24 @@ void run(const Opts &o) {
     const auto a = sc::noise::allan_from_csv(sc::read_file_text(o.allan), o.allan);
     eo.source = o.allan;
     text = sc::exporter::export_kalibr(a, eo);
+    if (!a.motion.empty())
+      std::fprintf(stderr,
+                   "warning: %s: the session had motions (%s); written because of --force\n",
+                   o.allan.c_str(), a.motion.c_str());
   } else if (o.format == "px4" || o.format == "ardupilot") {
     const auto pf = sc::load_params_file(o.params);
     eo.source = o.params;
     const auto t = o.format == "px4" ? sc::exporter::Target::Px4 : sc::exporter::Target::ArduPilot;
-    std::vector<sc::exporter::Residual> res{sc::exporter::residual_grid(pf.params, t)};
+    const bool fold = !(t == sc::exporter::Target::ArduPilot && o.keep_gyro_cal);
+    std::vector<sc::exporter::Residual> res{
+        sc::exporter::residual_grid(pf.params, t, eo.rotation, fold)};
     if (!o.session.empty())
-      res.push_back(sc::exporter::residual_session(pf.params, t, sc::read_session_csv(o.session)));
+      res.push_back(sc::exporter::residual_session(pf.params, t, sc::read_session_csv(o.session),
+                                                   eo.rotation, fold));
     text = t == sc::exporter::Target::Px4 ? sc::exporter::export_px4(pf.params, eo, res)
                                           : sc::exporter::export_ardupilot(pf.params, eo, res);
+    for (const auto &w : sc::exporter::export_warnings(t, pf.params, eo))
+      std::fprintf(stderr, "warning: %s\n", w.c_str());
   } else {
     throw sc::Error("unknown --format '" + o.format + "' (px4, ardupilot or kalibr)");
   }
@@ -68,8 +88,22 @@ const sc::cli::Registrar reg{
       cmd->add_option("--session", o.session,
                       "session CSV on which to compute the residual the target leaves")
           ->check(CLI::ExistingFile);
-      cmd->add_option("--px4-acc-id", o.acc_id, "PX4: CAL_ACC0_ID of the sensor (for TC_A0_ID)");
-      cmd->add_option("--px4-gyro-id", o.gyr_id, "PX4: CAL_GYRO0_ID of the sensor (for TC_G0_ID)");
+      cmd->add_option("--acc-id,--px4-acc-id", o.acc_id,
+                      "the accelerometer's device id on the autopilot (PX4: CAL_ACCi_ID and "
+                      "TC_Ai_ID; ArduPilot: INS_ACC*_ID)");
+      cmd->add_option("--gyro-id,--px4-gyro-id", o.gyr_id,
+                      "the gyro's device id (PX4: CAL_GYROi_ID, TC_Gi_ID; ArduPilot: INS_GYR*_ID)");
+      cmd->add_option("--instance", o.instance,
+                      "sensor slot in the autopilot's numbering: PX4 0..3 (default 0), ArduPilot "
+                      "1..3 (default 1)");
+      cmd->add_option("--rotation", o.rotation,
+                      "the driver's chip-to-board rotation: ROTATION_YAW_90, Yaw90, ... (default "
+                      "ROTATION_NONE; docs/export.md)");
+      cmd->add_flag("--ap-keep-gyro-cal", o.keep_gyro_cal,
+                    "ArduPilot: do not write INS_GYR_CAL 0 (keeps the start-up gyro calibration; "
+                    "the field bias is then not folded in)");
+      cmd->add_flag("--force", o.force,
+                    "Kalibr: write even when the Allan session had motions (rests and turns)");
       cmd->add_option("--rostopic", o.topic, "Kalibr: IMU topic (default /imu0)");
       cmd->callback([] { run(o); });
     }};

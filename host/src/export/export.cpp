@@ -49,20 +49,51 @@ std::string num(double v) {
 
 }  // namespace
 
-Px4Cal to_px4(const sc_params_t &p) {
-  Px4Cal c{};
-  const Eigen::Vector3d fo = field_offset(p);
+namespace {
+
+// The model carried into the driver's frame (the header's M' = R M R^T, R c_k, R M_g^-1 b_f).
+struct BoardModel {
+  double acc_scale[3];                    // diagonal of R M_a R^T
+  double acc_bias[3][4], gyr_bias[3][4];  // [axis][k], rotated
+  double fold[3];                         // R M_g^-1 b_field (zero when not folded)
+};
+
+BoardModel board_model(const sc_params_t &p, const SensorRotation &rot, bool fold_field_bias) {
+  BoardModel b{};
+  const Eigen::Matrix3d R = mat(rot.r);
+  const Eigen::Matrix3d ma = R * mat(p.acc.m) * R.transpose();
+  const Eigen::Vector3d fo =
+      fold_field_bias ? Eigen::Vector3d(R * field_offset(p)) : Eigen::Vector3d::Zero();
+  for (int k = 0; k < 4; ++k) {
+    Eigen::Vector3d ca, cg;
+    for (int i = 0; i < 3; ++i) ca(i) = p.acc.bias[i][k], cg(i) = p.gyr.bias[i][k];
+    ca = R * ca;
+    cg = R * cg;
+    for (int i = 0; i < 3; ++i) b.acc_bias[i][k] = ca(i), b.gyr_bias[i][k] = cg(i);
+  }
   for (int i = 0; i < 3; ++i) {
-    c.acc_scale[i] = p.acc.m[i][i];
+    b.acc_scale[i] = ma(i, i);
+    b.fold[i] = fo(i);
+  }
+  return b;
+}
+
+}  // namespace
+
+Px4Cal to_px4(const sc_params_t &p, const SensorRotation &rot) {
+  Px4Cal c{};
+  const BoardModel b = board_model(p, rot, true);
+  for (int i = 0; i < 3; ++i) {
+    c.acc_scale[i] = b.acc_scale[i];
     // The constant term goes into CAL_*OFF (it then also holds when TC_*_ENABLE is off), the
-    // temperature terms into TC_x0_X1..X3; PX4 subtracts both (X0 = 0).
-    c.acc_off[i] = p.acc.bias[i][0];
-    c.gyr_off[i] = p.gyr.bias[i][0] + fo(i);
+    // temperature terms into TC_xi_X1..X3; PX4 subtracts both (X0 = 0).
+    c.acc_off[i] = b.acc_bias[i][0];
+    c.gyr_off[i] = b.gyr_bias[i][0] + b.fold[i];
     c.acc_tc[0][i] = 0;
     c.gyr_tc[0][i] = 0;
     for (int k = 1; k < 4; ++k) {
-      c.acc_tc[k][i] = p.acc.bias[i][k];
-      c.gyr_tc[k][i] = p.gyr.bias[i][k];
+      c.acc_tc[k][i] = b.acc_bias[i][k];
+      c.gyr_tc[k][i] = b.gyr_bias[i][k];
     }
   }
   c.t_ref_degc = p.t_ref_degc;
@@ -71,21 +102,21 @@ Px4Cal to_px4(const sc_params_t &p) {
   return c;
 }
 
-ArduPilotCal to_ardupilot(const sc_params_t &p) {
+ArduPilotCal to_ardupilot(const sc_params_t &p, const SensorRotation &rot, bool fold_field_bias) {
   ArduPilotCal c{};
-  const Eigen::Vector3d fo = field_offset(p);
+  const BoardModel b = board_model(p, rot, fold_field_bias);
   for (int i = 0; i < 3; ++i) {
     double ea[4], eg[4];
-    reexpand(p.acc.bias[i], p.t_ref_degc, kArduPilotTref_degc, ea);
-    reexpand(p.gyr.bias[i], p.t_ref_degc, kArduPilotTref_degc, eg);
+    reexpand(b.acc_bias[i], p.t_ref_degc, kArduPilotTref_degc, ea);
+    reexpand(b.gyr_bias[i], p.t_ref_degc, kArduPilotTref_degc, eg);
     for (int k = 1; k < 4; ++k) {
       c.acc_tcal[k - 1][i] = ea[k] * kArduPilotTcalScale;
       c.gyr_tcal[k - 1][i] = eg[k] * kArduPilotTcalScale;
     }
     // With CALTEMP = T_ref the offsets are b(T_ref) = c0: ArduPilot adds P(CALTEMP - 35) back.
-    c.acc_off[i] = p.acc.bias[i][0];
-    c.gyr_off[i] = p.gyr.bias[i][0] + fo(i);
-    c.acc_scale[i] = p.acc.m[i][i];
+    c.acc_off[i] = b.acc_bias[i][0];
+    c.gyr_off[i] = b.gyr_bias[i][0] + b.fold[i];
+    c.acc_scale[i] = b.acc_scale[i];
   }
   c.t_min_degc = p.t_min_degc;
   c.t_max_degc = p.t_max_degc;
@@ -130,14 +161,18 @@ namespace {
 struct Acc {
   double sa = 0, sg = 0;
   Residual r;
+  Eigen::Matrix3d R = Eigen::Matrix3d::Identity();
   void add(const sc_params_t &p, Target t, const Px4Cal &px, const ArduPilotCal &ap,
            const double ra[3], const double rg[3], double temp) {
-    double oa[3], og[3], ta[3], tg[3];
-    sc_ref_compensate(&p, ra, rg, temp, oa, og);
-    const double xa[3] = {ra[0] * p.acc.lsb_weight, ra[1] * p.acc.lsb_weight,
-                          ra[2] * p.acc.lsb_weight};
-    const double xg[3] = {rg[0] * p.gyr.lsb_weight, rg[1] * p.gyr.lsb_weight,
-                          rg[2] * p.gyr.lsb_weight};
+    double ca[3], cg[3], ta[3], tg[3];
+    sc_ref_compensate(&p, ra, rg, temp, ca, cg);
+    // Our output and the driver's input, both in the board frame.
+    const Eigen::Vector3d oav = R * Eigen::Vector3d(ca[0], ca[1], ca[2]);
+    const Eigen::Vector3d ogv = R * Eigen::Vector3d(cg[0], cg[1], cg[2]);
+    const Eigen::Vector3d xav = R * Eigen::Vector3d(ra[0], ra[1], ra[2]) * p.acc.lsb_weight;
+    const Eigen::Vector3d xgv = R * Eigen::Vector3d(rg[0], rg[1], rg[2]) * p.gyr.lsb_weight;
+    const double oa[3] = {oav(0), oav(1), oav(2)}, og[3] = {ogv(0), ogv(1), ogv(2)};
+    const double xa[3] = {xav(0), xav(1), xav(2)}, xg[3] = {xgv(0), xgv(1), xgv(2)};
     if (t == Target::Px4)
       px4_apply(px, xa, xg, temp, ta, tg);
     else
@@ -165,10 +200,12 @@ struct Acc {
 
 }  // namespace
 
-Residual residual_grid(const sc_params_t &p, Target t) {
-  const Px4Cal px = to_px4(p);
-  const ArduPilotCal ap = to_ardupilot(p);
+Residual residual_grid(const sc_params_t &p, Target t, const SensorRotation &rot,
+                       bool fold_field_bias) {
+  const Px4Cal px = to_px4(p, rot);
+  const ArduPilotCal ap = to_ardupilot(p, rot, fold_field_bias);
   Acc acc;
+  acc.R = mat(rot.r);
   acc.r.where =
       "synthetic grid: 1 g in 26 directions x rates 0 and 1 rad/s about each axis x "
       "temperatures T_min..T_max every 5 degC";
@@ -221,10 +258,12 @@ Residual residual_grid(const sc_params_t &p, Target t) {
   return acc.done();
 }
 
-Residual residual_session(const sc_params_t &p, Target t, const sc::Session &s) {
-  const Px4Cal px = to_px4(p);
-  const ArduPilotCal ap = to_ardupilot(p);
+Residual residual_session(const sc_params_t &p, Target t, const sc::Session &s,
+                          const SensorRotation &rot, bool fold_field_bias) {
+  const Px4Cal px = to_px4(p, rot);
+  const ArduPilotCal ap = to_ardupilot(p, rot, fold_field_bias);
   Acc acc;
+  acc.R = mat(rot.r);
   acc.r.where = "session " + s.source;
   const double fa =
       s.acc_unit == AccUnit::Lsb ? 1.0 : acc_unit_to_mps2(s.acc_unit) / p.acc.lsb_weight;
@@ -242,11 +281,11 @@ Residual residual_session(const sc_params_t &p, Target t, const sc::Session &s) 
 namespace {
 
 // Largest off-diagonal term of a matrix, for the "cannot represent" lines.
-double max_offdiag(const double m[3][3]) {
+double max_offdiag(const Eigen::Matrix3d &m) {
   double v = 0;
   for (int i = 0; i < 3; ++i)
     for (int j = 0; j < 3; ++j)
-      if (i != j) v = std::max(v, std::fabs(m[i][j]));
+      if (i != j) v = std::max(v, std::fabs(m(i, j)));
   return v;
 }
 double max_abs(const double m[3][3]) {
@@ -261,54 +300,125 @@ double max_scale_tc(const sc_triad_params_t &t) {
     v = std::max({v, std::fabs(t.scale_tc[i][0]), std::fabs(t.scale_tc[i][1])});
   return v;
 }
+double max_abs3(const double v[3]) {
+  return std::max({std::fabs(v[0]), std::fabs(v[1]), std::fabs(v[2])});
+}
 
-void header(std::ostringstream &o, const char *target, const sc_params_t &p,
-            const ExportOptions &opt, const std::vector<Residual> &res, bool ardupilot) {
-  o << "# strapcal export for " << target << "\n";
+std::string rotation_label(const SensorRotation &r) {
+  std::string s = r.px4_name;
+  if (!r.ardupilot_name.empty()) s += " / " + r.ardupilot_name;
+  return s + " (" + std::to_string(r.id) + ")";
+}
+
+void header(std::ostringstream &o, Target t, const sc_params_t &p, const ExportOptions &opt,
+            const std::vector<Residual> &res) {
+  const char *target = t == Target::Px4 ? "PX4" : "ArduPilot";
+  const Eigen::Matrix3d R = mat(opt.rotation.r);
+  o << "# strapcal export for " << target << ", sensor slot " << target_instance(t, opt) << "\n";
   o << "# parameters: " << (opt.source.empty() ? "(memory)" : opt.source) << ", serial \""
     << sc::serial_string(p) << "\", calibration id " << p.cal_id << "\n";
   o << "# calibrated temperature range " << num(p.t_min_degc) << " .. " << num(p.t_max_degc)
     << " degC, T_ref " << num(p.t_ref_degc) << " degC\n";
+  o << "# driver (chip-to-board) rotation: " << rotation_label(opt.rotation)
+    << "; the values below are in the board frame, after it\n";
   o << "#\n# What " << target << " cannot represent (left out of this file):\n";
-  o << "#  - accelerometer non-orthogonality (largest off-diagonal of M_a: "
-    << num(max_offdiag(p.acc.m)) << ")\n";
-  o << "#  - gyro misalignment (largest off-diagonal of M_g: " << num(max_offdiag(p.gyr.m))
-    << ")\n";
-  if (ardupilot)
-    o << "#  - gyro scale factors (ArduPilot has no gyro scale; M_g diagonal " << num(p.gyr.m[0][0])
-      << " " << num(p.gyr.m[1][1]) << " " << num(p.gyr.m[2][2]) << ")\n";
+  o << "#  - accelerometer non-orthogonality (largest off-diagonal of R M_a R^T: "
+    << num(max_offdiag(R * mat(p.acc.m) * R.transpose())) << ")\n";
+  o << "#  - gyro misalignment (largest off-diagonal of R M_g R^T: "
+    << num(max_offdiag(R * mat(p.gyr.m) * R.transpose())) << ")\n";
+  o << "#  - gyro scale factors (" << target << " has no gyro scale; M_g diagonal "
+    << num(p.gyr.m[0][0]) << " " << num(p.gyr.m[1][1]) << " " << num(p.gyr.m[2][2]) << ")\n";
   o << "#  - gyro g-sensitivity (largest |G|: " << num(max_abs(p.g_sens_rad_s_per_mps2))
     << " rad/s per m/s^2)\n";
   o << "#  - temperature dependence of the scale factors (largest |s1|, |s2|: acc "
     << num(max_scale_tc(p.acc)) << ", gyro " << num(max_scale_tc(p.gyr)) << ")\n";
-  o << "# Residual error this leaves (target's output minus the full strapcal model):\n";
+  if (t == Target::ArduPilot && opt.ardupilot_keep_gyro_cal)
+    o << "#  - the in-field gyro bias (largest |b_field| " << num(max_abs3(p.field_bias_rad_s))
+      << " rad/s): not folded in, start-up gyro calibration kept\n";
+  o << "# Residual error this leaves (target's output minus the full strapcal model rotated "
+       "into the board frame;\n# it assumes the device ids match, see the notes):\n";
   for (const auto &r : res) {
     char b[512];
     std::snprintf(b, sizeof b,
-                  "#  %s (%zu states):\n#    acc rms %.3g max %.3g m/s^2 (max %.3g mg); gyro "
-                  "rms %.3g max %.3g rad/s (max %.3g deg/s)\n",
+                  "#  %s (%zu states):\n#    acc rms %.4g max %.4g m/s^2 (max %.3g mg); gyro "
+                  "rms %.4g max %.4g rad/s (max %.3g deg/s)\n",
                   r.where.c_str(), r.n, r.acc_rms_mps2, r.acc_max_mps2, r.acc_max_mps2 / 9.80665e-3,
                   r.gyr_rms_rad_s, r.gyr_max_rad_s, r.gyr_max_rad_s * 180.0 / M_PI);
     o << b;
   }
+  for (const auto &w : export_warnings(t, p, opt)) o << "# NOTE: " << w << "\n";
   o << "#\n";
 }
 
 }  // namespace
 
+int target_instance(Target t, const ExportOptions &o) {
+  if (t == Target::Px4) {
+    const int i = o.instance < 0 ? 0 : o.instance;
+    if (i > 3)
+      throw Error("PX4 has sensor slots 0..3 (CAL_ACC0..3, TC_A0..3), not " + std::to_string(i));
+    return i;
+  }
+  const int i = o.instance < 0 ? 1 : o.instance;
+  if (i < 1 || i > 3)
+    throw Error("ArduPilot IMU slots are 1..3 (INS_ACC, INS_ACC2, INS_ACC3), not " +
+                std::to_string(i));
+  return i;
+}
+
+std::vector<std::string> export_warnings(Target t, const sc_params_t &p, const ExportOptions &o) {
+  std::vector<std::string> w;
+  const int i = target_instance(t, o);
+  if (t == Target::Px4) {
+    const std::string a = std::to_string(i);
+    if (!o.acc_device_id)
+      w.push_back("no accelerometer device id (--acc-id): CAL_ACC" + a + "_ID and TC_A" + a +
+                  "_ID are not written. PX4 applies CAL_ACC" + a +
+                  "_* only to the sensor whose device id equals CAL_ACC" + a +
+                  "_ID and resets a slot whose id does not match (offsets 0, scales 1), and "
+                  "applies TC_A" +
+                  a + "_* only when TC_A" + a +
+                  "_ID matches: set both to the sensor's device id by hand, or none of this "
+                  "file's accelerometer terms apply.");
+    if (!o.gyr_device_id)
+      w.push_back("no gyro device id (--gyro-id): CAL_GYRO" + a + "_ID and TC_G" + a +
+                  "_ID are not written; PX4 applies CAL_GYRO" + a + "_* and TC_G" + a +
+                  "_* only when they equal the gyro's device id (set them by hand).");
+  } else {
+    if (!o.acc_device_id || !o.gyr_device_id)
+      w.push_back(
+          "device ids not given (--acc-id / --gyro-id): INS_ACC*_ID / INS_GYR*_ID are "
+          "not written. ArduPilot stores the ids of the IMUs it detects at boot; check "
+          "that IMU " +
+          std::to_string(i) +
+          " on the vehicle is the sensor calibrated "
+          "here.");
+    if (o.ardupilot_keep_gyro_cal) {
+      char b[160];
+      std::snprintf(b, sizeof b, "%.3g", max_abs3(p.field_bias_rad_s));
+      w.push_back(std::string("INS_GYR_CAL is left as on the vehicle: with 1 (the default, "
+                              "start-up calibration) ArduPilot re-measures INS_GYR*OFFS_* and "
+                              "INS_GYR*_CALTEMP at every boot, replacing the offsets written "
+                              "here; the in-field gyro bias (largest ") +
+                  b + " rad/s) is not folded in.");
+    }
+  }
+  return w;
+}
+
 std::string export_px4(const sc_params_t &p, const ExportOptions &opt,
                        const std::vector<Residual> &res) {
-  const Px4Cal c = to_px4(p);
+  const Px4Cal c = to_px4(p, opt.rotation);
+  const std::string n = std::to_string(target_instance(Target::Px4, opt));
   std::ostringstream o;
-  header(o, "PX4", p, opt, res, false);
-  o << "# PX4 applies acc = CAL_ACC0_xSCALE * (x - TC(T) - CAL_ACC0_xOFF), gyro = x - TC(T) - "
-       "CAL_GYRO0_xOFF,\n# TC(T) = X0 + X1 d + X2 d^2 + X3 d^3, d = clamp(T, TMIN, TMAX) - TREF; "
+  header(o, Target::Px4, p, opt, res);
+  o << "# PX4 applies acc = CAL_ACC" << n << "_xSCALE * (x - TC(T) - CAL_ACC" << n
+    << "_xOFF), gyro = x - TC(T) - CAL_GYRO" << n
+    << "_xOFF,\n# TC(T) = X0 + X1 d + X2 d^2 + X3 d^3, d = clamp(T, TMIN, TMAX) - TREF; "
        "X0 = 0, the constant term\n# is in CAL_*_xOFF. Units m/s^2 and rad/s. The in-field gyro "
-       "bias is folded into CAL_GYRO0_xOFF.\n";
-  if (!opt.px4_acc_device_id || !opt.px4_gyr_device_id)
-    o << "# NOTE: TC_A0_ID / TC_G0_ID must equal this sensor's CAL_ACC0_ID / CAL_GYRO0_ID for PX4 "
-         "to apply\n# the thermal terms; they are not written (pass --px4-acc-id / "
-         "--px4-gyro-id).\n";
+       "bias is folded into CAL_GYRO"
+    << n << "_xOFF.\n# Then PX4 rotates by SENS_BOARD_ROT (board to vehicle), set by hand.\n";
+  if (opt.acc_device_id || opt.gyr_device_id) o << "# device ids from " << opt.id_source << "\n";
   o << "#\n# Vehicle-Id\tComponent-Id\tName\tValue\tType\n";
   auto f = [&](const std::string &name, double v) {
     o << "1\t1\t" << name << "\t" << num(v) << "\t9\n";
@@ -317,20 +427,22 @@ std::string export_px4(const sc_params_t &p, const ExportOptions &opt,
     o << "1\t1\t" << name << "\t" << v << "\t6\n";
   };
   const char *ax = "XYZ";
-  for (int i = 0; i < 3; ++i) f(std::string("CAL_ACC0_") + ax[i] + "OFF", c.acc_off[i]);
-  for (int i = 0; i < 3; ++i) f(std::string("CAL_ACC0_") + ax[i] + "SCALE", c.acc_scale[i]);
-  for (int i = 0; i < 3; ++i) f(std::string("CAL_GYRO0_") + ax[i] + "OFF", c.gyr_off[i]);
+  if (opt.acc_device_id) i32("CAL_ACC" + n + "_ID", opt.acc_device_id);
+  for (int i = 0; i < 3; ++i) f("CAL_ACC" + n + "_" + ax[i] + "OFF", c.acc_off[i]);
+  for (int i = 0; i < 3; ++i) f("CAL_ACC" + n + "_" + ax[i] + "SCALE", c.acc_scale[i]);
+  if (opt.gyr_device_id) i32("CAL_GYRO" + n + "_ID", opt.gyr_device_id);
+  for (int i = 0; i < 3; ++i) f("CAL_GYRO" + n + "_" + ax[i] + "OFF", c.gyr_off[i]);
   for (int g = 0; g < 2; ++g) {
     const std::string pre = g ? "TC_G" : "TC_A";
-    const std::uint32_t id = g ? opt.px4_gyr_device_id : opt.px4_acc_device_id;
+    const std::uint32_t id = g ? opt.gyr_device_id : opt.acc_device_id;
     i32(pre + "_ENABLE", 1);
-    if (id) i32(pre + "0_ID", id);
-    f(pre + "0_TREF", c.t_ref_degc);
-    f(pre + "0_TMIN", c.t_min_degc);
-    f(pre + "0_TMAX", c.t_max_degc);
+    if (id) i32(pre + n + "_ID", id);
+    f(pre + n + "_TREF", c.t_ref_degc);
+    f(pre + n + "_TMIN", c.t_min_degc);
+    f(pre + n + "_TMAX", c.t_max_degc);
     for (int k = 0; k < 4; ++k)
       for (int i = 0; i < 3; ++i)
-        f(pre + "0_X" + std::to_string(k) + "_" + std::to_string(i),
+        f(pre + n + "_X" + std::to_string(k) + "_" + std::to_string(i),
           g ? c.gyr_tc[k][i] : c.acc_tc[k][i]);
   }
   return o.str();
@@ -338,39 +450,62 @@ std::string export_px4(const sc_params_t &p, const ExportOptions &opt,
 
 std::string export_ardupilot(const sc_params_t &p, const ExportOptions &opt,
                              const std::vector<Residual> &res) {
-  const ArduPilotCal c = to_ardupilot(p);
+  const bool fold = !opt.ardupilot_keep_gyro_cal;
+  const ArduPilotCal c = to_ardupilot(p, opt.rotation, fold);
+  const int imu = target_instance(Target::ArduPilot, opt);
+  // IMU 1 has no number in most names (INS_ACCOFFS_X, INS_ACC_ID), IMU 2 and 3 do
+  // (INS_ACC2OFFS_X, INS_ACC2_ID); CALTEMP and TCAL always carry it (INS_ACC1_CALTEMP).
+  const std::string s = imu == 1 ? "" : std::to_string(imu), n = std::to_string(imu);
   std::ostringstream o;
-  header(o, "ArduPilot", p, opt, res, true);
-  o << "# ArduPilot applies, in the sensor frame: v = x - P(T - 35) + P(CALTEMP - 35), acc = "
-       "INS_ACCSCAL * (v - INS_ACCOFFS),\n# gyro = v - INS_GYROFFS; P(u) = (C1 u + C2 u^2 + C3 "
-       "u^3) "
-       "* 1e-6 with C_k = INS_TCAL1_ACCk_* / GYRk_*\n# (stored x1e6, no constant term, fixed 35 "
-       "degC reference), T clamped to INS_TCAL1_TMIN..TMAX. Our bias polynomial\n# about T_ref is "
-       "re-expanded about 35 degC; CALTEMP = T_ref, so the offsets are the biases at T_ref. The "
-       "in-field\n# gyro bias is folded into INS_GYROFFS.\n";
+  header(o, Target::ArduPilot, p, opt, res);
+  o << "# ArduPilot applies, after the sensor rotation: v = x - P(T - 35) + P(CALTEMP - 35), "
+       "acc = INS_ACC"
+    << s << "SCAL * (v - INS_ACC" << s << "OFFS),\n# gyro = v - INS_GYR" << s
+    << "OFFS; P(u) = (C1 u + C2 u^2 + C3 u^3) * 1e-6 with C_k = INS_TCAL" << n
+    << "_ACCk_* / GYRk_*\n# (stored x1e6, no constant term, fixed 35 degC reference), T clamped "
+       "to INS_TCAL"
+    << n
+    << "_TMIN..TMAX. Our bias polynomial\n# about T_ref is re-expanded about 35 degC; CALTEMP = "
+       "T_ref, so the offsets are the biases at T_ref. Then\n# ArduPilot rotates by "
+       "AHRS_ORIENTATION (board to vehicle), set by hand.\n";
+  if (fold)
+    o << "# The in-field gyro bias is folded into INS_GYR" << s
+      << "OFFS, so INS_GYR_CAL is set to 0 (never): the start-up\n# calibration (1, the default) "
+         "would replace INS_GYR*OFFS and INS_GYR*_CALTEMP at every boot. INS_GYR_CAL\n# applies "
+         "to every IMU of the vehicle.\n";
   if (p.t_min_degc < -70 || p.t_max_degc > 80)
-    o << "# NOTE: ArduPilot documents INS_TCAL1_TMIN/TMAX for -70..80 degC.\n";
+    o << "# NOTE: ArduPilot documents INS_TCALn_TMIN/TMAX for -70..80 degC.\n";
+  if (opt.acc_device_id || opt.gyr_device_id) o << "# device ids from " << opt.id_source << "\n";
   o << "#\n";
   auto f = [&](const std::string &name, double v) { o << name << "," << num(v) << "\n"; };
+  auto u = [&](const std::string &name, long long v) { o << name << "," << v << "\n"; };
   const char *ax = "XYZ";
-  for (int i = 0; i < 3; ++i) f(std::string("INS_ACCOFFS_") + ax[i], c.acc_off[i]);
-  for (int i = 0; i < 3; ++i) f(std::string("INS_ACCSCAL_") + ax[i], c.acc_scale[i]);
-  for (int i = 0; i < 3; ++i) f(std::string("INS_GYROFFS_") + ax[i], c.gyr_off[i]);
-  f("INS_ACC1_CALTEMP", c.acc_caltemp_degc);
-  f("INS_GYR1_CALTEMP", c.gyr_caltemp_degc);
-  o << "INS_TCAL1_ENABLE,1\n";
-  f("INS_TCAL1_TMIN", c.t_min_degc);
-  f("INS_TCAL1_TMAX", c.t_max_degc);
+  if (opt.acc_device_id) u("INS_ACC" + s + "_ID", opt.acc_device_id);
+  if (opt.gyr_device_id) u("INS_GYR" + s + "_ID", opt.gyr_device_id);
+  for (int i = 0; i < 3; ++i) f("INS_ACC" + s + "OFFS_" + ax[i], c.acc_off[i]);
+  for (int i = 0; i < 3; ++i) f("INS_ACC" + s + "SCAL_" + ax[i], c.acc_scale[i]);
+  for (int i = 0; i < 3; ++i) f("INS_GYR" + s + "OFFS_" + ax[i], c.gyr_off[i]);
+  if (fold) u("INS_GYR_CAL", 0);
+  f("INS_ACC" + n + "_CALTEMP", c.acc_caltemp_degc);
+  f("INS_GYR" + n + "_CALTEMP", c.gyr_caltemp_degc);
+  u("INS_TCAL" + n + "_ENABLE", 1);
+  f("INS_TCAL" + n + "_TMIN", c.t_min_degc);
+  f("INS_TCAL" + n + "_TMAX", c.t_max_degc);
   for (int k = 0; k < 3; ++k)
     for (int i = 0; i < 3; ++i)
-      f("INS_TCAL1_ACC" + std::to_string(k + 1) + "_" + ax[i], c.acc_tcal[k][i]);
+      f("INS_TCAL" + n + "_ACC" + std::to_string(k + 1) + "_" + ax[i], c.acc_tcal[k][i]);
   for (int k = 0; k < 3; ++k)
     for (int i = 0; i < 3; ++i)
-      f("INS_TCAL1_GYR" + std::to_string(k + 1) + "_" + ax[i], c.gyr_tcal[k][i]);
+      f("INS_TCAL" + n + "_GYR" + std::to_string(k + 1) + "_" + ax[i], c.gyr_tcal[k][i]);
   return o.str();
 }
 
 std::string export_kalibr(const sc::noise::AllanResult &a, const ExportOptions &opt) {
+  if (!a.motion.empty() && !opt.kalibr_force)
+    throw Error(a.source + ": the session had motions (" + a.motion +
+                "): its Allan curve holds the rests and turns, not only the sensor's noise "
+                "(random walks come out orders of magnitude too large). Record the sensor at "
+                "rest for the noise, or pass --force");
   struct Pick {
     double value = 0;
     std::string how;
@@ -418,6 +553,9 @@ std::string export_kalibr(const sc::noise::AllanResult &a, const ExportOptions &
     << "of each term (IEEE Std 952: N read at tau = 1 s, K at tau = 3 s).\n"
     << "# Kalibr takes one isotropic value per sensor: no per-axis noise, no bias instability "
        "(flicker) term.\n"
+    << (a.motion.empty() ? std::string()
+                         : "# WARNING: written with --force although the session had motions (" +
+                               a.motion + ")\n")
     << "# Kalibr's documentation advises inflating these for a moving, vibrating platform; they "
        "are not inflated here.\n"
     << "# accelerometer_noise_density per axis:" << an.how << "\n"

@@ -637,6 +637,7 @@ std::string allan_to_csv(const AllanResult &r) {
   os << "# n_samples=" << r.n_samples << "\n";
   os << "# source=" << clean(r.source) << "\n";
   os << "# edf_method=" << clean(r.edf_method) << "\n";
+  if (!r.motion.empty()) os << "# motion=" << clean(r.motion) << "\n";
   os << kHeader << "\n";
   for (const auto &c : r.curves) {
     for (const auto &p : c.points)
@@ -675,6 +676,7 @@ AllanResult allan_from_csv(const std::string &text, const std::string &source) {
       if (key == "n_samples") r.n_samples = parse_size(val, where);
       if (key == "source") r.source = val;
       if (key == "edf_method") r.edf_method = val;
+      if (key == "motion") r.motion = val;
       continue;
     }
     if (!header) {

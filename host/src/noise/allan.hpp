@@ -73,7 +73,10 @@ struct AllanResult {
   double rate_hz = 0;
   std::size_t n_samples = 0;
   std::string source;
-  std::string edf_method;          // how the confidence intervals were computed (docs/allan.md)
+  std::string edf_method;  // how the confidence intervals were computed (docs/allan.md)
+  // Empty when the session was at rest (or not checked); else what showed motion, e.g. "7
+  // rests in 3 orientations with 12.5 s of motion between them (static detector)".
+  std::string motion;
   std::vector<AllanCurve> curves;  // 6 for a session: acc_x, acc_y, acc_z, gyr_x, gyr_y, gyr_z
 };
 
