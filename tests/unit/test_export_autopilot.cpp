@@ -58,7 +58,7 @@ TEST(ExportAutopilot, Px4WithoutDeviceIdDoesNotApplyAndSaysSo) {
   for (const char *n : {"CAL_ACC0_ID", "TC_A0_ID", "CAL_GYRO0_ID", "TC_G0_ID"})
     EXPECT_EQ(fp.count(n), 0u) << n;  // not written (the notes name them)
   EXPECT_NE(text.find("# NOTE: no accelerometer device id"), std::string::npos);
-  EXPECT_NE(text.find("resets a slot whose id does not match"), std::string::npos);
+  EXPECT_NE(text.find("when no slot matches, resets the sensor's calibration"), std::string::npos);
   EXPECT_EQ(sc::exporter::export_warnings(Target::Px4, p, o).size(), 2u);
   const Px4Vehicle v{fp, kAccId, kGyrId};
   const double f[3] = {0, 0, -9.80665}, w[3] = {0, 0, 0};

@@ -373,12 +373,11 @@ std::vector<std::string> export_warnings(Target t, const sc_params_t &p, const E
     const std::string a = std::to_string(i);
     if (!o.acc_device_id)
       w.push_back("no accelerometer device id (--acc-id): CAL_ACC" + a + "_ID and TC_A" + a +
-                  "_ID are not written. PX4 applies CAL_ACC" + a +
-                  "_* only to the sensor whose device id equals CAL_ACC" + a +
-                  "_ID and resets a slot whose id does not match (offsets 0, scales 1), and "
-                  "applies TC_A" +
+                  "_ID are not written. PX4 uses the CAL_ACC* slot whose _ID equals the "
+                  "sensor's device id and, when no slot matches, resets the sensor's calibration "
+                  "(offsets 0, scales 1); it applies TC_A" +
                   a + "_* only when TC_A" + a +
-                  "_ID matches: set both to the sensor's device id by hand, or none of this "
+                  "_ID matches. Set both to the sensor's device id by hand, or none of this "
                   "file's accelerometer terms apply.");
     if (!o.gyr_device_id)
       w.push_back("no gyro device id (--gyro-id): CAL_GYRO" + a + "_ID and TC_G" + a +
