@@ -1,8 +1,9 @@
 # Shared compile settings.
 
-# Warnings are errors everywhere; firmware and common also check every implicit conversion.
-set(SC_WARN_C -Wall -Wextra -Werror -Wconversion -Wsign-conversion -Wshadow -Wstrict-prototypes
-    -Wmissing-prototypes -Wundef)
+# Warnings are errors everywhere, with gcc (host, cortex-m4 presets) and clang (host-asan, fuzz);
+# C is also -pedantic (ISO C99 only), and firmware and common check every implicit conversion.
+set(SC_WARN_C -Wall -Wextra -Werror -pedantic -Wconversion -Wsign-conversion -Wshadow
+    -Wstrict-prototypes -Wmissing-prototypes -Wundef)
 set(SC_WARN_CXX -Wall -Wextra -Werror -Wshadow -Wnon-virtual-dtor)
 
 if(SC_SANITIZE)

@@ -251,7 +251,9 @@ static inline SC_INLINE void sc_comp_run(sc_comp_t *c, const int64_t wa[SC_AXES]
   int64_t acc[SC_AXES];
   SC_UNROLL
   for (int i = 0; i < SC_AXES; ++i) acc[i] = wa[i] + c->c0t_acc[i];
-  sc_comp_triad(&c->cal.acc, c->nc_acc, &tp, da, acc, out->acc_mps2, &sat);
+  /* ISO C99 does not convert int32_t (*)[N] to const int32_t (*)[N] implicitly (-pedantic). */
+  sc_comp_triad(&c->cal.acc, (const int32_t(*)[SC_BIAS_TERMS - 1]) c->nc_acc, &tp, da, acc,
+                out->acc_mps2, &sat);
   int32_t na[SC_AXES];
   SC_UNROLL
   for (int j = 0; j < SC_AXES; ++j) na[j] = sc_sat_sub(0, out->acc_mps2[j], &sat);
@@ -262,7 +264,8 @@ static inline SC_INLINE void sc_comp_run(sc_comp_t *c, const int64_t wa[SC_AXES]
     acc[i] = wg[i] + (ga >> 2) + c->c0t_gyr[i];
   }
   int32_t w[SC_AXES];
-  sc_comp_triad(&c->cal.gyr, c->nc_gyr, &tp, dg, acc, w, &sat);
+  sc_comp_triad(&c->cal.gyr, (const int32_t(*)[SC_BIAS_TERMS - 1]) c->nc_gyr, &tp, dg, acc, w,
+                &sat);
   SC_UNROLL
   for (int i = 0; i < SC_AXES; ++i)
     out->gyr_rad_s[i] = sc_sat_sub(w[i], c->field_bias_rad_s[i], &sat);
