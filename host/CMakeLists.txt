@@ -1,6 +1,6 @@
-# host/: the strapcal tool (C++17). Modules: io (files, JSON, CSV), sim (simulator),
-# fit (estimation), noise (Allan deviation), report (HTML), export (autopilots),
-# transport (CAN, I2C, GPIO, simulator bus, UDS client), cli (commands).
+# host/: the strapcal tool (C++17), one library per room (host/rooms.txt: sources, the rooms each
+# may include, its outside libraries; docs/architecture.md draws them). A room links only what it
+# declares, so e.g. NLopt comes with fit and libgpiod with transport, not with every test.
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(NLopt REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
@@ -11,22 +11,72 @@ pkg_check_modules(GPIOD REQUIRED IMPORTED_TARGET libgpiod)
 
 configure_file(src/version.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/gen/sc/host_version.hpp @ONLY)
 
-# Everything except the CLI is a library, so tests link the same code the tool runs.
-file(GLOB SC_HOST_SOURCES CONFIGURE_DEPENDS
-     ${CMAKE_CURRENT_SOURCE_DIR}/src/io/*.cpp ${CMAKE_CURRENT_SOURCE_DIR}/src/sim/*.cpp
-     ${CMAKE_CURRENT_SOURCE_DIR}/src/fit/*.cpp ${CMAKE_CURRENT_SOURCE_DIR}/src/transport/*.cpp
-     ${CMAKE_CURRENT_SOURCE_DIR}/src/report/*.cpp ${CMAKE_CURRENT_SOURCE_DIR}/src/export/*.cpp
-     ${CMAKE_CURRENT_SOURCE_DIR}/src/noise/*.cpp)
-add_library(sc_host STATIC ${SC_HOST_SOURCES})
-target_include_directories(sc_host PUBLIC src ${CMAKE_CURRENT_BINARY_DIR}/gen)
-target_link_libraries(sc_host PUBLIC sc_common sc_fw_core Eigen3::Eigen NLopt::nlopt
-                      nlohmann_json::nlohmann_json OpenSSL::Crypto PkgConfig::GPIOD)
-sc_host_target(sc_host)
+# Read the table: one row per room, columns separated by '|'.
+file(STRINGS ${CMAKE_CURRENT_SOURCE_DIR}/rooms.txt sc_room_lines REGEX "^[a-z_]+ *\\|")
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS rooms.txt)
+set(SC_ROOMS)
+set(sc_claimed)
+foreach(line ${sc_room_lines})
+  string(REPLACE "|" ";" cols "${line}")
+  list(LENGTH cols ncols)
+  if(ncols LESS 3)
+    message(FATAL_ERROR "host/rooms.txt: bad row '${line}'")
+  endif()
+  list(GET cols 0 room)
+  list(GET cols 1 globs)
+  list(GET cols 2 deps)
+  set(libs "")
+  if(ncols GREATER 3)
+    list(GET cols 3 libs)
+  endif()
+  string(STRIP "${room}" room)
+  separate_arguments(globs UNIX_COMMAND "${globs}")
+  separate_arguments(deps UNIX_COMMAND "${deps}")
+  separate_arguments(libs UNIX_COMMAND "${libs}")
+  if(globs STREQUAL "-")  # a C library of common/ or firmware/core, or an interface over one
+    if(room STREQUAL "geo")
+      add_library(sc_geo INTERFACE)  # sc/geo.h and geo.c are in common/: the firmware needs them
+      target_link_libraries(sc_geo INTERFACE sc_common)
+    endif()
+    continue()
+  endif()
+  set(srcs)
+  foreach(g ${globs})
+    file(GLOB found CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/${g})
+    list(FILTER found INCLUDE REGEX "\\.cpp$")
+    foreach(f ${found})
+      if(NOT f IN_LIST sc_claimed)
+        list(APPEND srcs ${f})
+        list(APPEND sc_claimed ${f})
+      endif()
+    endforeach()
+  endforeach()
+  set(rooms_used)
+  foreach(d ${deps})
+    if(NOT d STREQUAL "-")
+      list(APPEND rooms_used sc_${d})
+    endif()
+  endforeach()
+  if(room STREQUAL "cli")
+    # The commands register themselves (cli/command.hpp): an object library keeps every
+    # registrar in the executable, where a static library would let the linker drop them.
+    add_library(sc_cli OBJECT ${srcs})
+  else()
+    add_library(sc_${room} STATIC ${srcs})
+    list(APPEND SC_ROOMS sc_${room})
+  endif()
+  target_include_directories(sc_${room} PUBLIC src)
+  target_link_libraries(sc_${room} PUBLIC ${rooms_used} ${libs})
+  sc_host_target(sc_${room})
+endforeach()
+target_include_directories(sc_io PUBLIC ${CMAKE_CURRENT_BINARY_DIR}/gen)  # sc/host_version.hpp
 
-# Commands register themselves (cli/command.hpp); they are compiled into the executable
-# directly so that no registrar is dropped by the linker.
-file(GLOB SC_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/cli/*.cpp)
-add_executable(strapcal ${SC_CLI_SOURCES})
-target_link_libraries(strapcal PRIVATE sc_host CLI11::CLI11)
+# Every room but the CLI, for programs that use most of them.
+add_library(sc_host INTERFACE)
+target_link_libraries(sc_host INTERFACE ${SC_ROOMS})
+set(SC_ROOMS ${SC_ROOMS} PARENT_SCOPE)
+
+add_executable(strapcal $<TARGET_OBJECTS:sc_cli>)
+target_link_libraries(strapcal PRIVATE sc_cli)
 sc_host_target(strapcal)
 install(TARGETS strapcal RUNTIME DESTINATION bin)

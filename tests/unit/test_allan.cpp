@@ -149,7 +149,7 @@ TEST(Allan, SimulatorRoundTrip) {
   EXPECT_NEAR(nm.gyr_noise_density[1] / n_gyr, 1.0, 0.05);
   EXPECT_NEAR(nm.acc_random_walk[2] / k_acc, 1.0, 0.5);
   EXPECT_GT(nm.gyr_mean_sigma_rad_s(0, 10.0), n_gyr / std::sqrt(10.0) * 0.9);
-  const auto sn = sc::noise::to_sim_noise(nm);
+  const auto sn = sc::sim::noise_from_allan(nm);
   EXPECT_DOUBLE_EQ(sn.gyr.white[1], nm.gyr_noise_density[1]);
 
   // CSV round trip keeps every number.

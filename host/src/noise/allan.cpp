@@ -577,21 +577,6 @@ double NoiseModel::acc_mean_sigma_mps2(int axis, double window_s) const {
   return mean_sigma(acc_noise_density[a], acc_bias_instability[a], window_s);
 }
 
-sc::sim::NoiseModel to_sim_noise(const NoiseModel &m, const sc::sim::NoiseModel &base) {
-  sc::sim::NoiseModel s = base;
-  auto val = [](double v) { return std::isfinite(v) ? v : 0.0; };
-  for (int a = 0; a < 3; ++a) {
-    const auto i = static_cast<std::size_t>(a);
-    s.acc.white[a] = val(m.acc_noise_density[i]);
-    s.acc.bias_random_walk[a] = val(m.acc_random_walk[i]);
-    s.acc.bias_instability[a] = val(m.acc_bias_instability[i]);
-    s.gyr.white[a] = val(m.gyr_noise_density[i]);
-    s.gyr.bias_random_walk[a] = val(m.gyr_random_walk[i]);
-    s.gyr.bias_instability[a] = val(m.gyr_bias_instability[i]);
-  }
-  return s;
-}
-
 // ---- CSV ----------------------------------------------------------------------------------------
 
 namespace {

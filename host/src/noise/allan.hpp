@@ -18,7 +18,6 @@
 #include <vector>
 
 #include "io/session.hpp"
-#include "sim/sim.hpp"
 
 namespace sc::noise {
 
@@ -115,11 +114,6 @@ struct NoiseModel {
   double acc_mean_sigma_mps2(int axis, double window_s) const;
 };
 NoiseModel noise_model(const AllanResult &r);
-// The simulator's noise model with the white densities, random walks and bias instabilities of
-// `m` (terms not found become 0); everything else (correlation times, temperature noise,
-// quantisation) from `base`.
-sc::sim::NoiseModel to_sim_noise(const NoiseModel &m,
-                                 const sc::sim::NoiseModel &base = sc::sim::default_noise());
 
 // CSV of docs/allan.md (one row per curve and tau, then the terms as comment lines) and back.
 std::string allan_to_csv(const AllanResult &r);

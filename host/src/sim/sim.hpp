@@ -45,6 +45,10 @@
 #include "sc/geo.h"
 #include "sc/params.h"
 
+namespace sc::noise {
+struct NoiseModel;
+}  // namespace sc::noise
+
 namespace sc::sim {
 
 // The Earth's constants are defined once, in common/include/sc/geo.h (the fit uses the same).
@@ -88,6 +92,11 @@ struct NoiseModel {
 NoiseModel default_noise();
 // No noise at all (and quantise = false): for tests of the inversion.
 NoiseModel no_noise();
+// The noise model with the white densities, random walks and bias instabilities measured from
+// Allan deviations (noise/allan.hpp; terms not found become 0); everything else (correlation
+// times, temperature noise, quantisation) from `base`. Defined in sim/noise_from_allan.cpp.
+NoiseModel noise_from_allan(const sc::noise::NoiseModel &m,
+                            const NoiseModel &base = default_noise());
 
 // ---- random unit --------------------------------------------------------------------------------
 
