@@ -16,8 +16,15 @@ endfunction()
 sc_m4_executable(strapcal-fw fw_main.c)
 target_link_libraries(strapcal-fw PRIVATE sc_fw_core sc_common)
 sc_embedded_target(strapcal-fw)
+# After each link: the sizes, checked against the budgets (the build fails when one is exceeded).
+include(budgets)
 add_custom_command(TARGET strapcal-fw POST_BUILD
-                   COMMAND arm-none-eabi-size $<TARGET_FILE:strapcal-fw> VERBATIM)
+                   COMMAND arm-none-eabi-size $<TARGET_FILE:strapcal-fw>
+                   COMMAND ${CMAKE_COMMAND} -DSIZE=arm-none-eabi-size -DELF=$<TARGET_FILE:strapcal-fw>
+                           -DFLASH_BUDGET=${SC_FW_FLASH_BUDGET_BYTES}
+                           -DRAM_BUDGET=${SC_FW_RAM_BUDGET_BYTES}
+                           -P ${PROJECT_SOURCE_DIR}/cmake/check_size.cmake
+                   VERBATIM)
 # The image boots the device core and answers one UDS request under QEMU (see fw_main.c).
 add_test(NAME m4.fw_boot COMMAND strapcal-fw)
 set_tests_properties(m4.fw_boot PROPERTIES LABELS "m4" TIMEOUT 120)
