@@ -16,7 +16,9 @@ bash scripts/deps.sh test
 stage "host: build and test"
 cmake --preset host >/dev/null
 cmake --build --preset host -j"$jobs"
-ctest --preset host -j"$jobs"
+# The README-command test (e2e) runs in this checkout when it has nothing uncommitted (then it
+# is HEAD, as a fresh clone would be) instead of building the tool again in a clone.
+SC_E2E_REUSE_BUILD=1 ctest --preset host -j"$jobs"
 
 stage "host under ASan + UBSan"
 cmake --preset host-asan >/dev/null

@@ -3,12 +3,22 @@
 # temporary directory, then checks its before/after table against the thresholds of issue 9:
 # gravity-magnitude error reduced >= 20x, gravity-direction error >= 5x, fixed-point error below
 # a tenth of the sensor noise, exit status 0. The clone is of the committed state (HEAD).
+# With SC_E2E_REUSE_BUILD=1 (scripts/test.sh sets it) and a checkout with nothing uncommitted
+# and its host build done, the command runs in that checkout instead: it is then the same tree
+# as a fresh clone of HEAD, and cloning would only build the same tool a second time (300 s of
+# the clean-clone CI run). Otherwise, or when anything is uncommitted, it clones.
 set -euo pipefail
 src=$1
 dir=$(mktemp -d)
 trap 'rm -rf "$dir"' EXIT
-git clone -q "$src" "$dir/strapcal"
-cd "$dir/strapcal"
+if [ "${SC_E2E_REUSE_BUILD:-0}" = 1 ] && [ -z "$(git -C "$src" status --porcelain)" ] &&
+  [ -x "$src/build/host/host/strapcal" ]; then
+  echo "the checkout $src has nothing uncommitted: running in it, with its host build"
+  cd "$src"
+else
+  git clone -q "$src" "$dir/strapcal"
+  cd "$dir/strapcal"
+fi
 cmd=$(awk '/^#+ *Quick start/{q=1;next} q&&/^```/{if(c){exit}else{c=1;next}} q&&c&&NF{print}' README.md | sed -n 1p)
 echo "main command: $cmd"
 t0=$(date +%s)
