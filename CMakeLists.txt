@@ -19,6 +19,16 @@ include(ScHelpers)
 # sc_add_bench().
 add_custom_target(bench COMMENT "strapcal benchmarks")
 
+# clang-tidy on every C and C++ file of the model, the firmware and the host tool, while they are
+# compiled (the host-asan preset turns it on: it runs once, in that build). C uses the top
+# .clang-tidy, C++ host/.clang-tidy; tests are not checked. A finding fails the build.
+option(SC_CLANG_TIDY "Run clang-tidy on common/, firmware/ and host/ as they compile" OFF)
+if(SC_CLANG_TIDY)
+  find_program(SC_CLANG_TIDY_EXE NAMES clang-tidy clang-tidy-14 REQUIRED)
+  set(CMAKE_C_CLANG_TIDY ${SC_CLANG_TIDY_EXE} --quiet)
+  set(CMAKE_CXX_CLANG_TIDY ${SC_CLANG_TIDY_EXE} --quiet)
+endif()
+
 enable_testing()
 add_subdirectory(common)
 add_subdirectory(firmware)
@@ -29,5 +39,8 @@ elseif(SC_FUZZ)
   add_subdirectory(tests/fuzz)
 else()
   add_subdirectory(host)
+  unset(CMAKE_C_CLANG_TIDY)
+  unset(CMAKE_CXX_CLANG_TIDY)
   add_subdirectory(tests)
 endif()
+include(ScInstall)

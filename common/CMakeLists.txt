@@ -8,5 +8,6 @@ add_library(sc_common STATIC
   src/params.c
   src/quantise.c
   src/wire.c)
-target_include_directories(sc_common PUBLIC include)
+target_include_directories(sc_common PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+                                     $<INSTALL_INTERFACE:include>)
 sc_embedded_target(sc_common)

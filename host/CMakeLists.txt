@@ -80,3 +80,12 @@ add_executable(strapcal $<TARGET_OBJECTS:sc_cli>)
 target_link_libraries(strapcal PRIVATE sc_cli)
 sc_host_target(strapcal)
 install(TARGETS strapcal RUNTIME DESTINATION bin)
+
+# The documentation installed with the tool (cmake/ScInstall.cmake): every command's --help.
+add_custom_command(OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/strapcal-help.txt
+                   COMMAND ${CMAKE_COMMAND} -DTOOL=$<TARGET_FILE:strapcal>
+                           -DOUT=${CMAKE_CURRENT_BINARY_DIR}/strapcal-help.txt
+                           -P ${PROJECT_SOURCE_DIR}/cmake/help_text.cmake
+                   DEPENDS strapcal ${PROJECT_SOURCE_DIR}/cmake/help_text.cmake VERBATIM)
+add_custom_target(strapcal_help ALL DEPENDS ${CMAKE_CURRENT_BINARY_DIR}/strapcal-help.txt)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/strapcal-help.txt DESTINATION share/doc/strapcal)
