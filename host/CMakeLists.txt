@@ -76,7 +76,7 @@ add_library(sc_host INTERFACE)
 target_link_libraries(sc_host INTERFACE ${SC_ROOMS})
 set(SC_ROOMS ${SC_ROOMS} PARENT_SCOPE)
 
-add_executable(strapcal $<TARGET_OBJECTS:sc_cli>)
+add_executable(strapcal)  # its objects: those of sc_cli
 target_link_libraries(strapcal PRIVATE sc_cli)
 sc_host_target(strapcal)
 install(TARGETS strapcal RUNTIME DESTINATION bin)

@@ -1,9 +1,9 @@
 #!/usr/bin/env bash
 # strapcal's test command (README "Quick start", line 2; CI runs exactly this via .ci/run).
-# Installs what it needs, then: host build + all tests (including the VM stage, label vm);
-# the same tests under ASan+UBSan; the Cortex-M4 build with its tests under QEMU and the
-# firmware size; the libFuzzer harnesses for a bounded time; cppcheck, clang-tidy and
-# clang-format. Any failure stops the run with a non-zero exit.
+# Installs what it needs, then: host build with gcc + all tests (including the VM stage, label
+# vm); a clang build, checked by clang-tidy as it compiles, with the tests under ASan+UBSan; the
+# Cortex-M4 build with its flash/RAM budgets and its tests under QEMU; the libFuzzer harnesses
+# for a bounded time; cppcheck and clang-format. Any failure stops the run with a non-zero exit.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 start=$(date +%s)
@@ -13,20 +13,20 @@ jobs=$(nproc)
 stage "dependencies"
 bash scripts/deps.sh test
 
-stage "host: build and test"
+stage "host (gcc): build and test"
 cmake --preset host >/dev/null
 cmake --build --preset host -j"$jobs"
 # The README-command test (e2e) runs in this checkout when it has nothing uncommitted (then it
 # is HEAD, as a fresh clone would be) instead of building the tool again in a clone.
 SC_E2E_REUSE_BUILD=1 ctest --preset host -j"$jobs"
 
-stage "host under ASan + UBSan"
+stage "host (clang, clang-tidy): build, tests under ASan + UBSan"
 cmake --preset host-asan >/dev/null
 cmake --build --preset host-asan -j"$jobs"
 ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
   ctest --preset host-asan -j"$jobs"
 
-stage "cortex-m4: build, size, tests under qemu-system-arm"
+stage "cortex-m4: build, size against the budgets, tests under qemu-system-arm"
 cmake --preset cortex-m4 >/dev/null
 cmake --build --preset cortex-m4 -j"$jobs"
 arm-none-eabi-size build/cortex-m4/firmware/port/cortex-m4/strapcal-fw.elf

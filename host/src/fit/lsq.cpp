@@ -137,7 +137,7 @@ LsqResult solve_lsq(const LsqProblem &p, const Eigen::VectorXd &x0, const LsqOpt
   out.optimiser = optimiser;
   const Eigen::MatrixXd Js = J * d.cwiseInverse().asDiagonal();
   Eigen::JacobiSVD<Eigen::MatrixXd> svd(Js, Eigen::ComputeThinV);
-  const Eigen::VectorXd s = svd.singularValues();
+  const Eigen::VectorXd &s = svd.singularValues();
   const double smax = s.size() ? s[0] : 0.0;
   int rank = 0;
   for (int i = 0; i < s.size(); ++i)
