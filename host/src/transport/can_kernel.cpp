@@ -62,7 +62,7 @@ unsigned iface_index(int fd, const std::string &iface) {
 class KernelIsoTpLink final : public MessageLink {
  public:
   KernelIsoTpLink(const std::string &iface, std::uint32_t tx_id, std::uint32_t rx_id)
-      : iface_(iface), tx_id_(tx_id), rx_id_(rx_id) {
+      : iface_(iface), rx_id_(rx_id) {
     fd_ = open_can_socket(SOCK_DGRAM, CAN_ISOTP, iface);
     const unsigned idx = iface_index(fd_, iface);
     can_isotp_options opt{};
@@ -152,7 +152,7 @@ class KernelIsoTpLink final : public MessageLink {
  private:
   int fd_ = -1;
   std::string iface_;
-  std::uint32_t tx_id_, rx_id_;
+  std::uint32_t rx_id_;  // the peer (the sensor) sends on it
   std::uint64_t tx_frames_ = 0, rx_frames_ = 0;
 };
 
