@@ -139,7 +139,7 @@ namespace {
 class SimIsoTpLink final : public MessageLink {
  public:
   SimIsoTpLink(const std::string &path, std::uint32_t tx_id, std::uint32_t rx_id)
-      : bus_(path), tx_id_(tx_id), rx_id_(rx_id), tp_(std::make_unique<sc_isotp_t>()) {
+      : bus_(path), rx_id_(rx_id), tp_(std::make_unique<sc_isotp_t>()) {
     sc_isotp_config_t cfg{};
     cfg.tx_id = tx_id;
     cfg.rx_id = rx_id;
@@ -221,7 +221,7 @@ class SimIsoTpLink final : public MessageLink {
   }
 
   SimBusClient bus_;
-  std::uint32_t tx_id_, rx_id_;
+  std::uint32_t rx_id_;  // the peer (the sensor) sends on it
   std::unique_ptr<sc_isotp_t> tp_;
   std::vector<std::vector<std::uint8_t>> rx_;
   bool tx_done_ = false;
