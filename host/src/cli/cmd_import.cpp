@@ -7,6 +7,7 @@
 #include "cli/session_input.hpp"
 #include "io/error.hpp"
 #include "io/import.hpp"
+#include "io/log_import.hpp"
 #include "io/session_csv.hpp"
 #include "sc/host_version.hpp"
 
@@ -15,11 +16,37 @@ namespace {
 struct Opts {
   std::string in, out;
   sc::cli::SessionInput input;
-  bool quiet = false;
+  bool quiet = false, list = false;
 };
+
+void run_log(const Opts &o) {
+  const sc::LogOptions lo = o.input.log_options();
+  if (o.list) {
+    std::fputs(sc::list_log(o.in, lo).c_str(), stdout);
+    return;
+  }
+  if (o.out.empty()) throw sc::Error("--out is required (or --list)");
+  std::string summary;
+  const sc::Session s = sc::read_log_session(o.in, lo, &summary);
+  std::string comment = std::string("strapcal ") + sc::kToolVersion + " import of " + o.in;
+  std::string opts;
+  if (!o.input.topic.empty()) opts += " --topic " + o.input.topic;
+  if (o.input.instance >= 0) opts += " --instance " + std::to_string(o.input.instance);
+  if (o.input.device_id >= 0) opts += " --device-id " + std::to_string(o.input.device_id);
+  if (o.input.allow_truncated) opts += " --allow-truncated";
+  if (o.input.max_gap_s > 0) opts += " --max-gap-s " + std::to_string(o.input.max_gap_s);
+  if (!opts.empty()) comment += " with" + opts;
+  comment += "\n" + summary.substr(0, summary.size() - 1);
+  sc::write_session_csv(o.out, s, comment);
+  if (!o.quiet) std::fputs(summary.c_str(), stdout);
+  std::printf("wrote %s (%zu samples)\n", o.out.c_str(), s.samples.size());
+}
 
 void run(const Opts &o) {
   if (o.out == o.in) throw sc::Error("--out must not be the input file");
+  if (sc::detect_log_format(o.in) != sc::LogFormat::None) return run_log(o);
+  if (o.list) throw sc::Error("--list: " + o.in + " is not an autopilot log (ULog, DataFlash)");
+  if (o.out.empty()) throw sc::Error("--out is required");
   sc::ImportReport rep;
   const sc::Session s = sc::import_session_file(o.in, o.input.import_options(), &rep);
   const std::string summary = sc::describe_import(s, rep);
@@ -44,10 +71,18 @@ const sc::cli::Registrar reg{
       static Opts o;
       auto *cmd = app.add_subcommand(
           "import", "Read a recording in a logger's layout and write it as a session CSV");
-      cmd->add_option("input", o.in, "the recording (text: any separator, header or none)")
+      cmd->add_option(
+             "input", o.in,
+             "the recording (text: any separator, header or none; or a PX4 ULog or ArduPilot "
+             "DataFlash log)")
           ->required()
           ->check(CLI::ExistingFile);
-      cmd->add_option("-o,--out", o.out, "session CSV to write (docs/formats.md)")->required();
+      cmd->add_option("-o,--out", o.out,
+                      "session CSV to write (docs/formats.md); required "
+                      "unless --list");
+      cmd->add_flag("--list", o.list,
+                    "autopilot log: list its IMU topics/records, instances, device ids, sample "
+                    "counts, rates and temperature; nothing is written");
       sc::cli::add_session_input_options(cmd, o.input);
       cmd->add_flag("-q,--quiet", o.quiet, "print only the last line");
       cmd->callback([] { run(o); });

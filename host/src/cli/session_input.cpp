@@ -11,7 +11,30 @@ bool SessionInput::any_import_option() const {
   return !columns.empty() || rate_hz != 0 || skip_lines >= 0 || encoding != "auto" || bits != 0;
 }
 
+bool SessionInput::any_log_option() const {
+  return !topic.empty() || instance >= 0 || device_id >= 0 || allow_truncated;
+}
+
+sc::LogOptions SessionInput::log_options() const {
+  if (any_import_option())
+    throw sc::Error(
+        "--columns, --rate, --skip-lines, --encoding and --bits apply to text files, not to "
+        "autopilot logs");
+  sc::LogOptions o;
+  o.topic = topic;
+  o.instance = instance;
+  o.device_id = device_id;
+  o.allow_truncated = allow_truncated;
+  if (max_gap_s < 0) throw sc::Error("--max-gap-s must be positive");
+  o.max_gap_s = max_gap_s;
+  return o;
+}
+
 sc::ImportOptions SessionInput::import_options() const {
+  if (any_log_option())
+    throw sc::Error(
+        "--topic, --instance, --device-id and --allow-truncated apply to autopilot "
+        "logs (PX4 ULog, ArduPilot DataFlash), not to text files");
   sc::ImportOptions o;
   if (!columns.empty()) o.columns = sc::parse_column_list(columns);
   if (rate_hz < 0 || (rate_hz != 0 && !(rate_hz > 0))) throw sc::Error("--rate must be positive");
@@ -56,9 +79,28 @@ void add_session_input_options(CLI::App *cmd, SessionInput &in) {
                   "longest time gap accepted, s (default: the longer of 0.1 s and 5 median "
                   "steps)")
       ->group(g);
+  const char *l = "Autopilot logs (docs/formats.md, Autopilot logs)";
+  cmd->add_option("--topic", in.topic,
+                  "ULog: sensor_accel (with sensor_gyro, the default) or sensor_combined; "
+                  "DataFlash: IMU (default) or ISBD (batch sampler)")
+      ->group(l);
+  cmd->add_option("--instance", in.instance,
+                  "IMU instance (ULog multi_id, DataFlash IMU/IMU2/"
+                  "IMU3 = 0/1/2); default 0")
+      ->check(CLI::Range(0, 255))
+      ->group(l);
+  cmd->add_option("--device-id", in.device_id,
+                  "ULog: the instance whose sensor_accel or sensor_gyro has this device_id")
+      ->check(CLI::Range(0LL, 4294967295LL))
+      ->group(l);
+  cmd->add_flag("--allow-truncated", in.allow_truncated,
+                "read a log cut inside its last record up to that record (default: an error)")
+      ->group(l);
 }
 
 sc::Session load_session(const std::string &path, const SessionInput &in, std::string *summary) {
+  if (sc::detect_log_format(path) != sc::LogFormat::None)
+    return sc::read_log_session(path, in.log_options(), summary);
   if (!in.any_import_option()) {
     sc::Session s = sc::read_session_csv(path, in.max_gap_s);
     if (summary)

@@ -8,6 +8,7 @@
 #include <string>
 
 #include "io/import.hpp"
+#include "io/log_import.hpp"
 #include "io/session.hpp"
 
 namespace sc::cli {
@@ -19,6 +20,13 @@ struct SessionInput {
   std::string encoding = "auto";
   int bits = 0;
   double max_gap_s = 0;
+  // Autopilot logs (io/log_import.hpp): which IMU, and whether a cut last record is accepted.
+  std::string topic;
+  int instance = -1;
+  long long device_id = -1;
+  bool allow_truncated = false;
+  bool any_log_option() const;
+  sc::LogOptions log_options() const;
   // Any layout or encoding option given (the native reader takes none of them; --max-gap-s
   // applies to both readers).
   bool any_import_option() const;
@@ -28,9 +36,10 @@ struct SessionInput {
 // Adds the options to a subcommand.
 void add_session_input_options(CLI::App *cmd, SessionInput &in);
 
-// Reads a session: the session CSV reader when no import option is given (the native format),
-// else the importer. *summary (if given) receives what was read and detected: layout, counts,
-// time quality (lines ending in '\n').
+// Reads a session: an autopilot log (PX4 ULog, ArduPilot DataFlash: detected by its first
+// bytes) through io/log_import.hpp; else the session CSV reader when no import option is given
+// (the native format), else the importer. *summary (if given) receives what was read and detected:
+// layout, counts, time quality (lines ending in '\n').
 sc::Session load_session(const std::string &path, const SessionInput &in,
                          std::string *summary = nullptr);
 
