@@ -9,7 +9,8 @@ ULog) and pymavlink (ArduPilot DataFlash), and their benchmark side.
       `strapcal import` wrote: sample count, times (1e-9 s) and values (float32 exact, 1e-9
       relative after interpolation). Exit 1 with the first difference.
   ref_check.py bench-ulog LOG | bench-df LOG
-      Reads the IMU data with the reference reader; prints "seconds <s>".
+      Reads the IMU data with the reference reader; prints "cpu_seconds <s>" (process CPU
+      time, so that a loaded machine does not change the figure much).
 """
 import sys
 import time
@@ -199,14 +200,14 @@ def main():
         df_check(a[1:])
     elif a[0] == "bench-ulog":
         from pyulog import ULog
-        t = time.perf_counter()
+        t = time.process_time()
         u = ULog(a[1], ["sensor_accel", "sensor_gyro"])
         n = sum(len(d.data["timestamp"]) for d in u.data_list)
-        print("seconds %.6f messages %d" % (time.perf_counter() - t, n))
+        print("cpu_seconds %.6f messages %d" % (time.process_time() - t, n))
     elif a[0] == "bench-df":
-        t = time.perf_counter()
+        t = time.process_time()
         n = len(df_messages(a[1], ["IMU"]))
-        print("seconds %.6f messages %d" % (time.perf_counter() - t, n))
+        print("cpu_seconds %.6f messages %d" % (time.process_time() - t, n))
     else:
         sys.exit(__doc__)
 

@@ -76,9 +76,8 @@ errors() {
     size=$(stat -c %s "$f")
     for cut in 10 17 100 1000 $((size / 3)) $((size / 2 + 7)) $((size - 1)); do
       head -c "$cut" "$f" > "$work/cut.ulg"
-      pattern="cut.ulg: (byte [0-9]+: .*truncated|[0-9]+ bytes: not a ULog)"
+      pattern="cut.ulg: byte [0-9]+: .*truncated"
       expect_error "$tool" import "$work/cut.ulg" --out "$out"
-      [ "$cut" -lt 16 ] || grep -q "byte " "$work/err.txt"
     done
   done
   for f in "$data/$bin" "$work/g.bin"; do
@@ -102,7 +101,7 @@ src, work = sys.argv[1], sys.argv[2]
 d = bytearray(open(src, "rb").read())
 i = d.find(b"IMU\0")            # the IMU FMT's name; the record starts 5 bytes before it
 fmt = i - 5
-cases = {"len": fmt + 4, "char": i + 4 + 2, "label": i + 4 + 16 + 7, "sync": 89 * 7 + 1}
+cases = {"len": fmt + 4, "char": i + 4 + 2, "label": i + 4 + 16 + 10, "sync": 89 * 6 + 1}
 for name, at in cases.items():
     e = bytearray(d)
     e[at] ^= {"len": 0x04, "char": 0x20, "label": 0x0f, "sync": 0xff}[name]
@@ -112,7 +111,7 @@ PY
   expect_error "$tool" import "$work/flip_len.bin" --out "$out"
   pattern="flip_char.bin: byte [0-9]+: FMT of type 130 \(\"IMU\"\): unknown format character"
   expect_error "$tool" import "$work/flip_char.bin" --out "$out"
-  pattern="flip_label.bin: byte [0-9]+: FMT of type 130 \(\"IMU\"\): (no GyrX|label)"
+  pattern="flip_label.bin: byte [0-9]+: FMT of type 130 \(\"IMU\"\): no GyrX"
   expect_error "$tool" import "$work/flip_label.bin" --out "$out"
   pattern="flip_sync.bin: byte [0-9]+: (record header: no A3 95|type [0-9]+: no FMT)"
   expect_error "$tool" import "$work/flip_sync.bin" --out "$out"
@@ -193,17 +192,16 @@ bench() {
     $gen "$kind" "$f" 100 $([ "$kind" = df ] && echo --isb)
     mb=$(awk -v b="$(stat -c %s "$f")" 'BEGIN { printf "%.1f", b / 1e6 }')
     "$tool" import "$f" --list >/dev/null  # page cache warm for both
-    local t0 t1
-    t0=$(date +%s.%N)
-    "$tool" import "$f" --list >/dev/null
-    t1=$(date +%s.%N)
-    ours=$(awk -v a="$t0" -v b="$t1" 'BEGIN { print b - a }')
+    # CPU time (user + system) of the whole command, as for the Python side.
+    TIMEFORMAT='%U %S'
+    { time "$tool" import "$f" --list >/dev/null; } 2>"$work/time.txt"
+    ours=$(awk '{ print $1 + $2 }' "$work/time.txt")
     theirs=$("$py" "$here/ref_check.py" "bench-$kind" "$f" | awk '{ print $2 }')
     rm -f "$f"
     local name=import_ulog_mb_per_s ref=pyulog
     [ "$kind" = df ] && name=import_dataflash_mb_per_s ref=pymavlink
     awk -v n="$name" -v r="$ref" -v mb="$mb" -v o="$ours" -v t="$theirs" 'BEGIN {
-      printf "%s: %s MB, strapcal %.3f s, %s %.3f s\n", n, mb, o, r, t
+      printf "%s: %s MB, CPU time: strapcal %.3f s, %s %.3f s\n", n, mb, o, r, t
       printf "BENCH %s %.1f MB/s\n", n, mb / o
       printf "BENCH %s_%s %.2f MB/s\n", n, r, mb / t
       printf "BENCH %s_ratio %.1f\n", n, t / o }'

@@ -4,17 +4,36 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cerrno>
 #include <cstring>
 #include <fstream>
 
 #include "io/dataflash.hpp"
 #include "io/error.hpp"
-#include "io/files.hpp"
 #include "io/time_quality.hpp"
 #include "io/ulog.hpp"
 
 namespace sc {
 namespace {
+
+// The whole file, read in one go (a 100 MB log in a fraction of a second).
+std::vector<std::uint8_t> read_log_bytes(const std::string &path) {
+  std::FILE *f = std::fopen(path.c_str(), "rb");
+  if (!f) throw Error(path + ": cannot open: " + std::strerror(errno));
+  std::vector<std::uint8_t> data;
+  std::uint8_t buf[1 << 16];
+  std::size_t n = 0;
+  if (std::fseek(f, 0, SEEK_END) == 0) {
+    const long size = std::ftell(f);
+    if (size > 0) data.reserve(static_cast<std::size_t>(size));
+    std::rewind(f);
+  }
+  while ((n = std::fread(buf, 1, sizeof buf, f)) > 0) data.insert(data.end(), buf, buf + n);
+  const bool bad = std::ferror(f) != 0;
+  std::fclose(f);
+  if (bad) throw Error(path + ": read error");
+  return data;
+}
 
 // One sensor's stream: times (us) and three axes, optional temperature.
 struct Stream {
@@ -146,7 +165,7 @@ std::string rate_str(std::size_t n, std::uint64_t first, std::uint64_t last) {
 }
 
 ulog::Log load_ulog(const std::string &path, const LogOptions &o) {
-  const std::vector<std::uint8_t> bytes = read_file_bytes(path);
+  const std::vector<std::uint8_t> bytes = read_log_bytes(path);
   return ulog::parse(bytes.data(), bytes.size(), path, o.allow_truncated);
 }
 
@@ -208,6 +227,11 @@ Session ulog_session(const std::string &path, const LogOptions &o, std::string *
             " gyro samples outside the accel's span or across an accel gap left out), accel "
             "interpolated linearly\n  temperature: " +
             (s.has_temp ? "from the " + temp_from : std::string("none (not finite)")) + "\n";
+    const ulog::ImuSeries *c = find_series(log, "sensor_combined", inst);
+    if (c && c->t_us.size() > 10 * s.samples.size())
+      text += "  note: sensor_combined instance " + std::to_string(inst) + " has " +
+              std::to_string(c->t_us.size()) +
+              " samples (--topic sensor_combined; it has no temperature)\n";
     if (g->device_id_changed || a->device_id_changed)
       text += "  warning: the device id changed during the log\n";
   } else {
@@ -270,7 +294,7 @@ std::string ulog_list(const std::string &path, const LogOptions &o) {
 }
 
 dataflash::Log load_df(const std::string &path, const LogOptions &o) {
-  const std::vector<std::uint8_t> bytes = read_file_bytes(path);
+  const std::vector<std::uint8_t> bytes = read_log_bytes(path);
   return dataflash::parse(bytes.data(), bytes.size(), path, o.allow_truncated);
 }
 

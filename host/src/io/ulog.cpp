@@ -348,10 +348,11 @@ void Parser::on_info(std::size_t at, std::uint8_t type, const std::uint8_t *p, s
 }
 
 Log Parser::run() {
-  if (!has_magic(d_, n_)) {
-    if (n_ < kHeader) throw Error(log_.name + ": " + std::to_string(n_) + " bytes: not a ULog");
+  if (!has_magic(d_, n_))
     throw Error(log_.name + ": byte 0: header: not a ULog (magic \"ULog\" 01 12 35 missing)");
-  }
+  if (n_ < kHeader)
+    throw Error(log_.name + ": byte 0: header: truncated: " + std::to_string(n_) +
+                " bytes, the header has 16");
   log_.version = d_[7];
   log_.start_us = u64(d_ + 8);
   std::vector<std::uint64_t> appended;
@@ -439,7 +440,7 @@ Log Parser::run() {
 }  // namespace
 
 bool has_magic(const std::uint8_t *data, std::size_t size) {
-  return size >= kHeader && std::memcmp(data, kMagic, 7) == 0;
+  return size >= 7 && std::memcmp(data, kMagic, 7) == 0;
 }
 
 Log parse(const std::uint8_t *data, std::size_t size, const std::string &name,
