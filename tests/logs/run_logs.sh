@@ -64,7 +64,9 @@ errors() {
   "$tool" inspect "$work/s.csv" > "$work/insp.txt"
   # ... and the log directly through the shared session loading.
   "$tool" inspect "$data/px4_pyulog_samples/sample.ulg" > "$work/insp2.txt"
-  cmp "$work/insp.txt" "$work/insp2.txt" || diff "$work/insp.txt" "$work/insp2.txt" | head -5
+  # The same figures (the CSV keeps every value exactly); only the file name differs.
+  diff <(sed "s|$work/s.csv|LOG|g" "$work/insp.txt") \
+    <(sed "s|$data/px4_pyulog_samples/sample.ulg|LOG|g" "$work/insp2.txt")
   "$tool" import "$data/$bin" --allow-truncated --instance 1 --out "$work/b.csv" | tail -1 |
     grep -q "(45 samples)"
 
@@ -85,7 +87,8 @@ errors() {
     for cut in 2 50 1000 $((size / 3)) $((size / 2 + 7)) $((size - 1)); do
       head -c "$cut" "$f" > "$work/cut.bin"
       pattern="cut.bin: byte [0-9]+: .*truncated"
-      [ "$cut" -ge 3 ] || pattern="not a PX4 ULog or an ArduPilot DataFlash log"
+      # Two bytes are not recognised as a log: the text importer refuses them.
+      [ "$cut" -ge 3 ] || pattern="cut.bin:1: no rows of numbers"
       expect_error "$tool" import "$work/cut.bin" --out "$out"
     done
   done
