@@ -192,7 +192,8 @@ bench() {
   local kind f mb ours theirs
   for kind in ulog df; do
     f="$work/bench.$kind"
-    $gen "$kind" "$f" 100 $([ "$kind" = df ] && echo --isb)
+    # LOG_BENCH_MB: a smaller log to try the script (the figures need >= 100).
+    $gen "$kind" "$f" "${LOG_BENCH_MB:-100}" $([ "$kind" = df ] && echo --isb)
     mb=$(awk -v b="$(stat -c %s "$f")" 'BEGIN { printf "%.1f", b / 1e6 }')
     "$tool" import "$f" --list >/dev/null  # page cache warm for both
     # CPU time (user + system) of the whole command, as for the Python side.
