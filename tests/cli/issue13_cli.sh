@@ -1,10 +1,11 @@
 #!/usr/bin/env bash
-# Regression tests of issue 13's host defects through the CLI, as a user meets them:
+# Regression tests of host defects found by attacking the CLI, as a user meets them:
 #   5  a failing command leaves none of its outputs (fit, simulate)
 #   6  temporary files do not follow planted symlinks; an output that is a symlink is refused
 #   7  a parameter file with t_min_degc = -1e20 is refused by export and check (no hang)
 #   8  physical arguments out of range or not finite are refused with the unit in the message
 #   9  1e400 in a JSON, --rate 1e7 and --duration 1e12 are clear errors (exit 1), not internal
+#      (exit 2)
 #  10  an error message quotes at most ~80 characters of the offending field
 # Each case failed before the fix (run against the parent commit).
 set -uo pipefail
@@ -14,22 +15,26 @@ trap 'rm -rf "$dir"' EXIT
 fails=0
 bad() { echo "FAIL: $*"; fails=$((fails + 1)); }
 
-# expect_error PATTERN CMD...: exit status 1 (a clear error, not 2 = internal) and PATTERN in
-# stderr.
-expect_error() {
-  local pattern=$1; shift
+# expect_status RC PATTERN CMD...: exit status RC (README "Exit status": 1 bad input, 6 I/O
+# error; never 2 = internal) and PATTERN in stderr.
+expect_status() {
+  local want=$1 pattern=$2; shift 2
   "$@" >"$dir/out.txt" 2>"$dir/err.txt"
   local rc=$?
-  if [ $rc -ne 1 ]; then bad "exit $rc (want 1): $*"; sed -n 1,3p "$dir/err.txt"; return; fi
+  if [ $rc -ne "$want" ]; then bad "exit $rc (want $want): $*"; sed -n 1,3p "$dir/err.txt"; return; fi
   grep -qE -- "$pattern" "$dir/err.txt" || { bad "no /$pattern/ in the error of: $*"; cat "$dir/err.txt"; }
 }
+# expect_error PATTERN CMD...: bad input (exit 1).
+expect_error() { expect_status 1 "$@"; }
+# expect_io_error PATTERN CMD...: an output that cannot be created (exit 6).
+expect_io_error() { expect_status 6 "$@"; }
 
 # A small session with its truth, to fit.
 "$tool" simulate -q --plan default --rate 100 --seed 3 --out "$dir/s.csv" \
   --save-truth "$dir/t.json" || { echo "simulate failed"; exit 1; }
 
 # ---- 5: all outputs or none
-expect_error "nodir" "$tool" fit -q "$dir/s.csv" --out "$dir/o.json" --image "$dir/o.bin" \
+expect_io_error "nodir" "$tool" fit -q "$dir/s.csv" --out "$dir/o.json" --image "$dir/o.bin" \
   --report "$dir/nodir/r.html"
 [ -e "$dir/o.json" ] && bad "fit left o.json after failing on --report"
 [ -e "$dir/o.bin" ] && bad "fit left o.bin after failing on --report"
@@ -37,14 +42,14 @@ mkdir "$dir/adir"
 expect_error "directory" "$tool" fit -q "$dir/s.csv" --out "$dir/o.json" --image "$dir/o.bin" \
   --report "$dir/adir"
 [ -e "$dir/o.json" ] && bad "fit left o.json when --report names a directory"
-expect_error "nodir" "$tool" fit -q "$dir/s.csv" --out "$dir/nodir/o.json" --image "$dir/o.bin"
+expect_io_error "nodir" "$tool" fit -q "$dir/s.csv" --out "$dir/nodir/o.json" --image "$dir/o.bin"
 [ -e "$dir/o.bin" ] && bad "fit left o.bin after failing on --out"
 for opt in --save-truth --save-plan; do
-  expect_error "nodir" "$tool" simulate -q --plan static --duration 5 --out "$dir/x.csv" \
+  expect_io_error "nodir" "$tool" simulate -q --plan static --duration 5 --out "$dir/x.csv" \
     $opt "$dir/nodir/f.json"
   [ -e "$dir/x.csv" ] && bad "simulate left x.csv after failing on $opt"
 done
-expect_error "nodir" "$tool" simulate -q --plan static --duration 5 --out "$dir/x.csv" \
+expect_io_error "nodir" "$tool" simulate -q --plan static --duration 5 --out "$dir/x.csv" \
   --imutk-acc "$dir/nodir/a.txt" --imutk-gyr "$dir/g.txt"
 [ -e "$dir/x.csv" ] && bad "simulate left x.csv after failing on --imutk-acc"
 [ -e "$dir/g.txt" ] && bad "simulate left g.txt after failing on --imutk-acc"
@@ -123,4 +128,4 @@ expect_error "unknown key" "$tool" image encode "$dir/longkey.json" -o "$dir/k.b
 [ "$(wc -c <"$dir/err.txt")" -lt 400 ] || bad "the error quoted $(wc -c <"$dir/err.txt") bytes"
 
 if [ $fails -ne 0 ]; then echo "$fails failure(s)"; exit 1; fi
-echo "issue 13 CLI regressions: all passed"
+echo "CLI regressions: all passed"

@@ -10,6 +10,7 @@
 #include <future>
 #include <thread>
 
+#include "io/error.hpp"
 #include "io/session_csv.hpp"
 #include "sc/comp.h"
 #include "sc/crc32c.h"
@@ -161,13 +162,15 @@ TEST_F(ProtoE2E, WrongKeyAndLockOut) {
   const std::string bad = dir_ + "/wrong.hex";
   sc::test::write_text(bad, "ffeeddccbbaa99887766554433221100\n");
   std::string out;
-  EXPECT_NE(cli(flash_args(data().image, bad), &out), 0);
+  const int refused = sc::exit_status(sc::ErrorCode::DeviceRefused);
+  EXPECT_EQ(cli(flash_args(data().image, bad), &out), refused) << out;
+  // The advice is the point here: the message names the key file.
   EXPECT_NE(out.find("security access denied: is this the device's key file?"), std::string::npos)
       << out;
-  EXPECT_NE(cli(flash_args(data().image, bad), &out), 0);
-  EXPECT_NE(cli(flash_args(data().image, bad), &out), 0);
+  EXPECT_EQ(cli(flash_args(data().image, bad), &out), refused) << out;
+  EXPECT_EQ(cli(flash_args(data().image, bad), &out), refused) << out;
   EXPECT_NE(out.find("locked"), std::string::npos) << out;
-  EXPECT_NE(cli(flash_args(data().image), &out), 0);  // right key, but locked out
+  EXPECT_EQ(cli(flash_args(data().image), &out), refused) << out;  // right key, but locked out
   EXPECT_NE(out.find("wait"), std::string::npos) << out;
   ASSERT_EQ(cli("read --port " + dev_->port(), &out), 0) << out;
   EXPECT_NE(out.find("none stored"), std::string::npos) << out;
@@ -243,8 +246,8 @@ TEST_F(ProtoE2E, InvalidImageRefusedOldParametersStay) {
   std::vector<unsigned char> dmg = data().image_bytes;
   dmg[200] ^= 0x80;
   sc::test::write_text(dir_ + "/damaged.bin", std::string(dmg.begin(), dmg.end()));
-  EXPECT_NE(cli(flash_args(dir_ + "/damaged.bin"), &out), 0);
-  EXPECT_NE(out.find("not a valid parameter image"), std::string::npos) << out;
+  EXPECT_EQ(cli(flash_args(dir_ + "/damaged.bin"), &out), sc::exit_status(sc::ErrorCode::BadInput))
+      << out;
 }
 
 // A routine started while the replayed sensor turns is refused with a clear line.
@@ -354,8 +357,9 @@ TEST_F(ProtoE2E, RawStreamIsTheReplayedSession) {
   ASSERT_EQ(cli("record --port " + dev_->port() + " --duration 1 --raw --out " + raw, &out), 0)
       << out;
   // --compensated needs a compensated stream: a clear refusal in raw mode.
-  EXPECT_NE(cli("record --port " + dev_->port() + " --duration 1 --out " + dir_ + "/c.csv", &out),
-            0);
+  EXPECT_EQ(cli("record --port " + dev_->port() + " --duration 1 --out " + dir_ + "/c.csv", &out),
+            sc::exit_status(sc::ErrorCode::DeviceRefused))
+      << out;
   EXPECT_NE(out.find("raw samples only"), std::string::npos) << out;
   const sc::Session rec = sc::read_session_csv(raw);
   const sc::Session src = sc::read_session_csv(data().motion_csv);
@@ -375,7 +379,7 @@ TEST_F(ProtoE2E, RawStreamIsTheReplayedSession) {
   EXPECT_EQ(mismatches, 0u);
 }
 
-// Issue 13, defect 4: FD03 reports the session's rate (the samples' own clock) also when the
+// FD03 reports the session's rate (the samples' own clock) also when the
 // simulator replays it faster; the recording keeps the session's time stamps.
 TEST_F(ProtoE2E, SpeedKeepsTheSessionRateInStreamConfig) {
   dev_->start({"--session", data().motion_csv, "--speed", "5", "--stream", "raw"});
@@ -394,7 +398,7 @@ TEST_F(ProtoE2E, SpeedKeepsTheSessionRateInStreamConfig) {
   EXPECT_NEAR(rec.samples[1].t_s - rec.samples[0].t_s, 0.005, 1e-9);
 }
 
-// Issue 13, defect 3: a flash from another client resets the device while `record` runs.
+// A flash from another client resets the device while `record` runs.
 // Before the fix record printed "64700 samples missed", exited 0 and wrote a 647 s jump.
 TEST_F(ProtoE2E, RecordEndsCleanlyWhenTheStreamRestarts) {
   dev_->start({"--session", data().motion_csv, "--stream", "raw"});
@@ -409,7 +413,7 @@ TEST_F(ProtoE2E, RecordEndsCleanlyWhenTheStreamRestarts) {
   std::string out;
   ASSERT_EQ(cli(flash_args(data().image), &out), 0) << out;  // commits with an ECUReset
   const auto r = rec.get();
-  EXPECT_EQ(r.first, 1) << r.second;
+  EXPECT_EQ(r.first, sc::exit_status(sc::ErrorCode::Transport)) << r.second;
   EXPECT_NE(r.second.find("stream restarted"), std::string::npos) << r.second;
   EXPECT_EQ(r.second.find("samples missed"), std::string::npos) << r.second;
   const sc::Session s = sc::read_session_csv(csv);
@@ -419,8 +423,9 @@ TEST_F(ProtoE2E, RecordEndsCleanlyWhenTheStreamRestarts) {
     ASSERT_NEAR(s.samples[i].t_s - s.samples[i - 1].t_s, 0.005, 1e-6) << "at " << i;
 }
 
-// Issue 13, defect 2 end to end: a wrong key, then the device restarts (power cycle of the
-// simulator): the right key is refused during the power-up delay, with a clear message.
+// The persistent failed-attempt counter end to end: a wrong key, then the device restarts (power
+// cycle of the simulator): the right key is refused during the power-up delay, with a clear
+// message.
 TEST_F(ProtoE2E, PowerCycleDoesNotResetTheFailedAttempts) {
   dev_->start();
   const std::string bad = dir_ + "/wrong.hex";
@@ -439,36 +444,38 @@ TEST_F(ProtoE2E, PowerCycleDoesNotResetTheFailedAttempts) {
   EXPECT_GE(st.sa_failed, 1u);
 }
 
-// Issue 13, defect 11: two clients flashing at once. The device serves one session; the
-// loser must be told that another client holds it, not be asked about its key file.
-// DISABLED (not counted as passed): on the shared simulator bus both testers use the same
-// identifiers and each can take the other's seed response for its own; then both keys fail
-// (0x35) with no sign of the other client that the host can see, and the loser is still asked
-// about its key file in about 1 run in 6 (measured on this branch). The other races (a
-// session response for the other tester, a lock after unlocking, answers only for the other
-// tester, the device unlocked or writing after our 0x35) are reported as "another client".
-TEST_F(ProtoE2E, DISABLED_ConcurrentFlashLoserIsToldAnotherClientHoldsTheSession) {
+// Two clients flashing one device at once. The device serves one session and cannot tell
+// the testers apart (on the shared simulator bus they use the same identifiers), so the loser
+// must be told that another client holds the session, never be asked about its key file.
+// Before the fix, the second requestSeed replaced the first tester's pending seed, both took
+// the first seed response for their own, both keys failed (0x35) with no sign of the other
+// client, and the loser was asked about its key file in about 1 run in 6. Now a pending seed is
+// answered again, a response counts only when it echoes our request, and the unlock path maps
+// the NRCs a concurrent client causes (0x24, 0x21, 0x35 after foreign answers) to that message;
+// answers queued before a request are dropped (another tester's seed response once passed for
+// ours).
+TEST_F(ProtoE2E, ConcurrentFlashLoserIsToldAnotherClientHoldsTheSession) {
   dev_->start();
   int losers = 0;
-  // One round: a lost race costs the loser a wrong-key attempt (the device cannot tell the
-  // testers apart), so repeated rounds would end in the lock-out.
-  for (int round = 0; round < 1; ++round) {
-    auto a = std::async(std::launch::async, [&] {
-      std::string o;
-      return std::make_pair(run(kCli + " " + flash_args(data().image), &o), o);
-    });
-    auto b = std::async(std::launch::async, [&] {
-      std::string o;
-      return std::make_pair(run(kCli + " " + flash_args(data().image), &o), o);
-    });
-    for (const auto &r : {a.get(), b.get()}) {
-      if (r.first == 0) continue;
-      ++losers;
-      EXPECT_EQ(r.second.find("key file"), std::string::npos) << r.second;
-      EXPECT_NE(r.second.find("another client"), std::string::npos) << r.second;
-    }
-    std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  // One round per device: a lost race can still cost the loser a wrong-key attempt (when the
+  // other client's session change made a new seed), and repeated rounds would end in the
+  // lock-out. --gtest_repeat runs more rounds, each on a fresh device.
+  auto flash = [&] {
+    std::string o;
+    return std::make_pair(run(kCli + " " + flash_args(data().image), &o), o);
+  };
+  auto a = std::async(std::launch::async, flash);
+  auto b = std::async(std::launch::async, flash);
+  for (const auto &r : {a.get(), b.get()}) {
+    if (r.first == 0) continue;
+    ++losers;
+    EXPECT_EQ(r.first, sc::exit_status(sc::ErrorCode::DeviceRefused)) << r.second;
+    // The message is the point: it names the other client, not the key file.
+    EXPECT_EQ(r.second.find("key file"), std::string::npos) << r.second;
+    EXPECT_NE(r.second.find("another client"), std::string::npos) << r.second;
   }
+  // Usually one wins (or both: once unlocked, the session is shared); both can lose, when
+  // each one's session change locked the other: then each is told the same, and a retry works.
   std::printf("concurrent flashes: %d loser(s)\n", losers);
 }
 

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <random>
 
+#include "expect_error_code.hpp"
 #include "io/error.hpp"
 #include "noise/allan.hpp"
 #include "sim/sim.hpp"
@@ -87,15 +88,16 @@ TEST(Allan, TauFactorsObeyStopRule) {
 }
 
 TEST(Allan, BadInputIsAnError) {
-  EXPECT_THROW(overlapping_adev({1.0, 2.0}, 1.0, {1}), sc::Error);
+  EXPECT_ERROR_CODE(overlapping_adev({1.0, 2.0}, 1.0, {1}), sc::ErrorCode::BadInput);
   std::vector<double> y(100, 1.0);
-  EXPECT_THROW(overlapping_adev(y, 0.0, {1}), sc::Error);
-  EXPECT_THROW(overlapping_adev(y, 1.0, {0}), sc::Error);
-  EXPECT_THROW(overlapping_adev(y, 1.0, {51}), sc::Error);  // 2m must stay below N + 1
+  EXPECT_ERROR_CODE(overlapping_adev(y, 0.0, {1}), sc::ErrorCode::BadInput);
+  EXPECT_ERROR_CODE(overlapping_adev(y, 1.0, {0}), sc::ErrorCode::BadInput);
+  EXPECT_ERROR_CODE(overlapping_adev(y, 1.0, {51}),
+                    sc::ErrorCode::BadInput);  // 2m must stay below N + 1
   y[40] = std::nan("");
-  EXPECT_THROW(overlapping_adev(y, 1.0, {1}), sc::Error);
+  EXPECT_ERROR_CODE(overlapping_adev(y, 1.0, {1}), sc::ErrorCode::BadInput);
   y[40] = INFINITY;
-  EXPECT_THROW(overlapping_adev(y, 1.0, {1}), sc::Error);
+  EXPECT_ERROR_CODE(overlapping_adev(y, 1.0, {1}), sc::ErrorCode::BadInput);
 }
 
 // Round trip with the simulator: a static session with white noise N and bias random walk K
@@ -146,11 +148,11 @@ TEST(Allan, SimulatorRoundTrip) {
   }
   // The consumers' view: densities in SI, gates from them.
   const auto nm = sc::noise::noise_model(r);
-  EXPECT_NEAR(nm.gyr_noise_density[1] / n_gyr, 1.0, 0.05);
-  EXPECT_NEAR(nm.acc_random_walk[2] / k_acc, 1.0, 0.5);
+  EXPECT_NEAR(nm.gyr_density_rad_s[1] / n_gyr, 1.0, 0.05);
+  EXPECT_NEAR(nm.acc_random_walk_mps2[2] / k_acc, 1.0, 0.5);
   EXPECT_GT(nm.gyr_mean_sigma_rad_s(0, 10.0), n_gyr / std::sqrt(10.0) * 0.9);
   const auto sn = sc::noise::to_sim_noise(nm);
-  EXPECT_DOUBLE_EQ(sn.gyr.white[1], nm.gyr_noise_density[1]);
+  EXPECT_DOUBLE_EQ(sn.gyr.white[1], nm.gyr_density_rad_s[1]);
 
   // CSV round trip keeps every number.
   const auto back = sc::noise::allan_from_csv(sc::noise::allan_to_csv(r), "mem");
@@ -196,8 +198,9 @@ TEST(Allan, BiasInstabilityFloor) {
 }
 
 TEST(Allan, CsvErrors) {
-  EXPECT_THROW(sc::noise::allan_from_csv("", "e"), sc::Error);
-  EXPECT_THROW(sc::noise::allan_from_csv("# strapcal-allan/1\nfoo\n", "e"), sc::Error);
+  EXPECT_ERROR_CODE(sc::noise::allan_from_csv("", "e"), sc::ErrorCode::BadInput);
+  EXPECT_ERROR_CODE(sc::noise::allan_from_csv("# strapcal-allan/1\nfoo\n", "e"),
+                    sc::ErrorCode::BadInput);
   EXPECT_THROW(sc::noise::allan_from_csv("# strapcal-allan/1\nrecord,axis,name,unit,tau_s,m,"
                                          "n_terms,value,edf,lo,hi,found,note\nadev,x,adev,u,1\n",
                                          "e"),

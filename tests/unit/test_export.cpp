@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <sstream>
 
+#include "expect_error_code.hpp"
 #include "export/export.hpp"
 #include "io/error.hpp"
 #include "sim/sim.hpp"
@@ -199,7 +200,7 @@ TEST(Export, KalibrYaml) {
   EXPECT_NE(y.find("(not visible: upper bound)"), std::string::npos);
   EXPECT_NE(y.find("\nupdate_rate: 200 "), std::string::npos);
   EXPECT_NE(y.find("\nrostopic: /imu0\n"), std::string::npos);
-  EXPECT_THROW(sc::exporter::export_kalibr(allan_sample("lsb"), {}), sc::Error);
+  EXPECT_ERROR_CODE(sc::exporter::export_kalibr(allan_sample("lsb"), {}), sc::ErrorCode::BadInput);
 }
 
 }  // namespace

@@ -147,7 +147,7 @@ TEST(Faces, ProtocolMatchesTheFacesPlanAndNotTheDefaultPlan) {
     sc::fit::fit_faces(def.session, ddet, options_for(def));
     ADD_FAILURE() << "fit_faces accepted the default plan";
   } catch (const sc::Error &e) {
-    EXPECT_NE(std::string(e.what()).find("not a six-face session"), std::string::npos) << e.what();
+    EXPECT_EQ(e.code(), sc::ErrorCode::NotObservable) << e.what();
   }
 }
 

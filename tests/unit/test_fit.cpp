@@ -202,18 +202,27 @@ sc::sim::Plan plan_of(const std::vector<std::array<double, 3>> &ups, double firs
   return p;
 }
 
-std::string fit_error(const sc::sim::SimResult &sim) {
+// The error of a fit that must fail: its code, and its message (which names what the session
+// is missing; the code says that it is missing something).
+struct FitError {
+  sc::ErrorCode code = sc::ErrorCode::Internal;
+  std::string what;
+};
+FitError fit_error(const sc::sim::SimResult &sim) {
   try {
     sc::fit::fit_session(sim.session, options_for(sim));
   } catch (const sc::Error &e) {
-    return e.what();
+    return {e.code(), e.what()};
   }
-  return "";
+  ADD_FAILURE() << "the fit succeeded";
+  return {};
 }
 
 TEST(FitErrors, TooFewPoses) {
   const auto sim = simulate(7, plan_of({{1, 0, 0}, {0, 1, 0}, {-1, 0, 0}, {0, -1, 0}, {0, 0, -1}}));
-  EXPECT_NE(fit_error(sim).find("too few poses"), std::string::npos) << fit_error(sim);
+  const FitError e = fit_error(sim);
+  EXPECT_EQ(e.code, sc::ErrorCode::NotObservable) << e.what;
+  EXPECT_NE(e.what.find("too few poses"), std::string::npos) << e.what;
 }
 
 TEST(FitErrors, PosesNotDiverse) {
@@ -224,7 +233,9 @@ TEST(FitErrors, PosesNotDiverse) {
     ups.push_back({0, std::sin(a), std::cos(a)});
   }
   const auto sim = simulate(8, plan_of(ups));
-  EXPECT_NE(fit_error(sim).find("poses not diverse"), std::string::npos) << fit_error(sim);
+  const FitError e = fit_error(sim);
+  EXPECT_EQ(e.code, sc::ErrorCode::NotObservable) << e.what;
+  EXPECT_NE(e.what.find("poses not diverse"), std::string::npos) << e.what;
 }
 
 // Without an initial rest the session is still fitted (the gyro bias comes from all the
@@ -249,7 +260,9 @@ TEST(FitErrors, RotationsBeyondRateRange) {
   const auto sim =
       sc::sim::simulate(sc::sim::random_unit(10, cfg.sensor), sc::sim::default_plan(), cfg);
   ASSERT_GT(sim.saturated_samples, 0u);
-  EXPECT_NE(fit_error(sim).find("saturation"), std::string::npos) << fit_error(sim);
+  const FitError e = fit_error(sim);
+  EXPECT_EQ(e.code, sc::ErrorCode::NotObservable) << e.what;
+  EXPECT_NE(e.what.find("saturation"), std::string::npos) << e.what;
 }
 
 TEST(FitErrors, EmptyAndTinySessions) {
@@ -274,7 +287,7 @@ TEST(FitErrors, TempOrderWithoutTemperatureSpan) {
     sc::fit::fit_session(sim.session, o);
     ADD_FAILURE() << "no error";
   } catch (const sc::Error &e) {
-    EXPECT_NE(std::string(e.what()).find("spans temperature"), std::string::npos) << e.what();
+    EXPECT_EQ(e.code(), sc::ErrorCode::NotObservable) << e.what();
   }
 }
 

@@ -140,6 +140,19 @@ TEST(I2cTarget, WrongKeysLockOut) {
   d.unlock();
 }
 
+// As on UDS: a second REQUEST_SEED while a seed is pending shows the same seed (two hosts on
+// one bus must not void each other's seed), and that seed still admits one key.
+TEST(I2cTarget, PendingSeedIsShownAgain) {
+  I2c d;
+  const Bytes first = d.seed();
+  EXPECT_EQ(d.seed(), first);
+  EXPECT_EQ(d.w(SC_I2C_REG_KEY, Bytes(16, 0x77)), SC_OK);
+  EXPECT_EQ(d.result(), SC_NRC_INVALID_KEY);
+  EXPECT_EQ(d.w(SC_I2C_REG_KEY, sc_test::openssl_key(d.dev.secret.data(), first.data())), SC_OK);
+  EXPECT_EQ(d.result(), SC_NRC_REQUEST_SEQUENCE_ERROR);  // the seed was used up
+  EXPECT_NE(d.seed(), first);
+}
+
 // One device, two buses: failed keys on I2C and on CAN count together.
 TEST(I2cTarget, LockOutIsSharedWithUds) {
   I2c d;

@@ -108,6 +108,8 @@ TEST(Report, MissingGnuplotIsAClearError) {
     sc::report::render_report(sample());
     ADD_FAILURE() << "no error without gnuplot";
   } catch (const sc::Error &e) {
+    EXPECT_EQ(e.code(), sc::ErrorCode::Io) << e.what();
+    // The advice is the point: the message names the package to install.
     EXPECT_NE(std::string(e.what()).find("gnuplot-nox"), std::string::npos) << e.what();
   }
   setenv("PATH", saved.c_str(), 1);
@@ -119,7 +121,7 @@ TEST(Report, GnuplotErrorIsReported) {
     gp.svg("plot this_is_not_a_function(x)\n");
     ADD_FAILURE() << "no error on a bad script";
   } catch (const sc::Error &e) {
-    EXPECT_NE(std::string(e.what()).find("gnuplot failed"), std::string::npos) << e.what();
+    EXPECT_EQ(e.code(), sc::ErrorCode::Internal) << e.what();  // our script, not the user's
   }
 }
 

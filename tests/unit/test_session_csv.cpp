@@ -11,6 +11,7 @@
 
 #include <unistd.h>
 
+#include "expect_error_code.hpp"
 #include "io/error.hpp"
 #include "io/files.hpp"
 #include "io/session_csv.hpp"
@@ -133,7 +134,7 @@ TEST(SessionCsv, AcceptsCommentsCrlfBlanksAnyColumnOrderAndNoTemperature) {
   // Unit factors.
   EXPECT_EQ(sc::acc_unit_to_mps2(sc::AccUnit::G), 9.80665);
   EXPECT_NEAR(sc::gyr_unit_to_rad_s(sc::GyrUnit::Dps), 0.017453292519943295, 1e-18);
-  EXPECT_THROW(sc::acc_unit_to_mps2(sc::AccUnit::Lsb), sc::Error);
+  EXPECT_ERROR_CODE(sc::acc_unit_to_mps2(sc::AccUnit::Lsb), sc::ErrorCode::BadInput);
 }
 
 TEST(SessionCsvBad, EmptyFile) {
@@ -239,7 +240,7 @@ TEST(SessionCsvBad, NothingReturnedAndFileNamedFromDisk) {
     EXPECT_EQ(std::string(e.what()).rfind(path + ":5: ", 0), 0u) << e.what();
   }
   std::remove(path.c_str());
-  EXPECT_THROW(sc::read_session_csv(path), sc::Error);  // missing file
+  EXPECT_ERROR_CODE(sc::read_session_csv(path), sc::ErrorCode::Io);  // missing file
 }
 
 TEST(SessionCsvWriter, RefusesWhatTheReaderWouldReject) {
@@ -247,10 +248,10 @@ TEST(SessionCsvWriter, RefusesWhatTheReaderWouldReject) {
   s.samples.resize(2);
   s.samples[1].t_s = 0.01;
   s.samples[1].acc[1] = std::nan("");
-  EXPECT_THROW(sc::session_csv_text(s), sc::Error);
+  EXPECT_ERROR_CODE(sc::session_csv_text(s), sc::ErrorCode::BadInput);
   s.samples[1].acc[1] = 0;
   s.samples[1].t_s = 0;
-  EXPECT_THROW(sc::session_csv_text(s), sc::Error);
+  EXPECT_ERROR_CODE(sc::session_csv_text(s), sc::ErrorCode::BadInput);
 }
 
 // ---- imu_tk

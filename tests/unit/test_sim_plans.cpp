@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstdio>
 
+#include "expect_error_code.hpp"
 #include "io/error.hpp"
 #include "io/session_csv.hpp"
 #include "sc/params.h"
@@ -83,7 +84,7 @@ TEST(SimHandheld, RestsTurnsAndPoseCoverage) {
 
 // The tremor as the sensor sees it (noise-free truth): the gravity direction wanders by about
 // sqrt(2) x the rms per axis, the rate is the tremor's (2-7 Hz); in the hand at the start the
-// gyro norm is 0.01-0.08 rad/s as in the hand-held sessions of issue 12.
+// gyro norm is 0.01-0.08 rad/s as in recorded hand-held sessions.
 TEST(SimHandheld, TremorLevel) {
   sc::sim::Config cfg;
   cfg.noise = sc::sim::no_noise();
@@ -260,10 +261,10 @@ TEST(SimSampling, DroppedSamples) {
     }
   }
   cfg.drop_rate = 0.6;
-  EXPECT_THROW(sc::sim::simulate(unit, plan, cfg), sc::Error);
+  EXPECT_ERROR_CODE(sc::sim::simulate(unit, plan, cfg), sc::ErrorCode::BadInput);
   cfg.drop_rate = 0;
   cfg.jitter_frac = 0.51;
-  EXPECT_THROW(sc::sim::simulate(unit, plan, cfg), sc::Error);
+  EXPECT_ERROR_CODE(sc::sim::simulate(unit, plan, cfg), sc::ErrorCode::BadInput);
 }
 
 TEST(SimSampling, OffsetBinaryCounts) {
@@ -286,9 +287,10 @@ TEST(SimSampling, OffsetBinaryCounts) {
   EXPECT_EQ(back.samples[3].acc[2], s.samples[3].acc[2]);
   sc::Session phys = r.session;
   phys.acc_unit = sc::AccUnit::Mps2;
-  EXPECT_THROW(sc::sim::to_offset_binary(phys, 16, 16), sc::Error);
+  EXPECT_ERROR_CODE(sc::sim::to_offset_binary(phys, 16, 16), sc::ErrorCode::BadInput);
   sc::Session narrow = r.session;
-  EXPECT_THROW(sc::sim::to_offset_binary(narrow, 4, 16), sc::Error);  // counts beyond 4 bits
+  EXPECT_ERROR_CODE(sc::sim::to_offset_binary(narrow, 4, 16),
+                    sc::ErrorCode::BadInput);  // counts beyond 4 bits
 }
 
 // Faces plan: 2.5 s initial rest with the box +z up, the six faces, then full turns about the
@@ -353,7 +355,7 @@ TEST(SimPlanJson, TremorRoundTripsAndNamedPlans) {
   EXPECT_EQ(sc::sim::named_plan("faces").name, "faces");
   auto j = sc::sim::plan_to_json(p);
   j["segments"][2]["tremor_rms_mrad"] = 1.0;  // a turn cannot tremble
-  EXPECT_THROW(sc::sim::plan_from_json(j), sc::Error);
+  EXPECT_ERROR_CODE(sc::sim::plan_from_json(j), sc::ErrorCode::BadInput);
 }
 
 }  // namespace

@@ -222,6 +222,25 @@ TEST(UdsGolden, SecurityAccessUnlock) {
   });
 }
 
+// Two testers on one bus share the identifiers: a second requestSeed while a seed is pending
+// must answer the same seed, or it voids the seed the first tester is answering and both keys
+// then fail as wrong keys (a concurrent flash told its loser to check its key file). Each seed
+// still admits one key: the repeated request does not buy a second attempt.
+TEST(UdsGolden, SecurityAccessRepeatsAPendingSeed) {
+  Harness h;
+  h.run({{0, "10 03", kExt}, {0, "27 01", "67 01 SEED"}});
+  const Bytes first = h.seed;
+  h.run({{0, "27 01", "67 01 SEED"}});
+  EXPECT_EQ(h.seed, first);
+  h.run({{0, "27 02 KEY", "67 02"}, {0, "27 02 KEY", "7F 27 24"}});
+  // After a wrong key the seed is used up: the next request gets a new one.
+  h.run({{0, "10 02", "50 02 00 32 01 F4"}, {0, "27 01", "67 01 SEED"}});
+  const Bytes second = h.seed;
+  EXPECT_NE(second, first);
+  h.run({{0, "27 02 BADKEY", "7F 27 35"}, {0, "27 01", "67 01 SEED"}});
+  EXPECT_NE(h.seed, second);
+}
+
 TEST(UdsGolden, SecurityAccessLockout) {
   Harness h;
   h.run({

@@ -86,6 +86,8 @@ static sc_nrc_t sc_i2c_command(sc_i2c_target_t *t, const uint8_t *p, size_t n, u
         t->seed_valid = 0;
         return SC_NRC_POSITIVE_RESPONSE;
       }
+      /* as UDS: a pending seed is shown again, not replaced (see uds.c) */
+      if (t->seed_valid && !sc_sa_locked_out(t->cfg.sa, now_ms)) return SC_NRC_POSITIVE_RESPONSE;
       const sc_nrc_t rc = sc_sa_new_seed(t->cfg.sa, now_ms, t->seed);
       t->seed_valid = rc == SC_NRC_POSITIVE_RESPONSE;
       if (!t->seed_valid) sc_fill(t->seed, sizeof t->seed, 0);

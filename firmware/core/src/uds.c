@@ -332,6 +332,15 @@ static void sc_svc_security(sc_uds_server_t *s, const uint8_t *req, size_t len, 
       sc_positive(s, 2u + SC_UDS_SEED_LEN, suppress);
       return;
     }
+    /* A seed is pending: answer the same seed again. Testers on one bus share the request and
+     * response identifiers, so the server cannot tell a second tester's requestSeed from a
+     * repeat; a fresh seed would void the one the first tester is answering, and both keys
+     * would then fail as wrong keys. Each seed still admits one key. */
+    if (s->seed_valid && !sc_sa_locked_out(s->cfg.sa, now_ms)) {
+      for (unsigned i = 0; i < SC_UDS_SEED_LEN; ++i) s->out[2u + i] = s->seed[i];
+      sc_positive(s, 2u + SC_UDS_SEED_LEN, suppress);
+      return;
+    }
     const sc_nrc_t rc = sc_sa_new_seed(s->cfg.sa, now_ms, s->seed);
     if (rc != SC_NRC_POSITIVE_RESPONSE) {
       s->seed_valid = 0;

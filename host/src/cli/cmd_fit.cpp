@@ -127,7 +127,8 @@ struct QuantError {
 // the double reference of the fitted (unquantised) set, and of the quantised set (arithmetic).
 QuantError emulate(const sc::Session &s, const sc_params_t &p, const sc_cal_t &cal) {
   sc_comp_t comp;
-  sc::check(sc_comp_init(&comp, &cal, nullptr), "firmware core: sc_comp_init");
+  sc::check(sc_comp_init(&comp, &cal, nullptr), "firmware core: sc_comp_init",
+            sc::ErrorCode::Rejected);
   sc_params_t pq;
   sc_cal_to_params(&cal, &pq);
   QuantError q;
@@ -166,7 +167,7 @@ QuantError emulate(const sc::Session &s, const sc_params_t &p, const sc_cal_t &c
   return q;
 }
 
-// Physical arguments, when given, are finite and in range (cli/args.hpp; issue 13 defect 8).
+// Physical arguments, when given, are finite and in range (cli/args.hpp).
 void check_args(const CLI::App &cmd, const Opts &o) {
   namespace a = sc::cli;
   if (cmd.count("--g") > 0) a::check_gravity_mps2("--g", o.g_mps2);
@@ -178,7 +179,7 @@ void check_args(const CLI::App &cmd, const Opts &o) {
 }
 
 void run(const Opts &o) {
-  sc::OutputTransaction outputs;  // all outputs or none (io/files.hpp; issue 13 defect 5)
+  sc::OutputTransaction outputs;  // all outputs or none (io/files.hpp)
   const auto t_start = std::chrono::steady_clock::now();
   sc::Session s;
   std::vector<std::string> inputs;
@@ -429,10 +430,11 @@ void run(const Opts &o) {
   if (!o.image.empty()) {
     sc_cal_t cal;
     sc::check(sc_cal_from_params(&r.params, &cal),
-              "cannot quantise the fitted set to the firmware formats");
+              "cannot quantise the fitted set to the firmware formats", sc::ErrorCode::Rejected);
     std::uint8_t buf[SC_IMAGE_SIZE];
     std::size_t len = 0;
-    sc::check(sc_image_encode(&cal, buf, sizeof buf, &len), "image encode");
+    sc::check(sc_image_encode(&cal, buf, sizeof buf, &len), "image encode",
+              sc::ErrorCode::Internal);
     if (s.acc_unit != sc::AccUnit::Lsb || s.gyr_unit != sc::GyrUnit::Lsb)
       throw sc::Error(
           "--image needs a session in raw counts (lsb columns): the firmware "

@@ -16,7 +16,7 @@ void encode(const std::string &in, const std::string &out) {
   sc::check(sc_cal_from_params(&f.params, &cal), in + ": cannot quantise to the image formats");
   std::uint8_t buf[SC_IMAGE_SIZE];
   std::size_t len = 0;
-  sc::check(sc_image_encode(&cal, buf, sizeof buf, &len), "image encode");
+  sc::check(sc_image_encode(&cal, buf, sizeof buf, &len), "image encode", sc::ErrorCode::Internal);
   sc::write_file_atomic(out, buf, len);
   std::printf("wrote %s (%zu bytes, format %u, serial \"%s\", calibration id %u)\n", out.c_str(),
               len, SC_IMAGE_VERSION, sc::serial_string(f.params).c_str(), cal.cal_id);

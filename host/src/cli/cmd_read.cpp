@@ -42,7 +42,8 @@ void run(const Opts &o) {
   std::printf("stream     mode %u at %u Hz from 0x%03X\n", d.stream_mode, d.stream_rate_hz,
               d.stream_base_id);
   if ((!o.out.empty() || !o.image_out.empty()) && d.image.empty())
-    throw sc::Error("the device has no parameter image to save: flash one first");
+    throw sc::Error(sc::ErrorCode::DeviceRefused,
+                    "the device has no parameter image to save: flash one first");
   if (s.version >= 2)
     std::printf("image      stored image %s, %u refused install(s); security %u failed key(s)%s\n",
                 (s.flags2 & SC_DEVICE_ST2_STORED_IN_USE) ? "in use" : "NOT in use",
@@ -55,7 +56,8 @@ void run(const Opts &o) {
   }
   if (!o.out.empty()) {
     sc_cal_t cal;
-    sc::check(sc_image_decode(d.image.data(), d.image.size(), &cal), "device image");
+    sc::check(sc_image_decode(d.image.data(), d.image.size(), &cal), "device image",
+              sc::ErrorCode::DeviceRefused);
     sc::ParamsFile f;
     sc_cal_to_params(&cal, &f.params);
     for (int i = 0; i < 3; ++i) f.params.field_bias_rad_s[i] = std::ldexp(d.field_bias_q22[i], -22);

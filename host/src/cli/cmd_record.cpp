@@ -46,15 +46,16 @@ const sc::cli::Registrar reg{
         if (!o.also_raw.empty()) sc::write_session_csv(o.also_raw, r.raw, note + " (raw pair)");
         outputs.commit();
         if (r.restarted) {
-          // Issue 13, defect 3: a restarted stream is not a sequence wrap. The file ends with
+          // A restarted stream is not a sequence wrap. The file ends with
           // the last sample before the restart; the command fails so that a script notices.
           char after[32];
           std::snprintf(after, sizeof after, "%.1f", r.restarted_after_s);
-          throw sc::Error("the device's sample stream restarted " + std::string(after) +
-                          " s into the recording (the device was reset or power-cycled, e.g. "
-                          "by a flash from another client): " +
-                          o.out + " ends with the " + std::to_string(r.main.samples.size()) +
-                          " samples before the restart; record again");
+          throw sc::Error(sc::ErrorCode::Transport,
+                          "the device's sample stream restarted " + std::string(after) +
+                              " s into the recording (the device was reset or power-cycled, e.g. "
+                              "by a flash from another client): " +
+                              o.out + " ends with the " + std::to_string(r.main.samples.size()) +
+                              " samples before the restart; record again");
         }
         std::printf("recorded %zu samples at %u Hz to %s\n", r.main.samples.size(), r.rate_hz,
                     o.out.c_str());

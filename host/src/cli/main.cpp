@@ -2,6 +2,7 @@
 #include <algorithm>
 #include <cstdio>
 #include <exception>
+#include <string>
 
 #include "cli/command.hpp"
 #include "io/error.hpp"
@@ -22,6 +23,14 @@ int main(int argc, char **argv) {
   CLI::App app{"strapcal: calibrate MEMS IMUs and compensate them on the sensor"};
   app.set_version_flag("--version", std::string("strapcal ") + sc::kToolVersion);
   app.require_subcommand(1);
+  {
+    std::string table = "Exit status: 0 success";
+    for (int c = 1; c <= 7; ++c) {
+      const auto code = static_cast<sc::ErrorCode>(c);
+      table += ", " + std::to_string(sc::exit_status(code)) + " " + sc::error_code_name(code);
+    }
+    app.footer(table + " (README.md, \"Exit status\").");
+  }
   auto &cmds = sc::cli::registry();
   std::sort(cmds.begin(), cmds.end(),
             [](const sc::cli::Command &a, const sc::cli::Command &b) { return a.name < b.name; });
@@ -29,13 +38,15 @@ int main(int argc, char **argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError &e) {
-    return app.exit(e);
+    // --help and --version exit 0; a usage error is bad input (CLI11's own codes are not
+    // part of strapcal's exit-status table).
+    return app.exit(e) == 0 ? 0 : sc::exit_status(sc::ErrorCode::BadInput);
   } catch (const sc::Error &e) {
     std::fprintf(stderr, "strapcal: %s\n", e.what());
-    return 1;
+    return sc::exit_status(e.code());
   } catch (const std::exception &e) {
     std::fprintf(stderr, "strapcal: internal error: %s\n", e.what());
-    return 2;
+    return sc::exit_status(sc::ErrorCode::Internal);
   }
   return sc::cli::exit_status();
 }

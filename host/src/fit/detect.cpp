@@ -264,8 +264,9 @@ Detection detect_static(const Session &s, const DetectOptions &opt) {
   const std::size_t n = v.size();
   Detection d;
   if (n < 100)
-    throw Error(s.source + ": too few samples for a calibration (" + std::to_string(n) +
-                "; a session needs many poses)");
+    throw Error(sc::ErrorCode::NotObservable, s.source + ": too few samples for a calibration (" +
+                                                  std::to_string(n) +
+                                                  "; a session needs many poses)");
   std::vector<double> dts;
   dts.reserve(std::min<std::size_t>(n, 20001));
   const std::size_t stride_dt = std::max<std::size_t>(1, n / 20000);
@@ -276,7 +277,9 @@ Detection detect_static(const Session &s, const DetectOptions &opt) {
   std::size_t w = static_cast<std::size_t>(std::lround(0.2 * d.rate_hz));
   w = std::max<std::size_t>(w, 11);
   if (w % 2 == 0) ++w;
-  if (n < 4 * w) throw Error(s.source + ": session too short for the detector window");
+  if (n < 4 * w)
+    throw Error(sc::ErrorCode::NotObservable,
+                s.source + ": session too short for the detector window");
   d.window = w;
   d.window_s = static_cast<double>(w) * d.dt_s;
   const std::size_t h = w / 2;
@@ -459,11 +462,12 @@ Detection detect_static(const Session &s, const DetectOptions &opt) {
     const double found = d.statics.empty() || v[d.statics[0].first].t_s - t0 > 0.5 + d.window_s
                              ? 0.0
                              : v[d.statics[0].last - 1].t_s - v[d.statics[0].first].t_s;
-    throw Error(s.source +
-                ": no initial rest: a session must start with the sensor at rest for "
-                "at least " +
-                fmt("%.0f s", kMinInitialRestS) + " (found " + fmt("%.1f s", found) +
-                "); `strapcal inspect` shows what the detector saw");
+    throw Error(sc::ErrorCode::NotObservable,
+                s.source +
+                    ": no initial rest: a session must start with the sensor at rest for "
+                    "at least " +
+                    fmt("%.0f s", kMinInitialRestS) + " (found " + fmt("%.1f s", found) +
+                    "); `strapcal inspect` shows what the detector saw");
   }
 
   // ---- reported noise: the initial rest's when there is one.

@@ -55,7 +55,8 @@ void Engine::setup() {
                              " rests excluded: the accelerometer saturated in them (beyond its "
                              "range)");
     if (det.statics.empty())
-      throw Error(s.source + ": every rest has a saturated accelerometer (beyond its range)");
+      throw Error(sc::ErrorCode::NotObservable,
+                  s.source + ": every rest has a saturated accelerometer (beyond its range)");
   }
   res.threshold_factor = det.threshold_factor;
   res.window_s = det.window_s;
@@ -255,22 +256,24 @@ void Engine::check_poses() {
                                     " samples (beyond its range: those poses cannot be used)"
                               : "";
   if (dirs.size() < 9)
-    throw Error(s.source + ": too few poses: " + std::to_string(dirs.size()) +
-                " distinct static orientations found (" + std::to_string(ints.size()) +
-                " static intervals); the 9 accelerometer terms need at least 9, 12 or more are "
-                "recommended" +
-                sat + " (`strapcal inspect` shows the rests found and the directions missing)");
+    throw Error(sc::ErrorCode::NotObservable,
+                s.source + ": too few poses: " + std::to_string(dirs.size()) +
+                    " distinct static orientations found (" + std::to_string(ints.size()) +
+                    " static intervals); the 9 accelerometer terms need at least 9, 12 or more are "
+                    "recommended" +
+                    sat + " (`strapcal inspect` shows the rests found and the directions missing)");
   // Diversity: the gravity directions must span 3-D (not all in one plane / cone).
   Matrix3d S = Matrix3d::Zero();
   for (const auto &d : dirs) S += d * d.transpose();
   Eigen::SelfAdjointEigenSolver<Matrix3d> es(S / static_cast<double>(dirs.size()));
   if (es.eigenvalues()[0] < 0.02)
-    throw Error(s.source + ": poses not diverse: the gravity directions of the " +
-                std::to_string(dirs.size()) +
-                " poses lie close to one plane (smallest second moment " +
-                fmt("%.3f", es.eigenvalues()[0]) +
-                "); turn the sensor so that every axis points up and down" + sat +
-                " (`strapcal inspect` shows the directions covered)");
+    throw Error(sc::ErrorCode::NotObservable,
+                s.source + ": poses not diverse: the gravity directions of the " +
+                    std::to_string(dirs.size()) +
+                    " poses lie close to one plane (smallest second moment " +
+                    fmt("%.3f", es.eigenvalues()[0]) +
+                    "); turn the sensor so that every axis points up and down" + sat +
+                    " (`strapcal inspect` shows the directions covered)");
 }
 
 }  // namespace sc::fit::detail

@@ -110,8 +110,9 @@ struct Engine {
     if (s.samples.size() < 2) throw Error(s.source + ": the session has too few samples");
     A = faces_detail::analyse(s, det);
     if (!A.why.empty())
-      throw Error(s.source + ": not a six-face session: " + A.why +
-                  " (see strapcal inspect for what the detector found)");
+      throw Error(sc::ErrorCode::NotObservable,
+                  s.source + ": not a six-face session: " + A.why +
+                      " (see strapcal inspect for what the detector found)");
     if (opt.g_mps2 > 0) {
       g = opt.g_mps2;
     } else if (opt.has_lat) {
@@ -247,9 +248,10 @@ struct Engine {
     for (int i = 0; i < 3; ++i)
       for (int q = 0; q < 3; ++q) M(i, q) = th[3 * i + q];
     if (!(M.determinant() > 0))
-      throw Error(s.source +
-                  ": six-face accelerometer fit: the faces give a singular or "
-                  "mirrored matrix (are the axes labelled consistently?)");
+      throw Error(sc::ErrorCode::NotObservable,
+                  s.source +
+                      ": six-face accelerometer fit: the faces give a singular or "
+                      "mirrored matrix (are the axes labelled consistently?)");
     const Vector3d b0 = M.inverse() * th.segment<3>(9);
     Matrix3d Q0, L0;
     rotation_times_lower(M, Q0, L0);
@@ -298,8 +300,9 @@ struct Engine {
       if (acc_floor2 > 0) lr = solve_lsq(prob, lr.x, lo);
     }
     if (!lr.full_rank)
-      throw Error(s.source + ": six-face accelerometer fit is rank-deficient (rank " +
-                  std::to_string(lr.rank) + " of 12)");
+      throw Error(sc::ErrorCode::NotObservable,
+                  s.source + ": six-face accelerometer fit is rank-deficient (rank " +
+                      std::to_string(lr.rank) + " of 12)");
     ba = lr.x.segment<3>(0);
     L.setZero();
     for (int k = 0; k < 6; ++k) L(kLower[k][0], kLower[k][1]) = lr.x[3 + k];
@@ -488,8 +491,9 @@ struct Engine {
     Eigen::JacobiSVD<MatrixXd> svd(V);
     const double smax = svd.singularValues()[0], smin = svd.singularValues()[2];
     if (!(smin > 1e-3 * smax))
-      throw Error(s.source +
-                  ": six-face gyro fit: the turns do not span three axes (rank-deficient)");
+      throw Error(
+          sc::ErrorCode::NotObservable,
+          s.source + ": six-face gyro fit: the turns do not span three axes (rank-deficient)");
     Mg = mg_of(V, Vector3d::Zero());
     // Covariance of M_g (row-major) from V and the box rotation rho, numerically.
     const int nin = 3 * n + 3;

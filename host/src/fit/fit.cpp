@@ -64,7 +64,9 @@ void Engine::residuals() {
                              fmt("%.4g deg/h rms", validation.rest_heldout * 180 / M_PI * 3600) +
                              " against " +
                              fmt("%.4g deg/h", validation.rest_uncal * 180 / M_PI * 3600) + ")";
-    if (!opt.force) throw Error(s.source + ": " + what + "; nothing written (--force to write it)");
+    if (!opt.force)
+      throw Error(sc::ErrorCode::Rejected,
+                  s.source + ": " + what + "; nothing written (--force to write it)");
     res.warnings.push_back(what);
   }
   if (res.rest_rate_rms_rad_s > 1.5 * res.rest_rate_allowance_rad_s)

@@ -22,7 +22,10 @@
 #include <nlopt.h>
 
 #include <cmath>
+#include <exception>
 #include <limits>
+#include <memory>
+#include <type_traits>
 
 #include "io/error.hpp"
 
@@ -35,20 +38,44 @@ struct NloptCtx {
   Eigen::VectorXd x, r;
   Eigen::MatrixXd J;
   int evals = 0;
+  nlopt_opt opt = nullptr;
+  std::exception_ptr error;  // thrown by the objective, rethrown after nlopt_optimize
 };
 
+// NLopt is C: an exception must not unwind through its frames. The objective catches
+// everything, keeps the first exception, asks NLopt to stop and returns; solve_lsq rethrows it
+// once nlopt_optimize has returned.
 double nlopt_objective(unsigned n, const double *z, double *grad, void *data) {
   auto *c = static_cast<NloptCtx *>(data);
-  for (unsigned j = 0; j < n; ++j) c->x[j] = z[j] / (*c->d)[j];
-  ++c->evals;
-  c->p->eval(c->x, c->r, grad ? &c->J : nullptr);
-  const double f = c->r.squaredNorm();
-  if (grad) {
-    const Eigen::VectorXd g = 2.0 * (c->J.transpose() * c->r);
-    for (unsigned j = 0; j < n; ++j) grad[j] = g[j] / (*c->d)[j];
+  if (c->error) {  // stopped: NLopt may still call once before it checks the stop flag
+    if (grad)
+      for (unsigned j = 0; j < n; ++j) grad[j] = 0.0;
+    return std::numeric_limits<double>::max();
   }
-  return std::isfinite(f) ? f : std::numeric_limits<double>::max();
+  try {
+    for (unsigned j = 0; j < n; ++j) c->x[j] = z[j] / (*c->d)[j];
+    ++c->evals;
+    c->p->eval(c->x, c->r, grad ? &c->J : nullptr);
+    const double f = c->r.squaredNorm();
+    if (grad) {
+      const Eigen::VectorXd g = 2.0 * (c->J.transpose() * c->r);
+      for (unsigned j = 0; j < n; ++j) grad[j] = g[j] / (*c->d)[j];
+    }
+    return std::isfinite(f) ? f : std::numeric_limits<double>::max();
+  } catch (...) {
+    if (!c->error) c->error = std::current_exception();
+    nlopt_force_stop(c->opt);
+    if (grad)
+      for (unsigned j = 0; j < n; ++j) grad[j] = 0.0;
+    return std::numeric_limits<double>::max();
+  }
 }
+
+// Owns an nlopt_opt.
+struct NloptDeleter {
+  void operator()(nlopt_opt o) const { nlopt_destroy(o); }
+};
+using NloptHandle = std::unique_ptr<std::remove_pointer_t<nlopt_opt>, NloptDeleter>;
 
 const char *nlopt_reason(nlopt_result r) {
   switch (r) {
@@ -60,6 +87,8 @@ const char *nlopt_reason(nlopt_result r) {
     case NLOPT_MAXTIME_REACHED: return "maxtime reached";
     case NLOPT_ROUNDOFF_LIMITED: return "roundoff limited";
     case NLOPT_FORCED_STOP: return "forced stop";
+    case NLOPT_INVALID_ARGS: return "invalid arguments";
+    case NLOPT_OUT_OF_MEMORY: return "out of memory";
     default: return "failure";
   }
 }
@@ -72,7 +101,7 @@ LsqResult solve_lsq(const LsqProblem &p, const Eigen::VectorXd &x0, const LsqOpt
   Eigen::MatrixXd J(p.n_res, n);
   p.eval(x, r, &J);
   if (!r.allFinite() || !J.allFinite())
-    throw Error("fit: residuals are not finite at the starting point");
+    throw Error(sc::ErrorCode::Internal, "fit: residuals are not finite at the starting point");
   Eigen::VectorXd d(n);
   for (int j = 0; j < n; ++j) {
     const double cn = J.col(j).norm();
@@ -80,18 +109,28 @@ LsqResult solve_lsq(const LsqProblem &p, const Eigen::VectorXd &x0, const LsqOpt
   }
   std::string optimiser;
   if (opt.use_nlopt && n > 0) {
-    NloptCtx ctx{&p, &d, x, r, J, 0};
-    nlopt_opt o = nlopt_create(NLOPT_LD_LBFGS, static_cast<unsigned>(n));
-    if (!o) throw Error("fit: cannot create the NLopt optimiser");
-    nlopt_set_min_objective(o, nlopt_objective, &ctx);
-    nlopt_set_ftol_rel(o, 1e-14);
-    nlopt_set_xtol_rel(o, 1e-12);
-    nlopt_set_maxeval(o, opt.nlopt_max_eval);
+    NloptCtx ctx{&p, &d, x, r, J, 0, nullptr, nullptr};
+    const NloptHandle o(nlopt_create(NLOPT_LD_LBFGS, static_cast<unsigned>(n)));
+    if (!o) throw Error(sc::ErrorCode::Internal, "fit: cannot create the NLopt optimiser");
+    ctx.opt = o.get();
+    if (nlopt_set_min_objective(o.get(), nlopt_objective, &ctx) < 0 ||
+        nlopt_set_ftol_rel(o.get(), 1e-14) < 0 || nlopt_set_xtol_rel(o.get(), 1e-12) < 0 ||
+        nlopt_set_maxeval(o.get(), opt.nlopt_max_eval) < 0)
+      throw Error(sc::ErrorCode::Internal, "fit: NLopt refused the optimiser settings");
     std::vector<double> z(static_cast<std::size_t>(n));
     for (int j = 0; j < n; ++j) z[static_cast<std::size_t>(j)] = x[j] * d[j];
     double fmin = 0;
-    const nlopt_result res = nlopt_optimize(o, z.data(), &fmin);
-    nlopt_destroy(o);
+    const nlopt_result res = nlopt_optimize(o.get(), z.data(), &fmin);
+    if (ctx.error) std::rethrow_exception(ctx.error);
+    // Negative results are failures, except a roundoff limit: L-BFGS stopped where the
+    // objective no longer changes in double precision, which is a result (Gauss-Newton below
+    // refines it). NLOPT_FAILURE, INVALID_ARGS, OUT_OF_MEMORY and a forced stop that no
+    // exception explains are errors.
+    if (res < 0 && res != NLOPT_ROUNDOFF_LIMITED)
+      throw Error(sc::ErrorCode::Internal, std::string("fit: NLopt LD_LBFGS failed (") +
+                                               nlopt_reason(res) + ", result " +
+                                               std::to_string(static_cast<int>(res)) + " after " +
+                                               std::to_string(ctx.evals) + " evaluations)");
     optimiser = std::string("NLopt LD_LBFGS (") + nlopt_reason(res) + ", " +
                 std::to_string(ctx.evals) + " evaluations)";
     if (res > 0 || res == NLOPT_ROUNDOFF_LIMITED) {

@@ -23,9 +23,8 @@ struct LsqOptions {
   // Residual-variance factor: true scales the covariance by chi2/(n - p) (the usual
   // "sigma^2 (J^T J)^-1" with the variance estimated from the residuals).
   bool scale_by_residual = true;
-  // Number of residuals that are priors (not data): counted neither as data in n - p.
+  // Number of residuals that are priors (not data): not counted as data in n - p.
   int n_prior = 0;
-  // Parameters that are nuisance (estimated, but their dof counted) -- informational only.
 };
 
 struct LsqResult {
@@ -40,7 +39,10 @@ struct LsqResult {
   Eigen::VectorXd r;      // residuals at x
 };
 
-// Minimises |r(x)|^2 from x0. Throws sc::Error if the residuals are not finite at x0.
+// Minimises |r(x)|^2 from x0. Throws sc::Error (ErrorCode::Internal) if the residuals are not
+// finite at x0 or NLopt fails (a negative result other than a roundoff limit). An exception
+// thrown by p.eval reaches the caller unchanged: inside NLopt it is caught, NLopt is stopped,
+// and it is rethrown after nlopt_optimize returns (never unwound through NLopt's C frames).
 LsqResult solve_lsq(const LsqProblem &p, const Eigen::VectorXd &x0, const LsqOptions &opt);
 
 }  // namespace sc::fit

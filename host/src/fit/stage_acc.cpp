@@ -196,10 +196,11 @@ void Engine::fit_acc() {
   progress(0.2, "accelerometer (scalar method)");
   const bool forced = opt.temp_order >= 0;
   if (forced && opt.temp_order > 0 && !temp_span)
-    throw Error(s.source + ": --temp-order " + std::to_string(opt.temp_order) +
-                " needs a session that spans temperature (this one spans " +
-                fmt("%.2f degC", res.session_t_max_degc - res.session_t_min_degc) + ", at least " +
-                fmt("%.0f degC", kMinTempSpanDegc) + " needed)");
+    throw Error(sc::ErrorCode::NotObservable,
+                s.source + ": --temp-order " + std::to_string(opt.temp_order) +
+                    " needs a session that spans temperature (this one spans " +
+                    fmt("%.2f degC", res.session_t_max_degc - res.session_t_min_degc) +
+                    ", at least " + fmt("%.0f degC", kMinTempSpanDegc) + " needed)");
   // What the poses can support: a temperature term only where the session sees the bias at
   // several temperatures, each with diverse poses (temp_support.hpp).
   {
@@ -213,11 +214,12 @@ void Engine::fit_acc() {
   }
   temp_cap = temp_span ? tsup.max_order : 0;
   if (forced && opt.temp_order > temp_cap && !opt.force)
-    throw Error(s.source + ": --temp-order " + std::to_string(opt.temp_order) +
-                " given, but the poses support at most order " + std::to_string(temp_cap) + " (" +
-                tsup.summary +
-                "): a higher order would fit the orientation of the poses, not the sensor; "
-                "record diverse poses at more temperatures, or pass --force");
+    throw Error(sc::ErrorCode::NotObservable,
+                s.source + ": --temp-order " + std::to_string(opt.temp_order) +
+                    " given, but the poses support at most order " + std::to_string(temp_cap) +
+                    " (" + tsup.summary +
+                    "): a higher order would fit the orientation of the poses, not the sensor; "
+                    "record diverse poses at more temperatures, or pass --force");
   if (temp_span && temp_cap < 3 && !forced)
     res.warnings.push_back(
         "the session spans " + fmt("%.1f degC", res.session_t_max_degc - res.session_t_min_degc) +
@@ -301,10 +303,11 @@ void Engine::fit_acc() {
   if (forced) {
     Cand &c = fitted[static_cast<std::size_t>(opt.temp_order)];
     if (c.r.x.size() == 0 || !c.r.full_rank)
-      throw Error(s.source + ": --temp-order " + std::to_string(opt.temp_order) +
-                  " given, but the accelerometer model of that order is not observable from "
-                  "these poses (" +
-                  c.why + "; " + tsup.summary + ")");
+      throw Error(sc::ErrorCode::NotObservable,
+                  s.source + ": --temp-order " + std::to_string(opt.temp_order) +
+                      " given, but the accelerometer model of that order is not observable from "
+                      "these poses (" +
+                      c.why + "; " + tsup.summary + ")");
     chosen = opt.temp_order;
     if (!c.ok)
       res.warnings.push_back("--temp-order " + std::to_string(opt.temp_order) + " given: " + c.why);
@@ -320,10 +323,11 @@ void Engine::fit_acc() {
     chosen = auto_choice;
   }
   if (chosen < 0)
-    throw Error(s.source +
-                ": the accelerometer model is not observable from these poses (poses not "
-                "diverse: " +
-                note + "); run `strapcal inspect` on the session to see what was found");
+    throw Error(sc::ErrorCode::NotObservable,
+                s.source +
+                    ": the accelerometer model is not observable from these poses (poses not "
+                    "diverse: " +
+                    note + "); run `strapcal inspect` on the session to see what was found");
   const Cand &bc = fitted[static_cast<std::size_t>(chosen)];
   const LsqResult &best = bc.r;
   const AccModel bm = bc.m;
@@ -352,7 +356,9 @@ void Engine::fit_acc() {
                              (forced ? " with --temp-order " + std::to_string(opt.temp_order) +
                                            " given: the data contradicts that order"
                                      : ": the model does not describe the poses");
-    if (!opt.force) throw Error(s.source + ": " + what + " (--force to write it anyway)");
+    if (!opt.force)
+      throw Error(sc::ErrorCode::Rejected,
+                  s.source + ": " + what + " (--force to write it anyway)");
     res.warnings.push_back(what);
   }
   // Never worse than uncalibrated: held-out |a| - g against the nominal model's.
@@ -367,7 +373,8 @@ void Engine::fit_acc() {
           "calibration (accelerometer |a|-g score " +
           fmt("%.3g", bc.cv) + " against " + fmt("%.3g", uncal) + ")";
       if (!opt.force)
-        throw Error(s.source + ": " + what + "; nothing written (--force to write it)");
+        throw Error(sc::ErrorCode::Rejected,
+                    s.source + ": " + what + "; nothing written (--force to write it)");
       res.warnings.push_back(what);
     }
   }

@@ -160,9 +160,10 @@ void Engine::motion_sigmas() {
 double Engine::estimate_gyro_weight() {
   const std::vector<int> use = used_motions();
   if (use.size() < 3)
-    throw Error(s.source +
-                ": too few usable motions to find the gyro count weight; give it "
-                "with --gyr-lsb");
+    throw Error(sc::ErrorCode::NotObservable,
+                s.source +
+                    ": too few usable motions to find the gyro count weight; give it "
+                    "with --gyr-lsb");
   std::vector<int> sub(use.begin(), use.begin() + std::min<std::size_t>(use.size(), 24));
   for (auto &md : motions) md.sigma = 1.0;
   const GyrMotionModel m{0};
@@ -211,11 +212,13 @@ void Engine::fit_gyr_motion() {
   if (cands.empty()) cands.push_back({0});
   if (2 * use.size() <= 9) {
     if (n_sat > 0)
-      throw Error(s.source + ": rotations beyond the gyro's rate range (saturation) in " +
-                  std::to_string(n_sat) + " of " + std::to_string(motions.size()) +
-                  " motions; too few usable motions remain for M_g (need 5)");
-    throw Error(s.source + ": too few motions between poses for the gyro (" +
-                std::to_string(use.size()) + "; need at least 5)");
+      throw Error(sc::ErrorCode::NotObservable,
+                  s.source + ": rotations beyond the gyro's rate range (saturation) in " +
+                      std::to_string(n_sat) + " of " + std::to_string(motions.size()) +
+                      " motions; too few usable motions remain for M_g (need 5)");
+    throw Error(sc::ErrorCode::NotObservable,
+                s.source + ": too few motions between poses for the gyro (" +
+                    std::to_string(use.size()) + "; need at least 5)");
   }
   double best_bic = std::numeric_limits<double>::infinity();
   LsqResult best;
@@ -242,9 +245,10 @@ void Engine::fit_gyr_motion() {
     }
   }
   if (!std::isfinite(best_bic))
-    throw Error(s.source +
-                ": the gyro misalignment M_g is not observable: the rotations "
-                "between poses do not turn about all three axes");
+    throw Error(sc::ErrorCode::NotObservable,
+                s.source +
+                    ": the gyro misalignment M_g is not observable: the rotations "
+                    "between poses do not turn about all three axes");
   for (int i = 0; i < 3; ++i)
     for (int j = 0; j < 3; ++j) Mg(i, j) = best.x[3 * i + j];
   for (int q = 0; q < 3; ++q) gyr_s[q] = Vector3d::Zero();
@@ -276,7 +280,9 @@ void Engine::fit_gyr_motion() {
         ": the integrated gyro does not carry the gravity direction from pose to pose as the "
         "noise allows (timing gaps, rotations beyond the gyro's range, or a wrong "
         "accelerometer model)";
-    if (!opt.force) throw Error(s.source + ": " + what + " (--force to write it anyway)");
+    if (!opt.force)
+      throw Error(sc::ErrorCode::Rejected,
+                  s.source + ": " + what + " (--force to write it anyway)");
     res.warnings.push_back(what);
   }
 }
@@ -350,7 +356,9 @@ void Engine::validate_motions(const GyrMotionModel &m, const VectorXd &x_full,
         "direction after motions " +
         fmt("%.3g deg rms", validation.motion_heldout_deg) + " against " +
         fmt("%.3g deg", validation.motion_uncal_deg) + ")";
-    if (!opt.force) throw Error(s.source + ": " + what + "; nothing written (--force to write it)");
+    if (!opt.force)
+      throw Error(sc::ErrorCode::Rejected,
+                  s.source + ": " + what + "; nothing written (--force to write it)");
     res.warnings.push_back(what);
   }
 }

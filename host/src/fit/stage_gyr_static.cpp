@@ -262,7 +262,8 @@ void Engine::fit_gyr_static(bool final_pass) {
     }
   }
   if (!std::isfinite(best_bic))
-    throw Error(s.source + ": the gyro bias is not observable from the static poses");
+    throw Error(sc::ErrorCode::NotObservable,
+                s.source + ": the gyro bias is not observable from the static poses");
   for (int q = 0; q < 4; ++q) gyr_c[q] = Vector3d::Zero();
   for (int q = 0; q <= bm.kb; ++q) gyr_c[q] = best.x.segment<3>(3 * q);
   G.setZero();

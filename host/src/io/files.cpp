@@ -34,7 +34,8 @@ std::string random_hex64() {
   while (got < sizeof b) {
     const ssize_t n = ::getrandom(b + got, sizeof b - got, 0);
     if (n < 0 && errno == EINTR) continue;
-    if (n < 0) throw Error(std::string("getrandom failed: ") + std::strerror(errno));
+    if (n < 0)
+      throw Error(sc::ErrorCode::Io, std::string("getrandom failed: ") + std::strerror(errno));
     got += static_cast<std::size_t>(n);
   }
   static const char *hex = "0123456789abcdef";
@@ -69,7 +70,7 @@ std::string prepare(const std::string &path, const void *data, std::size_t size)
                   "file it points to)");
     if (S_ISDIR(st.st_mode)) throw Error(path + ": is a directory, not a file name");
   } else if (errno != ENOENT) {
-    throw Error(path + ": " + std::strerror(errno));
+    throw Error(sc::ErrorCode::Io, path + ": " + std::strerror(errno));
   }
   const auto slash = path.rfind('/');
   const std::string dir = slash == std::string::npos ? "" : path.substr(0, slash + 1);
@@ -82,7 +83,7 @@ std::string prepare(const std::string &path, const void *data, std::size_t size)
     fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC, 0644);
     if (fd < 0 && errno != EEXIST) break;
   }
-  if (fd < 0) throw Error(path + ": cannot create: " + std::strerror(errno));
+  if (fd < 0) throw Error(sc::ErrorCode::Io, path + ": cannot create: " + std::strerror(errno));
   const auto *p = static_cast<const char *>(data);
   std::size_t left = size;
   while (left > 0) {
@@ -92,7 +93,7 @@ std::string prepare(const std::string &path, const void *data, std::size_t size)
       const int e = n == 0 ? EIO : errno;
       ::close(fd);
       ::unlink(tmp.c_str());
-      throw Error(path + ": write failed: " + std::strerror(e));
+      throw Error(sc::ErrorCode::Io, path + ": write failed: " + std::strerror(e));
     }
     p += n;
     left -= static_cast<std::size_t>(n);
@@ -101,12 +102,12 @@ std::string prepare(const std::string &path, const void *data, std::size_t size)
     const int e = errno;
     ::close(fd);
     ::unlink(tmp.c_str());
-    throw Error(path + ": write failed: " + std::strerror(e));
+    throw Error(sc::ErrorCode::Io, path + ": write failed: " + std::strerror(e));
   }
   if (::close(fd) != 0) {
     const int e = errno;
     ::unlink(tmp.c_str());
-    throw Error(path + ": write failed: " + std::strerror(e));
+    throw Error(sc::ErrorCode::Io, path + ": write failed: " + std::strerror(e));
   }
   return tmp;
 }
@@ -115,7 +116,7 @@ void rename_into_place(const Prepared &f) {
   if (::rename(f.tmp.c_str(), f.path.c_str()) != 0) {
     const int e = errno;
     ::unlink(f.tmp.c_str());
-    throw Error(f.path + ": cannot rename into place: " + std::strerror(e));
+    throw Error(sc::ErrorCode::Io, f.path + ": cannot rename into place: " + std::strerror(e));
   }
   sync_dir_of(f.path);
 }
@@ -124,16 +125,16 @@ void rename_into_place(const Prepared &f) {
 
 std::vector<std::uint8_t> read_file_bytes(const std::string &path) {
   std::ifstream in(path, std::ios::binary);
-  if (!in) throw Error(path + ": cannot open: " + std::strerror(errno));
+  if (!in) throw Error(sc::ErrorCode::Io, path + ": cannot open: " + std::strerror(errno));
   std::vector<std::uint8_t> data((std::istreambuf_iterator<char>(in)),
                                  std::istreambuf_iterator<char>());
-  if (in.bad()) throw Error(path + ": read error");
+  if (in.bad()) throw Error(sc::ErrorCode::Io, path + ": read error");
   return data;
 }
 
 std::string read_file_text(const std::string &path) {
   std::ifstream in(path, std::ios::binary);
-  if (!in) throw Error(path + ": cannot open: " + std::strerror(errno));
+  if (!in) throw Error(sc::ErrorCode::Io, path + ": cannot open: " + std::strerror(errno));
   std::ostringstream ss;
   ss << in.rdbuf();
   return ss.str();
@@ -177,9 +178,10 @@ void OutputTransaction::commit() {
       rename_into_place(files[i]);
     } catch (const Error &e) {
       for (std::size_t k = i + 1; k < files.size(); ++k) ::unlink(files[k].tmp.c_str());
-      throw Error(std::string(e.what()) +
-                  (written.empty() ? "; no output was written"
-                                   : "; already written: " + written + "; the others were not"));
+      throw Error(e.code(), std::string(e.what()) +
+                                (written.empty()
+                                     ? "; no output was written"
+                                     : "; already written: " + written + "; the others were not"));
     }
     written += (written.empty() ? "" : ", ") + files[i].path;
   }
@@ -190,7 +192,7 @@ std::string sha256_file_hex(const std::string &path) {
   unsigned char md[EVP_MAX_MD_SIZE];
   unsigned int len = 0;
   if (EVP_Digest(data.data(), data.size(), md, &len, EVP_sha256(), nullptr) != 1)
-    throw Error("SHA-256 failed");
+    throw Error(sc::ErrorCode::Internal, "SHA-256 failed");
   static const char *hex = "0123456789abcdef";
   std::string out;
   for (unsigned i = 0; i < len; ++i) {

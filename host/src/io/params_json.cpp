@@ -33,10 +33,10 @@ json triad_to_json(const sc_triad_params_t &t, const char *unit) {
   return j;
 }
 
-// The temperature fields must fit the image's format, whichever command reads them (issue 13,
-// defect 7): finite, T_min < T_max, T_ref within [T_min, T_max], and the polynomial variable
-// tau = (T - T_ref) / 128 degC within (-1, 1) over the range (sc/fixed.h, SC_TAU_SPAN_DEGC).
-// Every loop over the range is then bounded (at most 2 * 128 degC).
+// The temperature fields must fit the image's format, whichever command reads them: finite, T_min <
+// T_max, T_ref within [T_min, T_max], and the polynomial variable tau = (T - T_ref) / 128 degC
+// within (-1, 1) over the range (sc/fixed.h, SC_TAU_SPAN_DEGC). Every loop over the range is then
+// bounded (at most 2 * 128 degC).
 void check_temperatures(const sc_params_t &p) {
   const auto f = [](double v) {
     char b[32];
@@ -205,7 +205,7 @@ ParamsFile load_params_file(const std::string &path) {
   try {
     f.params = params_from_json(j);
   } catch (const Error &e) {
-    throw Error(path + ": " + e.what());
+    throw Error(e.code(), path + ": " + e.what());
   }
   for (const char *k : {"provenance", "uncertainty", "fit", "warnings"})
     if (j.contains(k)) f.extra[k] = j[k];

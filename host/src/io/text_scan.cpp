@@ -213,7 +213,7 @@ double median_step(const std::vector<double> &t) {
 
 std::string slurp(const std::string &path) {
   const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
-  if (fd < 0) throw Error(path + ": cannot open: " + std::strerror(errno));
+  if (fd < 0) throw Error(sc::ErrorCode::Io, path + ": cannot open: " + std::strerror(errno));
   struct stat st {};
   std::string buf;
   if (::fstat(fd, &st) == 0 && st.st_size > 0) buf.reserve(std::size_t(st.st_size));
@@ -224,7 +224,7 @@ std::string slurp(const std::string &path) {
     if (n < 0) {
       const int e = errno;
       ::close(fd);
-      throw Error(path + ": read error: " + std::strerror(e));
+      throw Error(sc::ErrorCode::Io, path + ": read error: " + std::strerror(e));
     }
     if (n == 0) break;
     buf.append(chunk, std::size_t(n));

@@ -28,7 +28,8 @@ Gnuplot::Gnuplot() {
   std::vector<char> buf(tmpl.begin(), tmpl.end());
   buf.push_back('\0');
   if (!mkdtemp(buf.data()))
-    throw Error(std::string("cannot create a temporary directory: ") + std::strerror(errno));
+    throw Error(sc::ErrorCode::Io,
+                std::string("cannot create a temporary directory: ") + std::strerror(errno));
   dir_ = buf.data();
 }
 
@@ -41,7 +42,7 @@ std::string Gnuplot::data(const std::string &name, const std::string &text) {
   const std::string path = dir_ + "/" + name;
   std::ofstream f(path, std::ios::binary);
   f << text;
-  if (!f) throw Error("cannot write plot data " + path);
+  if (!f) throw Error(sc::ErrorCode::Io, "cannot write plot data " + path);
   return gp_quote(path);
 }
 
@@ -57,7 +58,7 @@ std::string Gnuplot::svg(const std::string &commands, int width_px, int height_p
       << "set output " << gp_quote(out) << "\n"
       << "set encoding utf8\n"
       << commands << "\nunset output\n";
-    if (!f) throw Error("cannot write the gnuplot script " + script);
+    if (!f) throw Error(sc::ErrorCode::Io, "cannot write the gnuplot script " + script);
   }
   posix_spawn_file_actions_t fa;
   posix_spawn_file_actions_init(&fa);
@@ -70,11 +71,13 @@ std::string Gnuplot::svg(const std::string &commands, int width_px, int height_p
   const int rc = posix_spawnp(&pid, "gnuplot", &fa, nullptr, argv, environ);
   posix_spawn_file_actions_destroy(&fa);
   if (rc == ENOENT)
-    throw Error("gnuplot not found: the report needs it (Debian package gnuplot-nox)");
-  if (rc != 0) throw Error(std::string("cannot start gnuplot: ") + std::strerror(rc));
+    throw Error(sc::ErrorCode::Io,
+                "gnuplot not found: the report needs it (Debian package gnuplot-nox)");
+  if (rc != 0)
+    throw Error(sc::ErrorCode::Io, std::string("cannot start gnuplot: ") + std::strerror(rc));
   int status = 0;
   while (waitpid(pid, &status, 0) < 0)
-    if (errno != EINTR) throw Error("waiting for gnuplot failed");
+    if (errno != EINTR) throw Error(sc::ErrorCode::Internal, "waiting for gnuplot failed");
   std::ifstream ef(err);
   std::string line, first;
   while (std::getline(ef, line))
@@ -83,20 +86,23 @@ std::string Gnuplot::svg(const std::string &commands, int width_px, int height_p
       first = line;
   if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) {
     if (WIFEXITED(status) && WEXITSTATUS(status) == 127)
-      throw Error("gnuplot not found: the report needs it (Debian package gnuplot-nox)");
-    throw Error("gnuplot failed" + (first.empty() ? std::string() : ": " + first));
+      throw Error(sc::ErrorCode::Io,
+                  "gnuplot not found: the report needs it (Debian package gnuplot-nox)");
+    throw Error(sc::ErrorCode::Internal,
+                "gnuplot failed" + (first.empty() ? std::string() : ": " + first));
   }
   std::ifstream sf(out, std::ios::binary);
   std::stringstream ss;
   ss << sf.rdbuf();
   const std::string s = ss.str();
-  if (s.find("<svg") == std::string::npos) throw Error("gnuplot wrote no SVG");
+  if (s.find("<svg") == std::string::npos)
+    throw Error(sc::ErrorCode::Internal, "gnuplot wrote no SVG");
   return s;
 }
 
 std::string inline_svg(const std::string &doc, const std::string &prefix) {
   const auto start = doc.find("<svg");
-  if (start == std::string::npos) throw Error("not an SVG document");
+  if (start == std::string::npos) throw Error(sc::ErrorCode::Internal, "not an SVG document");
   std::string s = doc.substr(start);
   // Prefix every id and every reference to one (#id in xlink:href and url(#id)).
   std::string out;

@@ -21,7 +21,8 @@ namespace sc::transport {
 
 class TransportError : public sc::Error {
  public:
-  explicit TransportError(const std::string &what) : sc::Error(what) {}
+  explicit TransportError(const std::string &what, ErrorCode code = ErrorCode::Transport)
+      : sc::Error(code, what) {}
 };
 
 // Frame counters of a CAN link (for the flash benchmark): frames this node sent / received on

@@ -62,38 +62,60 @@ auto guarded(const std::string &what, F &&f) -> decltype(f()) {
   try {
     return f();
   } catch (const NrcError &e) {
-    throw sc::Error(explain(e, what));
+    throw sc::Error(sc::ErrorCode::DeviceRefused, explain(e, what));
   }
 }
 
-// Issue 13, defect 11: the device has one diagnostic session, whichever tester talks to it. A
-// second client that unlocks at the same time gets its key checked against the other
-// client's seed (invalidKey), or finds its seed already used (requestSequenceError). When the
-// device then reports that it is unlocked or writing although this client failed, another
-// client holds the session: say so rather than blame the key file.
+// The device has one diagnostic session, whichever tester talks to it, and testers on one
+// bus share the identifiers. When two clients unlock at once, this one can find the seed it
+// answers used up by the other's key (requestSequenceError, a moment after it was issued), its
+// key checked against a seed the other's session change made anew (invalidKey, after answers
+// to requests this client did not send), or the device busy with the other's write. Those are
+// reported as another client holding the session, not as a wrong key file; a wrong key with no
+// sign of another client stays a key-file question.
+const char *const kOtherClient =
+    "cannot unlock the device: another client holds its diagnostic session (it unlocked, "
+    "changed the session or is writing while this one was unlocking); wait until it has "
+    "finished and retry";
+
+bool another_client_unlocked(SensorClient &s) {
+  for (int k = 0; k < 5; ++k) {
+    try {
+      const auto st = parse_status(s.read_did(SC_DID_STATUS));
+      if ((st.flags & (SC_DEVICE_ST_UNLOCKED | SC_DEVICE_ST_WRITING)) != 0) return true;
+    } catch (const TransportError &) {
+      return false;  // no status: fall back to the NRC's own advice
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(60));
+  }
+  return false;
+}
+
 void require_unlock(SensorClient &s, const std::vector<std::uint8_t> &secret, bool programming) {
   try {
     s.unlock(secret, programming);
   } catch (const NrcError &e) {
-    if (e.nrc() == SC_NRC_INVALID_KEY || e.nrc() == SC_NRC_EXCEEDED_ATTEMPTS ||
-        e.nrc() == SC_NRC_REQUEST_SEQUENCE_ERROR) {
-      bool other = e.other_client();
-      for (int k = 0; k < 5 && !other; ++k) {
-        std::this_thread::sleep_for(std::chrono::milliseconds(60));
-        try {
-          const auto st = parse_status(s.read_did(SC_DID_STATUS));
-          other = (st.flags & (SC_DEVICE_ST_UNLOCKED | SC_DEVICE_ST_WRITING)) != 0;
-        } catch (const TransportError &) {
-          break;  // no status: fall back to the NRC's own advice
-        }
-      }
-      if (other)
-        throw sc::Error(
-            "cannot unlock the device: another client holds its diagnostic session (it "
-            "unlocked or is writing while this one was unlocking); wait until it has finished "
-            "and retry (this attempt counted as a wrong key towards the lock-out)");
+    switch (e.nrc()) {
+      case SC_NRC_REQUEST_SEQUENCE_ERROR:  // our seed was taken by another key
+      case SC_NRC_BUSY_REPEAT_REQUEST:     // another request is pending on the device
+      case SC_NRC_CONDITIONS_NOT_CORRECT:
+        if (e.sid() == SC_UDS_SID_SECURITY_ACCESS && e.nrc() == SC_NRC_CONDITIONS_NOT_CORRECT &&
+            !e.other_client())
+          break;  // no entropy on the device: its own advice
+        throw sc::Error(sc::ErrorCode::DeviceRefused, kOtherClient);
+      case SC_NRC_INVALID_KEY:
+      case SC_NRC_EXCEEDED_ATTEMPTS:
+        if (e.other_client() || another_client_unlocked(s))
+          throw sc::Error(sc::ErrorCode::DeviceRefused,
+                          std::string(kOtherClient) +
+                              " (this attempt counted as a wrong key towards the lock-out)");
+        break;
+      case SC_NRC_REQUIRED_TIME_DELAY_NOT_EXPIRED: break;  // the lock-out's own advice
+      default:
+        if (e.other_client()) throw sc::Error(sc::ErrorCode::DeviceRefused, kOtherClient);
+        break;
     }
-    throw sc::Error(explain(e, "unlock the device"));
+    throw sc::Error(sc::ErrorCode::DeviceRefused, explain(e, "unlock the device"));
   }
 }
 
@@ -112,7 +134,8 @@ std::vector<std::uint8_t> load_image_or_params(const std::string &path) {
   sc::check(sc_cal_from_params(&f.params, &cal), path + ": cannot quantise to the image formats");
   std::vector<std::uint8_t> img(SC_IMAGE_SIZE);
   std::size_t len = 0;
-  sc::check(sc_image_encode(&cal, img.data(), img.size(), &len), path + ": image encode");
+  sc::check(sc_image_encode(&cal, img.data(), img.size(), &len), path + ": image encode",
+            sc::ErrorCode::Internal);
   img.resize(len);
   return img;
 }
@@ -155,22 +178,28 @@ FlashResult flash_image(const PortUri &port, const std::vector<std::uint8_t> &im
     dev->write_did(SC_DID_PARAM_IMAGE, image,
                    [&](std::size_t d, std::size_t t) { stage("write", d, t); });
   } catch (const NrcError &e) {
-    // Unlocked a moment ago: a lock now means another client changed the session (which
-    // locks SecurityAccess), i.e. another tester took the device over (issue 13, defect 11).
-    if (e.nrc() == SC_NRC_SECURITY_ACCESS_DENIED)
+    // Unlocked a moment ago (far less than the 5 s session timeout): a lock or a session
+    // refusal now means another client changed the session (which locks SecurityAccess) or
+    // reset the device, i.e. another tester took the device over.
+    if (e.nrc() == SC_NRC_SECURITY_ACCESS_DENIED ||
+        e.nrc() == SC_NRC_SERVICE_NOT_SUPPORTED_IN_SESSION ||
+        e.nrc() == SC_NRC_SUBFUNCTION_NOT_SUPPORTED_IN_SESSION)
       throw sc::Error(
+          sc::ErrorCode::DeviceRefused,
           "cannot write the parameter image: another client took over the device's "
           "diagnostic session after this one unlocked it; nothing was written by this client: "
           "wait until the other client has finished and retry");
-    throw sc::Error(explain(e, "write the parameter image"));
+    throw sc::Error(sc::ErrorCode::DeviceRefused, explain(e, "write the parameter image"));
   }
   stage("verify", 0, 1);
   auto back = guarded("read the image back", [&] { return dev->read_did(SC_DID_PARAM_IMAGE); });
   if (back != image) {
     std::size_t at = 0;
     while (at < back.size() && at < image.size() && back[at] == image[at]) ++at;
-    throw sc::Error("read-back differs from the image written (first at byte " +
-                    std::to_string(at) + "): the device did not store it correctly; flash again");
+    throw sc::Error(sc::ErrorCode::DeviceRefused,
+                    "read-back differs from the image written (first at byte " +
+                        std::to_string(at) +
+                        "): the device did not store it correctly; flash again");
   }
   if (opt.reset) {
     stage("commit", 0, 1);
@@ -184,14 +213,15 @@ FlashResult flash_image(const PortUri &port, const std::vector<std::uint8_t> &im
     back = guarded("read the image after the reset",
                    [&] { return dev->read_did(SC_DID_PARAM_IMAGE); });
     if (back != image)
-      throw sc::Error(
-          "after the reset the device holds a different image: its flash did not "
-          "keep the new parameters; flash again and check the unit");
+      throw sc::Error(sc::ErrorCode::DeviceRefused,
+                      "after the reset the device holds a different image: its flash did not "
+                      "keep the new parameters; flash again and check the unit");
   }
   const auto s =
       parse_status(guarded("read the status", [&] { return dev->read_did(SC_DID_STATUS); }));
   if (!(s.flags & SC_DEVICE_ST_IMAGE_VALID) || s.cal_id != cal.cal_id)
-    throw sc::Error("the device does not report the new calibration as active; flash again");
+    throw sc::Error(sc::ErrorCode::DeviceRefused,
+                    "the device does not report the new calibration as active; flash again");
   res.image_seq = s.image_seq;
   res.verified = true;
   res.frames = dev->stats();
@@ -212,7 +242,8 @@ DeviceInfo read_device(const PortUri &port) {
     info.status = parse_status(dev->read_did(SC_DID_STATUS));
     const auto fb = dev->read_did(SC_DID_FIELD_BIAS);
     if (sc_field_bias_record_decode(fb.data(), fb.size(), info.field_bias_q22) != SC_OK)
-      throw sc::Error("unexpected field-bias record length " + std::to_string(fb.size()));
+      throw sc::Error(sc::ErrorCode::Transport,
+                      "unexpected field-bias record length " + std::to_string(fb.size()));
     const auto sm = dev->read_did(SC_DID_STREAM);
     sc_stream_config_t sc;
     if (sc_stream_config_decode(sm.data(), sm.size(), &sc) == SC_OK) {
@@ -242,7 +273,7 @@ RoutineRecord run_field_routine(const PortUri &port, bool reversal, const Routin
   std::vector<std::uint8_t> option(SC_ROUTINE_REV_OPT_LEN);
   std::size_t option_len = 0;
   sc::check(sc_routine_opt_encode(&ro, reversal, option.data(), option.size(), &option_len),
-            "routine option record");
+            "routine option record", sc::ErrorCode::Internal);
   option.resize(option_len);
   auto say = [&](const std::string &s) {
     if (opt.info) opt.info(s);
@@ -258,10 +289,11 @@ RoutineRecord run_field_routine(const PortUri &port, bool reversal, const Routin
     const auto st = static_cast<sc_field_state_t>(r.state);
     if (st == SC_FIELD_DONE && r.committed) return r;
     if (st == SC_FIELD_ABORTED || st == SC_FIELD_REJECTED) {
-      throw sc::Error(std::string("the routine was ") +
-                      (st == SC_FIELD_ABORTED ? "aborted" : "rejected") + ": " +
-                      sc_field_reason_str(static_cast<sc_field_reason_t>(r.reason)) +
-                      "; nothing was stored: keep the sensor still on a steady base and retry");
+      throw sc::Error(sc::ErrorCode::DeviceRefused,
+                      std::string("the routine was ") +
+                          (st == SC_FIELD_ABORTED ? "aborted" : "rejected") + ": " +
+                          sc_field_reason_str(static_cast<sc_field_reason_t>(r.reason)) +
+                          "; nothing was stored: keep the sensor still on a steady base and retry");
     }
     if (st == SC_FIELD_ROTATE) {
       if (prompted_pose != r.pose + 1) {
@@ -274,7 +306,8 @@ RoutineRecord run_field_routine(const PortUri &port, bool reversal, const Routin
       continue;
     }
     if (st == SC_FIELD_IDLE)
-      throw sc::Error("the routine is not running on the device (was it reset?)");
+      throw sc::Error(sc::ErrorCode::DeviceRefused,
+                      "the routine is not running on the device (was it reset?)");
   }
 }
 
@@ -291,8 +324,8 @@ Recording record_stream(const PortUri &port, const RecordOptions &opt) {
   }
   sc_stream_config_t cfg;
   if (sc_stream_config_decode(sm.data(), sm.size(), &cfg) != SC_OK)
-    throw sc::Error("unexpected stream configuration record (" + std::to_string(sm.size()) +
-                    " bytes)");
+    throw sc::Error(sc::ErrorCode::Transport, "unexpected stream configuration record (" +
+                                                  std::to_string(sm.size()) + " bytes)");
   const std::uint8_t mode = cfg.mode;
   Recording rec;
   rec.rate_hz = cfg.rate_hz;
@@ -301,12 +334,14 @@ Recording record_stream(const PortUri &port, const RecordOptions &opt) {
   const bool need_comp = opt.compensated;
   if ((need_raw && mode != SC_STREAM_RAW && mode != SC_STREAM_BOTH) ||
       (need_comp && mode != SC_STREAM_COMP && mode != SC_STREAM_BOTH))
-    throw sc::Error(std::string("the device streams ") +
-                    (mode == SC_STREAM_OFF   ? "nothing"
-                     : mode == SC_STREAM_RAW ? "raw samples only"
-                                             : "compensated samples only") +
-                    ": switch its stream (DID FD03, or strapcal-device --stream both)");
-  if (rec.rate_hz == 0) throw sc::Error("the device reports a sample rate of 0");
+    throw sc::Error(sc::ErrorCode::DeviceRefused,
+                    std::string("the device streams ") +
+                        (mode == SC_STREAM_OFF   ? "nothing"
+                         : mode == SC_STREAM_RAW ? "raw samples only"
+                                                 : "compensated samples only") +
+                        ": switch its stream (DID FD03, or strapcal-device --stream both)");
+  if (rec.rate_hz == 0)
+    throw sc::Error(sc::ErrorCode::DeviceRefused, "the device reports a sample rate of 0");
   auto src = open_frame_source(port, base, SC_STREAM_FRAMES);
   StreamDecoder dec(base);
   StreamRestartDetector restart;
@@ -326,8 +361,8 @@ Recording record_stream(const PortUri &port, const RecordOptions &opt) {
     CanFrame f;
     if (!src->recv(f, 100)) {
       if (now_ms() - last_frame > 2000)
-        throw sc::Error("no sample frames on " + src->where() +
-                        ": is the sensor powered and streaming?");
+        throw sc::Error(sc::ErrorCode::Transport, "no sample frames on " + src->where() +
+                                                      ": is the sensor powered and streaming?");
       continue;
     }
     last_frame = now_ms();
@@ -359,9 +394,9 @@ Recording record_stream(const PortUri &port, const RecordOptions &opt) {
     } else if (set->kind == SC_STREAM_KIND_COMP) {
       if (!opt.compensated || unwrapped <= last_seq) continue;
       if (set->flags & SC_STREAM_FLAG_UNCALIBRATED)
-        throw sc::Error(
-            "the device has no calibration: its compensated samples are not "
-            "meaningful; flash parameters first or record --raw");
+        throw sc::Error(sc::ErrorCode::DeviceRefused,
+                        "the device has no calibration: its compensated samples are not "
+                        "meaningful; flash parameters first or record --raw");
       last_seq = unwrapped;
     } else {
       continue;
@@ -400,7 +435,8 @@ Recording record_stream(const PortUri &port, const RecordOptions &opt) {
     const auto expected = static_cast<std::uint64_t>(std::llround(span * rec.rate_hz)) + 1;
     rec.missed = expected - std::min<std::uint64_t>(expected, rec.main.samples.size());
   }
-  if (rec.main.samples.empty()) throw sc::Error("no samples recorded from " + src->where());
+  if (rec.main.samples.empty())
+    throw sc::Error(sc::ErrorCode::Transport, "no samples recorded from " + src->where());
   return rec;
 }
 

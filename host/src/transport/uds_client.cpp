@@ -20,7 +20,7 @@ std::vector<std::uint8_t> compute_key(const std::vector<std::uint8_t> &secret,
   if (HMAC(EVP_sha256(), secret.data(), static_cast<int>(secret.size()), seed.data(), seed.size(),
            mac, &len) == nullptr ||
       len < SC_UDS_KEY_LEN)
-    throw sc::Error("HMAC-SHA256 failed (OpenSSL)");
+    throw sc::Error(sc::ErrorCode::Internal, "HMAC-SHA256 failed (OpenSSL)");
   return std::vector<std::uint8_t>(mac, mac + SC_UDS_KEY_LEN);
 }
 
@@ -48,23 +48,61 @@ std::string hex2(unsigned v) {
   std::snprintf(b, sizeof b, "0x%02X", v);
   return b;
 }
+
+// Bytes of the request a positive response echoes after its SID (ISO 14229-1: the
+// sub-function of 0x10/0x11/0x27/0x3E, the DID of 0x22 (single) and 0x2E, sub-function and
+// routine id of 0x31). Testers on one bus share the identifiers, so a response is ours only
+// when its echo matches: another tester's seed response must not pass for the answer to our
+// key, nor its session response for ours.
+std::size_t echo_len(std::uint8_t sid, std::size_t req_len) {
+  switch (sid) {
+    case SC_UDS_SID_SESSION_CONTROL:
+    case SC_UDS_SID_ECU_RESET:
+    case SC_UDS_SID_SECURITY_ACCESS:
+    case SC_UDS_SID_TESTER_PRESENT: return 1;
+    case SC_UDS_SID_READ_DID: return req_len == 3 ? 2 : 0;
+    case SC_UDS_SID_WRITE_DID: return 2;
+    case SC_UDS_SID_ROUTINE_CONTROL: return 3;
+    default: return 0;
+  }
+}
+
+bool echoes(const std::vector<std::uint8_t> &req, const std::vector<std::uint8_t> &rsp) {
+  const std::size_t n = echo_len(req.at(0), req.size());
+  if (req.size() < 1 + n) return false;
+  if (rsp.size() < 1 + n) return true;  // too short to be anyone's: the caller reports it
+  for (std::size_t i = 1; i <= n; ++i) {
+    // The suppress-positive-response bit is not echoed.
+    const std::uint8_t mask =
+        i == 1 && req[0] != SC_UDS_SID_READ_DID && req[0] != SC_UDS_SID_WRITE_DID ? 0x7F : 0xFF;
+    if ((req[i] & mask) != (rsp[i] & mask)) return false;
+  }
+  return true;
+}
 }  // namespace
 
 std::vector<std::uint8_t> UdsClient::exchange(const std::vector<std::uint8_t> &req,
                                               bool suppressed) {
+  // Whatever is already queued cannot answer the request not yet sent: a late answer of ours,
+  // or (testers on one bus share the identifiers) an answer to another tester's request. Drop
+  // it now, or it could pass for our answer (two seed responses look alike).
+  std::vector<std::uint8_t> stale;
+  while (link_.recv(stale, 1)) foreign_ = true;
   link_.send(req);
   last_tx_ms_ = now_ms();
   const std::uint8_t sid = req.at(0);
   int timeout = p2_ms;
+  bool pending = false;  // a responsePending (0x78) for this service was seen
   for (;;) {
     std::vector<std::uint8_t> rsp;
     if (!link_.recv(rsp, timeout)) {
       if (suppressed) return {};
-      if (foreign_)
+      if (foreign_)  // the device is serving another client: as good as a refusal
         throw TransportError("no response from " + link_.peer() +
-                             " to this client, but answers to another tester's requests: "
-                             "another client holds the device's session; wait until it has "
-                             "finished and retry");
+                                 " to this client, but answers to another tester's requests: "
+                                 "another client holds the device's session; wait until it has "
+                                 "finished and retry",
+                             ErrorCode::DeviceRefused);
       throw TransportError("no response from " + link_.peer() +
                            ": is the sensor powered and the bitrate right?");
     }
@@ -73,6 +111,13 @@ std::vector<std::uint8_t> UdsClient::exchange(const std::vector<std::uint8_t> &r
       if (rsp[2] == SC_NRC_RESPONSE_PENDING) {
         if (on_pending) on_pending();
         timeout = p2_star_ms;
+        pending = true;
+        continue;
+      }
+      // While our request is pending the device answers every new request with
+      // busyRepeatRequest, never the pending one: after our 0x78 a 0x21 is another tester's.
+      if (pending && rsp[2] == SC_NRC_BUSY_REPEAT_REQUEST) {
+        foreign_ = true;
         continue;
       }
       throw NrcError(sid, rsp[2],
@@ -80,7 +125,8 @@ std::vector<std::uint8_t> UdsClient::exchange(const std::vector<std::uint8_t> &r
                          ") to service " + hex2(sid),
                      foreign_);
     }
-    if (rsp[0] == static_cast<std::uint8_t>(sid + SC_UDS_POSITIVE_OFFSET)) return rsp;
+    if (rsp[0] == static_cast<std::uint8_t>(sid + SC_UDS_POSITIVE_OFFSET) && echoes(req, rsp))
+      return rsp;
     // Anything else is not ours: a late answer to an earlier request, or another tester's.
     foreign_ = true;
   }
@@ -104,10 +150,6 @@ void UdsClient::request_suppressed(const std::vector<std::uint8_t> &req) {
 
 void UdsClient::session(std::uint8_t type) {
   const auto rsp = request({SC_UDS_SID_SESSION_CONTROL, type});
-  if (rsp.size() >= 2 && rsp[1] != type)  // the answer to another tester's session request
-    throw TransportError("another client holds the session of " + link_.peer() +
-                         " (it answered a request for session " + hex2(rsp[1]) +
-                         " this client did not send): wait until it has finished and retry");
   if (rsp.size() < 2)
     throw TransportError("malformed DiagnosticSessionControl response from " + link_.peer());
 }

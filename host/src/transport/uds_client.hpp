@@ -18,11 +18,14 @@ namespace sc::transport {
 class NrcError : public TransportError {
  public:
   NrcError(std::uint8_t sid, std::uint8_t nrc, const std::string &what, bool other_client = false)
-      : TransportError(what), sid_(sid), nrc_(nrc), other_client_(other_client) {}
+      : TransportError(what, ErrorCode::DeviceRefused),
+        sid_(sid),
+        nrc_(nrc),
+        other_client_(other_client) {}
   std::uint8_t sid() const { return sid_; }
   std::uint8_t nrc() const { return nrc_; }
   // Responses to another tester's requests were seen on the link before this NRC: another
-  // client is talking to the device at the same time (issue 13, defect 11).
+  // client is talking to the device at the same time.
   bool other_client() const { return other_client_; }
 
  private:
@@ -77,7 +80,7 @@ class UdsClient {
   std::vector<std::uint8_t> exchange(const std::vector<std::uint8_t> &req, bool suppressed);
   MessageLink &link_;
   std::int64_t last_tx_ms_ = 0;
-  bool foreign_ = false;  // a response to another tester's request was seen (defect 11)
+  bool foreign_ = false;  // a response to another tester's request was seen
 };
 
 }  // namespace sc::transport
