@@ -86,7 +86,7 @@ static int64_t sc_abs64(int32_t x) { return x < 0 ? -(int64_t)x : (int64_t)x; }
 
 /* The accumulator limits of the fixed-point chain (firmware/core/src/comp.c, "Admissible
  * parameter sets", (C1)-(C4)): inside them no 64-bit sum of sc_comp_apply can wrap. Part of
- * the one admissibility rule (issue 13, defect 1): image encode and decode, the store, the
+ * the one admissibility rule: image encode and decode, the store, the
  * device's write (0x31) and sc_comp_init all refuse exactly the same sets. */
 static int sc_triad_admissible(const sc_cal_triad_t *t) {
   for (unsigned i = 0; i < SC_AXES; ++i) {

@@ -9,12 +9,16 @@ static double sc_span_pow(int k) {
   return v;
 }
 
-static int sc_bias_frac(int gyro) { return gyro ? SC_GYR_INT_FRAC : SC_ACC_INT_FRAC; }
+static int sc_bias_frac(sc_triad_t triad) {
+  return triad == SC_TRIAD_GYR ? SC_GYR_INT_FRAC : SC_ACC_INT_FRAC;
+}
 
-double sc_cal_lsb_bias(int gyro, int k) { return sc_fix_lsb(sc_bias_frac(gyro)) / sc_span_pow(k); }
+double sc_cal_lsb_bias(sc_triad_t triad, int k) {
+  return sc_fix_lsb(sc_bias_frac(triad)) / sc_span_pow(k);
+}
 double sc_cal_lsb_scale_tc(int k) { return sc_fix_lsb(SC_Q1_31_FRAC) / sc_span_pow(k); }
-double sc_cal_lsb_weight(int gyro) {
-  return sc_fix_lsb(sc_bias_frac(gyro)) * sc_fix_lsb(SC_Q17_15_FRAC);
+double sc_cal_lsb_weight(sc_triad_t triad) {
+  return sc_fix_lsb(sc_bias_frac(triad)) * sc_fix_lsb(SC_Q17_15_FRAC);
 }
 double sc_cal_lsb_m(void) { return sc_fix_lsb(SC_Q3_29_FRAC); }
 double sc_cal_lsb_g_sens(void) { return sc_fix_lsb(SC_QM5_37_FRAC); }
@@ -26,9 +30,9 @@ static void sc_q(sc_status_t *st, double v, int frac, int32_t *out) {
   if (*st == SC_OK) *st = s;
 }
 
-static void sc_triad_from(sc_status_t *st, const sc_triad_params_t *p, int gyro,
+static void sc_triad_from(sc_status_t *st, const sc_triad_params_t *p, sc_triad_t triad,
                           sc_cal_triad_t *t) {
-  const int f = sc_bias_frac(gyro);
+  const int f = sc_bias_frac(triad);
   sc_q(st, p->lsb_weight, f + SC_Q17_15_FRAC, &t->lsb_weight);
   for (int i = 0; i < SC_AXES; ++i) {
     for (int k = 0; k < SC_BIAS_TERMS; ++k)
@@ -39,8 +43,8 @@ static void sc_triad_from(sc_status_t *st, const sc_triad_params_t *p, int gyro,
   }
 }
 
-static void sc_triad_to(const sc_cal_triad_t *t, int gyro, sc_triad_params_t *p) {
-  const int f = sc_bias_frac(gyro);
+static void sc_triad_to(const sc_cal_triad_t *t, sc_triad_t triad, sc_triad_params_t *p) {
+  const int f = sc_bias_frac(triad);
   p->lsb_weight = sc_fix_to_double(t->lsb_weight, f + SC_Q17_15_FRAC);
   for (int i = 0; i < SC_AXES; ++i) {
     for (int k = 0; k < SC_BIAS_TERMS; ++k)
@@ -60,8 +64,8 @@ sc_status_t sc_cal_from_params(const sc_params_t *p, sc_cal_t *cal) {
   sc_q(&st, p->t_ref_degc, SC_Q16_16_FRAC, &tmp.t_ref_degc);
   sc_q(&st, p->t_min_degc, SC_Q16_16_FRAC, &tmp.t_min_degc);
   sc_q(&st, p->t_max_degc, SC_Q16_16_FRAC, &tmp.t_max_degc);
-  sc_triad_from(&st, &p->acc, 0, &tmp.acc);
-  sc_triad_from(&st, &p->gyr, 1, &tmp.gyr);
+  sc_triad_from(&st, &p->acc, SC_TRIAD_ACC, &tmp.acc);
+  sc_triad_from(&st, &p->gyr, SC_TRIAD_GYR, &tmp.gyr);
   for (int i = 0; i < SC_AXES; ++i)
     for (int j = 0; j < SC_AXES; ++j)
       sc_q(&st, p->g_sens_rad_s_per_mps2[i][j], SC_QM5_37_FRAC, &tmp.g_sens_rad_s_per_mps2[i][j]);
@@ -79,8 +83,8 @@ void sc_cal_to_params(const sc_cal_t *cal, sc_params_t *p) {
   p->t_ref_degc = sc_fix_to_double(cal->t_ref_degc, SC_Q16_16_FRAC);
   p->t_min_degc = sc_fix_to_double(cal->t_min_degc, SC_Q16_16_FRAC);
   p->t_max_degc = sc_fix_to_double(cal->t_max_degc, SC_Q16_16_FRAC);
-  sc_triad_to(&cal->acc, 0, &p->acc);
-  sc_triad_to(&cal->gyr, 1, &p->gyr);
+  sc_triad_to(&cal->acc, SC_TRIAD_ACC, &p->acc);
+  sc_triad_to(&cal->gyr, SC_TRIAD_GYR, &p->gyr);
   for (int i = 0; i < SC_AXES; ++i) {
     for (int j = 0; j < SC_AXES; ++j)
       p->g_sens_rad_s_per_mps2[i][j] =

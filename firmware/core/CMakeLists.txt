@@ -5,5 +5,6 @@ target_include_directories(sc_fw_core PUBLIC include)
 target_link_libraries(sc_fw_core PUBLIC sc_common)
 sc_embedded_target(sc_fw_core)
 if(CMAKE_CROSSCOMPILING)
-  target_compile_options(sc_fw_core PRIVATE -O2 -ffreestanding)
+  # -fstack-usage: the M4 benchmark reads comp.c's stack figures from comp.c.su.
+  target_compile_options(sc_fw_core PRIVATE -O2 -ffreestanding -fstack-usage)
 endif()

@@ -7,7 +7,7 @@ set_tests_properties(cli.image_roundtrip PROPERTIES LABELS "cli")
 # CLI test of `strapcal inspect`: JSON figures on a simulated session, text, plot, refusal.
 add_test(NAME cli.inspect COMMAND bash ${CMAKE_CURRENT_LIST_DIR}/inspect.sh $<TARGET_FILE:strapcal>)
 set_tests_properties(cli.inspect PROPERTIES LABELS "cli")
-# Issue 13 regressions (outputs all-or-none, symlinks, argument and range checks, sizes).
+# CLI regressions (outputs all-or-none, symlinks, argument and range checks, sizes).
 add_test(NAME cli.issue13
          COMMAND bash ${CMAKE_CURRENT_LIST_DIR}/issue13_cli.sh $<TARGET_FILE:strapcal>
                  ${CMAKE_SOURCE_DIR}/tests/data/params_example.json)

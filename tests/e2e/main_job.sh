@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Runs the README's main command (Quick start, line 1) in a fresh clone of this repository in a
-# temporary directory, then checks its before/after table against the thresholds of issue 9:
+# temporary directory, then checks its before/after table against the thresholds below:
 # gravity-magnitude error reduced >= 20x, gravity-direction error >= 5x, fixed-point error below
 # a tenth of the sensor noise, exit status 0. The clone is of the committed state (HEAD).
 set -euo pipefail

@@ -11,6 +11,6 @@ foreach(src ${SC_PORTABLE_TESTS})
   set_tests_properties(m4.${name} PROPERTIES LABELS "m4" TIMEOUT 300)
 endforeach()
 
-# ---- h1 (issue 3): Cortex-M4 compensation benchmark, registered with sc_add_bench ----
+# ---- Cortex-M4 compensation benchmark, registered with sc_add_bench ----
 add_subdirectory(bench)
 # ---- end h1 ----

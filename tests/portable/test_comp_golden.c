@@ -3,7 +3,7 @@
  * the same CRC-32C over every output bit, so x86-64 (portable C) and the M4 (DSP intrinsics,
  * Q flag) are proved bit-identical.
  *
- * The inputs come from a seeded integer generator (tests/m4/bench/sc_comp_gen.h, splitmix64):
+ * The inputs come from a seeded integer generator (tests/portable/sc_comp_gen.h, splitmix64):
  * 16 parameter sets with every term of the model active, 64 samples each, on both input paths,
  * including counts beyond the int32 path's range, temperatures outside [T_min, T_max], and
  * outputs beyond their formats (each case's flags are hashed too). The stored CRC was produced
@@ -14,7 +14,7 @@
 #include <stdint.h>
 #include <string.h>
 
-#include "../m4/bench/sc_comp_gen.h"
+#include "sc_comp_gen.h"
 #include "sc/comp.h"
 #include "sc/crc32c.h"
 #include "sc/image.h"

@@ -24,8 +24,8 @@ static void golden_cal(sc_cal_t *c) {
     c->gyr.m[i][i] = 1 << 29;
   }
   c->acc.bias[0][0] = -2; /* fe ff ff ff */
-  /* Just inside the admissibility rule |s1'| + |s2'| < 1/2 (sc/image.h; 0x7FFFFFFF before
-   * issue 13, which the compensation refused): */
+  /* Just inside the admissibility rule |s1'| + |s2'| < 1/2 (sc/image.h; this vector held
+   * 0x7FFFFFFF before the rule, a set the compensation refused): */
   c->gyr.scale_tc[2][1] = (int32_t)0x3FFFFFFF;           /* ff ff ff 3f */
   c->g_sens_rad_s_per_mps2[2][2] = -(int32_t)0x01000000; /* 00 00 00 ff */
 }

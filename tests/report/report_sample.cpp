@@ -170,10 +170,10 @@ int main(int argc, char **argv) {
     for (int a = 0; a < 3; ++a) {
       const auto i = static_cast<std::size_t>(a);
       in.params.push_back({std::string("acc.bias.") + ax[a] + ".c0", truth.acc.bias[a][0],
-                           nm.acc_noise_density[i] / std::sqrt(rest_s), "m/s^2"});
+                           nm.acc_density_mps2[i] / std::sqrt(rest_s), "m/s^2"});
       in.params.push_back({std::string("acc.m.") + ax[a] + ax[a], truth.acc.m[a][a], -1, "1"});
       in.params.push_back({std::string("gyr.bias.") + ax[a] + ".c0", truth.gyr.bias[a][0],
-                           nm.gyr_noise_density[i] / std::sqrt(rest_s), "rad/s"});
+                           nm.gyr_density_rad_s[i] / std::sqrt(rest_s), "rad/s"});
       in.params.push_back({std::string("gyr.m.") + ax[a] + ax[a], truth.gyr.m[a][a], -1, "1"});
     }
     sc::report::write_report(argv[1], in);

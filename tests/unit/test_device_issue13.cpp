@@ -1,8 +1,7 @@
-// Regression tests of issue 13's device defects, on the device core in-process (the fixture
-// of test_device.cpp): an image the core refuses is refused before it is stored (defect 1),
-// the SecurityAccess counter and its delay survive a power cycle (defect 2), the stream marks
-// its restarts (defect 3). Each failed before its fix (checked by running it against the
-// previous commit).
+// Regression tests of device defects found by attacking it, on the device core in-process (the
+// fixture of test_device.cpp): an image the core refuses is refused before it is stored, the
+// SecurityAccess counter and its delay survive a power cycle, the stream marks its restarts. Each
+// failed before its fix (checked by running it against the previous commit).
 #include "device_fixture.hpp"
 #include "sc/crc32c.h"
 #include "sc/wire.h"
@@ -11,10 +10,10 @@ namespace {
 
 using namespace sc_device_test;
 
-// Defect 1: matrix rows 1.5 / 1.3 / 1.3 pass every per-field range check (diagonal >= 0.25,
-// each entry within Q3.29) but break the accumulator limit sum_j |M_ij| < 4 of sc_comp_init.
-// Before the fix the write got a positive response, the flash held the image and the device
-// ran uncalibrated after a reset.
+// An image the core refuses: matrix rows 1.5 / 1.3 / 1.3 pass every per-field range check (diagonal
+// >= 0.25, each entry within Q3.29) but break the accumulator limit sum_j |M_ij| < 4 of
+// sc_comp_init. Before the fix the write got a positive response, the flash held the image and the
+// device ran uncalibrated after a reset.
 Bytes inadmissible_image(std::uint32_t cal_id) {
   Bytes img = make_image(cal_id);
   const std::size_t m0 = 40 + 4 + 12 * 4;  // docs/image.md: acc triad, weight, 12 bias words
@@ -78,8 +77,8 @@ Bytes wrong_key(DeviceTest &) {
   return req;
 }
 
-// Defect 2: before the fix a power cycle cleared the failed-attempt counter and the lock-out
-// (about 40 attempts per second by restarting the unit).
+// The failed-attempt counter: before the fix a power cycle cleared the failed-attempt counter and
+// the lock-out (about 40 attempts per second by restarting the unit).
 TEST_F(DeviceTest, FailedAttemptsAndTheirDelaySurviveAPowerCycle) {
   ASSERT_EQ(uds({0x10, 0x03}).at(0), 0x50);
   ASSERT_EQ(uds({0x27, 0x01}).size(), 18u);
@@ -130,7 +129,7 @@ TEST_F(DeviceTest, LockOutSurvivesPowerCyclesWithinTheDelay) {
   EXPECT_EQ(uds(wrong_key(*this)), (Bytes{0x7F, 0x27, 0x35}));
 }
 
-// Defect 3: the stream marks a restart (epoch bits and the restart flag of the first sets),
+// Stream restarts: the stream marks a restart (epoch bits and the restart flag of the first sets),
 // so that a receiver does not take the new sequence for a wrap.
 TEST_F(DeviceTest, StreamMarksItsRestart) {
   unlock(SC_UDS_SESSION_PROGRAMMING);

@@ -53,10 +53,12 @@ TEST(ParamsJson, ImageRoundTripWithinHalfLsbPerField) {
   EXPECT_LE(std::fabs(q.t_ref_degc - p.t_ref_degc), half(sc_cal_lsb_temp()));
   const sc_triad_params_t *tp[2] = {&p.acc, &p.gyr}, *tq[2] = {&q.acc, &q.gyr};
   for (int g = 0; g < 2; ++g) {
-    EXPECT_LE(std::fabs(tq[g]->lsb_weight - tp[g]->lsb_weight), half(sc_cal_lsb_weight(g)));
+    EXPECT_LE(std::fabs(tq[g]->lsb_weight - tp[g]->lsb_weight),
+              half(sc_cal_lsb_weight(g ? SC_TRIAD_GYR : SC_TRIAD_ACC)));
     for (int i = 0; i < 3; ++i) {
       for (int k = 0; k < 4; ++k)
-        EXPECT_LE(std::fabs(tq[g]->bias[i][k] - tp[g]->bias[i][k]), half(sc_cal_lsb_bias(g, k)));
+        EXPECT_LE(std::fabs(tq[g]->bias[i][k] - tp[g]->bias[i][k]),
+                  half(sc_cal_lsb_bias(g ? SC_TRIAD_GYR : SC_TRIAD_ACC, k)));
       for (int j = 0; j < 3; ++j)
         EXPECT_LE(std::fabs(tq[g]->m[i][j] - tp[g]->m[i][j]), half(sc_cal_lsb_m()));
       for (int k = 0; k < 2; ++k)

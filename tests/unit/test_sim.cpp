@@ -73,8 +73,8 @@ TEST(SimUnit, EveryTermNonZeroAndQuantisable) {
     // Compared value by value (a memcmp would also compare the struct's padding bytes).
     EXPECT_EQ(sc::params_to_json(p), sc::params_to_json(q));
     // The weight is the quantised nominal weight of a 16-bit +-16 g / +-2000 deg/s part.
-    EXPECT_NEAR(p.acc.lsb_weight, 32 * 9.80665 / 65536, sc_cal_lsb_weight(0));
-    EXPECT_NEAR(p.gyr.lsb_weight, 4000 * kDeg / 65536, sc_cal_lsb_weight(1));
+    EXPECT_NEAR(p.acc.lsb_weight, 32 * 9.80665 / 65536, sc_cal_lsb_weight(SC_TRIAD_ACC));
+    EXPECT_NEAR(p.gyr.lsb_weight, 4000 * kDeg / 65536, sc_cal_lsb_weight(SC_TRIAD_GYR));
     const std::string serial(p.serial, strnlen(p.serial, SC_SERIAL_LEN));
     if (seed == 12345) {
       EXPECT_EQ(serial, "SIM-12345");

@@ -1,4 +1,4 @@
-// The wire records of sc/wire.h (issue 13, "one definition of every wire record"): every
+// The wire records of sc/wire.h (one definition of every wire record): every
 // record by a round trip and against a golden byte string written out by hand from the layout
 // in docs/protocol.md (not produced by the encoder under test), plus the decoders' refusals
 // and the NRC names of ISO 14229-1 annex A.

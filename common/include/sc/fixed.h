@@ -5,11 +5,11 @@
  * Every type below is an int32_t; the type name carries the format, the field name the unit.
  *
  * Internal and output LSBs (derivations in docs/model.md):
- *   acceleration inside the chain  Q10.22 m/s^2   LSB 2.38e-7 m/s^2 (0.024 ug), range +-512 m/s^2
- *   acceleration output            Q12.20 m/s^2   LSB 9.54e-7 m/s^2 (0.097 ug), range +-2048 m/s^2
- *   angular rate inside the chain  Q8.24 rad/s    LSB 5.96e-8 rad/s (0.012 deg/h), range +-128
- * rad/s angular rate output            Q10.22 rad/s   LSB 2.38e-7 rad/s (0.049 deg/h), range +-512
- * rad/s The chain keeps two guard bits over the output so that the roundings inside it stay below
+ *   acceleration, inside the chain  Q10.22 m/s^2  LSB 2.38e-7 m/s^2 (0.024 ug), +-512 m/s^2
+ *   acceleration, output            Q12.20 m/s^2  LSB 9.54e-7 m/s^2 (0.097 ug), +-2048 m/s^2
+ *   angular rate, inside the chain  Q8.24 rad/s   LSB 5.96e-8 rad/s (0.012 deg/h), +-128 rad/s
+ *   angular rate, output            Q10.22 rad/s  LSB 2.38e-7 rad/s (0.049 deg/h), +-512 rad/s
+ * The chain keeps two guard bits over the output so that the roundings inside it stay below
  * one output LSB in total. A good MEMS accelerometer has ~20 ug/sqrt(Hz) of white noise and
  * ~10 ug of bias instability, a good MEMS gyro ~0.003 deg/s/sqrt(Hz) and ~1 deg/h: every LSB
  * above is at least 20x below them. The output ranges cover +-208 g and +-29000 deg/s, far

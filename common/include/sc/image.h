@@ -74,11 +74,14 @@ void sc_cal_to_params(const sc_cal_t *cal, sc_params_t *p);
 /* The field bias in its output format, Q10.22 rad/s. */
 sc_status_t sc_field_bias_quantise(const double bias_rad_s[SC_AXES], sc_q10_22_t out[SC_AXES]);
 
+/* Which triad of a parameter set a per-triad helper means. */
+typedef enum { SC_TRIAD_ACC = 0, SC_TRIAD_GYR = 1 } sc_triad_t;
+
 /* The quantisation step of each double field, for tests and reports: the LSB of the stored
  * format in the field's own unit (c_k: LSB / 128^k; s_k likewise; weight in unit per count). */
-double sc_cal_lsb_bias(int gyro, int k);
+double sc_cal_lsb_bias(sc_triad_t triad, int k);
 double sc_cal_lsb_scale_tc(int k);
-double sc_cal_lsb_weight(int gyro);
+double sc_cal_lsb_weight(sc_triad_t triad);
 double sc_cal_lsb_m(void);
 double sc_cal_lsb_g_sens(void);
 double sc_cal_lsb_temp(void);

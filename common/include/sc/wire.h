@@ -1,9 +1,9 @@
-/* strapcal — every record the device puts on the wire, defined once (issue 13, "one definition
- * of every wire record"): the status DID FD01, the field-bias DID FD02, the stream
- * configuration DID FD03, the routine start options and status record, the sample stream
- * frames, and the names of the NRCs. Each record has one encoder (used by the device) and one
- * decoder (used by the host, and by the tests for the device's bytes); both sides compile this
- * file. Layouts, byte by byte: docs/protocol.md. All multi-byte fields are little-endian.
+/* strapcal — every record the device puts on the wire, defined once: the status DID FD01, the
+ * field-bias DID FD02, the stream configuration DID FD03, the routine start options and status
+ * record, the sample stream frames, and the names of the NRCs. Each record has one encoder (used by
+ * the device) and one decoder (used by the host, and by the tests for the device's bytes); both
+ * sides compile this file. Layouts, byte by byte: docs/protocol.md. All multi-byte fields are
+ * little-endian.
  *
  * Decoders never read outside buf[0..len) and write *out only on SC_OK; a record of the wrong
  * length or version is SC_ERR_LENGTH / SC_ERR_VERSION. Encoders need cap >= the record's length
@@ -34,7 +34,7 @@ const char *sc_nrc_name(uint8_t nrc);
 
 #define SC_DEVICE_STATUS_VERSION 2u
 #define SC_DEVICE_STATUS_LEN 64u
-#define SC_DEVICE_STATUS_V1_LEN 56u /* version 1 (firmware before issue 13): decoded too */
+#define SC_DEVICE_STATUS_V1_LEN 56u /* version 1 (older firmware): decoded too */
 /* flags (byte 1) */
 #define SC_DEVICE_ST_IMAGE_VALID 0x01u /* a calibration is active in the compensation */
 #define SC_DEVICE_ST_FIELD_STORED 0x02u
@@ -135,7 +135,7 @@ sc_status_t sc_routine_opt_decode(const uint8_t *buf, size_t len, int reversal,
 #define SC_STREAM_FLAG_ROUTINE 0x40u      /* an in-field routine is running */
 /* Set on the first SC_STREAM_RESTART_SETS sample sets after the stream (re)started (power-on,
  * ECUReset, a new image installed): the sequence restarted at 0, so a gap in seq is not a
- * wrap. With the epoch below a receiver tells a restart from lost frames (issue 13, defect 3). */
+ * wrap. With the epoch below a receiver tells a restart from lost frames. */
 #define SC_STREAM_FLAG_RESTART 0x20u
 #define SC_STREAM_RESTART_SETS 16u
 /* Bits 2..3: the stream epoch modulo 4 (sc_status_record_t.stream_epoch & 3). */

@@ -73,7 +73,7 @@ static int sc_dev_moving(const sc_device_t *d) { return d->still_count < d->moti
  * compensation in place when the store has no valid image, or when the compensation refuses
  * the stored image (counted in install_refused; the status DID then reports that the stored
  * image is not the one in use). Since sc_cal_validate holds the accumulator limits of
- * sc_comp_init (issue 13, defect 1), a written image is refused before it is stored; a
+ * sc_comp_init, a written image is refused before it is stored; a
  * refusal here means an image stored by another firmware, or a flash read that changed. */
 static void sc_dev_install(sc_device_t *d) {
   uint8_t img[SC_IMAGE_SIZE];
@@ -476,7 +476,8 @@ static sc_status_t sc_dev_boot(sc_device_t *d) {
   d->routine_rid = 0;
   d->routine_committed = 0;
   d->stream_mode = d->cfg.stream_mode;
-  /* The sequence restarts at 0: mark it (sc/wire.h, SC_STREAM_FLAG_RESTART; issue 13 defect 3). */
+  /* The sequence restarts at 0: mark it (sc/wire.h, SC_STREAM_FLAG_RESTART), so that a
+   * receiver does not read the restart as a wrap. */
   d->stream_seq = 0;
   d->stream_epoch++;
   d->stream_restart_left = (uint8_t)SC_STREAM_RESTART_SETS;
@@ -640,7 +641,8 @@ void sc_device_sample(sc_device_t *d, const sc_raw_sample_t *raw) {
 }
 
 /* Keeps the store's copy of the SecurityAccess failed-attempt counter equal to the one in RAM
- * after every key check (issue 13, defect 2). Runs when no other write is in progress; the
+ * after every key check, so that a restart does not reset it. Runs when no other write is in
+ * progress; the
  * record is a few flash program steps (one erase when the log sector is full), done within
  * one or two polls. The expiry of a delay restarts the counter in RAM only: the store keeps
  * the value of the last key checked, so a restart during the delay starts it again. */

@@ -30,36 +30,36 @@
 
 /* ---------------------------------------------------------------- small helpers */
 
-static int seq_newer(uint32_t a, uint32_t b) {
+static int sc_seq_newer(uint32_t a, uint32_t b) {
   /* Serial-number arithmetic (RFC 1982 style): a is newer than b when a - b is in 1..2^31-1. */
   return (uint32_t)(a - b - 1u) < 0x7FFFFFFFu;
 }
 
-static uint32_t sect_addr(const sc_store_t *s, uint32_t sector) {
+static uint32_t sc_sect_addr(const sc_store_t *s, uint32_t sector) {
   return sector * s->flash.sector_size;
 }
 
-static void fill_ff(uint8_t *p, uint32_t n) {
+static void sc_fill_ff(uint8_t *p, uint32_t n) {
   uint32_t i;
   for (i = 0; i < n; ++i) p[i] = 0xFFu;
 }
 
-static int all_ff(const uint8_t *p, uint32_t n) {
+static int sc_all_ff(const uint8_t *p, uint32_t n) {
   uint32_t i;
   for (i = 0; i < n; ++i)
     if (p[i] != 0xFFu) return 0;
   return 1;
 }
 
-static uint32_t pad_up(uint32_t n, uint32_t unit) { return (n + unit - 1u) / unit * unit; }
+static uint32_t sc_pad_up(uint32_t n, uint32_t unit) { return (n + unit - 1u) / unit * unit; }
 
-static uint32_t commit_word(uint32_t crc) {
+static uint32_t sc_commit_word(uint32_t crc) {
   uint32_t w = COMMIT_MAGIC ^ crc;
   /* The erased value must never be a valid commit. */
   return (w == 0xFFFFFFFFu) ? 0u : w;
 }
 
-static sc_status_t fl_read(sc_store_t *s, uint32_t addr, uint8_t *buf, uint32_t len) {
+static sc_status_t sc_fl_read(sc_store_t *s, uint32_t addr, uint8_t *buf, uint32_t len) {
   sc_status_t st = s->flash.read(s->flash.ctx, addr, buf, len);
   if (st != SC_OK) {
     ++s->flash_error_count;
@@ -68,7 +68,7 @@ static sc_status_t fl_read(sc_store_t *s, uint32_t addr, uint8_t *buf, uint32_t 
   return SC_OK;
 }
 
-static void sect_header(uint32_t erase_count, uint8_t out[SC_STORE_SECTOR_HDR]) {
+static void sc_sect_header(uint32_t erase_count, uint8_t out[SC_STORE_SECTOR_HDR]) {
   sc_le_put32(out + 0, SECT_MAGIC);
   sc_le_put32(out + 4, erase_count);
   sc_le_put32(out + 8, ~erase_count);
@@ -79,8 +79,8 @@ static void sect_header(uint32_t erase_count, uint8_t out[SC_STORE_SECTOR_HDR]) 
 /* Word 32 ("meta"): byte 0 the source, byte 1 the SecurityAccess failed-attempt counter
  * (sc/uds.h, power-up delay), bytes 2-3 zero. Records written before the counter existed have
  * byte 1 = 0: no failed attempt. */
-static void field_encode(const sc_field_bias_t *b, uint8_t sa_failed, uint32_t seq,
-                         uint8_t out[SC_STORE_FIELD_RECORD]) {
+static void sc_field_encode(const sc_field_bias_t *b, uint8_t sa_failed, uint32_t seq,
+                            uint8_t out[SC_STORE_FIELD_RECORD]) {
   uint32_t i;
   sc_le_put32(out + 0, FIELD_MAGIC);
   sc_le_put32(out + 4, seq);
@@ -92,8 +92,8 @@ static void field_encode(const sc_field_bias_t *b, uint8_t sa_failed, uint32_t s
   sc_le_put32(out + 36, sc_crc32c(out, 36));
 }
 
-static int field_decode(const uint8_t in[SC_STORE_FIELD_RECORD], sc_field_bias_t *b,
-                        uint8_t *sa_failed, uint32_t *seq) {
+static int sc_field_decode(const uint8_t in[SC_STORE_FIELD_RECORD], sc_field_bias_t *b,
+                           uint8_t *sa_failed, uint32_t *seq) {
   uint32_t i, meta;
   if (sc_le_get32(in + 0) != FIELD_MAGIC) return 0;
   if (sc_le_get32(in + 36) != sc_crc32c(in, 36)) return 0;
@@ -112,30 +112,30 @@ static int field_decode(const uint8_t in[SC_STORE_FIELD_RECORD], sc_field_bias_t
 
 /* ---------------------------------------------------------------- slot check (mount, read) */
 
-static uint32_t slot_body_len(const sc_store_t *s) {
-  return pad_up(SC_STORE_SLOT_HDR + SC_IMAGE_SIZE, s->flash.prog_unit);
+static uint32_t sc_slot_body_len(const sc_store_t *s) {
+  return sc_pad_up(SC_STORE_SLOT_HDR + SC_IMAGE_SIZE, s->flash.prog_unit);
 }
 
 /* Read and check slot `slot` into img (SC_IMAGE_SIZE bytes). SC_OK valid (seq set),
  * SC_ERR_EMPTY blank slot header, SC_ERR_CRC written but invalid, SC_ERR_FLASH read error. */
-static sc_status_t slot_check(sc_store_t *s, uint32_t slot, uint8_t *img, uint32_t *seq) {
+static sc_status_t sc_slot_check(sc_store_t *s, uint32_t slot, uint8_t *img, uint32_t *seq) {
   uint8_t hdr[SC_STORE_SLOT_HDR];
   uint8_t commit[8];
-  uint32_t base = sect_addr(s, slot) + SC_STORE_SECTOR_HDR;
+  uint32_t base = sc_sect_addr(s, slot) + SC_STORE_SECTOR_HDR;
   uint32_t crc, cw, i;
   sc_cal_t cal;
-  sc_status_t st = fl_read(s, base, hdr, SC_STORE_SLOT_HDR);
+  sc_status_t st = sc_fl_read(s, base, hdr, SC_STORE_SLOT_HDR);
   if (st != SC_OK) return st;
-  if (all_ff(hdr, SC_STORE_SLOT_HDR)) return SC_ERR_EMPTY;
+  if (sc_all_ff(hdr, SC_STORE_SLOT_HDR)) return SC_ERR_EMPTY;
   if (sc_le_get32(hdr) != SLOT_MAGIC || sc_le_get32(hdr + 8) != SC_IMAGE_SIZE) return SC_ERR_CRC;
-  st = fl_read(s, base + SC_STORE_SLOT_HDR, img, SC_IMAGE_SIZE);
+  st = sc_fl_read(s, base + SC_STORE_SLOT_HDR, img, SC_IMAGE_SIZE);
   if (st != SC_OK) return st;
   crc = sc_crc32c_update(SC_CRC32C_INIT, hdr, 12);
   crc = sc_crc32c_update(crc, img, SC_IMAGE_SIZE) ^ SC_CRC32C_XOROUT;
   if (crc != sc_le_get32(hdr + 12)) return SC_ERR_CRC;
-  st = fl_read(s, base + slot_body_len(s), commit, s->flash.prog_unit);
+  st = sc_fl_read(s, base + sc_slot_body_len(s), commit, s->flash.prog_unit);
   if (st != SC_OK) return st;
-  cw = commit_word(crc);
+  cw = sc_commit_word(crc);
   for (i = 0; i < s->flash.prog_unit; i += 4u)
     if (sc_le_get32(commit + i) != cw) return SC_ERR_CRC;
   /* Defence in depth: the image itself must also be valid (the writer refuses bad images). */
@@ -145,10 +145,10 @@ static sc_status_t slot_check(sc_store_t *s, uint32_t slot, uint8_t *img, uint32
   return SC_OK;
 }
 
-static void select_active(sc_store_t *s) {
+static void sc_select_active(sc_store_t *s) {
   s->active_slot = -1;
   s->image_seq = 0;
-  if (s->slot_valid[0] && (!s->slot_valid[1] || !seq_newer(s->slot_seq[1], s->slot_seq[0]))) {
+  if (s->slot_valid[0] && (!s->slot_valid[1] || !sc_seq_newer(s->slot_seq[1], s->slot_seq[0]))) {
     s->active_slot = 0;
   } else if (s->slot_valid[1]) {
     s->active_slot = 1;
@@ -158,23 +158,23 @@ static void select_active(sc_store_t *s) {
 
 /* ---------------------------------------------------------------- mount */
 
-static sc_status_t scan_field_sector(sc_store_t *s, uint32_t sector) {
+static sc_status_t sc_scan_field_sector(sc_store_t *s, uint32_t sector) {
   uint8_t rec[SC_STORE_FIELD_RECORD];
   uint32_t off, seq;
   sc_field_bias_t b;
   uint8_t sa_failed = 0;
   for (off = SC_STORE_SECTOR_HDR; off + SC_STORE_FIELD_RECORD <= s->flash.sector_size;
        off += SC_STORE_FIELD_RECORD) {
-    const sc_status_t st = fl_read(s, sect_addr(s, sector) + off, rec, SC_STORE_FIELD_RECORD);
+    const sc_status_t st = sc_fl_read(s, sc_sect_addr(s, sector) + off, rec, SC_STORE_FIELD_RECORD);
     if (st != SC_OK) return st;
-    if (all_ff(rec, SC_STORE_FIELD_RECORD)) continue;
-    if (!field_decode(rec, &b, &sa_failed, &seq)) {
+    if (sc_all_ff(rec, SC_STORE_FIELD_RECORD)) continue;
+    if (!sc_field_decode(rec, &b, &sa_failed, &seq)) {
       ++s->corrupt_field_count;
       continue;
     }
     /* ">=": a record whose verify failed but which did reach the flash may share its seq with
      * the retry written after it; the later position is the newer one. */
-    if (!s->field_valid || !seq_newer(s->field_seq, seq)) {
+    if (!s->field_valid || !sc_seq_newer(s->field_seq, seq)) {
       s->field_valid = 1;
       s->field_seq = seq;
       s->field = b;
@@ -195,7 +195,8 @@ sc_status_t sc_store_mount(sc_store_t *s, const sc_flash_t *flash) {
       flash->sector_count < SC_STORE_SECTORS || flash->sector_size > 0x10000000u / SC_STORE_SECTORS)
     return SC_ERR_ARG;
   {
-    /* Zero the whole state without memset (no libc in the core). */
+    /* Zero the whole state with a byte loop: the core includes no libc header (no string.h,
+     * so no memset to call; the toolchain still supplies the memcpy of struct copies). */
     uint8_t *p = (uint8_t *)s;
     size_t k;
     for (k = 0; k < sizeof(*s); ++k) p[k] = 0;
@@ -206,13 +207,13 @@ sc_status_t sc_store_mount(sc_store_t *s, const sc_flash_t *flash) {
 
   /* Erase counts from the sector headers. */
   for (i = 0; i < SC_STORE_SECTORS; ++i) {
-    st = fl_read(s, sect_addr(s, i), hdr, SC_STORE_SECTOR_HDR);
+    st = sc_fl_read(s, sc_sect_addr(s, i), hdr, SC_STORE_SECTOR_HDR);
     if (st != SC_OK) return st;
     if (sc_le_get32(hdr) == SECT_MAGIC && sc_le_get32(hdr + 12) == sc_crc32c(hdr, 12) &&
         sc_le_get32(hdr + 8) == ~sc_le_get32(hdr + 4)) {
       s->erase_count[i] = sc_le_get32(hdr + 4);
       s->erase_count_known[i] = 1;
-    } else if (!all_ff(hdr, SC_STORE_SECTOR_HDR)) {
+    } else if (!sc_all_ff(hdr, SC_STORE_SECTOR_HDR)) {
       ++s->erase_count_lost;
     }
   }
@@ -227,7 +228,7 @@ sc_status_t sc_store_mount(sc_store_t *s, const sc_flash_t *flash) {
 
   /* Image slots (s->buf is free: no write in progress). */
   for (i = 0; i < 2u; ++i) {
-    st = slot_check(s, SLOT_A + i, s->buf, &seq);
+    st = sc_slot_check(s, SLOT_A + i, s->buf, &seq);
     if (st == SC_OK) {
       s->slot_valid[i] = 1;
       s->slot_seq[i] = seq;
@@ -237,11 +238,11 @@ sc_status_t sc_store_mount(sc_store_t *s, const sc_flash_t *flash) {
       return st;
     }
   }
-  select_active(s);
+  sc_select_active(s);
 
   /* Field log. */
   for (i = 0; i < 2u; ++i) {
-    st = scan_field_sector(s, FIELD_0 + i);
+    st = sc_scan_field_sector(s, FIELD_0 + i);
     if (st != SC_OK) return st;
   }
   /* Append position: after the last written record (a torn one included) of the sector that
@@ -252,9 +253,9 @@ sc_status_t sc_store_mount(sc_store_t *s, const sc_flash_t *flash) {
     uint32_t sec = (uint32_t)s->field_sector;
     for (off = SC_STORE_SECTOR_HDR; off + SC_STORE_FIELD_RECORD <= s->flash.sector_size;
          off += SC_STORE_FIELD_RECORD) {
-      st = fl_read(s, sect_addr(s, sec) + off, rec, SC_STORE_FIELD_RECORD);
+      st = sc_fl_read(s, sc_sect_addr(s, sec) + off, rec, SC_STORE_FIELD_RECORD);
       if (st != SC_OK) return st;
-      if (!all_ff(rec, SC_STORE_FIELD_RECORD)) last_used = off + SC_STORE_FIELD_RECORD;
+      if (!sc_all_ff(rec, SC_STORE_FIELD_RECORD)) last_used = off + SC_STORE_FIELD_RECORD;
     }
     s->field_next_off = last_used;
   }
@@ -271,7 +272,7 @@ sc_status_t sc_store_image_read(sc_store_t *s, uint8_t *buf, uint32_t cap, uint3
   if (!s->mounted) return SC_ERR_STATE;
   if (cap < SC_IMAGE_SIZE) return SC_ERR_BUF;
   if (s->active_slot < 0) return SC_ERR_EMPTY;
-  st = slot_check(s, (uint32_t)s->active_slot, buf, &seq);
+  st = sc_slot_check(s, (uint32_t)s->active_slot, buf, &seq);
   if (st == SC_OK && seq == s->image_seq) {
     *len = SC_IMAGE_SIZE;
     return SC_OK;
@@ -280,7 +281,7 @@ sc_status_t sc_store_image_read(sc_store_t *s, uint8_t *buf, uint32_t cap, uint3
   /* The active slot went bad after mount (or a write touched it): drop it, fall back. */
   ++s->corrupt_slot_count;
   s->slot_valid[s->active_slot] = 0;
-  select_active(s);
+  sc_select_active(s);
   return SC_ERR_CRC;
 }
 
@@ -339,16 +340,19 @@ void sc_store_status(const sc_store_t *s, sc_store_status_t *st) {
  * 40/P units, then a read-back compare; the record is active from there.
  */
 
-static uint32_t hdr_units(const sc_store_t *s) { return SC_STORE_SECTOR_HDR / s->flash.prog_unit; }
+static uint32_t sc_hdr_units(const sc_store_t *s) {
+  return SC_STORE_SECTOR_HDR / s->flash.prog_unit;
+}
 
-static uint32_t op_total(const sc_store_t *s) {
-  if (s->op == SC_STORE_OP_IMAGE) return 1u + hdr_units(s) + s->buf_len / s->flash.prog_unit + 2u;
+static uint32_t sc_op_total(const sc_store_t *s) {
+  if (s->op == SC_STORE_OP_IMAGE)
+    return 1u + sc_hdr_units(s) + s->buf_len / s->flash.prog_unit + 2u;
   if (s->op == SC_STORE_OP_FIELD)
-    return (s->gc ? 1u + hdr_units(s) : 0u) + SC_STORE_FIELD_RECORD / s->flash.prog_unit + 1u;
+    return (s->gc ? 1u + sc_hdr_units(s) : 0u) + SC_STORE_FIELD_RECORD / s->flash.prog_unit + 1u;
   return 0u;
 }
 
-uint32_t sc_store_steps_total(const sc_store_t *s) { return s ? op_total(s) : 0u; }
+uint32_t sc_store_steps_total(const sc_store_t *s) { return s ? sc_op_total(s) : 0u; }
 
 sc_status_t sc_store_image_write_start(sc_store_t *s, const uint8_t *image, uint32_t len) {
   sc_cal_t cal;
@@ -366,8 +370,8 @@ sc_status_t sc_store_image_write_start(sc_store_t *s, const uint8_t *image, uint
    * (cppcheck does not model the unsigned wrap). */
   /* cppcheck-suppress knownConditionTrueFalse */
   if (s->new_seq == 0u) s->new_seq = 1u;
-  s->buf_len = slot_body_len(s);
-  fill_ff(s->buf, sizeof(s->buf));
+  s->buf_len = sc_slot_body_len(s);
+  sc_fill_ff(s->buf, sizeof(s->buf));
   sc_le_put32(s->buf + 0, SLOT_MAGIC);
   sc_le_put32(s->buf + 4, s->new_seq);
   sc_le_put32(s->buf + 8, SC_IMAGE_SIZE);
@@ -383,8 +387,8 @@ sc_status_t sc_store_image_write_start(sc_store_t *s, const uint8_t *image, uint
 }
 
 /* A new field-log record: the field bias and the SecurityAccess counter (store.h). */
-static sc_status_t field_record_start(sc_store_t *s, const sc_field_bias_t *bias,
-                                      uint8_t sa_failed) {
+static sc_status_t sc_field_record_start(sc_store_t *s, const sc_field_bias_t *bias,
+                                         uint8_t sa_failed) {
   if (!s->mounted) return SC_ERR_STATE;
   if (s->op != SC_STORE_OP_NONE) return SC_ERR_BUSY;
   if (bias->source > SC_FIELD_SRC_EXTERNAL) return SC_ERR_ARG;
@@ -406,7 +410,7 @@ static sc_status_t field_record_start(sc_store_t *s, const sc_field_bias_t *bias
     s->gc = 1;
   }
   s->buf_len = SC_STORE_FIELD_RECORD;
-  field_encode(bias, sa_failed, s->new_seq, s->buf);
+  sc_field_encode(bias, sa_failed, s->new_seq, s->buf);
   s->op = SC_STORE_OP_FIELD;
   s->step = 0;
   return SC_OK;
@@ -414,7 +418,7 @@ static sc_status_t field_record_start(sc_store_t *s, const sc_field_bias_t *bias
 
 sc_status_t sc_store_field_write_start(sc_store_t *s, const sc_field_bias_t *bias) {
   if (!s || !bias) return SC_ERR_ARG;
-  return field_record_start(s, bias, s->sa_failed);
+  return sc_field_record_start(s, bias, s->sa_failed);
 }
 
 sc_status_t sc_store_sa_write_start(sc_store_t *s, uint8_t sa_failed) {
@@ -429,25 +433,25 @@ sc_status_t sc_store_sa_write_start(sc_store_t *s, uint8_t sa_failed) {
     }
     none.source = (uint8_t)SC_FIELD_SRC_NONE;
   }
-  return field_record_start(s, &none, sa_failed);
+  return sc_field_record_start(s, &none, sa_failed);
 }
 
 uint8_t sc_store_sa_failed(const sc_store_t *s) { return s ? s->sa_failed : 0u; }
 
-static sc_status_t fail(sc_store_t *s, sc_status_t st) {
+static sc_status_t sc_fail(sc_store_t *s, sc_status_t st) {
   ++s->flash_error_count;
   s->op = SC_STORE_OP_NONE;
   s->step = 0;
   return st;
 }
 
-static sc_status_t do_program(sc_store_t *s, uint32_t addr, const uint8_t *src) {
+static sc_status_t sc_do_program(sc_store_t *s, uint32_t addr, const uint8_t *src) {
   if (s->flash.program(s->flash.ctx, addr, src, s->flash.prog_unit) != SC_OK) return SC_ERR_FLASH;
   return SC_OK;
 }
 
 /* Erase the target sector and check that it reads blank (a worn sector may not). */
-static sc_status_t do_erase(sc_store_t *s) {
+static sc_status_t sc_do_erase(sc_store_t *s) {
   uint8_t chunk[64];
   uint32_t off, n;
   /* The count goes up before the erase: an erase that was attempted has worn the sector. */
@@ -457,14 +461,14 @@ static sc_status_t do_erase(sc_store_t *s) {
   for (off = 0; off < s->flash.sector_size; off += n) {
     n = s->flash.sector_size - off;
     if (n > sizeof(chunk)) n = sizeof(chunk);
-    if (s->flash.read(s->flash.ctx, sect_addr(s, s->target) + off, chunk, n) != SC_OK)
+    if (s->flash.read(s->flash.ctx, sc_sect_addr(s, s->target) + off, chunk, n) != SC_OK)
       return SC_ERR_FLASH;
-    if (!all_ff(chunk, n)) return SC_ERR_FLASH;
+    if (!sc_all_ff(chunk, n)) return SC_ERR_FLASH;
   }
   return SC_OK;
 }
 
-static sc_status_t do_verify(sc_store_t *s, uint32_t addr, const uint8_t *expect, uint32_t len) {
+static sc_status_t sc_do_verify(sc_store_t *s, uint32_t addr, const uint8_t *expect, uint32_t len) {
   uint8_t chunk[64];
   uint32_t off, n, i;
   for (off = 0; off < len; off += n) {
@@ -477,42 +481,42 @@ static sc_status_t do_verify(sc_store_t *s, uint32_t addr, const uint8_t *expect
   return SC_OK;
 }
 
-static sc_status_t step_header(sc_store_t *s, uint32_t k) {
+static sc_status_t sc_step_header(sc_store_t *s, uint32_t k) {
   uint8_t hdr[SC_STORE_SECTOR_HDR];
   uint32_t p = s->flash.prog_unit;
-  sect_header(s->erase_count[s->target], hdr);
-  return do_program(s, sect_addr(s, s->target) + k * p, hdr + k * p);
+  sc_sect_header(s->erase_count[s->target], hdr);
+  return sc_do_program(s, sc_sect_addr(s, s->target) + k * p, hdr + k * p);
 }
 
-static sc_status_t step_image(sc_store_t *s, int *done) {
+static sc_status_t sc_step_image(sc_store_t *s, int *done) {
   uint32_t p = s->flash.prog_unit;
-  uint32_t h = hdr_units(s);
+  uint32_t h = sc_hdr_units(s);
   uint32_t b = s->buf_len / p;
   uint32_t k = s->step;
-  uint32_t base = sect_addr(s, s->target) + SC_STORE_SECTOR_HDR;
+  uint32_t base = sc_sect_addr(s, s->target) + SC_STORE_SECTOR_HDR;
   sc_status_t st;
   if (k == 0u) {
     /* The slot we are about to erase no longer counts as valid. */
     s->slot_valid[s->target - SLOT_A] = 0;
-    st = do_erase(s);
+    st = sc_do_erase(s);
   } else if (k <= h) {
-    st = step_header(s, k - 1u);
+    st = sc_step_header(s, k - 1u);
   } else if (k <= h + b) {
     uint32_t u = k - h - 1u;
-    st = do_program(s, base + u * p, s->buf + u * p);
+    st = sc_do_program(s, base + u * p, s->buf + u * p);
   } else if (k == h + b + 1u) {
-    st = do_verify(s, base, s->buf, s->buf_len);
+    st = sc_do_verify(s, base, s->buf, s->buf_len);
   } else {
     uint8_t commit[8];
-    uint32_t i, cw = commit_word(sc_le_get32(s->buf + 12));
+    uint32_t i, cw = sc_commit_word(sc_le_get32(s->buf + 12));
     for (i = 0; i < p; i += 4u) sc_le_put32(commit + i, cw);
-    st = do_program(s, base + s->buf_len, commit);
-    if (st == SC_OK) st = do_verify(s, base + s->buf_len, commit, p);
+    st = sc_do_program(s, base + s->buf_len, commit);
+    if (st == SC_OK) st = sc_do_verify(s, base + s->buf_len, commit, p);
     if (st == SC_OK) {
       uint32_t slot = s->target - SLOT_A;
       s->slot_valid[slot] = 1;
       s->slot_seq[slot] = s->new_seq;
-      select_active(s);
+      sc_select_active(s);
       ++s->image_write_count;
       s->op = SC_STORE_OP_NONE;
       s->step = 0;
@@ -520,27 +524,27 @@ static sc_status_t step_image(sc_store_t *s, int *done) {
       return SC_OK;
     }
   }
-  if (st != SC_OK) return fail(s, st);
+  if (st != SC_OK) return sc_fail(s, st);
   ++s->step;
   return SC_OK;
 }
 
-static sc_status_t step_field(sc_store_t *s, int *done) {
+static sc_status_t sc_step_field(sc_store_t *s, int *done) {
   uint32_t p = s->flash.prog_unit;
-  uint32_t h = s->gc ? 1u + hdr_units(s) : 0u;
+  uint32_t h = s->gc ? 1u + sc_hdr_units(s) : 0u;
   uint32_t r = SC_STORE_FIELD_RECORD / p;
   uint32_t k = s->step;
-  uint32_t base = sect_addr(s, s->target) + s->off;
+  uint32_t base = sc_sect_addr(s, s->target) + s->off;
   sc_status_t st;
   if (s->gc && k == 0u) {
-    st = do_erase(s);
+    st = sc_do_erase(s);
   } else if (s->gc && k < h) {
-    st = step_header(s, k - 1u);
+    st = sc_step_header(s, k - 1u);
   } else if (k < h + r) {
     uint32_t u = k - h;
-    st = do_program(s, base + u * p, s->buf + u * p);
+    st = sc_do_program(s, base + u * p, s->buf + u * p);
   } else {
-    st = do_verify(s, base, s->buf, SC_STORE_FIELD_RECORD);
+    st = sc_do_verify(s, base, s->buf, SC_STORE_FIELD_RECORD);
     if (st == SC_OK) {
       s->field = s->pending_field;
       s->sa_failed = s->pending_sa_failed;
@@ -559,7 +563,7 @@ static sc_status_t step_field(sc_store_t *s, int *done) {
     /* A failed record occupies its position: append after it next time. */
     if (s->field_valid && s->field_sector == (int32_t)s->target && k >= h)
       s->field_next_off = s->off + SC_STORE_FIELD_RECORD;
-    return fail(s, st);
+    return sc_fail(s, st);
   }
   ++s->step;
   return SC_OK;
@@ -568,12 +572,12 @@ static sc_status_t step_field(sc_store_t *s, int *done) {
 sc_status_t sc_store_step(sc_store_t *s, int *done) {
   if (!s || !done) return SC_ERR_ARG;
   *done = 0;
-  if (s->op == SC_STORE_OP_IMAGE) return step_image(s, done);
-  if (s->op == SC_STORE_OP_FIELD) return step_field(s, done);
+  if (s->op == SC_STORE_OP_IMAGE) return sc_step_image(s, done);
+  if (s->op == SC_STORE_OP_FIELD) return sc_step_field(s, done);
   return SC_ERR_STATE;
 }
 
-static sc_status_t run(sc_store_t *s) {
+static sc_status_t sc_run(sc_store_t *s) {
   int done = 0;
   sc_status_t st = SC_OK;
   while (!done && st == SC_OK) st = sc_store_step(s, &done);
@@ -582,16 +586,16 @@ static sc_status_t run(sc_store_t *s) {
 
 sc_status_t sc_store_image_write(sc_store_t *s, const uint8_t *image, uint32_t len) {
   sc_status_t st = sc_store_image_write_start(s, image, len);
-  return st == SC_OK ? run(s) : st;
+  return st == SC_OK ? sc_run(s) : st;
 }
 
 sc_status_t sc_store_sa_write(sc_store_t *s, uint8_t sa_failed) {
   const sc_status_t st = sc_store_sa_write_start(s, sa_failed);
   if (st != SC_OK) return st;
-  return run(s);
+  return sc_run(s);
 }
 
 sc_status_t sc_store_field_write(sc_store_t *s, const sc_field_bias_t *bias) {
   sc_status_t st = sc_store_field_write_start(s, bias);
-  return st == SC_OK ? run(s) : st;
+  return st == SC_OK ? sc_run(s) : st;
 }

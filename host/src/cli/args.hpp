@@ -1,5 +1,5 @@
-// strapcal — one validation layer for the physical arguments of the commands (issue 13,
-// defect 8). Every check refuses a value that is not finite or outside its range with an
+// strapcal — one validation layer for the physical arguments of the commands. Every check
+// refuses a value that is not finite or outside its range with an
 // sc::Error that names the option, the value, the range and the unit, e.g.
 //   "--lat 200 deg: out of range: must be within -90..90 deg"
 // so that a wrong argument never turns into a wrong result with exit status 0.

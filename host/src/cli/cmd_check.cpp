@@ -111,7 +111,7 @@ const sc::cli::Registrar reg{
       cmd->add_option("--lat", o.lat_deg, "latitude, deg (normal gravity)");
       cmd->add_option("--alt", o.alt_m, "height, m");
       cmd->callback([cmd] {
-        // Physical arguments, when given, are finite and in range (issue 13, defect 8).
+        // Physical arguments, when given, are finite and in range (cli/args.hpp).
         if (cmd->count("--g") > 0) sc::cli::check_gravity_mps2("--g", o.g_mps2);
         if (cmd->count("--lat") > 0) sc::cli::check_latitude_deg("--lat", o.lat_deg);
         if (cmd->count("--alt") > 0) sc::cli::check_altitude_m("--alt", o.alt_m);

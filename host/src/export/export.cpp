@@ -174,8 +174,8 @@ Residual residual_grid(const sc_params_t &p, Target t) {
       "temperatures T_min..T_max every 5 degC";
   const Eigen::Matrix3d ma_inv = mat(p.acc.m).inverse(), mg_inv = mat(p.gyr.m).inverse();
   const Eigen::Matrix3d G = mat(p.g_sens_rad_s_per_mps2);
-  // T_min..T_max every 5 degC, bounded by a count (issue 13, defect 7): a range the JSON reader
-  // let through is < 256 degC (52 points); anything wider or not finite is refused here too.
+  // T_min..T_max every 5 degC, bounded by a count (never a loop on a double): a range the JSON
+  // reader let through is < 256 degC (52 points); anything wider or not finite is refused here too.
   constexpr int kMaxTemps = 64;
   const double span = p.t_max_degc - p.t_min_degc;
   if (!std::isfinite(span) || !(span >= 0) || span > 5.0 * (kMaxTemps - 1))

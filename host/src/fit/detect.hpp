@@ -132,8 +132,8 @@ struct Detection {
 
 struct DetectOptions {
   // true: throw sc::Error("no initial rest ...") when the session does not start with a rest
-  // of >= kMinInitialRestS (the contract of the fit before issue 12; the fit sets it false once
-  // it takes the gyro bias from the poses).
+  // of >= kMinInitialRestS (the fit's earlier contract; the fit sets it false once it takes
+  // the gyro bias from the poses).
   bool require_initial_rest = true;
   double min_pose_s = kMinPoseS;
 };

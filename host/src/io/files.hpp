@@ -8,7 +8,8 @@
 // followed nor replaced: name the file it points to instead); a target that is a directory is
 // refused.
 //
-// Output transactions (issue 13, defect 5): while an OutputTransaction is alive, every
+// Output transactions (a command writes all its outputs or none): while an OutputTransaction
+// is alive, every
 // write_file_atomic of this thread (also those made by library code such as the CSV and
 // report writers) is only prepared: the temporary file is complete and fsync'ed, but not
 // renamed. commit() renames them all; destroying the transaction without commit (an exception

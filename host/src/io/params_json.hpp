@@ -33,7 +33,8 @@ ParamsFile load_params_file(const std::string &path);
 void save_params_file(const std::string &path, const ParamsFile &f);
 
 // A field quoted for an error message: at most max_chars characters (then "... (N bytes)"),
-// quotes and backslashes escaped, bytes outside printable ASCII as \xHH (issue 13, defect 10).
+// quotes and backslashes escaped, bytes outside printable ASCII as \xHH (a 50 MB field must not
+// become a 50 MB message).
 std::string quote_for_message(const std::string &field, std::size_t max_chars = 80);
 
 std::string serial_string(const sc_params_t &p);        // serial without NUL padding

@@ -546,11 +546,12 @@ NoiseModel noise_model(const AllanResult &r) {
       throw Error(std::string("Allan curve ") + names[k] + " is in " + cv->unit + ", not " + si +
                   " (give the nominal lsb weight to strapcal allan)");
     const int a = k % 3;
-    (acc ? m.acc_noise_density : m.gyr_noise_density)[static_cast<std::size_t>(a)] =
+    (acc ? m.acc_density_mps2 : m.gyr_density_rad_s)[static_cast<std::size_t>(a)] =
         term_or_nan(cv->terms.random_walk);
-    (acc ? m.acc_random_walk : m.gyr_random_walk)[static_cast<std::size_t>(a)] =
+    (acc ? m.acc_random_walk_mps2 : m.gyr_random_walk_rad_s)[static_cast<std::size_t>(a)] =
         term_or_nan(cv->terms.rate_random_walk);
-    (acc ? m.acc_bias_instability : m.gyr_bias_instability)[static_cast<std::size_t>(a)] =
+    (acc ? m.acc_bias_instability_mps2
+         : m.gyr_bias_instability_rad_s)[static_cast<std::size_t>(a)] =
         floor_or_nan(cv->terms.bias_instability);
   }
   return m;
@@ -570,11 +571,11 @@ double mean_sigma(double n, double b, double window_s) {
 
 double NoiseModel::gyr_mean_sigma_rad_s(int axis, double window_s) const {
   const auto a = static_cast<std::size_t>(axis % 3);
-  return mean_sigma(gyr_noise_density[a], gyr_bias_instability[a], window_s);
+  return mean_sigma(gyr_density_rad_s[a], gyr_bias_instability_rad_s[a], window_s);
 }
 double NoiseModel::acc_mean_sigma_mps2(int axis, double window_s) const {
   const auto a = static_cast<std::size_t>(axis % 3);
-  return mean_sigma(acc_noise_density[a], acc_bias_instability[a], window_s);
+  return mean_sigma(acc_density_mps2[a], acc_bias_instability_mps2[a], window_s);
 }
 
 sc::sim::NoiseModel to_sim_noise(const NoiseModel &m, const sc::sim::NoiseModel &base) {
@@ -582,12 +583,12 @@ sc::sim::NoiseModel to_sim_noise(const NoiseModel &m, const sc::sim::NoiseModel 
   auto val = [](double v) { return std::isfinite(v) ? v : 0.0; };
   for (int a = 0; a < 3; ++a) {
     const auto i = static_cast<std::size_t>(a);
-    s.acc.white[a] = val(m.acc_noise_density[i]);
-    s.acc.bias_random_walk[a] = val(m.acc_random_walk[i]);
-    s.acc.bias_instability[a] = val(m.acc_bias_instability[i]);
-    s.gyr.white[a] = val(m.gyr_noise_density[i]);
-    s.gyr.bias_random_walk[a] = val(m.gyr_random_walk[i]);
-    s.gyr.bias_instability[a] = val(m.gyr_bias_instability[i]);
+    s.acc.white[a] = val(m.acc_density_mps2[i]);
+    s.acc.bias_random_walk[a] = val(m.acc_random_walk_mps2[i]);
+    s.acc.bias_instability[a] = val(m.acc_bias_instability_mps2[i]);
+    s.gyr.white[a] = val(m.gyr_density_rad_s[i]);
+    s.gyr.bias_random_walk[a] = val(m.gyr_random_walk_rad_s[i]);
+    s.gyr.bias_instability[a] = val(m.gyr_bias_instability_rad_s[i]);
   }
   return s;
 }

@@ -103,12 +103,13 @@ NoiseTerms fit_noise_terms(const std::vector<AllanPoint> &points, const std::str
 // bound, see docs/allan.md), NaN when the curve has no interior minimum.
 struct NoiseModel {
   double rate_hz = 0;
-  std::array<double, 3> acc_noise_density{};     // VRW  [m/s^2/sqrt(Hz)]
-  std::array<double, 3> acc_random_walk{};       // AccRW [m/s^3/sqrt(Hz)]
-  std::array<double, 3> acc_bias_instability{};  // [m/s^2]
-  std::array<double, 3> gyr_noise_density{};     // ARW [rad/s/sqrt(Hz)]
-  std::array<double, 3> gyr_random_walk{};       // RRW [rad/s^2/sqrt(Hz)]
-  std::array<double, 3> gyr_bias_instability{};  // [rad/s]
+  // Per axis. Densities per sqrt(Hz), random walks per sqrt(s) (IEEE 952 N, K, B).
+  std::array<double, 3> acc_density_mps2{};            // VRW N, (m/s^2)/sqrt(Hz)
+  std::array<double, 3> acc_random_walk_mps2{};        // K, (m/s^2)/sqrt(s) = m/s^3/sqrt(Hz)
+  std::array<double, 3> acc_bias_instability_mps2{};   // B, m/s^2
+  std::array<double, 3> gyr_density_rad_s{};           // ARW N, (rad/s)/sqrt(Hz)
+  std::array<double, 3> gyr_random_walk_rad_s{};       // RRW K, (rad/s)/sqrt(s)
+  std::array<double, 3> gyr_bias_instability_rad_s{};  // B, rad/s
   // Standard deviation of the mean of a window of `window_s` seconds of still data (white
   // noise + bias instability floor): what a stationarity gate of a field routine expects.
   double gyr_mean_sigma_rad_s(int axis, double window_s) const;

@@ -78,8 +78,9 @@ struct TriadNoise {
 };
 struct NoiseModel {
   TriadNoise acc, gyr;
-  double bi_tau_min_s = 1.0;      // Gauss-Markov correlation times of the bias-instability model
-  double bi_tau_max_s = 1000.0;   //
+  // Range of the Gauss-Markov correlation times of the bias-instability model.
+  double bi_tau_min_s = 1.0;
+  double bi_tau_max_s = 1000.0;
   double temp_white_degc = 0.01;  // white noise of the recorded temperature, per sample
   bool quantise = true;           // round to integer counts (off only for tests of the inversion)
 };

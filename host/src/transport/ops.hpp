@@ -78,7 +78,7 @@ struct Recording {
   std::uint64_t missed = 0;   // sequence numbers never seen (gaps in the recording)
   std::uint16_t rate_hz = 0;
   // The device's stream restarted (reset, power cycle: sc/wire.h SC_STREAM_FLAG_RESTART): the
-  // recording ended at the last sample before it (issue 13, defect 3).
+  // recording ended at the last sample before it (not read as a sequence wrap).
   bool restarted = false;
   double restarted_after_s = 0;  // wall time into the recording
 };

@@ -37,7 +37,7 @@ class StreamDecoder {
 };
 
 // Tells a restart of the device's stream (power-on, reset: the sequence starts again at 0)
-// from lost frames or a sequence wrap (issue 13, defect 3): the epoch bits changed, or the
+// from lost frames or a sequence wrap: the epoch bits changed, or the
 // restart flag appeared on a stream that did not carry it (sc/wire.h, SC_STREAM_FLAG_RESTART).
 class StreamRestartDetector {
  public:

@@ -1,4 +1,4 @@
-# Cortex-M4 benchmark of the fixed-point compensation (issue 3), run by the `bench` target:
+# Cortex-M4 benchmark of the fixed-point compensation, run by the `bench` target:
 #   cmake --build --preset cortex-m4 --target bench
 # Two bare-metal ELFs run under qemu-system-arm with an instruction-counting TCG plugin:
 #   m4_bench_comp        the firmware's fixed-point code (soft-float ABI, sc_fw_core as built)
@@ -7,7 +7,8 @@
 # object into the BENCH lines.
 
 sc_m4_executable(m4_bench_comp bench_comp.c)
-target_include_directories(m4_bench_comp PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_include_directories(m4_bench_comp PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}
+                                                 ${CMAKE_SOURCE_DIR}/tests/portable)
 target_link_libraries(m4_bench_comp PRIVATE sc_fw_core sc_common)
 
 # The float yardstick (hard-float ABI) lives in float/: that directory drops the toolchain's

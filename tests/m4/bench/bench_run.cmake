@@ -1,5 +1,5 @@
 # Run the compensation benchmark ELFs under qemu-system-arm with the instruction-count plugin and
-# print the BENCH lines of issue 3. Arguments: PLUGIN, FIXED_ELF, FLOAT_ELF, COMP_OBJ.
+# print the compensation's BENCH lines. Arguments: PLUGIN, FIXED_ELF, FLOAT_ELF, COMP_OBJ.
 # Plugin lines: "sc_insn_count <region> <instructions from sc_bench_begin to sc_bench_end>".
 # Region 0 of each ELF is empty; its count (the markers' own cost) is subtracted.
 
@@ -91,3 +91,29 @@ foreach(l ${guest})
   bench("${l}")
 endforeach()
 bench("BENCH fw_core_flash_bytes ${flash} bytes")
+
+# Stack of the two entry points, from GCC's -fstack-usage of comp.c (firmware/core's cross
+# build): sc_comp_apply16 inlines the whole chain; sc_comp_apply calls one out-of-line copy of
+# it (sc_comp_run_called). Any other out-of-line function would change that sum: refuse then.
+string(REGEX REPLACE "\\.obj$" ".su" su_file "${COMP_OBJ}")
+file(STRINGS "${su_file}" su_lines)
+foreach(l ${su_lines})
+  if(NOT l MATCHES ":([a-z0-9_]+)\t([0-9]+)\t([a-z,]+)$")
+    message(FATAL_ERROR "bench: unexpected line in ${su_file}: ${l}")
+  endif()
+  if(NOT CMAKE_MATCH_3 STREQUAL "static")
+    message(FATAL_ERROR "bench: ${CMAKE_MATCH_1} has a ${CMAKE_MATCH_3} stack frame")
+  endif()
+  set(su_${CMAKE_MATCH_1} ${CMAKE_MATCH_2})
+  if(NOT CMAKE_MATCH_1 MATCHES "^sc_comp_(apply16|apply|run_called|init|set_field_bias)$")
+    message(FATAL_ERROR "bench: comp.c has a new out-of-line function ${CMAKE_MATCH_1}: "
+                        "check the stack sums below")
+  endif()
+endforeach()
+if(NOT DEFINED su_sc_comp_apply16 OR NOT DEFINED su_sc_comp_apply OR NOT DEFINED
+   su_sc_comp_run_called)
+  message(FATAL_ERROR "bench: ${su_file} lacks the entry points")
+endif()
+math(EXPR stack32 "${su_sc_comp_apply} + ${su_sc_comp_run_called}")
+bench("BENCH fw_comp_apply16_stack_bytes ${su_sc_comp_apply16} bytes")
+bench("BENCH fw_comp_apply_stack_bytes ${stack32} bytes")

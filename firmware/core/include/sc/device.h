@@ -134,7 +134,9 @@ void sc_device_sample(sc_device_t *d, const sc_raw_sample_t *raw);
 /* Timers, flash steps and a requested reset. */
 void sc_device_poll(sc_device_t *d);
 
-/* The active session's state, for ports and tests. */
+/* The device's counters (samples, stream frames, resets, refused images, store errors): zeroed
+ * by sc_device_init, i.e. at power-on, kept across ECUReset, and they only grow. For ports and
+ * tests. */
 const sc_device_stats_t *sc_device_stats(const sc_device_t *d);
 
 #ifdef __cplusplus

@@ -56,7 +56,7 @@ extern "C" {
  * during which requestSeed and sendKey get 0x37; after it the counter restarts at 0. A valid
  * key resets the counter.
  *
- * Power-up delay (ISO 14229-1 §9.4, delay timer on power-up; issue 13 defect 2): the device
+ * Power-up delay (ISO 14229-1 §9.4, delay timer on power-up): the device
  * keeps the failed-attempt counter in its parameter store (sc/store.h) and hands it back with
  * sc_sa_power_up after every power-on. A device that left its last session with failed keys
  * (counter > 0) starts with the delay running: no seed (0x37) for SC_UDS_SA_POWERUP_DELAY_MS.

@@ -9,7 +9,8 @@ add_executable(m4_bench_comp_float ${src}/bench_comp_float.c ${src}/comp_float.c
                                    ${CMAKE_SOURCE_DIR}/firmware/port/cortex-m4/sc_m4_rt.c)
 set_target_properties(m4_bench_comp_float PROPERTIES SUFFIX ".elf")
 target_include_directories(
-  m4_bench_comp_float PRIVATE ${src} ${CMAKE_SOURCE_DIR}/firmware/port/cortex-m4
+  m4_bench_comp_float PRIVATE ${src} ${CMAKE_SOURCE_DIR}/tests/portable
+                              ${CMAKE_SOURCE_DIR}/firmware/port/cortex-m4
                               ${CMAKE_SOURCE_DIR}/common/include
                               ${CMAKE_SOURCE_DIR}/firmware/core/include)
 target_compile_options(m4_bench_comp_float PRIVATE ${SC_BENCH_HARD_FP} -O2 -ffreestanding
