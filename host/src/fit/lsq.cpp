@@ -122,11 +122,13 @@ LsqResult solve_lsq(const LsqProblem &p, const Eigen::VectorXd &x0, const LsqOpt
     double fmin = 0;
     const nlopt_result res = nlopt_optimize(o.get(), z.data(), &fmin);
     if (ctx.error) std::rethrow_exception(ctx.error);
-    // Negative results are failures, except a roundoff limit: L-BFGS stopped where the
-    // objective no longer changes in double precision, which is a result (Gauss-Newton below
-    // refines it). NLOPT_FAILURE, INVALID_ARGS, OUT_OF_MEMORY and a forced stop that no
-    // exception explains are errors.
-    if (res < 0 && res != NLOPT_ROUNDOFF_LIMITED)
+    // Negative results: INVALID_ARGS, OUT_OF_MEMORY and a forced stop that no exception
+    // explains are errors. NLOPT_FAILURE (L-BFGS gave up, typically in its line search) and
+    // ROUNDOFF_LIMITED are not: Gauss-Newton below continues (from NLopt's point after a
+    // roundoff limit, from x0 after a failure), and the optimiser string says which fired.
+    // Real sessions do meet NLOPT_FAILURE (e.g. the CLI regression session after 38
+    // evaluations): refusing the fit there would refuse fits that converge.
+    if (res == NLOPT_INVALID_ARGS || res == NLOPT_OUT_OF_MEMORY || res == NLOPT_FORCED_STOP)
       throw Error(sc::ErrorCode::Internal, std::string("fit: NLopt LD_LBFGS failed (") +
                                                nlopt_reason(res) + ", result " +
                                                std::to_string(static_cast<int>(res)) + " after " +

@@ -40,7 +40,8 @@ struct LsqResult {
 };
 
 // Minimises |r(x)|^2 from x0. Throws sc::Error (ErrorCode::Internal) if the residuals are not
-// finite at x0 or NLopt fails (a negative result other than a roundoff limit). An exception
+// finite at x0 or NLopt fails outright (invalid arguments, out of memory, an unexplained forced
+// stop; a generic L-BFGS failure or a roundoff limit leaves the work to Gauss-Newton). An exception
 // thrown by p.eval reaches the caller unchanged: inside NLopt it is caught, NLopt is stopped,
 // and it is rethrown after nlopt_optimize returns (never unwound through NLopt's C frames).
 LsqResult solve_lsq(const LsqProblem &p, const Eigen::VectorXd &x0, const LsqOptions &opt);
