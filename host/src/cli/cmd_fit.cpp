@@ -35,7 +35,7 @@ struct Opts {
   std::string method = "auto";
 };
 
-// Physical arguments, when given, are finite and in range (cli/args.hpp; issue 13 defect 8).
+// Physical arguments, when given, are finite and in range (cli/args.hpp).
 void check_args(const CLI::App &cmd, const Opts &o) {
   namespace a = sc::cli;
   if (cmd.count("--g") > 0) a::check_gravity_mps2("--g", o.g_mps2);
@@ -51,7 +51,7 @@ void check_args(const CLI::App &cmd, const Opts &o) {
 }
 
 void run(const Opts &o) {
-  sc::OutputTransaction outputs;  // all outputs or none (io/files.hpp; issue 13 defect 5)
+  sc::OutputTransaction outputs;  // all outputs or none (io/files.hpp)
   const auto t_start = std::chrono::steady_clock::now();
   sc::Session s;
   std::vector<std::string> inputs;
@@ -162,10 +162,11 @@ void run(const Opts &o) {
   if (!o.image.empty()) {
     sc_cal_t cal;
     sc::check(sc_cal_from_params(&r.params, &cal),
-              "cannot quantise the fitted set to the firmware formats");
+              "cannot quantise the fitted set to the firmware formats", sc::ErrorCode::Rejected);
     std::uint8_t buf[SC_IMAGE_SIZE];
     std::size_t len = 0;
-    sc::check(sc_image_encode(&cal, buf, sizeof buf, &len), "image encode");
+    sc::check(sc_image_encode(&cal, buf, sizeof buf, &len), "image encode",
+              sc::ErrorCode::Internal);
     if (s.acc_unit != sc::AccUnit::Lsb || s.gyr_unit != sc::GyrUnit::Lsb)
       throw sc::Error(
           "--image needs a session in raw counts (lsb columns): the firmware "

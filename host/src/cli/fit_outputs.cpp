@@ -19,7 +19,8 @@ using nlohmann::json;
 
 QuantError firmware_core_error(const sc::Session &s, const sc_params_t &p, const sc_cal_t &cal) {
   sc_comp_t comp;
-  sc::check(sc_comp_init(&comp, &cal, nullptr), "firmware core: sc_comp_init");
+  sc::check(sc_comp_init(&comp, &cal, nullptr), "firmware core: sc_comp_init",
+            sc::ErrorCode::Rejected);
   sc_params_t pq;
   sc_cal_to_params(&cal, &pq);
   QuantError q;

@@ -12,12 +12,12 @@ NoiseModel noise_from_allan(const sc::noise::NoiseModel &m, const NoiseModel &ba
   auto val = [](double v) { return std::isfinite(v) ? v : 0.0; };
   for (int a = 0; a < 3; ++a) {
     const auto i = static_cast<std::size_t>(a);
-    s.acc.white[a] = val(m.acc_noise_density[i]);
-    s.acc.bias_random_walk[a] = val(m.acc_random_walk[i]);
-    s.acc.bias_instability[a] = val(m.acc_bias_instability[i]);
-    s.gyr.white[a] = val(m.gyr_noise_density[i]);
-    s.gyr.bias_random_walk[a] = val(m.gyr_random_walk[i]);
-    s.gyr.bias_instability[a] = val(m.gyr_bias_instability[i]);
+    s.acc.white[a] = val(m.acc_density_mps2[i]);
+    s.acc.bias_random_walk[a] = val(m.acc_random_walk_mps2[i]);
+    s.acc.bias_instability[a] = val(m.acc_bias_instability_mps2[i]);
+    s.gyr.white[a] = val(m.gyr_density_rad_s[i]);
+    s.gyr.bias_random_walk[a] = val(m.gyr_random_walk_rad_s[i]);
+    s.gyr.bias_instability[a] = val(m.gyr_bias_instability_rad_s[i]);
   }
   return s;
 }
