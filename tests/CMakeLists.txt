@@ -1,6 +1,7 @@
 # Native tests. GoogleTest for the host and for C code through extern "C"; the portable C
 # tests (tests/portable) run here natively and in tests/m4 on the emulated Cortex-M4.
 find_package(GTest REQUIRED)
+find_package(Eigen3 REQUIRED NO_MODULE)  # test helpers that use Eigen themselves
 include(GoogleTest)
 
 # sc_test_rooms(out src): the host rooms (sc_io, sc_fit, ...) that a test source includes,
