@@ -1,7 +1,10 @@
 # Native tests. GoogleTest for the host and for C code through extern "C"; the portable C
 # tests (tests/portable) run here natively and in tests/m4 on the emulated Cortex-M4.
 find_package(GTest REQUIRED)
-find_package(Eigen3 REQUIRED NO_MODULE)  # test helpers that use Eigen themselves
+# Test helpers that use these libraries themselves (test_field_sim.hpp: Eigen; test_uds_fake.hpp:
+# OpenSSL's HMAC, the independent key computation).
+find_package(Eigen3 REQUIRED NO_MODULE)
+find_package(OpenSSL REQUIRED)
 include(GoogleTest)
 
 # sc_test_rooms(out src): the host rooms (sc_io, sc_fit, ...) that a test source includes,
@@ -23,8 +26,12 @@ function(sc_test_rooms out src)
       endif()
     endforeach()
     file(STRINGS ${f} eigen REGEX "^#include <Eigen/")
-    if(eigen)  # a test helper that uses Eigen itself (test_field_sim.hpp)
+    if(eigen)
       list(APPEND rooms Eigen3::Eigen)
+    endif()
+    file(STRINGS ${f} openssl REGEX "^#include <openssl/")
+    if(openssl)
+      list(APPEND rooms OpenSSL::Crypto)
     endif()
     file(STRINGS ${f} incs REGEX "^#include \"[a-z_]+/[a-z_0-9]+\.hpp\"")
     foreach(l ${incs})
