@@ -11,8 +11,8 @@ cppcheck --quiet --std=c99 --enable=warning,style,performance,portability --erro
   --inline-suppr --suppress=missingIncludeSystem --suppress=unusedFunction \
   -I common/include -I firmware/core/include -I firmware/port/cortex-m4 -I firmware/port/linux \
   $c_sources
-# clang-tidy runs once, in the host-asan build (SC_CLANG_TIDY: CMAKE_C_CLANG_TIDY and
-# CMAKE_CXX_CLANG_TIDY on common/, firmware/ and host/), where a finding fails the build.
+# clang-tidy runs once, in the host-asan build (SC_CLANG_TIDY: CMAKE_C_CLANG_TIDY on common/ and
+# firmware/; SC_CLANG_TIDY_CXX adds the host's C++, not yet clean), where a finding fails it.
 echo "== clang-format"
 git ls-files '*.c' '*.h' '*.cpp' '*.hpp' | xargs clang-format --dry-run --Werror
 echo "lint ok"
