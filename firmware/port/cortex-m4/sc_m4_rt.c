@@ -86,12 +86,14 @@ void sc_m4_reset(void) {
   sc_m4_exit(main());
 }
 
-/* Initial stack pointer, reset, NMI, HardFault, MemManage, BusFault, UsageFault. */
+/* Initial stack pointer, reset, NMI, HardFault, MemManage, BusFault, UsageFault. The table
+ * mixes a data address with handler addresses, as the hardware defines it; ISO C has no
+ * conversion between function and object pointers, so each handler's is a GNU extension. */
 __attribute__((section(".isr_vector"), used)) static const void *const sc_m4_vectors[] = {
     &_estack,
-    (const void *)sc_m4_reset,
-    (const void *)sc_m4_fault,
-    (const void *)sc_m4_fault,
-    (const void *)sc_m4_fault,
-    (const void *)sc_m4_fault,
-    (const void *)sc_m4_fault};
+    __extension__(const void *) sc_m4_reset,
+    __extension__(const void *) sc_m4_fault,
+    __extension__(const void *) sc_m4_fault,
+    __extension__(const void *) sc_m4_fault,
+    __extension__(const void *) sc_m4_fault,
+    __extension__(const void *) sc_m4_fault};
