@@ -104,12 +104,12 @@ check isotpsend_isotprecv_raw_uds raw_uds
 # 4. udsoncan + can-isotp (PyPI): a client nobody here wrote; and proof it fails when broken.
 check udsoncan_interop "$venv/bin/python" "$src/tests/vm/uds_interop.py" --secret-file "$tmp/key.hex" --image "$tmp/p.bin"
 stop_device; start_device off
-check udsoncan_detects_broken_key expect_fail "STEP security_access FAIL" \
+# The wrong key must be refused as a wrong key (0x35), not for a delay still running (0x37).
+check udsoncan_detects_broken_key expect_fail "STEP security_access FAIL NRC 0x35" \
   "$venv/bin/python" "$src/tests/vm/uds_interop.py" --secret-file "$tmp/key.hex" --image "$tmp/p.bin" --break key
 stop_device; start_device off
 # The wrong key above was the last one checked before this restart: the device now runs the
-# ISO 14229-1 power-up delay (10 s, no seed; docs/protocol.md) -- wait it out.
-sleep 11
+# ISO 14229-1 power-up delay (10 s, no seed; docs/protocol.md); the client waits it out.
 check udsoncan_detects_broken_did expect_fail "STEP read_image FAIL" \
   "$venv/bin/python" "$src/tests/vm/uds_interop.py" --secret-file "$tmp/key.hex" --image "$tmp/p.bin" --break did
 stop_device

@@ -16,6 +16,7 @@ import hmac
 import logging
 import struct
 import sys
+import time
 
 import isotp
 import udsoncan
@@ -44,6 +45,8 @@ class RawCodec(udsoncan.DidCodec):
 
 
 failures = []
+# SC_UDS_SA_POWERUP_DELAY_MS (firmware/core/include/sc/uds.h) in seconds.
+POWERUP_DELAY_S = 10
 
 
 def step(name, ok, detail=""):
@@ -86,7 +89,19 @@ def main():
         try:
             client.change_session(DiagnosticSessionControl.Session.extendedDiagnosticSession)
             step("session_extended", True)
-            client.unlock_security_access(1)
+            try:
+                client.unlock_security_access(1)
+            except NegativeResponseException as e:
+                if e.response.code != 0x37:
+                    raise
+                # requiredTimeDelayNotExpired: a device whose last session ended with a failed
+                # key starts with the ISO 14229-1 power-up delay (10 s, docs/protocol.md). A
+                # client waits it out, as a tester does, and opens the session again (the
+                # server's S3 timer has ended it meanwhile).
+                step("security_delay", True, "NRC 0x37: waiting %d s" % POWERUP_DELAY_S)
+                time.sleep(POWERUP_DELAY_S + 1)
+                client.change_session(DiagnosticSessionControl.Session.extendedDiagnosticSession)
+                client.unlock_security_access(1)
             step("security_access", True)
         except NegativeResponseException as e:
             step("security_access", False, "NRC 0x%02x" % e.response.code)
