@@ -10,9 +10,11 @@
 #include "cli/args.hpp"
 #include "cli/command.hpp"
 #include "cli/fit_outputs.hpp"
+#include "cli/fit_thermal.hpp"
 #include "cli/session_input.hpp"
 #include "fit/fit.hpp"
 #include "fit/fit_output.hpp"
+#include "fit/thermal_output.hpp"
 #include "io/error.hpp"
 #include "io/files.hpp"
 #include "io/params_json.hpp"
@@ -25,6 +27,7 @@ namespace {
 struct Opts {
   std::string session, out, image, truth, serial, report, acc_file, gyr_file;
   sc::cli::SessionInput input;
+  sc::cli::ThermalArgs thermal;
   std::string temp_order = "auto";
   double g_mps2 = 0, lat_deg = 1000, alt_m = 0;
   double acc_lsb = 0, gyr_lsb = 0;
@@ -55,6 +58,12 @@ void run(const Opts &o) {
   const auto t_start = std::chrono::steady_clock::now();
   sc::Session s;
   std::vector<std::string> inputs;
+  if (!o.thermal.files.empty() && o.session.empty() && o.acc_file.empty()) {
+    if (!o.image.empty()) throw sc::Error("--image: a ramp alone gives no calibration");
+    sc::cli::run_ramp_only(o.thermal, o.input, o.out, o.t_ref, o.acc_lsb, o.gyr_lsb, o.quiet);
+    outputs.commit();
+    return;
+  }
   if (!o.acc_file.empty() || !o.gyr_file.empty()) {
     if (o.acc_file.empty() || o.gyr_file.empty())
       throw sc::Error("--acc and --gyr go together (the imu_tk two-file format)");
@@ -124,6 +133,18 @@ void run(const Opts &o) {
       std::printf("count weights from %s: acc %.9g m/s^2, gyr %.9g rad/s\n", weight_source.c_str(),
                   fo.acc_lsb_mps2, fo.gyr_lsb_rad_s);
   }
+  // Thermal ramps: their bias change with temperature is removed from the session first, the
+  // session then gives the biases at T_ref (order 0) and everything else.
+  sc::cli::ThermalRun thermal;
+  const sc::Session poses_raw = o.thermal.files.empty() ? sc::Session{} : s;
+  if (!o.thermal.files.empty()) {
+    if (o.temp_order != "auto")
+      throw sc::Error("--temp-order with --thermal: the ramps' order is chosen by held-out error");
+    fo.t_ref_degc = sc::cli::joint_t_ref(s, fo.t_ref_degc);
+    thermal = sc::cli::fit_thermal_ramps(o.thermal, o.input, fo.t_ref_degc, o.quiet);
+    s = sc::fit::remove_thermal_change(s, thermal.fit);
+    fo.temp_order = 0;
+  }
   const bool tty = isatty(STDERR_FILENO) && !o.quiet;
   if (tty)
     fo.progress = [](double f, const char *stage) {
@@ -133,6 +154,14 @@ void run(const Opts &o) {
     };
 
   sc::fit::FitResult r = sc::fit::fit_session(s, fo);
+  nlohmann::json thermal_check;
+  if (!o.thermal.files.empty()) {
+    const sc_params_t without = r.params;
+    sc::cli::merge_thermal(r, thermal.fit);
+    if (!o.quiet) std::fputs(sc::fit::thermal_summary(thermal.fit).c_str(), stdout);
+    thermal_check = sc::cli::check_ramps(thermal, without, r.params, r.g_mps2, o.quiet);
+    s = poses_raw;  // the firmware check and the report see the session as recorded
+  }
   r.params.cal_id = static_cast<std::uint32_t>(std::time(nullptr));
   const double fit_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
@@ -149,6 +178,7 @@ void run(const Opts &o) {
   f.params = r.params;
   sc::cli::FitProvenance pv;
   pv.inputs = inputs;
+  for (const auto &ramp : o.thermal.files) pv.inputs.push_back(ramp);
   pv.serial = o.serial;
   pv.has_lat = fo.has_lat;
   pv.lat_deg = fo.lat_deg;
@@ -158,6 +188,14 @@ void run(const Opts &o) {
   f.extra["fit"] = sc::fit::fit_section_json(r, fit_s);
   if (has_truth) f.extra["fit"]["truth_error_over_sigma"] = tc.z;
   f.extra["warnings"] = r.warnings;
+  if (!o.thermal.files.empty()) {
+    f.extra["thermal"] = sc::fit::thermal_json(thermal.fit);
+    f.extra["thermal"]["check_on_ramps"] = thermal_check;
+    f.extra["thermal"]["determined_by"] = {
+        {"session", "biases at T_ref (c0), M_a, M_g, G: " + inputs[0]},
+        {"ramps", "bias temperature terms c1..c3 of both triads"},
+        {"neither", "scale-factor temperature terms (held at 0)"}};
+  }
 
   if (!o.image.empty()) {
     sc_cal_t cal;
@@ -205,6 +243,7 @@ const sc::cli::Registrar reg{
                       "input options")
           ->check(CLI::ExistingFile);
       sc::cli::add_session_input_options(cmd, o.input);
+      sc::cli::add_thermal_options(cmd, o.thermal);
       cmd->add_option("-o,--out", o.out, "parameter set to write (JSON)")->required();
       cmd->add_option("--image", o.image,
                       "also write the binary image and emulate the firmware's fixed-point core");

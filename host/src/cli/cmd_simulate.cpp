@@ -36,6 +36,10 @@ struct Opts {
   bool offset_binary = false, no_initial_rest = false;
   double jitter = std::numeric_limits<double>::quiet_NaN();
   double drop_rate = std::numeric_limits<double>::quiet_NaN();
+  // ramp-* plans and the thermal effects beyond the model (sim/thermal_effects.hpp).
+  double ramp_low_degc = -20, ramp_high_degc = 70;
+  double hyst_acc_mps2 = 0, hyst_gyr_dph = 0, bias_lag_s = 0, temp_update_s = 0;
+  double temp_lsb_degc = 1.0 / 256.0, acc_t5 = 0, gyr_t5 = 0;
 };
 
 // Logger traits on by default for the handheld plan, off for the others.
@@ -77,6 +81,15 @@ void check_args(Opts &o) {
   a::check_range("--gyr-bits", o.gyr_bits, 8, 24, "bits");
   a::check_positive("--acc-range", o.acc_range_g, 1000, "g");
   a::check_positive("--gyr-range", o.gyr_range_dps, 1e5, "deg/s");
+  a::check_temperature_degc("--ramp-low", o.ramp_low_degc);
+  a::check_temperature_degc("--ramp-high", o.ramp_high_degc);
+  a::check_range("--hysteresis-acc", o.hyst_acc_mps2, 0, 10, "m/s^2");
+  a::check_range("--hysteresis-gyr", o.hyst_gyr_dph, 0, 1e5, "deg/h");
+  a::check_range("--bias-lag", o.bias_lag_s, 0, 1e5, "s");
+  a::check_range("--temp-update", o.temp_update_s, 0, 1e3, "s");
+  a::check_range("--temp-lsb", o.temp_lsb_degc, 0, 10, "degC");
+  a::check_range("--acc-bias-t5", o.acc_t5, -1e-3, 1e-3, "m/s^2/degC^5");
+  a::check_range("--gyr-bias-t5", o.gyr_t5, -1e-3, 1e-3, "rad/s/degC^5");
 }
 
 void run(Opts &o) {
@@ -96,6 +109,20 @@ void run(Opts &o) {
   scale_noise(cfg.noise.acc, o.noise_scale);
   scale_noise(cfg.noise.gyr, o.noise_scale);
   cfg.noise.temp_white_degc *= o.noise_scale;
+  cfg.sensor.temp_lsb_degc = o.temp_lsb_degc;
+  {
+    // Signs alternate by axis (+, -, +) so that the axes differ.
+    const double sg[3] = {1, -1, 1};
+    sc::sim::ThermalEffects &fx = cfg.thermal;
+    for (int i = 0; i < 3; ++i) {
+      fx.acc_hysteresis_mps2[i] = o.hyst_acc_mps2 * sg[i];
+      fx.gyr_hysteresis_rad_s[i] = o.hyst_gyr_dph * M_PI / 180.0 / 3600.0 * sg[i];
+      fx.acc_bias_t5[i] = o.acc_t5 * sg[i];
+      fx.gyr_bias_t5[i] = o.gyr_t5 * sg[i];
+    }
+    fx.bias_lag_s = o.bias_lag_s;
+    fx.temp_update_s = o.temp_update_s;
+  }
 
   sc::sim::Plan plan;
   if (o.plan == "default")
@@ -113,6 +140,15 @@ void run(Opts &o) {
     sc::sim::FacesOptions f;
     f.seed = o.seed;
     plan = sc::sim::faces_plan(f);
+  } else if (o.plan.rfind("ramp-", 0) == 0) {
+    sc::sim::RampOptions r;
+    r.kind = o.plan.substr(5);
+    r.seed = o.seed;
+    r.t_low_degc = o.ramp_low_degc;
+    r.t_high_degc = o.ramp_high_degc;
+    r.rate_degc_per_min = o.ramp_degc_per_min;
+    r.soak_s = o.soak_s;
+    plan = sc::sim::ramp_plan(r);
   } else
     plan = sc::sim::load_plan_file(o.plan);
   if (std::isfinite(o.self_heat_degc)) {
@@ -202,7 +238,9 @@ const sc::cli::Registrar reg{
       cmd->add_option("-o,--out", o.out, "session CSV to write (raw counts)")->required();
       cmd->add_option("--truth", o.truth, "truth parameter set (JSON, the fit's schema)")
           ->check(CLI::ExistingFile);
-      cmd->add_option("--plan", o.plan, "default | thermal | static | handheld | faces | PLAN.json")
+      cmd->add_option("--plan", o.plan,
+                      "default | thermal | static | handheld | faces | ramp-heating | "
+                      "ramp-cooling | ramp-soak | ramp-uneven | ramp-cycle | PLAN.json")
           ->capture_default_str();
       cmd->add_option("--seed", o.seed_text, "seed of the unit draw and of the noise (0..2^64-1)")
           ->capture_default_str();
@@ -219,9 +257,9 @@ const sc::cli::Registrar reg{
       cmd->add_option("--plateaus", o.plateaus, "thermal plan: plateau temperatures, degC")
           ->delimiter(',')
           ->capture_default_str();
-      cmd->add_option("--ramp", o.ramp_degc_per_min, "thermal plan: ramp rate, degC/min")
+      cmd->add_option("--ramp", o.ramp_degc_per_min, "thermal and ramp-* plans: ramp rate, degC/min")
           ->capture_default_str();
-      cmd->add_option("--soak", o.soak_s, "thermal plan: soak at each plateau, s")
+      cmd->add_option("--soak", o.soak_s, "thermal plan: soak at each plateau; ramp-* plans: at the start and the end, s")
           ->capture_default_str();
       cmd->add_option("--self-heat", o.self_heat_degc,
                       "self-heating amplitude, degC (T += A (1 - exp(-t/tau)))");
@@ -237,6 +275,23 @@ const sc::cli::Registrar reg{
       cmd->add_option("--gyr-bits", o.gyr_bits, "gyro output width, bits")->capture_default_str();
       cmd->add_option("--gyr-range", o.gyr_range_dps, "gyro full scale, +- deg/s")
           ->capture_default_str();
+      cmd->add_option("--ramp-low", o.ramp_low_degc, "ramp-* plans: lowest temperature, degC")
+          ->capture_default_str();
+      cmd->add_option("--ramp-high", o.ramp_high_degc, "ramp-* plans: highest temperature, degC")
+          ->capture_default_str();
+      cmd->add_option("--hysteresis-acc", o.hyst_acc_mps2,
+                      "accelerometer bias hysteresis, m/s^2 (+h/2 heating, -h/2 cooling)");
+      cmd->add_option("--hysteresis-gyr", o.hyst_gyr_dph, "gyro bias hysteresis, deg/h");
+      cmd->add_option("--bias-lag", o.bias_lag_s,
+                      "the biases follow the temperature through a first-order lag, s");
+      cmd->add_option("--temp-update", o.temp_update_s,
+                      "the recorded temperature is updated every this many s (held between)");
+      cmd->add_option("--temp-lsb", o.temp_lsb_degc, "quantisation of the recorded temperature, degC")
+          ->capture_default_str();
+      cmd->add_option("--acc-bias-t5", o.acc_t5,
+                      "fifth-order term of the true accelerometer bias, m/s^2/degC^5 (beyond the "
+                      "model's cubic)");
+      cmd->add_option("--gyr-bias-t5", o.gyr_t5, "fifth-order term of the true gyro bias, rad/s/degC^5");
       cmd->add_option("--imutk-acc", o.imutk_acc, "also write the imu_tk accelerometer file");
       cmd->add_option("--imutk-gyr", o.imutk_gyr, "also write the imu_tk gyro file");
       cmd->add_flag("--offset-binary", o.offset_binary,

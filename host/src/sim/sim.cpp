@@ -315,8 +315,14 @@ Plan named_plan(const std::string &name) {
   if (name == "static") return static_plan();
   if (name == "handheld") return handheld_plan();
   if (name == "faces") return faces_plan();
+  if (name.rfind("ramp-", 0) == 0) {
+    RampOptions o;
+    o.kind = name.substr(5);
+    return ramp_plan(o);
+  }
   throw Error("unknown plan \"" + name +
-              "\" (default, thermal, static, handheld, faces, or a JSON file)");
+              "\" (default, thermal, static, handheld, faces, ramp-heating, ramp-cooling, "
+              "ramp-soak, ramp-uneven, ramp-cycle, or a JSON file)");
 }
 
 namespace {
@@ -681,6 +687,7 @@ SimResult simulate(const sc_params_t &truth, const Plan &plan, const Config &cfg
   const detail::Tremor tremor(splitmix64(cfg.seed ^ splitmix64(kTremorStream)));
 
   TempProfile temp(plan);
+  ThermalState thermal(cfg.thermal);
   const TempProfile &temp_c = temp;
   for (const Leg &l : legs) {
     IntervalTruth it;
@@ -813,24 +820,27 @@ SimResult simulate(const sc_params_t &truth, const Plan &plan, const Config &cfg
       for (int i = 0; i < 3; ++i) w_b[i] += l.n[i] * rate_rad_s;
     }
     const double T_true = temp.at(t);
+    // The temperature the sensing structure is at: the true one, or lagging it
+    // (sim/thermal_effects.hpp).
+    const double T_sense = thermal.step(t, T_true);
 
-    // Invert the model (sc/params.h) with the true temperature.
-    double Tc = T_true;
+    // Invert the model (sc/params.h) at that temperature, clamped to the truth's range.
+    double Tc = T_sense;
     if (!(Tc >= truth.t_min_degc))
       Tc = truth.t_min_degc;
     else if (Tc > truth.t_max_degc)
       Tc = truth.t_max_degc;
-    const double dT = Tc - truth.t_ref_degc;
+    const double dTb = Tc - truth.t_ref_degc;
     Sample &smp = ses.samples[out];
     smp.t_s = t;
     bool sat = false;
     {
       Eigen::Vector3d v;
-      for (int i = 0; i < 3; ++i) v[i] = f_b[i] / (1.0 + ta.s[i][0] * dT + ta.s[i][1] * dT * dT);
+      for (int i = 0; i < 3; ++i) v[i] = f_b[i] / (1.0 + ta.s[i][0] * dTb + ta.s[i][1] * dTb * dTb);
       const Eigen::Vector3d u = ta.minv * v;
       for (int i = 0; i < 3; ++i) {
         const double *c = ta.bias[i];
-        const double b = c[0] + dT * (c[1] + dT * (c[2] + dT * c[3]));
+        const double b = c[0] + dTb * (c[1] + dTb * (c[2] + dTb * c[3])) + thermal.acc_extra(i, dTb);
         double n = slow_val[i];
         if (white_sig[i] > 0) n += white_sig[i] * rng();
         double r = (u[i] + b + n) / ta.w;
@@ -850,12 +860,13 @@ SimResult simulate(const sc_params_t &truth, const Plan &plan, const Config &cfg
       Eigen::Vector3d v;
       for (int i = 0; i < 3; ++i)
         v[i] =
-            (w_b[i] + truth.field_bias_rad_s[i]) / (1.0 + tg.s[i][0] * dT + tg.s[i][1] * dT * dT);
+            (w_b[i] + truth.field_bias_rad_s[i]) / (1.0 + tg.s[i][0] * dTb + tg.s[i][1] * dTb * dTb);
       const Eigen::Vector3d u = tg.minv * v;
       for (int i = 0; i < 3; ++i) {
         const double *c = tg.bias[i];
         const double *G = truth.g_sens_rad_s_per_mps2[i];
-        const double b = c[0] + dT * (c[1] + dT * (c[2] + dT * c[3])) +
+        const double b = c[0] + dTb * (c[1] + dTb * (c[2] + dTb * c[3])) +
+                         thermal.gyr_extra(i, dTb) +
                          (G[0] * f_b[0] + G[1] * f_b[1] + G[2] * f_b[2]);
         double n = slow_val[3 + i];
         if (white_sig[3 + i] > 0) n += white_sig[3 + i] * rng();
@@ -876,7 +887,7 @@ SimResult simulate(const sc_params_t &truth, const Plan &plan, const Config &cfg
     double Trec = T_true;
     if (nm.temp_white_degc > 0) Trec += nm.temp_white_degc * rng();
     if (temp_lsb > 0) Trec = std::nearbyint(Trec / temp_lsb) * temp_lsb;
-    smp.temp_degc = Trec;
+    smp.temp_degc = thermal.record(t, Trec);
     if (cfg.record_truth) {
       TruthSample &ts = res.truth_samples[out];
       std::memcpy(ts.f_body_mps2, f_b, sizeof f_b);

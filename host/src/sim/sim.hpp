@@ -44,6 +44,7 @@
 #include "io/session.hpp"
 #include "sc/geo.h"
 #include "sc/params.h"
+#include "sim/thermal_effects.hpp"
 
 namespace sc::noise {
 struct NoiseModel;
@@ -190,8 +191,22 @@ Plan faces_plan(const FacesOptions &o = FacesOptions{});
 // The rotation box -> body of faces_plan(o): box axis i in body coordinates is column i.
 void faces_box_axes(const FacesOptions &o, double axes_body[3][3]);
 
-// "default", "thermal", "static", "handheld" or "faces" (default options); throws sc::Error for
-// another name.
+// A single-orientation thermal ramp (plans_ramp.cpp): the sensor held still in a tilted
+// orientation drawn from the seed while the temperature follows a profile between t_low and
+// t_high at rate_degc_per_min, with soak_s at the start and the end. Kinds: "heating",
+// "cooling", "soak" (held cold, then a warm-up that slows down towards the top), "uneven"
+// (heating at alternating slow and fast rates), "cycle" (mid -> high -> low -> high).
+struct RampOptions {
+  std::string kind = "heating";
+  std::uint64_t seed = 1;
+  double t_low_degc = -20, t_high_degc = 70;
+  double rate_degc_per_min = 1.5;
+  double soak_s = 300;
+};
+Plan ramp_plan(const RampOptions &o = RampOptions{});
+
+// "default", "thermal", "static", "handheld", "faces" or "ramp-<kind>" (default options);
+// throws sc::Error for another name.
 Plan named_plan(const std::string &name);
 
 // Plan JSON, schema "strapcal-plan/1" (docs/formats.md):
@@ -216,6 +231,7 @@ struct Config {
   std::uint64_t seed = 1;
   SensorSpec sensor;
   NoiseModel noise = default_noise();
+  ThermalEffects thermal;  // beyond the model (sim/thermal_effects.hpp); none by default
   bool record_truth = false;  // fill SimResult::truth_samples (memory: 56 bytes per sample)
   // Sampling as a real logger does it (draws from their own stream of the seed, so the noise is
   // the same with or without them). Sample k is taken at t_k = (k + u_k) / rate, u_k uniform in
