@@ -17,3 +17,8 @@ add_test(NAME cli.import_real
          COMMAND bash ${CMAKE_CURRENT_LIST_DIR}/import_real.sh $<TARGET_FILE:strapcal>
                  ${CMAKE_SOURCE_DIR}/tests/data/real)
 set_tests_properties(cli.import_real PROPERTIES LABELS "cli")
+# strapcal fit --thermal: joint fit checked on a third session, ramp alone, refusals, real ramp.
+add_test(NAME cli.thermal
+         COMMAND bash ${CMAKE_CURRENT_LIST_DIR}/thermal.sh $<TARGET_FILE:strapcal>
+                 ${CMAKE_SOURCE_DIR}/tests/data/real)
+set_tests_properties(cli.thermal PROPERTIES LABELS "cli" TIMEOUT 300)

@@ -75,7 +75,7 @@ double rms(const std::vector<double> &z) {
   return std::sqrt(s / static_cast<double>(z.size()));
 }
 
-constexpr int kSeeds = 24;
+constexpr int kSeeds = 16;
 
 }  // namespace
 

@@ -89,11 +89,6 @@ PreparedRamp prepare_ramp(const Session &s, int index) {
   r.temp_first_degc = T.front();
   r.temp_min_degc = *std::min_element(T.begin(), T.end());
   r.temp_max_degc = *std::max_element(T.begin(), T.end());
-  if (r.temp_max_degc - r.temp_min_degc < kMinRampSpanDegc)
-    throw Error(ErrorCode::NotObservable,
-                name + ": the temperature spans " +
-                    f1("%.2f degC", r.temp_max_degc - r.temp_min_degc) +
-                    "; a thermal ramp needs at least " + f1("%.0f degC", kMinRampSpanDegc));
   p.sensor = analyse_temp(p.t, T);
   p.T_read = reconstruct_temp(p.t, T, p.sensor);
   p.used.assign(n, 1);
@@ -126,6 +121,11 @@ PreparedRamp prepare_ramp(const Session &s, int index) {
                 name + ": not a single-orientation ramp (the gravity direction moves by " +
                     f1("%.1f deg", r.tilt_spread_deg) +
                     "); give the multi-position session first and the ramp with --thermal");
+  if (r.temp_max_degc - r.temp_min_degc < kMinRampSpanDegc)
+    throw Error(ErrorCode::NotObservable,
+                name + ": the temperature spans " +
+                    f1("%.2f degC", r.temp_max_degc - r.temp_min_degc) +
+                    "; a thermal ramp needs at least " + f1("%.0f degC", kMinRampSpanDegc));
 
   // Legs from the smoothed slope; slower than kMinSlopeDegcPerS joins the leg before (the
   // first leg takes the sign of the first clear slope); a leg changing by less than 2 bins or
