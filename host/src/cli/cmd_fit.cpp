@@ -60,7 +60,8 @@ void run(const Opts &o) {
   std::vector<std::string> inputs;
   if (!o.thermal.files.empty() && o.session.empty() && o.acc_file.empty()) {
     if (!o.image.empty()) throw sc::Error("--image: a ramp alone gives no calibration");
-    sc::cli::run_ramp_only(o.thermal, o.input, o.out, o.t_ref, o.acc_lsb, o.gyr_lsb, o.quiet);
+    sc::cli::run_ramp_only(o.thermal, o.input, o.out, o.report, o.t_ref, o.acc_lsb, o.gyr_lsb,
+                           o.quiet);
     outputs.commit();
     return;
   }
@@ -227,7 +228,9 @@ void run(const Opts &o) {
   std::printf("wrote %s\n", o.out.c_str());
 
   if (!o.report.empty()) {
-    sc::report::write_report(o.report, sc::fit::report_input(r, o.serial, s.source));
+    sc::report::ReportInput ri = sc::fit::report_input(r, o.serial, s.source);
+    if (!o.thermal.files.empty()) ri.thermal = sc::fit::thermal_report(thermal.fit);
+    sc::report::write_report(o.report, ri);
     std::printf("wrote %s\n", o.report.c_str());
   }
   outputs.commit();

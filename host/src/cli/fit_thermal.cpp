@@ -10,6 +10,7 @@
 #include "io/error.hpp"
 #include "io/files.hpp"
 #include "io/session_csv.hpp"
+#include "report/report.hpp"
 
 namespace sc::cli {
 
@@ -130,7 +131,8 @@ nlohmann::json check_ramps(const ThermalRun &run, const sc_params_t &before,
 }
 
 void run_ramp_only(const ThermalArgs &a, const SessionInput &in, const std::string &out,
-                   double t_ref, double acc_lsb, double gyr_lsb, bool quiet) {
+                   const std::string &report, double t_ref, double acc_lsb, double gyr_lsb,
+                   bool quiet) {
   OutputTransaction outputs;
   ThermalRun run = fit_thermal_ramps(a, in, t_ref, quiet);
   fit::ThermalFit &tf = run.fit;
@@ -144,6 +146,16 @@ void run_ramp_only(const ThermalArgs &a, const SessionInput &in, const std::stri
       tf.t_ref_degc);
   write_file_atomic(out, fit::thermal_json(tf).dump(2) + "\n");
   std::printf("wrote %s\n", out.c_str());
+  if (!report.empty()) {
+    report::ReportInput ri;
+    ri.title = "strapcal thermal ramp report";
+    for (const Session &s : run.ramps)
+      ri.session_source += (ri.session_source.empty() ? "" : ", ") + s.source;
+    ri.warnings = fit::thermal_warnings(tf);
+    ri.thermal = fit::thermal_report(tf);
+    report::write_report(report, ri);
+    std::printf("wrote %s\n", report.c_str());
+  }
   outputs.commit();
 }
 

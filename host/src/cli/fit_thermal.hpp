@@ -48,8 +48,10 @@ void merge_thermal(fit::FitResult &r, fit::ThermalFit &tf);
 nlohmann::json check_ramps(const ThermalRun &run, const sc_params_t &before,
                            const sc_params_t &after, double g_mps2, bool quiet);
 
-// A ramp alone (no multi-position session): prints the fit and writes its JSON to out.
+// A ramp alone (no multi-position session): prints the fit and writes its JSON to out (and
+// the HTML report with its plots when report is not empty).
 void run_ramp_only(const ThermalArgs &a, const SessionInput &in, const std::string &out,
-                   double t_ref, double acc_lsb, double gyr_lsb, bool quiet);
+                   const std::string &report, double t_ref, double acc_lsb, double gyr_lsb,
+                   bool quiet);
 
 }  // namespace sc::cli

@@ -352,8 +352,12 @@ ThermalFit fit_thermal(const std::vector<const Session *> &ramps, const ThermalO
     ax.order = c < 3 ? f.acc_order : f.gyr_order;
     fit_axis(obs, fr, noise[c], c, ax);
     compare_legs(obs, fr, noise[c], c, ax);
-    for (const Obs &o : obs) {
+    std::vector<double> resid;
+    cross_validate(obs, fr, noise[c], c, ax.order, &resid);
+    for (std::size_t i = 0; i < obs.size(); ++i) {
+      const Obs &o = obs[i];
       ThermalPoint pt;
+      pt.heldout = resid[i];
       pt.axis = c;
       pt.temp_degc = o.temp;
       pt.value = o.y[c] - ax.ramp_const[static_cast<std::size_t>(o.ramp)];

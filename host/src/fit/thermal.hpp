@@ -124,7 +124,8 @@ struct ThermalPoint {
   double temp_degc = 0;
   double value = 0;  // reading minus its ramp's constant (the curve's scale)
   bool heating = true;
-  int fold = 0;  // cross-validation fold (0..4)
+  int fold = 0;           // cross-validation fold (0..4)
+  double heldout = 0;     // its residual when its fold was held out (axis's order)
 };
 
 struct ThermalFit {

@@ -188,8 +188,9 @@ AxisNoise estimate_noise(const std::vector<PreparedRamp> &rs, const std::vector<
 }
 
 CvScore cross_validate(const std::vector<Obs> &obs, const Frame &fr, const AxisNoise &nz, int c,
-                       int order) {
+                       int order, std::vector<double> *resid) {
   CvScore out;
+  if (resid) resid->assign(obs.size(), 0.0);
   double se = 0, sv = 0, sw = 0;
   for (int f = 0; f < kFolds; ++f) {
     const std::vector<int> tr = pick(obs, fr, f, false);
@@ -208,6 +209,7 @@ CvScore cross_validate(const std::vector<Obs> &obs, const Frame &fr, const AxisN
     const MatrixXd V = Shh - M * Sth - (M * Sth).transpose() + M * Stt * M.transpose();
     const VectorXd wh = weights(obs, ho);
     for (int i = 0; i < e.size(); ++i) {
+      if (resid) (*resid)[static_cast<std::size_t>(ho[static_cast<std::size_t>(i)])] = e[i];
       se += wh[i] * e[i] * e[i];
       sv += wh[i] * std::max(0.0, V(i, i));
       sw += wh[i];

@@ -63,8 +63,9 @@ std::vector<Obs> build_obs(const std::vector<PreparedRamp> &rs, const Frame &fr)
 
 AxisNoise estimate_noise(const std::vector<PreparedRamp> &rs, const std::vector<Obs> &obs,
                          const Frame &fr, int c);
+// resid (if given): every observation's held-out residual (0 for those not selected).
 CvScore cross_validate(const std::vector<Obs> &obs, const Frame &fr, const AxisNoise &nz, int c,
-                       int order);
+                       int order, std::vector<double> *resid = nullptr);
 void fit_axis(const std::vector<Obs> &obs, const Frame &fr, const AxisNoise &nz, int c,
               ThermalAxis &ax);
 void compare_legs(const std::vector<Obs> &obs, const Frame &fr, const AxisNoise &nz, int c,

@@ -204,4 +204,40 @@ nlohmann::json thermal_json(const ThermalFit &f) {
   return j;
 }
 
+std::vector<report::ThermalRampAxis> thermal_report(const ThermalFit &f) {
+  std::vector<report::ThermalRampAxis> out;
+  for (int c = 0; c < 6; ++c) {
+    const ThermalAxis &ax = f.axis[c];
+    const double w = phys(ax);
+    report::ThermalRampAxis a;
+    a.title = ax.name;
+    a.unit = unit_of(ax, c);
+    a.t_ref_degc = f.t_ref_degc;
+    a.t_min_degc = f.t_min_degc;
+    a.t_max_degc = f.t_max_degc;
+    a.coeffs = {0, ax.coef[1] * w, ax.coef[2] * w, ax.coef[3] * w};
+    for (const ThermalPoint &p : f.points) {
+      if (p.axis != c) continue;
+      // Each point has its ramp's constant removed: it lies on the curve, which is 0 at T_ref.
+      (p.heating ? a.heat_temp_degc : a.cool_temp_degc).push_back(p.temp_degc);
+      (p.heating ? a.heat_value : a.cool_value).push_back(p.value * w);
+      a.heldout_temp_degc.push_back(p.temp_degc);
+      a.heldout_resid.push_back(p.heldout * w);
+    }
+    char b[256];
+    const double fl = ax.heldout_floor[ax.order];
+    std::snprintf(b, sizeof b, "Order %d; held-out rms %.3g %s, %.2f times the noise floor.",
+                  ax.order, ax.heldout_rms[ax.order] * w, a.unit.c_str(),
+                  fl > 0 ? ax.heldout_rms[ax.order] / fl : 0.0);
+    a.caption = b;
+    if (ax.legs_compared) {
+      std::snprintf(b, sizeof b, " Heating minus cooling %.3g +- %.2g %s.", ax.leg_diff * w,
+                    ax.leg_diff_sigma * w, a.unit.c_str());
+      a.caption += b;
+    }
+    out.push_back(a);
+  }
+  return out;
+}
+
 }  // namespace sc::fit

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "fit/thermal.hpp"
+#include "report/report.hpp"
 
 namespace sc::fit {
 
@@ -18,5 +19,7 @@ constexpr double kThermalHeldoutWarnRatio = 1.5;
 std::vector<std::string> thermal_warnings(const ThermalFit &f);
 std::string thermal_summary(const ThermalFit &f);
 nlohmann::json thermal_json(const ThermalFit &f);
+// The report's thermal plots, one per axis (in the axes' units).
+std::vector<report::ThermalRampAxis> thermal_report(const ThermalFit &f);
 
 }  // namespace sc::fit

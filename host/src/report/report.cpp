@@ -139,6 +139,45 @@ std::string temp_plot(Gnuplot &gp, const TempDependence &t, int n) {
   return gp.svg(c.str());
 }
 
+// A thermal ramp axis: heating and cooling runs, the single fitted curve, and the held-out
+// residuals on the right-hand axis.
+std::string thermal_plot(Gnuplot &gp, const ThermalRampAxis &a, int n) {
+  std::ostringstream c;
+  c << kCommon << "set title " << gp_quote(a.title + " against temperature (thermal ramps)")
+    << "\nset xlabel 'temperature (degC)'\nset ylabel " << gp_quote("change (" + a.unit + ")")
+    << "\nset y2label " << gp_quote("held-out residual (" + a.unit + ")")
+    << "\nset ytics nomirror\nset y2tics\nset key outside right top\n";
+  c << "set xrange [" << gv(a.t_min_degc - 2) << ":" << gv(a.t_max_degc + 2) << "]\n";
+  std::vector<std::string> items;
+  auto series = [&](const std::vector<double> &T, const std::vector<double> &v,
+                    const std::string &file, const std::string &style) {
+    if (T.empty()) return;
+    std::ostringstream d;
+    for (std::size_t i = 0; i < T.size() && i < v.size(); ++i) d << gv(T[i]) << " " << gv(v[i]) << "\n";
+    items.push_back(gp.data(file + std::to_string(n) + ".dat", d.str()) + " " + style);
+  };
+  series(a.heat_temp_degc, a.heat_value, "heat",
+         "using 1:2 axes x1y1 with points pt 7 ps 0.5 lc rgb '#d62728' title 'heating'");
+  series(a.cool_temp_degc, a.cool_value, "cool",
+         "using 1:2 axes x1y1 with points pt 7 ps 0.5 lc rgb '#1f77b4' title 'cooling'");
+  series(a.heldout_temp_degc, a.heldout_resid, "heldout",
+         "using 1:2 axes x1y2 with points pt 1 ps 0.5 lc rgb '#888888' title 'held-out residual'");
+  if (items.empty()) return "";
+  if (!a.coeffs.empty()) {
+    std::ostringstream fx;
+    fx << "(0";
+    for (std::size_t j = 1; j < a.coeffs.size(); ++j)
+      fx << " + (" << gv(a.coeffs[j]) << ")*(x-(" << gv(a.t_ref_degc) << "))**" << j;
+    fx << ")";
+    items.push_back("[" + gv(a.t_min_degc) + ":" + gv(a.t_max_degc) + "] " + fx.str() +
+                    " axes x1y1 with lines lw 2 lc rgb '#222222' title 'fitted curve'");
+  }
+  c << "plot ";
+  for (std::size_t i = 0; i < items.size(); ++i) c << (i ? ", " : "") << items[i];
+  c << "\n";
+  return gp.svg(c.str());
+}
+
 void figure(std::ostringstream &h, const std::string &name, const std::string &svg_doc,
             const std::string &caption) {
   h << "<figure class=\"plot\" data-plot=\"" << esc(name) << "\">\n"
@@ -232,6 +271,22 @@ std::string render_report(const ReportInput &in) {
                  fmt(t.t_min_degc, "%.1f") + ".." + fmt(t.t_max_degc, "%.1f") + " degC.");
   }
   if (in.temperature.empty()) not_available(h, "no temperature terms in the input");
+  if (!in.thermal.empty()) {
+    h << "<h2 id=\"thermal\">Thermal ramps</h2>\n";
+    int k = 0;
+    for (const auto &a : in.thermal) {
+      const std::string svg = thermal_plot(gp, a, k);
+      const std::string name = "thermal" + std::to_string(k++);
+      if (svg.empty())
+        not_available(h, a.title + ": no data");
+      else
+        figure(h, name, svg,
+               a.title + ": the ramps' runs by leg (each minus its ramp's constant), the curve "
+               "the firmware gets about T_ref = " + fmt(a.t_ref_degc, "%.1f") +
+               " degC, and each run's residual when its temperature bin was held out. " +
+               a.caption);
+    }
+  }
 
   h << "<h2 id=\"allan\">Noise (Allan deviation)</h2>\n";
   if (!in.allan) {

@@ -51,6 +51,19 @@ struct TempDependence {
   std::array<TempAxis, 3> axes;  // x, y, z
 };
 
+// One axis of a thermal ramp fit (fit/thermal.hpp): the runs' readings by leg (minus their
+// ramp's constant), the single curve the firmware gets, and each run's residual when its
+// temperature bin was held out (right-hand axis), in the same unit.
+struct ThermalRampAxis {
+  std::string title;  // e.g. "gyr.y"
+  std::string unit;
+  double t_ref_degc = 25, t_min_degc = -40, t_max_degc = 85;
+  std::vector<double> heat_temp_degc, heat_value, cool_temp_degc, cool_value;
+  std::vector<double> coeffs;  // [0, c1, c2, c3]
+  std::vector<double> heldout_temp_degc, heldout_resid;
+  std::string caption;  // held-out ratio, leg difference
+};
+
 struct ParamRow {
   std::string name;  // e.g. "acc.bias.x.c0"
   double value = 0;
@@ -67,6 +80,7 @@ struct ReportInput {
   std::vector<StaticPose> poses;
   std::vector<Motion> motions;
   std::vector<TempDependence> temperature;  // bias / scale against temperature
+  std::vector<ThermalRampAxis> thermal;     // thermal ramps (--thermal), one per axis
   std::vector<ParamRow> params;
   std::vector<std::string> warnings;
   std::optional<sc::noise::AllanResult> allan;  // plots ADEV with the fitted noise lines
