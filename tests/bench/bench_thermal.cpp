@@ -104,8 +104,7 @@ int main() {
   }
   const std::vector<double> Tf = sc::fit::thermal_detail::lag_filter(t, T, f.temp.lag_s);
   std::printf("BENCH thermal_lag60_estimated_s %.1f\n", f.temp.lag_s);
-  std::printf("BENCH thermal_lag60_gyro_residual_unfiltered_dph %.2f\n",
-              lag_residual_dph(r, f, T));
+  std::printf("BENCH thermal_lag60_gyro_residual_unfiltered_dph %.2f\n", lag_residual_dph(r, f, T));
   std::printf("BENCH thermal_lag60_gyro_residual_filtered_dph %.2f\n", lag_residual_dph(r, f, Tf));
   return 0;
 }

@@ -62,6 +62,14 @@ set -e
 [ $rc -eq 1 ] || { echo "--temp-order with --thermal accepted (exit $rc)"; exit 1; }
 [ ! -e "$dir/x.json" ] && [ ! -e "$dir/x.bin" ] || { echo "a refused run wrote output"; exit 1; }
 
+# A ramp given as the session: refused, with the hint to give it with --thermal.
+set +e
+"$tool" fit "$dir/ramp.csv" -o "$dir/x.json" > "$dir/err.txt" 2>&1
+rc=$?
+set -e
+[ $rc -eq 3 ] || { echo "a ramp fitted as a multi-position session (exit $rc)"; exit 1; }
+grep -q "a thermal ramp? give it with --thermal" "$dir/err.txt"
+
 # The real ramp, read through the session input options.
 "$tool" fit --thermal "$real/tofupilot_thermal/imu_raw_data.csv" \
   --columns t_us,gyr_x_rad_s,gyr_y_rad_s,gyr_z_rad_s,acc_x_mps2,acc_y_mps2,acc_z_mps2,-,temp_degc \

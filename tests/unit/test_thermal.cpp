@@ -87,9 +87,9 @@ TEST(Thermal, CubicCurveHonestAcrossSeeds) {
   for (int seed = 1; seed <= kSeeds; ++seed) {
     const Ramp r = simulate_ramp(static_cast<std::uint64_t>(seed), "cycle", sc::sim::Config{});
     const ThermalFit f = fit_one(r);
-    EXPECT_FALSE(f.temp.lag_applied) << "seed " << seed << " lag " << f.temp.lag_s << " +- "
-                                     << f.temp.lag_sigma_s << " gain "
-                                     << f.temp.lag_heldout_gain << " lr " << f.temp.lag_log_lr;
+    EXPECT_FALSE(f.temp.lag_applied)
+        << "seed " << seed << " lag " << f.temp.lag_s << " +- " << f.temp.lag_sigma_s << " gain "
+        << f.temp.lag_heldout_gain << " lr " << f.temp.lag_log_lr;
     for (int c = 0; c < 6; ++c) {
       const auto &ax = f.axis[c];
       EXPECT_EQ(ax.order, 3) << ax.name;
@@ -161,8 +161,8 @@ TEST(Thermal, QuinticBiasReportedNotHidden) {
 }
 
 // 1 degC steps; a reading updated every 1.28 s; both at 0.125 degC: detected, printed, and
-// reconstructed, so that each predicts held-out temperatures nearly as well (within 25 %) as the same ramp read
-// finely every sample (same seed: same unit, same noise).
+// reconstructed, so that each predicts held-out temperatures nearly as well (within 25 %) as the
+// same ramp read finely every sample (same seed: same unit, same noise).
 TEST(Thermal, CoarseAndSlowTemperatureReadings) {
   auto heldout = [](const ThermalFit &f, int c) { return f.axis[c].heldout_rms[3]; };
   struct Case {
@@ -185,8 +185,7 @@ TEST(Thermal, CoarseAndSlowTemperatureReadings) {
       EXPECT_TRUE(f.temp.held);
       EXPECT_NEAR(f.temp.update_s, k.update_s, 0.11);  // one sample at 10 Hz
     }
-    for (int c = 0; c < 6; ++c)
-      EXPECT_LE(heldout(f, c), 1.25 * heldout(fine, c)) << f.axis[c].name;
+    for (int c = 0; c < 6; ++c) EXPECT_LE(heldout(f, c), 1.25 * heldout(fine, c)) << f.axis[c].name;
   }
 }
 
@@ -212,7 +211,65 @@ TEST(Thermal, UnevenRampWeightedByTemperature) {
     const auto &ax = f.axis[c];
     for (double T : {-10.0, 30.0, 60.0}) {
       const double truth = truth_raw(r, c, T) - truth_raw(r, c, f.t_ref_degc);
-      EXPECT_LT(std::abs(ax.change(T, f.t_ref_degc) - truth), 4.5 * ax.change_sigma(T, f.t_ref_degc))
+      EXPECT_LT(std::abs(ax.change(T, f.t_ref_degc) - truth),
+                4.5 * ax.change_sigma(T, f.t_ref_degc))
+          << ax.name << " at " << T;
+    }
+  }
+}
+
+// A freezer soak then a warm-up that slows down: one heating leg, the curve within its sigmas.
+TEST(Thermal, FreezerSoakWarmUp) {
+  const Ramp r = simulate_ramp(13, "soak", sc::sim::Config{});
+  const ThermalFit f = fit_one(r);
+  for (const auto &l : f.leg_list) EXPECT_TRUE(l.heating);
+  for (int c = 0; c < 6; ++c) {
+    const auto &ax = f.axis[c];
+    for (double T : {-10.0, 30.0, 60.0}) {
+      const double truth = truth_raw(r, c, T) - truth_raw(r, c, f.t_ref_degc);
+      EXPECT_LT(std::abs(ax.change(T, f.t_ref_degc) - truth),
+                4.5 * ax.change_sigma(T, f.t_ref_degc))
+          << ax.name << " at " << T;
+    }
+  }
+}
+
+// Two ramps of one unit in two orientations (a heating run and a cooling run): one curve, a
+// constant per ramp. The gyro's curve is the same in any orientation (its scale terms act on
+// the Earth rate only), so it matches the truth within its sigmas; each ramp's orientation is
+// its own.
+TEST(Thermal, TwoRampsOneCurve) {
+  const sc_params_t unit = sc::sim::random_unit(31);
+  Ramp a, b;
+  for (int k = 0; k < 2; ++k) {
+    sc::sim::RampOptions ro;
+    ro.kind = k == 0 ? "heating" : "cooling";
+    ro.seed = 40 + k;
+    sc::sim::Config cfg;
+    cfg.seed = 50 + k;
+    cfg.rate_hz = 10;
+    cfg.record_truth = true;
+    Ramp &r = k == 0 ? a : b;
+    r.sim = sc::sim::simulate(unit, sc::sim::ramp_plan(ro), cfg);
+    for (int i = 0; i < 3; ++i) {
+      r.f_b[i] = r.sim.truth_samples[0].f_body_mps2[i];
+      r.w_b[i] = r.sim.truth_samples[0].w_body_rad_s[i];
+    }
+    r.sim.truth_samples.clear();
+  }
+  const ThermalFit f = sc::fit::fit_thermal({&a.sim.session, &b.sim.session}, ThermalOptions{});
+  ASSERT_EQ(f.ramps.size(), 2u);
+  const double cosang = f.ramps[0].gravity_dir[0] * f.ramps[1].gravity_dir[0] +
+                        f.ramps[0].gravity_dir[1] * f.ramps[1].gravity_dir[1] +
+                        f.ramps[0].gravity_dir[2] * f.ramps[1].gravity_dir[2];
+  EXPECT_LT(cosang, std::cos(5.0 * M_PI / 180.0));  // two orientations
+  for (int c = 3; c < 6; ++c) {
+    const auto &ax = f.axis[c];
+    ASSERT_EQ(ax.ramp_const.size(), 2u);
+    for (double T : {-10.0, 30.0, 60.0}) {
+      const double truth = truth_raw(a, c, T) - truth_raw(a, c, f.t_ref_degc);
+      EXPECT_LT(std::abs(ax.change(T, f.t_ref_degc) - truth),
+                4.5 * ax.change_sigma(T, f.t_ref_degc))
           << ax.name << " at " << T;
     }
   }
@@ -222,8 +279,7 @@ TEST(Thermal, UnevenRampWeightedByTemperature) {
 TEST(Thermal, RefusesWhatIsNotARamp) {
   sc::sim::Config cfg;
   cfg.rate_hz = 50;
-  sc::sim::SimResult s =
-      sc::sim::simulate(sc::sim::random_unit(1), sc::sim::default_plan(), cfg);
+  sc::sim::SimResult s = sc::sim::simulate(sc::sim::random_unit(1), sc::sim::default_plan(), cfg);
   s.session.source = "poses.csv";
   try {
     sc::fit::fit_thermal({&s.session}, ThermalOptions{});

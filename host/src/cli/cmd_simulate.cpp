@@ -257,9 +257,12 @@ const sc::cli::Registrar reg{
       cmd->add_option("--plateaus", o.plateaus, "thermal plan: plateau temperatures, degC")
           ->delimiter(',')
           ->capture_default_str();
-      cmd->add_option("--ramp", o.ramp_degc_per_min, "thermal and ramp-* plans: ramp rate, degC/min")
+      cmd->add_option("--ramp", o.ramp_degc_per_min,
+                      "thermal and ramp-* plans: ramp rate, degC/min")
           ->capture_default_str();
-      cmd->add_option("--soak", o.soak_s, "thermal plan: soak at each plateau; ramp-* plans: at the start and the end, s")
+      cmd->add_option(
+             "--soak", o.soak_s,
+             "thermal plan: soak at each plateau; ramp-* plans: at the start and the end, s")
           ->capture_default_str();
       cmd->add_option("--self-heat", o.self_heat_degc,
                       "self-heating amplitude, degC (T += A (1 - exp(-t/tau)))");
@@ -286,12 +289,14 @@ const sc::cli::Registrar reg{
                       "the biases follow the temperature through a first-order lag, s");
       cmd->add_option("--temp-update", o.temp_update_s,
                       "the recorded temperature is updated every this many s (held between)");
-      cmd->add_option("--temp-lsb", o.temp_lsb_degc, "quantisation of the recorded temperature, degC")
+      cmd->add_option("--temp-lsb", o.temp_lsb_degc,
+                      "quantisation of the recorded temperature, degC")
           ->capture_default_str();
       cmd->add_option("--acc-bias-t5", o.acc_t5,
                       "fifth-order term of the true accelerometer bias, m/s^2/degC^5 (beyond the "
                       "model's cubic)");
-      cmd->add_option("--gyr-bias-t5", o.gyr_t5, "fifth-order term of the true gyro bias, rad/s/degC^5");
+      cmd->add_option("--gyr-bias-t5", o.gyr_t5,
+                      "fifth-order term of the true gyro bias, rad/s/degC^5");
       cmd->add_option("--imutk-acc", o.imutk_acc, "also write the imu_tk accelerometer file");
       cmd->add_option("--imutk-gyr", o.imutk_gyr, "also write the imu_tk gyro file");
       cmd->add_flag("--offset-binary", o.offset_binary,

@@ -96,7 +96,8 @@ void merge_thermal(fit::FitResult &r, fit::ThermalFit &tf) {
   // The multi-position fit's "held" notes on the bias temperature terms no longer hold.
   r.warnings.erase(std::remove_if(r.warnings.begin(), r.warnings.end(),
                                   [](const std::string &w_text) {
-                                    return w_text.rfind("accelerometer bias temperature terms", 0) == 0 ||
+                                    return w_text.rfind("accelerometer bias temperature terms",
+                                                        0) == 0 ||
                                            w_text.rfind("gyro bias temperature terms", 0) == 0;
                                   }),
                    r.warnings.end());
@@ -105,7 +106,8 @@ void merge_thermal(fit::FitResult &r, fit::ThermalFit &tf) {
       ", gyro order " + std::to_string(tf.gyr_order) +
       "); scale-factor temperature terms held at 0: one orientation cannot tell them from the "
       "bias (on the axis along gravity the ramp's curve holds both)");
-  for (const std::string &w_text : fit::thermal_warnings(tf)) r.warnings.push_back("thermal: " + w_text);
+  for (const std::string &w_text : fit::thermal_warnings(tf))
+    r.warnings.push_back("thermal: " + w_text);
 }
 
 nlohmann::json check_ramps(const ThermalRun &run, const sc_params_t &before,

@@ -263,13 +263,21 @@ void Engine::check_poses() {
                                     std::to_string(det.n_acc_saturated) +
                                     " samples (beyond its range: those poses cannot be used)"
                               : "";
+  // One orientation over a temperature span: a thermal ramp, which goes with --thermal.
+  const std::string ramp =
+      dirs.size() == 1 && temp_span
+          ? "; one orientation over " + fmt("%.1f degC", t_max - t_min) +
+                ": a thermal ramp? give it with --thermal (alone, or with a multi-position "
+                "session)"
+          : "";
   if (dirs.size() < 9)
     throw Error(sc::ErrorCode::NotObservable,
                 s.source + ": too few poses: " + std::to_string(dirs.size()) +
                     " distinct static orientations found (" + std::to_string(ints.size()) +
                     " static intervals); the 9 accelerometer terms need at least 9, 12 or more are "
                     "recommended" +
-                    sat + " (`strapcal inspect` shows the rests found and the directions missing)");
+                    sat + ramp +
+                    " (`strapcal inspect` shows the rests found and the directions missing)");
   // Diversity: the gravity directions must span 3-D (not all in one plane / cone).
   Matrix3d S = Matrix3d::Zero();
   for (const auto &d : dirs) S += d * d.transpose();

@@ -98,8 +98,8 @@ PreparedRamp prepare_ramp(const Session &s, int index) {
   // stray from it. A ramp is one orientation; a session with poses is not a ramp.
   Eigen::Vector3d mean = Eigen::Vector3d::Zero();
   for (std::size_t i = 0; i < n; ++i)
-    if (p.used[i]) mean += Eigen::Vector3d(s.samples[i].acc[0], s.samples[i].acc[1],
-                                           s.samples[i].acc[2]);
+    if (p.used[i])
+      mean += Eigen::Vector3d(s.samples[i].acc[0], s.samples[i].acc[1], s.samples[i].acc[2]);
   if (!(mean.norm() > 0)) throw Error(name + ": the accelerometer reads zero throughout");
   const Eigen::Vector3d dir = mean.normalized();
   for (int k = 0; k < 3; ++k) r.gravity_dir[k] = dir[k];
@@ -108,8 +108,8 @@ PreparedRamp prepare_ramp(const Session &s, int index) {
     Eigen::Vector3d m = Eigen::Vector3d::Zero();
     std::size_t i = i0;
     for (; i < n && p.t[i] - p.t[i0] < 60.0; ++i)
-      if (p.used[i]) m += Eigen::Vector3d(s.samples[i].acc[0], s.samples[i].acc[1],
-                                          s.samples[i].acc[2]);
+      if (p.used[i])
+        m += Eigen::Vector3d(s.samples[i].acc[0], s.samples[i].acc[1], s.samples[i].acc[2]);
     if (m.norm() > 0) {
       const double c = std::clamp(m.normalized().dot(dir), -1.0, 1.0);
       r.tilt_spread_deg = std::max(r.tilt_spread_deg, std::acos(c) * 180.0 / M_PI);
@@ -122,10 +122,10 @@ PreparedRamp prepare_ramp(const Session &s, int index) {
                     f1("%.1f deg", r.tilt_spread_deg) +
                     "); give the multi-position session first and the ramp with --thermal");
   if (r.temp_max_degc - r.temp_min_degc < kMinRampSpanDegc)
-    throw Error(ErrorCode::NotObservable,
-                name + ": the temperature spans " +
-                    f1("%.2f degC", r.temp_max_degc - r.temp_min_degc) +
-                    "; a thermal ramp needs at least " + f1("%.0f degC", kMinRampSpanDegc));
+    throw Error(ErrorCode::NotObservable, name + ": the temperature spans " +
+                                              f1("%.2f degC", r.temp_max_degc - r.temp_min_degc) +
+                                              "; a thermal ramp needs at least " +
+                                              f1("%.0f degC", kMinRampSpanDegc));
 
   // Legs from the smoothed slope; slower than kMinSlopeDegcPerS joins the leg before (the
   // first leg takes the sign of the first clear slope); a leg changing by less than 2 bins or
@@ -205,7 +205,8 @@ std::vector<Obs> build_obs(const std::vector<PreparedRamp> &rs, const Frame &fr)
     // observations (only their temperatures change), so that their likelihoods compare.
     std::vector<double> sm;
     temp_slope(p.t, p.T_read, kSlopeHalfWindowS, &sm);
-    int bin_now = static_cast<int>(std::floor((std::clamp(sm[0], fr.t_min, fr.t_max) - fr.t_min) / fr.bin));
+    int bin_now =
+        static_cast<int>(std::floor((std::clamp(sm[0], fr.t_min, fr.t_max) - fr.t_min) / fr.bin));
     for (std::size_t i = 0; i < n; ++i) {
       const double Ts = std::clamp(sm[i], fr.t_min, fr.t_max);
       const double lo = fr.t_min + bin_now * fr.bin, hi = lo + fr.bin;
@@ -238,7 +239,8 @@ std::vector<Obs> build_obs(const std::vector<PreparedRamp> &rs, const Frame &fr)
   // Weights: every temperature bin counts equally; its observations share it by samples.
   std::vector<double> per_bin;
   for (const Obs &o : out) {
-    if (o.bin >= static_cast<int>(per_bin.size())) per_bin.resize(static_cast<std::size_t>(o.bin) + 1, 0);
+    if (o.bin >= static_cast<int>(per_bin.size()))
+      per_bin.resize(static_cast<std::size_t>(o.bin) + 1, 0);
     per_bin[static_cast<std::size_t>(o.bin)] += o.n;
   }
   for (Obs &o : out) o.w = o.n / per_bin[static_cast<std::size_t>(o.bin)];
@@ -373,8 +375,12 @@ ThermalFit fit_thermal(const std::vector<const Session *> &ramps, const ThermalO
                            " during the ramp (a ramp should not move)");
   bool heat = false, cool = false;
   for (const ThermalLeg &l : f.leg_list) (l.heating ? heat : cool) = true;
-  if (opt.legs == ThermalLegs::Heating && !heat) throw Error(ErrorCode::NotObservable, "thermal: --legs heating, but the ramps have no heating leg");
-  if (opt.legs == ThermalLegs::Cooling && !cool) throw Error(ErrorCode::NotObservable, "thermal: --legs cooling, but the ramps have no cooling leg");
+  if (opt.legs == ThermalLegs::Heating && !heat)
+    throw Error(ErrorCode::NotObservable,
+                "thermal: --legs heating, but the ramps have no heating leg");
+  if (opt.legs == ThermalLegs::Cooling && !cool)
+    throw Error(ErrorCode::NotObservable,
+                "thermal: --legs cooling, but the ramps have no cooling leg");
   f.cannot = {
       "the bias at the reference temperature: in one orientation it cannot be told from the "
       "gravity and Earth-rate projections (the multi-position session gives it)",

@@ -94,16 +94,16 @@ struct ThermalRamp {
 // One axis of one triad: "acc.x" .. "gyr.z".
 // Every value is in the ramps' file units; `weight` converts them to physical units.
 struct ThermalAxis {
-  std::string name;        // "acc.x" .. "gyr.z"
-  double weight = 0;       // m/s^2 or rad/s per file unit (0: not known, file units reported)
-  int order = 0;           // of its triad
-  double coef[4] = {0, 0, 0, 0};  // c0 = 0 (relative), c1..c3 about T_ref, per degC^k
-  double cov[4][4] = {};          // of c1..c(order) (row/column 0 unused)
+  std::string name;   // "acc.x" .. "gyr.z"
+  double weight = 0;  // m/s^2 or rad/s per file unit (0: not known, file units reported)
+  int order = 0;      // of its triad
+  double coef[4] = {0, 0, 0, 0};   // c0 = 0 (relative), c1..c3 about T_ref, per degC^k
+  double cov[4][4] = {};           // of c1..c(order) (row/column 0 unused)
   std::vector<double> ramp_const;  // k_r of every ramp
-  double white_sigma = 0;         // per sample
-  double floor_sigma = 0;         // per observation (run)
-  double rw_k = 0;                // random walk, per sqrt(s)
-  double resid_rms = 0;           // weighted rms residual of the observations
+  double white_sigma = 0;          // per sample
+  double floor_sigma = 0;          // per observation (run)
+  double rw_k = 0;                 // random walk, per sqrt(s)
+  double resid_rms = 0;            // weighted rms residual of the observations
   // Cross-validation, per order 0..3: held-out rms residual and its expectation (noise floor).
   double heldout_rms[4] = {0, 0, 0, 0};
   double heldout_floor[4] = {0, 0, 0, 0};
@@ -124,8 +124,8 @@ struct ThermalPoint {
   double temp_degc = 0;
   double value = 0;  // reading minus its ramp's constant (the curve's scale)
   bool heating = true;
-  int fold = 0;           // cross-validation fold (0..4)
-  double heldout = 0;     // its residual when its fold was held out (axis's order)
+  int fold = 0;        // cross-validation fold (0..4)
+  double heldout = 0;  // its residual when its fold was held out (axis's order)
 };
 
 struct ThermalFit {

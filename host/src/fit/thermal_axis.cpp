@@ -47,13 +47,15 @@ MatrixXd design(const std::vector<Obs> &obs, const std::vector<int> &idx, int nr
 
 VectorXd values(const std::vector<Obs> &obs, const std::vector<int> &idx, int c) {
   VectorXd y(static_cast<int>(idx.size()));
-  for (std::size_t r = 0; r < idx.size(); ++r) y[static_cast<int>(r)] = obs[static_cast<std::size_t>(idx[r])].y[c];
+  for (std::size_t r = 0; r < idx.size(); ++r)
+    y[static_cast<int>(r)] = obs[static_cast<std::size_t>(idx[r])].y[c];
   return y;
 }
 
 VectorXd weights(const std::vector<Obs> &obs, const std::vector<int> &idx) {
   VectorXd w(static_cast<int>(idx.size()));
-  for (std::size_t r = 0; r < idx.size(); ++r) w[static_cast<int>(r)] = obs[static_cast<std::size_t>(idx[r])].w;
+  for (std::size_t r = 0; r < idx.size(); ++r)
+    w[static_cast<int>(r)] = obs[static_cast<std::size_t>(idx[r])].w;
   return w;
 }
 
@@ -237,7 +239,8 @@ void fit_axis(const std::vector<Obs> &obs, const Frame &fr, const AxisNoise &nz,
   for (int q = 0; q < 4; ++q) {
     ax.coef[q] = q >= 1 && q <= k ? beta[fr.nramps + q - 1] : 0.0;
     for (int s = 0; s < 4; ++s)
-      ax.cov[q][s] = q >= 1 && s >= 1 && q <= k && s <= k ? C(fr.nramps + q - 1, fr.nramps + s - 1) : 0.0;
+      ax.cov[q][s] =
+          q >= 1 && s >= 1 && q <= k && s <= k ? C(fr.nramps + q - 1, fr.nramps + s - 1) : 0.0;
   }
   const VectorXd r = y - A * beta;
   ax.resid_rms = std::sqrt((w.array() * r.array().square()).sum() / w.sum());

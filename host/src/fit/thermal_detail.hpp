@@ -15,9 +15,9 @@ constexpr int kFolds = 5;
 // One ramp, ready for the fit.
 struct PreparedRamp {
   const Session *s = nullptr;
-  std::vector<double> t;       // s
-  std::vector<double> T_read;  // the reading (reconstructed when quantised or held)
-  std::vector<double> T_eff;   // the reading after the lag filter (empty: none)
+  std::vector<double> t;               // s
+  std::vector<double> T_read;          // the reading (reconstructed when quantised or held)
+  std::vector<double> T_eff;           // the reading after the lag filter (empty: none)
   std::vector<unsigned char> used;     // 0: rejected (a spike)
   std::vector<unsigned char> heating;  // leg of every sample
   TempSensorInfo sensor;
@@ -35,11 +35,11 @@ struct Frame {
 struct Obs {
   int ramp = 0, bin = 0, fold = 0;
   bool heating = true;
-  double n = 0;        // samples
-  double w = 0;        // weight (every temperature bin sums to 1)
-  double t = 0;        // mean time since the ramp's start, s
-  double t_first = 0;  // time of its first sample (building only)
-  double temp = 0;     // mean (clamped) temperature
+  double n = 0;                      // samples
+  double w = 0;                      // weight (every temperature bin sums to 1)
+  double t = 0;                      // mean time since the ramp's start, s
+  double t_first = 0;                // time of its first sample (building only)
+  double temp = 0;                   // mean (clamped) temperature
   double y[6] = {0, 0, 0, 0, 0, 0};  // mean readings, file units
   double P[4] = {0, 0, 0, 0};        // mean dT^k
 };

@@ -77,8 +77,7 @@ std::string thermal_summary(const ThermalFit &f) {
                   "  lag: not supported (the best, %.1f s, changes the held-out error by %.1f "
                   "%% and -2 log L by %.1f; applied when both fall by more than 5 %% and "
                   "%.0f)\n",
-                  f.temp.lag_s, -100.0 * f.temp.lag_heldout_gain, -f.temp.lag_log_lr,
-                  kLagMinLogLr);
+                  f.temp.lag_s, -100.0 * f.temp.lag_heldout_gain, -f.temp.lag_log_lr, kLagMinLogLr);
   else
     std::snprintf(b, sizeof b, "  lag: none found\n");
   o += b;
@@ -108,12 +107,11 @@ std::string thermal_summary(const ThermalFit &f) {
       std::snprintf(b, sizeof b, "%+.4g +- %.2g", ax.leg_diff * w, ax.leg_diff_sigma * w);
       legs = b;
     }
-    std::snprintf(b, sizeof b, "  %s   %s   %+.4g (%.2g), %+.4g (%.2g) %s   %s\n",
-                  ax.name.c_str(), ho.c_str(), ax.change(f.t_min_degc, f.t_ref_degc) * w,
-                  ax.change_sigma(f.t_min_degc, f.t_ref_degc) * w,
-                  ax.change(f.t_max_degc, f.t_ref_degc) * w,
-                  ax.change_sigma(f.t_max_degc, f.t_ref_degc) * w, unit_of(ax, c).c_str(),
-                  legs.c_str());
+    std::snprintf(
+        b, sizeof b, "  %s   %s   %+.4g (%.2g), %+.4g (%.2g) %s   %s\n", ax.name.c_str(),
+        ho.c_str(), ax.change(f.t_min_degc, f.t_ref_degc) * w,
+        ax.change_sigma(f.t_min_degc, f.t_ref_degc) * w, ax.change(f.t_max_degc, f.t_ref_degc) * w,
+        ax.change_sigma(f.t_max_degc, f.t_ref_degc) * w, unit_of(ax, c).c_str(), legs.c_str());
     o += b;
   }
   o += "  not given by a ramp:\n";
@@ -177,11 +175,11 @@ nlohmann::json thermal_json(const ThermalFit &f) {
       sig.push_back(k <= ax.order ? std::sqrt(ax.cov[k][k]) * w : 0.0);
     }
     for (int k = 0; k <= 3; ++k)
-      ho.push_back({{"order", k},
-                    {"rms", ax.heldout_rms[k] * w},
-                    {"floor", ax.heldout_floor[k] * w},
-                    {"ratio", ax.heldout_floor[k] > 0 ? ax.heldout_rms[k] / ax.heldout_floor[k]
-                                                      : 0.0}});
+      ho.push_back(
+          {{"order", k},
+           {"rms", ax.heldout_rms[k] * w},
+           {"floor", ax.heldout_floor[k] * w},
+           {"ratio", ax.heldout_floor[k] > 0 ? ax.heldout_rms[k] / ax.heldout_floor[k] : 0.0}});
     a["coef_c1_c3"] = coef;
     a["sigma_c1_c3"] = sig;
     a["heldout"] = ho;

@@ -153,7 +153,8 @@ std::string thermal_plot(Gnuplot &gp, const ThermalRampAxis &a, int n) {
                     const std::string &file, const std::string &style) {
     if (T.empty()) return;
     std::ostringstream d;
-    for (std::size_t i = 0; i < T.size() && i < v.size(); ++i) d << gv(T[i]) << " " << gv(v[i]) << "\n";
+    for (std::size_t i = 0; i < T.size() && i < v.size(); ++i)
+      d << gv(T[i]) << " " << gv(v[i]) << "\n";
     items.push_back(gp.data(file + std::to_string(n) + ".dat", d.str()) + " " + style);
   };
   series(a.heat_temp_degc, a.heat_value, "heat",
@@ -281,10 +282,12 @@ std::string render_report(const ReportInput &in) {
         not_available(h, a.title + ": no data");
       else
         figure(h, name, svg,
-               a.title + ": the ramps' runs by leg (each minus its ramp's constant), the curve "
-               "the firmware gets about T_ref = " + fmt(a.t_ref_degc, "%.1f") +
-               " degC, and each run's residual when its temperature bin was held out. " +
-               a.caption);
+               a.title +
+                   ": the ramps' runs by leg (each minus its ramp's constant), the curve "
+                   "the firmware gets about T_ref = " +
+                   fmt(a.t_ref_degc, "%.1f") +
+                   " degC, and each run's residual when its temperature bin was held out. " +
+                   a.caption);
     }
   }
 

@@ -840,7 +840,8 @@ SimResult simulate(const sc_params_t &truth, const Plan &plan, const Config &cfg
       const Eigen::Vector3d u = ta.minv * v;
       for (int i = 0; i < 3; ++i) {
         const double *c = ta.bias[i];
-        const double b = c[0] + dTb * (c[1] + dTb * (c[2] + dTb * c[3])) + thermal.acc_extra(i, dTb);
+        const double b =
+            c[0] + dTb * (c[1] + dTb * (c[2] + dTb * c[3])) + thermal.acc_extra(i, dTb);
         double n = slow_val[i];
         if (white_sig[i] > 0) n += white_sig[i] * rng();
         double r = (u[i] + b + n) / ta.w;
@@ -859,8 +860,8 @@ SimResult simulate(const sc_params_t &truth, const Plan &plan, const Config &cfg
     {
       Eigen::Vector3d v;
       for (int i = 0; i < 3; ++i)
-        v[i] =
-            (w_b[i] + truth.field_bias_rad_s[i]) / (1.0 + tg.s[i][0] * dTb + tg.s[i][1] * dTb * dTb);
+        v[i] = (w_b[i] + truth.field_bias_rad_s[i]) /
+               (1.0 + tg.s[i][0] * dTb + tg.s[i][1] * dTb * dTb);
       const Eigen::Vector3d u = tg.minv * v;
       for (int i = 0; i < 3; ++i) {
         const double *c = tg.bias[i];

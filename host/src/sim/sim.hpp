@@ -231,7 +231,7 @@ struct Config {
   std::uint64_t seed = 1;
   SensorSpec sensor;
   NoiseModel noise = default_noise();
-  ThermalEffects thermal;  // beyond the model (sim/thermal_effects.hpp); none by default
+  ThermalEffects thermal;     // beyond the model (sim/thermal_effects.hpp); none by default
   bool record_truth = false;  // fill SimResult::truth_samples (memory: 56 bytes per sample)
   // Sampling as a real logger does it (draws from their own stream of the seed, so the noise is
   // the same with or without them). Sample k is taken at t_k = (k + u_k) / rate, u_k uniform in
