@@ -9,6 +9,9 @@ if [ "$mode" = test ]; then
   pkgs+=(clang clang-tidy clang-format cppcheck libclang-rt-14-dev gcc-arm-none-eabi
          libnewlib-arm-none-eabi qemu-system-arm can-utils i2c-tools)
 fi
+# The calibration database (host/src/db): SQLite and libpq to build, the server for its tests.
+pkgs+=(libsqlite3-dev libpq-dev)
+if [ "$mode" = test ]; then pkgs+=(postgresql); fi
 missing=()
 for p in "${pkgs[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

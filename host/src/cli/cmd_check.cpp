@@ -6,6 +6,7 @@
 
 #include "cli/args.hpp"
 #include "cli/command.hpp"
+#include "cli/db_record.hpp"
 #include "cli/session_input.hpp"
 #include "fit/detect.hpp"
 #include "fit/evaluate.hpp"
@@ -20,6 +21,7 @@ struct Opts {
   std::string params, session, acc_file, gyr_file;
   sc::cli::SessionInput input;
   double g_mps2 = 0, lat_deg = 1000, alt_m = 0;
+  sc::cli::DbOptions db;
 };
 
 void run(const Opts &o) {
@@ -92,6 +94,17 @@ void run(const Opts &o) {
         "warning: %zu static samples outside the calibrated range %.2f..%.2f degC "
         "(clamped)\n",
         ea.temp_clamped, pf.params.t_min_degc, pf.params.t_max_degc);
+  sc::cli::record_check(o.db, pf,
+                        o.acc_file.empty() ? std::vector<std::string>{o.session}
+                                           : std::vector<std::string>{o.acc_file, o.gyr_file},
+                        {{"gravity_mps2", g},
+                         {"poses", ea.poses.size()},
+                         {"motions", ea.motions.size()},
+                         {"gravity_magnitude_rms_before_mps2", eb.g_rms_mps2},
+                         {"gravity_magnitude_rms_after_mps2", ea.g_rms_mps2},
+                         {"gravity_direction_rms_before_deg", eb.dir_rms_deg},
+                         {"gravity_direction_rms_after_deg", ea.dir_rms_deg},
+                         {"rest_rate_rms_after_dph", ea.rest_rate_rms_rad_s * dph}});
 }
 
 const sc::cli::Registrar reg{
@@ -110,6 +123,7 @@ const sc::cli::Registrar reg{
       cmd->add_option("--g", o.g_mps2, "local gravity, m/s^2 (default: the fit's)");
       cmd->add_option("--lat", o.lat_deg, "latitude, deg (normal gravity)");
       cmd->add_option("--alt", o.alt_m, "height, m");
+      sc::cli::add_db_options(cmd, o.db);
       cmd->callback([cmd] {
         // Physical arguments, when given, are finite and in range (cli/args.hpp).
         if (cmd->count("--g") > 0) sc::cli::check_gravity_mps2("--g", o.g_mps2);

@@ -9,6 +9,7 @@
 
 #include "cli/args.hpp"
 #include "cli/command.hpp"
+#include "cli/db_record.hpp"
 #include "cli/fit_outputs.hpp"
 #include "cli/session_input.hpp"
 #include "fit/fit.hpp"
@@ -33,6 +34,7 @@ struct Opts {
   bool quiet = false;
   bool force = false;
   std::string method = "auto";
+  sc::cli::DbOptions db;
 };
 
 // Physical arguments, when given, are finite and in range (cli/args.hpp).
@@ -192,6 +194,7 @@ void run(const Opts &o) {
     sc::report::write_report(o.report, sc::fit::report_input(r, o.serial, s.source));
     std::printf("wrote %s\n", o.report.c_str());
   }
+  sc::cli::record_fit(o.db, r, o.serial, inputs, f);  // before the commit: --db-required
   outputs.commit();
 }
 
@@ -246,6 +249,7 @@ const sc::cli::Registrar reg{
                     "write the result even when a check fails (a stage far from its noise "
                     "model, worse than uncalibrated on held-out poses, an unsupported forced "
                     "order); each failure becomes a warning");
+      sc::cli::add_db_options(cmd, o.db);
       cmd->callback([cmd] {
         check_args(*cmd, o);
         run(o);

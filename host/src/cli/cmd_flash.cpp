@@ -6,6 +6,7 @@
 #include <string>
 
 #include "cli/command.hpp"
+#include "cli/db_device.hpp"
 #include "io/error.hpp"
 #include "transport/ops.hpp"
 #include "transport/uds_client.hpp"
@@ -15,6 +16,7 @@ namespace {
 struct Opts {
   std::string input, port, key_file, reset_gpio;
   bool no_reset = false, any_serial = false, stats = false;
+  sc::cli::DbOptions db;
 };
 
 void run(const Opts &o) {
@@ -48,6 +50,8 @@ void run(const Opts &o) {
                 static_cast<unsigned long long>(r.frames.tx_frames),
                 static_cast<unsigned long long>(r.frames.rx_frames),
                 static_cast<unsigned long long>(r.frames_min));
+  sc::cli::record_device_read_back(o.db, "flash", port,
+                                   {{"verified", r.verified}, {"flashed_bytes", image.size()}});
 }
 
 const sc::cli::Registrar reg{
@@ -69,9 +73,10 @@ const sc::cli::Registrar reg{
                       "pulse this GPIO (CHIP:LINE, libgpiod) to reset the sensor after the "
                       "commit instead of ECUReset");
       cmd->add_flag("--no-reset", o.no_reset, "do not reset after writing (no second check)");
-      cmd->add_flag("--any-serial", o.any_serial,
+      cmd->add_flag("--any-serial,--force", o.any_serial,
                     "allow an image whose serial differs from the device's");
       cmd->add_flag("--stats", o.stats, "print the CAN frame counts of the transfer");
+      sc::cli::add_db_options(cmd, o.db);
       cmd->callback([] { run(o); });
     }};
 

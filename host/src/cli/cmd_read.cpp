@@ -4,6 +4,7 @@
 #include <string>
 
 #include "cli/command.hpp"
+#include "cli/db_device.hpp"
 #include "io/error.hpp"
 #include "io/files.hpp"
 #include "io/params_json.hpp"
@@ -15,6 +16,7 @@ namespace {
 
 struct Opts {
   std::string port, out, image_out;
+  sc::cli::DbOptions db;
 };
 
 void run(const Opts &o) {
@@ -67,6 +69,7 @@ void run(const Opts &o) {
     sc::save_params_file(o.out, f);
     std::printf("wrote %s\n", o.out.c_str());
   }
+  sc::cli::record_device(o.db, "read", port.text, d, {});  // before the commit: --db-required
   outputs.commit();
 }
 
@@ -78,6 +81,7 @@ const sc::cli::Registrar reg{
           ->required();
       cmd->add_option("--out", o.out, "save the parameters as JSON");
       cmd->add_option("--image-out", o.image_out, "save the binary image as read");
+      sc::cli::add_db_options(cmd, o.db);
       cmd->callback([] { run(o); });
     }};
 

@@ -9,6 +9,7 @@
 #include <string>
 
 #include "cli/command.hpp"
+#include "cli/db_device.hpp"
 #include "transport/ops.hpp"
 #include "transport/uds_client.hpp"
 
@@ -35,6 +36,8 @@ const sc::cli::Registrar reg{
       cmd->add_option("--duration", o.duration, "window per pose in seconds (default 30)");
       cmd->add_option("--positions", o.positions, "2 (180 deg) or 4 (90 deg steps)");
       cmd->add_flag("--yes", o.yes, "do not wait for Enter between the poses");
+      static sc::cli::DbOptions db;
+      sc::cli::add_db_options(cmd, db);
       cmd->callback([] {
         using namespace sc::transport;
         RoutineOptions ro;
@@ -59,6 +62,8 @@ const sc::cli::Registrar reg{
         std::printf("field bias stored: %.4f %.4f %.4f deg/h (1-sigma %.4f %.4f %.4f deg/h)\n",
                     r.bias_rad_s[0] * k, r.bias_rad_s[1] * k, r.bias_rad_s[2] * k,
                     r.sigma_rad_s[0] * k, r.sigma_rad_s[1] * k, r.sigma_rad_s[2] * k);
+        sc::cli::record_device_read_back(db, "reversal", parse_port_uri(o.port),
+                                         sc::cli::routine_json(r));
       });
     }};
 

@@ -5,6 +5,7 @@
 #include <string>
 
 #include "cli/command.hpp"
+#include "cli/db_device.hpp"
 #include "transport/ops.hpp"
 #include "transport/uds_client.hpp"
 
@@ -33,6 +34,8 @@ const sc::cli::Registrar reg{
           ->check(CLI::ExistingFile);
       cmd->add_option("--lat", o.lat, "latitude in degrees (vertical Earth rate)")->required();
       cmd->add_option("--duration", o.duration, "measurement window in seconds (default 30)");
+      static sc::cli::DbOptions db;
+      sc::cli::add_db_options(cmd, db);
       cmd->callback([] {
         using namespace sc::transport;
         RoutineOptions ro;
@@ -40,7 +43,10 @@ const sc::cli::Registrar reg{
         ro.lat_deg = o.lat;
         ro.duration_s = o.duration;
         ro.info = [](const std::string &s) { std::fprintf(stderr, "%s\n", s.c_str()); };
-        print_result(run_field_routine(parse_port_uri(o.port), false, ro));
+        const RoutineRecord r = run_field_routine(parse_port_uri(o.port), false, ro);
+        print_result(r);
+        sc::cli::record_device_read_back(db, "zero", parse_port_uri(o.port),
+                                         sc::cli::routine_json(r));
       });
     }};
 

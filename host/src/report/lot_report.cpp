@@ -1,0 +1,221 @@
+// strapcal host — the lot report of `strapcal batch` (lot_report.hpp). It uses the report's
+// gnuplot helpers (gnuplot.hpp) and follows report.cpp's page layout.
+#include "report/lot_report.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <ctime>
+#include <sstream>
+
+#include "io/files.hpp"
+#include "report/gnuplot.hpp"
+#include "sc/host_version.hpp"
+
+namespace sc::report {
+namespace {
+
+std::string esc(const std::string &s) {
+  std::string o;
+  for (char ch : s) switch (ch) {
+      case '<': o += "&lt;"; break;
+      case '>': o += "&gt;"; break;
+      case '&': o += "&amp;"; break;
+      case '"': o += "&quot;"; break;
+      default: o += ch;
+    }
+  return o;
+}
+
+std::string num(double v, const char *f = "%.6g") {
+  char b[64];
+  std::snprintf(b, sizeof b, f, v);
+  return b;
+}
+
+double median(std::vector<double> x) {
+  if (x.empty()) return 0;
+  std::sort(x.begin(), x.end());
+  const std::size_t n = x.size();
+  return n % 2 ? x[n / 2] : 0.5 * (x[n / 2 - 1] + x[n / 2]);
+}
+
+const char *kStyle = R"(
+body { font-family: sans-serif; margin: 2em auto; max-width: 1000px; color: #222; }
+h1 { font-size: 1.6em; } h2 { border-bottom: 1px solid #ccc; padding-bottom: 0.2em; }
+table { border-collapse: collapse; margin: 0.5em 0; }
+td, th { border: 1px solid #ccc; padding: 0.2em 0.6em; text-align: left; }
+td.num { text-align: right; font-family: monospace; }
+figure.plot { margin: 1em 0; } figure.plot svg { width: 100%; height: auto; }
+figcaption { font-size: 0.9em; color: #555; }
+.fail { background: #fde0e0; } .pass { background: #e6f6e6; }
+.warn { background: #fff4e0; border-left: 4px solid #f0a000; padding: 0.4em 0.8em; }
+)";
+
+// Units (fitted) on x, one series per parameter whose name starts with one of the prefixes.
+std::string group_plot(Gnuplot &gp, const LotInput &in, const std::vector<std::size_t> &ks,
+                       const std::string &title, const std::string &unit) {
+  std::ostringstream d;
+  for (std::size_t u = 0; u < in.units.size(); ++u) {
+    if (!in.units[u].fitted) continue;
+    d << u;
+    for (std::size_t k : ks) d << ' ' << num(in.units[u].values[k], "%.12g");
+    d << '\n';
+  }
+  const std::string f = gp.data("group" + std::to_string(ks.front()) + ".dat", d.str());
+  std::ostringstream c;
+  c << "set title " << gp_quote(title) << "\nset xlabel 'unit'\nset ylabel " << gp_quote(unit)
+    << "\nset grid\nset key outside right\nplot ";
+  for (std::size_t i = 0; i < ks.size(); ++i)
+    c << (i ? ", " : "") << f << " using 1:" << i + 2 << " with points pt 7 title "
+      << gp_quote(in.params[ks[i]].name);
+  c << "\n";
+  return gp.svg(c.str(), 900, 320);
+}
+
+std::string residual_plot(Gnuplot &gp, const LotInput &in) {
+  std::ostringstream d;
+  for (std::size_t u = 0; u < in.units.size(); ++u)
+    if (in.units[u].fitted) d << u << ' ' << num(in.units[u].g_rms_after_mps2, "%.9g") << '\n';
+  const std::string f = gp.data("residual.dat", d.str());
+  return gp.svg(
+      "set title 'gravity magnitude rms after calibration'\nset xlabel 'unit'\n"
+      "set ylabel 'm/s^2'\nset grid\nset style fill solid 0.6\nset boxwidth 0.8\n"
+      "plot " +
+          f + " using 1:2 with boxes notitle\n",
+      900, 300);
+}
+
+std::string now_utc() {
+  const std::time_t t = std::time(nullptr);
+  std::tm tm{};
+  gmtime_r(&t, &tm);
+  char b[40];
+  std::strftime(b, sizeof b, "%Y-%m-%d %H:%M:%S UTC", &tm);
+  return b;
+}
+
+}  // namespace
+
+std::vector<std::size_t> lot_outliers(const LotInput &in, std::size_t k) {
+  std::vector<double> x;
+  std::vector<std::size_t> idx;
+  for (std::size_t u = 0; u < in.units.size(); ++u)
+    if (in.units[u].fitted) {
+      x.push_back(in.units[u].values[k]);
+      idx.push_back(u);
+    }
+  std::vector<std::size_t> out;
+  if (x.size() < 3) return out;
+  const double med = median(x);
+  std::vector<double> dev;
+  for (double v : x) dev.push_back(std::abs(v - med));
+  const double mad = 1.4826 * median(dev);
+  if (!(mad > 0)) return out;
+  for (std::size_t i = 0; i < x.size(); ++i)
+    if (std::abs(x[i] - med) / mad > kOutlierRobustZ) out.push_back(idx[i]);
+  return out;
+}
+
+std::string render_lot_report(const LotInput &in) {
+  Gnuplot gp;
+  std::ostringstream h;
+  std::size_t nfit = 0, npass = 0;
+  for (const auto &u : in.units) {
+    nfit += u.fitted;
+    npass += u.fitted && u.failures.empty();
+  }
+  h << "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n<title>"
+    << esc(in.title) << "</title>\n<style>" << kStyle << "</style>\n</head>\n<body>\n<h1>"
+    << esc(in.title) << "</h1>\n<table class=\"meta\">\n";
+  auto row = [&](const std::string &k, const std::string &v) {
+    h << "<tr><th>" << esc(k) << "</th><td>" << esc(v) << "</td></tr>\n";
+  };
+  row("sessions", in.source);
+  row("units", std::to_string(in.units.size()) + " (" + std::to_string(nfit) + " fitted, " +
+                   std::to_string(npass) + " pass, " + std::to_string(in.units.size() - npass) +
+                   " fail)");
+  row("limits", in.limits.empty() ? "(none: every fitted unit passes)" : in.limits);
+  row("tool", std::string("strapcal ") + sc::kToolVersion);
+  row("generated", now_utc());
+  h << "</table>\n";
+
+  h << "<h2 id=\"units\">Units</h2>\n<table>\n<tr><th>#</th><th>serial</th><th>session</th>"
+       "<th>|a|-g rms after, m/s^2</th><th>direction rms after, deg</th><th>rest rate rms "
+       "after, deg/h</th><th>result</th></tr>\n";
+  for (std::size_t u = 0; u < in.units.size(); ++u) {
+    const auto &x = in.units[u];
+    const bool pass = x.fitted && x.failures.empty();
+    h << "<tr class=\"" << (pass ? "pass" : "fail") << "\"><td>" << u << "</td><td>"
+      << esc(x.serial) << "</td><td>" << esc(x.session) << "</td>";
+    if (x.fitted)
+      h << "<td class=\"num\">" << num(x.g_rms_after_mps2, "%.4g") << "</td><td class=\"num\">"
+        << num(x.dir_rms_after_deg, "%.4g") << "</td><td class=\"num\">"
+        << num(x.rest_rate_rms_after_dph, "%.4g") << "</td>";
+    else
+      h << "<td colspan=\"3\">not fitted: " << esc(x.error) << "</td>";
+    std::string res = pass ? "pass" : "FAIL";
+    for (const auto &f : x.failures) res += "; " + f;
+    h << "<td>" << esc(res) << "</td></tr>\n";
+  }
+  h << "</table>\n";
+
+  h << "<h2 id=\"residuals\">Residual after calibration</h2>\n";
+  if (nfit > 0)
+    h << "<figure class=\"plot\" data-plot=\"residual\">\n"
+      << inline_svg(residual_plot(gp, in), "residual_")
+      << "\n<figcaption>|a| - g rms over the static poses of each unit's own session, after "
+         "calibration</figcaption></figure>\n";
+
+  h << "<h2 id=\"distributions\">Parameters across the lot</h2>\n";
+  // Plots of the groups that matter most in production: biases and scale/misalignment.
+  const std::vector<std::pair<std::string, std::string>> groups = {
+      {"acc.bias.", ".c0"}, {"gyr.bias.", ".c0"}, {"acc.m.", ""}, {"gyr.m.", ""}};
+  for (const auto &g : groups) {
+    std::vector<std::size_t> ks;
+    for (std::size_t k = 0; k < in.params.size(); ++k) {
+      const auto &n = in.params[k].name;
+      if (n.rfind(g.first, 0) == 0 && n.size() >= g.second.size() &&
+          n.compare(n.size() - g.second.size(), g.second.size(), g.second) == 0)
+        ks.push_back(k);
+    }
+    if (ks.empty() || nfit == 0) continue;
+    const std::string name = g.first + "*" + g.second;
+    h << "<figure class=\"plot\" data-plot=\"" << esc(name) << "\">\n"
+      << inline_svg(group_plot(gp, in, ks, name, in.params[ks[0]].unit),
+                    "g" + std::to_string(ks[0]) + "_")
+      << "\n<figcaption>" << esc(name) << " of every fitted unit</figcaption></figure>\n";
+  }
+  h << "<table>\n<tr><th>parameter</th><th>unit</th><th>mean</th><th>std</th><th>min</th>"
+       "<th>max</th><th>outliers (robust z &gt; "
+    << num(kOutlierRobustZ, "%.3g") << ")</th></tr>\n";
+  for (std::size_t k = 0; k < in.params.size(); ++k) {
+    std::vector<double> x;
+    for (const auto &u : in.units)
+      if (u.fitted) x.push_back(u.values[k]);
+    if (x.empty()) continue;
+    double mean = 0;
+    for (double v : x) mean += v;
+    mean /= static_cast<double>(x.size());
+    double ss = 0;
+    for (double v : x) ss += (v - mean) * (v - mean);
+    const double sd = x.size() > 1 ? std::sqrt(ss / static_cast<double>(x.size() - 1)) : 0;
+    if (sd == 0) continue;  // held at the same value in every unit
+    std::string outl;
+    for (std::size_t u : lot_outliers(in, k))
+      outl += (outl.empty() ? "" : ", ") + in.units[u].serial;
+    h << "<tr><td>" << esc(in.params[k].name) << "</td><td>" << esc(in.params[k].unit)
+      << "</td><td class=\"num\">" << num(mean) << "</td><td class=\"num\">" << num(sd, "%.3g")
+      << "</td><td class=\"num\">" << num(*std::min_element(x.begin(), x.end()))
+      << "</td><td class=\"num\">" << num(*std::max_element(x.begin(), x.end())) << "</td><td>"
+      << esc(outl.empty() ? "-" : outl) << "</td></tr>\n";
+  }
+  h << "</table>\n</body>\n</html>\n";
+  return h.str();
+}
+
+void write_lot_report(const std::string &path, const LotInput &in) {
+  write_file_atomic(path, render_lot_report(in));
+}
+
+}  // namespace sc::report
