@@ -20,5 +20,8 @@ add_test(NAME db.cli COMMAND bash ${CMAKE_CURRENT_LIST_DIR}/cli_db.sh $<TARGET_F
 set_tests_properties(db.cli PROPERTIES LABELS "db;cli" TIMEOUT 900)
 add_test(NAME db.batch COMMAND bash ${CMAKE_CURRENT_LIST_DIR}/batch.sh $<TARGET_FILE:strapcal>)
 set_tests_properties(db.batch PROPERTIES LABELS "db;cli" TIMEOUT 900)
-sc_add_bench(batch COMMAND bash ${CMAKE_CURRENT_LIST_DIR}/batch.sh $<TARGET_FILE:strapcal> bench 6
+sc_add_bench(batch COMMAND bash ${CMAKE_CURRENT_LIST_DIR}/batch.sh $<TARGET_FILE:strapcal> bench 20
              DEPENDS strapcal)
+add_test(NAME db.repeatability_sim
+         COMMAND bash ${CMAKE_CURRENT_LIST_DIR}/repeat.sh $<TARGET_FILE:strapcal> 8)
+set_tests_properties(db.repeatability_sim PROPERTIES LABELS "db;cli" TIMEOUT 1200)
