@@ -23,5 +23,13 @@ set_tests_properties(db.batch PROPERTIES LABELS "db;cli" TIMEOUT 900)
 sc_add_bench(batch COMMAND bash ${CMAKE_CURRENT_LIST_DIR}/batch.sh $<TARGET_FILE:strapcal> bench 20
              DEPENDS strapcal)
 add_test(NAME db.repeatability_sim
-         COMMAND bash ${CMAKE_CURRENT_LIST_DIR}/repeat.sh $<TARGET_FILE:strapcal> 8)
+         COMMAND bash ${CMAKE_CURRENT_LIST_DIR}/repeat.sh $<TARGET_FILE:strapcal> 12)
 set_tests_properties(db.repeatability_sim PROPERTIES LABELS "db;cli" TIMEOUT 1200)
+add_test(NAME db.repeatability_real
+         COMMAND bash ${CMAKE_CURRENT_LIST_DIR}/repeat_real.sh $<TARGET_FILE:strapcal>
+                 ${CMAKE_SOURCE_DIR}/tests/data/real)
+set_tests_properties(db.repeatability_real PROPERTIES LABELS "db;cli" TIMEOUT 600)
+add_test(NAME db.device
+         COMMAND bash ${CMAKE_CURRENT_LIST_DIR}/device_db.sh $<TARGET_FILE:strapcal>
+                 $<TARGET_FILE:strapcal-device>)
+set_tests_properties(db.device PROPERTIES LABELS "db;cli" TIMEOUT 600)

@@ -52,17 +52,18 @@ figcaption { font-size: 0.9em; color: #555; }
 .warn { background: #fff4e0; border-left: 4px solid #f0a000; padding: 0.4em 0.8em; }
 )";
 
-// Units (fitted) on x, one series per parameter whose name starts with one of the prefixes.
+// Units (fitted) on x, one series per parameter ks (value - offset).
 std::string group_plot(Gnuplot &gp, const LotInput &in, const std::vector<std::size_t> &ks,
-                       const std::string &title, const std::string &unit) {
+                       const std::string &title, const std::string &unit, double offset) {
   std::ostringstream d;
   for (std::size_t u = 0; u < in.units.size(); ++u) {
     if (!in.units[u].fitted) continue;
     d << u;
-    for (std::size_t k : ks) d << ' ' << num(in.units[u].values[k], "%.12g");
+    for (std::size_t k : ks) d << ' ' << num(in.units[u].values[k] - offset, "%.12g");
     d << '\n';
   }
-  const std::string f = gp.data("group" + std::to_string(ks.front()) + ".dat", d.str());
+  const std::string f = gp.data(
+      "group" + std::to_string(ks.front()) + "_" + std::to_string(ks.size()) + ".dat", d.str());
   std::ostringstream c;
   c << "set title " << gp_quote(title) << "\nset xlabel 'unit'\nset ylabel " << gp_quote(unit)
     << "\nset grid\nset key outside right\nplot ";
@@ -168,23 +169,36 @@ std::string render_lot_report(const LotInput &in) {
          "calibration</figcaption></figure>\n";
 
   h << "<h2 id=\"distributions\">Parameters across the lot</h2>\n";
-  // Plots of the groups that matter most in production: biases and scale/misalignment.
-  const std::vector<std::pair<std::string, std::string>> groups = {
-      {"acc.bias.", ".c0"}, {"gyr.bias.", ".c0"}, {"acc.m.", ""}, {"gyr.m.", ""}};
+  // Plots of the groups that matter most in production: the biases, the scale factors (the
+  // diagonal of M, minus 1) and the misalignments (its off-diagonal terms).
+  struct Group {
+    std::string title, prefix, suffix;
+    int diag;  // 1: only m.i.i, 0: only m.i.j with i != j, -1: every name
+  };
+  const std::vector<Group> groups = {{"acc.bias.*.c0", "acc.bias.", ".c0", -1},
+                                     {"gyr.bias.*.c0", "gyr.bias.", ".c0", -1},
+                                     {"acc scale: acc.m.i.i - 1", "acc.m.", "", 1},
+                                     {"gyr scale: gyr.m.i.i - 1", "gyr.m.", "", 1},
+                                     {"acc misalignment: acc.m.i.j", "acc.m.", "", 0},
+                                     {"gyr misalignment: gyr.m.i.j", "gyr.m.", "", 0}};
   for (const auto &g : groups) {
     std::vector<std::size_t> ks;
     for (std::size_t k = 0; k < in.params.size(); ++k) {
       const auto &n = in.params[k].name;
-      if (n.rfind(g.first, 0) == 0 && n.size() >= g.second.size() &&
-          n.compare(n.size() - g.second.size(), g.second.size(), g.second) == 0)
-        ks.push_back(k);
+      if (n.rfind(g.prefix, 0) != 0 || n.size() < g.suffix.size() ||
+          n.compare(n.size() - g.suffix.size(), g.suffix.size(), g.suffix) != 0)
+        continue;
+      // "acc.m.1.0": row and column are the last and third-last characters.
+      const bool on_diag = n.size() >= 3 && n[n.size() - 1] == n[n.size() - 3];
+      if (g.diag == 1 && !on_diag) continue;
+      if (g.diag == 0 && on_diag) continue;
+      ks.push_back(k);
     }
     if (ks.empty() || nfit == 0) continue;
-    const std::string name = g.first + "*" + g.second;
-    h << "<figure class=\"plot\" data-plot=\"" << esc(name) << "\">\n"
-      << inline_svg(group_plot(gp, in, ks, name, in.params[ks[0]].unit),
-                    "g" + std::to_string(ks[0]) + "_")
-      << "\n<figcaption>" << esc(name) << " of every fitted unit</figcaption></figure>\n";
+    h << "<figure class=\"plot\" data-plot=\"" << esc(g.title) << "\">\n"
+      << inline_svg(group_plot(gp, in, ks, g.title, in.params[ks[0]].unit, g.diag == 1 ? 1.0 : 0.0),
+                    "g" + std::to_string(ks[0]) + "_" + std::to_string(g.diag + 1) + "_")
+      << "\n<figcaption>" << esc(g.title) << " of every fitted unit</figcaption></figure>\n";
   }
   h << "<table>\n<tr><th>parameter</th><th>unit</th><th>mean</th><th>std</th><th>min</th>"
        "<th>max</th><th>outliers (robust z &gt; "
