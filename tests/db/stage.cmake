@@ -33,3 +33,7 @@ add_test(NAME db.device
          COMMAND bash ${CMAKE_CURRENT_LIST_DIR}/device_db.sh $<TARGET_FILE:strapcal>
                  $<TARGET_FILE:strapcal-device>)
 set_tests_properties(db.device PROPERTIES LABELS "db;cli" TIMEOUT 600)
+add_test(NAME db.cli_postgresql
+         COMMAND bash ${CMAKE_CURRENT_LIST_DIR}/pg_server.sh bash ${CMAKE_CURRENT_LIST_DIR}/cli_pg.sh
+                 $<TARGET_FILE:strapcal>)
+set_tests_properties(db.cli_postgresql PROPERTIES LABELS "db;cli" TIMEOUT 600 SKIP_RETURN_CODE 77)

@@ -300,7 +300,7 @@ void run(const Opts &o) {
     sc::report::write_lot_report(o.report, lot);
     std::printf("wrote %s\n", o.report.c_str());
   }
-  std::printf("batch: %zu units in %.1f s with %d jobs (%.0f units/hour); %zu pass, %zu fail\n",
+  std::printf("batch: %zu units in %.2f s with %d jobs (%.0f units/hour); %zu pass, %zu fail\n",
               sessions.size(), secs, jobs, 3600.0 * static_cast<double>(sessions.size()) / secs,
               sessions.size() - failed.size(), failed.size());
   for (const auto &u : lot.units)

@@ -170,7 +170,7 @@ FlashResult flash_image(const PortUri &port, const std::vector<std::uint8_t> &im
   const std::string img_serial(cal.serial, strnlen(cal.serial, SC_SERIAL_LEN));
   if (!opt.any_serial && !dev_serial.empty() && dev_serial != img_serial)
     throw sc::Error("the image is for serial \"" + img_serial + "\" but the device is \"" +
-                    dev_serial + "\": nothing was changed (--any-serial to override)");
+                    dev_serial + "\": nothing was changed (--force to override)");
   stage("unlock", 0, 1);
   require_unlock(*dev, opt.secret, true);
   stage("write", 0, image.size());
