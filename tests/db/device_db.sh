@@ -3,7 +3,8 @@
 # read record what the device holds afterwards (its serial, the image read back); `db check`
 # compares the image read from the device with the one last flashed for its serial (the same:
 # no flag; another image flashed since without --db: flagged, exit status 4); flashing an image
-# fitted for another serial is refused (nothing changed) unless --force.
+# fitted for another serial is refused (nothing changed) unless --force; zero --db records the
+# routine and the field bias read back.
 # Usage: device_db.sh STRAPCAL STRAPCAL_DEVICE
 set -euo pipefail
 S=$1 DEV=$2
@@ -61,4 +62,24 @@ rc=$?
 set -e
 [ $rc = 4 ] && grep -q "DIFFERS FROM the one flashed" c2.txt || fail "exit $rc: $(cat c2.txt)"
 "$S" flash other.bin --port "$P" --key-file key --force > /dev/null || fail "--force refused"
+# zero --db on a sensor at rest (a static session replayed 5x faster): the routine's bias and the
+# field bias read back afterwards are recorded, and agree.
+kill "$devpid"
+wait "$devpid" 2>/dev/null || true
+rm -f "$T/bus.sock"
+"$S" simulate -q -o still.csv --plan static --duration 120 --seed 63 --truth truth.json
+"$DEV" --bus "sim:$T/bus.sock" --flash "$T/flash.bin" --secret-file key --session still.csv \
+  --speed 5 --quiet &
+devpid=$!
+for _ in $(seq 100); do [ -S "$T/bus.sock" ] && break; sleep 0.1; done
+"$S" zero --port "$P" --key-file key --lat 45 --duration 10 --db "$DB" > zero.txt 2>&1 ||
+  fail "zero: $(cat zero.txt)"
+python3 - <<PY
+import json, sqlite3
+db = sqlite3.connect("$T/dev.db")
+rows = db.execute("SELECT serial, stats_json FROM runs WHERE kind = 'zero'").fetchall()
+assert len(rows) == 1 and rows[0][0] == "DEV2", rows
+st = json.loads(rows[0][1])
+assert st["committed"] == 1 and st["routine_bias_rad_s"] == st["field_bias_rad_s"], st
+PY
 echo "device_db passed"
