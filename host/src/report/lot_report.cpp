@@ -66,7 +66,10 @@ std::string group_plot(Gnuplot &gp, const LotInput &in, const std::vector<std::s
       "group" + std::to_string(ks.front()) + "_" + std::to_string(ks.size()) + ".dat", d.str());
   std::ostringstream c;
   c << "set title " << gp_quote(title) << "\nset xlabel 'unit'\nset ylabel " << gp_quote(unit)
-    << "\nset grid\nset key outside right\nplot ";
+    << "\nset grid\nset key outside right\n"
+    << (in.units.size() <= 30 ? "set xtics 1\n" : "")
+    << "set xrange [-0.5:" << static_cast<double>(in.units.size()) - 0.5
+    << "]\nset offsets 0, 0, graph 0.05, graph 0.05\nplot ";
   for (std::size_t i = 0; i < ks.size(); ++i)
     c << (i ? ", " : "") << f << " using 1:" << i + 2 << " with points pt 7 title "
       << gp_quote(in.params[ks[i]].name);
@@ -82,7 +85,11 @@ std::string residual_plot(Gnuplot &gp, const LotInput &in) {
   return gp.svg(
       "set title 'gravity magnitude rms after calibration'\nset xlabel 'unit'\n"
       "set ylabel 'm/s^2'\nset grid\nset style fill solid 0.6\nset boxwidth 0.8\n"
-      "plot " +
+      "set yrange [0:*]\n" +
+          std::string(in.units.size() <= 30 ? "set xtics 1\n" : "") +
+          "set xrange [-0.5:" + std::to_string(static_cast<double>(in.units.size()) - 0.5) +
+          "]\n"
+          "plot " +
           f + " using 1:2 with boxes notitle\n",
       900, 300);
 }
