@@ -59,6 +59,11 @@ sc::db::RunRecord fit_record(const sc::fit::FitResult &r, const std::string &ser
                                  {"t_max", r.params.t_max_degc},
                                  {"t_ref", r.params.t_ref_degc}};
   st["gravity_mps2"] = r.g_mps2;
+  // The parameters' covariance, per estimation stage (the params rows hold each 1-sigma).
+  nlohmann::json cv = nlohmann::json::array();
+  for (const auto &b : r.covariance)
+    cv.push_back({{"stage", b.stage}, {"names", b.names}, {"matrix_row_major", b.cov}});
+  st["covariance"] = cv;
   rec.stats = st;
   return rec;
 }

@@ -93,6 +93,20 @@ void merge_thermal(fit::FitResult &r, fit::ThermalFit &tf) {
         }
     }
   }
+  // Their covariance: one block per axis (the axes are fitted separately); the session's
+  // stages keep theirs, whose bias temperature terms were not fitted there.
+  for (int c = 0; c < 6; ++c) {
+    const fit::ThermalAxis &ax = tf.axis[c];
+    if (ax.order < 1) continue;
+    fit::CovarianceBlock b;
+    b.stage = "thermal ramps " + ax.name;
+    for (int q = 1; q <= ax.order; ++q)
+      b.names.push_back(std::string(c < 3 ? "acc" : "gyr") + ".bias." + "xyz"[c % 3] + ".c" +
+                        std::to_string(q));
+    for (int q = 1; q <= ax.order; ++q)
+      for (int k = 1; k <= ax.order; ++k) b.cov.push_back(ax.cov[q][k] * w[c / 3] * w[c / 3]);
+    r.covariance.push_back(std::move(b));
+  }
   // The multi-position fit's "held" notes on the bias temperature terms no longer hold.
   r.warnings.erase(std::remove_if(r.warnings.begin(), r.warnings.end(),
                                   [](const std::string &w_text) {

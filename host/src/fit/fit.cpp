@@ -150,6 +150,21 @@ void Engine::fill_params() {
   mark(acc_names, cov_acc);
   mark(gs_names, cov_gs);
   mark(gm_names, cov_gm);
+  auto block = [&](const char *stage, const std::vector<std::string> &names, const MatrixXd &cov) {
+    // The stage's named terms lead its covariance (nuisance terms such as the Earth rate's
+    // horizontal part follow them).
+    const auto n = static_cast<Eigen::Index>(names.size());
+    if (names.empty() || cov.rows() < n || cov.cols() < n) return;
+    CovarianceBlock b;
+    b.stage = stage;
+    b.names = names;
+    for (Eigen::Index i = 0; i < n; ++i)
+      for (Eigen::Index j = 0; j < n; ++j) b.cov.push_back(cov(i, j));
+    res.covariance.push_back(std::move(b));
+  };
+  block("accelerometer", acc_names, cov_acc);
+  block("gyro static", gs_names, cov_gs);
+  block("gyro motion", gm_names, cov_gm);
   // Held terms: say so, per group.
   auto held = [&](const std::string &prefix, const std::string &what, const std::string &why) {
     std::size_t n = 0;

@@ -112,6 +112,15 @@ struct StageStats {
   std::string optimiser;  // algorithm and stopping reason
 };
 
+// The covariance of one estimation stage's parameters (row-major, names as ParamEntry::name):
+// the stages are estimated one after the other, so terms of different stages have no
+// covariance here (docs/fit.md).
+struct CovarianceBlock {
+  std::string stage;
+  std::vector<std::string> names;
+  std::vector<double> cov;  // names.size()^2
+};
+
 struct FitResult {
   std::string method = "scalar";  // the method used: "scalar" or "faces"
   sc_params_t params{};
@@ -119,6 +128,7 @@ struct FitResult {
   std::vector<Pose> poses;
   std::vector<MotionResidual> motions;
   std::vector<StageStats> stages;
+  std::vector<CovarianceBlock> covariance;  // per stage, of its fitted terms
   std::vector<std::string> warnings;
   double g_mps2 = 0;
   double threshold_factor = 0;        // static threshold as a multiple of the rest variance

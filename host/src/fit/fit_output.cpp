@@ -186,7 +186,12 @@ json uncertainty_json(const FitResult &r) {
   json u;
   u["note"] =
       "1-sigma, same structure and units as the parameters; null = held at nominal; "
-      "upper triangle of the accelerometer M is 0 by the body-frame convention";
+      "upper triangle of the accelerometer M is 0 by the body-frame convention; covariance: "
+      "per estimation stage, of its fitted terms (no covariance between stages)";
+  json cv = json::array();
+  for (const CovarianceBlock &b : r.covariance)
+    cv.push_back({{"stage", b.stage}, {"names", b.names}, {"matrix_row_major", b.cov}});
+  u["covariance"] = cv;
   u["accelerometer"] = triad("acc", "mps2", true);
   json g = triad("gyr", "rad_s", false);
   json gs = json::array();
