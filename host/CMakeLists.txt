@@ -8,6 +8,10 @@ find_package(CLI11 REQUIRED)
 find_package(OpenSSL REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(GPIOD REQUIRED IMPORTED_TARGET libgpiod)
+find_package(SQLite3 REQUIRED)  # ROS 2 bags (.db3)
+pkg_check_modules(ZSTD REQUIRED IMPORTED_TARGET libzstd)  # MCAP chunks
+pkg_check_modules(LZ4 REQUIRED IMPORTED_TARGET liblz4)
+find_package(BZip2 REQUIRED)  # ROS 1 bag chunks
 
 configure_file(src/version.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/gen/sc/host_version.hpp @ONLY)
 

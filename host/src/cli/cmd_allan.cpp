@@ -167,7 +167,7 @@ const sc::cli::Registrar reg{
                       "session CSV, or a recording read with the session input options (sensor "
                       "at rest)")
           ->required()
-          ->check(CLI::ExistingFile);
+          ->check(CLI::ExistingPath);
       sc::cli::add_session_input_options(cmd, o.input);
       cmd->add_option("--out", o.out, "Allan CSV to write (docs/allan.md)")->required();
       cmd->add_option("--plot", o.plot, "also write the log-log plot as SVG (needs gnuplot)");

@@ -103,7 +103,7 @@ const sc::cli::Registrar reg{
           ->required()
           ->check(CLI::ExistingFile);
       cmd->add_option("session", o.session, "session CSV (or see the session input options)")
-          ->check(CLI::ExistingFile);
+          ->check(CLI::ExistingPath);
       sc::cli::add_session_input_options(cmd, o.input);
       cmd->add_option("--acc", o.acc_file, "imu_tk accelerometer file")->check(CLI::ExistingFile);
       cmd->add_option("--gyr", o.gyr_file, "imu_tk gyroscope file")->check(CLI::ExistingFile);

@@ -22,11 +22,38 @@ struct Opts {
   bool keep_gyro_cal = false, force = false;
 };
 
+// Device ids not given as options: from the parameter file's provenance (written by `fit` from
+// a session that came from a ULog), else from the --session CSV's "# device_id_acc" lines.
+void ids_from_inputs(const sc::ParamsFile &pf, const Opts &o, sc::exporter::ExportOptions &eo) {
+  if (eo.acc_device_id && eo.gyr_device_id) return;
+  std::uint32_t acc = 0, gyr = 0;
+  std::string from;
+  const auto &pv = pf.extra.contains("provenance") ? pf.extra["provenance"] : nlohmann::json();
+  auto id = [&](const char *key) -> std::uint32_t {
+    if (!pv.is_object() || !pv.contains(key)) return 0;
+    if (!pv[key].is_number_unsigned() || pv[key].get<std::uint64_t>() > 0xFFFFFFFFu)
+      throw sc::Error(o.params + ": provenance." + key + " is not a 32-bit device id");
+    return pv[key].get<std::uint32_t>();
+  };
+  acc = id("device_id_acc");
+  gyr = id("device_id_gyr");
+  if (acc || gyr) from = o.params + " (the fit's session, read from a PX4 ULog)";
+  if (!acc && !gyr && !o.session.empty()) {
+    const sc::Session s = sc::read_session_csv(o.session);
+    acc = s.acc_device_id;
+    gyr = s.gyr_device_id;
+    if (acc || gyr) from = o.session + " (# device_id_acc / device_id_gyr)";
+  }
+  const bool opt = eo.acc_device_id || eo.gyr_device_id;
+  if (!eo.acc_device_id) eo.acc_device_id = acc;
+  if (!eo.gyr_device_id) eo.gyr_device_id = gyr;
+  if (acc || gyr) eo.id_source = opt ? "--acc-id / --gyro-id and " + from : from;
+}
+
 void run(const Opts &o) {
   sc::exporter::ExportOptions eo;
-  // The ids come from the options. A session read from an autopilot log that carries the
-  // sensor's device id would fill them here when none is given (the session type has no such
-  // field yet).
+  // The ids come from the options; an id not given comes from the fit's JSON (provenance
+  // device_id_acc / device_id_gyr: the session was read from a PX4 ULog), else from --session.
   eo.acc_device_id = o.acc_id;
   eo.gyr_device_id = o.gyr_id;
   eo.instance = o.instance;
@@ -48,6 +75,7 @@ void run(const Opts &o) {
   } else if (o.format == "px4" || o.format == "ardupilot") {
     const auto pf = sc::load_params_file(o.params);
     eo.source = o.params;
+    ids_from_inputs(pf, o, eo);
     const auto t = o.format == "px4" ? sc::exporter::Target::Px4 : sc::exporter::Target::ArduPilot;
     const bool fold = !(t == sc::exporter::Target::ArduPilot && o.keep_gyro_cal);
     std::vector<sc::exporter::Residual> res{

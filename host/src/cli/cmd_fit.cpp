@@ -153,6 +153,8 @@ void run(const Opts &o) {
   pv.has_lat = fo.has_lat;
   pv.lat_deg = fo.lat_deg;
   pv.alt_m = fo.alt_m;
+  pv.acc_device_id = s.acc_device_id;
+  pv.gyr_device_id = s.gyr_device_id;
   f.extra["provenance"] = sc::cli::provenance_json(r, pv);
   f.extra["uncertainty"] = sc::fit::uncertainty_json(r);
   f.extra["fit"] = sc::fit::fit_section_json(r, fit_s);
@@ -203,7 +205,7 @@ const sc::cli::Registrar reg{
       cmd->add_option("session", o.session,
                       "session CSV (docs/formats.md), or a recording read with the session "
                       "input options")
-          ->check(CLI::ExistingFile);
+          ->check(CLI::ExistingPath);
       sc::cli::add_session_input_options(cmd, o.input);
       cmd->add_option("-o,--out", o.out, "parameter set to write (JSON)")->required();
       cmd->add_option("--image", o.image,

@@ -34,6 +34,7 @@ void run_log(const Opts &o) {
   if (o.input.instance >= 0) opts += " --instance " + std::to_string(o.input.instance);
   if (o.input.device_id >= 0) opts += " --device-id " + std::to_string(o.input.device_id);
   if (o.input.allow_truncated) opts += " --allow-truncated";
+  if (!o.input.temp_topic.empty()) opts += " --temp-topic " + o.input.temp_topic;
   if (o.input.max_gap_s > 0) opts += " --max-gap-s " + std::to_string(o.input.max_gap_s);
   if (!opts.empty()) comment += " with" + opts;
   comment += "\n" + summary.substr(0, summary.size() - 1);
@@ -74,9 +75,9 @@ const sc::cli::Registrar reg{
       cmd->add_option(
              "input", o.in,
              "the recording (text: any separator, header or none; or a PX4 ULog or ArduPilot "
-             "DataFlash log)")
+             "DataFlash log, or a ROS 2 bag: .db3, .mcap or a rosbag2 directory)")
           ->required()
-          ->check(CLI::ExistingFile);
+          ->check(CLI::ExistingPath);
       cmd->add_option("-o,--out", o.out,
                       "session CSV to write (docs/formats.md); required "
                       "unless --list");

@@ -58,7 +58,7 @@ const sc::cli::Registrar reg{
           "inspect",
           "Show what the static detector sees in a session and what `fit` would do with it");
       cmd->add_option("session", o.session, "session CSV (docs/formats.md)")
-          ->check(CLI::ExistingFile);
+          ->check(CLI::ExistingPath);
       cmd->add_option("--plot", o.plot,
                       "also write an SVG: norms over time with the rests, gravity directions "
                       "on the sphere (needs gnuplot)");

@@ -77,6 +77,8 @@ json provenance_json(const sc::fit::FitResult &r, const FitProvenance &p) {
     prov["latitude_deg"] = p.lat_deg;
     prov["altitude_m"] = p.alt_m;
   }
+  if (p.acc_device_id) prov["device_id_acc"] = p.acc_device_id;
+  if (p.gyr_device_id) prov["device_id_gyr"] = p.gyr_device_id;
   return prov;
 }
 

@@ -5,6 +5,7 @@
 
 #include <cstddef>
 #include <nlohmann/json.hpp>
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -29,6 +30,9 @@ struct FitProvenance {
   std::string serial;
   bool has_lat = false;
   double lat_deg = 0, alt_m = 0;
+  // The session's device ids (sc::Session; 0: unknown): "device_id_acc" / "device_id_gyr" in
+  // the provenance, where `strapcal export` finds them.
+  std::uint32_t acc_device_id = 0, gyr_device_id = 0;
 };
 nlohmann::json provenance_json(const sc::fit::FitResult &r, const FitProvenance &p);
 

@@ -12,7 +12,8 @@ bool SessionInput::any_import_option() const {
 }
 
 bool SessionInput::any_log_option() const {
-  return !topic.empty() || instance >= 0 || device_id >= 0 || allow_truncated;
+  return !topic.empty() || instance >= 0 || device_id >= 0 || allow_truncated ||
+         !temp_topic.empty();
 }
 
 sc::LogOptions SessionInput::log_options() const {
@@ -25,6 +26,7 @@ sc::LogOptions SessionInput::log_options() const {
   o.instance = instance;
   o.device_id = device_id;
   o.allow_truncated = allow_truncated;
+  o.temp_topic = temp_topic;
   if (max_gap_s < 0) throw sc::Error("--max-gap-s must be positive");
   o.max_gap_s = max_gap_s;
   return o;
@@ -33,8 +35,8 @@ sc::LogOptions SessionInput::log_options() const {
 sc::ImportOptions SessionInput::import_options() const {
   if (any_log_option())
     throw sc::Error(
-        "--topic, --instance, --device-id and --allow-truncated apply to autopilot "
-        "logs (PX4 ULog, ArduPilot DataFlash), not to text files");
+        "--topic, --temp-topic, --instance, --device-id and --allow-truncated apply to "
+        "autopilot logs (PX4 ULog, ArduPilot DataFlash) and ROS bags, not to text files");
   sc::ImportOptions o;
   if (!columns.empty()) o.columns = sc::parse_column_list(columns);
   if (rate_hz < 0 || (rate_hz != 0 && !(rate_hz > 0))) throw sc::Error("--rate must be positive");
@@ -95,6 +97,10 @@ void add_session_input_options(CLI::App *cmd, SessionInput &in) {
       ->group(l);
   cmd->add_flag("--allow-truncated", in.allow_truncated,
                 "read a log cut inside its last record up to that record (default: an error)")
+      ->group(l);
+  cmd->add_option("--temp-topic", in.temp_topic,
+                  "ROS bag: the sensor_msgs/Temperature topic matched to the IMU samples by time "
+                  "(nearest earlier reading); --topic picks the sensor_msgs/Imu topic")
       ->group(l);
 }
 

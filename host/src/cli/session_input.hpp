@@ -25,6 +25,7 @@ struct SessionInput {
   int instance = -1;
   long long device_id = -1;
   bool allow_truncated = false;
+  std::string temp_topic;  // ROS bags: the sensor_msgs/Temperature topic
   bool any_log_option() const;
   sc::LogOptions log_options() const;
   // Any layout or encoding option given (the native reader takes none of them; --max-gap-s

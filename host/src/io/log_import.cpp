@@ -10,6 +10,8 @@
 
 #include "io/dataflash.hpp"
 #include "io/error.hpp"
+#include "io/ros_bag.hpp"
+#include "io/ros_import.hpp"
 #include "io/time_quality.hpp"
 #include "io/ulog.hpp"
 
@@ -219,6 +221,8 @@ Session ulog_session(const std::string &path, const LogOptions &o, std::string *
         pair_streams(gs, as, where + " sensor_gyro/sensor_accel", &temp_from, &left_out);
     finish(s, smp, o.max_gap_s, where + " sensor_gyro/sensor_accel");
     s.has_temp = !temp_from.empty();
+    s.acc_device_id = a->device_id;  // to the session CSV, the fit's JSON and the export
+    s.gyr_device_id = g->device_id;
     text += "  sensor_gyro + sensor_accel instance " + std::to_string(inst) + " (gyro device id " +
             dev_str(g->device_id) + ", accel device id " + dev_str(a->device_id) +
             "): " + std::to_string(s.samples.size()) + " samples on the gyro's times (" +
@@ -408,6 +412,7 @@ std::string dataflash_list(const std::string &path, const LogOptions &o) {
 }  // namespace
 
 LogFormat detect_log_format(const std::string &path) {
+  if (ros::detect_bag(path) != ros::BagKind::None) return LogFormat::RosBag;
   std::ifstream f(path, std::ios::binary);
   std::uint8_t b[16] = {0};
   f.read(reinterpret_cast<char *>(b), sizeof b);
@@ -418,9 +423,15 @@ LogFormat detect_log_format(const std::string &path) {
 }
 
 Session read_log_session(const std::string &path, const LogOptions &o, std::string *summary) {
-  switch (detect_log_format(path)) {
+  const LogFormat f = detect_log_format(path);
+  if (!o.temp_topic.empty() && f != LogFormat::RosBag && f != LogFormat::None)
+    throw Error(
+        "--temp-topic applies to ROS bags; a ULog or DataFlash log has its IMU's own "
+        "temperature");
+  switch (f) {
     case LogFormat::ULog: return ulog_session(path, o, summary);
     case LogFormat::DataFlash: return dataflash_session(path, o, summary);
+    case LogFormat::RosBag: return ros_bag_session(path, o, summary);
     case LogFormat::None: break;
   }
   throw Error(path + ": not a PX4 ULog or an ArduPilot DataFlash log");
@@ -430,6 +441,7 @@ std::string list_log(const std::string &path, const LogOptions &o) {
   switch (detect_log_format(path)) {
     case LogFormat::ULog: return ulog_list(path, o);
     case LogFormat::DataFlash: return dataflash_list(path, o);
+    case LogFormat::RosBag: return ros_bag_list(path, o);
     case LogFormat::None: break;
   }
   throw Error(path + ": --list: not a PX4 ULog or an ArduPilot DataFlash log");

@@ -29,9 +29,10 @@
 
 namespace sc {
 
-enum class LogFormat { None, ULog, DataFlash };
+enum class LogFormat { None, ULog, DataFlash, RosBag };
 
-// The format of a file from its first bytes (None: not an autopilot log).
+// The format of a file from its first bytes (None: not an autopilot log). RosBag: a ROS 2 bag
+// (.db3, .mcap, or a rosbag2 directory; io/ros_import.hpp).
 LogFormat detect_log_format(const std::string &path);
 
 struct LogOptions {
@@ -40,6 +41,7 @@ struct LogOptions {
   long long device_id = -1;      // < 0: not given
   bool allow_truncated = false;  // read up to a cut last record instead of failing
   double max_gap_s = 0;          // <= 0: the default gap limit
+  std::string temp_topic;        // ROS bags: the sensor_msgs/Temperature topic ("" : none)
 };
 
 // Reads the IMU session of a log; *summary (if given) receives what was read (lines ending in

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <cstddef>
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -55,6 +56,10 @@ struct Session {
   CountEncoding acc_encoding = CountEncoding::Signed;
   CountEncoding gyr_encoding = CountEncoding::Signed;
   int acc_bits = 0, gyr_bits = 0;  // width of the counts where known (0: not stated)
+  // The autopilot's device ids of the accelerometer and gyro (PX4 ULog sensor_accel /
+  // sensor_gyro device_id; 0: unknown). The session CSV keeps them ("# device_id_acc = N"), the
+  // fit writes them into its JSON (provenance), `strapcal export` takes them from there.
+  std::uint32_t acc_device_id = 0, gyr_device_id = 0;
 };
 
 }  // namespace sc

@@ -98,15 +98,29 @@ const char *const kSlotBase[kSlots] = {"t_s",   "acc_x", "acc_y", "acc_z",
 
 // "# t0_s = <number>": the recorder clock time of t_s = 0 (written by session_csv_text when
 // Session::t0_s is not 0). Other comments are free text.
-void t0_comment(const Line &l, double &t0_s) {
-  static const char kKey[] = "t0_s =";
+// "# <key> = <number>" comments; false when the line is not one.
+bool number_comment(const Line &l, const char *key, double &out) {
   const char *c = l.b;
   while (c < l.e && (is_blank(*c) || *c == '#')) ++c;
-  const std::size_t n = sizeof kKey - 1;
-  if (std::size_t(l.e - c) <= n || std::memcmp(c, kKey, n) != 0) return;
+  const std::size_t n = std::strlen(key);
+  if (std::size_t(l.e - c) <= n || std::memcmp(c, key, n) != 0) return false;
   double v = 0;
   const char *why = nullptr;
-  if (text::parse_field(c + n, l.e, v, why)) t0_s = v;
+  if (!text::parse_field(c + n, l.e, v, why)) return false;
+  out = v;
+  return true;
+}
+
+void t0_comment(const Line &l, double &t0_s) { number_comment(l, "t0_s =", t0_s); }
+
+// "# device_id_acc = N", "# device_id_gyr = N" (Session::acc_device_id / gyr_device_id).
+void device_id_comment(const Line &l, Session &s) {
+  double v = 0;
+  const bool a = number_comment(l, "device_id_acc =", v);
+  if (!a && !number_comment(l, "device_id_gyr =", v)) return;
+  if (!(v >= 0 && v <= 4294967295.0 && v == static_cast<double>(static_cast<std::uint32_t>(v))))
+    return;
+  (a ? s.acc_device_id : s.gyr_device_id) = static_cast<std::uint32_t>(v);
 }
 
 bool parse_acc_unit(const std::string &u, AccUnit &out) {
@@ -146,6 +160,7 @@ Session parse_session_csv(const char *data, std::size_t size, const std::string 
   while (lr.next(l)) {
     if (is_comment(l)) {
       t0_comment(l, s.t0_s);
+      device_id_comment(l, s);
       continue;
     }
     if (is_empty_line(l)) continue;
@@ -344,6 +359,8 @@ std::string session_csv_text(const Session &s, const std::string &comment) {
     append_num(out, s.t0_s);
     out += '\n';
   }
+  if (s.acc_device_id) out += "# device_id_acc = " + std::to_string(s.acc_device_id) + "\n";
+  if (s.gyr_device_id) out += "# device_id_gyr = " + std::to_string(s.gyr_device_id) + "\n";
   const std::string au = unit_suffix(s.acc_unit), gu = unit_suffix(s.gyr_unit);
   out += "t_s,acc_x_" + au + ",acc_y_" + au + ",acc_z_" + au + ",gyr_x_" + gu + ",gyr_y_" + gu +
          ",gyr_z_" + gu;
