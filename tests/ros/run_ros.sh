@@ -148,12 +148,12 @@ for name, sql in [("short", "UPDATE messages SET data = substr(data, 1, 100) WHE
     c.execute(sql)
     c.commit()
     c.close()
+c = sqlite3.connect(src)
+root = c.execute("SELECT rootpage FROM sqlite_master WHERE name = 'messages'").fetchone()[0]
+c.close()
 d = bytearray(open(src, "rb").read())
 page = int.from_bytes(d[16:18], "big")
-for p in range(1, len(d) // page):          # the first b-tree page after the schema: trash it
-    if d[p * page] in (0x0d, 0x05):
-        d[p * page] = 0x77
-        break
+d[(root - 1) * page] = 0x77                 # the messages table's root page: no b-tree page type
 open(w + "/page.db3", "wb").write(d)
 PY
   pattern="short.db3: messages row id 7 \(/imu\): CDR byte [0-9]+: truncated: .*needs 8 bytes"
@@ -193,11 +193,11 @@ j = d.find(b"zstd")
 d[j:j + 4] = b"zzzz"
 open(w + "/comp.mcap", "wb").write(d)
 PY
-  pattern="zflip.mcap: .*chunk at byte [0-9]+: (zstd|CRC)"
+  pattern="zflip.mcap: byte [0-9]+: Chunk: (zstd|CRC)"
   expect_error "$tool" import "$w/zflip.mcap" --topic /imu --out "$out"
-  pattern="nflip.mcap: .*chunk at byte [0-9]+"
+  pattern="nflip.mcap: byte [0-9]+: Chunk: CRC of the uncompressed records does not match"
   expect_error "$tool" import "$w/nflip.mcap" --topic /imu --out "$out"
-  pattern="comp.mcap: chunk at byte [0-9]+: compression \"zzzz\""
+  pattern="comp.mcap: byte [0-9]+: Chunk: compression \"zzzz\""
   expect_error "$tool" import "$w/comp.mcap" --topic /imu --out "$out"
   # ROS 1: cut at several offsets, a bz2 chunk with a flipped byte.
   $gen write bag1 "$w/r.bag" 5 --compression bz2
@@ -218,7 +218,7 @@ i = d.find(b"compression=bz2")
 d[i + 300] ^= 0x5a
 open(w + "/rflip.bag", "wb").write(d)
 PY
-  pattern="rflip.bag: .*(bz2|chunk at)"
+  pattern="rflip.bag: byte [0-9]+: chunk: bz2"
   expect_error "$tool" import "$w/rflip.bag" --topic /imu --out "$out"
   # Options.
   pattern="--topic /nope: no such topic \(sensor_msgs/Imu topics: /imu, /imu2\)"

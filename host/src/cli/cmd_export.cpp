@@ -52,8 +52,10 @@ void ids_from_inputs(const sc::ParamsFile &pf, const Opts &o, sc::exporter::Expo
 
 void run(const Opts &o) {
   sc::exporter::ExportOptions eo;
-  // The ids come from the options; an id not given comes from the fit's JSON (provenance
-  // device_id_acc / device_id_gyr: the session was read from a PX4 ULog), else from --session.
+  // The ids come from the options; for PX4, an id not given comes from the fit's JSON
+  // (provenance device_id_acc / device_id_gyr: the session was read from a PX4 ULog), else from
+  // --session. A device id holds a driver type number from the autopilot's own table, so a PX4
+  // log's ids are not used for ArduPilot.
   eo.acc_device_id = o.acc_id;
   eo.gyr_device_id = o.gyr_id;
   eo.instance = o.instance;
@@ -75,7 +77,7 @@ void run(const Opts &o) {
   } else if (o.format == "px4" || o.format == "ardupilot") {
     const auto pf = sc::load_params_file(o.params);
     eo.source = o.params;
-    ids_from_inputs(pf, o, eo);
+    if (o.format == "px4") ids_from_inputs(pf, o, eo);
     const auto t = o.format == "px4" ? sc::exporter::Target::Px4 : sc::exporter::Target::ArduPilot;
     const bool fold = !(t == sc::exporter::Target::ArduPilot && o.keep_gyro_cal);
     std::vector<sc::exporter::Residual> res{

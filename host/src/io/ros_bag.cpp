@@ -148,6 +148,12 @@ class Db {
     if (rc == SQLITE_DONE) return false;
     fail(what, rc);
   }
+  bool step_messages(std::int64_t last_row) {  // the message made only on an error
+    const int rc = sqlite3_step(st_);
+    if (rc == SQLITE_ROW) return true;
+    if (rc == SQLITE_DONE) return false;
+    fail("table messages after row id " + std::to_string(last_row), rc);
+  }
   sqlite3_stmt *st() { return st_; }
   std::string text(int col) {
     const unsigned char *t = sqlite3_column_text(st_, col);
@@ -192,7 +198,7 @@ std::size_t topic_index(Bag &bag, const std::string &name, const std::string &ty
 }
 
 void add_message(Topic &t, std::int64_t recv_ns, const std::uint8_t *data, std::size_t size,
-                 const std::string &where) {
+                 const std::function<std::string()> &where) {
   if (t.messages == 0 || recv_ns < t.first_ns) t.first_ns = recv_ns;
   if (t.messages == 0 || recv_ns > t.last_ns) t.last_ns = recv_ns;
   ++t.messages;
@@ -200,15 +206,21 @@ void add_message(Topic &t, std::int64_t recv_ns, const std::uint8_t *data, std::
   if (!imu && !temp) return;
   const bool ros1 = t.encoding == "ros1";
   if (!ros1 && t.encoding != "cdr")
-    throw Error(where + ": " + t.type + " in encoding \"" + t.encoding +
+    throw Error(where() + ": " + t.type + " in encoding \"" + t.encoding +
                 "\": only cdr (and ROS 1 bags) are read");
-  if (imu) {
-    t.imu.push_back(ros1 ? decode_imu_ros1(data, size, where) : decode_imu_cdr(data, size, where));
-    t.imu.back().recv_ns = recv_ns;
-  } else {
-    t.temp.push_back(ros1 ? decode_temperature_ros1(data, size, where)
-                          : decode_temperature_cdr(data, size, where));
-    t.temp.back().recv_ns = recv_ns;
+  // The decoders' messages start with ": CDR byte ..." when given no prefix.
+  static const std::string none;
+  try {
+    if (imu) {
+      t.imu.push_back(ros1 ? decode_imu_ros1(data, size, none) : decode_imu_cdr(data, size, none));
+      t.imu.back().recv_ns = recv_ns;
+    } else {
+      t.temp.push_back(ros1 ? decode_temperature_ros1(data, size, none)
+                            : decode_temperature_cdr(data, size, none));
+      t.temp.back().recv_ns = recv_ns;
+    }
+  } catch (const Error &e) {
+    throw Error(e.code(), where() + e.what());
   }
 }
 
@@ -224,7 +236,7 @@ void read_db3_file(const std::string &path, Bag &bag) {
   std::sort(ids.begin(), ids.end());
   db.prepare("SELECT id, topic_id, timestamp, data FROM messages ORDER BY id", "table messages");
   std::int64_t last_row = 0;
-  while (db.step("table messages after row id " + std::to_string(last_row))) {
+  while (db.step_messages(last_row)) {
     last_row = sqlite3_column_int64(db.st(), 0);
     const std::int64_t tid = sqlite3_column_int64(db.st(), 1);
     const auto it = std::lower_bound(ids.begin(), ids.end(), std::make_pair(tid, std::size_t{0}));
@@ -234,13 +246,14 @@ void read_db3_file(const std::string &path, Bag &bag) {
     Topic &t = bag.topics[it->second];
     const std::int64_t recv_ns = sqlite3_column_int64(db.st(), 2);
     if (!is_imu_type(t.type) && !is_temperature_type(t.type)) {
-      add_message(t, recv_ns, nullptr, 0, "");
+      add_message(t, recv_ns, nullptr, 0, nullptr);
       continue;
     }
     const auto *blob = static_cast<const std::uint8_t *>(sqlite3_column_blob(db.st(), 3));
     const auto n = static_cast<std::size_t>(sqlite3_column_bytes(db.st(), 3));
-    add_message(t, recv_ns, blob, n,
-                path + ": messages row id " + std::to_string(last_row) + " (" + t.name + ")");
+    add_message(t, recv_ns, blob, n, [&] {
+      return path + ": messages row id " + std::to_string(last_row) + " (" + t.name + ")";
+    });
   }
 }
 

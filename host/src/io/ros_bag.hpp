@@ -24,6 +24,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -58,11 +59,11 @@ Bag read_bag(const std::string &path);
 
 // For the readers: the topic of that name and type (added if new), and one message of it
 // (counted; decoded when it is an Imu or Temperature topic in encoding cdr or ros1). `where` names
-// the message for errors (file, offset or row).
+// the message for errors (file, offset or row); it is called only when one is thrown.
 std::size_t topic_index(Bag &bag, const std::string &name, const std::string &type,
                         const std::string &encoding);
 void add_message(Topic &t, std::int64_t recv_ns, const std::uint8_t *data, std::size_t size,
-                 const std::string &where);
+                 const std::function<std::string()> &where);
 
 // The parts: one file each.
 void read_db3_file(const std::string &path, Bag &bag);

@@ -24,8 +24,11 @@ const char kMagic[] = "#ROSBAG V2.0\n";
 constexpr std::size_t kMagicLen = sizeof kMagic - 1;
 
 std::string op_str(std::uint8_t op) {
-  char b[8];
-  std::snprintf(b, sizeof b, "0x%02x", op);
+  static const char *names[] = {"",      "",      "message data", "bag header",
+                                "index", "chunk", "chunk info",   "connection"};
+  char b[40];
+  std::snprintf(b, sizeof b, "0x%02x%s%s%s", op, op < 8 && op > 1 ? " (" : "",
+                op < 8 ? names[op] : "", op < 8 && op > 1 ? ")" : "");
   return b;
 }
 
@@ -75,14 +78,16 @@ struct State {
   Bag *bag;
   std::string name;
   std::map<std::uint32_t, std::size_t> conns;  // conn -> bag topic
+  std::uint64_t index_pos = 0;
 };
 
 void records(State &s, const std::uint8_t *d, std::size_t n, std::size_t start,
              const std::string &in_chunk) {
   std::size_t pos = start;
   while (pos < n) {
-    const std::string where = in_chunk.empty() ? s.name + ": byte " + std::to_string(pos)
-                                               : in_chunk + ", byte " + std::to_string(pos);
+    const std::string where = in_chunk.empty()
+                                  ? s.name + ": byte " + std::to_string(pos)
+                                  : in_chunk + ", byte " + std::to_string(pos) + " of its records";
     const char *cut = in_chunk.empty() ? " more in the file" : " more in the chunk";
     if (n - pos < 4)
       throw Error(where + ": record: truncated: " + std::to_string(n - pos) + " bytes");
@@ -123,14 +128,14 @@ void records(State &s, const std::uint8_t *d, std::size_t n, std::size_t start,
       const std::int64_t ns = static_cast<std::int64_t>(tm & 0xFFFFFFFFu) * 1000000000LL +
                               static_cast<std::int64_t>(tm >> 32);
       if (is_imu_type(t.type) || is_temperature_type(t.type))
-        add_message(t, ns, data, dlen, where + ": message (" + t.name + ")");
+        add_message(t, ns, data, dlen, [&] { return where + ": message (" + t.name + ")"; });
       else
-        add_message(t, ns, nullptr, 0, "");
+        add_message(t, ns, nullptr, 0, nullptr);
     } else if (op == 0x05) {  // chunk
       if (!in_chunk.empty()) throw Error(where + ": a chunk inside a chunk (corrupt?)");
       const auto c = h.find("compression");
       const std::uint64_t size = field_uint(h, "size", 4, where + ": chunk");
-      const std::string cw = "chunk at " + where;
+      const std::string cw = where + ": chunk";
       if (c == h.end()) throw Error(where + ": chunk without compression field");
       std::vector<std::uint8_t> buf;
       const std::uint8_t *rd = data;
@@ -167,7 +172,9 @@ void records(State &s, const std::uint8_t *d, std::size_t n, std::size_t start,
         throw Error(cw + ": compression \"" + c->second + "\": only none, bz2 and lz4 are read");
       }
       records(s, rd, static_cast<std::size_t>(size), 0, cw);
-    } else if (op != 0x03 && op != 0x04 && op != 0x06) {
+    } else if (op == 0x03) {  // bag header: where the index starts (0: not indexed)
+      s.index_pos = field_uint(h, "index_pos", 8, where + ": bag header");
+    } else if (op != 0x04 && op != 0x06) {
       throw Error(where + ": unknown op " + op_str(op) + " (corrupt?)");
     }
     pos = dpos + 4 + dlen;
@@ -188,6 +195,11 @@ void read_ros1_bytes(const std::uint8_t *data, std::size_t size, const std::stri
   s.name = name;
   bag.format = "ROS 1 bag (format 2.0)";
   records(s, data, size, kMagicLen, "");
+  // A bag cut between two records: the index the bag header points to is missing.
+  if (s.index_pos > size)
+    throw Error(name + ": byte " + std::to_string(size) +
+                ": truncated: the bag header's index_pos is " + std::to_string(s.index_pos) +
+                ", past the end of the file");
 }
 
 }  // namespace sc::ros

@@ -7,6 +7,7 @@
 
 #include <array>
 #include <cstring>
+#include <functional>
 #include <map>
 
 #include "io/error.hpp"
@@ -57,14 +58,14 @@ std::uint64_t le(const std::uint8_t *p, int k) {
   return v;
 }
 
-// The fields of one record's content; `where` names the record for errors.
+// The fields of one record's content; `where` names the record for errors (made only then).
 class Fields {
  public:
-  Fields(const std::uint8_t *d, std::size_t n, const std::string &where)
+  Fields(const std::uint8_t *d, std::size_t n, const std::function<std::string()> &where)
       : d_(d), n_(n), where_(where) {}
   void need(std::size_t k, const char *what) const {
     if (n_ - pos_ < k)
-      throw Error(where_ + ": " + what + " at byte " + std::to_string(pos_) +
+      throw Error(where_() + ": " + what + " at byte " + std::to_string(pos_) +
                   " of the record runs past its end (" + std::to_string(n_) +
                   " bytes; corrupt record)");
   }
@@ -92,7 +93,7 @@ class Fields {
  private:
   const std::uint8_t *d_;
   std::size_t n_, pos_ = 0;
-  const std::string &where_;
+  const std::function<std::string()> &where_;
 };
 
 struct State {
@@ -112,21 +113,25 @@ void records(State &s, const std::uint8_t *d, std::size_t n, std::size_t start,
              const std::string &in_chunk) {
   std::size_t pos = start;
   while (pos < n && !s.footer) {
-    const std::string where0 =
-        in_chunk.empty() ? at(s.name, pos) : in_chunk + ", byte " + std::to_string(pos);
+    // Messages for errors, made only when one is thrown (a 100 MB bag has 300000 records).
+    auto where0 = [&] {
+      return in_chunk.empty() ? at(s.name, pos)
+                              : in_chunk + ", byte " + std::to_string(pos) + " of its records";
+    };
     if (n - pos < 9)
-      throw Error(where0 + ": record header: truncated: 9 bytes needed, " +
+      throw Error(where0() + ": record header: truncated: 9 bytes needed, " +
                   std::to_string(n - pos) + " left");
     const std::uint8_t op = d[pos];
     const std::uint64_t len = le(d + pos + 1, 8);
-    const std::string where = where0 + ": " + op_name(op);
+    const std::function<std::string()> where_f = [&] { return where0() + ": " + op_name(op); };
     if (len > n - pos - 9)
-      throw Error(where + ": truncated: the record has " + std::to_string(len) + " bytes, the " +
-                  (in_chunk.empty() ? "file " : "chunk ") + std::to_string(n - pos - 9) + " more");
+      throw Error(where_f() + ": truncated: the record has " + std::to_string(len) +
+                  " bytes, the " + (in_chunk.empty() ? "file " : "chunk ") +
+                  std::to_string(n - pos - 9) + " more");
     const std::uint8_t *c = d + pos + 9;
-    Fields f(c, static_cast<std::size_t>(len), where);
+    Fields f(c, static_cast<std::size_t>(len), where_f);
     if (!in_chunk.empty() && op != kSchema && op != kChannel && op != kMessage)
-      throw Error(where + ": not allowed inside a chunk (corrupt chunk?)");
+      throw Error(where_f() + ": not allowed inside a chunk (corrupt chunk?)");
     switch (op) {
       case kHeader: {
         const std::string profile = f.str("profile");
@@ -150,8 +155,8 @@ void records(State &s, const std::uint8_t *d, std::size_t n, std::size_t start,
         if (schema != 0) {
           const auto it = s.schemas.find(schema);
           if (it == s.schemas.end())
-            throw Error(where + ": channel " + std::to_string(id) + " (" + topic + "): schema " +
-                        std::to_string(schema) + " not defined before it");
+            throw Error(where_f() + ": channel " + std::to_string(id) + " (" + topic +
+                        "): schema " + std::to_string(schema) + " not defined before it");
           type = it->second.first;
         }
         s.channels[id] = topic_index(*s.bag, topic, type, enc);
@@ -164,17 +169,17 @@ void records(State &s, const std::uint8_t *d, std::size_t n, std::size_t start,
         f.u(8, "publish_time");
         const auto it = s.channels.find(ch);
         if (it == s.channels.end())
-          throw Error(where + ": channel " + std::to_string(ch) + " not defined before it");
+          throw Error(where_f() + ": channel " + std::to_string(ch) + " not defined before it");
         Topic &t = s.bag->topics[it->second];
         if (is_imu_type(t.type) || is_temperature_type(t.type))
           add_message(t, static_cast<std::int64_t>(log_time), f.here(), f.left(),
-                      where + " (" + t.name + ")");
+                      [&] { return where_f() + " (" + t.name + ")"; });
         else
-          add_message(t, static_cast<std::int64_t>(log_time), nullptr, 0, "");
+          add_message(t, static_cast<std::int64_t>(log_time), nullptr, 0, nullptr);
         break;
       }
       case kChunk: {
-        if (s.data_end) throw Error(where + ": after DataEnd");
+        if (s.data_end) throw Error(where_f() + ": after DataEnd");
         f.u(8, "message_start_time");
         f.u(8, "message_end_time");
         const std::uint64_t usize = f.u(8, "uncompressed_size");
@@ -185,7 +190,7 @@ void records(State &s, const std::uint8_t *d, std::size_t n, std::size_t start,
         const std::uint8_t *cd = f.here();
         std::vector<std::uint8_t> buf;
         const std::uint8_t *rd = cd;
-        const std::string cw = "chunk at " + at(s.name, pos);
+        const std::string cw = at(s.name, pos) + ": Chunk";
         if (comp.empty()) {
           if (clen != usize)
             throw Error(cw + ": uncompressed chunk of " + std::to_string(clen) +
