@@ -105,16 +105,31 @@ def write_db3(out, seconds, zero_stamps, big, split):
                                            little_endian=not (big and topic == "/imu"))
                 w.write(conns[topic], recv, raw)
     if split:
-        # One rosbag2 directory with both storage files and the first part's metadata.
+        # One rosbag2 directory with both storage files, its metadata.yaml listing both (as
+        # rosbag2 writes a split bag: files, relative_file_paths, the counts summed).
         import shutil
+        from ruamel.yaml import YAML
+        yaml = YAML()
         d = Path(out)
         d.mkdir()
-        shutil.copy(Path(out + "_part0") / "metadata.yaml", d / "metadata.yaml")
+        metas = []
         for k in range(2):
             src = Path(out + "_part%d" % k)
-            db = next(src.glob("*.db3"))
-            shutil.copy(db, d / ("bag_%d.db3" % k))
+            metas.append(yaml.load((src / "metadata.yaml").read_text()))
+            shutil.copy(next(src.glob("*.db3")), d / ("bag_%d.db3" % k))
             shutil.rmtree(src)
+        m = metas[0]["rosbag2_bagfile_information"]
+        m1 = metas[1]["rosbag2_bagfile_information"]
+        m["relative_file_paths"] = ["bag_0.db3", "bag_1.db3"]
+        m["files"] = m["files"] + m1["files"]
+        m["files"][0]["path"], m["files"][1]["path"] = "bag_0.db3", "bag_1.db3"
+        m["message_count"] += m1["message_count"]
+        end = m1["starting_time"]["nanoseconds_since_epoch"] + m1["duration"]["nanoseconds"]
+        m["duration"]["nanoseconds"] = end - m["starting_time"]["nanoseconds_since_epoch"]
+        for a, b in zip(m["topics_with_message_count"], m1["topics_with_message_count"]):
+            a["message_count"] += b["message_count"]
+        with open(d / "metadata.yaml", "w") as f:
+            yaml.dump(metas[0], f)
 
 
 MSGDEF = {

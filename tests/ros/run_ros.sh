@@ -10,8 +10,8 @@
 #                                 record (or row), exit 1, nothing written; wrong options
 #   run_ros.sh devid  TOOL WORK DATA   no PyPI: the device ids of a real PX4 ULog (DATA is
 #                                 tests/data/real) reach the session CSV, the fit's JSON and
-#                                 `export --format px4` (CAL_ACC0_ID, CAL_GYRO0_ID, TC_A0_ID,
-#                                 TC_G0_ID) without options
+#                                 `export --format px4` (CAL_ACCi_ID, CAL_GYROi_ID, TC_Ai_ID,
+#                                 TC_Gi_ID) without id options
 #   run_ros.sh bench  TOOL WORK   BENCH import_rosbag_mb_per_s on a generated MCAP of >= 100 MB
 #                                 (ROS_BENCH_MB to try a smaller one), ours and mcap-ros2-support
 # Without PyPI: exit 77 (ctest SKIP) outside CI, exit 1 under CI=true.
@@ -46,7 +46,7 @@ expect_error() {
   local rc=0
   "$@" 2>"$work/err.txt" >/dev/null || rc=$?
   [ "$rc" = 1 ] || { echo "expected exit 1, got $rc: $*"; cat "$work/err.txt"; exit 1; }
-  grep -Eq "$pattern" "$work/err.txt" || { echo "error does not match /$pattern/:"; cat "$work/err.txt"; exit 1; }
+  grep -Eq -e "$pattern" "$work/err.txt" || { echo "error does not match /$pattern/:"; cat "$work/err.txt"; exit 1; }
   [ ! -e "$out" ] || { echo "$out was written despite the error"; exit 1; }
 }
 
@@ -242,12 +242,13 @@ devid() {
   rm -rf "$w" && mkdir -p "$w"
   # The ids as the listing shows them (decimal before the hex).
   "$tool" import "$log" --list > "$w/list.txt"
-  acc=$(sed -n 's/^  sensor_accel instance 0: .*device id \([0-9]*\) (0x.*/\1/p' "$w/list.txt")
-  gyr=$(sed -n 's/^  sensor_gyro instance 0: .*device id \([0-9]*\) (0x.*/\1/p' "$w/list.txt")
+  # Instance 1 of this log: accelerometer and gyro with different ids (instance 0 is one chip).
+  acc=$(sed -n 's/^  sensor_accel instance 1: .*device id \([0-9]*\) (0x.*/\1/p' "$w/list.txt")
+  gyr=$(sed -n 's/^  sensor_gyro instance 1: .*device id \([0-9]*\) (0x.*/\1/p' "$w/list.txt")
   [ -n "$acc" ] && [ -n "$gyr" ] && [ "$acc" != 0 ] && [ "$gyr" != 0 ] ||
     { cat "$w/list.txt"; echo "FAIL: no device ids in the listing"; exit 1; }
   [ "$acc" != "$gyr" ] || { echo "FAIL: the test needs different accel and gyro ids"; exit 1; }
-  "$tool" import "$log" --out "$w/u.csv" -q >/dev/null
+  "$tool" import "$log" --instance 1 --out "$w/u.csv" -q >/dev/null
   grep -qx "# device_id_acc = $acc" "$w/u.csv" || { echo "FAIL: u.csv: no device_id_acc $acc"; exit 1; }
   grep -qx "# device_id_gyr = $gyr" "$w/u.csv" || { echo "FAIL: u.csv: no device_id_gyr $gyr"; exit 1; }
   # The flight log is no calibration session: a simulated one carries the ULog's id lines into
@@ -263,8 +264,8 @@ assert p.get("device_id_acc") == int(sys.argv[2]), p
 assert p.get("device_id_gyr") == int(sys.argv[3]), p
 PY
   # export without options: the ids from the fit's JSON.
-  "$tool" export "$w/p.json" --format px4 -o "$w/a.params" >/dev/null 2>"$w/warn.txt"
-  for want in "CAL_ACC0_ID	$acc" "CAL_GYRO0_ID	$gyr" "TC_A0_ID	$acc" "TC_G0_ID	$gyr"; do
+  "$tool" export "$w/p.json" --format px4 --instance 1 -o "$w/a.params" >/dev/null 2>"$w/warn.txt"
+  for want in "CAL_ACC1_ID	$acc" "CAL_GYRO1_ID	$gyr" "TC_A1_ID	$acc" "TC_G1_ID	$gyr"; do
     grep -q "^1	1	$want	6\$" "$w/a.params" || { echo "FAIL: a.params: no $want"; cat "$w/a.params"; exit 1; }
   done
   grep -q "# device ids from $w/p.json (the fit's session, read from a PX4 ULog)" "$w/a.params"
@@ -277,7 +278,8 @@ PY
   grep -q "^1	1	CAL_GYRO0_ID	$gyr	6\$" "$w/c.params"
   # ... and a session without ids gives a file without them (and the export's warning).
   "$tool" export "$w/p0.json" --format px4 -o "$w/d.params" >/dev/null 2>"$w/warn.txt"
-  ! grep -q "CAL_ACC0_ID" "$w/d.params" || { echo "FAIL: d.params has an id"; exit 1; }
+  ! grep -q "^1	1	CAL_ACC0_ID" "$w/d.params" || { echo "FAIL: d.params has an id"; exit 1; }
+  grep -q "^# NOTE: no accelerometer device id" "$w/d.params"
   echo "devid: all passed (acc $acc, gyro $gyr)"
 }
 

@@ -82,12 +82,15 @@ Session ros_bag_session(const std::string &path, const LogOptions &o, std::strin
                   " ns does not increase (after " + std::to_string(imu_t(it.imu[i - 1])) + " ns)");
   // Temperature matching clock: stamps when both topics have them.
   const bool t_recv = tt && (recv || all_zero_stamps(*tt));
+  // Relative times are made in integers: 1.7e18 ns is not exact in a double (256 ns steps).
   std::vector<Sample> smp;
+  std::vector<std::int64_t> t_ns;
   smp.reserve(it.imu.size());
+  t_ns.reserve(it.imu.size());
   std::size_t before_temp = 0, j = 0;
   for (const ros::ImuMsg &m : it.imu) {
     Sample s;
-    s.t_s = static_cast<double>(imu_t(m));  // ns; made relative below
+    s.t_s = 0;  // from t_ns below
     for (int k = 0; k < 3; ++k) {
       s.acc[k] = m.acc_mps2[k];
       s.gyr[k] = m.gyr_rad_s[k];
@@ -105,6 +108,7 @@ Session ros_bag_session(const std::string &path, const LogOptions &o, std::strin
       s.temp_degc = tt->temp[j - 1].temp_degc;
     }
     smp.push_back(s);
+    t_ns.push_back(imu_t(m));
   }
   // The temperature readings must be in time order for "nearest earlier" to mean that.
   if (tt)
@@ -121,9 +125,10 @@ Session ros_bag_session(const std::string &path, const LogOptions &o, std::strin
                 (tt ? tt->name : std::string("the temperature topic")));
   Session s;
   s.source = path;
-  const double t0_ns = smp.front().t_s;
-  s.t0_s = t0_ns * 1e-9;
-  for (Sample &x : smp) x.t_s = (x.t_s - t0_ns) * 1e-9;
+  const std::int64_t t0_ns = t_ns.front();
+  s.t0_s = static_cast<double>(t0_ns) * 1e-9;
+  for (std::size_t i = 0; i < smp.size(); ++i)
+    smp[i].t_s = static_cast<double>(t_ns[i] - t0_ns) * 1e-9;
   s.samples = std::move(smp);
   s.acc_unit = AccUnit::Mps2;
   s.gyr_unit = GyrUnit::RadS;
