@@ -3,14 +3,15 @@
 (rosbags for rosbag2 .db3, mcap + mcap-ros2-support for MCAP), and the cross-check of what
 `strapcal import` made of them.
 
-  ros_bags.py write db3  OUT_DIR SECONDS [--zero-stamps] [--big-endian] [--split]
+  ros_bags.py write db3  OUT_DIR SECONDS [--zero-stamps] [--big-endian] [--split] [--mcap-storage]
   ros_bags.py write mcap OUT.mcap SECONDS [--compression zstd|lz4|none] [--zero-stamps]
       /imu (sensor_msgs/msg/Imu, 200 Hz, header.stamp with jitter, receive time 1-3 ms later),
       /imu2 (a second Imu topic, 50 Hz), /imu_temp (sensor_msgs/msg/Temperature, 10 Hz, a ramp)
       and /chatter (std_msgs/msg/String). frame_id lengths vary so that every CDR alignment
       case occurs. --zero-stamps: every header.stamp of /imu is 0 (receive times are the time
       base). --big-endian: /imu is CDR big-endian (rosbags serializes it). --split: the .db3
-      bag is two files. The content is deterministic (fixed seed).
+      bag is two files. --mcap-storage: a rosbag2 directory with rosbags' MCAP storage plugin
+      instead of SQLite3 (read back as a rosbag2 bag too). The content is deterministic.
   ros_bags.py write bag1 OUT.bag SECONDS [--compression none|bz2|lz4] [--zero-stamps]
       The same topics in a ROS 1 bag (format 2.0), written by rosbags (ROS 1 serialization).
   ros_bags.py check db3|mcap|bag1 BAG OURS.csv [--topic T] [--temp-topic T]
@@ -67,8 +68,8 @@ def ros_time(ns, Time):
     return Time(sec=ns // 1_000_000_000, nanosec=ns % 1_000_000_000)
 
 
-def write_db3(out, seconds, zero_stamps, big, split):
-    from rosbags.rosbag2 import Writer
+def write_db3(out, seconds, zero_stamps, big, split, mcap_storage=False):
+    from rosbags.rosbag2 import StoragePlugin, Writer
     from rosbags.typesys import Stores, get_typestore
     ts = get_typestore(Stores.ROS2_HUMBLE)
     Imu, Temp = ts.types["sensor_msgs/msg/Imu"], ts.types["sensor_msgs/msg/Temperature"]
@@ -80,7 +81,8 @@ def write_db3(out, seconds, zero_stamps, big, split):
     parts = [msgs] if not split else [msgs[: len(msgs) // 2], msgs[len(msgs) // 2:]]
     for k, part in enumerate(parts):
         d = Path(out) if not split else Path(out + "_part%d" % k)
-        with Writer(d, version=8) as w:
+        plugin = StoragePlugin.MCAP if mcap_storage else StoragePlugin.SQLITE3
+        with Writer(d, version=8, storage_plugin=plugin) as w:
             conns = {}
             for topic, typ in [("/imu", "sensor_msgs/msg/Imu"), ("/imu2", "sensor_msgs/msg/Imu"),
                                ("/imu_temp", "sensor_msgs/msg/Temperature"),
@@ -344,7 +346,8 @@ def main():
     if a[0] == "write":
         zero = "--zero-stamps" in a
         if a[1] == "db3":
-            write_db3(a[2], float(a[3]), zero, "--big-endian" in a, "--split" in a)
+            write_db3(a[2], float(a[3]), zero, "--big-endian" in a, "--split" in a,
+                      "--mcap-storage" in a)
         elif a[1] == "bag1":
             write_bag1(a[2], float(a[3]), zero, opt(a, "--compression", "none"))
         else:

@@ -66,6 +66,7 @@ ref() {
   $gen write db3 "$w/b" 20
   $gen write db3 "$w/split" 10 --split --big-endian
   $gen write db3 "$w/zero" 5 --zero-stamps
+  $gen write db3 "$w/mdir" 5 --mcap-storage
   $gen write mcap "$w/z.mcap" 20 --compression zstd
   $gen write mcap "$w/l.mcap" 10 --compression lz4
   $gen write mcap "$w/n.mcap" 5 --compression none --zero-stamps
@@ -93,6 +94,9 @@ ref() {
     imp db3 "$bag" --topic /imu2
   done
   grep -q "2 files" "$work/imp.txt"
+  # A rosbag2 directory with the MCAP storage, read back by rosbags' rosbag2 reader.
+  "$tool" import "$w/mdir" --list | grep -q "MCAP.*4 topics"
+  imp db3 "$w/mdir" --topic /imu --temp-topic /imu_temp
   imp db3 "$w/zero" --topic /imu --temp-topic /imu_temp
   grep -q "timed by the bag's receive times (every header.stamp is zero)" "$work/imp.txt"
   grep -q "nearest earlier reading by receive time" "$work/imp.txt"

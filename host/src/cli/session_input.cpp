@@ -81,10 +81,11 @@ void add_session_input_options(CLI::App *cmd, SessionInput &in) {
                   "longest time gap accepted, s (default: the longer of 0.1 s and 5 median "
                   "steps)")
       ->group(g);
-  const char *l = "Autopilot logs (docs/formats.md, Autopilot logs)";
+  const char *l = "Autopilot logs and ROS bags (docs/formats.md, Autopilot logs, ROS bags)";
   cmd->add_option("--topic", in.topic,
                   "ULog: sensor_accel (with sensor_gyro, the default) or sensor_combined; "
-                  "DataFlash: IMU (default) or ISBD (batch sampler)")
+                  "DataFlash: IMU (default) or ISBD (batch sampler); ROS bag: the sensor_msgs/Imu "
+                  "topic (default: the only one)")
       ->group(l);
   cmd->add_option("--instance", in.instance,
                   "IMU instance (ULog multi_id, DataFlash IMU/IMU2/"
