@@ -205,9 +205,7 @@ void add_message(Topic &t, std::int64_t recv_ns, const std::uint8_t *data, std::
   const bool imu = is_imu_type(t.type), temp = is_temperature_type(t.type);
   if (!imu && !temp) return;
   const bool ros1 = t.encoding == "ros1";
-  if (!ros1 && t.encoding != "cdr")
-    throw Error(where() + ": " + t.type + " in encoding \"" + t.encoding +
-                "\": only cdr (and ROS 1 bags) are read");
+  if (!ros1 && t.encoding != "cdr") return;  // counted only; refused if chosen (ros_import)
   // The decoders' messages start with ": CDR byte ..." when given no prefix.
   static const std::string none;
   try {

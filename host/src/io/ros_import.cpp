@@ -53,6 +53,9 @@ const ros::Topic &pick(const ros::Bag &bag, const std::string &name,
   if (n > 1 && name.empty())
     throw Error(bag.name + ": " + std::to_string(n) + " " + type + " topics (" +
                 topics_of(bag, pred) + "): choose one with " + opt);
+  if (found->encoding != "cdr" && found->encoding != "ros1")
+    throw Error(bag.name + ": topic " + found->name + ": encoding \"" + found->encoding +
+                "\": only cdr (ROS 2) and ros1 messages are decoded");
   return *found;
 }
 
