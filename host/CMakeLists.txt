@@ -8,9 +8,13 @@ find_package(CLI11 REQUIRED)
 find_package(OpenSSL REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(GPIOD REQUIRED IMPORTED_TARGET libgpiod)
-# The calibration database's back ends (host/src/db, docs/db.md).
-pkg_check_modules(SQLITE3 REQUIRED IMPORTED_TARGET sqlite3)
+# SQLite: ROS 2 bags (.db3) and the calibration database; libpq: the database's PostgreSQL
+# back end (host/src/db, docs/db.md).
+find_package(SQLite3 REQUIRED)
 pkg_check_modules(PQ REQUIRED IMPORTED_TARGET libpq)
+pkg_check_modules(ZSTD REQUIRED IMPORTED_TARGET libzstd)  # MCAP chunks
+pkg_check_modules(LZ4 REQUIRED IMPORTED_TARGET liblz4)
+find_package(BZip2 REQUIRED)  # ROS 1 bag chunks
 
 configure_file(src/version.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/gen/sc/host_version.hpp @ONLY)
 
