@@ -9,6 +9,7 @@ if [ "$mode" = test ]; then
   pkgs+=(clang clang-tidy clang-format cppcheck libclang-rt-14-dev gcc-arm-none-eabi
          libnewlib-arm-none-eabi qemu-system-arm can-utils i2c-tools)
 fi
+if [ "$mode" = test ]; then pkgs+=(tmux); fi  # tests/guide: record --guide in a terminal
 missing=()
 for p in "${pkgs[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

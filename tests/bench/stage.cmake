@@ -14,3 +14,4 @@ sc_bench_program(store) # power cuts at every step, random cut storms, endurance
 sc_bench_program(field) # zero-rate / reversal statistics and Earth-rate residuals
 sc_bench_program(real) # the fit on tests/data/real and on the handheld plan
 sc_bench_program(fit_sweep) # fit across plans x options x seeds, checked on a second session
+sc_bench_program(guide) # one refresh of the record --guide view at 1 kHz; the worker update

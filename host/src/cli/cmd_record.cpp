@@ -4,6 +4,7 @@
 #include <string>
 
 #include "cli/command.hpp"
+#include "cli/record_guide.hpp"
 #include "io/error.hpp"
 #include "io/files.hpp"
 #include "io/session_csv.hpp"
@@ -15,6 +16,8 @@ struct Opts {
   std::string port, out, also_raw;
   double duration = 10;
   bool raw = false, comp = false;
+  bool guide = false;
+  sc::cli::GuidedRecordArgs g;
 };
 
 const sc::cli::Registrar reg{
@@ -22,7 +25,8 @@ const sc::cli::Registrar reg{
       static Opts o;
       auto *cmd = app.add_subcommand("record", "Record the sensor's sample stream to a CSV");
       cmd->add_option("--port", o.port, "can:IFACE | sim:PATH")->required();
-      cmd->add_option("--duration", o.duration, "seconds to record")->required();
+      auto *dur = cmd->add_option("--duration", o.duration,
+                                  "seconds to record (with --guide: at most, default 600)");
       cmd->add_option("--out", o.out, "session CSV to write")->required();
       auto *raw = cmd->add_flag("--raw", o.raw, "raw counts (lsb columns)");
       cmd->add_flag("--compensated", o.comp, "compensated output (mps2, rad_s; the default)")
@@ -30,8 +34,43 @@ const sc::cli::Registrar reg{
       cmd->add_option("--also-raw", o.also_raw,
                       "with --compensated: also write the raw samples of the same sequence "
                       "numbers to this CSV");
-      cmd->callback([] {
+      auto &gt = o.g.guide.verdict.target;
+      auto *guide =
+          cmd->add_flag("--guide", o.guide,
+                        "guided capture: a live view of what to do next, stops when the session "
+                        "meets its target (raw counts; docs/guide.md)");
+      cmd->add_option("--target-sigma", o.g.target_sigma,
+                      "with --guide: KEY=VALUE 1-sigma targets (acc_bias_mps2, acc_matrix_ppm, "
+                      "gyr_matrix_ppm, gsens_dps_per_g)")
+          ->needs(guide);
+      cmd->add_option("--min-poses", gt.min_poses, "with --guide: distinct poses (default 12)")
+          ->needs(guide);
+      cmd->add_option("--hold", gt.min_hold_s, "with --guide: seconds per pose (default 2)")
+          ->needs(guide);
+      cmd->add_option("--initial-rest", gt.initial_rest_s,
+                      "with --guide: seconds of the initial rest (default 10)")
+          ->needs(guide);
+      cmd->add_option("--gyr-lsb", o.g.guide.verdict.gyr_lsb_rad_s,
+                      "with --guide: gyro count weight, rad/s (default: estimated from the turns)")
+          ->needs(guide);
+      cmd->add_option("--gyr-range", o.g.guide.gyr_full_scale,
+                      "with --guide: gyro full scale in counts (default 32768)")
+          ->needs(guide);
+      cmd->add_option("--max-temp-span", o.g.guide.max_temp_span_degc,
+                      "with --guide: warn when the temperature spans more, degC (default 2)")
+          ->needs(guide);
+      cmd->callback([dur] {
         using namespace sc::transport;
+        if (o.guide) {
+          if (o.comp || !o.also_raw.empty())
+            throw sc::Error("--guide records raw counts: without --compensated/--also-raw");
+          o.g.port = o.port;
+          o.g.out = o.out;
+          if (dur->count() > 0) o.g.duration_s = o.duration;
+          sc::cli::run_guided_record(o.g);
+          return;
+        }
+        if (dur->count() == 0) throw CLI::RequiredError("--duration");
         RecordOptions ro;
         ro.duration_s = o.duration;
         ro.compensated = !o.raw;

@@ -54,7 +54,8 @@ void StillnessGate::set_detection(const Detection &d) {
       keep.push_back(ring_[(head_ + ring_.size() - count_ + k) % ring_.size()]);
     ring_.assign(w_, Sample{});
     head_ = count_ = 0;
-    for (std::size_t k = keep.size() > w_ ? keep.size() - w_ : 0; k < keep.size(); ++k) push(keep[k]);
+    for (std::size_t k = keep.size() > w_ ? keep.size() - w_ : 0; k < keep.size(); ++k)
+      push(keep[k]);
   }
   for (int i = 0; i < 3; ++i) {
     acc_var_[i] = std::max(d.acc_var[i], 1e-30);
@@ -110,9 +111,9 @@ StillnessNow StillnessGate::evaluate() {
   if (still && !was_still_) still_since_s_ = last_t_s_;
   was_still_ = still;
   o.hold_s = still ? last_t_s_ - still_since_s_ : 0;
-  o.state = still                                      ? Still::Still
+  o.state = still                                             ? Still::Still
             : (fs_ > 0 && (gmax >= 0.9 * fs_ || o.saturated)) ? Still::TooFast
-                                                         : Still::Moving;
+                                                              : Still::Moving;
   return o;
 }
 

@@ -51,8 +51,8 @@ struct StillnessNow {
   Still state = Still::Unknown;
   double acc_stat = 0, gyr_stat = 0;  // the detector's statistics (multiples of the noise)
   double acc_gate = 0, gyr_gate = 0;
-  double hold_s = 0;                  // time still without a break (at evaluation times)
-  bool saturated = false;             // a gyro axis at or over the full scale in the window
+  double hold_s = 0;       // time still without a break (at evaluation times)
+  bool saturated = false;  // a gyro axis at or over the full scale in the window
 };
 
 class StillnessGate {

@@ -197,6 +197,12 @@ Inspection inspect_session(const Session &s, const FitOptions &opt) {
     f.push_back("time-step jitter up to " +
                 fmt("%.3g", in.time.jitter_max_s / in.time.median_dt_s) + " periods");
 
+  {
+    VerdictOptions vo;
+    vo.g_mps2 = opt.g_mps2 > 0 ? opt.g_mps2 : kStandardGravity_mps2;
+    vo.gyr_lsb_rad_s = opt.gyr_lsb_rad_s;
+    in.target = session_verdict(s, in.det, vo);
+  }
   // What the fit would do.
   try {
     const FitResult r = fit_session(s, opt);
@@ -294,6 +300,19 @@ nlohmann::json inspection_to_json(const Inspection &in) {
               {"warnings", in.fit_warnings},
               {"error", in.fit_error}};
   j["verdict"] = in.verdict;
+  {
+    const Verdict &v = in.target;
+    json terms = json::array();
+    for (const auto &term : v.terms)
+      terms.push_back({{"name", term.name},
+                       {"unit", term.unit},
+                       {"determined", term.determined},
+                       {"sigma", term.sigma},
+                       {"target", term.target},
+                       {"met", term.met}});
+    j["target"] = {{"met", v.target_met}, {"poses", v.n_poses},  {"captured", v.n_captured},
+                   {"terms", terms},      {"next", v.next_text}, {"missing", v.missing}};
+  }
   return j;
 }
 
@@ -369,6 +388,7 @@ std::string inspection_text(const Inspection &in) {
   if (in.fit_ok)
     for (const auto &w : in.fit_warnings) o += "fit warning: " + w + "\n";
   o += "verdict: " + in.verdict + "\n";
+  o += "guided-capture " + verdict_text(in.target);
   return o;
 }
 

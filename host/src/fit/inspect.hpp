@@ -10,6 +10,7 @@
 
 #include "fit/detect.hpp"
 #include "fit/fit.hpp"
+#include "fit/verdict.hpp"
 #include "io/session.hpp"
 
 namespace sc::fit {
@@ -71,6 +72,9 @@ struct Inspection {
   std::vector<std::string> fit_warnings;  // when fit_ok
   std::size_t fit_poses = 0, fit_motions = 0;
   std::string verdict;  // one line
+  // The guided capture's verdict (fit/verdict.hpp, the same code as `record --guide`): terms
+  // determined, predicted sigmas, next direction, target met or what is missing.
+  Verdict target;
 };
 
 // Detects, summarises and runs fit_session(s, opt). Throws sc::Error only when the detector

@@ -22,14 +22,14 @@ std::string fmt(const char *f, double a) {
 
 struct RestStat {
   double t_start_s = 0, length_s = 0;
-  double n = 0;                                // samples
-  Eigen::Vector3d u = Eigen::Vector3d::Zero();  // unit specific-force direction (bias-removed)
+  double n = 0;                                   // samples
+  Eigen::Vector3d u = Eigen::Vector3d::Zero();    // unit specific-force direction (bias-removed)
   Eigen::Vector3d gyr = Eigen::Vector3d::Zero();  // mean rate, input units
   double var_u = 0;                               // variance of one component of u's mean
 };
 
 struct MotionStat {
-  std::size_t from = 0;                           // rest index; the motion ends at rest from+1
+  std::size_t from = 0;                             // rest index; the motion ends at rest from+1
   Eigen::Vector3d theta = Eigen::Vector3d::Zero();  // integrated rate, input units * s
   double duration_s = 0;
 };
@@ -209,8 +209,7 @@ Verdict session_verdict(const Session &s, const Detection &d, const VerdictOptio
   }
   v.terms.push_back(term("acc bias", "m/s^2", v.acc_determined, sb, tg.acc_bias_mps2));
   v.terms.push_back(term("acc scale", "ppm", v.acc_determined, ss, tg.acc_matrix_ppm));
-  v.terms.push_back(
-      term("acc non-orthogonality", "ppm", v.acc_determined, sn, tg.acc_matrix_ppm));
+  v.terms.push_back(term("acc non-orthogonality", "ppm", v.acc_determined, sn, tg.acc_matrix_ppm));
 
   // Gyro static: bias and G, per axis.
   double sgb = 0, sg = 0;
@@ -247,8 +246,8 @@ Verdict session_verdict(const Session &s, const Detection &d, const VerdictOptio
       const Eigen::Vector3d &u = rs[m.from + 1].u;
       const double var = rs[m.from].var_u + rs[m.from + 1].var_u +
                          wg * wg * var_g * d.dt_s * std::max(m.duration_s, d.dt_s);
-      const Eigen::Vector3d a0 = std::fabs(u.x()) < 0.9 ? Eigen::Vector3d::UnitX()
-                                                        : Eigen::Vector3d::UnitY();
+      const Eigen::Vector3d a0 =
+          std::fabs(u.x()) < 0.9 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY();
       const Eigen::Vector3d e1 = u.cross(a0).normalized(), e2 = u.cross(e1);
       for (const Eigen::Vector3d &e : {e1, e2}) {
         const Eigen::Vector3d q = e.cross(u);
@@ -290,11 +289,10 @@ Verdict session_verdict(const Session &s, const Detection &d, const VerdictOptio
     const double var_next =
         (rs.empty() ? 1e-6 : rs.front().var_u * rs.front().n) / std::max(1.0, tg.min_hold_s * rate);
     const Eigen::Matrix<double, 9, 9> base = fa + Eigen::Matrix<double, 9, 9>::Identity();
-    const double t_s[9] = {tg.acc_bias_mps2 / opt.g_mps2, tg.acc_bias_mps2 / opt.g_mps2,
-                           tg.acc_bias_mps2 / opt.g_mps2, 1e-6 * tg.acc_matrix_ppm,
-                           1e-6 * tg.acc_matrix_ppm,      1e-6 * tg.acc_matrix_ppm,
-                           1e-6 * tg.acc_matrix_ppm,      1e-6 * tg.acc_matrix_ppm,
-                           1e-6 * tg.acc_matrix_ppm};
+    const double t_s[9] = {
+        tg.acc_bias_mps2 / opt.g_mps2, tg.acc_bias_mps2 / opt.g_mps2, tg.acc_bias_mps2 / opt.g_mps2,
+        1e-6 * tg.acc_matrix_ppm,      1e-6 * tg.acc_matrix_ppm,      1e-6 * tg.acc_matrix_ppm,
+        1e-6 * tg.acc_matrix_ppm,      1e-6 * tg.acc_matrix_ppm,      1e-6 * tg.acc_matrix_ppm};
     double best = kInf;
     for (std::size_t k = 0; k < v.cube.size(); ++k) {
       if (v.cube[k].captured) continue;
@@ -307,7 +305,9 @@ Verdict session_verdict(const Session &s, const Detection &d, const VerdictOptio
     }
     if (v.next >= 0) {
       const CubeCell &c = v.cube[static_cast<std::size_t>(v.next)];
-      v.next_text = (c.kind == "face" ? "tilt " : c.kind == "edge" ? "edge " : "corner ") +
+      v.next_text = (c.kind == "face"   ? "tilt "
+                     : c.kind == "edge" ? "edge "
+                                        : "corner ") +
                     c.name + " up";
     }
   }
@@ -317,8 +317,9 @@ Verdict session_verdict(const Session &s, const Detection &d, const VerdictOptio
   if (v.n_poses < tg.min_poses)
     m.push_back("poses: " + std::to_string(v.n_poses) + " of " + std::to_string(tg.min_poses));
   if (!v.acc_determined)
-    m.push_back("accelerometer terms not determined (need 9 distinct orientations, not all in "
-                "one plane)");
+    m.push_back(
+        "accelerometer terms not determined (need 9 distinct orientations, not all in "
+        "one plane)");
   if (!v.gsens_determined)
     m.push_back("g-sensitivity not determined (rests with each axis up and down)");
   if (!v.gyr_determined)

@@ -39,13 +39,13 @@
 namespace sc::fit {
 
 struct VerdictTargets {
-  double acc_bias_mps2 = 0.005;     // 1-sigma of each accelerometer bias
-  double acc_matrix_ppm = 1000;     // scale and non-orthogonality (ppm = urad)
-  double gyr_matrix_ppm = 5000;     // gyro scale and misalignment
-  double gsens_dps_per_g = 0.01;    // g-sensitivity (a tenth of the plausible 0.1 deg/s/g)
-  std::size_t min_poses = 12;       // distinct orientations
-  double min_hold_s = 2.0;          // a rest this long captures a cube direction
-  double initial_rest_s = 10.0;     // the first step of the guided procedure
+  double acc_bias_mps2 = 0.005;   // 1-sigma of each accelerometer bias
+  double acc_matrix_ppm = 1000;   // scale and non-orthogonality (ppm = urad)
+  double gyr_matrix_ppm = 5000;   // gyro scale and misalignment
+  double gsens_dps_per_g = 0.01;  // g-sensitivity (a tenth of the plausible 0.1 deg/s/g)
+  std::size_t min_poses = 12;     // distinct orientations
+  double min_hold_s = 2.0;        // a rest this long captures a cube direction
+  double initial_rest_s = 10.0;   // the first step of the guided procedure
 };
 
 struct VerdictOptions {
@@ -56,12 +56,12 @@ struct VerdictOptions {
 
 // One model term (or a group reported by its largest sigma).
 struct TermSigma {
-  std::string name;      // "acc bias", "acc scale", ...
-  std::string unit;      // "m/s^2", "ppm", "deg/s/g", ...
+  std::string name;  // "acc bias", "acc scale", ...
+  std::string unit;  // "m/s^2", "ppm", "deg/s/g", ...
   bool determined = false;
-  double sigma = 0;      // largest 1-sigma of the group, in unit (when determined)
-  double target = 0;     // 0: no target for this term
-  bool met = false;      // determined and (no target or sigma <= target)
+  double sigma = 0;   // largest 1-sigma of the group, in unit (when determined)
+  double target = 0;  // 0: no target for this term
+  bool met = false;   // determined and (no target or sigma <= target)
 };
 
 struct CubeCell {
@@ -83,8 +83,8 @@ struct Verdict {
   bool gyr_weight_estimated = false;
   std::vector<CubeCell> cube;
   std::size_t n_captured = 0;
-  int next = -1;             // index into cube of the suggested direction, -1: none
-  std::string next_text;     // "tilt +x up", "edge +x-y up", "corner +x+y-z up"
+  int next = -1;          // index into cube of the suggested direction, -1: none
+  std::string next_text;  // "tilt +x up", "edge +x-y up", "corner +x+y-z up"
   bool target_met = false;
   std::vector<std::string> missing;  // what keeps the target from being met
   std::string summary;               // one line

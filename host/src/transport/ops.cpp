@@ -428,6 +428,7 @@ Recording record_stream(const PortUri &port, const RecordOptions &opt) {
       raw_by_seq.erase(raw_by_seq.begin(), std::next(it));
     }
     rec.main.samples.push_back(smp);
+    if (opt.on_sample && !opt.on_sample(rec.main.samples.back())) break;
   }
   rec.dropped = dec.dropped();
   if (!rec.main.samples.empty()) {

@@ -69,6 +69,9 @@ struct RecordOptions {
   double duration_s = 10;
   bool compensated = true;
   std::string also_raw_path;  // compensated: also write the raw samples of the same sequence
+  // Called with every sample appended to the main session (in order); returning false ends the
+  // recording there (the guided view stops when its target is met). Null: record duration_s.
+  std::function<bool(const Sample &)> on_sample;
 };
 // Records the stream into sessions (compensated: mps2/rad_s; raw: lsb). The raw session is
 // filled when also_raw_path is set or !compensated.
