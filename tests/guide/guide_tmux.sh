@@ -22,9 +22,11 @@ fi
 dir=$(mktemp -d)
 tm() { tmux -S "$dir/tmux.sock" "$@"; }
 devpid=
+tmuxpid=
 cleanup() {
-  [ -n "$devpid" ] && kill "$devpid" 2>/dev/null && wait "$devpid" 2>/dev/null
+  if [ -n "$devpid" ]; then kill "$devpid" 2>/dev/null || true; fi
   tm kill-server 2>/dev/null || true
+  if [ -n "$tmuxpid" ]; then wait "$tmuxpid" 2>/dev/null || true; fi
   rm -rf "$dir"
 }
 trap cleanup EXIT
@@ -32,6 +34,13 @@ fail() {
   echo "FAIL: $*"
   exit 1
 }
+# The tmux server runs in the foreground (-D) as this script's child, on its own socket: no
+# daemon(3), which needs /dev/null to be a character device (not so in every container).
+: >"$dir/empty"
+tmux -S "$dir/tmux.sock" -D <"$dir/empty" >"$dir/tmux-server.log" 2>&1 &
+tmuxpid=$!
+for _ in $(seq 100); do [ -S "$dir/tmux.sock" ] && break; sleep 0.05; done
+[ -S "$dir/tmux.sock" ] || fail "the tmux server did not start: $(cat "$dir/tmux-server.log")"
 echo "0123456789abcdef0123456789abcdef" >"$dir/key.hex"
 
 start_device() {  # start_device SESSION.csv SPEED
@@ -108,6 +117,7 @@ assert i1 is not None and i2 is not None, "steps 1 and 2 not both seen"
 assert i1 < i2, "step 1 must come before step 2"
 assert i3 is None or i2 < i3, "step 2 must come before step 3"
 assert "initial rest: done" in final, "the initial rest was not completed"
+assert "> step 3  done: target met" in final, "the last screen is not step 3"
 cov = [int(m.group(1)) for s in screens for m in [re.search(r"coverage: (\d+) of 26", s)] if m]
 nxt = [m.group(1).strip() for s in screens for m in [re.search(r"next: (\S+ \S+ up)", s)] if m]
 print("coverage seen:", sorted(set(cov)), "suggestions:", len(set(nxt)))

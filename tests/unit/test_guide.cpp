@@ -151,7 +151,9 @@ TEST(Guide, StepsInOrderCoverageGrowsAndStopsByItself) {
     const auto s = g.snapshot();
     if (steps.empty() || steps.back() != s.step) steps.push_back(s.step);
     if (s.have_verdict) {
-      EXPECT_GE(s.verdict->n_captured + 1, last_cov);  // a refit may move one rest
+      // A new detector threshold (chosen on the longer session) may shorten a rest below the
+      // hold time or move a direction: two cells at most may drop out at one update.
+      EXPECT_GE(s.verdict->n_captured + 2, last_cov);
       last_cov = std::max(last_cov, s.verdict->n_captured);
       if (s.verdict->next_text != last_next) ++changes, last_next = s.verdict->next_text;
     }

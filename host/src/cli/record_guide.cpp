@@ -1,6 +1,7 @@
 // strapcal record --guide (record_guide.hpp; the view: guide/view.hpp).
 #include "cli/record_guide.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
