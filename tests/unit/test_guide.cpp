@@ -214,6 +214,33 @@ TEST(Guide, StillnessGateFollowsThePlan) {
   EXPECT_EQ(wrong, 0u);
 }
 
+// A gyro whose range is smaller than the hand's turns: the guide says "too fast" and counts the
+// saturation events.
+TEST(Guide, TooFastAndSaturationWarnings) {
+  sc::sim::Config cfg;
+  cfg.rate_hz = 100;
+  cfg.seed = 21;
+  cfg.sensor.gyr_range_dps = 40;  // the handheld plan turns up to ~90 deg in 1 s
+  sc::sim::HandheldOptions h;
+  h.seed = 21;
+  const auto sim =
+      sc::sim::simulate(sc::sim::random_unit(21, cfg.sensor), sc::sim::handheld_plan(h), cfg);
+  ASSERT_GT(sim.saturated_samples, 0u);
+  sc::guide::GuideOptions go;
+  go.threaded = false;
+  sc::guide::Guide g(sim.session, go);
+  std::size_t too_fast = 0, events = 0;
+  for (std::size_t i = 0; i < sim.session.samples.size(); ++i) {
+    g.push(sim.session.samples[i]);
+    if (i % 20 != 19) continue;
+    const auto s = g.snapshot();
+    too_fast += s.still.state == sc::fit::Still::TooFast;
+    events = s.n_saturation_events;
+  }
+  EXPECT_GT(too_fast, 0u);
+  EXPECT_GT(events, 0u);
+}
+
 // One line per event: the steps and the captured directions appear, each once.
 TEST(GuideView, EventLines) {
   const auto sim = handheld(7);

@@ -70,7 +70,7 @@ void StillnessGate::set_detection(const Detection &d) {
 void StillnessGate::push(const Sample &x) {
   last_t_s_ = x.t_s;
   for (int i = 0; i < 3; ++i)
-    if (fs_ > 0 && std::fabs(x.gyr[i]) >= fs_ * (1 - 1e-9)) sat_since_eval_ = true;
+    if (fs_ > 0 && std::fabs(x.gyr[i]) >= fs_ - 1) sat_since_eval_ = true;  // the rail
   if (ring_.empty()) ring_.assign(64, Sample{});  // before the first detection: a short window
   ring_[head_] = x;
   head_ = (head_ + 1) % ring_.size();

@@ -57,7 +57,8 @@ struct StillnessNow {
 
 class StillnessGate {
  public:
-  // gyr_full_scale: the gyro's range in input units (|rate| >= 0.9 of it is "too fast").
+  // gyr_full_scale: the gyro's range in input units, e.g. 32768 for 16-bit counts (|rate| >= 0.9
+  // of it is "too fast"; within 1 of it, at the rail, "saturated").
   explicit StillnessGate(double gyr_full_scale) : fs_(gyr_full_scale) {}
   void set_detection(const Detection &d);
   void push(const Sample &x);

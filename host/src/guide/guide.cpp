@@ -31,8 +31,9 @@ void Guide::update_once(fit::LiveDetector &ld) {
   if (!ld.update()) return;
   auto v = std::make_shared<const fit::Verdict>(
       fit::session_verdict(ld.session(), ld.detection(), opt_.verdict));
+  auto d = std::make_shared<const fit::Detection>(ld.detection());
   std::lock_guard<std::mutex> lk(mu_);
-  pub_.det = ld.detection();
+  pub_.det = std::move(d);
   pub_.verdict = std::move(v);
   ++pub_.seq;
 }
@@ -79,15 +80,17 @@ void Guide::push(const Sample &x) {
 }
 
 Snapshot Guide::snapshot() {
+  std::shared_ptr<const fit::Detection> det;
   {
     std::lock_guard<std::mutex> lk(mu_);
     if (pub_.seq != seen_seq_) {
       seen_seq_ = pub_.seq;
-      gate_.set_detection(pub_.det);
+      det = pub_.det;
       cur_.verdict = pub_.verdict;
       cur_.have_verdict = true;
     }
   }
+  if (det) gate_.set_detection(*det);
   cur_.still = gate_.evaluate();
   if (cur_.still.saturated) {
     ++cur_.n_saturation_events;

@@ -65,7 +65,7 @@ class Guide {
 
  private:
   struct Published {
-    fit::Detection det;
+    std::shared_ptr<const fit::Detection> det;  // pointers: the lock is held for a swap only
     std::shared_ptr<const fit::Verdict> verdict;
     std::size_t seq = 0;
   };
