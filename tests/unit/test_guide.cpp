@@ -241,6 +241,26 @@ TEST(Guide, TooFastAndSaturationWarnings) {
   EXPECT_GT(events, 0u);
 }
 
+// The temperature warning: the handheld session holds 25 degC with the sensor's temperature
+// noise, so a span limit below that noise warns and the default 2 degC does not.
+TEST(Guide, TemperatureSpanWarning) {
+  const auto sim = handheld(7);
+  for (const double limit : {1e-6, 2.0}) {
+    sc::guide::GuideOptions go;
+    go.threaded = false;
+    go.max_temp_span_degc = limit;
+    sc::guide::Guide g(sim.session, go);
+    for (std::size_t i = 0; i < 2000; ++i) g.push(sim.session.samples[i]);
+    const auto s = g.snapshot();
+    EXPECT_EQ(s.temp_warning, limit < 1) << "limit " << limit;
+    const auto lines = sc::guide::render_lines(s, go, {"sim:x", "s.csv", 600}, 120, 40);
+    const bool shown = std::any_of(lines.begin(), lines.end(), [](const std::string &l) {
+      return l.find("! temperature span") != std::string::npos;
+    });
+    EXPECT_EQ(shown, limit < 1);
+  }
+}
+
 // One line per event: the steps and the captured directions appear, each once.
 TEST(GuideView, EventLines) {
   const auto sim = handheld(7);

@@ -24,8 +24,10 @@
 // from the motions: the w minimising sum |R(w theta_k)^T u_k - u_{k+1}|^2.
 //
 // Cost: O(samples) for the rest means and motion integrals, then small dense algebra (9x9);
-// the next direction tries each of the 26 directions (26 9x9 inversions). A few ms at 100k
-// samples; the live view runs it off its refresh thread.
+// the next direction tries each of the 26 directions (26 9x9 inversions); the gyro weight
+// estimate, 440 evaluations of the motions' rotations. With the detector that precedes it, about
+// 20-40 ms at 110k samples (BENCH guide_update_ms); the live view runs both off its refresh
+// thread.
 #pragma once
 
 #include <Eigen/Dense>
