@@ -160,4 +160,21 @@ cat "$dir/dumb.txt"
 grep -q "step 1 initial rest" "$dir/dumb.txt" || fail "TERM=dumb: no step 1 line"
 grep -q "captured " "$dir/dumb.txt" || fail "TERM=dumb: no captured line"
 if grep -q $'\x1b' "$dir/dumb.txt"; then fail "TERM=dumb: escape codes in the output"; fi
+# One verdict: the block record printed at the end is the one inspect prints for the file.
+"$tool" inspect "$dir/dumb.csv" >"$dir/dumb_inspect.txt"
+python3 - "$dir/dumb.txt" "$dir/dumb_inspect.txt" <<'PY'
+import sys
+def block(path, head):
+    lines = open(path).read().splitlines()
+    i = next(k for k, l in enumerate(lines) if l.startswith(head))
+    out = [lines[i][len(head) - len("verdict: "):]]
+    for l in lines[i + 1:]:
+        if not l.startswith("  "):
+            break
+        out.append(l)
+    return out
+rec, ins = block(sys.argv[1], "verdict: "), block(sys.argv[2], "guided-capture verdict: ")
+assert rec == ins, "record and inspect disagree:\n" + "\n".join(rec) + "\n--\n" + "\n".join(ins)
+print("record and inspect print the same verdict (%d lines)" % len(rec))
+PY
 echo "guide tmux test: ok"
