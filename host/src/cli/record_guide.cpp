@@ -88,7 +88,6 @@ void run_guided_record(const GuidedRecordArgs &a0) {
     prev = s;
     return s;
   };
-  if (tty) std::fputs("\x1b[?25l", stdout);  // cursor hidden while the view refreshes
   transport::RecordOptions ro;
   ro.duration_s = std::min(a.duration_s + 5.0, 24.0 * 3600);  // wall-clock guard
   ro.compensated = false;
@@ -111,11 +110,10 @@ void run_guided_record(const GuidedRecordArgs &a0) {
   try {
     r = transport::record_stream(transport::parse_port_uri(a.port), ro);
   } catch (...) {
-    if (tty) std::fputs("\x1b[?25h\n", stdout);
+    if (tty) std::fputs("\n", stdout);
     throw;
   }
   refresh();
-  if (tty) std::fputs("\x1b[?25h", stdout);
   // The verdict of the whole recording, as `strapcal inspect` gives it for the file.
   const fit::Verdict v = g.finish();
   {
