@@ -13,6 +13,7 @@ fi
 # The calibration database (host/src/db): SQLite and libpq to build, the server for its tests.
 pkgs+=(libpq-dev)  # libsqlite3-dev: above
 if [ "$mode" = test ]; then pkgs+=(postgresql); fi
+if [ "$mode" = test ]; then pkgs+=(tmux); fi  # tests/guide: record --guide in a terminal
 missing=()
 for p in "${pkgs[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
