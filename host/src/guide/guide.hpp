@@ -80,7 +80,6 @@ class Guide {
   bool any_sample_ = false;
   double t0_s_ = 0;
   std::size_t seen_seq_ = 0;
-  bool was_still_once_ = false;
   // Shared with the worker.
   std::mutex mu_;
   std::condition_variable cv_;
