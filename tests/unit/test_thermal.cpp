@@ -69,6 +69,19 @@ ThermalFit fit_one(const Ramp &r, ThermalOptions o = ThermalOptions{}) {
   return sc::fit::fit_thermal({&r.sim.session}, o);
 }
 
+// The fitted change of axes [c_first, 6) within 4.5 sigma of the truth's at -10, 30, 60 degC.
+void expect_curve_near_truth(const ThermalFit &f, const Ramp &r, int c_first = 0) {
+  for (int c = c_first; c < 6; ++c) {
+    const auto &ax = f.axis[c];
+    for (double T : {-10.0, 30.0, 60.0}) {
+      const double truth = truth_raw(r, c, T) - truth_raw(r, c, f.t_ref_degc);
+      EXPECT_LT(std::abs(ax.change(T, f.t_ref_degc) - truth),
+                4.5 * ax.change_sigma(T, f.t_ref_degc))
+          << ax.name << " at " << T;
+    }
+  }
+}
+
 double rms(const std::vector<double> &z) {
   double s = 0;
   for (double v : z) s += v * v;
@@ -207,15 +220,7 @@ TEST(Thermal, UnevenRampWeightedByTemperature) {
   const Ramp r = simulate_ramp(9, "uneven", sc::sim::Config{});
   const ThermalFit f = fit_one(r);
   EXPECT_LT(f.effective_samples, 0.8 * static_cast<double>(r.sim.session.samples.size()));
-  for (int c = 0; c < 6; ++c) {
-    const auto &ax = f.axis[c];
-    for (double T : {-10.0, 30.0, 60.0}) {
-      const double truth = truth_raw(r, c, T) - truth_raw(r, c, f.t_ref_degc);
-      EXPECT_LT(std::abs(ax.change(T, f.t_ref_degc) - truth),
-                4.5 * ax.change_sigma(T, f.t_ref_degc))
-          << ax.name << " at " << T;
-    }
-  }
+  expect_curve_near_truth(f, r);
 }
 
 // A freezer soak then a warm-up that slows down: one heating leg, the curve within its sigmas.
@@ -223,15 +228,7 @@ TEST(Thermal, FreezerSoakWarmUp) {
   const Ramp r = simulate_ramp(13, "soak", sc::sim::Config{});
   const ThermalFit f = fit_one(r);
   for (const auto &l : f.leg_list) EXPECT_TRUE(l.heating);
-  for (int c = 0; c < 6; ++c) {
-    const auto &ax = f.axis[c];
-    for (double T : {-10.0, 30.0, 60.0}) {
-      const double truth = truth_raw(r, c, T) - truth_raw(r, c, f.t_ref_degc);
-      EXPECT_LT(std::abs(ax.change(T, f.t_ref_degc) - truth),
-                4.5 * ax.change_sigma(T, f.t_ref_degc))
-          << ax.name << " at " << T;
-    }
-  }
+  expect_curve_near_truth(f, r);
 }
 
 // Two ramps of one unit in two orientations (a heating run and a cooling run): one curve, a
@@ -263,16 +260,8 @@ TEST(Thermal, TwoRampsOneCurve) {
                         f.ramps[0].gravity_dir[1] * f.ramps[1].gravity_dir[1] +
                         f.ramps[0].gravity_dir[2] * f.ramps[1].gravity_dir[2];
   EXPECT_LT(cosang, std::cos(5.0 * M_PI / 180.0));  // two orientations
-  for (int c = 3; c < 6; ++c) {
-    const auto &ax = f.axis[c];
-    ASSERT_EQ(ax.ramp_const.size(), 2u);
-    for (double T : {-10.0, 30.0, 60.0}) {
-      const double truth = truth_raw(a, c, T) - truth_raw(a, c, f.t_ref_degc);
-      EXPECT_LT(std::abs(ax.change(T, f.t_ref_degc) - truth),
-                4.5 * ax.change_sigma(T, f.t_ref_degc))
-          << ax.name << " at " << T;
-    }
-  }
+  for (int c = 3; c < 6; ++c) ASSERT_EQ(f.axis[c].ramp_const.size(), 2u);
+  expect_curve_near_truth(f, a, 3);
 }
 
 // A session with poses is not a ramp; a ramp that barely warms is refused; both name the file.
