@@ -7,21 +7,13 @@
 #include <cstdio>
 #include <limits>
 
+#include "io/printf.hpp"
 #include "io/error.hpp"
 
 namespace sc::fit {
 namespace {
 
-// One printf-formatted piece of text (the format checked by the compiler at every call).
-std::string text_line(const char *f, ...) __attribute__((format(printf, 1, 2)));
-std::string text_line(const char *f, ...) {
-  char b[512];
-  va_list ap;
-  va_start(ap, f);
-  std::vsnprintf(b, sizeof b, f, ap);
-  va_end(ap);
-  return b;
-}
+using sc::text::printf_line;
 
 std::string fmt(const char *f, double a) {
   char b[128];
@@ -320,65 +312,65 @@ std::string inspection_text(const Inspection &in) {
   const Detection &d = in.det;
   std::string o;
   const auto &t = in.time;
-  o += text_line("session %s: %zu samples, %.2f s\n", in.source.c_str(), in.n_samples,
-                 in.duration_s);
-  o += text_line(
+  o += printf_line("session %s: %zu samples, %.2f s\n", in.source.c_str(), in.n_samples,
+                   in.duration_s);
+  o += printf_line(
       "time: rate %.6g Hz (median step %.6g s), jitter rms %.3g s max %.3g s, %zu gaps > %.1f "
       "periods",
       t.rate_hz, t.median_dt_s, t.jitter_rms_s, t.jitter_max_s, t.n_gaps, kGapPeriods);
-  if (t.n_gaps) o += text_line(" (longest %.4g s, %.4g s lost)", t.longest_gap_s, t.gap_total_s);
+  if (t.n_gaps) o += printf_line(" (longest %.4g s, %.4g s lost)", t.longest_gap_s, t.gap_total_s);
   o += "\n";
-  for (const auto &g : t.gaps) o += text_line("  gap after t = %.4f s: %.4g s\n", g.t_s, g.dt_s);
-  o += text_line(
+  for (const auto &g : t.gaps) o += printf_line("  gap after t = %.4f s: %.4g s\n", g.t_s, g.dt_s);
+  o += printf_line(
       "noise (per sample, from the %s): acc sd %.4g %.4g %.4g %s, gyro sd %.4g %.4g %.4g %s\n",
       d.noise_from.c_str(), std::sqrt(d.acc_var[0]), std::sqrt(d.acc_var[1]),
       std::sqrt(d.acc_var[2]), in.acc_unit.c_str(), std::sqrt(d.gyr_var[0]),
       std::sqrt(d.gyr_var[1]), std::sqrt(d.gyr_var[2]), in.gyr_unit.c_str());
-  o += text_line(
+  o += printf_line(
       "detector: window %zu samples (%.3g s), accelerometer threshold %.3g x noise variance "
       "(chosen), gyro gate %.4g x\n",
       d.window, d.window_s, d.threshold_factor, d.gyr_threshold_factor);
   o += "  candidate  factor  rests  orientations  static_s  score\n";
   for (std::size_t k = 0; k < d.candidates.size(); ++k) {
     const auto &c = d.candidates[k];
-    o += text_line("  %s %8zu %8.3f %6zu %13zu %9.1f  %s%s\n", k == d.chosen ? "*" : " ", k,
-                   c.factor, c.n_intervals, c.n_orientations, c.static_s,
-                   std::isfinite(c.score) ? fmt("%.3f", c.score).c_str() : "-",
-                   c.eligible ? "" : "  (not eligible)");
+    o += printf_line("  %s %8zu %8.3f %6zu %13zu %9.1f  %s%s\n", k == d.chosen ? "*" : " ", k,
+                     c.factor, c.n_intervals, c.n_orientations, c.static_s,
+                     std::isfinite(c.score) ? fmt("%.3f", c.score).c_str() : "-",
+                     c.eligible ? "" : "  (not eligible)");
   }
   if (d.has_initial_rest)
-    o += text_line("initial rest: %.2f s (gyro-bias prior)\n", d.initial_rest_s);
+    o += printf_line("initial rest: %.2f s (gyro-bias prior)\n", d.initial_rest_s);
   else
-    o += text_line("initial rest: none (the gyro bias comes from the poses)\n");
-  o += text_line("rests: %zu, %zu distinct orientations (> %.0f deg apart), directions %s\n",
-                 in.rests.size(), d.n_orientations, kMinDirectionSepDeg,
-                 in.directions_bias_removed ? "bias-removed (coarse ellipsoid)" : "raw");
+    o += printf_line("initial rest: none (the gyro bias comes from the poses)\n");
+  o += printf_line("rests: %zu, %zu distinct orientations (> %.0f deg apart), directions %s\n",
+                   in.rests.size(), d.n_orientations, kMinDirectionSepDeg,
+                   in.directions_bias_removed ? "bias-removed (coarse ellipsoid)" : "raw");
   o += "   #  t_start_s  length_s   acc_sd (x y z)                gyr_sd (x y z)              "
        "gravity direction\n";
   for (std::size_t k = 0; k < in.rests.size(); ++k) {
     const auto &r = in.rests[k];
-    o +=
-        text_line("%4zu %10.2f %9.2f   %9.3g %9.3g %9.3g   %9.3g %9.3g %9.3g   %+.3f %+.3f %+.3f\n",
-                  k, r.t_start_s, r.length_s, r.acc_sd[0], r.acc_sd[1], r.acc_sd[2], r.gyr_sd[0],
-                  r.gyr_sd[1], r.gyr_sd[2], r.gravity[0], r.gravity[1], r.gravity[2]);
+    o += printf_line(
+        "%4zu %10.2f %9.2f   %9.3g %9.3g %9.3g   %9.3g %9.3g %9.3g   %+.3f %+.3f %+.3f\n", k,
+        r.t_start_s, r.length_s, r.acc_sd[0], r.acc_sd[1], r.acc_sd[2], r.gyr_sd[0], r.gyr_sd[1],
+        r.gyr_sd[2], r.gravity[0], r.gravity[1], r.gravity[2]);
   }
-  o += text_line("cube directions covered (a rest within %.0f deg): %zu of 26\n", kCoverDeg,
-                 in.n_cube_covered);
+  o += printf_line("cube directions covered (a rest within %.0f deg): %zu of 26\n", kCoverDeg,
+                   in.n_cube_covered);
   for (const char *kind : {"face", "edge", "corner"}) {
     std::string cov, mis;
     for (const auto &c : in.cube) {
       if (c.kind != kind) continue;
       (c.covered ? cov : mis) += " " + c.name;
     }
-    o += text_line("  %-7s covered:%s\n          missing:%s\n", kind,
-                   cov.empty() ? " -" : cov.c_str(), mis.empty() ? " -" : mis.c_str());
+    o += printf_line("  %-7s covered:%s\n          missing:%s\n", kind,
+                     cov.empty() ? " -" : cov.c_str(), mis.empty() ? " -" : mis.c_str());
   }
-  o += text_line("motions: %zu, %.1f s in total\n", in.n_motions, in.motion_s);
-  o += text_line("saturation: gyro %zu samples, accelerometer %zu samples\n", d.n_saturated,
-                 d.n_acc_saturated);
+  o += printf_line("motions: %zu, %.1f s in total\n", in.n_motions, in.motion_s);
+  o += printf_line("saturation: gyro %zu samples, accelerometer %zu samples\n", d.n_saturated,
+                   d.n_acc_saturated);
   if (in.has_temp)
-    o += text_line("temperature: %.2f .. %.2f degC (span %.2f)\n", in.temp_min_degc,
-                   in.temp_max_degc, in.temp_max_degc - in.temp_min_degc);
+    o += printf_line("temperature: %.2f .. %.2f degC (span %.2f)\n", in.temp_min_degc,
+                     in.temp_max_degc, in.temp_max_degc - in.temp_min_degc);
   else
     o += "temperature: not recorded\n";
   if (!in.findings.empty()) {

@@ -1,5 +1,6 @@
 // strapcal host — the terminal view of `strapcal record --guide` (view.hpp).
 #include "guide/view.hpp"
+#include "io/printf.hpp"
 
 #include <sys/ioctl.h>
 #include <unistd.h>
@@ -13,15 +14,7 @@
 namespace sc::guide {
 namespace {
 
-std::string line(const char *f, ...) __attribute__((format(printf, 1, 2)));
-std::string line(const char *f, ...) {
-  char b[512];
-  va_list ap;
-  va_start(ap, f);
-  std::vsnprintf(b, sizeof b, f, ap);
-  va_end(ap);
-  return b;
-}
+using sc::text::printf_line;
 
 const char *still_word(fit::Still s) {
   switch (s) {
@@ -48,9 +41,9 @@ std::string cell(const fit::CubeCell &c, bool next, std::size_t w) {
 }
 
 std::string term_row(const fit::TermSigma &t) {
-  if (!t.determined) return line("  %-22s not determined", t.name.c_str());
-  std::string r = line("  %-22s %10.3g %-12s", t.name.c_str(), t.sigma, t.unit.c_str());
-  if (t.target > 0) r += line(" target %-9.3g %s", t.target, t.met ? "ok" : "not yet");
+  if (!t.determined) return printf_line("  %-22s not determined", t.name.c_str());
+  std::string r = printf_line("  %-22s %10.3g %-12s", t.name.c_str(), t.sigma, t.unit.c_str());
+  if (t.target > 0) r += printf_line(" target %-9.3g %s", t.target, t.met ? "ok" : "not yet");
   return r;
 }
 
@@ -60,44 +53,45 @@ std::vector<std::string> render_lines(const Snapshot &s, const GuideOptions &o, 
                                       int width, int height) {
   std::vector<std::string> L;
   const auto &tg = o.verdict.target;
-  L.push_back(line("strapcal record --guide  %s -> %s   t %.1f s of %.0f s, %zu samples",
-                   vi.port.c_str(), vi.out.c_str(), s.t_s, vi.duration_s, s.n_samples));
+  L.push_back(printf_line("strapcal record --guide  %s -> %s   t %.1f s of %.0f s, %zu samples",
+                          vi.port.c_str(), vi.out.c_str(), s.t_s, vi.duration_s, s.n_samples));
   L.push_back("");
   const char *m1 = s.step == Step::InitialRest ? ">" : " ";
   const char *m2 = s.step == Step::Poses ? ">" : " ";
   const char *m3 = s.step == Step::Done ? ">" : " ";
   if (s.step == Step::InitialRest)
-    L.push_back(line("%s step 1  initial rest: keep still: %.0f s of %.0f s", m1, s.initial_hold_s,
-                     tg.initial_rest_s));
+    L.push_back(printf_line("%s step 1  initial rest: keep still: %.0f s of %.0f s", m1,
+                            s.initial_hold_s, tg.initial_rest_s));
   else if (s.initial_cut_short)
     L.push_back(
-        line("%s step 1  initial rest: cut short at %.1f s of %.0f s (the gyro bias "
-             "comes from the poses)",
-             m1, s.initial_hold_s, tg.initial_rest_s));
+        printf_line("%s step 1  initial rest: cut short at %.1f s of %.0f s (the gyro bias "
+                    "comes from the poses)",
+                    m1, s.initial_hold_s, tg.initial_rest_s));
   else
-    L.push_back(line("%s step 1  initial rest: done (%.0f s)", m1, s.initial_hold_s));
-  L.push_back(line("%s step 2  poses: hold each direction still for %.0f s, then turn to the next",
-                   m2, tg.min_hold_s));
-  L.push_back(line("%s step 3  %s", m3,
-                   s.step == Step::Done ? "done: target met, writing the session"
-                                        : "stop when the target is met"));
+    L.push_back(printf_line("%s step 1  initial rest: done (%.0f s)", m1, s.initial_hold_s));
+  L.push_back(
+      printf_line("%s step 2  poses: hold each direction still for %.0f s, then turn to the next",
+                  m2, tg.min_hold_s));
+  L.push_back(printf_line("%s step 3  %s", m3,
+                          s.step == Step::Done ? "done: target met, writing the session"
+                                               : "stop when the target is met"));
   L.push_back("");
   const auto &st = s.still;
   if (st.state == fit::Still::Still && s.step != Step::InitialRest)
-    L.push_back(line("now: %-8s hold %4.1f s of %.0f s %s", still_word(st.state), st.hold_s,
-                     tg.min_hold_s, bar(st.hold_s / tg.min_hold_s, 20).c_str()));
+    L.push_back(printf_line("now: %-8s hold %4.1f s of %.0f s %s", still_word(st.state), st.hold_s,
+                            tg.min_hold_s, bar(st.hold_s / tg.min_hold_s, 20).c_str()));
   else
-    L.push_back(line("now: %s", still_word(st.state)));
+    L.push_back(printf_line("now: %s", still_word(st.state)));
   if (st.state != fit::Still::Unknown)
-    L.push_back(line("     detector: acc %.3g of %.3g, gyro %.3g of %.4g (x noise variance)",
-                     st.acc_stat, st.acc_gate, st.gyr_stat, st.gyr_gate));
+    L.push_back(printf_line("     detector: acc %.3g of %.3g, gyro %.3g of %.4g (x noise variance)",
+                            st.acc_stat, st.acc_gate, st.gyr_stat, st.gyr_gate));
   else
     L.push_back("");
   L.push_back("");
   const fit::Verdict *v = s.have_verdict ? s.verdict.get() : nullptr;
   if (v) {
-    L.push_back(line("coverage: %zu of 26 directions captured   next: %s", v->n_captured,
-                     v->next_text.empty() ? "-" : v->next_text.c_str()));
+    L.push_back(printf_line("coverage: %zu of 26 directions captured   next: %s", v->n_captured,
+                            v->next_text.empty() ? "-" : v->next_text.c_str()));
     std::string faces = "  faces   ", edges1 = "  edges   ", edges2 = "          ",
                 corners = "  corners ";
     std::size_t ne = 0;
@@ -113,9 +107,9 @@ std::vector<std::string> render_lines(const Snapshot &s, const GuideOptions &o, 
     L.push_back(edges2);
     L.push_back(corners);
     L.push_back("");
-    L.push_back(line("verdict: %zu poses of %zu, %zu rests, %zu motions: %s", v->n_poses,
-                     tg.min_poses, v->n_rests, v->n_motions,
-                     v->target_met ? "TARGET MET" : "target not met yet"));
+    L.push_back(printf_line("verdict: %zu poses of %zu, %zu rests, %zu motions: %s", v->n_poses,
+                            tg.min_poses, v->n_rests, v->n_motions,
+                            v->target_met ? "TARGET MET" : "target not met yet"));
     for (const auto &t : v->terms) L.push_back(term_row(t));
     for (const auto &m : v->missing) L.push_back("  missing: " + m);
   } else {
@@ -124,11 +118,11 @@ std::vector<std::string> render_lines(const Snapshot &s, const GuideOptions &o, 
   const bool sat_now = s.last_saturation_t_s >= 0 && s.t_s - s.last_saturation_t_s < 3.0;
   if (sat_now || s.temp_warning || s.initial_cut_short) L.push_back("");
   if (sat_now)
-    L.push_back(line("! gyro saturated at t %.1f s (%zu times): turn more slowly",
-                     s.last_saturation_t_s, s.n_saturation_events));
+    L.push_back(printf_line("! gyro saturated at t %.1f s (%zu times): turn more slowly",
+                            s.last_saturation_t_s, s.n_saturation_events));
   if (s.temp_warning)
-    L.push_back(line("! temperature span %.2f degC exceeds %.2f degC for one session",
-                     s.temp_max_degc - s.temp_min_degc, o.max_temp_span_degc));
+    L.push_back(printf_line("! temperature span %.2f degC exceeds %.2f degC for one session",
+                            s.temp_max_degc - s.temp_min_degc, o.max_temp_span_degc));
   for (auto &l : L)
     if (static_cast<int>(l.size()) > width) l.resize(static_cast<std::size_t>(std::max(width, 0)));
   if (static_cast<int>(L.size()) > height) L.resize(static_cast<std::size_t>(std::max(height, 0)));
@@ -139,17 +133,19 @@ std::vector<std::string> event_lines(const Snapshot *prev, const Snapshot &cur,
                                      const GuideOptions &o) {
   std::vector<std::string> E;
   const auto &tg = o.verdict.target;
-  auto at = [&](const std::string &m) { E.push_back(line("t %7.2f s: ", cur.t_s) + m); };
-  if (!prev) at(line("step 1 initial rest: keep the sensor still for %.0f s", tg.initial_rest_s));
+  auto at = [&](const std::string &m) { E.push_back(printf_line("t %7.2f s: ", cur.t_s) + m); };
+  if (!prev)
+    at(printf_line("step 1 initial rest: keep the sensor still for %.0f s", tg.initial_rest_s));
   const Step ps = prev ? prev->step : Step::InitialRest;
   if (ps == Step::InitialRest && cur.step != Step::InitialRest) {
     if (cur.initial_cut_short)
-      at(line("initial rest cut short at %.1f s of %.0f s (the gyro bias comes from the poses)",
-              cur.initial_hold_s, tg.initial_rest_s));
+      at(printf_line(
+          "initial rest cut short at %.1f s of %.0f s (the gyro bias comes from the poses)",
+          cur.initial_hold_s, tg.initial_rest_s));
     else
-      at(line("initial rest done (%.1f s)", cur.initial_hold_s));
-    at(line("step 2 poses: hold each direction still for %.0f s, then turn to the next",
-            tg.min_hold_s));
+      at(printf_line("initial rest done (%.1f s)", cur.initial_hold_s));
+    at(printf_line("step 2 poses: hold each direction still for %.0f s, then turn to the next",
+                   tg.min_hold_s));
   }
   if (!prev || prev->still.state != cur.still.state) at(still_word(cur.still.state));
   const fit::Verdict *v = cur.have_verdict ? cur.verdict.get() : nullptr;
@@ -157,7 +153,7 @@ std::vector<std::string> event_lines(const Snapshot *prev, const Snapshot &cur,
   if (v && v != pv) {
     for (std::size_t k = 0; k < v->cube.size(); ++k)
       if (v->cube[k].captured && !(pv && pv->cube[k].captured))
-        at(line("captured %s (%zu of 26)", v->cube[k].name.c_str(), v->n_captured));
+        at(printf_line("captured %s (%zu of 26)", v->cube[k].name.c_str(), v->n_captured));
     if (!pv || pv->next_text != v->next_text)
       at("next direction: " + (v->next_text.empty() ? std::string("-") : v->next_text));
     if (!pv || pv->summary != v->summary) at("verdict: " + v->summary);
@@ -165,8 +161,8 @@ std::vector<std::string> event_lines(const Snapshot *prev, const Snapshot &cur,
   if (cur.n_saturation_events > (prev ? prev->n_saturation_events : 0))
     at("warning: gyro saturated: turn more slowly");
   if (cur.temp_warning && !(prev && prev->temp_warning))
-    at(line("warning: temperature span %.2f degC exceeds %.2f degC",
-            cur.temp_max_degc - cur.temp_min_degc, o.max_temp_span_degc));
+    at(printf_line("warning: temperature span %.2f degC exceeds %.2f degC",
+                   cur.temp_max_degc - cur.temp_min_degc, o.max_temp_span_degc));
   if (cur.step == Step::Done && ps != Step::Done) at("step 3 done: target met");
   return E;
 }
