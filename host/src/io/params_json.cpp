@@ -13,7 +13,10 @@ namespace sc {
 namespace {
 
 using nlohmann::json;
-constexpr const char *kSchema = "strapcal-params/1";
+constexpr const char *kSchema = "strapcal-params/2";
+// Version 1 files (before K2, G2 and overload detection) are read as that model: the new terms
+// zero and no saturation detection, so a calibration written by an older tool means what it meant.
+constexpr const char *kSchemaV1 = "strapcal-params/1";
 
 json vec3(const double v[3]) { return json::array({v[0], v[1], v[2]}); }
 json mat3(const double m[3][3]) { return json::array({vec3(m[0]), vec3(m[1]), vec3(m[2])}); }
@@ -30,6 +33,7 @@ json triad_to_json(const sc_triad_params_t &t, const char *unit) {
   j[std::string("bias_") + unit] = b;
   j["m"] = mat3(t.m);
   j["scale_tc"] = s;
+  j["sat_counts"] = t.sat_counts;
   return j;
 }
 
@@ -81,6 +85,12 @@ void matrix(const json &j, double m[3][3], const std::string &where) {
   for (std::size_t i = 0; i < 3; ++i) numbers(j[i], m[i], 3, where + "[" + std::to_string(i) + "]");
 }
 
+void int_count(const json &j, std::int32_t &out, const std::string &where) {
+  if (!j.is_number_integer() || j.get<std::int64_t>() < 0 || j.get<std::int64_t>() > 0x7FFFFFFF)
+    throw Error(where + ": expected an integer count 0..2147483647");
+  out = static_cast<std::int32_t>(j.get<std::int64_t>());
+}
+
 void only_keys(const json &j, const std::set<std::string> &allowed, const std::string &where) {
   for (auto it = j.begin(); it != j.end(); ++it)
     if (!allowed.count(it.key()))
@@ -88,8 +98,9 @@ void only_keys(const json &j, const std::set<std::string> &allowed, const std::s
 }
 
 void triad_from_json(const json &j, const std::string &unit, sc_triad_params_t &t,
-                     const std::string &where, std::set<std::string> allowed) {
+                     const std::string &where, std::set<std::string> allowed, bool v2) {
   allowed.insert({"lsb_weight_" + unit, "bias_" + unit, "m", "scale_tc"});
+  if (v2) allowed.insert("sat_counts");
   if (!j.is_object()) throw Error(where + ": expected an object");
   only_keys(j, allowed, where);
   t.lsb_weight = num(member(j, "lsb_weight_" + unit, where), where + ".lsb_weight_" + unit);
@@ -102,6 +113,7 @@ void triad_from_json(const json &j, const std::string &unit, sc_triad_params_t &
     numbers(s[i], t.scale_tc[i], 2, where + ".scale_tc[" + std::to_string(i) + "]");
   }
   matrix(member(j, "m", where), t.m, where + ".m");
+  if (v2) int_count(member(j, "sat_counts", where), t.sat_counts, where + ".sat_counts");
 }
 
 }  // namespace
@@ -154,8 +166,14 @@ json params_to_json(const sc_params_t &p) {
   j["temperature"] = {
       {"t_ref_degc", p.t_ref_degc}, {"t_min_degc", p.t_min_degc}, {"t_max_degc", p.t_max_degc}};
   j["accelerometer"] = triad_to_json(p.acc, "mps2");
+  j["accelerometer"]["k2_s2_per_m"] = vec3(p.acc_k2_s2_per_m);
   json g = triad_to_json(p.gyr, "rad_s");
   g["g_sens_rad_s_per_mps2"] = mat3(p.g_sens_rad_s_per_mps2);
+  json g2 = json::array();
+  for (const auto &row : p.g_sens2_rad_s_per_mps2sq)
+    g2.push_back(json::array({row[0], row[1], row[2], row[3], row[4], row[5]}));
+  g["g_sens2_rad_s_per_mps2sq"] = g2;
+  j["overload"] = {{"hold_s", p.overload_hold_s}};
   g["field_bias_rad_s"] = vec3(p.field_bias_rad_s);
   j["gyroscope"] = g;
   return j;
@@ -165,8 +183,11 @@ sc_params_t params_from_json(const json &j) {
   sc_params_t p{};
   if (!j.is_object()) throw Error("parameters: expected a JSON object");
   const json &schema = member(j, "schema", "parameters");
-  if (!schema.is_string() || schema.get_ref<const std::string &>() != kSchema)
-    throw Error(std::string("parameters: schema is not \"") + kSchema + "\"");
+  if (!schema.is_string() || (schema.get_ref<const std::string &>() != kSchema &&
+                              schema.get_ref<const std::string &>() != kSchemaV1))
+    throw Error(std::string("parameters: schema is not \"") + kSchema + "\" (nor \"" +
+                kSchemaV1 + "\")");
+  const bool v2 = schema.get_ref<const std::string &>() == kSchema;
   const json &serial = member(j, "serial", "parameters");
   if (!serial.is_string()) throw Error("parameters.serial: expected a string");
   set_serial(p, serial.get<std::string>());
@@ -180,11 +201,30 @@ sc_params_t params_from_json(const json &j) {
   p.t_min_degc = num(member(t, "t_min_degc", "temperature"), "temperature.t_min_degc");
   p.t_max_degc = num(member(t, "t_max_degc", "temperature"), "temperature.t_max_degc");
   check_temperatures(p);
-  triad_from_json(member(j, "accelerometer", "parameters"), "mps2", p.acc, "accelerometer", {});
+  const json &a = member(j, "accelerometer", "parameters");
+  triad_from_json(a, "mps2", p.acc, "accelerometer",
+                  v2 ? std::set<std::string>{"k2_s2_per_m"} : std::set<std::string>{}, v2);
   const json &g = member(j, "gyroscope", "parameters");
-  triad_from_json(g, "rad_s", p.gyr, "gyroscope", {"g_sens_rad_s_per_mps2", "field_bias_rad_s"});
+  std::set<std::string> gyr_keys{"g_sens_rad_s_per_mps2", "field_bias_rad_s"};
+  if (v2) gyr_keys.insert("g_sens2_rad_s_per_mps2sq");
+  triad_from_json(g, "rad_s", p.gyr, "gyroscope", gyr_keys, v2);
   matrix(member(g, "g_sens_rad_s_per_mps2", "gyroscope"), p.g_sens_rad_s_per_mps2,
          "gyroscope.g_sens_rad_s_per_mps2");
+  if (v2) {
+    numbers(member(a, "k2_s2_per_m", "accelerometer"), p.acc_k2_s2_per_m, 3,
+            "accelerometer.k2_s2_per_m");
+    const json &g2 = member(g, "g_sens2_rad_s_per_mps2sq", "gyroscope");
+    if (!g2.is_array() || g2.size() != 3)
+      throw Error("gyroscope.g_sens2_rad_s_per_mps2sq: expected 3 rows");
+    for (std::size_t i = 0; i < 3; ++i)
+      numbers(g2[i], p.g_sens2_rad_s_per_mps2sq[i], SC_GSENS2_TERMS,
+              "gyroscope.g_sens2_rad_s_per_mps2sq[" + std::to_string(i) + "]");
+    const json &ov = member(j, "overload", "parameters");
+    only_keys(ov, {"hold_s"}, "parameters.overload");
+    p.overload_hold_s = num(member(ov, "hold_s", "overload"), "overload.hold_s");
+    if (p.overload_hold_s < 0.0 || p.overload_hold_s > 60.0)
+      throw Error("overload.hold_s: expected 0..60 s");
+  }
   numbers(member(g, "field_bias_rad_s", "gyroscope"), p.field_bias_rad_s, 3,
           "gyroscope.field_bias_rad_s");
   return p;

@@ -1,14 +1,20 @@
 // strapcal host — the parameter set as JSON, in physical SI units, with provenance.
 //
-// Schema "strapcal-params/1" (docs/params-json.md):
-//   { "schema": "strapcal-params/1", "serial": "...", "calibration_id": N,
-//     "image_format_version": 1, "tool_version": "...",
+// Schema "strapcal-params/2":
+//   { "schema": "strapcal-params/2", "serial": "...", "calibration_id": N,
+//     "image_format_version": 2, "tool_version": "...",
 //     "temperature": {"t_ref_degc", "t_min_degc", "t_max_degc"},
 //     "accelerometer": {"lsb_weight_mps2", "bias_mps2": [[c0,c1,c2,c3] x3], "m": 3x3,
-//                       "scale_tc": [[s1_per_degc, s2_per_degc2] x3]},
+//                       "scale_tc": [[s1_per_degc, s2_per_degc2] x3], "sat_counts": N,
+//                       "k2_s2_per_m": [x,y,z]},
 //     "gyroscope": {"lsb_weight_rad_s", "bias_rad_s": [[c0..c3] x3], "m": 3x3, "scale_tc": ...,
-//                   "g_sens_rad_s_per_mps2": 3x3, "field_bias_rad_s": [x,y,z]},
+//                   "sat_counts": N, "g_sens_rad_s_per_mps2": 3x3,
+//                   "g_sens2_rad_s_per_mps2sq": 3x6 (columns xx, yy, zz, xy, xz, yz),
+//                   "field_bias_rad_s": [x,y,z]},
+//     "overload": {"hold_s": s},
 //     "provenance": {...}, "uncertainty": {...}, "fit": {...} }   (optional, free-form)
+// "strapcal-params/1" (no sat_counts, k2, g_sens2, overload) is still read, as that model: the
+// new terms zero and no saturation detection (sat_counts 0, hold 0).
 // bias c_k is in unit/degC^k about t_ref. Unknown keys at the top of the parameter blocks are
 // errors (a typo must not silently leave a term at zero).
 #pragma once
