@@ -40,10 +40,10 @@ extern "C" {
 #endif
 
 #define SC_AXES 3
-#define SC_BIAS_TERMS 4  /* c0..c3 */
-#define SC_SCALE_TERMS 2 /* s1, s2 */
+#define SC_BIAS_TERMS 4   /* c0..c3 */
+#define SC_SCALE_TERMS 2  /* s1, s2 */
 #define SC_GSENS2_TERMS 6 /* products ax^2, ay^2, az^2, ax*ay, ax*az, ay*az, in this order */
-#define SC_SERIAL_LEN 16 /* ASCII, NUL-padded, not necessarily NUL-terminated */
+#define SC_SERIAL_LEN 16  /* ASCII, NUL-padded, not necessarily NUL-terminated */
 
 /* One sensor triad. `unit` is m/s^2 for the accelerometer and rad/s for the gyro. */
 typedef struct {
@@ -60,12 +60,12 @@ typedef struct {
   double t_ref_degc;          /* reference temperature of the polynomials */
   double t_min_degc;          /* calibrated temperature range */
   double t_max_degc;
-  sc_triad_params_t acc;                          /* unit = m/s^2 */
-  sc_triad_params_t gyr;                          /* unit = rad/s */
-  double g_sens_rad_s_per_mps2[SC_AXES][SC_AXES]; /* G, row = gyro axis */
-  double acc_k2_s2_per_m[SC_AXES];                /* K2 per accelerometer sensing axis */
+  sc_triad_params_t acc;                                     /* unit = m/s^2 */
+  sc_triad_params_t gyr;                                     /* unit = rad/s */
+  double g_sens_rad_s_per_mps2[SC_AXES][SC_AXES];            /* G, row = gyro axis */
+  double acc_k2_s2_per_m[SC_AXES];                           /* K2 per accelerometer sensing axis */
   double g_sens2_rad_s_per_mps2sq[SC_AXES][SC_GSENS2_TERMS]; /* G2, row = gyro axis */
-  double overload_hold_s; /* samples flagged this long after a saturated input */
+  double overload_hold_s;           /* samples flagged this long after a saturated input */
   double field_bias_rad_s[SC_AXES]; /* in-field bias, output units; not in the image */
 } sc_params_t;
 
@@ -77,8 +77,8 @@ typedef struct {
 void sc_params_identity(sc_params_t *p, double acc_lsb_mps2, double gyr_lsb_rad_s);
 
 /* Compensation flags of one sample. */
-#define SC_FLAG_TEMP_CLAMPED 0x01u /* temperature was outside [T_min, T_max] and was clamped */
-#define SC_FLAG_SATURATED 0x02u    /* at least one output saturated */
+#define SC_FLAG_TEMP_CLAMPED 0x01u    /* temperature was outside [T_min, T_max] and was clamped */
+#define SC_FLAG_SATURATED 0x02u       /* at least one output saturated */
 #define SC_FLAG_INPUT_SATURATED 0x04u /* at least one input count at or beyond its sat_counts */
 #define SC_FLAG_OVERLOAD 0x08u        /* within overload_hold_s after a saturated input */
 

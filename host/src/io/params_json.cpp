@@ -185,8 +185,8 @@ sc_params_t params_from_json(const json &j) {
   const json &schema = member(j, "schema", "parameters");
   if (!schema.is_string() || (schema.get_ref<const std::string &>() != kSchema &&
                               schema.get_ref<const std::string &>() != kSchemaV1))
-    throw Error(std::string("parameters: schema is not \"") + kSchema + "\" (nor \"" +
-                kSchemaV1 + "\")");
+    throw Error(std::string("parameters: schema is not \"") + kSchema + "\" (nor \"" + kSchemaV1 +
+                "\")");
   const bool v2 = schema.get_ref<const std::string &>() == kSchema;
   const json &serial = member(j, "serial", "parameters");
   if (!serial.is_string()) throw Error("parameters.serial: expected a string");
