@@ -111,4 +111,69 @@ TEST(ParamsJson, MalformedDocumentsGiveClearErrors) {
   EXPECT_EQ(error_of(good), "");
 }
 
+// Schema 2 carries K2, G2, the saturation counts and the overload hold, exactly.
+TEST(ParamsJson, NewTermsRoundTripExactly) {
+  sc_params_t p = sample_params();
+  for (int i = 0; i < 3; ++i) {
+    p.acc_k2_s2_per_m[i] = (i + 1) * 3.1e-5;
+    for (int k = 0; k < SC_GSENS2_TERMS; ++k) p.g_sens2_rad_s_per_mps2sq[i][k] = (k - i) * 1.7e-9;
+  }
+  p.acc.sat_counts = 32000;
+  p.gyr.sat_counts = 524287;
+  p.overload_hold_s = 0.25;
+  const nlohmann::json j = sc::params_to_json(p);
+  EXPECT_EQ(j["schema"], "strapcal-params/2");
+  const sc_params_t back = sc::params_from_json(nlohmann::json::parse(j.dump()));
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_EQ(back.acc_k2_s2_per_m[i], p.acc_k2_s2_per_m[i]);
+    for (int k = 0; k < SC_GSENS2_TERMS; ++k)
+      EXPECT_EQ(back.g_sens2_rad_s_per_mps2sq[i][k], p.g_sens2_rad_s_per_mps2sq[i][k]);
+  }
+  EXPECT_EQ(back.acc.sat_counts, 32000);
+  EXPECT_EQ(back.gyr.sat_counts, 524287);
+  EXPECT_EQ(back.overload_hold_s, 0.25);
+}
+
+// A file of schema 1 (written before these terms) means the old model: the new terms zero and
+// no saturation detection; schema 1 does not accept the new keys; schema 2 requires them.
+TEST(ParamsJson, SchemaOneIsReadAsTheOldModel) {
+  nlohmann::json j = sc::params_to_json(sample_params());
+  j["schema"] = "strapcal-params/1";
+  j["accelerometer"].erase("sat_counts");
+  j["accelerometer"].erase("k2_s2_per_m");
+  j["gyroscope"].erase("sat_counts");
+  j["gyroscope"].erase("g_sens2_rad_s_per_mps2sq");
+  j.erase("overload");
+  const sc_params_t q = sc::params_from_json(j);
+  EXPECT_EQ(q.acc.sat_counts, 0);
+  EXPECT_EQ(q.gyr.sat_counts, 0);
+  EXPECT_EQ(q.overload_hold_s, 0.0);
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_EQ(q.acc_k2_s2_per_m[i], 0.0);
+    for (int k = 0; k < SC_GSENS2_TERMS; ++k) EXPECT_EQ(q.g_sens2_rad_s_per_mps2sq[i][k], 0.0);
+  }
+  auto k = j;
+  k["accelerometer"]["k2_s2_per_m"] = {0, 0, 0};
+  EXPECT_NE(error_of(k).find("unknown key \"k2_s2_per_m\""), std::string::npos) << error_of(k);
+
+  const nlohmann::json good = sc::params_to_json(sample_params());
+  auto m = good;
+  m["gyroscope"].erase("g_sens2_rad_s_per_mps2sq");
+  EXPECT_NE(error_of(m).find("missing \"g_sens2_rad_s_per_mps2sq\""), std::string::npos);
+  m = good;
+  m["gyroscope"]["g_sens2_rad_s_per_mps2sq"][2] = {1, 2, 3};
+  EXPECT_NE(error_of(m).find("g_sens2_rad_s_per_mps2sq[2]: expected an array of 6"),
+            std::string::npos)
+      << error_of(m);
+  m = good;
+  m["accelerometer"]["sat_counts"] = -5;
+  EXPECT_NE(error_of(m).find("accelerometer.sat_counts"), std::string::npos);
+  m = good;
+  m["overload"]["hold_s"] = 1e9;
+  EXPECT_NE(error_of(m).find("overload.hold_s"), std::string::npos);
+  m = good;
+  m.erase("overload");
+  EXPECT_NE(error_of(m).find("missing \"overload\""), std::string::npos);
+}
+
 }  // namespace
