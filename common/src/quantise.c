@@ -78,6 +78,7 @@ sc_status_t sc_cal_from_params(const sc_params_t *p, sc_cal_t *cal) {
 
 void sc_cal_to_params(const sc_cal_t *cal, sc_params_t *p) {
   if (cal == 0 || p == 0) return;
+  *p = (sc_params_t){0}; /* terms the set does not carry are zero, saturation detection off */
   for (int i = 0; i < SC_SERIAL_LEN; ++i) p->serial[i] = cal->serial[i];
   p->cal_id = cal->cal_id;
   p->t_ref_degc = sc_fix_to_double(cal->t_ref_degc, SC_Q16_16_FRAC);
