@@ -72,6 +72,7 @@ std::string session_motion(const sc::Session &s, double gyr_w, std::string *not_
     std::array<double, 3> med{};
     for (int a = 0; a < 3; ++a) {
       std::vector<double> v;
+      v.reserve(means.size());
       for (const auto &m : means) v.push_back(m[a]);
       std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2), v.end());
       med[a] = v[v.size() / 2];

@@ -46,7 +46,8 @@ void run(const Opts &o) {
               r.image_seq, r.seconds);
   if (o.stats)
     std::printf("frames %llu (sent %llu, received %llu), ISO-TP minimum %llu\n",
-                static_cast<unsigned long long>(r.frames.tx_frames + r.frames.rx_frames),
+                static_cast<unsigned long long>(r.frames.tx_frames) +
+                    static_cast<unsigned long long>(r.frames.rx_frames),
                 static_cast<unsigned long long>(r.frames.tx_frames),
                 static_cast<unsigned long long>(r.frames.rx_frames),
                 static_cast<unsigned long long>(r.frames_min));
