@@ -75,6 +75,7 @@ std::vector<Repeatability> repeatability(const std::vector<RunRecord> &runs) {
 double median_ratio(const std::vector<Repeatability> &r) {
   if (r.empty()) return 0;
   std::vector<double> x;
+  x.reserve(r.size());
   for (const auto &e : r) x.push_back(e.ratio);
   std::sort(x.begin(), x.end());
   const std::size_t n = x.size();

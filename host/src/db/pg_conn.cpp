@@ -42,6 +42,7 @@ class PgConnection final : public Connection {
 
   std::vector<Row> query(const std::string &sql, const std::vector<Value> &args) override {
     std::vector<const char *> vals;
+    vals.reserve(args.size());
     for (const auto &a : args) vals.push_back(a ? a->c_str() : nullptr);
     PGresult *res = PQexecParams(pg_, sql.c_str(), static_cast<int>(vals.size()), nullptr,
                                  vals.data(), nullptr, nullptr, 0);

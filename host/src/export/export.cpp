@@ -220,6 +220,7 @@ Residual residual_grid(const sc_params_t &p, Target t, const SensorRotation &rot
                 std::to_string(p.t_max_degc) + " degC is not a calibrated range");
   const int n_steps = static_cast<int>(std::ceil(span / 5.0));
   std::vector<double> temps;
+  temps.reserve(static_cast<std::size_t>(n_steps) + 1);
   for (int k = 0; k < n_steps; ++k) temps.push_back(p.t_min_degc + 5.0 * k);
   temps.push_back(p.t_max_degc);
   const double g = 9.80665;
