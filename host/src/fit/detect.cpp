@@ -224,6 +224,7 @@ void score_candidate(const std::vector<Interval> &iv, const AccSums &sums, doubl
   }
   const CoarseEllipsoid e = coarse_ellipsoid(means, counts);
   std::vector<Eigen::Vector3d> dirs;
+  dirs.reserve(means.size());
   for (const auto &m : means) dirs.push_back(e.ok ? e.direction(m) : m.normalized());
   c.n_orientations = count_distinct_directions(dirs);
   c.score = std::numeric_limits<double>::infinity();
