@@ -37,7 +37,7 @@ Vector3d coarse_bias(const std::vector<Stat> &st) {
     lo = lo.cwiseMin(x.ra);
     hi = hi.cwiseMax(x.ra);
   }
-  const Vector3d mid = 0.5 * (lo + hi);
+  Vector3d mid = 0.5 * (lo + hi);
   double scale = 0;
   for (const auto &x : st) scale = std::max(scale, (x.ra - mean).norm());
   if (st.size() < 4 || !(scale > 0)) return mid;

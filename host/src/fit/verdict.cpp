@@ -165,6 +165,7 @@ Verdict session_verdict(const Session &s, const Detection &d, const VerdictOptio
   v.n_rests = rs.size();
   {
     std::vector<Eigen::Vector3d> dirs;
+    dirs.reserve(rs.size());
     for (const auto &r : rs) dirs.push_back(r.u);
     v.n_poses = count_distinct_directions(dirs);
   }

@@ -6,6 +6,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdarg>
 #include <cstdio>
 #include <cstdlib>
@@ -29,7 +30,7 @@ const char *still_word(fit::Still s) {
 std::string bar(double frac, int width) {
   if (frac < 0) frac = 0;
   if (frac > 1) frac = 1;
-  const int n = static_cast<int>(frac * width + 0.5);
+  const int n = static_cast<int>(std::lround(frac * width));
   return "[" + std::string(static_cast<std::size_t>(n), '=') +
          std::string(static_cast<std::size_t>(width - n), '.') + "]";
 }

@@ -52,6 +52,7 @@ std::vector<std::string> dir_files(const std::string &dir, BagKind *kind) {
   }
   std::sort(found.begin(), found.end());
   std::vector<std::string> out;
+  out.reserve(found.size());
   for (auto &f : found) out.push_back(f.second);
   return out;
 }

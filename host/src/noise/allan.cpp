@@ -277,12 +277,11 @@ double basis(int k, double tau) {
 
 NoiseTerms fit_noise_terms(const std::vector<AllanPoint> &pts, const std::string &unit) {
   NoiseTerms t;
-  const std::string u = unit;
-  t.quantization.unit = u + "*s";
-  t.random_walk.unit = u + "/sqrt(Hz)";
-  t.bias_instability.unit = u;
-  t.rate_random_walk.unit = u + "/sqrt(s)";
-  t.rate_ramp.unit = u + "/s";
+  t.quantization.unit = unit + "*s";
+  t.random_walk.unit = unit + "/sqrt(Hz)";
+  t.bias_instability.unit = unit;
+  t.rate_random_walk.unit = unit + "/sqrt(s)";
+  t.rate_ramp.unit = unit + "/s";
   const TermDef defs[5] = {
       {&NoiseTerms::quantization, -1.0, "quantization (slope -1)", 0},
       {&NoiseTerms::random_walk, -0.5, "random walk (slope -1/2)", 1.0},
@@ -331,8 +330,7 @@ NoiseTerms fit_noise_terms(const std::vector<AllanPoint> &pts, const std::string
   // the slope test missed (an octave segment at edf 30 has a slope error of ~0.25) is kept when it
   // carries at least half of the model variance at some measured tau and its coefficient is above 3
   // sigma.
-  std::vector<int> active;
-  for (int k = 0; k < 5; ++k) active.push_back(k);
+  std::vector<int> active = {0, 1, 2, 3, 4};
   std::map<int, double> c;
   std::vector<bool> dominant(5, false);
   for (int iter = 0; iter < 12 && !active.empty(); ++iter) {

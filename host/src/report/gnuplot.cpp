@@ -94,7 +94,7 @@ std::string Gnuplot::svg(const std::string &commands, int width_px, int height_p
   std::ifstream sf(out, std::ios::binary);
   std::stringstream ss;
   ss << sf.rdbuf();
-  const std::string s = ss.str();
+  std::string s = ss.str();
   if (s.find("<svg") == std::string::npos)
     throw Error(sc::ErrorCode::Internal, "gnuplot wrote no SVG");
   return s;
