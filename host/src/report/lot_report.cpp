@@ -117,6 +117,7 @@ std::vector<std::size_t> lot_outliers(const LotInput &in, std::size_t k) {
   if (x.size() < 3) return out;
   const double med = median(x);
   std::vector<double> dev;
+  dev.reserve(x.size());
   for (double v : x) dev.push_back(std::abs(v - med));
   const double mad = 1.4826 * median(dev);
   if (!(mad > 0)) return out;

@@ -122,7 +122,7 @@ void require_unlock(SensorClient &s, const std::vector<std::uint8_t> &secret, bo
 }  // namespace
 
 std::vector<std::uint8_t> load_image_or_params(const std::string &path) {
-  const auto bytes = sc::read_file_bytes(path);
+  auto bytes = sc::read_file_bytes(path);
   if (bytes.size() >= 4 && sc_le_get32(bytes.data()) == SC_IMAGE_MAGIC) {
     sc_cal_t cal;
     const sc_status_t st = sc_image_decode(bytes.data(), bytes.size(), &cal);

@@ -23,7 +23,7 @@ std::uint32_t parse_num(const std::string &uri, const std::string &s, std::uint3
 }
 
 // Splits "NAME,k=v,k=v": the CAN options.
-void parse_can_opts(const std::string &uri, std::string rest, PortUri &p) {
+void parse_can_opts(const std::string &uri, const std::string &rest, PortUri &p) {
   const auto comma = rest.find(',');
   p.path = rest.substr(0, comma);
   std::string opts = comma == std::string::npos ? "" : rest.substr(comma + 1);
@@ -44,7 +44,8 @@ void parse_can_opts(const std::string &uri, std::string rest, PortUri &p) {
   if (p.tx_id == p.rx_id) throw sc::Error("port " + uri + ": tx and rx identifiers are equal");
 }
 
-void parse_i2c_addr(const std::string &uri, std::string rest, PortUri &p, bool addr_required) {
+void parse_i2c_addr(const std::string &uri, const std::string &rest, PortUri &p,
+                    bool addr_required) {
   const auto at = rest.rfind('@');
   if (at == std::string::npos) {
     if (addr_required) throw sc::Error("port " + uri + ": no target address; " + kForms);
