@@ -21,8 +21,7 @@ add_custom_target(bench COMMENT "strapcal benchmarks")
 
 # clang-tidy while the code compiles (the host-asan preset turns it on, so it runs once, in that
 # build); tests are not checked; a finding fails the build. SC_CLANG_TIDY: C (common/, firmware/;
-# the top .clang-tidy). SC_CLANG_TIDY_CXX: the host's C++ as well (host/.clang-tidy) -- not yet
-# clean (performance-* and clang-analyzer findings in noise/, sim/, report/, fit/), so off in CI.
+# the top .clang-tidy). SC_CLANG_TIDY_CXX: the host's C++ as well (host/.clang-tidy).
 option(SC_CLANG_TIDY "Run clang-tidy on the C of common/ and firmware/ as it compiles" OFF)
 option(SC_CLANG_TIDY_CXX "Also run clang-tidy on the host's C++ (host/.clang-tidy)" OFF)
 if(SC_CLANG_TIDY)
