@@ -423,8 +423,7 @@ struct Engine {
     Matrix3d Am = Matrix3d::Zero();
     auto rate = [&](std::size_t k) {
       const Sample &x = s.samples[k];
-      const Vector3d r = M * (wg * Vector3d(x.gyr[0], x.gyr[1], x.gyr[2]) - lb);
-      return r;
+      return Vector3d(M * (wg * Vector3d(x.gyr[0], x.gyr[1], x.gyr[2]) - lb));
     };
     Matrix3d Rprev = Matrix3d::Identity();
     for (std::size_t k = t.a; k < t.b; ++k) {
@@ -519,7 +518,7 @@ struct Engine {
     cov_gm = Jm * Cin * Jm.transpose();
     StageStats st;
     st.name = "gyro turns (six-face)";
-    st.n_residuals = static_cast<std::size_t>(3 * n);
+    st.n_residuals = 3 * static_cast<std::size_t>(n);
     st.n_params = 9;
     const Matrix3d Mbox = Q * Mg;
     double chi2 = 0;

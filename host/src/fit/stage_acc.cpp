@@ -68,7 +68,8 @@ LsqProblem Engine::acc_problem(const AccModel &m, const std::vector<unsigned cha
     for (const auto &si : ints) {
       const int c0 = si.c_begin, m_ch = si.c_end - si.c_begin;
       VectorXd u(m_ch);
-      for (int cc = 0; cc < m_ch; ++cc) u[cc] = 1.0 / sigs[static_cast<std::size_t>(c0 + cc)];
+      for (int cc = 0; cc < m_ch; ++cc)
+        u[cc] = 1.0 / sigs[static_cast<std::size_t>(c0) + static_cast<std::size_t>(cc)];
       const double s2 = u.squaredNorm();
       u /= std::sqrt(s2);
       const double beta = 1.0 - 1.0 / std::sqrt(1.0 + acc_floor2 * s2);
@@ -113,6 +114,7 @@ VectorXd Engine::acc_x0(const AccModel &m) const {
 
 std::vector<std::string> Engine::acc_names_for(const AccModel &m) {
   std::vector<std::string> v;
+  v.reserve(static_cast<std::size_t>(m.np()));
   for (int i = 0; i < 3; ++i) v.push_back(std::string("acc.bias.") + kAxis[i] + ".c0");
   for (int e = 0; e < 6; ++e)
     v.push_back("acc.m." + std::to_string(kLower[e][0]) + "." + std::to_string(kLower[e][1]));

@@ -369,7 +369,7 @@ void Engine::build_chain() {
 void Engine::validate_motions(const GyrMotionModel &m, const VectorXd &x_full,
                               const std::vector<int> &use) {
   constexpr int K = 3;
-  if (use.size() < static_cast<std::size_t>(3 * K)) return;
+  if (use.size() < 3 * static_cast<std::size_t>(K)) return;
   VectorXd r;
   MatrixXd J;
   gyr_motion_problem(m, use).eval(x_full, r, &J);

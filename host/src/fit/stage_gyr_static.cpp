@@ -50,7 +50,7 @@ Engine::LinearLs Engine::gyr_static_system(const GyrStaticModel &m, bool raw) co
     }
     H += gyr_floor2 * Matrix3d::Identity();
     for (int c = 0; c < m_ch; ++c) {
-      const Chunk &ch = chunks[static_cast<std::size_t>(si.c_begin + c)];
+      const Chunk &ch = chunks[static_cast<std::size_t>(si.c_begin) + static_cast<std::size_t>(c)];
       const Vector3d S = Vector3d::Ones() + gyr_s[1] * ch.P[1] + gyr_s[2] * ch.P[2];
       const Matrix3d CS = Cinv * S.cwiseInverse().asDiagonal();  // (diag(S) M_g)^-1
       const Vector3d yy = ch.xg - CS * earth_known;
