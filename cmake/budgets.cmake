@@ -7,3 +7,10 @@
 # small enough that an accidental doubling (a table, a debug buffer) fails the build.
 set(SC_FW_FLASH_BUDGET_BYTES 40960)
 set(SC_FW_RAM_BUDGET_BYTES 40960)
+
+# The compensation's own budgets (tests/m4/bench, `--target bench` fails beyond them): instructions
+# per sample of sc_comp_apply16 with every term of the default build active, and the flash of
+# comp.c's object (text + data) of the default build. The other build of comp.c (SC_COMP_GSENS2
+# toggled) is measured and printed, not held to them.
+set(SC_FW_COMP_INSNS_BUDGET 500)
+set(SC_FW_CORE_FLASH_BUDGET_BYTES 4096)

@@ -1,10 +1,10 @@
-/* strapcal — binary parameter image, version 1. See sc/image.h and docs/image.md.
+/* strapcal — binary parameter image, versions 1 and 2. See sc/image.h and docs/image.md.
  *
  * Layout (all little-endian, int32 fields two's complement):
  *   off  size  field
  *     0     4  magic 0x4C414353 ("SCAL")
- *     4     2  format version (1)
- *     6     2  total length in bytes, CRC included (304)
+ *     4     2  format version (1 or 2)
+ *     6     2  total length in bytes, CRC included (304 or 400)
  *     8    16  serial number, printable ASCII, NUL-padded
  *    24     4  calibration id (uint32)
  *    28     4  T_ref  Q16.16 degC
@@ -13,7 +13,15 @@
  *    40   112  accelerometer triad (layout below), bias in Q10.22 m/s^2
  *   152   112  gyro triad, bias in Q8.24 rad/s
  *   264    36  G[3][3] Qm5.37 (rad/s)/(m/s^2), row-major
+ * version 1:
  *   300     4  CRC-32C of bytes 0..299
+ * version 2 (bytes 0..299 as version 1):
+ *   300    12  K2[3] Qm9.41 s^2/m
+ *   312    72  G2[3][6] Qm16.47 (rad/s)/(m/s^2)^2, row-major, products in SC_GSENS2_TERMS order
+ *   384     4  accelerometer sat_counts (int32, 0 = no detection)
+ *   388     4  gyro sat_counts
+ *   392     4  overload hold, uint32 ms
+ *   396     4  CRC-32C of bytes 0..395
  * Triad (offsets relative to its start):
  *     0     4  lsb_weight Q17.15 internal LSB per count
  *     4    48  bias[axis][k], axis-major, c0..c3 normalised (c_k * 128^k)
@@ -36,7 +44,7 @@
 #define SC_OFF_ACC 40u
 #define SC_OFF_GYR 152u
 #define SC_OFF_GSENS 264u
-#define SC_OFF_CRC 300u
+#define SC_OFF_CRC_V2 396u
 #define SC_HEADER_SIZE 8u
 #define SC_TRIAD_SIZE 112u
 
@@ -104,9 +112,16 @@ static int sc_triad_admissible(const sc_cal_triad_t *t) {
 static int sc_cal_admissible(const sc_cal_t *cal) {
   if (!sc_triad_admissible(&cal->acc) || !sc_triad_admissible(&cal->gyr)) return 0;
   for (unsigned i = 0; i < SC_AXES; ++i) {
-    int64_t gs = 0; /* (C4) sum |G_ij| < 2^-5 (rad/s)/(m/s^2) (Qm5.37: 2^32) */
+    /* (C4) sum_j |G_ij| + 2 sum_k |G2_ik| < 2^32 raw: sum |G| < 2^-5 (rad/s)/(m/s^2) when G2 is
+     * 0 (the version 1 rule), G2's share of the accumulator counted twice (Qm16.47 vs Qm5.37
+     * against their products' bounds, comp.c). */
+    int64_t gs = 0;
     for (unsigned j = 0; j < SC_AXES; ++j) gs += sc_abs64(cal->g_sens_rad_s_per_mps2[i][j]);
+    for (unsigned k = 0; k < SC_GSENS2_TERMS; ++k)
+      gs += 2 * sc_abs64(cal->g_sens2_rad_s_per_mps2sq[i][k]);
     if (gs >= ((int64_t)1 << 32)) return 0;
+    /* (C5) -K2 fits int32 (the chain uses the negated coefficient). */
+    if (cal->acc_k2_s2_per_m[i] == INT32_MIN) return 0;
   }
   return 1;
 }
@@ -120,6 +135,8 @@ sc_status_t sc_cal_validate(const sc_cal_t *cal) {
   if ((int64_t)cal->t_ref_degc - cal->t_min_degc >= SC_TAU_SPAN_Q16) return SC_ERR_FIELD;
   if (!sc_triad_ok(&cal->acc) || !sc_triad_ok(&cal->gyr)) return SC_ERR_FIELD;
   if (!sc_cal_admissible(cal)) return SC_ERR_FIELD;
+  if (cal->acc.sat_counts < 0 || cal->gyr.sat_counts < 0) return SC_ERR_FIELD;
+  if (cal->overload_hold_ms > SC_OVERLOAD_HOLD_MAX_MS) return SC_ERR_FIELD;
   /* Serial: printable ASCII, then NULs only. */
   unsigned i = 0;
   while (i < SC_SERIAL_LEN && cal->serial[i] != '\0') {
@@ -150,7 +167,14 @@ sc_status_t sc_image_encode(const sc_cal_t *cal, uint8_t *buf, size_t cap, size_
   uint8_t *p = buf + SC_OFF_GSENS;
   for (unsigned i = 0; i < SC_AXES; ++i)
     for (unsigned j = 0; j < SC_AXES; ++j) p = sc_put_i32(p, cal->g_sens_rad_s_per_mps2[i][j]);
-  sc_le_put32(buf + SC_OFF_CRC, sc_crc32c(buf, SC_OFF_CRC));
+  for (unsigned i = 0; i < SC_AXES; ++i) p = sc_put_i32(p, cal->acc_k2_s2_per_m[i]);
+  for (unsigned i = 0; i < SC_AXES; ++i)
+    for (unsigned k = 0; k < SC_GSENS2_TERMS; ++k)
+      p = sc_put_i32(p, cal->g_sens2_rad_s_per_mps2sq[i][k]);
+  p = sc_put_i32(p, cal->acc.sat_counts);
+  p = sc_put_i32(p, cal->gyr.sat_counts);
+  sc_le_put32(p, cal->overload_hold_ms);
+  sc_le_put32(buf + SC_OFF_CRC_V2, sc_crc32c(buf, SC_OFF_CRC_V2));
   *len = SC_IMAGE_SIZE;
   return SC_OK;
 }
@@ -159,10 +183,13 @@ sc_status_t sc_image_decode(const uint8_t *buf, size_t len, sc_cal_t *cal) {
   if (buf == 0 || cal == 0) return SC_ERR_ARG;
   if (len < SC_HEADER_SIZE) return SC_ERR_LENGTH;
   if (sc_le_get32(buf + SC_OFF_MAGIC) != SC_IMAGE_MAGIC) return SC_ERR_MAGIC;
-  if (sc_le_get16(buf + SC_OFF_VERSION) != SC_IMAGE_VERSION) return SC_ERR_VERSION;
+  const uint16_t version = sc_le_get16(buf + SC_OFF_VERSION);
+  if (version != 1u && version != 2u) return SC_ERR_VERSION;
+  const uint32_t size = version == 1u ? SC_IMAGE_V1_SIZE : SC_IMAGE_V2_SIZE;
   const uint16_t enc_len = sc_le_get16(buf + SC_OFF_LENGTH);
-  if (enc_len != SC_IMAGE_SIZE || len != (size_t)enc_len) return SC_ERR_LENGTH;
-  if (sc_crc32c(buf, SC_OFF_CRC) != sc_le_get32(buf + SC_OFF_CRC)) return SC_ERR_CRC;
+  if (enc_len != size || len != (size_t)enc_len) return SC_ERR_LENGTH;
+  const uint32_t off_crc = size - 4u;
+  if (sc_crc32c(buf, off_crc) != sc_le_get32(buf + off_crc)) return SC_ERR_CRC;
   sc_cal_t tmp;
   for (unsigned i = 0; i < SC_SERIAL_LEN; ++i) tmp.serial[i] = (char)buf[SC_OFF_SERIAL + i];
   tmp.cal_id = sc_le_get32(buf + SC_OFF_CAL_ID);
@@ -174,8 +201,31 @@ sc_status_t sc_image_decode(const uint8_t *buf, size_t len, sc_cal_t *cal) {
   const uint8_t *p = buf + SC_OFF_GSENS;
   for (unsigned i = 0; i < SC_AXES; ++i)
     for (unsigned j = 0; j < SC_AXES; ++j) p = sc_get_i32(p, &tmp.g_sens_rad_s_per_mps2[i][j]);
+  if (version == 1u) { /* the old model exactly: no K2, no G2, no saturation detection */
+    for (unsigned i = 0; i < SC_AXES; ++i) {
+      tmp.acc_k2_s2_per_m[i] = 0;
+      for (unsigned k = 0; k < SC_GSENS2_TERMS; ++k) tmp.g_sens2_rad_s_per_mps2sq[i][k] = 0;
+    }
+    tmp.acc.sat_counts = 0;
+    tmp.gyr.sat_counts = 0;
+    tmp.overload_hold_ms = 0u;
+  } else {
+    for (unsigned i = 0; i < SC_AXES; ++i) p = sc_get_i32(p, &tmp.acc_k2_s2_per_m[i]);
+    for (unsigned i = 0; i < SC_AXES; ++i)
+      for (unsigned k = 0; k < SC_GSENS2_TERMS; ++k)
+        p = sc_get_i32(p, &tmp.g_sens2_rad_s_per_mps2sq[i][k]);
+    p = sc_get_i32(p, &tmp.acc.sat_counts);
+    p = sc_get_i32(p, &tmp.gyr.sat_counts);
+    tmp.overload_hold_ms = sc_le_get32(p);
+  }
   const sc_status_t st = sc_cal_validate(&tmp);
   if (st != SC_OK) return st;
   *cal = tmp;
   return SC_OK;
+}
+
+unsigned sc_image_version(const uint8_t *buf, size_t len) {
+  if (buf == 0 || len < SC_HEADER_SIZE) return 0u;
+  if (sc_le_get32(buf + SC_OFF_MAGIC) != SC_IMAGE_MAGIC) return 0u;
+  return sc_le_get16(buf + SC_OFF_VERSION);
 }

@@ -22,6 +22,8 @@ double sc_cal_lsb_weight(sc_triad_t triad) {
 }
 double sc_cal_lsb_m(void) { return sc_fix_lsb(SC_Q3_29_FRAC); }
 double sc_cal_lsb_g_sens(void) { return sc_fix_lsb(SC_QM5_37_FRAC); }
+double sc_cal_lsb_k2(void) { return sc_fix_lsb(SC_QM9_41_FRAC); }
+double sc_cal_lsb_g_sens2(void) { return sc_fix_lsb(SC_QM16_47_FRAC); }
 double sc_cal_lsb_temp(void) { return sc_fix_lsb(SC_Q16_16_FRAC); }
 
 /* Accumulates the first error: later conversions are still attempted but cannot mask it. */
@@ -41,6 +43,17 @@ static void sc_triad_from(sc_status_t *st, const sc_triad_params_t *p, sc_triad_
     for (int k = 0; k < SC_SCALE_TERMS; ++k)
       sc_q(st, p->scale_tc[i][k] * sc_span_pow(k + 1), SC_Q1_31_FRAC, &t->scale_tc[i][k]);
   }
+  if (p->sat_counts < 0 && *st == SC_OK) *st = SC_ERR_RANGE;
+  t->sat_counts = p->sat_counts;
+}
+
+/* The overload hold in whole milliseconds, 0..SC_OVERLOAD_HOLD_MAX_MS. */
+static void sc_hold_from(sc_status_t *st, double hold_s, uint32_t *out) {
+  int32_t ms = 0;
+  sc_status_t s = sc_fix_from_double(hold_s * 1000.0, 0, &ms);
+  if (s == SC_OK && (ms < 0 || (uint32_t)ms > SC_OVERLOAD_HOLD_MAX_MS)) s = SC_ERR_RANGE;
+  if (*st == SC_OK) *st = s;
+  *out = s == SC_OK ? (uint32_t)ms : 0u;
 }
 
 static void sc_triad_to(const sc_cal_triad_t *t, sc_triad_t triad, sc_triad_params_t *p) {
@@ -53,6 +66,7 @@ static void sc_triad_to(const sc_cal_triad_t *t, sc_triad_t triad, sc_triad_para
     for (int k = 0; k < SC_SCALE_TERMS; ++k)
       p->scale_tc[i][k] = sc_fix_to_double(t->scale_tc[i][k], SC_Q1_31_FRAC) / sc_span_pow(k + 1);
   }
+  p->sat_counts = t->sat_counts;
 }
 
 sc_status_t sc_cal_from_params(const sc_params_t *p, sc_cal_t *cal) {
@@ -69,6 +83,13 @@ sc_status_t sc_cal_from_params(const sc_params_t *p, sc_cal_t *cal) {
   for (int i = 0; i < SC_AXES; ++i)
     for (int j = 0; j < SC_AXES; ++j)
       sc_q(&st, p->g_sens_rad_s_per_mps2[i][j], SC_QM5_37_FRAC, &tmp.g_sens_rad_s_per_mps2[i][j]);
+  for (int i = 0; i < SC_AXES; ++i) {
+    sc_q(&st, p->acc_k2_s2_per_m[i], SC_QM9_41_FRAC, &tmp.acc_k2_s2_per_m[i]);
+    for (int k = 0; k < SC_GSENS2_TERMS; ++k)
+      sc_q(&st, p->g_sens2_rad_s_per_mps2sq[i][k], SC_QM16_47_FRAC,
+           &tmp.g_sens2_rad_s_per_mps2sq[i][k]);
+  }
+  sc_hold_from(&st, p->overload_hold_s, &tmp.overload_hold_ms);
   if (st != SC_OK) return st;
   st = sc_cal_validate(&tmp);
   if (st != SC_OK) return st;
@@ -89,8 +110,13 @@ void sc_cal_to_params(const sc_cal_t *cal, sc_params_t *p) {
     for (int j = 0; j < SC_AXES; ++j)
       p->g_sens_rad_s_per_mps2[i][j] =
           sc_fix_to_double(cal->g_sens_rad_s_per_mps2[i][j], SC_QM5_37_FRAC);
+    p->acc_k2_s2_per_m[i] = sc_fix_to_double(cal->acc_k2_s2_per_m[i], SC_QM9_41_FRAC);
+    for (int k = 0; k < SC_GSENS2_TERMS; ++k)
+      p->g_sens2_rad_s_per_mps2sq[i][k] =
+          sc_fix_to_double(cal->g_sens2_rad_s_per_mps2sq[i][k], SC_QM16_47_FRAC);
     p->field_bias_rad_s[i] = 0.0;
   }
+  p->overload_hold_s = (double)cal->overload_hold_ms / 1000.0;
 }
 
 sc_status_t sc_field_bias_quantise(const double bias_rad_s[SC_AXES], sc_q10_22_t out[SC_AXES]) {

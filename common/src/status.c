@@ -20,6 +20,7 @@ const char *sc_status_str(sc_status_t st) {
     case SC_ERR_EMPTY: return "nothing stored";
     case SC_ERR_MOTION: return "sensor not stationary";
     case SC_ERR_REJECTED: return "result rejected by its acceptance checks";
+    case SC_ERR_UNSUPPORTED: return "term not supported by this firmware build";
   }
   return "unknown status";
 }

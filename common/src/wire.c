@@ -53,6 +53,8 @@ sc_status_t sc_status_record_encode(const sc_status_record_t *r, uint8_t *b, siz
   b[57] = r->sa_failed;
   sc_le_put16(b + 58, r->stream_epoch);
   sc_le_put32(b + 60, r->install_refused);
+  sc_le_put32(b + 64, r->input_saturations);
+  sc_le_put32(b + 68, r->overloads);
   *len = SC_DEVICE_STATUS_LEN;
   return SC_OK;
 }
@@ -60,8 +62,11 @@ sc_status_t sc_status_record_encode(const sc_status_record_t *r, uint8_t *b, siz
 sc_status_t sc_status_record_decode(const uint8_t *b, size_t len, sc_status_record_t *out) {
   if (b == 0 || out == 0) return SC_ERR_ARG;
   if (len < 1u) return SC_ERR_LENGTH;
-  if (b[0] != 1u && b[0] != SC_DEVICE_STATUS_VERSION) return SC_ERR_VERSION;
-  if (len != (b[0] == 1u ? SC_DEVICE_STATUS_V1_LEN : SC_DEVICE_STATUS_LEN)) return SC_ERR_LENGTH;
+  if (b[0] < 1u || b[0] > SC_DEVICE_STATUS_VERSION) return SC_ERR_VERSION;
+  const size_t want = b[0] == 1u   ? SC_DEVICE_STATUS_V1_LEN
+                      : b[0] == 2u ? SC_DEVICE_STATUS_V2_LEN
+                                   : SC_DEVICE_STATUS_LEN;
+  if (len != want) return SC_ERR_LENGTH;
   sc_status_record_t r;
   r.version = b[0];
   r.flags = b[1];
@@ -94,6 +99,12 @@ sc_status_t sc_status_record_decode(const uint8_t *b, size_t len, sc_status_reco
     r.sa_failed = b[57];
     r.stream_epoch = sc_le_get16(b + 58);
     r.install_refused = sc_le_get32(b + 60);
+  }
+  r.input_saturations = 0;
+  r.overloads = 0;
+  if (r.version >= 3u) {
+    r.input_saturations = sc_le_get32(b + 64);
+    r.overloads = sc_le_get32(b + 68);
   }
   *out = r;
   return SC_OK;

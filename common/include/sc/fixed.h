@@ -62,6 +62,21 @@ typedef int32_t sc_q17_15_t;
  * rad/s, 25x below an output LSB. */
 typedef int32_t sc_qm5_37_t;
 
+/* Qm9.41 s^2/m (1/(m/s^2)): accelerometer second-order nonlinearity K2 (image version 2).
+ * Range +-2^-10 = +-9.8e-4 s^2/m = +-9.6 mg/g^2, ten times the 0.1..1 mg/g^2 of MEMS parts and
+ * room for the larger values near full scale; LSB 2^-41 = 4.5e-13 s^2/m: at 32 g (314 m/s^2)
+ * one LSB moves K2 u^2 by 4.5e-8 m/s^2, 0.05 output LSB. The format's range keeps the chain's
+ * product K2 * u inside (-1/2, 1/2] for every u of the internal range (+-512 m/s^2), so the
+ * firmware needs no extra limit for it (comp.c, "K2"). */
+typedef int32_t sc_qm9_41_t;
+
+/* Qm16.47 (rad/s)/(m/s^2)^2: quadratic (anisoelastic) gyro g-sensitivity G2 (image version 2).
+ * Range +-2^-16 = +-1.5e-5 (rad/s)/(m/s^2)^2 = +-0.084 (deg/s)/g^2, beyond the 1e-4..1e-2
+ * (deg/s)/g^2 of MEMS gyros; LSB 2^-47 = 7.1e-15: at 32 g (q = 9.9e4 (m/s^2)^2) one LSB is
+ * 7e-10 rad/s, 0.012 internal LSB. A row of G and G2 together is limited by the chain's
+ * accumulator (sc/image.h, sc_cal_validate). */
+typedef int32_t sc_qm16_47_t;
+
 /* Fractional bit counts, one per format. */
 #define SC_Q16_16_FRAC 16
 #define SC_Q10_22_FRAC 22
@@ -71,6 +86,8 @@ typedef int32_t sc_qm5_37_t;
 #define SC_Q1_31_FRAC 31
 #define SC_Q17_15_FRAC 15
 #define SC_QM5_37_FRAC 37
+#define SC_QM9_41_FRAC 41
+#define SC_QM16_47_FRAC 47
 
 /* Temperature polynomials are evaluated in tau = dT / SC_TAU_SPAN_DEGC, |tau| < 1. */
 #define SC_TAU_SPAN_DEGC 128.0

@@ -27,7 +27,8 @@ typedef enum {
   SC_ERR_FLASH = -13,     /* flash program/erase/verify failure */
   SC_ERR_EMPTY = -14,     /* nothing stored / no valid slot */
   SC_ERR_MOTION = -15,    /* in-field routine: sensor not stationary */
-  SC_ERR_REJECTED = -16   /* in-field routine: result failed its acceptance checks */
+  SC_ERR_REJECTED = -16,  /* in-field routine: result failed its acceptance checks */
+  SC_ERR_UNSUPPORTED = -17 /* a term this firmware build does not apply (sc/comp.h) */
 } sc_status_t;
 
 /* A short, static, human-readable name for a status code (never NULL). */

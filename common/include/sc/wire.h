@@ -32,9 +32,10 @@ const char *sc_nrc_name(uint8_t nrc);
 
 /* ---- status DID FD01 ------------------------------------------------------------------ */
 
-#define SC_DEVICE_STATUS_VERSION 2u
-#define SC_DEVICE_STATUS_LEN 64u
+#define SC_DEVICE_STATUS_VERSION 3u
+#define SC_DEVICE_STATUS_LEN 72u
 #define SC_DEVICE_STATUS_V1_LEN 56u /* version 1 (older firmware): decoded too */
+#define SC_DEVICE_STATUS_V2_LEN 64u /* version 2 (older firmware): decoded too */
 /* flags (byte 1) */
 #define SC_DEVICE_ST_IMAGE_VALID 0x01u /* a calibration is active in the compensation */
 #define SC_DEVICE_ST_FIELD_STORED 0x02u
@@ -61,6 +62,9 @@ typedef struct {
   uint8_t sa_failed;        /* failed SecurityAccess keys in a row (persistent) */
   uint16_t stream_epoch;    /* incremented at every (re)start of the sample stream */
   uint32_t install_refused; /* stored images the compensation refused since power-on */
+  /* version 3 (zero when decoding versions 1 and 2) */
+  uint32_t input_saturations; /* samples with a saturated input (count >= sat_counts) */
+  uint32_t overloads;         /* samples flagged overload (saturated, or within the hold) */
 } sc_status_record_t;
 
 sc_status_t sc_status_record_encode(const sc_status_record_t *r, uint8_t *buf, size_t cap,
@@ -137,6 +141,10 @@ sc_status_t sc_routine_opt_decode(const uint8_t *buf, size_t len, int reversal,
  * ECUReset, a new image installed): the sequence restarted at 0, so a gap in seq is not a
  * wrap. With the epoch below a receiver tells a restart from lost frames. */
 #define SC_STREAM_FLAG_RESTART 0x20u
+/* The sample is a saturated input or lies within the overload hold after one (SC_FLAG_OVERLOAD;
+ * SC_FLAG_INPUT_SATURATED and SC_FLAG_OVERLOAD themselves are 0x04/0x08, the epoch's bits here,
+ * so the stream carries the overload as this bit: a saturated sample is always flagged with it). */
+#define SC_STREAM_FLAG_OVERLOAD 0x10u
 #define SC_STREAM_RESTART_SETS 16u
 /* Bits 2..3: the stream epoch modulo 4 (sc_status_record_t.stream_epoch & 3). */
 #define SC_STREAM_EPOCH_SHIFT 2u

@@ -14,7 +14,10 @@
  *   (C1) per axis  sum_k |c_k'| < 2^30 internal LSB       |bias sum| < 2^61
  *   (C2) per row   sum_j |M_ij| < 4  (raw < 2^31)          |M u| * 2^29 < 2^62
  *   (C3) per axis  |s1'| + |s2'| < 1/2 (raw < 2^30)        |sf - 1| < 1/2
- *   (C4) per row   sum_j |G_ij| < 2^-5 (raw < 2^32)         |G a| raw (Q.57) < 2^63
+ *   (C4) per row   sum_j |G_ij| + 2 sum_k |G2_ik| < 2^32 raw  |G a|/4 + |G2 q| < 2^61 (Q.55)
+ *   (C5) per axis  K2 raw != INT32_MIN                    -K2 fits int32
+ * K2 needs no further limit: its format (Qm9.41, |K2| < 2^-10 s^2/m) keeps |K2 u| < 1/2 for
+ * every u of the internal range.
  *
  * Two implementations of the same arithmetic: portable C, and on cores with the DSP extension
  * (__ARM_FEATURE_DSP: Cortex-M4/M7/M33) ACLE intrinsics (QADD, QSUB) and one-instruction inline
@@ -32,6 +35,11 @@
  * instructions per sample (469 vs 449 measured) and ~300 bytes. Results do not depend on it. */
 #if defined(__GNUC__) && !defined(__clang__)
 #pragma GCC optimize("no-schedule-insns")
+#endif
+
+/* The quadratic g-sensitivity G2: a build option (sc/comp.h). */
+#ifndef SC_COMP_GSENS2
+#define SC_COMP_GSENS2 0
 #endif
 
 #if defined(__ARM_FEATURE_DSP) && defined(__ARM_FEATURE_QBIT) && defined(__ARM_FEATURE_SAT)
@@ -85,6 +93,17 @@ static inline SC_INLINE int64_t sc_mla64(int64_t acc, int32_t a, int32_t b) {
   return acc;
 #else
   return acc + (int64_t)a * b;
+#endif
+}
+
+/* floor((a*b + 2^31) / 2^32): the rounded high word (SMMULR). */
+static inline SC_INLINE int32_t sc_mmulr(int32_t a, int32_t b) {
+#if SC_COMP_DSP
+  int32_t r;
+  __asm__("smmulr %0, %1, %2" : "=r"(r) : "r"(a), "r"(b));
+  return r;
+#else
+  return (int32_t)(((int64_t)a * b + 0x80000000LL) >> 32);
 #endif
 }
 
@@ -166,12 +185,25 @@ static inline SC_INLINE uint32_t sc_comp_temperature(const sc_cal_t *cal, sc_q16
  * The polynomial is evaluated in power form on the shared tau^k (the reference's Horner form
  * is the same polynomial; in 32 bits Horner would round three times, the power form rounds
  * only tau^k): its error is |c2'| 2^-32 + |c3'| 2^-31 at most, below 1/4 internal LSB for
- * |c2'|, |c3'| < 2^29 (128 m/s^2, 32 rad/s at 128 degC from T_ref). */
+ * |c2'|, |c3'| < 2^29 (128 m/s^2, 32 rad/s at 128 degC from T_ref).
+ *
+ * K2 (accelerometer only; nk2 = NULL for the gyro): n = u - K2 u^2 on the same accumulator.
+ * u0 = sat32(rshr(acc, 31)) is u rounded to Q.f (saturated: an input beyond the chain's range
+ * is flagged, even when K2 would bring it back); p = rshr(-K2 * u0, 32) is K2 u in Q0.31
+ * (Qm9.41 times Q.22 is Q.63; |p| <= 2^30 by K2's format), one rounding of at most 2^-32;
+ * p * u0 is then Q.(f+31), added exactly (|.| <= 2^61; the sum stays below 2^63). The error
+ * against K2 * u_exact^2: |u0| 2^-32 (p's rounding, <= 1/2 internal LSB at 512 m/s^2, 0.15 at
+ * 16 g) plus 2 |K2 u| |u_exact - u0| <= |K2 u| internal LSB (0.016 at 1 mg/g^2 and 16 g). */
 static inline SC_INLINE int32_t sc_comp_u(int64_t acc, const int32_t nc[SC_BIAS_TERMS - 1],
-                                          const sc_comp_tau_t *tp, int32_t *eps, uint32_t *sat) {
+                                          const int32_t *nk2, const sc_comp_tau_t *tp,
+                                          int32_t *eps, uint32_t *sat) {
   acc = sc_mla64(acc, nc[0], tp->tau[0]);
   acc = sc_mla64(acc, nc[1], tp->tau[1]);
   acc = sc_mla64(acc, nc[2], tp->tau[2]);
+  if (nk2 != 0) {
+    const int32_t u0 = sc_narrow31(acc, sat);
+    acc = sc_mla64(acc, sc_mmulr(*nk2, u0), u0);
+  }
   /* The residual of the rounding, eps = (u_exact - u) * 2^32 in [-2^31, 2^31): the 31 bits
    * below u, re-centred. (2*low - 2^31 computed as (low << 1) XOR 2^31.) */
   const uint32_t lo = (uint32_t)acc;
@@ -213,12 +245,13 @@ static inline SC_INLINE int32_t sc_comp_out(int64_t v, int32_t d, uint32_t *sat)
  * gyro the g-sensitivity term, already in). */
 static inline SC_INLINE void sc_comp_triad(const sc_cal_triad_t *t,
                                            const int32_t nc[SC_AXES][SC_BIAS_TERMS - 1],
-                                           const sc_comp_tau_t *tp, const int32_t d[SC_AXES],
-                                           const int64_t acc[SC_AXES], int32_t out[SC_AXES],
-                                           uint32_t *sat) {
+                                           const int32_t *nk2, const sc_comp_tau_t *tp,
+                                           const int32_t d[SC_AXES], const int64_t acc[SC_AXES],
+                                           int32_t out[SC_AXES], uint32_t *sat) {
   int32_t u[SC_AXES], e[SC_AXES];
   SC_UNROLL
-  for (int i = 0; i < SC_AXES; ++i) u[i] = sc_comp_u(acc[i], nc[i], tp, &e[i], sat);
+  for (int i = 0; i < SC_AXES; ++i)
+    u[i] = sc_comp_u(acc[i], nc[i], nk2 != 0 ? nk2 + i : 0, tp, &e[i], sat);
   SC_UNROLL
   for (int i = 0; i < SC_AXES; ++i) {
     const int32_t *m = t->m[i];
@@ -235,8 +268,13 @@ static inline SC_INLINE void sc_comp_triad(const sc_cal_triad_t *t,
  * compensated acceleration output a (Q12.20, as the model: after its scale terms): with
  * na = sat32(-a) (only -INT32_MIN needs the saturation, a value already flagged),
  * G * na is Q.(37+20) = Q.(f+33) rad/s, |.| < 2^63 by (C4); floor(/4) brings it to Q.(f+31)
- * (error < 2^-31 internal LSB). Field bias last: a saturating int32 subtraction in the output
- * format. */
+ * (error < 2^-31 internal LSB).
+ * G2 (SC_COMP_GSENS2 builds): the six products -q_k = rshr(a_j * na_l, 32) in Q.8 (m/s^2)^2
+ * (|.| <= 2^30; rounding <= 2^-9 (m/s^2)^2 each), times G2 (Qm16.47) is Q.55 = Q.(f+31),
+ * summed exactly into the same accumulator (|.| < 2^61 with G by (C4)). Error: sum_k |G2_ik|
+ * 2^-9 rad/s, below 1/16 internal LSB for sum_k |G2_ik| < 2^-19 (0.01 (deg/s)/g^2).
+ * Field bias last: a saturating int32 subtraction in the output format. */
+
 static inline SC_INLINE void sc_comp_run(sc_comp_t *c, const int64_t wa[SC_AXES],
                                          const int64_t wg[SC_AXES], sc_q16_16_t temp, uint32_t sat,
                                          sc_comp_sample_t *out) {
@@ -252,19 +290,29 @@ static inline SC_INLINE void sc_comp_run(sc_comp_t *c, const int64_t wa[SC_AXES]
   SC_UNROLL
   for (int i = 0; i < SC_AXES; ++i) acc[i] = wa[i] + c->c0t_acc[i];
   /* ISO C99 does not convert int32_t (*)[N] to const int32_t (*)[N] implicitly (-pedantic). */
-  sc_comp_triad(&c->cal.acc, (const int32_t(*)[SC_BIAS_TERMS - 1]) c->nc_acc, &tp, da, acc,
-                out->acc_mps2, &sat);
+  sc_comp_triad(&c->cal.acc, (const int32_t(*)[SC_BIAS_TERMS - 1]) c->nc_acc, c->nk2, &tp, da,
+                acc, out->acc_mps2, &sat);
   int32_t na[SC_AXES];
   SC_UNROLL
   for (int j = 0; j < SC_AXES; ++j) na[j] = sc_sat_sub(0, out->acc_mps2[j], &sat);
+#if SC_COMP_GSENS2
+  const int32_t *a = out->acc_mps2;
+  const int32_t nq[SC_GSENS2_TERMS] = {sc_mmulr(a[0], na[0]), sc_mmulr(a[1], na[1]),
+                                       sc_mmulr(a[2], na[2]), sc_mmulr(a[0], na[1]),
+                                       sc_mmulr(a[0], na[2]), sc_mmulr(a[1], na[2])};
+#endif
   SC_UNROLL
   for (int i = 0; i < SC_AXES; ++i) {
     const int32_t *g = c->cal.g_sens_rad_s_per_mps2[i];
     const int64_t ga = sc_mla64(sc_mla64((int64_t)g[0] * na[0], g[1], na[1]), g[2], na[2]);
     acc[i] = wg[i] + (ga >> 2) + c->c0t_gyr[i];
+#if SC_COMP_GSENS2
+    const int32_t *g2 = c->cal.g_sens2_rad_s_per_mps2sq[i];
+    for (int k = 0; k < SC_GSENS2_TERMS; ++k) acc[i] = sc_mla64(acc[i], g2[k], nq[k]);
+#endif
   }
   int32_t w[SC_AXES];
-  sc_comp_triad(&c->cal.gyr, (const int32_t(*)[SC_BIAS_TERMS - 1]) c->nc_gyr, &tp, dg, acc, w,
+  sc_comp_triad(&c->cal.gyr, (const int32_t(*)[SC_BIAS_TERMS - 1]) c->nc_gyr, 0, &tp, dg, acc, w,
                 &sat);
   SC_UNROLL
   for (int i = 0; i < SC_AXES; ++i)
@@ -377,14 +425,89 @@ void sc_comp_apply(sc_comp_t *c, const sc_raw_sample_t *in, sc_comp_sample_t *ou
   sc_comp_run_called(c, wa, wg, in->temp_degc, sat, out);
 }
 
+/* ---- overload (sc/comp.h) ----
+ * Saturated-input test of one count: |r| >= S  <=>  (uint32)(r + S - 1) >= 2S - 1, exact for
+ * every int32 r and 1 <= S < 2^31 (r + S - 1 wraps only for r <= -S, landing at or above
+ * 2^31 + S - 1 >= 2S - 1), with off = S - 1 and span = 2S - 1 prepared by sc_comp_init;
+ * detection off: off = 2^31 and span = 2^32 - 1, which only a count of INT32_MAX reaches (far
+ * outside the int32 path's range, |count| < 2^23). */
+static inline SC_INLINE uint32_t sc_comp_hit(int32_t r, uint32_t off, uint32_t span) {
+  return ((uint32_t)r + off >= span) ? 1u : 0u;
+}
+
+/* The hold, on the rare path (a hit, or a hold running): a hit (re)starts it, every other
+ * sample while it runs counts it down. */
+SC_COLD static void __attribute__((noinline)) sc_comp_hold(sc_comp_t *c, uint32_t hit,
+                                                           sc_comp_sample_t *out) {
+  uint32_t f = SC_FLAG_OVERLOAD;
+  if (hit != 0u) {
+    f |= SC_FLAG_INPUT_SATURATED;
+    c->hold_left = c->hold_samples;
+    c->input_sat_count += (c->input_sat_count != UINT32_MAX) ? 1u : 0u;
+  } else {
+    --c->hold_left;
+  }
+  c->overload_count += (c->overload_count != UINT32_MAX) ? 1u : 0u;
+  out->flags |= f;
+}
+
+void sc_comp_overload(sc_comp_t *c, const sc_raw_sample_t *in, sc_comp_sample_t *out) {
+  uint32_t hit = 0u;
+  SC_UNROLL
+  for (int i = 0; i < SC_AXES; ++i) {
+    hit |= sc_comp_hit(in->acc_lsb[i], c->sat_off[0], c->sat_span[0]);
+    hit |= sc_comp_hit(in->gyr_lsb[i], c->sat_off[1], c->sat_span[1]);
+  }
+  if ((hit | c->hold_left) != 0u) sc_comp_hold(c, hit, out);
+}
+
+/* The int16 sample through the same test (one copy of it in flash: the overload is not on the
+ * budgeted chain). */
+void sc_comp_overload16(sc_comp_t *c, const sc_raw16_sample_t *in, sc_comp_sample_t *out) {
+  sc_raw_sample_t w;
+  for (int i = 0; i < SC_AXES; ++i) {
+    w.acc_lsb[i] = in->acc_lsb[i];
+    w.gyr_lsb[i] = in->gyr_lsb[i];
+  }
+  sc_comp_overload(c, &w, out);
+}
+
 /* ---- set-up (not on the per-sample path) ---- */
+
+SC_COLD sc_status_t sc_comp_supports(const sc_cal_t *cal) {
+  if (cal == 0) return SC_ERR_ARG;
+#if !SC_COMP_GSENS2
+  const int32_t *g2 = &cal->g_sens2_rad_s_per_mps2sq[0][0];
+  int32_t any = 0;
+  for (int k = 0; k < SC_AXES * SC_GSENS2_TERMS; ++k) any |= g2[k];
+  if (any != 0) return SC_ERR_UNSUPPORTED;
+#endif
+  return SC_OK;
+}
+
+SC_COLD void sc_comp_set_rate(sc_comp_t *c, uint32_t rate_hz) {
+  if (c == 0 || rate_hz < 1u || rate_hz > 8000u) return;
+  /* <= 60000 ms * 8000 Hz + 500 < 2^32 */
+  c->hold_samples = (c->cal.overload_hold_ms * rate_hz + 500u) / 1000u;
+  if (c->hold_left > c->hold_samples) c->hold_left = c->hold_samples;
+}
 
 SC_COLD sc_status_t sc_comp_init(sc_comp_t *c, const sc_cal_t *cal, const sc_q10_22_t *field_bias) {
   if (c == 0 || cal == 0) return SC_ERR_ARG;
   /* One rule for every reader and writer (sc/image.h): the accumulator limits are in it. */
-  const sc_status_t st = sc_cal_validate(cal);
+  sc_status_t st = sc_cal_validate(cal);
+  if (st == SC_OK) st = sc_comp_supports(cal);
   if (st != SC_OK) return st;
   c->cal = *cal;
+  /* The saturated-input test's constants of each triad (sc_comp_hit). */
+  const int32_t sat_counts[2] = {cal->acc.sat_counts, cal->gyr.sat_counts};
+  for (int t = 0; t < 2; ++t) {
+    const uint32_t s = sat_counts[t] > 0 ? (uint32_t)sat_counts[t] : 0x80000000u;
+    c->sat_off[t] = s - 1u + (sat_counts[t] > 0 ? 0u : 1u);
+    c->sat_span[t] = 2u * s - 1u;
+  }
+  c->hold_left = 0u;
+  sc_comp_set_rate(c, SC_COMP_DEFAULT_RATE_HZ);
   /* int32 path: w * 2^8 when the weight is below 2^23 raw (else 0: the clamping path). */
   c->w8_acc = cal->acc.lsb_weight < (1 << 23) ? cal->acc.lsb_weight * 256 : 0;
   c->w8_gyr = cal->gyr.lsb_weight < (1 << 23) ? cal->gyr.lsb_weight * 256 : 0;
@@ -397,10 +520,13 @@ SC_COLD sc_status_t sc_comp_init(sc_comp_t *c, const sc_cal_t *cal, const sc_q10
       c->nc_gyr[i][k - 1] = -cal->gyr.bias[i][k];
     }
     c->field_bias_rad_s[i] = field_bias ? field_bias[i] : 0;
+    c->nk2[i] = -cal->acc_k2_s2_per_m[i]; /* fits: K2 != INT32_MIN by (C5) */
   }
   c->saturation_count = 0u;
   c->temp_clamp_count = 0u;
   c->sample_count = 0u;
+  c->input_sat_count = 0u;
+  c->overload_count = 0u;
   return SC_OK;
 }
 

@@ -76,7 +76,7 @@ static int sc_dev_moving(const sc_device_t *d) { return d->still_count < d->moti
  * sc_comp_init, a written image is refused before it is stored; a
  * refusal here means an image stored by another firmware, or a flash read that changed. */
 static void sc_dev_install(sc_device_t *d) {
-  uint8_t img[SC_IMAGE_SIZE];
+  uint8_t img[SC_IMAGE_MAX_SIZE];
   uint32_t len = 0;
   sc_status_t st = sc_store_image_read(&d->store, img, sizeof img, &len);
   if (st == SC_ERR_CRC) st = sc_store_image_read(&d->store, img, sizeof img, &len); /* fallback */
@@ -100,6 +100,7 @@ static void sc_dev_install(sc_device_t *d) {
     d->stats.install_refused++;
     return;
   }
+  sc_comp_set_rate(&d->comp, d->cfg.sample_rate_hz); /* the overload hold in samples */
   d->comp_valid = 1;
   d->stored_in_use = 1;
 }
@@ -170,6 +171,8 @@ static void sc_dev_status(sc_device_t *d, uint8_t *b, size_t *len) {
   r.sa_failed = d->sa.failed;
   r.stream_epoch = d->stream_epoch;
   r.install_refused = d->stats.install_refused;
+  r.input_saturations = d->comp.input_sat_count;
+  r.overloads = d->comp.overload_count;
   (void)sc_status_record_encode(&r, b, SC_DEVICE_STATUS_LEN, len);
 }
 
@@ -195,7 +198,7 @@ static sc_nrc_t sc_dev_read_did(void *ctx, uint16_t did, uint8_t *buf, size_t ca
       return SC_NRC_POSITIVE_RESPONSE;
     }
     case SC_DID_PARAM_IMAGE: {
-      if (cap < SC_IMAGE_SIZE) return SC_NRC_RESPONSE_TOO_LONG;
+      if (cap < SC_IMAGE_MAX_SIZE) return SC_NRC_RESPONSE_TOO_LONG;
       uint32_t n = 0;
       sc_status_t st = sc_store_image_read(&d->store, buf, (uint32_t)cap, &n);
       if (st == SC_ERR_CRC) st = sc_store_image_read(&d->store, buf, (uint32_t)cap, &n);
@@ -246,7 +249,9 @@ static sc_nrc_t sc_dev_write_did(void *ctx, uint16_t did, const uint8_t *data, s
     case SC_DID_PARAM_IMAGE: {
       if (d->op != SC_DEV_OP_NONE) return SC_NRC_CONDITIONS_NOT_CORRECT;
       sc_cal_t cal;
-      if (sc_image_decode(data, len, &cal) != SC_OK) {
+      /* A valid image with a term this build does not apply (G2 without SC_COMP_GSENS2) is
+       * refused like an invalid one: never stored to be ignored. */
+      if (sc_image_decode(data, len, &cal) != SC_OK || sc_comp_supports(&cal) != SC_OK) {
         d->stats.image_rejects++;
         return SC_NRC_REQUEST_OUT_OF_RANGE;
       }
@@ -602,8 +607,11 @@ void sc_device_sample(sc_device_t *d, const sc_raw_sample_t *raw) {
   uint8_t flags = 0;
   if (d->comp_valid) {
     sc_comp_apply(&d->comp, raw, &c);
+    sc_comp_overload(&d->comp, raw, &c);
     flags = (uint8_t)(c.flags & (SC_FLAG_TEMP_CLAMPED | SC_FLAG_SATURATED));
-    int moving = (c.flags & SC_FLAG_SATURATED) != 0u;
+    if ((c.flags & SC_FLAG_OVERLOAD) != 0u) flags |= SC_STREAM_FLAG_OVERLOAD;
+    /* A saturated output or an overload (a shock) is not a still sample. */
+    int moving = (c.flags & (SC_FLAG_SATURATED | SC_FLAG_OVERLOAD)) != 0u;
     for (unsigned i = 0; i < SC_AXES; ++i)
       if (c.gyr_rad_s[i] > SC_DEV_MOTION_RATE_Q22 || c.gyr_rad_s[i] < -SC_DEV_MOTION_RATE_Q22)
         moving = 1;

@@ -112,13 +112,22 @@ static int sc_field_decode(const uint8_t in[SC_STORE_FIELD_RECORD], sc_field_bia
 
 /* ---------------------------------------------------------------- slot check (mount, read) */
 
-static uint32_t sc_slot_body_len(const sc_store_t *s) {
-  return sc_pad_up(SC_STORE_SLOT_HDR + SC_IMAGE_SIZE, s->flash.prog_unit);
+/* The slot body (header + image) for an image of img_len bytes, padded to the program unit. A
+ * slot holds the image as it was written, version 1 (304 bytes, written by older firmware or
+ * by a tester) or version 2 (400 bytes): the header's len says which. */
+static uint32_t sc_slot_body_len(const sc_store_t *s, uint32_t img_len) {
+  return sc_pad_up(SC_STORE_SLOT_HDR + img_len, s->flash.prog_unit);
 }
 
-/* Read and check slot `slot` into img (SC_IMAGE_SIZE bytes). SC_OK valid (seq set),
- * SC_ERR_EMPTY blank slot header, SC_ERR_CRC written but invalid, SC_ERR_FLASH read error. */
-static sc_status_t sc_slot_check(sc_store_t *s, uint32_t slot, uint8_t *img, uint32_t *seq) {
+static int sc_img_len_ok(uint32_t len) {
+  return len == SC_IMAGE_V1_SIZE || len == SC_IMAGE_V2_SIZE;
+}
+
+/* Read and check slot `slot` into img (SC_IMAGE_MAX_SIZE bytes; *img_len receives the image's
+ * length). SC_OK valid (seq set), SC_ERR_EMPTY blank slot header, SC_ERR_CRC written but
+ * invalid, SC_ERR_FLASH read error. */
+static sc_status_t sc_slot_check(sc_store_t *s, uint32_t slot, uint8_t *img, uint32_t *img_len,
+                                 uint32_t *seq) {
   uint8_t hdr[SC_STORE_SLOT_HDR];
   uint8_t commit[8];
   uint32_t base = sc_sect_addr(s, slot) + SC_STORE_SECTOR_HDR;
@@ -127,21 +136,23 @@ static sc_status_t sc_slot_check(sc_store_t *s, uint32_t slot, uint8_t *img, uin
   sc_status_t st = sc_fl_read(s, base, hdr, SC_STORE_SLOT_HDR);
   if (st != SC_OK) return st;
   if (sc_all_ff(hdr, SC_STORE_SLOT_HDR)) return SC_ERR_EMPTY;
-  if (sc_le_get32(hdr) != SLOT_MAGIC || sc_le_get32(hdr + 8) != SC_IMAGE_SIZE) return SC_ERR_CRC;
-  st = sc_fl_read(s, base + SC_STORE_SLOT_HDR, img, SC_IMAGE_SIZE);
+  const uint32_t len = sc_le_get32(hdr + 8);
+  if (sc_le_get32(hdr) != SLOT_MAGIC || !sc_img_len_ok(len)) return SC_ERR_CRC;
+  st = sc_fl_read(s, base + SC_STORE_SLOT_HDR, img, len);
   if (st != SC_OK) return st;
   crc = sc_crc32c_update(SC_CRC32C_INIT, hdr, 12);
-  crc = sc_crc32c_update(crc, img, SC_IMAGE_SIZE) ^ SC_CRC32C_XOROUT;
+  crc = sc_crc32c_update(crc, img, len) ^ SC_CRC32C_XOROUT;
   if (crc != sc_le_get32(hdr + 12)) return SC_ERR_CRC;
-  st = sc_fl_read(s, base + sc_slot_body_len(s), commit, s->flash.prog_unit);
+  st = sc_fl_read(s, base + sc_slot_body_len(s, len), commit, s->flash.prog_unit);
   if (st != SC_OK) return st;
   cw = sc_commit_word(crc);
   for (i = 0; i < s->flash.prog_unit; i += 4u)
     if (sc_le_get32(commit + i) != cw) return SC_ERR_CRC;
   /* Defence in depth: the image itself must also be valid (the writer refuses bad images). */
-  if (sc_image_decode(img, SC_IMAGE_SIZE, &cal) != SC_OK) return SC_ERR_CRC;
+  if (sc_image_decode(img, len, &cal) != SC_OK) return SC_ERR_CRC;
   *seq = sc_le_get32(hdr + 4);
   if (*seq == 0u) return SC_ERR_CRC;
+  *img_len = len;
   return SC_OK;
 }
 
@@ -228,7 +239,8 @@ sc_status_t sc_store_mount(sc_store_t *s, const sc_flash_t *flash) {
 
   /* Image slots (s->buf is free: no write in progress). */
   for (i = 0; i < 2u; ++i) {
-    st = sc_slot_check(s, SLOT_A + i, s->buf, &seq);
+    uint32_t img_len = 0;
+    st = sc_slot_check(s, SLOT_A + i, s->buf, &img_len, &seq);
     if (st == SC_OK) {
       s->slot_valid[i] = 1;
       s->slot_seq[i] = seq;
@@ -270,11 +282,12 @@ sc_status_t sc_store_image_read(sc_store_t *s, uint8_t *buf, uint32_t cap, uint3
   sc_status_t st;
   if (!s || !buf || !len) return SC_ERR_ARG;
   if (!s->mounted) return SC_ERR_STATE;
-  if (cap < SC_IMAGE_SIZE) return SC_ERR_BUF;
+  if (cap < SC_IMAGE_MAX_SIZE) return SC_ERR_BUF;
   if (s->active_slot < 0) return SC_ERR_EMPTY;
-  st = sc_slot_check(s, (uint32_t)s->active_slot, buf, &seq);
+  uint32_t n = 0;
+  st = sc_slot_check(s, (uint32_t)s->active_slot, buf, &n, &seq);
   if (st == SC_OK && seq == s->image_seq) {
-    *len = SC_IMAGE_SIZE;
+    *len = n;
     return SC_OK;
   }
   if (st == SC_ERR_FLASH) return st;
@@ -370,14 +383,15 @@ sc_status_t sc_store_image_write_start(sc_store_t *s, const uint8_t *image, uint
    * (cppcheck does not model the unsigned wrap). */
   /* cppcheck-suppress knownConditionTrueFalse */
   if (s->new_seq == 0u) s->new_seq = 1u;
-  s->buf_len = sc_slot_body_len(s);
+  /* The image is stored as given, either version (sc_image_decode checked len). */
+  s->buf_len = sc_slot_body_len(s, len);
   sc_fill_ff(s->buf, sizeof(s->buf));
   sc_le_put32(s->buf + 0, SLOT_MAGIC);
   sc_le_put32(s->buf + 4, s->new_seq);
-  sc_le_put32(s->buf + 8, SC_IMAGE_SIZE);
-  for (i = 0; i < SC_IMAGE_SIZE; ++i) s->buf[SC_STORE_SLOT_HDR + i] = image[i];
+  sc_le_put32(s->buf + 8, len);
+  for (i = 0; i < len; ++i) s->buf[SC_STORE_SLOT_HDR + i] = image[i];
   crc = sc_crc32c_update(SC_CRC32C_INIT, s->buf, 12);
-  crc = sc_crc32c_update(crc, s->buf + SC_STORE_SLOT_HDR, SC_IMAGE_SIZE) ^ SC_CRC32C_XOROUT;
+  crc = sc_crc32c_update(crc, s->buf + SC_STORE_SLOT_HDR, len) ^ SC_CRC32C_XOROUT;
   sc_le_put32(s->buf + 12, crc);
   s->target = SLOT_A + target;
   s->op = SC_STORE_OP_IMAGE;

@@ -27,9 +27,17 @@ void decode(const std::string &in, const std::string &out) {
   sc_cal_t cal;
   const sc_status_t st = sc_image_decode(bytes.data(), bytes.size(), &cal);
   if (st != SC_OK) throw sc::Error(in + ": invalid parameter image: " + sc_status_str(st));
+  // Both versions decode; the JSON and a note on stderr say which one this was (stdout stays the
+  // parameter set alone).
+  const unsigned version = sc_image_version(bytes.data(), bytes.size());
+  std::fprintf(stderr, "%s: image format version %u (%zu bytes)%s\n", in.c_str(), version,
+               bytes.size(),
+               version == 1u ? ": no K2, G2 or overload terms (decoded as 0, detection off)" : "");
   sc_params_t p;
   sc_cal_to_params(&cal, &p);
-  const std::string text = sc::params_to_json(p).dump(2) + "\n";
+  nlohmann::json j = sc::params_to_json(p);
+  j["image_format_version"] = version;
+  const std::string text = j.dump(2) + "\n";
   if (out.empty())
     std::cout << text;
   else
@@ -50,7 +58,9 @@ const sc::cli::Registrar reg{
       enc->add_option("-o,--out", enc_out, "image file to write")->required();
       enc->callback([] { encode(enc_in, enc_out); });
       auto *dec = cmd->add_subcommand(
-          "decode", "binary image -> parameter set (JSON); non-zero exit on a bad image");
+          "decode",
+          "binary image (format version 1 or 2) -> parameter set (JSON); non-zero exit on a bad "
+          "image");
       dec->add_option("image", dec_in, "image file")->required()->check(CLI::ExistingFile);
       dec->add_option("-o,--out", dec_out, "write the JSON here instead of stdout");
       dec->callback([] { decode(dec_in, dec_out); });

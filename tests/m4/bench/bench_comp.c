@@ -8,6 +8,10 @@
  *   2  sc_comp_apply (int32 counts), a parameter set of a 24-bit part (weight < 256 LSB/count)
  *   3  sc_comp_apply16 on a sample that clamps its temperature and saturates outputs
  *   4  sc_comp_apply with the 16-bit part's set (weights >= 256 LSB/count: the clamping path)
+ *   5  sc_comp_overload16 alone on the usual sample (detection on, no hold running)
+ *   6  sc_comp_apply16 + sc_comp_overload16: a sample with the overload detection
+ * The set has every term of the model non-zero, K2 and saturated-input detection included, and
+ * G2 when the linked comp.c applies it (m4_bench_comp_alt: the other build of comp.c).
  * Then an on-target accuracy run: seeded parameter sets and samples (sc_comp_gen.h), the
  * fixed-point outputs against the double reference computed on the M4 itself
  * (sc_cal_to_params + sc_ref_compensate in soft-float double), max |error| in output LSB over
@@ -97,6 +101,11 @@ int main(void) {
   sc_gen_t g = {0xBE4C0001ull};
   sc_cal_t cal;
   sc_gen_cal(&g, 16u, &cal);
+  /* Saturated-input detection on (at the int16 full scale, 100 ms hold): the usual sample pays
+   * the test, the saturating one (region 3) the overload path too. */
+  cal.acc.sat_counts = 32767;
+  cal.gyr.sat_counts = 32767;
+  cal.overload_hold_ms = 100u;
   const sc_q10_22_t fb[3] = {12345, -23456, 34567};
   if (sc_comp_init(&comp, &cal, fb) != SC_OK) return 1;
   const sc_raw16_sample_t in16 = {{1234, -20345, 16001}, {-321, 7777, -30000}, 47 * 65536 + 1234};
@@ -106,6 +115,8 @@ int main(void) {
   static sc_comp_t comp24;
   sc_cal_t cal24;
   sc_gen_cal(&g, 24u, &cal24);
+  cal24.acc.sat_counts = (1 << 23) - 1;
+  cal24.gyr.sat_counts = (1 << 23) - 1;
   if (sc_comp_init(&comp24, &cal24, fb) != SC_OK) return 2;
   const sc_raw_sample_t in24 = {
       {1234567, -2034567, 8000001}, {-32100, 777777, -3000000}, 47 * 65536 + 1234};
@@ -124,11 +135,33 @@ int main(void) {
   sc_bench_begin();
   sc_comp_apply(&comp, &in32, &owide);
   sc_bench_end();
+  /* The saturating sample above started a hold: restart the state for regions 5 and 6. */
+  if (sc_comp_init(&comp, &cal, fb) != SC_OK) return 3;
+  sc_comp_sample_t oov, oboth;
+  oov.flags = 0u;
+  sc_bench_begin();
+  sc_comp_overload16(&comp, &in16, &oov);
+  sc_bench_end();
+  sc_bench_begin();
+  sc_comp_apply16(&comp, &in16, &oboth);
+  sc_comp_overload16(&comp, &in16, &oboth);
+  sc_bench_end();
+  /* The overload path itself: a saturated input, then one sample inside the hold. */
+  sc_comp_apply16(&comp, &in_sat, &osat);
+  sc_comp_overload16(&comp, &in_sat, &osat);
+  sc_comp_sample_t ohold;
+  sc_comp_apply16(&comp, &in16, &ohold);
+  sc_comp_overload16(&comp, &in16, &ohold);
 
   int bad = 0;
   for (int i = 0; i < 3; ++i) /* both paths compute the same sample */
     bad |= (o16.acc_mps2[i] != owide.acc_mps2[i]) | (o16.gyr_rad_s[i] != owide.gyr_rad_s[i]);
-  bad |= (o16.flags != 0u) | (o32.flags != 0u) | ((osat.flags & SC_FLAG_TEMP_CLAMPED) == 0u);
+  bad |= (o16.flags != 0u) | ((osat.flags & SC_FLAG_TEMP_CLAMPED) == 0u);
+  bad |= (osat.flags & (SC_FLAG_INPUT_SATURATED | SC_FLAG_OVERLOAD)) !=
+         (SC_FLAG_INPUT_SATURATED | SC_FLAG_OVERLOAD);
+  bad |= (ohold.flags != SC_FLAG_OVERLOAD) | (oov.flags != 0u) | (oboth.flags != 0u);
+  bad |= (comp.input_sat_count != 1u) | (comp.overload_count != 2u);
+  bad |= (o32.flags != 0u);
 
   sc_m4_puts("fixed_out");
   for (int i = 0; i < 3; ++i) {
@@ -149,6 +182,9 @@ int main(void) {
   sc_m4_puts("bench_comp: accuracy outputs checked on target ");
   sc_m4_put_u32(checked);
   sc_m4_puts("\n");
+  sc_m4_puts(sc_comp_supports(&cal) == SC_OK && cal.g_sens2_rad_s_per_mps2sq[0][0] != 0
+                 ? "bench_comp: G2 applied\n"
+                 : "bench_comp: G2 not built\n");
   sc_m4_puts("BENCH fw_core_ram_bytes ");
   sc_m4_put_u32((uint32_t)sizeof(sc_comp_t));
   sc_m4_puts(" bytes\n");

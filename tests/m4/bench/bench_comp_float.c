@@ -19,6 +19,8 @@ int main(void) {
   sc_gen_t g = {0xBE4C0001ull}; /* the set of bench_comp.c */
   sc_cal_t cal;
   sc_gen_cal(&g, 16u, &cal);
+  cal.acc.sat_counts = 32767; /* as bench_comp.c */
+  cal.gyr.sat_counts = 32767;
   const sc_q10_22_t fb[3] = {12345, -23456, 34567};
   sc_flt_from_cal(&cal, fb, &fp);
   const sc_raw16_sample_t in16 = {{1234, -20345, 16001}, {-321, 7777, -30000}, 47 * 65536 + 1234};

@@ -1,5 +1,8 @@
 # Run the compensation benchmark ELFs under qemu-system-arm with the instruction-count plugin and
-# print the compensation's BENCH lines. Arguments: PLUGIN, FIXED_ELF, FLOAT_ELF, COMP_OBJ.
+# print the compensation's BENCH lines. Arguments: PLUGIN, FIXED_ELF, FLOAT_ELF, COMP_OBJ, and
+# ALT_ELF / ALT_OBJ (the other build of comp.c: SC_COMP_GSENS2 toggled), GSENS2 (0/1: whether the
+# default build applies G2), INSNS_BUDGET and FLASH_BUDGET (cmake/budgets.cmake; the default build
+# must hold them).
 # Plugin lines: "sc_insn_count <region> <instructions from sc_bench_begin to sc_bench_end>".
 # Region 0 of each ELF is empty; its count (the markers' own cost) is subtracted.
 
@@ -29,11 +32,19 @@ endmacro()
 
 run_elf(${FIXED_ELF} fixed)
 run_elf(${FLOAT_ELF} flt)
+run_elf(${ALT_ELF} alt)
+region("${alt}" 0 a0)
+region("${alt}" 1 a1)
+math(EXPR nalt "${a1} - ${a0}")
 region("${fixed}" 0 f0)
 region("${fixed}" 1 f1)
 region("${fixed}" 2 f2)
 region("${fixed}" 3 f3)
 region("${fixed}" 4 f4)
+region("${fixed}" 5 f5)
+region("${fixed}" 6 f6)
+math(EXPR nov "${f5} - ${f0}")
+math(EXPR nboth "${f6} - ${f0}")
 region("${flt}" 0 g0)
 region("${flt}" 1 g1)
 math(EXPR n16 "${f1} - ${f0}")
@@ -74,6 +85,23 @@ if(NOT rc EQUAL 0 OR NOT m)
   message(FATAL_ERROR "bench: arm-none-eabi-size ${COMP_OBJ} failed: ${sz}")
 endif()
 math(EXPR flash "${CMAKE_MATCH_1} + ${CMAKE_MATCH_2}")  # text (incl. rodata) + data
+execute_process(COMMAND arm-none-eabi-size ${ALT_OBJ} OUTPUT_VARIABLE sz RESULT_VARIABLE rc)
+string(REGEX MATCH "\n *([0-9]+)[ \t]+([0-9]+)[ \t]+([0-9]+)" m "${sz}")
+if(NOT rc EQUAL 0 OR NOT m)
+  message(FATAL_ERROR "bench: arm-none-eabi-size ${ALT_OBJ} failed: ${sz}")
+endif()
+math(EXPR flash_alt "${CMAKE_MATCH_1} + ${CMAKE_MATCH_2}")
+if(GSENS2)
+  set(with_g2 ${n16})
+  set(without_g2 ${nalt})
+  set(flash_g2 ${flash})
+  set(flash_nog2 ${flash_alt})
+else()
+  set(with_g2 ${nalt})
+  set(without_g2 ${n16})
+  set(flash_g2 ${flash_alt})
+  set(flash_nog2 ${flash})
+endif()
 
 bench("BENCH fw_comp_insns_per_sample ${n16} insns")
 bench("BENCH fw_comp_float_insns_per_sample ${nflt} insns")
@@ -86,11 +114,26 @@ bench("BENCH fw_comp_fixed_to_float_ratio ${rint}.${rfrac}")
 bench("BENCH fw_comp_insns_per_sample_int32 ${n32} insns")
 bench("BENCH fw_comp_insns_per_sample_saturating ${nsat} insns")
 bench("BENCH fw_comp_insns_per_sample_int32_wide_weight ${nwide} insns")
+bench("BENCH fw_overload_insns_per_sample ${nov} insns")
+bench("BENCH fw_comp_insns_per_sample_with_overload ${nboth} insns")
 string(REGEX MATCHALL "BENCH [a-z0-9_]+ [^\n]*" guest "${fixed}")
 foreach(l ${guest})
   bench("${l}")
 endforeach()
 bench("BENCH fw_core_flash_bytes ${flash} bytes")
+# Both builds of comp.c, whichever is the default (sc/comp.h, SC_COMP_GSENS2).
+bench("BENCH fw_comp_insns_per_sample_with_gsens2 ${with_g2} insns")
+bench("BENCH fw_comp_insns_per_sample_without_gsens2 ${without_g2} insns")
+bench("BENCH fw_core_flash_bytes_with_gsens2 ${flash_g2} bytes")
+bench("BENCH fw_core_flash_bytes_without_gsens2 ${flash_nog2} bytes")
+if(INSNS_BUDGET AND n16 GREATER INSNS_BUDGET)
+  message(FATAL_ERROR "bench: ${n16} instructions per sample, budget ${INSNS_BUDGET} "
+                      "(cmake/budgets.cmake)")
+endif()
+if(FLASH_BUDGET AND flash GREATER FLASH_BUDGET)
+  message(FATAL_ERROR "bench: comp.c takes ${flash} bytes of flash, budget ${FLASH_BUDGET} "
+                      "(cmake/budgets.cmake)")
+endif()
 
 # Stack of the two entry points, from GCC's -fstack-usage of comp.c (firmware/core's cross
 # build): sc_comp_apply16 inlines the whole chain; sc_comp_apply calls one out-of-line copy of
@@ -105,7 +148,8 @@ foreach(l ${su_lines})
     message(FATAL_ERROR "bench: ${CMAKE_MATCH_1} has a ${CMAKE_MATCH_3} stack frame")
   endif()
   set(su_${CMAKE_MATCH_1} ${CMAKE_MATCH_2})
-  if(NOT CMAKE_MATCH_1 MATCHES "^sc_comp_(apply16|apply|run_called|init|set_field_bias)$")
+  if(NOT CMAKE_MATCH_1 MATCHES
+     "^sc_comp_(apply16|apply|run_called|init|set_field_bias|overload|overload16|hold|supports|set_rate|sat_prepare)$")
     message(FATAL_ERROR "bench: comp.c has a new out-of-line function ${CMAKE_MATCH_1}: "
                         "check the stack sums below")
   endif()
@@ -114,6 +158,7 @@ if(NOT DEFINED su_sc_comp_apply16 OR NOT DEFINED su_sc_comp_apply OR NOT DEFINED
    su_sc_comp_run_called)
   message(FATAL_ERROR "bench: ${su_file} lacks the entry points")
 endif()
+set(stack16 ${su_sc_comp_apply16})
 math(EXPR stack32 "${su_sc_comp_apply} + ${su_sc_comp_run_called}")
-bench("BENCH fw_comp_apply16_stack_bytes ${su_sc_comp_apply16} bytes")
+bench("BENCH fw_comp_apply16_stack_bytes ${stack16} bytes")
 bench("BENCH fw_comp_apply_stack_bytes ${stack32} bytes")

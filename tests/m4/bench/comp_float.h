@@ -17,6 +17,9 @@ typedef struct {
   float t_ref, t_min, t_max;
   sc_flt_triad_t acc, gyr;
   float g[3][3];
+  float k2[3];    /* K2, s^2/m */
+  float g2[3][6]; /* G2, (rad/s)/(m/s^2)^2 */
+  int32_t sat[2]; /* sat_counts of acc, gyr (0 = off) */
   float fb[3];
 } sc_flt_params_t;
 

@@ -36,8 +36,19 @@ typedef struct {
 typedef struct {
   sc_q12_20_t acc_mps2[SC_AXES];
   sc_q10_22_t gyr_rad_s[SC_AXES];
-  uint32_t flags; /* SC_FLAG_TEMP_CLAMPED | SC_FLAG_SATURATED */
+  uint32_t flags; /* SC_FLAG_TEMP_CLAMPED | SC_FLAG_SATURATED | SC_FLAG_INPUT_SATURATED |
+                     SC_FLAG_OVERLOAD */
 } sc_comp_sample_t;
+
+/* The quadratic g-sensitivity G2 (image version 2) is a build option of comp.c alone (CMake
+ * option SC_COMP_GSENS2, compile definition SC_COMP_GSENS2=1 on comp.c; docs/compensation.md has
+ * its cost): built in, it is applied; left out (the default), sc_comp_init and sc_comp_supports
+ * refuse a set whose G2 is not all zero with SC_ERR_UNSUPPORTED, so it is never ignored
+ * silently. K2 and the overload detection are always built. This header and sc_comp_t are the
+ * same either way; sc_comp_supports tells at run time what the linked comp.c does. */
+
+/* Sample rate that sc_comp_init assumes for the overload hold until sc_comp_set_rate. */
+#define SC_COMP_DEFAULT_RATE_HZ 1000u
 
 /* Prepared compensation state. Counters only grow (until sc_comp_init) and stop at UINT32_MAX.
  * sc_comp_init refuses (SC_ERR_FIELD) what sc_cal_validate refuses; that rule includes the
@@ -50,7 +61,14 @@ typedef struct {
  *   - per row of M_a and M_g, |M_i0| + |M_i1| + |M_i2| < 4;
  *   - per axis, |s1'| + |s2'| < 1/2 (the scale correction stays within +-50 %);
  *   - per row of G, |G_i0| + |G_i1| + |G_i2| < 2^-5 (rad/s)/(m/s^2) (17.9 (deg/s)/g).
- * The int32 path clamps counts to [-2^23, 2^23 - 1] (flagged SATURATED). */
+ *   - per row of G and G2, sum_j |G_ij| / 2^-5 + sum_k |G2_ik| / 2^-16 < 1 (raw: sum |G| +
+ *     2 sum |G2| < 2^32; with G2 = 0 the version 1 rule); K2 raw != INT32_MIN.
+ * The int32 path clamps counts to [-2^23, 2^23 - 1] (flagged SATURATED).
+ *
+ * Overload (stateful, unlike the reference): a sample with a count |r| >= its triad's
+ * sat_counts is flagged SC_FLAG_INPUT_SATURATED and
+ * SC_FLAG_OVERLOAD; the hold_samples samples after the last such sample are flagged
+ * SC_FLAG_OVERLOAD. hold_samples = round(overload_hold_ms * rate / 1000). */
 typedef struct {
   sc_cal_t cal; /* the active parameter set */
   sc_q10_22_t field_bias_rad_s[SC_AXES];
@@ -60,14 +78,30 @@ typedef struct {
   int32_t nc_gyr[SC_AXES][SC_BIAS_TERMS - 1];
   int32_t w8_acc; /* prepared: weight * 2^8 for the int32 path, or 0 (comp.c, entry points) */
   int32_t w8_gyr;
+  int32_t nk2[SC_AXES]; /* prepared: -K2 (comp.c, K2) */
+  uint32_t sat_off[2];  /* prepared per triad: sat_counts - 1, or 2^31 (detection off) */
+  uint32_t sat_span[2]; /* prepared per triad: 2 sat_counts - 1, or 2^32 - 1 */
+  uint32_t hold_samples; /* the overload hold in samples (sc_comp_set_rate) */
+  uint32_t hold_left;    /* samples still to flag after the last saturated input */
   uint32_t saturation_count; /* samples with at least one saturated output */
   uint32_t temp_clamp_count; /* samples whose temperature was clamped */
   uint32_t sample_count;
+  uint32_t input_sat_count; /* samples with a saturated input */
+  uint32_t overload_count;  /* samples flagged SC_FLAG_OVERLOAD */
 } sc_comp_t;
 
-/* Validate (sc_cal_validate) and install a parameter set and field bias; resets the counters.
+/* SC_OK when this build applies every term of cal (SC_ERR_UNSUPPORTED: a non-zero G2 on a build
+ * without SC_COMP_GSENS2); does not validate otherwise (sc_cal_validate). */
+sc_status_t sc_comp_supports(const sc_cal_t *cal);
+
+/* Validate (sc_cal_validate, then sc_comp_supports) and install a parameter set and field bias;
+ * resets the counters and the overload hold, which it computes for SC_COMP_DEFAULT_RATE_HZ.
  * On error the state is unchanged. field_bias may be NULL (zero). */
 sc_status_t sc_comp_init(sc_comp_t *c, const sc_cal_t *cal, const sc_q10_22_t *field_bias);
+
+/* The sensor's sample rate (1..8000 Hz; others are ignored): sets hold_samples from the
+ * installed set's overload_hold_ms. Call after every sc_comp_init. */
+void sc_comp_set_rate(sc_comp_t *c, uint32_t rate_hz);
 
 /* Replace only the field bias (the factory set stays). */
 void sc_comp_set_field_bias(sc_comp_t *c, const sc_q10_22_t field_bias[SC_AXES]);
@@ -85,6 +119,16 @@ void sc_comp_set_field_bias(sc_comp_t *c, const sc_q10_22_t field_bias[SC_AXES])
  * The same work for every sample: no data-dependent loop. */
 void sc_comp_apply(sc_comp_t *c, const sc_raw_sample_t *in, sc_comp_sample_t *out);
 void sc_comp_apply16(sc_comp_t *c, const sc_raw16_sample_t *in, sc_comp_sample_t *out);
+
+/* The saturated-input check and the overload hold of the same sample, after its sc_comp_apply
+ * (or sc_comp_apply16) into the same `out`: ORs SC_FLAG_INPUT_SATURATED (a count at or beyond
+ * its triad's sat_counts; with detection off, a count of INT32_MAX still reads as one) and
+ * SC_FLAG_OVERLOAD (that sample and the hold_samples after the last such one) into out->flags
+ * and counts them (input_sat_count, overload_count). Stateful, unlike the reference; apart from
+ * the chain so that the chain's cost stays what it was measured for (sc_comp_apply16's figure
+ * above does not include it; the benchmark measures both, docs/compensation.md). */
+void sc_comp_overload(sc_comp_t *c, const sc_raw_sample_t *in, sc_comp_sample_t *out);
+void sc_comp_overload16(sc_comp_t *c, const sc_raw16_sample_t *in, sc_comp_sample_t *out);
 
 #ifdef __cplusplus
 }

@@ -130,7 +130,7 @@ typedef struct {
   uint8_t gc;       /* field write needs a sector erase first */
   sc_field_bias_t pending_field;
   uint8_t pending_sa_failed;
-  uint8_t buf[SC_STORE_SLOT_HDR + SC_IMAGE_SIZE + 8u]; /* slot body being written */
+  uint8_t buf[SC_STORE_SLOT_HDR + SC_IMAGE_MAX_SIZE + 8u]; /* slot body being written */
   uint32_t buf_len;
 } sc_store_t;
 
@@ -141,7 +141,8 @@ typedef struct {
  * then reads give SC_ERR_EMPTY) or SC_ERR_FLASH when the flash cannot be read. */
 sc_status_t sc_store_mount(sc_store_t *s, const sc_flash_t *flash);
 
-/* Copy the active image into buf (cap >= SC_IMAGE_SIZE, else SC_ERR_BUF). It is read from the
+/* Copy the active image into buf (cap >= SC_IMAGE_MAX_SIZE, else SC_ERR_BUF; *len is the
+ * stored image's length: a version 1 image stays 304 bytes, version 2 is 400). It is read from the
  * flash again and its slot CRC checked, so the bytes are exactly those written. SC_ERR_EMPTY
  * when no valid image exists; SC_ERR_CRC (counted) when the active slot went bad since mount —
  * the store then falls back to the other slot if that one is valid (call again). */
