@@ -4,7 +4,9 @@
  * Q flag) are proved bit-identical.
  *
  * The inputs come from a seeded integer generator (tests/portable/sc_comp_gen.h, splitmix64):
- * 16 parameter sets with every term of the model active, 64 samples each, on both input paths,
+ * 16 parameter sets with every term of the model active (K2; G2 when the linked comp.c applies
+ * it: this file also builds against the other build of comp.c, *_gsens2, with its own stored
+ * values), saturated-input detection and an overload hold, 64 samples each, on both input paths,
  * including counts beyond the int32 path's range, temperatures outside [T_min, T_max], and
  * outputs beyond their formats (each case's flags are hashed too). The stored CRC was produced
  * by this file on x86-64 and reproduced on the Cortex-M4 under qemu-system-arm; a few full
@@ -26,22 +28,32 @@ int main(void);
 #define GOLD_SETS 16
 #define GOLD_SAMPLES 64
 
-/* CRC-32C of all outputs (acc[3], gyr[3], flags as little-endian int32) of both paths. */
-#define GOLD_CRC 0xfc5d666du
+/* CRC-32C of all outputs (acc[3], gyr[3], flags as little-endian int32) of both paths, with
+ * sc_comp_overload after each sample; [0] for a comp.c without G2, [1] with it. */
+static const uint32_t gold_crc_of[2] = {0x47ca2a0cu, 0x6a8f8f82u};
+static uint32_t GOLD_CRC;
 
-/* Set 0, samples 0 and 1, int16 path; set 1, sample 0, int32 path. */
-static const int32_t gold_vec[3][7] = {
-    {519498, -1924696, 492374, 880572, -17823029, 7636514, 0},
-    {425279, -1711924, 565196, 8433371, -14317148, 4915494, 0},
-    {-2030488, 201027, 31226838, -13145499, 25356452, -29121195, 1},
+/* Set 0, samples 0 and 1, int16 path; set 1, sample 0, int32 path; per build as above. */
+static const int32_t gold_vec_of[2][3][7] = {
+    {
+        {382431, -1846112, 383603, 4685371, -17746119, 9858140, 12},
+        {563758, -1634584, 1072084, -416409, -17527295, 7969472, 9},
+        {916624, -22589333, -8108032, -17314397, 1957528, 7753980, 0},
+    },
+    {
+        {382431, -1846112, 383603, 4685373, -17746119, 9858140, 12},
+        {563758, -1634584, 1072084, -416407, -17527297, 7969472, 9},
+        {916624, -22589333, -8108032, -17314409, 1957468, 7753978, 0},
+    },
 };
+static const int32_t (*gold_vec)[7];
 
 static double max_err_lsb;
 
 /* SNR of the fixed-point outputs against the double reference, CMSIS-DSP style:
  * 10 log10(sum ref^2 / sum (fixed - ref)^2) over every unsaturated output, per triad. The floor
- * (measured 167 dB for the accelerometer and 174 dB for the gyro on this data, x86-64 and M4
- * alike; the floor is 7 dB below the lower, i.e. losing more than one bit of precision on average
+ * (measured 173 dB for the accelerometer and 174 dB (175 with G2) for the gyro on this data,
+ * x86-64 and M4 alike; 167 and 174 dB before K2; the floor is 7 dB below the lower, i.e. losing more than one bit of precision on average
  * fails) catches a systematic loss of precision that the 1-LSB bound alone would let through. */
 #define GOLD_SNR_FLOOR_DB 160
 static double sig_pow[2], err_pow[2];
@@ -74,7 +86,9 @@ static void check_reference(const sc_cal_t *cal, const sc_q10_22_t fb[3], const 
     rg[i] = (double)in->gyr_lsb[i];
   }
   const unsigned fl = sc_ref_compensate(&p, ra, rg, sc_fix_to_double(in->temp_degc, 16), a, w);
-  SC_CHECK((out->flags & SC_FLAG_TEMP_CLAMPED) == fl);
+  /* The stateless flags agree with the reference; an input saturation is always an overload. */
+  SC_CHECK((out->flags & (SC_FLAG_TEMP_CLAMPED | SC_FLAG_INPUT_SATURATED)) == fl);
+  SC_CHECK((out->flags & SC_FLAG_INPUT_SATURATED) == 0u || (out->flags & SC_FLAG_OVERLOAD) != 0u);
   for (int i = 0; i < 3; ++i) {
     double ea = (double)out->acc_mps2[i] - a[i] * 1048576.0;
     double eg = (double)out->gyr_rad_s[i] - w[i] * 4194304.0;
@@ -116,9 +130,12 @@ static void check_vec(int k, const sc_comp_sample_t *o) {
 }
 
 int main(void) {
+  const int g2 = sc_gen_gsens2_built();
+  GOLD_CRC = gold_crc_of[g2];
+  gold_vec = gold_vec_of[g2];
   sc_gen_t g = {0x5C03601Dull};
   uint32_t crc = SC_CRC32C_INIT;
-  unsigned saturated = 0, clamped = 0;
+  unsigned saturated = 0, clamped = 0, input_sat = 0, held = 0;
   for (int set = 0; set < GOLD_SETS; ++set) {
     const int int32_path = set & 1;
     const unsigned bits = int32_path ? (unsigned)(17 + (set / 2) % 8) : 16u;
@@ -135,6 +152,7 @@ int main(void) {
       sc_comp_sample_t out;
       if (int32_path) {
         sc_comp_apply(&c, &in, &out);
+        sc_comp_overload(&c, &in, &out);
       } else {
         sc_raw16_sample_t in16;
         for (int i = 0; i < 3; ++i) {
@@ -143,10 +161,13 @@ int main(void) {
         }
         in16.temp_degc = in.temp_degc;
         sc_comp_apply16(&c, &in16, &out);
+        sc_comp_overload16(&c, &in16, &out);
       }
       crc = hash_out(crc, &out);
       if ((out.flags & SC_FLAG_SATURATED) != 0u) ++saturated;
       if ((out.flags & SC_FLAG_TEMP_CLAMPED) != 0u) ++clamped;
+      if ((out.flags & SC_FLAG_INPUT_SATURATED) != 0u) ++input_sat;
+      if ((out.flags & (SC_FLAG_OVERLOAD | SC_FLAG_INPUT_SATURATED)) == SC_FLAG_OVERLOAD) ++held;
       if (!int32_path || k % 16 != 15) check_reference(&cal, fb, &in, &out);
       if (set == 0 && k < 2) check_vec(k, &out);
       if (set == 1 && k == 0) check_vec(2, &out);
@@ -157,12 +178,19 @@ int main(void) {
   /* The data must exercise both flags, or the CRC would not cover those paths. */
   SC_CHECK(saturated > 0u);
   SC_CHECK(clamped > 0u);
+  SC_CHECK(input_sat > 0u);
+  SC_CHECK(held > 0u);
   sc_check_out("comp_golden: crc ");
   sc_check_out_hex32(crc);
   sc_check_out(", saturated ");
   sc_check_out_i64(saturated);
   sc_check_out(", clamped ");
   sc_check_out_i64(clamped);
+  sc_check_out(", input saturated ");
+  sc_check_out_i64(input_sat);
+  sc_check_out(", held ");
+  sc_check_out_i64(held);
+  sc_check_out(g2 ? ", G2 built" : ", G2 not built");
   sc_check_out(", max error vs double reference (micro-LSB) ");
   sc_check_out_i64((int64_t)(max_err_lsb * 1e6));
   sc_check_out("\n");

@@ -1,7 +1,9 @@
 // Fixed-point compensation (firmware/core/src/comp.c) against the double reference of
 // common/src/params.c: >= 1e6 seeded random cases on each input path (int16 and int32), parameter
 // sets drawn raw in the firmware formats across their (admissible) ranges, temperatures across and
-// beyond -40..+85 degC, plus the clamp and saturation edges.
+// beyond -40..+85 degC, plus the clamp and saturation edges. Every set has K2 and, when the
+// linked comp.c applies it (sc_comp_supports; this file is also built against the other build
+// of comp.c as test_comp_accuracy_alt), G2.
 //
 // The reference is sc_cal_to_params(cal) (the exact double value of every fixed-point field)
 // followed by sc_ref_compensate, with the Q16.16 temperature converted exactly. Where the chain
@@ -104,7 +106,11 @@ ModelOut model_saturating(const sc_params_t &p, const double ra_in[3], const dou
   for (int i = 0; i < 3; ++i) {
     double wr = p.acc.lsb_weight * ra[i];
     if (int32_path) wr = clip(wr, kAccIntLsb, &o.clipped);
-    const double x = wr - poly3(p.acc.bias[i], dt);
+    // K2 on u, itself clipped to the chain's range first (comp.c, K2).
+    const double x0 = wr - poly3(p.acc.bias[i], dt);
+    edge(x0, kAccIntLsb, &o.near_edge);
+    const double u0 = clip(x0, kAccIntLsb, &o.clipped);
+    const double x = x0 - p.acc_k2_s2_per_m[i] * u0 * u0;
     edge(x, kAccIntLsb, &o.near_edge);
     u[i] = clip(x, kAccIntLsb, &o.clipped);
   }
@@ -116,12 +122,16 @@ ModelOut model_saturating(const sc_params_t &p, const double ra_in[3], const dou
     o.acc_sat[i] = beyond(y, kAccOutLsb);
     o.acc[i] = clip(y, kAccOutLsb, &o.clipped);
   }
+  const double *a = o.acc;
+  const double q[6] = {a[0] * a[0], a[1] * a[1], a[2] * a[2], a[0] * a[1], a[0] * a[2], a[1] * a[2]};
   for (int i = 0; i < 3; ++i) {
     const double *g = p.g_sens_rad_s_per_mps2[i];
+    double quad = 0.0;
+    for (int k = 0; k < 6; ++k) quad += p.g_sens2_rad_s_per_mps2sq[i][k] * q[k];
     double wr = p.gyr.lsb_weight * rg[i];
     if (int32_path) wr = clip(wr, kGyrIntLsb, &o.clipped);
-    const double x =
-        wr - poly3(p.gyr.bias[i], dt) - (g[0] * o.acc[0] + g[1] * o.acc[1] + g[2] * o.acc[2]);
+    const double x = wr - poly3(p.gyr.bias[i], dt) -
+                     (g[0] * o.acc[0] + g[1] * o.acc[1] + g[2] * o.acc[2]) - quad;
     edge(x, kGyrIntLsb, &o.near_edge);
     u[i] = clip(x, kGyrIntLsb, &o.clipped);
   }
@@ -219,18 +229,34 @@ sc_cal_t random_cal(Rng &r, Env env, bool int32_path, int count_bits) {
   c.t_max_degc = q(r.uni(85.0, 90.0), 16);
   random_triad(r, env, SC_Q10_22_FRAC, int32_path, count_bits, &c.acc);
   random_triad(r, env, SC_Q8_24_FRAC, int32_path, count_bits, &c.gyr);
+  // G2 is drawn always (the same stream for both builds) and kept when comp.c applies it.
+  static sc_cal_t probe;
+  probe.g_sens2_rad_s_per_mps2sq[0][0] = 1;
+  const bool g2_built = sc_comp_supports(&probe) == SC_OK;
+  // G2: kPhysical to 2e-6 (rad/s)/(m/s^2)^2 per term (0.011 (deg/s)/g^2), the others to 2^-19
+  // per term (the 1-LSB envelope of comp.c's G2 paragraph: sum_k |G2_ik| 2^-9 rad/s).
+  const double g2_bits = env == Env::kPhysical ? 27.0 : 28.0;
   for (int i = 0; i < 3; ++i) {
     // G across its whole format range (+-8.8 (deg/s)/g per entry), the row within (C4):
-    // sum_j |G_ij| < 2^32 raw.
-    double s = 0;
+    // sum_j |G_ij| + 2 sum_k |G2_ik| < 2^32 raw.
+    double s2 = 0, s = 0;  // 2 sum |G2| (< 12 * 2^28 = 3.2e9) and sum |G|
+    for (int k = 0; k < 6; ++k) {
+      const std::int32_t v = r.logsigned(g2_bits);
+      c.g_sens2_rad_s_per_mps2sq[i][k] = g2_built ? v : 0;
+      s2 += 2.0 * std::fabs(static_cast<double>(c.g_sens2_rad_s_per_mps2sq[i][k]));
+    }
     for (int j = 0; j < 3; ++j) {
       c.g_sens_rad_s_per_mps2[i][j] = static_cast<std::int32_t>(r.ival(INT32_MIN, INT32_MAX));
       s += std::fabs(static_cast<double>(c.g_sens_rad_s_per_mps2[i][j]));
     }
-    if (s >= 4294967295.0)
+    if (s + s2 >= 4.29e9)  // shrink G so that the row sum is 4.29e9 - margin
       for (int j = 0; j < 3; ++j)
         c.g_sens_rad_s_per_mps2[i][j] =
-            static_cast<std::int32_t>(c.g_sens_rad_s_per_mps2[i][j] * (4.29e9 / s));
+            static_cast<std::int32_t>(c.g_sens_rad_s_per_mps2[i][j] * ((4.28e9 - s2) / s));
+    // K2: kPhysical to 2e-4 s^2/m (2 mg/g^2), kWide to 2^-11 (4.8 mg/g^2), kFormat across the
+    // whole format (+-9.6 mg/g^2).
+    const double k2_bits = env == Env::kPhysical ? 28.5 : env == Env::kWide ? 30.0 : 30.99;
+    c.acc_k2_s2_per_m[i] = r.logsigned(k2_bits);
   }
   return c;
 }
@@ -380,6 +406,35 @@ TEST(CompAccuracy, FormatExtremesWithin1Lsb) {
   const RunResult b = run(0x5C0306u, Env::kFormat, true, 200, 500);
   print("int32 format-extreme", b);
   EXPECT_GT(b.out_saturated, 0u);
+}
+
+// Which build this is: SC_TEST_EXPECT_GSENS2 (tests/comp_alt/stage.cmake sets it for both this
+// test and test_comp_accuracy_alt from the CMake option). Without G2 built, a set with any G2
+// term is refused by sc_comp_supports and sc_comp_init (the state untouched) and never applied
+// as zero; with it, the same set is accepted (and the runs above hold it to 1 LSB).
+#ifndef SC_TEST_EXPECT_GSENS2
+#define SC_TEST_EXPECT_GSENS2 0
+#endif
+TEST(CompBuild, Gsens2IsAppliedOrRefusedNeverIgnored) {
+  Rng r(0x5C0307u);
+  sc_cal_t cal = random_cal(r, Env::kPhysical, false, 16);
+  cal.g_sens2_rad_s_per_mps2sq[1][3] = -12345;
+  ASSERT_EQ(sc_cal_validate(&cal), SC_OK);
+  sc_comp_t c;
+  std::memset(&c, 0x5A, sizeof c);
+  sc_comp_t before;
+  std::memcpy(&before, &c, sizeof c);
+  if (SC_TEST_EXPECT_GSENS2) {
+    EXPECT_EQ(sc_comp_supports(&cal), SC_OK);
+    EXPECT_EQ(sc_comp_init(&c, &cal, nullptr), SC_OK);
+  } else {
+    EXPECT_EQ(sc_comp_supports(&cal), SC_ERR_UNSUPPORTED);
+    EXPECT_EQ(sc_comp_init(&c, &cal, nullptr), SC_ERR_UNSUPPORTED);
+    EXPECT_EQ(std::memcmp(&c, &before, sizeof c), 0);
+    std::memset(cal.g_sens2_rad_s_per_mps2sq, 0, sizeof cal.g_sens2_rad_s_per_mps2sq);
+    EXPECT_EQ(sc_comp_init(&c, &cal, nullptr), SC_OK);
+  }
+  EXPECT_STREQ(sc_status_str(SC_ERR_UNSUPPORTED), "term not supported by this firmware build");
 }
 
 }  // namespace

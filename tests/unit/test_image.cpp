@@ -1,5 +1,6 @@
 // Parameter image (common/src/image.c): round trips, every rejection code, every truncation,
-// every single-bit flip, and the quantisation bound of every field.
+// every single-bit flip (for version 2, which encode writes, and version 1, which decode still
+// reads as the old model), and the quantisation bound of every field.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -38,7 +39,37 @@ sc_params_t random_params(std::uint64_t seed) {
   }
   for (int i = 0; i < 3; ++i)
     for (int j = 0; j < 3; ++j) p.g_sens_rad_s_per_mps2[i][j] = 3e-4 * u(rng);
+  // Version 2 terms: K2 up to 0.5 mg/g^2, G2 up to 1e-6 (rad/s)/(m/s^2)^2, detection near the
+  // int16 full scale, a hold of 20..200 ms.
+  for (int i = 0; i < 3; ++i) {
+    p.acc_k2_s2_per_m[i] = 5e-5 * u(rng);
+    for (int k = 0; k < SC_GSENS2_TERMS; ++k) p.g_sens2_rad_s_per_mps2sq[i][k] = 1e-6 * u(rng);
+  }
+  p.acc.sat_counts = 32000 + static_cast<std::int32_t>(700 * u(rng));
+  p.gyr.sat_counts = 32767;
+  p.overload_hold_s = 0.11 + 0.09 * u(rng);
   return p;
+}
+
+// The version 1 image of a set (docs/image.md): bytes 0..299 of version 2 under the version 1
+// header, with its own CRC.
+std::vector<std::uint8_t> to_v1(const std::vector<std::uint8_t> &v2) {
+  std::vector<std::uint8_t> v1(v2.begin(), v2.begin() + 300);
+  sc_le_put16(v1.data() + 4, 1);
+  sc_le_put16(v1.data() + 6, SC_IMAGE_V1_SIZE);
+  v1.resize(SC_IMAGE_V1_SIZE);
+  sc_le_put32(v1.data() + 300, sc_crc32c(v1.data(), 300));
+  return v1;
+}
+
+// What a version 1 image means: the set without the version 2 terms.
+sc_cal_t without_v2_terms(sc_cal_t c) {
+  std::memset(c.acc_k2_s2_per_m, 0, sizeof c.acc_k2_s2_per_m);
+  std::memset(c.g_sens2_rad_s_per_mps2sq, 0, sizeof c.g_sens2_rad_s_per_mps2sq);
+  c.acc.sat_counts = 0;
+  c.gyr.sat_counts = 0;
+  c.overload_hold_ms = 0;
+  return c;
 }
 
 std::vector<std::uint8_t> encode(const sc_cal_t &cal) {
@@ -57,7 +88,8 @@ sc_cal_t valid_cal(std::uint64_t seed = 1) {
 }
 
 void refresh_crc(std::vector<std::uint8_t> &img) {
-  sc_le_put32(img.data() + 300, sc_crc32c(img.data(), 300));
+  const std::size_t off = img.size() - 4;
+  sc_le_put32(img.data() + off, sc_crc32c(img.data(), off));
 }
 
 TEST(Image, RoundTripIsExact) {
@@ -71,6 +103,29 @@ TEST(Image, RoundTripIsExact) {
   }
 }
 
+TEST(Image, WritesVersion2) {
+  const auto img = encode(valid_cal());
+  EXPECT_EQ(img.size(), 400u);
+  EXPECT_EQ(sc_le_get16(img.data() + 4), 2u);
+  EXPECT_EQ(sc_le_get16(img.data() + 6), 400u);
+  EXPECT_EQ(sc_image_version(img.data(), img.size()), 2u);
+}
+
+TEST(Image, Version1DecodesAsTheOldModel) {
+  for (std::uint64_t seed = 1; seed <= 50; ++seed) {
+    const sc_cal_t cal = valid_cal(seed);
+    const auto v1 = to_v1(encode(cal));
+    EXPECT_EQ(sc_image_version(v1.data(), v1.size()), 1u);
+    sc_cal_t back;
+    ASSERT_EQ(sc_image_decode(v1.data(), v1.size(), &back), SC_OK) << "seed " << seed;
+    const sc_cal_t want = without_v2_terms(cal);
+    EXPECT_EQ(std::memcmp(&back, &want, sizeof want), 0) << "seed " << seed;
+    // Encoding it again gives version 2 with the same old terms and the new ones off.
+    const auto again = encode(back);
+    EXPECT_TRUE(std::equal(again.begin() + 8, again.begin() + 300, v1.begin() + 8));
+  }
+}
+
 TEST(Image, RejectsWrongMagic) {
   auto img = encode(valid_cal());
   img[0] ^= 0x01;
@@ -79,11 +134,31 @@ TEST(Image, RejectsWrongMagic) {
 }
 
 TEST(Image, RejectsUnsupportedVersion) {
-  auto img = encode(valid_cal());
-  sc_le_put16(img.data() + 4, 2);
-  refresh_crc(img);
+  for (std::uint16_t v : {0, 3, 0x0102, 0xFFFF}) {
+    auto img = encode(valid_cal());
+    sc_le_put16(img.data() + 4, v);
+    refresh_crc(img);
+    sc_cal_t out;
+    EXPECT_EQ(sc_image_decode(img.data(), img.size(), &out), SC_ERR_VERSION) << v;
+  }
+}
+
+// Each version has its own size: the other version's length is wrong, in the header or the
+// buffer.
+TEST(Image, RejectsTheOtherVersionsLength) {
   sc_cal_t out;
-  EXPECT_EQ(sc_image_decode(img.data(), img.size(), &out), SC_ERR_VERSION);
+  auto v2 = encode(valid_cal());
+  sc_le_put16(v2.data() + 4, 1);  // a version 1 header over 400 bytes
+  refresh_crc(v2);
+  EXPECT_EQ(sc_image_decode(v2.data(), v2.size(), &out), SC_ERR_LENGTH);
+  auto v1 = to_v1(encode(valid_cal()));
+  sc_le_put16(v1.data() + 4, 2);  // a version 2 header over 304 bytes
+  refresh_crc(v1);
+  EXPECT_EQ(sc_image_decode(v1.data(), v1.size(), &out), SC_ERR_LENGTH);
+  auto v1b = to_v1(encode(valid_cal()));
+  sc_le_put16(v1b.data() + 6, SC_IMAGE_V2_SIZE);  // version 1 claiming 400 bytes
+  refresh_crc(v1b);
+  EXPECT_EQ(sc_image_decode(v1b.data(), v1b.size(), &out), SC_ERR_LENGTH);
 }
 
 TEST(Image, RejectsWrongEncodedLength) {
@@ -100,9 +175,12 @@ TEST(Image, RejectsWrongEncodedLength) {
 
 TEST(Image, RejectsBadCrc) {
   auto img = encode(valid_cal());
-  img[301] ^= 0x80;
+  img[397] ^= 0x80;
   sc_cal_t out;
   EXPECT_EQ(sc_image_decode(img.data(), img.size(), &out), SC_ERR_CRC);
+  auto v1 = to_v1(encode(valid_cal()));
+  v1[301] ^= 0x80;
+  EXPECT_EQ(sc_image_decode(v1.data(), v1.size(), &out), SC_ERR_CRC);
 }
 
 // Each semantic rule of sc_cal_validate, with a correct CRC so only the field check can fire.
@@ -125,6 +203,18 @@ TEST(Image, RejectsOutOfRangeFields) {
       {"gyro scale negative", [](sc_cal_t &c) { c.gyr.m[2][2] = -(1 << 29); }},
       {"serial control char", [](sc_cal_t &c) { c.serial[2] = '\n'; }},
       {"serial text after NUL", [](sc_cal_t &c) { c.serial[10] = 'X'; }},
+      {"acc sat_counts negative", [](sc_cal_t &c) { c.acc.sat_counts = -1; }},
+      {"gyro sat_counts negative", [](sc_cal_t &c) { c.gyr.sat_counts = INT32_MIN; }},
+      {"overload hold beyond 60 s", [](sc_cal_t &c) { c.overload_hold_ms = 60001u; }},
+      {"K2 INT32_MIN (its negation would not fit)",
+       [](sc_cal_t &c) { c.acc_k2_s2_per_m[1] = INT32_MIN; }},
+      {"G2 row sum with G beyond the accumulator",
+       [](sc_cal_t &c) {
+         c.g_sens_rad_s_per_mps2[2][0] = 0x7FFFFFFF;  // sum |G| alone just below 2^32
+         c.g_sens_rad_s_per_mps2[2][1] = 0x7FFFFFFF;
+         c.g_sens_rad_s_per_mps2[2][2] = 0;
+         c.g_sens2_rad_s_per_mps2sq[2][5] = 1;  // counted twice: 2^32 reached
+       }},
   };
   for (const Case &k : cases) {
     sc_cal_t cal = valid_cal();
@@ -150,6 +240,14 @@ TEST(Image, RejectsOutOfRangeFields) {
       put(152 + 52 + (i * 3 + i) * 4, cal.gyr.m[i][i]);
     }
     for (int i = 0; i < SC_SERIAL_LEN; ++i) bad[8 + i] = static_cast<std::uint8_t>(cal.serial[i]);
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j) put(264 + (i * 3 + j) * 4, cal.g_sens_rad_s_per_mps2[i][j]);
+    for (int i = 0; i < 3; ++i) put(300 + i * 4, cal.acc_k2_s2_per_m[i]);
+    for (int i = 0; i < 3; ++i)
+      for (int t = 0; t < 6; ++t) put(312 + (i * 6 + t) * 4, cal.g_sens2_rad_s_per_mps2sq[i][t]);
+    put(384, cal.acc.sat_counts);
+    put(388, cal.gyr.sat_counts);
+    sc_le_put32(bad.data() + 392, cal.overload_hold_ms);
     refresh_crc(bad);
     sc_cal_t dec;
     std::memset(&dec, 0x5A, sizeof dec);
@@ -160,7 +258,7 @@ TEST(Image, RejectsOutOfRangeFields) {
 }
 
 TEST(Image, EveryTruncationIsRejected) {
-  const auto img = encode(valid_cal());
+  for (const auto &img : {encode(valid_cal()), to_v1(encode(valid_cal()))})
   for (std::size_t n = 0; n < img.size(); ++n) {
     // A heap copy of exactly n bytes, so ASan reports any read beyond it.
     std::vector<std::uint8_t> cut(img.begin(), img.begin() + static_cast<std::ptrdiff_t>(n));
@@ -174,8 +272,8 @@ TEST(Image, EveryTruncationIsRejected) {
 }
 
 TEST(Image, EverySingleBitFlipIsDetected) {
-  const auto img = encode(valid_cal());
-  int detected = 0;
+  for (const auto &img : {encode(valid_cal()), to_v1(encode(valid_cal()))}) {
+  std::size_t detected = 0;
   for (std::size_t byte = 0; byte < img.size(); ++byte) {
     for (int bit = 0; bit < 8; ++bit) {
       auto bad = img;
@@ -186,7 +284,8 @@ TEST(Image, EverySingleBitFlipIsDetected) {
       detected += st != SC_OK;
     }
   }
-  EXPECT_EQ(detected, SC_IMAGE_SIZE * 8);
+  EXPECT_EQ(detected, img.size() * 8);
+  }
 }
 
 TEST(Image, EncodeNeedsRoom) {
@@ -215,6 +314,24 @@ TEST(Fixed, ConversionChecksRange) {
   EXPECT_EQ(q, -2);
 }
 
+TEST(Quantise, FormatsOfTheVersion2Terms) {
+  EXPECT_EQ(sc_cal_lsb_k2(), std::ldexp(1.0, -41));
+  EXPECT_EQ(sc_cal_lsb_g_sens2(), std::ldexp(1.0, -47));
+  sc_params_t p = random_params(7);
+  p.acc.sat_counts = 12345;
+  p.gyr.sat_counts = 0;
+  p.overload_hold_s = 0.0994;  // 99.4 ms rounds to 99
+  sc_cal_t cal;
+  ASSERT_EQ(sc_cal_from_params(&p, &cal), SC_OK);
+  EXPECT_EQ(cal.acc.sat_counts, 12345);
+  EXPECT_EQ(cal.gyr.sat_counts, 0);
+  EXPECT_EQ(cal.overload_hold_ms, 99u);
+  sc_params_t back;
+  sc_cal_to_params(&cal, &back);
+  EXPECT_EQ(back.acc.sat_counts, 12345);
+  EXPECT_DOUBLE_EQ(back.overload_hold_s, 0.099);
+}
+
 TEST(Quantise, OutOfRangeOrNonFiniteLeavesOutputUntouched) {
   sc_params_t p = random_params(3);
   sc_cal_t cal;
@@ -228,6 +345,24 @@ TEST(Quantise, OutOfRangeOrNonFiniteLeavesOutputUntouched) {
   p = random_params(3);
   p.g_sens_rad_s_per_mps2[0][1] = 0.02;  // beyond Qm5.37 (+-0.0156)
   EXPECT_EQ(sc_cal_from_params(&p, &cal), SC_ERR_RANGE);
+  p = random_params(3);
+  p.acc_k2_s2_per_m[2] = 1e-3;  // beyond Qm9.41 (+-9.77e-4 s^2/m)
+  EXPECT_EQ(sc_cal_from_params(&p, &cal), SC_ERR_RANGE);
+  p = random_params(3);
+  p.g_sens2_rad_s_per_mps2sq[1][4] = 2e-5;  // beyond Qm16.47 (+-1.53e-5)
+  EXPECT_EQ(sc_cal_from_params(&p, &cal), SC_ERR_RANGE);
+  p = random_params(3);
+  p.acc.sat_counts = -3;
+  EXPECT_EQ(sc_cal_from_params(&p, &cal), SC_ERR_RANGE);
+  p = random_params(3);
+  p.overload_hold_s = 60.0006;  // 60001 ms
+  EXPECT_EQ(sc_cal_from_params(&p, &cal), SC_ERR_RANGE);
+  p = random_params(3);
+  p.overload_hold_s = -0.001;
+  EXPECT_EQ(sc_cal_from_params(&p, &cal), SC_ERR_RANGE);
+  p = random_params(3);
+  p.overload_hold_s = NAN;
+  EXPECT_EQ(sc_cal_from_params(&p, &cal), SC_ERR_NOT_FINITE);
   p = random_params(3);
   p.t_min_degc = 90.0;  // fits the format, fails validation
   EXPECT_EQ(sc_cal_from_params(&p, &cal), SC_ERR_FIELD);
@@ -274,6 +409,10 @@ TEST(Quantise, WorstCaseErrorIsHalfAnLsbPerField) {
        1e-6},
       {"g_sens", [](sc_params_t &p) { return &p.g_sens_rad_s_per_mps2[1][2]; }, sc_cal_lsb_g_sens(),
        2e-4},
+      {"k2", [](sc_params_t &p) { return &p.acc_k2_s2_per_m[1]; }, sc_cal_lsb_k2(), 3e-5},
+      {"g_sens2", [](sc_params_t &p) { return &p.g_sens2_rad_s_per_mps2sq[2][4]; },
+       sc_cal_lsb_g_sens2(), 4e-7},
+      {"overload_hold_s", [](sc_params_t &p) { return &p.overload_hold_s; }, 1e-3, 0.1},
   };
   std::mt19937_64 rng(99);
   std::uniform_real_distribution<double> frac(0.0, 1.0);
