@@ -129,7 +129,7 @@ static void test_store(void) {
   SC_CHECK(sc_store_mount(&st, &fl) == SC_OK);
   SC_CHECK(sc_store_image_write(&st, new_img, SC_IMAGE_SIZE) == SC_OK);
   n_ops = (uint32_t)(1000000 - cut_left);
-  SC_CHECK_EQ_U32(n_ops, 86u);
+  SC_CHECK_EQ_U32(n_ops, 110u); /* erase + 4 header units + (16 + 400)/4 body units + commit */
   for (k = 0; k < n_ops; ++k) {
     int ok;
     for (i = 0; i < sizeof(mem); ++i) mem[i] = saved[i];

@@ -21,7 +21,8 @@ Bytes inadmissible_image(std::uint32_t cal_id) {
                                static_cast<std::int32_t>(std::lround(1.3 * (1 << 29))),
                                static_cast<std::int32_t>(std::lround(1.3 * (1 << 29)))};
   for (int j = 0; j < 3; ++j) sc_le_put32(img.data() + m0 + 4 * j, sc_i32_to_u32(row[j]));
-  sc_le_put32(img.data() + 300, sc_crc32c(img.data(), 300));
+  const std::size_t off_crc = img.size() - 4;  // the CRC is the last word (either version)
+  sc_le_put32(img.data() + off_crc, sc_crc32c(img.data(), off_crc));
   return img;
 }
 

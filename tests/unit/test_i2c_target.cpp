@@ -95,12 +95,12 @@ Bytes image_like(size_t n) {
 TEST(I2cTarget, Identity) {
   I2c d;
   Bytes id = d.r(SC_I2C_REG_ID, 32);
-  Bytes want = hex("53 43 01 01 30 01 20 00");
+  Bytes want = hex("53 43 01 02 90 01 20 00");  // map 1, image format 2 of 400 bytes
   want.insert(want.end(), d.dev.value[SC_DID_SERIAL_NUMBER].begin(),
               d.dev.value[SC_DID_SERIAL_NUMBER].end());
   want.resize(32, 0xFF);  // past the register's 24 bytes
   EXPECT_EQ(id, want);
-  EXPECT_EQ(SC_IMAGE_SIZE, 0x130u);
+  EXPECT_EQ(SC_IMAGE_SIZE, 0x190u);
   EXPECT_EQ(d.r(SC_I2C_REG_FW_VERSION, 6), hex("31 2E 32 2E 33 00"));
   EXPECT_EQ(d.status(), hex("00 00 00 00 00 00 00 00"));
 }

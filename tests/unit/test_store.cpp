@@ -28,11 +28,14 @@ struct Dev {
     return sc_store_image_write(&st, img.data(), uint32_t(img.size()));
   }
   std::vector<uint8_t> read(sc_status_t *out = nullptr) {
-    std::vector<uint8_t> b(SC_IMAGE_SIZE);
+    std::vector<uint8_t> b(SC_IMAGE_MAX_SIZE);
     uint32_t len = 0;
     sc_status_t r = sc_store_image_read(&st, b.data(), uint32_t(b.size()), &len);
     if (out) *out = r;
-    if (r != SC_OK) b.clear();
+    if (r != SC_OK)
+      b.clear();
+    else
+      b.resize(len);
     return b;
   }
   sc_store_status_t status() {
@@ -111,8 +114,8 @@ TEST(Store, StepwiseWriteCountsStepsAndRefusesASecondWrite) {
   auto img = make_image(9);
   ASSERT_EQ(sc_store_image_write_start(&d.st, img.data(), uint32_t(img.size())), SC_OK);
   uint32_t total = sc_store_steps_total(&d.st);
-  // erase + 4 header units + (16 + 304)/4 body units + verify + commit
-  EXPECT_EQ(total, 1u + 4u + 80u + 2u);
+  // erase + 4 header units + (16 + 400)/4 body units + verify + commit
+  EXPECT_EQ(total, 1u + 4u + 104u + 2u);
   sc_field_bias_t fb = make_field(3);
   EXPECT_EQ(sc_store_image_write_start(&d.st, img.data(), uint32_t(img.size())), SC_ERR_BUSY);
   EXPECT_EQ(sc_store_field_write_start(&d.st, &fb), SC_ERR_BUSY);
@@ -138,7 +141,40 @@ TEST(Store, PowerCutAtEveryStepOfAnImageWrite) {
   for (uint32_t unit : {4u, 8u}) {
     for (bool two : {false, true}) {
       auto rep = sc_test::powercut(1024, unit, false, two, 3);
-      EXPECT_EQ(rep.points, unit == 4 ? 86u : 44u);
+      // erase + header units + body units ((16 + 400) / unit) + commit
+      EXPECT_EQ(rep.points, unit == 4 ? 110u : 56u);
+      EXPECT_EQ(rep.survived, rep.points) << "unit " << unit;
+      for (size_t i = 0; i < rep.failures.size() && i < 10; ++i) ADD_FAILURE() << rep.failures[i];
+    }
+  }
+}
+
+// A firmware update: the flash holds version 1 images written by the old firmware. The new one
+// mounts them, reads them back byte for byte (304 bytes), writes a version 2 image in the same
+// steps as ever for a version 1 one, and a power cut at any step of the first version 2 write
+// leaves the version 1 image or the new one, never none.
+TEST(Store, Version1RecordsStayReadableAcrossAnUpdate) {
+  Dev d(1024, 4);
+  ASSERT_EQ(d.mount(), SC_OK);
+  const auto old1 = sc_test::make_image_v1(41), old2 = sc_test::make_image_v1(42);
+  ASSERT_EQ(old1.size(), SC_IMAGE_V1_SIZE);
+  ASSERT_EQ(sc_store_image_write_start(&d.st, old1.data(), uint32_t(old1.size())), SC_OK);
+  // erase + 4 header units + (16 + 304)/4 body units + verify + commit: the old layout exactly
+  EXPECT_EQ(sc_store_steps_total(&d.st), 1u + 4u + 80u + 2u);
+  int done = 0;
+  while (!done) ASSERT_EQ(sc_store_step(&d.st, &done), SC_OK);
+  ASSERT_EQ(d.write(old2), SC_OK);
+  ASSERT_EQ(d.mount(), SC_OK);  // "after the update"
+  EXPECT_EQ(d.read(), old2);
+  const auto v2 = make_image(43);
+  ASSERT_EQ(d.write(v2), SC_OK);
+  EXPECT_EQ(d.read(), v2);
+  ASSERT_EQ(d.mount(), SC_OK);
+  EXPECT_EQ(d.read(), v2);
+  for (uint32_t unit : {4u, 8u}) {
+    for (bool two : {false, true}) {
+      auto rep = sc_test::powercut(1024, unit, false, two, 3, 7, true);
+      EXPECT_EQ(rep.points, unit == 4 ? 110u : 56u);
       EXPECT_EQ(rep.survived, rep.points) << "unit " << unit;
       for (size_t i = 0; i < rep.failures.size() && i < 10; ++i) ADD_FAILURE() << rep.failures[i];
     }

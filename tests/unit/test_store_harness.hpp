@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "flash_emul.hpp"
+#include "sc/crc32c.h"
 #include "sc/image.h"
 #include "sc/params.h"
 #include "sc/store.h"
@@ -36,6 +37,20 @@ inline std::vector<uint8_t> make_image(uint32_t cal_id) {
     throw std::runtime_error("make_image: encode");
   return img;
 }
+
+// The same set as a version 1 image (what older firmware stored): bytes 0..299 of version 2
+// under the version 1 header, with its CRC (docs/image.md).
+inline std::vector<uint8_t> to_v1(const std::vector<uint8_t> &v2) {
+  std::vector<uint8_t> v1(v2.begin(), v2.begin() + 300);
+  v1[4] = 1;
+  v1[5] = 0;
+  v1[6] = uint8_t(SC_IMAGE_V1_SIZE & 0xFFu);
+  v1[7] = uint8_t(SC_IMAGE_V1_SIZE >> 8);
+  const uint32_t crc = sc_crc32c(v1.data(), 300);
+  for (int i = 0; i < 4; ++i) v1.push_back(uint8_t(crc >> (8 * i)));
+  return v1;
+}
+inline std::vector<uint8_t> make_image_v1(uint32_t cal_id) { return to_v1(make_image(cal_id)); }
 
 inline sc_field_bias_t make_field(int32_t v) {
   sc_field_bias_t b{};
@@ -68,10 +83,13 @@ inline Found mount_and_read(FlashEmul &f, sc_store_t *st) {
   sc_flash_t fl = f.flash();
   r.mount = sc_store_mount(st, &fl);
   if (r.mount != SC_OK) return r;
-  r.img.assign(SC_IMAGE_SIZE, 0);
+  r.img.assign(SC_IMAGE_MAX_SIZE, 0);
   uint32_t len = 0;
   r.img_st = sc_store_image_read(st, r.img.data(), uint32_t(r.img.size()), &len);
-  if (r.img_st != SC_OK) r.img.clear();
+  if (r.img_st != SC_OK)
+    r.img.clear();
+  else
+    r.img.resize(len);  // the stored image's own length (version 1: 304, version 2: 400)
   r.field_st = sc_store_field_read(st, &r.field);
   sc_store_status(st, &r.status);
   return r;
@@ -88,15 +106,20 @@ struct PowercutReport {
 // exactly the new set, never none where there was one, the other kind of data is untouched, and
 // the store recovers (a further write succeeds and reads back). `field` selects a field-bias
 // write instead of an image write; `prefill` field records are written first (so that a
-// garbage collection can be provoked: pass records_per_sector - 1 + ... as needed).
+// garbage collection can be provoked: pass records_per_sector - 1 + ... as needed). `v1_old`:
+// the images stored before the write are version 1 (older firmware's), the one written is
+// version 2 (a firmware update, then a new calibration).
 inline PowercutReport powercut(uint32_t sector_size, uint32_t prog_unit, bool field,
-                               bool two_old_images, uint32_t prefill, uint32_t seed = 7) {
+                               bool two_old_images, uint32_t prefill, uint32_t seed = 7,
+                               bool v1_old = false) {
   PowercutReport rep;
   FlashEmul base(sector_size, 4, prog_unit, seed);
   sc_store_t st;
   sc_flash_t fl = base.flash();
   if (sc_store_mount(&st, &fl) != SC_OK) throw std::runtime_error("mount");
-  const auto img_a = make_image(1001), img_b = make_image(2002), img_new = make_image(3003);
+  const auto img_a = v1_old ? make_image_v1(1001) : make_image(1001);
+  const auto img_b = v1_old ? make_image_v1(2002) : make_image(2002);
+  const auto img_new = make_image(3003);
   const auto img_after = make_image(4004);
   if (sc_store_image_write(&st, img_a.data(), uint32_t(img_a.size())) != SC_OK)
     throw std::runtime_error("write a");

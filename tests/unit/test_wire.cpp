@@ -40,8 +40,10 @@ TEST(Wire, StatusRecordGoldenAndRoundTrip) {
   r.sa_failed = 2;
   r.stream_epoch = 0x1234;
   r.install_refused = 0x00000101;
+  r.input_saturations = 0x0A0B0C0D;
+  r.overloads = 0x00000102;
   const Bytes golden = {
-      0x02, 0x81, 0x01, 0x02,                          // version 2, flags, slot, session
+      0x03, 0x81, 0x01, 0x02,                          // version 3, flags, slot, session
       0x04, 0x03, 0x02, 0x01, 0xD4, 0xC3, 0xB2, 0xA1,  // image_seq, cal_id
       0x05, 0,    0,    0,    0x06, 0,    0,    0,
       0x07, 0,    0,    0,  // field_seq, samples, saturations
@@ -51,7 +53,8 @@ TEST(Wire, StatusRecordGoldenAndRoundTrip) {
       0x0D, 0,    0,    0,                           // flash errors, image writes, resets
       0xFF, 0xFF, 0xFF, 0xFF,                        // max erase
       0x03, 0x04, 0x05, 0x03,                        // source, routine state/reason, mode
-      0x03, 0x02, 0x34, 0x12, 0x01, 0x01, 0,    0};  // flags2, sa_failed, epoch, refused
+      0x03, 0x02, 0x34, 0x12, 0x01, 0x01, 0,    0,   // flags2, sa_failed, epoch, refused
+      0x0D, 0x0C, 0x0B, 0x0A, 0x02, 0x01, 0,    0};  // input saturations, overloads (v3)
   ASSERT_EQ(golden.size(), SC_DEVICE_STATUS_LEN);
   Bytes b(SC_DEVICE_STATUS_LEN + 4, 0xEE);
   std::size_t len = 0;
@@ -65,6 +68,19 @@ TEST(Wire, StatusRecordGoldenAndRoundTrip) {
   EXPECT_EQ(d.max_erase, r.max_erase);
   EXPECT_EQ(d.stream_epoch, r.stream_epoch);
   EXPECT_EQ(d.install_refused, r.install_refused);
+  EXPECT_EQ(d.input_saturations, r.input_saturations);
+  EXPECT_EQ(d.overloads, r.overloads);
+  // Older firmware's records still decode: version 2 (64 bytes) without the v3 counters.
+  Bytes v2(golden.begin(), golden.begin() + SC_DEVICE_STATUS_V2_LEN);
+  v2[0] = 2;
+  sc_status_record_t d2{};
+  ASSERT_EQ(sc_status_record_decode(v2.data(), v2.size(), &d2), SC_OK);
+  EXPECT_EQ(d2.version, 2u);
+  EXPECT_EQ(d2.install_refused, r.install_refused);
+  EXPECT_EQ(d2.input_saturations, 0u);
+  EXPECT_EQ(d2.overloads, 0u);
+  sc_status_record_t k3{};  // a version 3 header over 64 bytes is the wrong length
+  EXPECT_EQ(sc_status_record_decode(golden.data(), SC_DEVICE_STATUS_V2_LEN, &k3), SC_ERR_LENGTH);
   EXPECT_EQ(d.flags2, r.flags2);
   EXPECT_EQ(d.sa_failed, r.sa_failed);
   EXPECT_EQ(d.stream_mode, r.stream_mode);
@@ -74,9 +90,11 @@ TEST(Wire, StatusRecordGoldenAndRoundTrip) {
   sc_status_record_t keep{};
   keep.cal_id = 77;
   EXPECT_EQ(sc_status_record_decode(golden.data(), golden.size() - 1, &keep), SC_ERR_LENGTH);
-  Bytes v3 = golden;
-  v3[0] = 3;
-  EXPECT_EQ(sc_status_record_decode(v3.data(), v3.size(), &keep), SC_ERR_VERSION);
+  Bytes v4 = golden;
+  v4[0] = 4;
+  EXPECT_EQ(sc_status_record_decode(v4.data(), v4.size(), &keep), SC_ERR_VERSION);
+  v4[0] = 0;
+  EXPECT_EQ(sc_status_record_decode(v4.data(), v4.size(), &keep), SC_ERR_VERSION);
   EXPECT_EQ(sc_status_record_decode(golden.data(), 0, &keep), SC_ERR_LENGTH);
   EXPECT_EQ(keep.cal_id, 77u);
   // Version 1 (56 bytes, older firmware) still decodes; the version-2 fields read as zero.
