@@ -53,8 +53,9 @@ static double max_err_lsb;
 /* SNR of the fixed-point outputs against the double reference, CMSIS-DSP style:
  * 10 log10(sum ref^2 / sum (fixed - ref)^2) over every unsaturated output, per triad. The floor
  * (measured 173 dB for the accelerometer and 174 dB (175 with G2) for the gyro on this data,
- * x86-64 and M4 alike; 167 and 174 dB before K2; the floor is 7 dB below the lower, i.e. losing more than one bit of precision on average
- * fails) catches a systematic loss of precision that the 1-LSB bound alone would let through. */
+ * x86-64 and M4 alike; 167 and 174 dB before K2; the floor is 7 dB below the lower, i.e. losing
+ * more than one bit of precision on average fails) catches a systematic loss of precision that the
+ * 1-LSB bound alone would let through. */
 #define GOLD_SNR_FLOOR_DB 160
 static double sig_pow[2], err_pow[2];
 

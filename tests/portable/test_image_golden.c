@@ -31,14 +31,14 @@ static void golden_cal(sc_cal_t *c) {
   c->gyr.scale_tc[2][1] = (int32_t)0x3FFFFFFF;           /* ff ff ff 3f */
   c->g_sens_rad_s_per_mps2[2][2] = -(int32_t)0x01000000; /* 00 00 00 ff */
   /* Version 2 terms */
-  c->acc_k2_s2_per_m[0] = 1;                        /* 01 00 00 00 */
-  c->acc_k2_s2_per_m[1] = -2;                       /* fe ff ff ff */
-  c->acc_k2_s2_per_m[2] = 0x12345678;               /* 78 56 34 12 */
-  c->g_sens2_rad_s_per_mps2sq[0][0] = 0x01020304;   /* 04 03 02 01 */
-  c->g_sens2_rad_s_per_mps2sq[2][5] = -1;           /* ff ff ff ff */
-  c->acc.sat_counts = 32767;                        /* ff 7f 00 00 */
-  c->gyr.sat_counts = 32768;                        /* 00 80 00 00 */
-  c->overload_hold_ms = 100u;                       /* 64 00 00 00 */
+  c->acc_k2_s2_per_m[0] = 1;                      /* 01 00 00 00 */
+  c->acc_k2_s2_per_m[1] = -2;                     /* fe ff ff ff */
+  c->acc_k2_s2_per_m[2] = 0x12345678;             /* 78 56 34 12 */
+  c->g_sens2_rad_s_per_mps2sq[0][0] = 0x01020304; /* 04 03 02 01 */
+  c->g_sens2_rad_s_per_mps2sq[2][5] = -1;         /* ff ff ff ff */
+  c->acc.sat_counts = 32767;                      /* ff 7f 00 00 */
+  c->gyr.sat_counts = 32768;                      /* 00 80 00 00 */
+  c->overload_hold_ms = 100u;                     /* 64 00 00 00 */
 }
 
 int main(void) {

@@ -123,7 +123,8 @@ ModelOut model_saturating(const sc_params_t &p, const double ra_in[3], const dou
     o.acc[i] = clip(y, kAccOutLsb, &o.clipped);
   }
   const double *a = o.acc;
-  const double q[6] = {a[0] * a[0], a[1] * a[1], a[2] * a[2], a[0] * a[1], a[0] * a[2], a[1] * a[2]};
+  const double q[6] = {a[0] * a[0], a[1] * a[1], a[2] * a[2],
+                       a[0] * a[1], a[0] * a[2], a[1] * a[2]};
   for (int i = 0; i < 3; ++i) {
     const double *g = p.g_sens_rad_s_per_mps2[i];
     double quad = 0.0;

@@ -60,9 +60,9 @@ TEST(CompK2, ExactOnTheIdentitySet) {
   const sc_raw_sample_t in = {{1 << 20, 1 << 20, -(1 << 20)}, {0, 0, 0}, 25 * 65536};
   sc_comp_sample_t out;
   sc_comp_apply(&c, &in, &out);
-  EXPECT_EQ(out.acc_mps2[0], ((1 << 20) - 128) / 4);   // K2 > 0 lowers |a|
-  EXPECT_EQ(out.acc_mps2[1], ((1 << 20) + 128) / 4);   // K2 < 0 raises it
-  EXPECT_EQ(out.acc_mps2[2], -(1 << 20) / 4);          // K2 = 0 on z
+  EXPECT_EQ(out.acc_mps2[0], ((1 << 20) - 128) / 4);  // K2 > 0 lowers |a|
+  EXPECT_EQ(out.acc_mps2[1], ((1 << 20) + 128) / 4);  // K2 < 0 raises it
+  EXPECT_EQ(out.acc_mps2[2], -(1 << 20) / 4);         // K2 = 0 on z
   EXPECT_EQ(out.flags, 0u);
   // The same through the double reference.
   sc_params_t p;
@@ -194,8 +194,10 @@ TEST(CompOverload, Version1ImageIsTheOldChain) {
   ASSERT_EQ(sc_comp_init(&a, &old, nullptr), SC_OK);
   ASSERT_EQ(sc_comp_init(&b, &plain, nullptr), SC_OK);
   for (std::int32_t r : {-32768, -20000, -100, 0, 99, 100, 5000, 32767}) {
-    const sc_comp_sample_t x = step16(a, static_cast<std::int16_t>(r), static_cast<std::int16_t>(-r));
-    const sc_comp_sample_t y = step16(b, static_cast<std::int16_t>(r), static_cast<std::int16_t>(-r));
+    const sc_comp_sample_t x =
+        step16(a, static_cast<std::int16_t>(r), static_cast<std::int16_t>(-r));
+    const sc_comp_sample_t y =
+        step16(b, static_cast<std::int16_t>(r), static_cast<std::int16_t>(-r));
     EXPECT_EQ(std::memcmp(&x, &y, sizeof x), 0) << r;
     EXPECT_EQ(x.flags & kSatOv, 0u) << r;
   }

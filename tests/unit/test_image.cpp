@@ -259,32 +259,32 @@ TEST(Image, RejectsOutOfRangeFields) {
 
 TEST(Image, EveryTruncationIsRejected) {
   for (const auto &img : {encode(valid_cal()), to_v1(encode(valid_cal()))})
-  for (std::size_t n = 0; n < img.size(); ++n) {
-    // A heap copy of exactly n bytes, so ASan reports any read beyond it.
-    std::vector<std::uint8_t> cut(img.begin(), img.begin() + static_cast<std::ptrdiff_t>(n));
-    sc_cal_t out;
-    const sc_status_t st = sc_image_decode(cut.empty() ? nullptr : cut.data(), n, &out);
-    if (n == 0)
-      EXPECT_EQ(st, SC_ERR_ARG);  // a null buffer
-    else
-      EXPECT_EQ(st, SC_ERR_LENGTH) << "length " << n;
-  }
+    for (std::size_t n = 0; n < img.size(); ++n) {
+      // A heap copy of exactly n bytes, so ASan reports any read beyond it.
+      std::vector<std::uint8_t> cut(img.begin(), img.begin() + static_cast<std::ptrdiff_t>(n));
+      sc_cal_t out;
+      const sc_status_t st = sc_image_decode(cut.empty() ? nullptr : cut.data(), n, &out);
+      if (n == 0)
+        EXPECT_EQ(st, SC_ERR_ARG);  // a null buffer
+      else
+        EXPECT_EQ(st, SC_ERR_LENGTH) << "length " << n;
+    }
 }
 
 TEST(Image, EverySingleBitFlipIsDetected) {
   for (const auto &img : {encode(valid_cal()), to_v1(encode(valid_cal()))}) {
-  std::size_t detected = 0;
-  for (std::size_t byte = 0; byte < img.size(); ++byte) {
-    for (int bit = 0; bit < 8; ++bit) {
-      auto bad = img;
-      bad[byte] ^= static_cast<std::uint8_t>(1u << bit);
-      sc_cal_t out;
-      const sc_status_t st = sc_image_decode(bad.data(), bad.size(), &out);
-      EXPECT_NE(st, SC_OK) << "byte " << byte << " bit " << bit;
-      detected += st != SC_OK;
+    std::size_t detected = 0;
+    for (std::size_t byte = 0; byte < img.size(); ++byte) {
+      for (int bit = 0; bit < 8; ++bit) {
+        auto bad = img;
+        bad[byte] ^= static_cast<std::uint8_t>(1u << bit);
+        sc_cal_t out;
+        const sc_status_t st = sc_image_decode(bad.data(), bad.size(), &out);
+        EXPECT_NE(st, SC_OK) << "byte " << byte << " bit " << bit;
+        detected += st != SC_OK;
+      }
     }
-  }
-  EXPECT_EQ(detected, img.size() * 8);
+    EXPECT_EQ(detected, img.size() * 8);
   }
 }
 

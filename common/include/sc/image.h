@@ -19,10 +19,10 @@
 extern "C" {
 #endif
 
-#define SC_IMAGE_MAGIC 0x4C414353u /* "SCAL" as little-endian bytes 53 43 41 4C */
-#define SC_IMAGE_VERSION 2u    /* the version sc_image_encode writes */
-#define SC_IMAGE_V1_SIZE 304u  /* bytes, version 1, CRC included */
-#define SC_IMAGE_V2_SIZE 400u  /* bytes, version 2, CRC included */
+#define SC_IMAGE_MAGIC 0x4C414353u         /* "SCAL" as little-endian bytes 53 43 41 4C */
+#define SC_IMAGE_VERSION 2u                /* the version sc_image_encode writes */
+#define SC_IMAGE_V1_SIZE 304u              /* bytes, version 1, CRC included */
+#define SC_IMAGE_V2_SIZE 400u              /* bytes, version 2, CRC included */
 #define SC_IMAGE_SIZE SC_IMAGE_V2_SIZE     /* the size sc_image_encode writes */
 #define SC_IMAGE_MAX_SIZE SC_IMAGE_V2_SIZE /* a buffer of this size holds any version */
 #define SC_OVERLOAD_HOLD_MAX_MS 60000u     /* longest overload hold an image may carry */
@@ -82,8 +82,9 @@ unsigned sc_image_version(const uint8_t *buf, size_t len);
 /* Quantise a double parameter set to the firmware formats (round to nearest; the overload
  * hold to whole milliseconds). Any field out of its format's range, or not finite, is an error
  * (SC_ERR_RANGE / SC_ERR_NOT_FINITE; a negative sat_counts or a hold outside
- * 0..SC_OVERLOAD_HOLD_MAX_MS is SC_ERR_RANGE) and *cal is left untouched; a set that fails sc_cal_validate gives SC_ERR_FIELD. The field bias is not
- * part of sc_cal_t (see sc_field_bias_quantise). */
+ * 0..SC_OVERLOAD_HOLD_MAX_MS is SC_ERR_RANGE) and *cal is left untouched; a set that fails
+ * sc_cal_validate gives SC_ERR_FIELD. The field bias is not part of sc_cal_t (see
+ * sc_field_bias_quantise). */
 sc_status_t sc_cal_from_params(const sc_params_t *p, sc_cal_t *cal);
 
 /* The exact double value of a fixed-point set. field_bias_rad_s is set to zero. */

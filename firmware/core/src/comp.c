@@ -195,8 +195,8 @@ static inline SC_INLINE uint32_t sc_comp_temperature(const sc_cal_t *cal, sc_q16
  * against K2 * u_exact^2: |u0| 2^-32 (p's rounding, <= 1/2 internal LSB at 512 m/s^2, 0.15 at
  * 16 g) plus 2 |K2 u| |u_exact - u0| <= |K2 u| internal LSB (0.016 at 1 mg/g^2 and 16 g). */
 static inline SC_INLINE int32_t sc_comp_u(int64_t acc, const int32_t nc[SC_BIAS_TERMS - 1],
-                                          const int32_t *nk2, const sc_comp_tau_t *tp,
-                                          int32_t *eps, uint32_t *sat) {
+                                          const int32_t *nk2, const sc_comp_tau_t *tp, int32_t *eps,
+                                          uint32_t *sat) {
   acc = sc_mla64(acc, nc[0], tp->tau[0]);
   acc = sc_mla64(acc, nc[1], tp->tau[1]);
   acc = sc_mla64(acc, nc[2], tp->tau[2]);
@@ -290,8 +290,8 @@ static inline SC_INLINE void sc_comp_run(sc_comp_t *c, const int64_t wa[SC_AXES]
   SC_UNROLL
   for (int i = 0; i < SC_AXES; ++i) acc[i] = wa[i] + c->c0t_acc[i];
   /* ISO C99 does not convert int32_t (*)[N] to const int32_t (*)[N] implicitly (-pedantic). */
-  sc_comp_triad(&c->cal.acc, (const int32_t(*)[SC_BIAS_TERMS - 1]) c->nc_acc, c->nk2, &tp, da,
-                acc, out->acc_mps2, &sat);
+  sc_comp_triad(&c->cal.acc, (const int32_t(*)[SC_BIAS_TERMS - 1]) c->nc_acc, c->nk2, &tp, da, acc,
+                out->acc_mps2, &sat);
   int32_t na[SC_AXES];
   SC_UNROLL
   for (int j = 0; j < SC_AXES; ++j) na[j] = sc_sat_sub(0, out->acc_mps2[j], &sat);
@@ -437,8 +437,8 @@ static inline SC_INLINE uint32_t sc_comp_hit(int32_t r, uint32_t off, uint32_t s
 
 /* The hold, on the rare path (a hit, or a hold running): a hit (re)starts it, every other
  * sample while it runs counts it down. */
-SC_COLD static void __attribute__((noinline)) sc_comp_hold(sc_comp_t *c, uint32_t hit,
-                                                           sc_comp_sample_t *out) {
+SC_COLD static void __attribute__((noinline))
+sc_comp_hold(sc_comp_t *c, uint32_t hit, sc_comp_sample_t *out) {
   uint32_t f = SC_FLAG_OVERLOAD;
   if (hit != 0u) {
     f |= SC_FLAG_INPUT_SATURATED;

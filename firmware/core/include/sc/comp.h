@@ -78,11 +78,11 @@ typedef struct {
   int32_t nc_gyr[SC_AXES][SC_BIAS_TERMS - 1];
   int32_t w8_acc; /* prepared: weight * 2^8 for the int32 path, or 0 (comp.c, entry points) */
   int32_t w8_gyr;
-  int32_t nk2[SC_AXES]; /* prepared: -K2 (comp.c, K2) */
-  uint32_t sat_off[2];  /* prepared per triad: sat_counts - 1, or 2^31 (detection off) */
-  uint32_t sat_span[2]; /* prepared per triad: 2 sat_counts - 1, or 2^32 - 1 */
-  uint32_t hold_samples; /* the overload hold in samples (sc_comp_set_rate) */
-  uint32_t hold_left;    /* samples still to flag after the last saturated input */
+  int32_t nk2[SC_AXES];      /* prepared: -K2 (comp.c, K2) */
+  uint32_t sat_off[2];       /* prepared per triad: sat_counts - 1, or 2^31 (detection off) */
+  uint32_t sat_span[2];      /* prepared per triad: 2 sat_counts - 1, or 2^32 - 1 */
+  uint32_t hold_samples;     /* the overload hold in samples (sc_comp_set_rate) */
+  uint32_t hold_left;        /* samples still to flag after the last saturated input */
   uint32_t saturation_count; /* samples with at least one saturated output */
   uint32_t temp_clamp_count; /* samples whose temperature was clamped */
   uint32_t sample_count;
