@@ -10,6 +10,7 @@
  *   4  sc_comp_apply with the 16-bit part's set (weights >= 256 LSB/count: the clamping path)
  *   5  sc_comp_overload16 alone on the usual sample (detection on, no hold running)
  *   6  sc_comp_apply16 + sc_comp_overload16: a sample with the overload detection
+ *   7  sc_comp_overload alone (int32 counts, the device's path), usual sample
  * The set has every term of the model non-zero, K2 and saturated-input detection included, and
  * G2 when the linked comp.c applies it (m4_bench_comp_alt: the other build of comp.c).
  * Then an on-target accuracy run: seeded parameter sets and samples (sc_comp_gen.h), the
@@ -146,6 +147,11 @@ int main(void) {
   sc_comp_apply16(&comp, &in16, &oboth);
   sc_comp_overload16(&comp, &in16, &oboth);
   sc_bench_end();
+  sc_comp_sample_t oov32;
+  oov32.flags = 0u;
+  sc_bench_begin();
+  sc_comp_overload(&comp, &in32, &oov32);
+  sc_bench_end();
   /* The overload path itself: a saturated input, then one sample inside the hold. */
   sc_comp_apply16(&comp, &in_sat, &osat);
   sc_comp_overload16(&comp, &in_sat, &osat);
@@ -160,6 +166,7 @@ int main(void) {
   bad |= (osat.flags & (SC_FLAG_INPUT_SATURATED | SC_FLAG_OVERLOAD)) !=
          (SC_FLAG_INPUT_SATURATED | SC_FLAG_OVERLOAD);
   bad |= (ohold.flags != SC_FLAG_OVERLOAD) | (oov.flags != 0u) | (oboth.flags != 0u);
+  bad |= (oov32.flags != 0u);
   bad |= (comp.input_sat_count != 1u) | (comp.overload_count != 2u);
   bad |= (o32.flags != 0u);
 

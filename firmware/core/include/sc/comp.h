@@ -108,14 +108,17 @@ void sc_comp_set_field_bias(sc_comp_t *c, const sc_q10_22_t field_bias[SC_AXES])
 
 /* Compensate one 6-axis sample with temperature.
  *
- * Cost on a Cortex-M4 (GCC 12.2 -O2, soft-float ABI, every term of the model active, the call
- * included; instructions counted exactly by the `fw_comp` benchmark under QEMU, stack from
- * GCC's -fstack-usage; docs/compensation.md, "Cortex-M4 figures"):
- *   sc_comp_apply16  449 instructions (451 with a clamped temperature and saturated outputs),
- *                    112 bytes of stack, no calls;
- *   sc_comp_apply    485 instructions for a 20/24-bit part (weight below 256 LSB/count), 582
+ * Cost on a Cortex-M4 (GCC 12.2 -O2, soft-float ABI, every term of the model active incl. K2,
+ * the default build without G2, the call included; instructions counted exactly by the
+ * `fw_comp` benchmark under QEMU, stack from GCC's -fstack-usage; docs/compensation.md,
+ * "Cortex-M4 figures"):
+ *   sc_comp_apply16  465 instructions (467 with a clamped temperature and saturated outputs;
+ *                    557 in a build with SC_COMP_GSENS2), 120 bytes of stack, no calls;
+ *   sc_comp_apply    500 instructions for a 20/24-bit part (weight below 256 LSB/count), 600
  *                    for a 16-bit-class weight through this entry (it clamps w*r in 64 bits);
  *                    232 bytes of stack (136 + 96 in the chain it calls).
+ *   sc_comp_overload (below, a separate call) 42 instructions, 28 bytes of stack;
+ *   sc_comp_overload16 60 instructions, 40 + 28 bytes of stack.
  * The same work for every sample: no data-dependent loop. */
 void sc_comp_apply(sc_comp_t *c, const sc_raw_sample_t *in, sc_comp_sample_t *out);
 void sc_comp_apply16(sc_comp_t *c, const sc_raw16_sample_t *in, sc_comp_sample_t *out);
