@@ -69,8 +69,9 @@ for want, what in ((0x10, "DiagnosticSessionControl"), (0x27, "SecurityAccess"),
     if want not in sids:
         errors.append("no %s request in the capture" % what)
 writes = [m for m in reqs if m[:3] == b"\x2e\xfd\x00"]
-if not writes or len(writes[0]) != 3 + 304:
-    errors.append("the image write is not one 307-byte message")
+# `strapcal image encode` writes image format version 2, 400 bytes (docs/image.md).
+if not writes or len(writes[0]) != 3 + 400:
+    errors.append("the image write is not one 403-byte message")
 if not any(m[:1] == b"\x6e" for m in rsps):
     errors.append("no positive response to the write")
 if fc_count[RSP] == 0:

@@ -51,6 +51,12 @@ void run(const Opts &o) {
                 (s.flags2 & SC_DEVICE_ST2_STORED_IN_USE) ? "in use" : "NOT in use",
                 s.install_refused, s.sa_failed,
                 (s.flags2 & SC_DEVICE_ST2_SA_DELAY) ? ", delay running" : "");
+  if (s.version >= 3)
+    std::printf("overload   %u sample(s) with a saturated input, %u flagged overload\n",
+                s.input_saturations, s.overloads);
+  if (!d.image.empty())
+    std::printf("image fmt  version %u (%zu bytes)\n",
+                sc_image_version(d.image.data(), d.image.size()), d.image.size());
   sc::OutputTransaction outputs;  // --out and --image-out: both or none
   if (!o.image_out.empty()) {
     sc::write_file_atomic(o.image_out, d.image.data(), d.image.size());
