@@ -21,6 +21,14 @@ namespace sc::transport {
 
 namespace {
 
+// Whether a set has any quadratic g-sensitivity (G2) term (image version 2).
+bool has_g2(const sc_cal_t &cal) {
+  for (const auto &row : cal.g_sens2_rad_s_per_mps2sq)
+    for (std::int32_t v : row)
+      if (v != 0) return true;
+  return false;
+}
+
 std::string image_error(const std::string &path, sc_status_t st) {
   return path + ": not a valid parameter image (" + sc_status_str(st) + ")";
 }
@@ -189,7 +197,15 @@ FlashResult flash_image(const PortUri &port, const std::vector<std::uint8_t> &im
           "cannot write the parameter image: another client took over the device's "
           "diagnostic session after this one unlocked it; nothing was written by this client: "
           "wait until the other client has finished and retry");
-    throw sc::Error(sc::ErrorCode::DeviceRefused, explain(e, "write the parameter image"));
+    std::string why = explain(e, "write the parameter image");
+    // A firmware built without the quadratic g-sensitivity (SC_COMP_GSENS2, the default)
+    // refuses an image with G2 terms with the same 0x31 as an invalid one: say so.
+    if (e.nrc() == SC_NRC_REQUEST_OUT_OF_RANGE && has_g2(cal))
+      why +=
+          " (the image has non-zero quadratic g-sensitivity (G2) terms, which a firmware "
+          "built without SC_COMP_GSENS2 refuses: fit with G2 held at 0, or flash a firmware "
+          "built with it)";
+    throw sc::Error(sc::ErrorCode::DeviceRefused, why);
   }
   stage("verify", 0, 1);
   auto back = guarded("read the image back", [&] { return dev->read_did(SC_DID_PARAM_IMAGE); });
