@@ -274,7 +274,6 @@ static inline SC_INLINE void sc_comp_triad(const sc_cal_triad_t *t,
  * summed exactly into the same accumulator (|.| < 2^61 with G by (C4)). Error: sum_k |G2_ik|
  * 2^-9 rad/s, below 1/16 internal LSB for sum_k |G2_ik| < 2^-19 (0.01 (deg/s)/g^2).
  * Field bias last: a saturating int32 subtraction in the output format. */
-
 static inline SC_INLINE void sc_comp_run(sc_comp_t *c, const int64_t wa[SC_AXES],
                                          const int64_t wg[SC_AXES], sc_q16_16_t temp, uint32_t sat,
                                          sc_comp_sample_t *out) {
