@@ -109,6 +109,12 @@ TEST(Image, WritesVersion2) {
   EXPECT_EQ(sc_le_get16(img.data() + 4), 2u);
   EXPECT_EQ(sc_le_get16(img.data() + 6), 400u);
   EXPECT_EQ(sc_image_version(img.data(), img.size()), 2u);
+  // Not an image: no version.
+  auto bad = img;
+  bad[1] ^= 0x01;
+  EXPECT_EQ(sc_image_version(bad.data(), bad.size()), 0u);
+  EXPECT_EQ(sc_image_version(img.data(), 7), 0u);
+  EXPECT_EQ(sc_image_version(nullptr, 400), 0u);
 }
 
 TEST(Image, Version1DecodesAsTheOldModel) {
