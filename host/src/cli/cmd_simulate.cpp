@@ -14,6 +14,7 @@
 #include "io/params_json.hpp"
 #include "io/session_csv.hpp"
 #include "sc/host_version.hpp"
+#include "sim/plans_table.hpp"
 #include "sim/sim.hpp"
 
 namespace {
@@ -125,7 +126,14 @@ void run(Opts &o) {
   }
 
   sc::sim::Plan plan;
-  if (o.plan == "default")
+  sc::sim::RateTablePlan table_plan;  // rate-table: the plan and what the table logs
+  const bool table = o.plan == "rate-table";
+  if (table) {
+    sc::sim::RateTableOptions t;
+    t.seed = o.seed;
+    table_plan = sc::sim::make_rate_table_plan(t);
+    plan = table_plan.plan;
+  } else if (o.plan == "default")
     plan = sc::sim::default_plan();
   else if (o.plan == "thermal")
     plan = sc::sim::thermal_plan(o.plateaus, o.ramp_degc_per_min, o.soak_s);
@@ -184,6 +192,7 @@ void run(Opts &o) {
   }
   const auto t0 = std::chrono::steady_clock::now();
   sc::sim::SimResult r = sc::sim::simulate(truth, plan, cfg);
+  if (table) sc::sim::add_table_log(r, table_plan, o.lat_deg);
   if (o.offset_binary) sc::sim::to_offset_binary(r.session, o.acc_bits, o.gyr_bits);
   if (cfg.progress)
     std::fprintf(stderr, "\rsimulated %zu samples, writing...\n", r.session.samples.size());

@@ -4,6 +4,7 @@
 
 #include "fit/engine.hpp"
 #include "fit/faces.hpp"
+#include "fit/table.hpp"
 #include "io/params_json.hpp"
 
 namespace sc::fit {
@@ -265,6 +266,8 @@ FitResult fit_scalar(const Session &s, const FitOptions &opt) {
 }  // namespace
 
 FitResult fit_session(const Session &s, const FitOptions &opt) {
+  // A session with a rate-table log is fitted from the known rates (fit/table.hpp).
+  if (opt.method == FitMethod::Auto && has_table_log(s)) return fit_rate_table(s, opt);
   if (opt.method == FitMethod::Faces) {
     FitResult r = fit_faces(s, detect_static(s, fit_detect_options()), opt);
     r.method = "faces";

@@ -5,6 +5,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -42,6 +43,25 @@ enum class CountEncoding {
   TwosUnsigned,  // two's complement register values written unsigned: v >= 2^(bits-1) -> v - 2^bits
 };
 
+// One row of a rate-table log (docs/formats.md, "Rate-table sessions"): the table's commanded
+// rate, right-handed about the table's positive axis, and that axis in the unit's nominal body
+// axes (the mounting the operator declared). Axis (0, 0, 0): no mounting declared (the unit is
+// being remounted); such rows are not table samples.
+struct TableSample {
+  double rate_dps = 0;
+  double axis[3] = {0, 0, 0};
+};
+// What is known of the table (session header comments); NaN: not known.
+struct TableGeometry {
+  // Elevation of the table's positive axis above the local horizontal (90: levelled, axis up)
+  // and the heading of its horizontal part (degrees from north towards east).
+  double axis_elevation_deg = std::numeric_limits<double>::quiet_NaN();
+  double axis_heading_deg = std::numeric_limits<double>::quiet_NaN();
+  double lat_deg = std::numeric_limits<double>::quiet_NaN();
+  // 1-sigma accuracy of the table's rate (its scale), ppm.
+  double rate_accuracy_ppm = std::numeric_limits<double>::quiet_NaN();
+};
+
 struct Session {
   AccUnit acc_unit = AccUnit::Lsb;
   GyrUnit gyr_unit = GyrUnit::Lsb;
@@ -60,6 +80,9 @@ struct Session {
   // sensor_gyro device_id; 0: unknown). The session CSV keeps them ("# device_id_acc = N"), the
   // fit writes them into its JSON (provenance), `strapcal export` takes them from there.
   std::uint32_t acc_device_id = 0, gyr_device_id = 0;
+  // Rate-table sessions: one TableSample per sample (empty otherwise) and the table's geometry.
+  std::vector<TableSample> table;
+  TableGeometry table_geom;
 };
 
 }  // namespace sc

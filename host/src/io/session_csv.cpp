@@ -14,6 +14,7 @@
 
 #include "io/error.hpp"
 #include "io/files.hpp"
+#include "io/session_table.hpp"
 #include "io/text_scan.hpp"
 #include "io/time_quality.hpp"
 
@@ -92,9 +93,11 @@ struct LineMap {
 
 // ---- session CSV --------------------------------------------------------------------------------
 
-enum Slot { kT = 0, kAx, kAy, kAz, kGx, kGy, kGz, kTemp, kSlots };
-const char *const kSlotBase[kSlots] = {"t_s",   "acc_x", "acc_y", "acc_z",
-                                       "gyr_x", "gyr_y", "gyr_z", "temp_degc"};
+// kTable.. : the rate-table columns (io/session_table.hpp), optional, all four or none.
+enum Slot { kT = 0, kAx, kAy, kAz, kGx, kGy, kGz, kTemp, kTable, kSlots = kTable + 4 };
+const char *const kSlotBase[kSlots] = {
+    "t_s",   "acc_x",     "acc_y",          "acc_z",        "gyr_x",        "gyr_y",
+    "gyr_z", "temp_degc", "table_rate_dps", "table_axis_x", "table_axis_y", "table_axis_z"};
 
 // "# t0_s = <number>": the recorder clock time of t_s = 0 (written by session_csv_text when
 // Session::t0_s is not 0). Other comments are free text.
@@ -161,6 +164,7 @@ Session parse_session_csv(const char *data, std::size_t size, const std::string 
     if (is_comment(l)) {
       t0_comment(l, s.t0_s);
       device_id_comment(l, s);
+      table_csv::geometry_comment(l.b, l.e, s.table_geom, name, lr.lineno());
       continue;
     }
     if (is_empty_line(l)) continue;
@@ -190,6 +194,8 @@ Session parse_session_csv(const char *data, std::size_t size, const std::string 
         slot = kT;
       else if (col == "temp_degc")
         slot = kTemp;
+      else if (table_csv::column_index(col) >= 0)
+        slot = kTable + table_csv::column_index(col);
       else if (col.size() > 6 &&
                (col.compare(0, 4, "acc_") == 0 || col.compare(0, 4, "gyr_") == 0) &&
                col[4] >= 'x' && col[4] <= 'z' && col[5] == '_') {
@@ -223,7 +229,9 @@ Session parse_session_csv(const char *data, std::size_t size, const std::string 
       } else {
         fail(name, header_line,
              "unknown column " + quote(col) +
-                 " (expected t_s, acc_{x,y,z}_<unit>, gyr_{x,y,z}_<unit>, temp_degc; a file in "
+                 " (expected t_s, acc_{x,y,z}_<unit>, gyr_{x,y,z}_<unit>, temp_degc, "
+                 "table_rate_dps, "
+                 "table_axis_{x,y,z}; a file in "
                  "another layout: strapcal import --columns, docs/formats.md)");
       }
       if (slot_col[slot] >= 0) fail(name, header_line, "repeated column " + quote(col));
@@ -238,6 +246,18 @@ Session parse_session_csv(const char *data, std::size_t size, const std::string 
              std::string("missing column ") + kSlotBase[k] + (k == kT ? "" : "_<unit>"));
   }
   s.has_temp = slot_col[kTemp] >= 0;
+  bool has_table = false;
+  int table_field[table_csv::kColumns];
+  for (int k = 0; k < table_csv::kColumns; ++k) {
+    table_field[k] = slot_col[kTable + k] + 1;
+    has_table = has_table || slot_col[kTable + k] >= 0;
+  }
+  if (has_table)
+    for (int k = 0; k < table_csv::kColumns; ++k)
+      if (slot_col[kTable + k] < 0)
+        fail(name, header_line,
+             std::string("missing column ") + table_csv::kColumnName[k] +
+                 " (the rate-table columns come all four together)");
   const std::size_t ncols = col_slot.size();
 
   // Rows. Reserve by the number of line ends left (cheap memchr scan) to avoid regrowth.
@@ -298,6 +318,7 @@ Session parse_session_csv(const char *data, std::size_t size, const std::string 
     smp.gyr[2] = vals[kGz];
     smp.temp_degc = s.has_temp ? vals[kTemp] : std::numeric_limits<double>::quiet_NaN();
     s.samples.push_back(smp);
+    if (has_table) s.table.push_back(table_csv::row(vals + kTable, table_field, name, line));
   }
   if (s.samples.empty()) fail(name, header_line + 1, "no data rows after the header");
 
@@ -361,10 +382,16 @@ std::string session_csv_text(const Session &s, const std::string &comment) {
   }
   if (s.acc_device_id) out += "# device_id_acc = " + std::to_string(s.acc_device_id) + "\n";
   if (s.gyr_device_id) out += "# device_id_gyr = " + std::to_string(s.gyr_device_id) + "\n";
+  const bool table = !s.table.empty();
+  if (table && s.table.size() != s.samples.size())
+    throw Error("session: " + std::to_string(s.table.size()) + " table rows for " +
+                std::to_string(s.samples.size()) + " samples");
+  if (table) out += table_csv::geometry_comments(s.table_geom);
   const std::string au = unit_suffix(s.acc_unit), gu = unit_suffix(s.gyr_unit);
   out += "t_s,acc_x_" + au + ",acc_y_" + au + ",acc_z_" + au + ",gyr_x_" + gu + ",gyr_y_" + gu +
          ",gyr_z_" + gu;
   if (s.has_temp) out += ",temp_degc";
+  if (table) out += table_csv::header_columns();
   out += '\n';
   for (const Sample &x : s.samples) {
     append_num(out, x.t_s);
@@ -380,6 +407,7 @@ std::string session_csv_text(const Session &s, const std::string &comment) {
       out += ',';
       append_num(out, x.temp_degc);
     }
+    if (table) table_csv::append_row(out, s.table[std::size_t(&x - s.samples.data())]);
     out += '\n';
   }
   return out;

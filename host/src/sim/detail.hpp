@@ -13,4 +13,29 @@ inline bool normalise3(const double in[3], double out[3]) {
   return true;
 }
 
+// Spin profile (sim.hpp, Segment::Kind::Spin) at tau into a segment of duration D: rate R held
+// between ramps of length Rm, rate R (1 - cos(pi tau / Rm)) / 2 on the way up (mirrored down).
+inline void spin_profile(double R, double Rm, double D, double tau, double &phi, double &rate) {
+  auto up = [&](double x, double &p, double &r) {  // 0 <= x <= Rm
+    if (Rm <= 0) {
+      p = 0;
+      r = R;
+      return;
+    }
+    p = R *
+        (0.5 * x - Rm / (2 * 3.14159265358979323846) * std::sin(3.14159265358979323846 * x / Rm));
+    r = 0.5 * R * (1.0 - std::cos(3.14159265358979323846 * x / Rm));
+  };
+  const double total = R * (D - Rm);
+  if (tau < Rm) {
+    up(tau, phi, rate);
+  } else if (tau > D - Rm) {
+    up(D - tau, phi, rate);
+    phi = total - phi;
+  } else {
+    phi = 0.5 * R * Rm + R * (tau - Rm);
+    rate = R;
+  }
+}
+
 }  // namespace sc::sim::detail

@@ -10,6 +10,7 @@
 #include "io/error.hpp"
 #include "io/files.hpp"
 #include "sim/detail.hpp"
+#include "sim/plans_table.hpp"
 #include "sim/sim.hpp"
 
 namespace sc::sim {
@@ -104,6 +105,7 @@ Plan named_plan(const std::string &name) {
   if (name == "static") return static_plan();
   if (name == "handheld") return handheld_plan();
   if (name == "faces") return faces_plan();
+  if (name == "rate-table") return rate_table_plan();
   if (name.rfind("ramp-", 0) == 0) {
     RampOptions o;
     o.kind = name.substr(5);
@@ -111,7 +113,7 @@ Plan named_plan(const std::string &name) {
   }
   throw Error("unknown plan \"" + name +
               "\" (default, thermal, static, handheld, faces, ramp-heating, ramp-cooling, "
-              "ramp-soak, ramp-uneven, ramp-cycle, or a JSON file)");
+              "ramp-soak, ramp-uneven, ramp-cycle, rate-table, or a JSON file)");
 }
 
 namespace {
@@ -163,10 +165,13 @@ Plan plan_from_json(const json &j, const std::string &where) {
     const std::string w = where + ".segments[" + std::to_string(i) + "]";
     const json &s = segs[i];
     if (!s.is_object()) throw Error(w + ": expected an object");
-    only(s, {"rest_s", "rotate", "face_up", "duration_s", "temp_end_degc", "tremor_rms_mrad"}, w);
-    const int kinds =
-        int(s.contains("rest_s")) + int(s.contains("rotate")) + int(s.contains("face_up"));
-    if (kinds != 1) throw Error(w + ": needs exactly one of \"rest_s\", \"rotate\", \"face_up\"");
+    only(s,
+         {"rest_s", "rotate", "face_up", "spin", "duration_s", "temp_end_degc", "tremor_rms_mrad"},
+         w);
+    const int kinds = int(s.contains("rest_s")) + int(s.contains("rotate")) +
+                      int(s.contains("face_up")) + int(s.contains("spin"));
+    if (kinds != 1)
+      throw Error(w + ": needs exactly one of \"rest_s\", \"rotate\", \"face_up\", \"spin\"");
     Segment seg;
     if (s.contains("rest_s")) {
       if (s.contains("duration_s")) throw Error(w + ": a rest takes its duration from \"rest_s\"");
@@ -186,6 +191,20 @@ Plan plan_from_json(const json &j, const std::string &where) {
         seg.angle_deg = jnum(r["angle_deg"], w + ".rotate.angle_deg");
         double n[3];
         if (!normalise3(seg.axis, n)) throw Error(w + ".rotate.axis: zero axis");
+      } else if (s.contains("spin")) {
+        seg.kind = Segment::Kind::Spin;
+        const json &r = s["spin"];
+        if (!r.is_object()) throw Error(w + ".spin: expected an object");
+        only(r, {"axis_world", "rate_dps", "ramp_s"}, w + ".spin");
+        if (!r.contains("axis_world") || !r.contains("rate_dps"))
+          throw Error(w + ".spin: needs \"axis_world\" and \"rate_dps\"");
+        jvec3(r["axis_world"], seg.axis, w + ".spin.axis_world");
+        seg.rate_dps = jnum(r["rate_dps"], w + ".spin.rate_dps");
+        if (r.contains("ramp_s")) seg.ramp_s = jnum(r["ramp_s"], w + ".spin.ramp_s");
+        double n[3];
+        if (!normalise3(seg.axis, n)) throw Error(w + ".spin.axis_world: zero axis");
+        if (!(seg.ramp_s >= 0) || seg.ramp_s > 0.5 * seg.duration_s)
+          throw Error(w + ".spin.ramp_s: must be 0..duration_s / 2");
       } else {
         seg.kind = Segment::Kind::FaceUp;
         jvec3(s["face_up"], seg.up, w + ".face_up");
@@ -226,6 +245,12 @@ json plan_to_json(const Plan &p) {
         break;
       case Segment::Kind::FaceUp:
         o["face_up"] = {s.up[0], s.up[1], s.up[2]};
+        o["duration_s"] = s.duration_s;
+        break;
+      case Segment::Kind::Spin:
+        o["spin"] = {{"axis_world", {s.axis[0], s.axis[1], s.axis[2]}},
+                     {"rate_dps", s.rate_dps},
+                     {"ramp_s", s.ramp_s}};
         o["duration_s"] = s.duration_s;
         break;
     }

@@ -240,6 +240,8 @@ struct Leg {
   double angle;           // rad
   double f_b[3], w_b[3];  // at rest: specific force and Earth rate in the body frame
   double tremor;          // rest: tremor rms per axis, rad
+  // spin: held rate (rad/s) and ramp time (s)
+  double spin_rad_s = 0, ramp_s = 0;
 };
 
 // Piecewise-linear temperature with self-heating.
@@ -367,6 +369,19 @@ SimResult simulate(const sc_params_t &truth, const Plan &plan, const Config &cfg
         if (!normalise3(s.axis, l.n))
           throw Error("simulate: segment " + std::to_string(i) + ": zero axis");
         l.angle = s.angle_deg * kDeg;
+      } else if (s.kind == Segment::Kind::Spin) {
+        // A world-fixed axis a_w is the body-fixed axis n = C0^T a_w: turning about n keeps
+        // C n = a_w, so the body-axis machinery below is exact for a table's turn.
+        double aw[3];
+        if (!normalise3(s.axis, aw))
+          throw Error("simulate: segment " + std::to_string(i) + ": zero table axis");
+        if (!(s.ramp_s >= 0 && s.ramp_s <= 0.5 * s.duration_s) || !std::isfinite(s.rate_dps))
+          throw Error("simulate: segment " + std::to_string(i) +
+                      ": a spin needs a finite rate and 0 <= ramp_s <= duration / 2");
+        quat_rotate_inv(q, aw, l.n);
+        l.spin_rad_s = s.rate_dps * kDeg;
+        l.ramp_s = s.ramp_s;
+        l.angle = l.spin_rad_s * (s.duration_s - s.ramp_s);
       } else if (s.kind == Segment::Kind::FaceUp) {
         // Shortest arc in the body frame taking the target u to the current up direction z_b:
         // axis u x z_b, angle between them. Then C' = C R(axis, angle) has C' u = up.
@@ -569,6 +584,14 @@ SimResult simulate(const sc_params_t &truth, const Plan &plan, const Config &cfg
       quat_rotate_inv(q, wie_world, w_b);
       detail::right_jacobian_times(th, dth, jr);
       for (int i = 0; i < 3; ++i) w_b[i] += jr[i];
+    } else if (l.kind == Segment::Kind::Spin) {
+      double phi, rate_rad_s, dq[4], q[4];
+      detail::spin_profile(l.spin_rad_s, l.ramp_s, l.t1 - l.t0, t - l.t0, phi, rate_rad_s);
+      quat_axis_angle(l.n, phi, dq);
+      quat_mul(l.q0, dq, q);
+      quat_rotate_inv(q, f_world, f_b);
+      quat_rotate_inv(q, wie_world, w_b);
+      for (int i = 0; i < 3; ++i) w_b[i] += l.n[i] * rate_rad_s;
     } else if (l.kind == Segment::Kind::Rest || l.angle == 0) {
       std::memcpy(f_b, l.f_b, sizeof f_b);
       std::memcpy(w_b, l.w_b, sizeof w_b);

@@ -114,7 +114,7 @@ sc_params_t random_unit(std::uint64_t seed, const SensorSpec &spec = SensorSpec{
 // ---- motion plan --------------------------------------------------------------------------------
 
 struct Segment {
-  enum class Kind { Rest, Rotate, FaceUp };
+  enum class Kind { Rest, Rotate, FaceUp, Spin };
   Kind kind = Kind::Rest;
   double duration_s = 0;
   double axis[3] = {0, 0, 1};  // Rotate: body-fixed axis (normalised on use)
@@ -129,6 +129,11 @@ struct Segment {
   // of the rest so that the rest starts and ends at its nominal attitude. The gyro sees the exact
   // body rate Jr(theta) theta', the accelerometer gravity in the perturbed attitude. 0: none.
   double tremor_rms_rad = 0;
+  // Spin: a turn about a WORLD-fixed axis (a rate table's), `axis` in world (ENU) axes; the rate
+  // rises from 0 to rate_dps over ramp_s ((1 - cos) profile), holds and falls back to 0 over the
+  // last ramp_s (0 <= ramp_s <= duration_s / 2). Angle: rate_dps (duration_s - ramp_s).
+  double rate_dps = 0;
+  double ramp_s = 0;
 };
 
 constexpr double kTremorMinHz = 2.0;
@@ -205,7 +210,10 @@ struct RampOptions {
 };
 Plan ramp_plan(const RampOptions &o = RampOptions{});
 
-// "default", "thermal", "static", "handheld", "faces" or "ramp-<kind>" (default options);
+// Rate-table sessions (plans_table.cpp): see sim/plans_table.hpp.
+
+// "default", "thermal", "static", "handheld", "faces", "ramp-<kind>" or "rate-table" (default
+// options);
 // throws sc::Error for another name.
 Plan named_plan(const std::string &name);
 

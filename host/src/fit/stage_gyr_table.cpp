@@ -1,0 +1,458 @@
+// strapcal host — the rate-table fit (table.hpp; docs/fit.md, "Rate-table method").
+#include <Eigen/Dense>
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <vector>
+
+#include "fit/table.hpp"
+#include "fit/table_detail.hpp"
+#include "io/error.hpp"
+#include "io/params_json.hpp"
+#include "io/session_csv.hpp"
+
+namespace sc::fit {
+
+using Eigen::Matrix3d;
+using Eigen::MatrixXd;
+using Eigen::Vector3d;
+using Eigen::VectorXd;
+using table_detail::estimate;
+using table_detail::floor_for;
+using table_detail::Inputs;
+using table_detail::Model;
+using table_detail::Output;
+using table_detail::pack;
+using table_detail::Win;
+
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+constexpr double kDeg = kPi / 180.0;
+constexpr double kAllanFloorPerB = 0.664;   // IEEE Std 952: Allan floor of a flicker B
+constexpr double kCommonFloorFactor = 2.0;  // as fit/engine.hpp (docs/fit.md)
+constexpr int kLower[6][2] = {{0, 0}, {1, 0}, {1, 1}, {2, 0}, {2, 1}, {2, 2}};
+constexpr const char *kAxis[3] = {"x", "y", "z"};
+
+std::string fmt(const char *f, double a) {
+  char b[128];
+  std::snprintf(b, sizeof b, f, a);
+  return b;
+}
+
+}  // namespace
+
+bool has_table_log(const Session &s) {
+  if (s.table.empty() || s.table.size() != s.samples.size()) return false;
+  for (const auto &t : s.table)
+    if (t.rate_dps != 0 && (t.axis[0] != 0 || t.axis[1] != 0 || t.axis[2] != 0)) return true;
+  return false;
+}
+
+FitResult fit_rate_table(const Session &s, const FitOptions &opt) {
+  if (!has_table_log(s))
+    throw Error(ErrorCode::NotObservable, s.source + ": no rate-table log (table_* columns)");
+  FitResult res;
+  res.method = "rate-table";
+  const auto &v = s.samples;
+  const std::size_t N = v.size();
+  // Gravity, as the other methods take it.
+  double g = kStandardGravity_mps2;
+  if (opt.g_mps2 > 0)
+    g = opt.g_mps2;
+  else if (opt.has_lat)
+    g = normal_gravity_mps2(opt.lat_deg, opt.alt_m);
+  else if (std::isfinite(s.table_geom.lat_deg))
+    g = normal_gravity_mps2(s.table_geom.lat_deg, opt.alt_m);
+  else
+    res.warnings.push_back(
+        "local gravity not given (--g or --lat/--alt, or table_lat_deg in the log): standard "
+        "gravity 9.80665 m/s^2 assumed");
+  res.g_mps2 = g;
+  std::vector<double> dts;
+  for (std::size_t i = 1; i < N; i += std::max<std::size_t>(1, N / 5000))
+    dts.push_back(v[i].t_s - v[i - 1].t_s);
+  std::nth_element(dts.begin(), dts.begin() + std::ptrdiff_t(dts.size() / 2), dts.end());
+  const double dt = dts.empty() ? 0.01 : dts[dts.size() / 2];
+  res.rate_hz = 1.0 / dt;
+  res.n_samples = N;
+
+  table_detail::Windows W = table_detail::table_windows(s);
+  std::vector<Vector3d> &axes = W.axes;
+  std::vector<Win> &rests = W.rests, &spins = W.spins;
+  const int skipped_short = W.skipped_short;
+  if (skipped_short > 0)
+    res.warnings.push_back(std::to_string(skipped_short) +
+                           " spins not used: shorter than one table turn after settling");
+  const int M = static_cast<int>(axes.size());
+  // Per mounting: a rest and two distinct rates.
+  for (int k = 0; k < M; ++k) {
+    bool rest = false;
+    std::vector<double> rates;
+    for (const auto &w : rests) rest = rest || w.mount == k;
+    for (const auto &w : spins)
+      if (w.mount == k && std::find(rates.begin(), rates.end(), w.rate_rad_s) == rates.end())
+        rates.push_back(w.rate_rad_s);
+    const std::string ax = "(" + fmt("%g", axes[std::size_t(k)][0]) + ", " +
+                           fmt("%g", axes[std::size_t(k)][1]) + ", " +
+                           fmt("%g", axes[std::size_t(k)][2]) + ")";
+    if (!rest)
+      throw Error(ErrorCode::NotObservable,
+                  s.source + ": rate-table log: mounting " + ax + " has no rest");
+    if (rates.size() < 2)
+      throw Error(ErrorCode::NotObservable, s.source + ": rate-table log: mounting " + ax +
+                                                " needs spins at two distinct rates");
+  }
+  if (M < 4)
+    throw Error(ErrorCode::NotObservable,
+                s.source + ": rate-table log: " + std::to_string(M) +
+                    " mountings; the six-position accelerometer and the gyro matrix need at "
+                    "least 4 (each body axis along the table axis both ways: 6)");
+
+  // Weights of the counts.
+  const bool acc_lsb = s.acc_unit == AccUnit::Lsb, gyr_lsb = s.gyr_unit == GyrUnit::Lsb;
+  double wa = acc_lsb ? opt.acc_lsb_mps2 : acc_unit_to_mps2(s.acc_unit);
+  double wg = gyr_lsb ? opt.gyr_lsb_rad_s : gyr_unit_to_rad_s(s.gyr_unit);
+  if (!(wa > 0)) {
+    wa = g / rests.front().xa.norm();
+    res.warnings.push_back(
+        "accelerometer count weight not given (--acc-lsb): taken from the "
+        "first rest as g/|r| = " +
+        fmt("%.6g m/s^2 per count", wa) + "; M_a is relative to it");
+  }
+  if (!(wg > 0)) {
+    std::vector<double> k;
+    for (const auto &w : spins) k.push_back(std::fabs(w.rate_rad_s) / w.xg.norm());
+    std::nth_element(k.begin(), k.begin() + std::ptrdiff_t(k.size() / 2), k.end());
+    wg = k[k.size() / 2];
+    res.warnings.push_back(
+        "gyro count weight not given (--gyr-lsb): taken from the table's "
+        "rates as " +
+        fmt("%.6g rad/s per count", wg) + "; M_g is relative to it");
+  }
+  for (auto &w : rests) {
+    w.xa *= wa;
+    w.xg *= wg;
+  }
+  for (auto &w : spins) {
+    w.xa *= wa;
+    w.xg *= wg;
+  }
+  // White noise per sample, pooled over the rests (each rest's mean removed).
+  double va = 0, vg = 0, dof = 0;
+  Vector3d va3 = Vector3d::Zero(), vg3 = Vector3d::Zero();
+  for (const auto &w : rests) {
+    for (std::size_t i = w.first; i < w.last; ++i) {
+      const Vector3d a = Vector3d(v[i].acc[0], v[i].acc[1], v[i].acc[2]) * wa - w.xa;
+      const Vector3d r = Vector3d(v[i].gyr[0], v[i].gyr[1], v[i].gyr[2]) * wg - w.xg;
+      va3 += a.cwiseAbs2();
+      vg3 += r.cwiseAbs2();
+    }
+    dof += w.n - 1;
+  }
+  va3 /= dof;
+  vg3 /= dof;
+  va = va3.mean();
+  vg = vg3.mean();
+  for (int i = 0; i < 3; ++i) {
+    res.acc_noise_mps2[i] = std::sqrt(va3[i]);
+    res.gyr_noise_rad_s[i] = std::sqrt(vg3[i]);
+  }
+  res.noise_from = "table rests";
+
+  // Temperature: one calibration temperature (terms held).
+  double tmin = 25, tmax = 25;
+  if (s.has_temp) {
+    tmin = std::numeric_limits<double>::infinity();
+    tmax = -tmin;
+    for (const auto &x : v) {
+      tmin = std::min(tmin, x.temp_degc);
+      tmax = std::max(tmax, x.temp_degc);
+    }
+  }
+  res.session_t_min_degc = tmin;
+  res.session_t_max_degc = tmax;
+  double t_ref = std::round(0.5 * (tmin + tmax) * 10.0) / 10.0;
+  if (std::isfinite(opt.t_ref_degc)) t_ref = opt.t_ref_degc;
+  const double mid = 0.5 * (tmin + tmax);
+  const double t_lo = std::min(std::floor((std::min(tmin, mid - 0.5)) * 100.0) / 100.0, t_ref);
+  const double t_hi = std::max(std::ceil((std::max(tmax, mid + 0.5)) * 100.0) / 100.0, t_ref);
+
+  // The model: structure and first weights (white noise only).
+  Model m;
+  m.n_mount = M;
+  m.g = g;
+  for (const auto &a : axes) m.u.push_back(a.normalized());
+  Inputs in;
+  in.xa.assign(std::size_t(M), Vector3d::Zero());
+  std::vector<double> n_acc(std::size_t(M), 0.0);
+  for (const auto &w : rests) {
+    in.xa[std::size_t(w.mount)] += w.n * w.xa;
+    n_acc[std::size_t(w.mount)] += w.n;
+  }
+  for (int k = 0; k < M; ++k) in.xa[std::size_t(k)] /= n_acc[std::size_t(k)];
+  for (const auto &w : spins) {
+    in.y.push_back(w.xg);
+    m.spin_mount.push_back(w.mount);
+    m.spin_rate.push_back(w.rate_rad_s);
+  }
+  in.delta.assign(std::size_t(M), Vector3d::Zero());
+  const TableGeometry &tg = s.table_geom;
+  const double lat = opt.has_lat ? opt.lat_deg : tg.lat_deg;
+  const bool lev = std::isfinite(tg.axis_elevation_deg) && tg.axis_elevation_deg == 90.0;
+  const bool dir =
+      lev || (std::isfinite(tg.axis_elevation_deg) && std::isfinite(tg.axis_heading_deg));
+  if (dir && std::isfinite(lat)) {
+    const double e = tg.axis_elevation_deg * kDeg, h = lev ? 0.0 : tg.axis_heading_deg * kDeg;
+    m.omega_known = true;
+    m.omega = kEarthRate_rad_s * (std::cos(e) * std::cos(h) * std::cos(lat * kDeg) +
+                                  std::sin(e) * std::sin(lat * kDeg));
+  } else {
+    m.w_omega = 3.0 / (kEarthRate_rad_s * kEarthRate_rad_s);
+    res.warnings.push_back(
+        "the Earth rate along the table axis is not known (the log states no levelled table or "
+        "no latitude): it is one unknown bounded by the Earth rate; the gyro bias comes from the "
+        "+- mounting symmetry, and the g-sensitivity's part along A n_m is uncertain by about "
+        "W / g");
+  }
+  for (int k = 0; k < M; ++k) m.w_acc.push_back(1.0 / (va / n_acc[std::size_t(k)]));
+  for (const auto &w : spins) m.w_y.push_back(1.0 / (vg / w.n));
+  m.w_d.assign(std::size_t(M), 1.0);
+  m.w_c.assign(std::size_t(M), 1.0);
+  // Floors: the acc per-mounting floor fa2, the spin-to-spin gyro floor fs2, the rate vectors'
+  // direction floor fn2 (step 1b: what the table axes n_k from the accelerometer leave) and the
+  // mounting-to-mounting gyro floor fc2, each from its step's residuals (chi2 = dof), the gyro
+  // ones at least the bias instability's Allan floor when it is given. They set the weights;
+  // the covariance below comes from the inputs' variances through the estimator.
+  const double fa_min = std::pow(kAllanFloorPerB * opt.acc_bias_instability_mps2, 2);
+  const double fg_min = std::pow(kAllanFloorPerB * opt.gyr_bias_instability_rad_s, 2);
+  double fa2 = fa_min, fs2 = fg_min, fn2 = 0, fc2 = fg_min;
+  Output o;
+  auto solve = [&]() {
+    for (int k = 0; k < M; ++k) m.w_acc[std::size_t(k)] = 1.0 / (va / n_acc[std::size_t(k)] + fa2);
+    for (std::size_t j = 0; j < spins.size(); ++j) m.w_y[j] = 1.0 / (vg / spins[j].n + fs2);
+    o = estimate(in, m, true);  // var_d, var_c depend on w_y only
+    for (int k = 0; k < M; ++k) {
+      m.w_d[std::size_t(k)] = 1.0 / (o.var_d[std::size_t(k)] + fn2);
+      m.w_c[std::size_t(k)] = 1.0 / (o.var_c[std::size_t(k)] + fc2);
+    }
+    o = estimate(in, m, true);
+  };
+  try {
+    solve();
+  } catch (const Error &e) {
+    if (e.code() != ErrorCode::NotObservable) throw;
+    m.fit_g = false;  // fewer mountings than G needs: bias only
+    solve();
+    res.warnings.push_back("gyro g-sensitivity: 9 terms held at 0 (nominal): " + std::to_string(M) +
+                           " mountings do not determine it (6 do)");
+  }
+  const int p_c_data = o.p_c - (m.omega_known ? 0 : 1);
+  for (int pass = 0; pass < 3; ++pass) {
+    std::vector<double> r, w;
+    auto floor_of = [&](const VectorXd &rw, auto white, auto weight, int n_dof) {
+      r.clear();
+      w.clear();
+      for (Eigen::Index q = 0; q < rw.size(); ++q) {
+        r.push_back(rw(q) / std::sqrt(weight(int(q / 3))));
+        w.push_back(white(int(q / 3)));
+      }
+      return floor_for(r, w, n_dof);
+    };
+    fa2 = std::max(fa_min, floor_of(
+                               o.r_acc, [&](int k) { return va / n_acc[std::size_t(k)]; },
+                               [&](int k) { return m.w_acc[std::size_t(k)]; }, 3 * M - 12));
+    fs2 = std::max(
+        fg_min, floor_of(
+                    o.r_y, [&](int j) { return vg / spins[std::size_t(j)].n; },
+                    [&](int j) { return m.w_y[std::size_t(j)]; }, 3 * int(spins.size()) - o.p_y));
+    fn2 = floor_of(
+        o.r_d, [&](int k) { return o.var_d[std::size_t(k)]; },
+        [&](int k) { return m.w_d[std::size_t(k)]; }, 3 * M - 9);
+    fc2 = std::max(fg_min, floor_of(
+                               o.r_c, [&](int k) { return o.var_c[std::size_t(k)]; },
+                               [&](int k) { return m.w_c[std::size_t(k)]; }, 3 * M - p_c_data));
+    solve();
+  }
+
+  // Covariance: J S J^T over every input, J by central differences.
+  std::vector<double> var;  // input variances, in the order of the loop below
+  std::vector<double *> slot;
+  for (int k = 0; k < M; ++k)
+    for (int i = 0; i < 3; ++i) {
+      slot.push_back(&in.xa[std::size_t(k)][i]);
+      var.push_back(va / n_acc[std::size_t(k)] + fa2);
+    }
+  for (std::size_t j = 0; j < spins.size(); ++j)
+    for (int i = 0; i < 3; ++i) {
+      slot.push_back(&in.y[j][i]);
+      var.push_back(vg / spins[j].n + fs2);
+    }
+  for (int k = 0; k < M; ++k)
+    for (int i = 0; i < 3; ++i) {
+      slot.push_back(&in.delta[std::size_t(k)][i]);
+      var.push_back(fc2);
+    }
+  // The session-common gyro offset: a session shorter than the bias instability's correlation
+  // times sits off the long-term bias as a whole; the scalar method's convention (fit/engine.hpp,
+  // kCommonFloorFactor): variance 2 f^2 of the mounting-to-mounting floor, at least the Allan
+  // floor (0.664 B)^2 when B is given.
+  for (int i = 0; i < 3; ++i) {
+    slot.push_back(&in.common[i]);
+    var.push_back(std::max(kCommonFloorFactor * fc2, fg_min));
+  }
+  const double acc_ppm = std::isfinite(tg.rate_accuracy_ppm) ? tg.rate_accuracy_ppm : 0.0;
+  slot.push_back(&in.eps);
+  var.push_back(std::pow(1e-6 * acc_ppm, 2));
+  if (!std::isfinite(tg.rate_accuracy_ppm))
+    res.warnings.push_back(
+        "the table's rate accuracy is not stated (table_rate_accuracy_ppm): the gyro scale "
+        "sigmas hold only the noise, not the table's own rate error");
+  if (!m.omega_known) {
+    slot.push_back(&in.omega_obs);
+    var.push_back(1.0 / m.w_omega);
+  }
+  MatrixXd cov = MatrixXd::Zero(30, 30);
+  for (std::size_t q = 0; q < slot.size(); ++q) {
+    if (!(var[q] > 0)) continue;
+    const double h = 0.1 * std::sqrt(var[q]), x0 = *slot[q];
+    *slot[q] = x0 + h;
+    const VectorXd pp = pack(estimate(in, m, false));
+    *slot[q] = x0 - h;
+    const VectorXd pm = pack(estimate(in, m, false));
+    *slot[q] = x0;
+    const VectorXd d = (pp - pm) / (2 * h);
+    cov += var[q] * d * d.transpose();
+  }
+
+  // Stages.
+  auto stage = [&](const char *name, const VectorXd &r, int p, double cond, double floor2,
+                   const char *unit) {
+    StageStats st;
+    st.name = name;
+    st.n_residuals = std::size_t(r.size());
+    st.n_params = std::size_t(p);
+    st.chi2 = r.squaredNorm();
+    const double d = double(r.size() - p);
+    st.chi2_dof = d > 0 ? st.chi2 / d : 0;
+    st.condition = cond;
+    st.rank = p;
+    st.optimiser = "linear least squares (QR); floor " + fmt("%.3g ", std::sqrt(floor2)) + unit +
+                   " (from the residuals: chi2 = dof)";
+    res.stages.push_back(st);
+  };
+  stage("accelerometer (six-position on the table's rests)", o.r_acc, 12, o.cond_acc, fa2, "m/s^2");
+  stage("gyro rate table (spins at known rates, per mounting)", o.r_y, o.p_y, 0, fs2, "rad/s");
+  stage("gyro matrix (rate vectors against the table axes)", o.r_d, 9, o.cond_y, fn2, "rad");
+  stage("gyro bias and g-sensitivity (mounting offsets)", o.r_c, p_c_data, o.cond_c, fc2, "rad/s");
+
+  // Parameters and entries.
+  sc_params_t &p = res.params;
+  sc_params_identity(&p, wa, wg);
+  p.t_ref_degc = t_ref;
+  p.t_min_degc = t_lo;
+  p.t_max_degc = t_hi;
+  for (int i = 0; i < 3; ++i) {
+    p.acc.bias[i][0] = o.ba[i];
+    p.gyr.bias[i][0] = o.bg[i];
+    for (int j = 0; j < 3; ++j) {
+      p.acc.m[i][j] = j <= i ? o.L(i, j) : 0.0;
+      p.gyr.m[i][j] = o.Mg(i, j);
+      p.g_sens_rad_s_per_mps2[i][j] = o.G(i, j);
+    }
+  }
+  std::vector<ParamId> ids;  // the fitted terms in pack() order
+  using T = ParamId::Triad;
+  using K = ParamId::Kind;
+  for (const auto &l : kLower) ids.push_back({T::Acc, K::Matrix, l[0], l[1]});
+  for (int i = 0; i < 3; ++i) ids.push_back({T::Acc, K::Bias, i, 0});
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) ids.push_back({T::Gyr, K::Matrix, i, j});
+  for (int i = 0; i < 3; ++i) ids.push_back({T::Gyr, K::Bias, i, 0});
+  if (m.fit_g)
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j) ids.push_back({T::Gyr, K::GSens, i, j});
+  const auto n_fit = static_cast<int>(ids.size());
+  const char *pw[4] = {"", "/degC", "/degC^2", "/degC^3"};
+  auto add = [&](const ParamId &id, const std::string &unit) {
+    ParamEntry e;
+    e.id = id;
+    e.name = id.name();
+    e.unit = unit;
+    e.value = id.in(p);
+    for (std::size_t k = 0; k < ids.size(); ++k)
+      if (ids[k].name() == e.name) {
+        e.fitted = true;
+        e.sigma = std::sqrt(std::max(0.0, cov(Eigen::Index(k), Eigen::Index(k))));
+      }
+    res.entries.push_back(e);
+  };
+  for (T t : {T::Acc, T::Gyr}) {
+    const std::string unit = t == T::Acc ? "m/s^2" : "rad/s";
+    for (int i = 0; i < 3; ++i)
+      for (int q = 0; q < 4; ++q) add({t, K::Bias, i, q}, unit + pw[q]);
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j)
+        if (t == T::Gyr || j <= i)
+          add({t, K::Matrix, i, j}, "1");
+        else {
+          ParamEntry e;  // above the diagonal of M_a: 0 by the body frame's definition
+          e.id = {t, K::Matrix, i, j};
+          e.name = e.id.name();
+          e.unit = "1";
+          res.entries.push_back(e);
+        }
+    for (int i = 0; i < 3; ++i)
+      for (int q = 1; q <= 2; ++q) add({t, K::ScaleTc, i, q}, std::string("1") + pw[q]);
+  }
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) add({T::Gyr, K::GSens, i, j}, "(rad/s)/(m/s^2)");
+  CovarianceBlock b;
+  b.stage = "rate table";
+  for (const auto &id : ids) b.names.push_back(id.name());
+  for (int i = 0; i < n_fit; ++i)
+    for (int j = 0; j < n_fit; ++j) b.cov.push_back(cov(i, j));
+  res.covariance.push_back(std::move(b));
+
+  // Rests as poses; the gyro at rest after calibration (what `strapcal check` reports).
+  double s2 = 0, mx = 0, v2 = 0;
+  for (const auto &w : rests) {
+    Pose ps;
+    ps.first = w.first;
+    ps.last = w.last;
+    ps.t_start_s = v[w.first].t_s;
+    ps.t_end_s = v[w.last - 1].t_s;
+    ps.temp_degc = s.has_temp ? v[w.first].temp_degc : t_ref;
+    const Vector3d a = o.L * (w.xa - o.ba);
+    ps.g_err_before_mps2 = w.xa.norm() - g;
+    ps.g_err_after_mps2 = a.norm() - g;
+    ps.rest_rate_after_rad_s = (o.Mg * (w.xg - o.bg - o.G * a)).norm();
+    s2 += ps.rest_rate_after_rad_s * ps.rest_rate_after_rad_s;
+    mx = std::max(mx, ps.rest_rate_after_rad_s);
+    v2 += 3.0 * vg / w.n + 3.0 * fc2;
+    res.poses.push_back(ps);
+  }
+  const double np = double(rests.size());
+  res.rest_rate_rms_rad_s = std::sqrt(s2 / np);
+  res.rest_rate_max_rad_s = mx;
+  res.rest_rate_allowance_rad_s = kEarthRate_rad_s + 3.0 * std::sqrt(v2 / np);
+  res.has_initial_rest = false;
+  res.window_s = kTableSettleS;
+
+  res.warnings.insert(
+      res.warnings.begin(),
+      "rate-table method: the session carries a table log (" + std::to_string(M) + " mountings, " +
+          std::to_string(spins.size()) + " spins, " + std::to_string(rests.size()) +
+          " rests): M_g, the gyro bias and G from the known rates" +
+          (m.omega_known ? " with the Earth rate along the levelled table's axis" : "") +
+          "; M_a and the accelerometer bias from the six-position rests");
+  res.warnings.push_back(
+      "rate-table method: the temperature terms (bias c1..c3, scale s1, s2 of both triads) are "
+      "held at 0 (nominal): the session is at one temperature");
+  (void)kAxis;
+  set_serial(res.params, opt.serial);
+  return res;
+}
+
+}  // namespace sc::fit
