@@ -188,6 +188,37 @@ TEST(RateTableFit, BetterGyroScaleThanHandTurnsOnTheSameUnit) {
   EXPECT_LT(t.scale_sigma_rms_ppm * 3.0, h.scale_sigma_rms_ppm);
 }
 
+// A log that states nothing of the table (levelling, latitude, accuracy): the Earth rate along
+// the axis becomes one bounded unknown; the matrix does not need it (the mounting offsets take
+// it), the bias comes from the +- symmetry. Both said in the warnings.
+TEST(RateTableFit, WithoutGeometry) {
+  sc::sim::Config cfg = sc::test::table_config(8);
+  const sc_params_t truth = sc::sim::random_unit(8, cfg.sensor);
+  sc::sim::RateTableOptions to;
+  to.seed = 8;
+  to.state_geometry = false;
+  const auto r = sc::sim::simulate_rate_table(truth, sc::sim::make_rate_table_plan(to), cfg);
+  sc::fit::FitOptions o = sc::test::table_options(truth, r.g_mps2);
+  o.has_lat = false;
+  const auto fit = sc::fit::fit_session(r.session, o);
+  EXPECT_EQ(fit.method, "rate-table");
+  bool earth = false, accuracy = false;
+  for (const auto &w : fit.warnings) {
+    earth = earth || w.find("Earth rate along the table axis is not known") != std::string::npos;
+    accuracy = accuracy || w.find("rate accuracy is not stated") != std::string::npos;
+  }
+  EXPECT_TRUE(earth);
+  EXPECT_TRUE(accuracy);
+  const GyroErrors e = gyro_errors(fit, truth);
+  EXPECT_LT(e.scale_rms_ppm, 30.0);
+  EXPECT_LT(e.misalign_rms_mrad, 0.2);
+  for (const auto &en : fit.entries) {
+    if (en.fitted && en.id.group() == "gyr.bias.c0") {
+      EXPECT_LT(std::fabs(en.value - en.id.in(truth)), 4.0 * en.sigma) << en.name;
+    }
+  }
+}
+
 TEST(RateTableFit, RefusesTooFewMountings) {
   sc::sim::Config cfg = sc::test::table_config(2);
   const sc_params_t truth = sc::sim::random_unit(2, cfg.sensor);

@@ -11,6 +11,7 @@
 #include "fit/detect.hpp"
 #include "fit/evaluate.hpp"
 #include "fit/fit.hpp"
+#include "fit/table.hpp"
 #include "io/error.hpp"
 #include "io/params_json.hpp"
 #include "io/session_csv.hpp"
@@ -63,6 +64,20 @@ void run(const Opts &o) {
   before.t_max_degc = 1e9;
   const auto eb = sc::fit::evaluate(s, det, before, g);
   const auto ea = sc::fit::evaluate(s, det, after, g);
+  if (sc::fit::has_table_log(s)) {
+    // A rate-table session: the gyro against the table's known rates (fit/table.hpp).
+    const sc::fit::TableCheck tb = sc::fit::check_rate_table(s, before);
+    const sc::fit::TableCheck ta = sc::fit::check_rate_table(s, after);
+    std::printf(
+        "rate table: %d +- rate pairs; gyro scale error rms %.4g ppm before, %.4g ppm after "
+        "(max %.4g); cross-axis rate rms %.4g mrad before, %.4g mrad after (max %.4g)\n",
+        ta.pairs, tb.scale_rms_ppm, ta.scale_rms_ppm, ta.scale_max_ppm, tb.cross_rms_mrad,
+        ta.cross_rms_mrad, ta.cross_max_mrad);
+    std::printf(
+        "rate table: the static poses below include the table's constant-rate spins (the "
+        "variance detector sees them as rests): read the gyro from the line above, not from "
+        "the rest rates\n");
+  }
   std::printf("session %s: %zu samples, %zu static poses, %zu motions; gravity %.6f m/s^2\n",
               s.source.c_str(), s.samples.size(), ea.poses.size(), ea.motions.size(), g);
   std::printf(

@@ -13,6 +13,7 @@
 #include "cli/fit_outputs.hpp"
 #include "cli/fit_thermal.hpp"
 #include "cli/session_input.hpp"
+#include "cli/table_compare.hpp"
 #include "fit/fit.hpp"
 #include "fit/fit_output.hpp"
 #include "fit/thermal_output.hpp"
@@ -234,6 +235,12 @@ void run(const Opts &o) {
   if (!o.report.empty()) {
     sc::report::ReportInput ri = sc::fit::report_input(r, o.serial, s.source);
     if (!o.thermal.files.empty()) ri.thermal = sc::fit::thermal_report(thermal.fit);
+    if (r.method == "rate-table") {
+      const double lat = fo.has_lat
+                             ? fo.lat_deg
+                             : (std::isfinite(s.table_geom.lat_deg) ? s.table_geom.lat_deg : 45.0);
+      ri.gyro_comparison = sc::cli::hand_turn_comparison(r, lat, &ri.comparison_note);
+    }
     sc::report::write_report(o.report, ri);
     std::printf("wrote %s\n", o.report.c_str());
   }

@@ -249,7 +249,8 @@ const sc::cli::Registrar reg{
           ->check(CLI::ExistingFile);
       cmd->add_option("--plan", o.plan,
                       "default | thermal | static | handheld | faces | ramp-heating | "
-                      "ramp-cooling | ramp-soak | ramp-uneven | ramp-cycle | PLAN.json")
+                      "ramp-cooling | ramp-soak | ramp-uneven | ramp-cycle | rate-table | "
+                      "PLAN.json")
           ->capture_default_str();
       cmd->add_option("--seed", o.seed_text, "seed of the unit draw and of the noise (0..2^64-1)")
           ->capture_default_str();

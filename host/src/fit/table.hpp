@@ -32,6 +32,7 @@
 
 #include "fit/fit.hpp"
 #include "io/session.hpp"
+#include "sc/params.h"
 
 namespace sc::fit {
 
@@ -47,5 +48,18 @@ bool has_table_log(const Session &s);
 // lacks: fewer than four mountings, a mounting without a rest or without two distinct rates,
 // mountings whose axes do not span 3-D.
 FitResult fit_rate_table(const Session &s, const FitOptions &opt);
+
+// `strapcal check` of a calibration on a rate-table session (table_check.cpp): for every
+// mounting and commanded rate turned both ways, the compensated mean rates w+ and w- over whole
+// turns and the table axis n measured by the compensated accelerometer at the mounting's rests:
+//   scale error  (w+ - w-) . n / (r+ - r-) - 1      (bias, G and the Earth rate cancel)
+//   cross-axis   |(w+ - w-) x n| / |r+ - r-|         (misalignment against the table axis)
+// p must apply to the session's columns (params_for_session). pairs = 0: the log has no pair.
+struct TableCheck {
+  int pairs = 0;
+  double scale_rms_ppm = 0, scale_max_ppm = 0;
+  double cross_rms_mrad = 0, cross_max_mrad = 0;
+};
+TableCheck check_rate_table(const Session &s, const sc_params_t &p);
 
 }  // namespace sc::fit

@@ -326,6 +326,22 @@ std::string render_report(const ReportInput &in) {
     h << "</table>\n";
   }
 
+  if (!in.gyro_comparison.empty()) {
+    h << "<h2 id=\"rate-table\">Rate table against hand turns</h2>\n<p>" << esc(in.comparison_note)
+      << "</p>\n";
+    h << "<table class=\"params compare\">\n<tr><th>gyro term</th><th>rate table</th>"
+         "<th>1-sigma</th><th>hand turns</th><th>1-sigma</th><th>sigma ratio</th>"
+         "<th>unit</th></tr>\n";
+    for (const auto &c : in.gyro_comparison)
+      h << "<tr><td>" << esc(c.name) << "</td><td class=\"num\">" << fmt(c.value, "%.8g")
+        << "</td><td class=\"num\">" << fmt(c.sigma, "%.3g") << "</td><td class=\"num\">"
+        << fmt(c.hand_value, "%.8g") << "</td><td class=\"num\">" << fmt(c.hand_sigma, "%.3g")
+        << "</td><td class=\"num\">"
+        << (c.sigma > 0 ? fmt(c.hand_sigma / c.sigma, "%.3g") : std::string("n/a")) << "</td><td>"
+        << esc(c.unit) << "</td></tr>\n";
+    h << "</table>\n";
+  }
+
   h << "<h2 id=\"params\">Parameters</h2>\n";
   if (in.params.empty()) {
     not_available(h, "no parameter table in the input");

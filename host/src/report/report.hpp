@@ -71,6 +71,15 @@ struct ParamRow {
   std::string unit;
 };
 
+// One gyro term of a rate-table calibration beside what hand turns give for the same unit
+// (section "Rate table against hand turns"; docs/report.md).
+struct GyroComparisonRow {
+  std::string name;                       // e.g. "gyr.m.0.0"
+  std::string unit;                       // of value and sigmas
+  double value = 0, sigma = 0;            // the rate-table fit
+  double hand_value = 0, hand_sigma = 0;  // hand turns (see ReportInput::comparison_note)
+};
+
 struct ReportInput {
   std::string title = "strapcal calibration report";
   std::string serial;
@@ -84,6 +93,10 @@ struct ReportInput {
   std::vector<ParamRow> params;
   std::vector<std::string> warnings;
   std::optional<sc::noise::AllanResult> allan;  // plots ADEV with the fitted noise lines
+  // Rate-table fits: the gyro terms beside hand turns, and where the hand-turn figures come
+  // from. Empty: no such section.
+  std::vector<GyroComparisonRow> gyro_comparison;
+  std::string comparison_note;
 };
 
 // Writes the report to `path` (atomically). Runs `gnuplot` (the SVG terminal) as a subprocess
