@@ -15,3 +15,4 @@ sc_bench_program(field) # zero-rate / reversal statistics and Earth-rate residua
 sc_bench_program(real) # the fit on tests/data/real and on the handheld plan
 sc_bench_program(fit_sweep) # fit across plans x options x seeds, checked on a second session
 sc_bench_program(guide) # one refresh of the record --guide view at 1 kHz; the worker update
+sc_bench_program(k2) # accelerometer K2: normalised error over seeds, check without it

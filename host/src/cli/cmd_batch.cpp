@@ -61,6 +61,8 @@ std::string unit_of(const sc::fit::ParamId &id) {
       return std::string(id.triad == P::Triad::Acc ? "m/s^2" : "rad/s") + pw[id.j];
     case P::Kind::Matrix: return "1";
     case P::Kind::ScaleTc: return std::string("1") + pw[id.j];
+    case P::Kind::AccK2: return "1/(m/s^2)";
+    case P::Kind::GSens2: return "(rad/s)/(m/s^2)^2";
     case P::Kind::GSens: break;
   }
   return "(rad/s)/(m/s^2)";

@@ -89,6 +89,28 @@ void run(const Opts &o) {
       eb.rest_rate_rms_rad_s * dph, ea.rest_rate_rms_rad_s * dph);
   std::printf("gyro rate at rest max, deg/h   %10.4g   %10.4g\n", eb.rest_rate_max_rad_s * dph,
               ea.rest_rate_max_rad_s * dph);
+  // What the nonlinear terms are worth on this session: the same set without K2 and G2 (what a
+  // calibration without them, or an export that cannot carry them, leaves).
+  {
+    bool nl = false;
+    sc_params_t lin = after;
+    for (int i = 0; i < 3; ++i) {
+      nl = nl || lin.acc_k2_s2_per_m[i] != 0;
+      lin.acc_k2_s2_per_m[i] = 0;
+      for (int k = 0; k < SC_GSENS2_TERMS; ++k) {
+        nl = nl || lin.g_sens2_rad_s_per_mps2sq[i][k] != 0;
+        lin.g_sens2_rad_s_per_mps2sq[i][k] = 0;
+      }
+    }
+    if (nl) {
+      const auto el = sc::fit::evaluate(s, det, lin, g);
+      std::printf(
+          "without K2 and G2: gravity magnitude rms %.4g m/s^2, max %.4g m/s^2; gyro rate at "
+          "rest rms %.4g deg/h (with them: %.4g, %.4g, %.4g)\n",
+          el.g_rms_mps2, el.g_max_mps2, el.rest_rate_rms_rad_s * dph, ea.g_rms_mps2, ea.g_max_mps2,
+          ea.rest_rate_rms_rad_s * dph);
+    }
+  }
   if (ea.temp_clamped > 0)
     std::printf(
         "warning: %zu static samples outside the calibrated range %.2f..%.2f degC "

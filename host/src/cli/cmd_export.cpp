@@ -69,7 +69,11 @@ void run(const Opts &o) {
       throw sc::Error("--format kalibr needs --allan ALLAN.csv (strapcal allan)");
     const auto a = sc::noise::allan_from_csv(sc::read_file_text(o.allan), o.allan);
     eo.source = o.allan;
+    const auto kp = sc::load_params_file(o.params);
+    eo.params = &kp.params;
     text = sc::exporter::export_kalibr(a, eo);
+    for (const auto &w : sc::exporter::nonlinear_notes(kp.params, "Kalibr"))
+      std::fprintf(stderr, "warning: %s\n", w.c_str());
     if (!a.motion.empty())
       std::fprintf(stderr,
                    "warning: %s: the session had motions (%s); written because of --force\n",

@@ -37,6 +37,8 @@ struct Opts {
   bool quiet = false;
   bool force = false;
   std::string method = "auto";
+  double overload_hold_s = SC_OVERLOAD_HOLD_DEFAULT_S;  // fit/overload.hpp
+  bool no_k2 = false, no_g2 = false;
   sc::cli::DbOptions db;
 };
 
@@ -84,6 +86,11 @@ void run(const Opts &o) {
   sc::fit::FitOptions fo;
   fo.serial = o.serial;
   fo.force = o.force;
+  if (!(o.overload_hold_s >= 0) || !(o.overload_hold_s <= 60))
+    throw sc::Error("--overload-hold must be 0..60 s");
+  fo.overload_hold_s = o.overload_hold_s;
+  fo.fit_acc_k2 = !o.no_k2;
+  fo.fit_gyr_g2 = !o.no_g2;
   fo.method = o.method == "faces"    ? sc::fit::FitMethod::Faces
               : o.method == "scalar" ? sc::fit::FitMethod::Scalar
                                      : sc::fit::FitMethod::Auto;
@@ -293,6 +300,12 @@ const sc::cli::Registrar reg{
                     "write the result even when a check fails (a stage far from its noise "
                     "model, worse than uncalibrated on held-out poses, an unsupported forced "
                     "order); each failure becomes a warning");
+      cmd->add_option("--overload-hold", o.overload_hold_s,
+                      "leave out the rest samples within this long after a saturated input, s "
+                      "(0: none)")
+          ->capture_default_str();
+      cmd->add_flag("--no-k2", o.no_k2, "hold the accelerometer K2 at 0 (docs/fit.md)");
+      cmd->add_flag("--no-g2", o.no_g2, "hold the gyro quadratic g-sensitivity G2 at 0");
       sc::cli::add_db_options(cmd, o.db);
       cmd->callback([cmd] {
         check_args(*cmd, o);

@@ -6,6 +6,8 @@
 #include <cstdio>
 #include <limits>
 #include <sstream>
+#include <stdexcept>
+#include <string>
 
 #include "cli/args.hpp"
 #include "cli/command.hpp"
@@ -40,6 +42,9 @@ struct Opts {
   double ramp_low_degc = -20, ramp_high_degc = 70;
   double hyst_acc_mps2 = 0, hyst_gyr_dph = 0, bias_lag_s = 0, temp_update_s = 0;
   double temp_lsb_degc = 1.0 / 256.0, acc_t5 = 0, gyr_t5 = 0;
+  // Nonlinear truth terms (sim.hpp, NonlinearTruth): K2 "random" or mg/g^2, G2 (deg/h)/g^2.
+  std::string acc_k2;
+  double gyr_g2_dph = 0;
 };
 
 // Logger traits on by default for the handheld plan, off for the others.
@@ -168,6 +173,26 @@ void run(Opts &o) {
     truth = sc::load_params_file(o.truth).params;
   else
     truth = sc::sim::random_unit(o.seed, cfg.sensor);
+  if (!o.acc_k2.empty() || o.gyr_g2_dph != 0) {
+    sc::sim::NonlinearTruth nt;
+    if (o.acc_k2 != "random") {
+      std::size_t used = 0;
+      double v = 0;
+      try {
+        v = o.acc_k2.empty() ? 0.0 : std::stod(o.acc_k2, &used);
+      } catch (const std::exception &) {
+        used = 0;
+      }
+      if (!o.acc_k2.empty() && (used != o.acc_k2.size() || !std::isfinite(v) || std::fabs(v) > 50))
+        throw sc::Error("--acc-k2 must be `random` or a K2 in mg/g^2 within +-50, not `" +
+                        o.acc_k2 + "`");
+      nt.acc_k2_mg_per_g2 = v;
+    }
+    if (!std::isfinite(o.gyr_g2_dph) || !(o.gyr_g2_dph >= 0))
+      throw sc::Error("--gyr-g2 must be >= 0 (deg/h)/g^2");
+    nt.gyr_g2_dph_per_g2 = o.gyr_g2_dph;
+    sc::sim::add_nonlinear_truth(truth, o.seed, nt);
+  }
 
   const bool tty = !o.quiet && ::isatty(STDERR_FILENO);
   const double samples_est = plan.duration_s() * o.rate_hz;
@@ -307,6 +332,12 @@ const sc::cli::Registrar reg{
                       "sample-time jitter, fraction of the period 0..0.5 (handheld: 0.3, else 0)");
       cmd->add_option("--drop-rate", o.drop_rate,
                       "probability that a sample is missing, 0..0.5 (handheld: 0.003, else 0)");
+      cmd->add_option("--acc-k2", o.acc_k2,
+                      "true accelerometer K2: `random` (0.1..1 mg/g^2 per axis, random sign) or "
+                      "mg/g^2 for every axis (default: none)");
+      cmd->add_option("--gyr-g2", o.gyr_g2_dph,
+                      "true quadratic gyro g-sensitivity: each term uniform in +-this, "
+                      "(deg/h)/g^2 (default: 0)");
       cmd->add_flag("-q,--quiet", o.quiet, "no summary line, no progress");
       cmd->callback([] { run(o); });
     }};

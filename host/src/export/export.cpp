@@ -242,7 +242,15 @@ Residual residual_grid(const sc_params_t &p, Target t, const SensorRotation &rot
               va(i) = f(i) / sfa;
               vg(i) = (w(i) + p.field_bias_rad_s[i]) / sfg;
             }
-            const Eigen::Vector3d ua = ma_inv * va, ug = mg_inv * vg + G * f;
+            Eigen::Vector3d ua = ma_inv * va, ug = mg_inv * vg + G * f;
+            // K2: the u with u - K2 u^2 = n; G2 on the products of f (sc/params.h).
+            for (int i = 0; i < 3; ++i) {
+              const double k2 = p.acc_k2_s2_per_m[i];
+              ua(i) = 2.0 * ua(i) / (1.0 + std::sqrt(std::max(0.0, 1.0 - 4.0 * k2 * ua(i))));
+              const double *c2 = p.g_sens2_rad_s_per_mps2sq[i];
+              ug(i) += c2[0] * f(0) * f(0) + c2[1] * f(1) * f(1) + c2[2] * f(2) * f(2) +
+                       c2[3] * f(0) * f(1) + c2[4] * f(0) * f(2) + c2[5] * f(1) * f(2);
+            }
             double rawa[3], rawg[3];
             for (int i = 0; i < 3; ++i) {
               const double *ca = p.acc.bias[i], *cg = p.gyr.bias[i];
@@ -330,6 +338,9 @@ void header(std::ostringstream &o, Target t, const sc_params_t &p, const ExportO
     << num(p.gyr.m[0][0]) << " " << num(p.gyr.m[1][1]) << " " << num(p.gyr.m[2][2]) << ")\n";
   o << "#  - gyro g-sensitivity (largest |G|: " << num(max_abs(p.g_sens_rad_s_per_mps2))
     << " rad/s per m/s^2)\n";
+  o << "#  - accelerometer nonlinearity K2 (largest |K2|: " << num(k2_max_abs(p))
+    << " per m/s^2) and quadratic gyro g-sensitivity G2 (largest gain: " << num(g2_max_gain(p))
+    << " rad/s per (m/s^2)^2)\n";
   o << "#  - temperature dependence of the scale factors (largest |s1|, |s2|: acc "
     << num(max_scale_tc(p.acc)) << ", gyro " << num(max_scale_tc(p.gyr)) << ")\n";
   if (t == Target::ArduPilot && opt.ardupilot_keep_gyro_cal)
@@ -402,6 +413,7 @@ std::vector<std::string> export_warnings(Target t, const sc_params_t &p, const E
                   b + " rad/s) is not folded in.");
     }
   }
+  for (auto &n : nonlinear_notes(p, t == Target::Px4 ? "PX4" : "ArduPilot")) w.push_back(n);
   return w;
 }
 
@@ -557,7 +569,11 @@ std::string export_kalibr(const sc::noise::AllanResult &a, const ExportOptions &
                                a.motion + ")\n")
     << "# Kalibr's documentation advises inflating these for a moving, vibrating platform; they "
        "are not inflated here.\n"
-    << "# accelerometer_noise_density per axis:" << an.how << "\n"
+    << "# Kalibr's IMU models (calibrated, scale-misalignment, scale-misalignment-size-effect) "
+       "have no accelerometer K2 and no quadratic gyro g-sensitivity G2.\n";
+  if (opt.params)
+    for (const auto &n : nonlinear_notes(*opt.params, "Kalibr")) o << "# NOTE: " << n << "\n";
+  o << "# accelerometer_noise_density per axis:" << an.how << "\n"
     << "# accelerometer_random_walk per axis:" << ak.how << "\n"
     << "# gyroscope_noise_density per axis:" << gn.how << "\n"
     << "# gyroscope_random_walk per axis:" << gk.how << "\n"

@@ -102,7 +102,17 @@ struct ExportOptions {
   bool kalibr_force = false;  // Kalibr: write even when the Allan session had motions
   std::string kalibr_topic = "/imu0";
   std::string source;  // parameter file name, for the header comment
+  // Kalibr: the parameter set, for the notes on what Kalibr cannot carry (nullptr: none).
+  const sc_params_t *params = nullptr;
 };
+
+// The accelerometer K2 and gyro G2 that no target carries (export/nonlinear.cpp): one note per
+// non-zero term with the error leaving it out makes at 1 g and at the accelerometer full scale
+// (sat_counts times the count weight). Part of export_warnings; empty when both are zero.
+std::vector<std::string> nonlinear_notes(const sc_params_t &p, const std::string &target);
+double acc_full_scale_mps2(const sc_params_t &p);
+double k2_max_abs(const sc_params_t &p);   // 1/(m/s^2)
+double g2_max_gain(const sc_params_t &p);  // (rad/s)/(m/s^2)^2, worst axis and direction
 
 // The slot the export writes, checked (throws sc::Error for a slot the target does not have).
 int target_instance(Target t, const ExportOptions &o);

@@ -130,11 +130,23 @@ struct Engine {
   Vector3d acc_c[4];
   Matrix3d Ma = Matrix3d::Identity();
   Vector3d acc_s[3];
+  Vector3d acc_k2 = Vector3d::Zero();  // K2 per axis, 1/(m/s^2) (0 when not fitted)
   Vector3d gyr_c[4];
   Matrix3d G = Matrix3d::Zero();
   Matrix3d Mg = Matrix3d::Identity();
   Vector3d gyr_s[3];
   bool g_fitted = false;
+  Eigen::Matrix<double, 3, 6> G2 = Eigen::Matrix<double, 3, 6>::Zero();  // row = gyro axis
+  bool g2_fitted = false;
+  std::string g2_why;  // why G2 is held (set by the final static pass)
+  // G2 q(a), q = (ax^2, ay^2, az^2, ax ay, ax az, ay az) (sc/params.h).
+  static Eigen::Matrix<double, 6, 1> g2_products(const Vector3d &a) {
+    Eigen::Matrix<double, 6, 1> q;
+    q << a[0] * a[0], a[1] * a[1], a[2] * a[2], a[0] * a[1], a[0] * a[2], a[1] * a[2];
+    return q;
+  }
+  Vector3d g2_term(const Vector3d &a) const { return G2 * g2_products(a); }
+  std::string g2_note;  // the G2 decision, for the stage's summary
   MatrixXd cov_acc, cov_gs, cov_gm;
   std::vector<std::string> acc_names, gs_names, gm_names;
 
@@ -166,13 +178,19 @@ struct Engine {
   }
 
   // ---------------------------------------------------------------- accelerometer stage
+  // k2: the accelerometer's second-order nonlinearity K2 per axis (3 more, after s1..sKs).
   struct AccModel {
     int kb = 0, ks = 0;
-    int np() const { return 9 + 3 * kb + 3 * ks; }
+    bool k2 = false;
+    int np() const { return 9 + 3 * kb + 3 * ks + (k2 ? 3 : 0); }
+    int k2_col() const { return 9 + 3 * kb + 3 * ks; }
   };
 
-  void acc_unpack(const AccModel &m, const VectorXd &x, Vector3d c[4], Matrix3d &M,
-                  Vector3d sc[3]) const;
+  void acc_unpack(const AccModel &m, const VectorXd &x, Vector3d c[4], Matrix3d &M, Vector3d sc[3],
+                  Vector3d *k2 = nullptr) const;
+  // K2 observability (stage_acc_k2.cpp): whether the poses determine K2 (a warning when not).
+  bool acc_k2_observable();
+  bool k2_on = false;
 
   // keep: per chunk, 0 = held out (its residual and Jacobian row are zero).
   LsqProblem acc_problem(const AccModel &m, const std::vector<unsigned char> *keep = nullptr) const;
@@ -209,10 +227,13 @@ struct Engine {
   // (W cos lat)^2 / 2 (I - n n^T) shared by the interval's chunks (GLS with the interval's full
   // covariance, whitened by its Cholesky factor). Without a latitude the whole Earth rate is
   // such noise, W^2/3 I.
+  // with_g2: the quadratic g-sensitivity G2 (18 columns after G; stage_gyr_g2.cpp).
   struct GyrStaticModel {
     int kb = 0;
     bool with_g = true;
-    int np() const { return 3 * (kb + 1) + (with_g ? 9 : 0); }
+    bool with_g2 = false;
+    int np() const { return 3 * (kb + 1) + (with_g ? 9 : 0) + (with_g2 ? 18 : 0); }
+    int g2_col() const { return 3 * (kb + 1) + (with_g ? 9 : 0); }
   };
 
   struct LinearLs {
@@ -260,6 +281,11 @@ struct Engine {
   // Pose-level floor of the gyro (as acc_floor_estimate): per interval the N-weighted mean raw
   // residual e_i (3-vector); E|e_i|^2 = 3 var_g / N_i + tr(H_i) + 3 f^2.
   double gyr_floor_estimate(const GyrStaticModel &m, const VectorXd &x) const;
+
+  // G2 by BIC against the chosen static model (stage_gyr_g2.cpp): *out_m, *out_r replaced by
+  // the model with G2 when the data supports it; g2_why / g2_note say what was decided.
+  void gyr_try_g2(const GyrStaticModel &bm, const LsqResult &best, bool use_rw,
+                  const RwWhitener &rw, GyrStaticModel *out_m, LsqResult *out_r);
 
   void fit_gyr_static(bool final_pass);
 

@@ -1,6 +1,7 @@
 // strapcal host — fit engine: setup, weights, static statistics, pose diversity (see engine.hpp,
 // docs/fit.md).
 #include "fit/engine.hpp"
+#include "fit/overload.hpp"
 #include "io/session_csv.hpp"
 
 namespace sc::fit::detail {
@@ -57,6 +58,39 @@ void Engine::setup() {
     if (det.statics.empty())
       throw Error(sc::ErrorCode::NotObservable,
                   s.source + ": every rest has a saturated accelerometer (beyond its range)");
+  }
+  // Rests that begin within the overload hold after a saturated input: the samples inside the
+  // hold are left out; a rest with less than a pose's length left is dropped.
+  {
+    const auto ov = rests_in_overload_hold(s, det, opt.overload_hold_s);
+    std::size_t trimmed = 0, dropped = 0;
+    double worst = 0;
+    for (std::size_t k = ov.size(); k-- > 0;) {
+      auto &iv = det.statics[ov[k].index];
+      worst = std::max(worst,
+                       s.samples[std::min(ov[k].clear, iv.last - 1)].t_s - s.samples[iv.first].t_s);
+      if (ov[k].clear < iv.last &&
+          s.samples[iv.last - 1].t_s - s.samples[ov[k].clear].t_s >= kMinPoseS) {
+        iv.first = ov[k].clear;
+        ++trimmed;
+      } else {
+        det.statics.erase(det.statics.begin() + static_cast<std::ptrdiff_t>(ov[k].index));
+        if (ov[k].index < det.interval_noise.size())
+          det.interval_noise.erase(det.interval_noise.begin() +
+                                   static_cast<std::ptrdiff_t>(ov[k].index));
+        ++dropped;
+      }
+    }
+    if (!ov.empty())
+      res.warnings.push_back(
+          "overload: " + std::to_string(ov.size()) + " rests begin within the overload hold (" +
+          fmt("%.3g s", opt.overload_hold_s) +
+          ") after a saturated input, where the bias shifts and relaxes: " +
+          std::to_string(trimmed) + " trimmed (up to " + fmt("%.3g s", worst) + " left out), " +
+          std::to_string(dropped) + " excluded (too short after the hold)");
+    if (det.statics.empty())
+      throw Error(sc::ErrorCode::NotObservable,
+                  s.source + ": every rest lies within the overload hold after a saturation");
   }
   res.threshold_factor = det.threshold_factor;
   res.window_s = det.window_s;

@@ -635,6 +635,20 @@ struct Engine {
       for (int j = 0; j < 3; ++j)
         add("gyr.g_sens." + std::to_string(i) + "." + std::to_string(j), "(rad/s)/(m/s^2)",
             p.g_sens_rad_s_per_mps2[i][j], cov_gs(3 + 3 * i + j, 3 + 3 * i + j), g_fitted);
+    using PI = ParamId;
+    for (int i = 0; i < 3; ++i) {
+      add(std::string("acc.k2.") + kAxis[i], "1/(m/s^2)", 0, 0, false);
+      res.entries.back().id = {PI::Triad::Acc, PI::Kind::AccK2, i, 0};
+      for (int k = 0; k < SC_GSENS2_TERMS; ++k) {
+        add("gyr.g_sens2." + std::to_string(i) + "." + std::to_string(k), "(rad/s)/(m/s^2)^2", 0, 0,
+            false);
+        res.entries.back().id = {PI::Triad::Gyr, PI::Kind::GSens2, i, k};
+      }
+    }
+    res.warnings.push_back(
+        "six-face method: accelerometer K2 (3 terms) and gyro quadratic g-sensitivity G2 (18 "
+        "terms) held at 0: on the faces K2 g^2 cannot be told from the bias (a K2 the unit has "
+        "is in the biases); record tilted poses and use the scalar method to fit it");
     const bool span =
         s.has_temp && res.session_t_max_degc - res.session_t_min_degc >= kMinTempSpanDegc;
     res.warnings.push_back(

@@ -16,7 +16,7 @@ Vector3d Engine::rest_rate(const StaticInt &si) const {
     const Chunk &ch = chunks[static_cast<std::size_t>(c)];
     const Vector3d b = gyr_c[0] + gyr_c[1] * ch.P[1] + gyr_c[2] * ch.P[2] + gyr_c[3] * ch.P[3];
     const Vector3d S = Vector3d::Ones() + gyr_s[1] * ch.P[1] + gyr_s[2] * ch.P[2];
-    w += ch.n * S.cwiseProduct(Mg * (ch.xg - b - G * ch.a));
+    w += ch.n * S.cwiseProduct(Mg * (ch.xg - b - G * ch.a - g2_term(ch.a)));
   }
   return w / si.n;
 }
@@ -114,6 +114,8 @@ void Engine::fill_params() {
       p.gyr.m[i][j] = Mg(i, j);
       p.g_sens_rad_s_per_mps2[i][j] = G(i, j);
     }
+    p.acc_k2_s2_per_m[i] = acc_k2[i];
+    for (int j = 0; j < SC_GSENS2_TERMS; ++j) p.g_sens2_rad_s_per_mps2sq[i][j] = G2(i, j);
   }
   // Entries: every parameter of the model, fitted or held, in this order.
   const char *pw[4] = {"", "/degC", "/degC^2", "/degC^3"};
@@ -139,6 +141,9 @@ void Engine::fill_params() {
   }
   for (int i = 0; i < 3; ++i)
     for (int j = 0; j < 3; ++j) add({T::Gyr, K::GSens, i, j}, "(rad/s)/(m/s^2)");
+  for (int i = 0; i < 3; ++i) add({T::Acc, K::AccK2, i, 0}, "1/(m/s^2)");
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < SC_GSENS2_TERMS; ++j) add({T::Gyr, K::GSens2, i, j}, "(rad/s)/(m/s^2)^2");
   auto mark = [&](const std::vector<std::string> &names, const MatrixXd &cov) {
     for (std::size_t k = 0; k < names.size(); ++k)
       for (auto &e : res.entries)
@@ -189,6 +194,7 @@ void Engine::fill_params() {
   held("acc.scale_tc", "accelerometer scale temperature terms", why_t);
   held("gyr.bias", "gyro bias temperature terms", why_t);
   held("gyr.scale_tc", "gyro scale temperature terms", why_t);
+  held("gyr.g_sens2", "gyro quadratic g-sensitivity G2", g2_why);
   for (auto &e : res.entries) e.value = *e.slot;
   if (!s.has_temp)
     res.warnings.push_back(

@@ -68,6 +68,14 @@ struct FitOptions {
   // that predicts held-out poses worse than none, a forced order the poses cannot support):
   // each failure becomes a warning instead of an error.
   bool force = false;
+  // Overload: the samples of a rest within this long after a saturated input (either triad)
+  // are left out of the pose (the bias shifts after an overload and relaxes; fit/overload.hpp);
+  // 0: no hold. Default: the firmware's default hold.
+  double overload_hold_s = SC_OVERLOAD_HOLD_DEFAULT_S;
+  // The nonlinear terms (docs/fit.md): false holds them at 0 whatever the data (the model of
+  // strapcal-params/1). K2 is fitted when the poses determine it, G2 when its BIC says so.
+  bool fit_acc_k2 = true;
+  bool fit_gyr_g2 = true;
   // Called with a fraction 0..1 and a stage name during long fits (may be empty).
   std::function<void(double, const char *)> progress;
 };

@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <limits>
 
+#include "fit/overload.hpp"
 #include "io/printf.hpp"
 #include "io/error.hpp"
 
@@ -182,6 +183,14 @@ Inspection inspect_session(const Session &s, const FitOptions &opt) {
   if (d.n_acc_saturated > 0)
     f.push_back(std::to_string(d.n_acc_saturated) +
                 " samples with the accelerometer at a rail (saturation)");
+  {
+    const auto ov = rests_in_overload_hold(s, d, opt.overload_hold_s);
+    if (!ov.empty())
+      f.push_back(std::to_string(ov.size()) + " rests begin within the overload hold (" +
+                  fmt("%.3g s", opt.overload_hold_s) +
+                  ") after a saturated input: the fit leaves the samples inside the hold out "
+                  "(the bias shifts after an overload)");
+  }
   if (in.time.n_gaps > 0)
     f.push_back(std::to_string(in.time.n_gaps) + " gaps longer than 1.5 periods (longest " +
                 fmt("%.3g s", in.time.longest_gap_s) + ")");

@@ -17,13 +17,14 @@ struct Range {
 // Accelerometer: offsets up to 200 mg, bias tempco up to 2 mg/degC (and its curvature), scale
 // and misalignment errors up to 10 % / 3 deg, scale tempco up to 0.1 %/degC. Gyroscope:
 // offsets up to 30 deg/s, bias tempco up to 0.3 deg/s/degC, g-sensitivity up to 0.1 deg/s/g
-// (0.1 * pi/180 / 9.80665 = 1.78e-4 (rad/s)/(m/s^2)).
+// (0.1 * pi/180 / 9.80665 = 1.78e-4 (rad/s)/(m/s^2)). Accelerometer K2 up to 5 mg/g^2
+// (5e-3 / 9.80665 per m/s^2); gyro G2 up to 0.1 (deg/s)/g^2 (1.8e-5 (rad/s)/(m/s^2)^2).
 constexpr Range kRanges[] = {
     {"acc.bias.", ".c0", 2.0},    {"acc.bias.", ".c1", 0.02},     {"acc.bias.", ".c2", 2e-3},
     {"acc.bias.", ".c3", 2e-4},   {"acc.scale_tc.", ".s1", 1e-3}, {"acc.scale_tc.", ".s2", 1e-4},
     {"gyr.bias.", ".c0", 0.5},    {"gyr.bias.", ".c1", 5e-3},     {"gyr.bias.", ".c2", 5e-4},
     {"gyr.bias.", ".c3", 5e-5},   {"gyr.scale_tc.", ".s1", 1e-3}, {"gyr.scale_tc.", ".s2", 1e-4},
-    {"gyr.g_sens.", "", 1.78e-4},
+    {"gyr.g_sens.", "", 1.78e-4}, {"acc.k2.", "", 5.1e-4},        {"gyr.g_sens2.", "", 1.8e-5},
 };
 
 bool ends_with(const std::string &s, const char *suf) {

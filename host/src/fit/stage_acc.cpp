@@ -5,7 +5,8 @@
 namespace sc::fit::detail {
 
 void Engine::acc_unpack(const AccModel &m, const VectorXd &x, Vector3d c[4], Matrix3d &M,
-                        Vector3d sc[3]) const {
+                        Vector3d sc[3], Vector3d *k2) const {
+  if (k2) *k2 = m.k2 ? Vector3d(x.segment<3>(m.k2_col())) : Vector3d::Zero();
   for (int k = 0; k < 4; ++k) c[k] = Vector3d::Zero();
   for (int k = 0; k < 3; ++k) sc[k] = Vector3d::Zero();
   c[0] = x.segment<3>(0);
@@ -20,9 +21,9 @@ LsqProblem Engine::acc_problem(const AccModel &m, const std::vector<unsigned cha
   p.n_res = static_cast<int>(chunks.size());
   p.n_par = m.np();
   p.eval = [this, m, keep](const VectorXd &x, VectorXd &r, MatrixXd *J) {
-    Vector3d c[4], sc[3];
+    Vector3d c[4], sc[3], k2;
     Matrix3d M;
-    acc_unpack(m, x, c, M, sc);
+    acc_unpack(m, x, c, M, sc, &k2);
     r.resize(static_cast<int>(chunks.size()));
     if (J) J->setZero(static_cast<int>(chunks.size()), m.np());
     std::vector<double> sigs(chunks.size());
@@ -31,7 +32,8 @@ LsqProblem Engine::acc_problem(const AccModel &m, const std::vector<unsigned cha
       Vector3d b = c[0];
       for (int q = 1; q <= m.kb; ++q) b += c[q] * ch.P[q];
       const Vector3d u = ch.xa - b;
-      const Vector3d v = M * u;
+      const Vector3d nl = u - k2.cwiseProduct(u.cwiseAbs2());  // n = u - K2 .* u.^2
+      const Vector3d v = M * nl;
       Vector3d S = Vector3d::Ones();
       for (int q = 1; q <= m.ks; ++q) S += sc[q] * ch.P[q];
       const Vector3d a = S.cwiseProduct(v);
@@ -42,10 +44,14 @@ LsqProblem Engine::acc_problem(const AccModel &m, const std::vector<unsigned cha
       sigs[k] = sig;
       r[row] = (na - g) / sig;
       if (!J) continue;
-      const Vector3d ns = nh.cwiseProduct(S);     // d|a|/dv
-      const Vector3d du = -(M.transpose() * ns);  // d|a|/db
+      const Vector3d ns = nh.cwiseProduct(S);  // d|a|/dv
+      const Vector3d dn = M.transpose() * ns;  // d|a|/dn
+      // d|a|/db = -(d|a|/dn) .* (1 - 2 K2 .* u)
+      const Vector3d du = -dn.cwiseProduct(Vector3d::Ones() - 2.0 * k2.cwiseProduct(u));
       for (int i = 0; i < 3; ++i) (*J)(row, i) = du[i] / sig;
-      for (int e = 0; e < 6; ++e) (*J)(row, 3 + e) = ns[kLower[e][0]] * u[kLower[e][1]] / sig;
+      for (int e = 0; e < 6; ++e) (*J)(row, 3 + e) = ns[kLower[e][0]] * nl[kLower[e][1]] / sig;
+      if (m.k2)
+        for (int i = 0; i < 3; ++i) (*J)(row, m.k2_col() + i) = -dn[i] * u[i] * u[i] / sig;
       for (int q = 1; q <= m.kb; ++q)
         for (int i = 0; i < 3; ++i) (*J)(row, 9 + 3 * (q - 1) + i) = du[i] * ch.P[q] / sig;
       for (int q = 1; q <= m.ks; ++q)
@@ -122,6 +128,8 @@ std::vector<std::string> Engine::acc_names_for(const AccModel &m) {
   for (int q = 1; q <= m.ks; ++q)
     for (int i = 0; i < 3; ++i)
       v.push_back(std::string("acc.scale_tc.") + kAxis[i] + ".s" + std::to_string(q));
+  if (m.k2)
+    for (int i = 0; i < 3; ++i) v.push_back(std::string("acc.k2.") + kAxis[i]);
   return v;
 }
 
@@ -134,7 +142,8 @@ double Engine::acc_heldout(const AccModel *m, const VectorXd *x, const std::vect
   Vector3d c[4] = {Vector3d::Zero(), Vector3d::Zero(), Vector3d::Zero(), Vector3d::Zero()};
   Vector3d sc[3] = {Vector3d::Zero(), Vector3d::Zero(), Vector3d::Zero()};
   Matrix3d M = Matrix3d::Identity();
-  if (m && x) acc_unpack(*m, *x, c, M, sc);
+  Vector3d k2 = Vector3d::Zero();
+  if (m && x) acc_unpack(*m, *x, c, M, sc, &k2);
   double score = 0;
   int cnt = 0;
   for (std::size_t k = 0; k < ints.size(); ++k) {
@@ -145,7 +154,8 @@ double Engine::acc_heldout(const AccModel *m, const VectorXd *x, const std::vect
       const Chunk &ch = chunks[static_cast<std::size_t>(ci)];
       const Vector3d b = c[0] + c[1] * ch.P[1] + c[2] * ch.P[2] + c[3] * ch.P[3];
       const Vector3d S = Vector3d::Ones() + sc[1] * ch.P[1] + sc[2] * ch.P[2];
-      const double e = S.cwiseProduct(M * (ch.xa - b)).norm() - g;
+      const Vector3d u = ch.xa - b;
+      const double e = S.cwiseProduct(M * (u - k2.cwiseProduct(u.cwiseAbs2()))).norm() - g;
       const double w = ch.n / var_a;
       wsum += w;
       esum += w * e;
@@ -227,13 +237,17 @@ void Engine::fit_acc() {
         std::to_string(temp_cap) +
         (temp_cap == 0 ? " (the matrices and biases hold at the session's mean temperature)" : ""));
   const int top = forced ? std::max(opt.temp_order, temp_cap) : temp_cap;
+  k2_on = opt.fit_acc_k2 && acc_k2_observable();
+  if (!opt.fit_acc_k2)
+    res.warnings.push_back(
+        "accelerometer K2 (second-order nonlinearity): 3 terms held at 0 by option (--no-k2)");
   std::vector<AccModel> cands;
-  for (int k = 0; k <= top; ++k) cands.push_back({k, std::min(k, 2)});
+  for (int k = 0; k <= top; ++k) cands.push_back({k, std::min(k, 2), k2_on});
   // Pose-level floor from the richest supported candidate (two variance-component iterations):
   // a forced lower order must not hide the drift it leaves unmodelled in a large floor.
   acc_floor2 = 0;
   {
-    const AccModel mm{temp_cap, std::min(temp_cap, 2)};
+    const AccModel mm{temp_cap, std::min(temp_cap, 2), k2_on};
     for (int it = 0; it < 2; ++it) {
       if (chunks.size() <= static_cast<std::size_t>(mm.np())) break;
       LsqOptions lo;
@@ -331,7 +345,7 @@ void Engine::fit_acc() {
   const Cand &bc = fitted[static_cast<std::size_t>(chosen)];
   const LsqResult &best = bc.r;
   const AccModel bm = bc.m;
-  acc_unpack(bm, best.x, acc_c, Ma, acc_s);
+  acc_unpack(bm, best.x, acc_c, Ma, acc_s, &acc_k2);
   res.acc_bias_order = bm.kb;
   res.acc_scale_order = bm.ks;
   cov_acc = best.cov;
@@ -389,7 +403,8 @@ void Engine::fit_acc() {
 Vector3d Engine::acc_apply(const Vector3d &xa, const double P[4]) const {
   Vector3d b = acc_c[0] + acc_c[1] * P[1] + acc_c[2] * P[2] + acc_c[3] * P[3];
   Vector3d S = Vector3d::Ones() + acc_s[1] * P[1] + acc_s[2] * P[2];
-  return S.cwiseProduct(Ma * (xa - b));
+  const Vector3d u = xa - b;
+  return S.cwiseProduct(Ma * (u - acc_k2.cwiseProduct(u.cwiseAbs2())));
 }
 
 }  // namespace sc::fit::detail

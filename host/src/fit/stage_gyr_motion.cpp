@@ -30,7 +30,7 @@ Vector3d Engine::rate_less_bias(const Sample &x, double *dT_out) const {
   const Vector3d a = acc_apply(Vector3d(x.acc[0], x.acc[1], x.acc[2]) * wa, P);
   const Vector3d b = gyr_c[0] + gyr_c[1] * P[1] + gyr_c[2] * P[2] + gyr_c[3] * P[3];
   *dT_out = dT;
-  return Vector3d(x.gyr[0], x.gyr[1], x.gyr[2]) * wg - b - G * a;
+  return Vector3d(x.gyr[0], x.gyr[1], x.gyr[2]) * wg - b - G * a - g2_term(a);
 }
 
 // Attitude at one end of a static interval relative to its mean attitude (MotionData::phi_*),

@@ -62,6 +62,10 @@ Engine::LinearLs Engine::gyr_static_system(const GyrStaticModel &m, bool raw) co
         for (int q = 0; q <= m.kb; ++q) A(r, 3 * q + i) = q == 0 ? 1.0 : ch.P[q];
         if (m.with_g)
           for (int j = 0; j < 3; ++j) A(r, 3 * (m.kb + 1) + 3 * i + j) = ch.a[j];
+        if (m.with_g2) {
+          const auto q = g2_products(ch.a);
+          for (int j = 0; j < 6; ++j) A(r, m.g2_col() + 6 * i + j) = q[j];
+        }
         if (have_chain) {
           for (int j = 0; j < ne; ++j) A(r, m.np() + ne * si.seg + j) = Ae(i, j);
           if (!opt.has_lat) A(r, lat_col(m)) = (CS * nup)[i];
@@ -264,8 +268,14 @@ void Engine::fit_gyr_static(bool final_pass) {
   if (!std::isfinite(best_bic))
     throw Error(sc::ErrorCode::NotObservable,
                 s.source + ": the gyro bias is not observable from the static poses");
+  if (final_pass) gyr_try_g2(bm, best, use_rw, rw, &bm, &best);
   for (int q = 0; q < 4; ++q) gyr_c[q] = Vector3d::Zero();
   for (int q = 0; q <= bm.kb; ++q) gyr_c[q] = best.x.segment<3>(3 * q);
+  G2.setZero();
+  g2_fitted = bm.with_g2;
+  if (bm.with_g2)
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 6; ++j) G2(i, j) = best.x[bm.g2_col() + 6 * i + j];
   G.setZero();
   g_fitted = bm.with_g;
   if (bm.with_g)
@@ -287,6 +297,10 @@ void Engine::fit_gyr_static(bool final_pass) {
     for (int i = 0; i < 3; ++i)
       for (int j = 0; j < 3; ++j)
         gs_names.push_back("gyr.g_sens." + std::to_string(i) + "." + std::to_string(j));
+  if (bm.with_g2)
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 6; ++j)
+        gs_names.push_back("gyr.g_sens2." + std::to_string(i) + "." + std::to_string(j));
   if (final_pass) {
     StageStats st;
     st.name = "gyroscope static";
@@ -299,6 +313,7 @@ void Engine::fit_gyr_static(bool final_pass) {
     st.optimiser = best.optimiser;
     if (cands.size() > 1) st.optimiser += "; temperature order by BIC {" + note + "}";
     if (use_rw) st.optimiser += rw_note;
+    st.optimiser += g2_note;
     res.stages.push_back(st);
     if (best.chi2_dof > kChi2FailFactor)
       res.warnings.push_back(

@@ -282,6 +282,15 @@ class TempProfile {
   std::size_t k_ = 0;
 };
 
+// G2 q(f) of one gyro axis (sc/params.h: q = ax^2, ay^2, az^2, ax ay, ax az, ay az).
+double gsens2_of(const double g2[SC_GSENS2_TERMS], const double f[3]) {
+  const double q[SC_GSENS2_TERMS] = {f[0] * f[0], f[1] * f[1], f[2] * f[2],
+                                     f[0] * f[1], f[0] * f[2], f[1] * f[2]};
+  double s = 0;
+  for (int k = 0; k < SC_GSENS2_TERMS; ++k) s += g2[k] * q[k];
+  return s;
+}
+
 struct Triad {
   Eigen::Matrix3d minv;
   double bias[3][4];
@@ -611,7 +620,7 @@ SimResult simulate(const sc_params_t &truth, const Plan &plan, const Config &cfg
             c[0] + dTb * (c[1] + dTb * (c[2] + dTb * c[3])) + thermal.acc_extra(i, dTb);
         double n = slow_val[i];
         if (white_sig[i] > 0) n += white_sig[i] * rng();
-        double r = (u[i] + b + n) / ta.w;
+        double r = (acc_k2_inverse(u[i], truth.acc_k2_s2_per_m[i]) + b + n) / ta.w;
         if (nm.quantise) r = std::nearbyint(r);
         if (r > acc_hi) {
           r = acc_hi;
@@ -635,7 +644,8 @@ SimResult simulate(const sc_params_t &truth, const Plan &plan, const Config &cfg
         const double *G = truth.g_sens_rad_s_per_mps2[i];
         const double b = c[0] + dTb * (c[1] + dTb * (c[2] + dTb * c[3])) +
                          thermal.gyr_extra(i, dTb) +
-                         (G[0] * f_b[0] + G[1] * f_b[1] + G[2] * f_b[2]);
+                         (G[0] * f_b[0] + G[1] * f_b[1] + G[2] * f_b[2]) +
+                         gsens2_of(truth.g_sens2_rad_s_per_mps2sq[i], f_b);
         double n = slow_val[3 + i];
         if (white_sig[3 + i] > 0) n += white_sig[3 + i] * rng();
         double r = (u[i] + b + n) / tg.w;

@@ -4,8 +4,10 @@
 // the raw counts a sensor obeying the model of sc/params.h would output, by inverting the model:
 //   specific force  f_b = C_world_to_body * (0, 0, g)            (world frame ENU, z up)
 //   body rate       w_b = w_motion_b + C_world_to_body * w_ie     w_ie = W_E (0, cos lat, sin lat)
-//   accelerometer   r_a = ( M_a^-1 (f_b ./ sf_a(dT)) + b_a(dT) + n_a ) / w_a
-//   gyroscope       r_g = ( M_g^-1 ((w_b + b_field) ./ sf_g(dT)) + b_g(dT) + G f_b + n_g ) / w_g
+//   accelerometer   r_a = ( K2inv(M_a^-1 (f_b ./ sf_a(dT))) + b_a(dT) + n_a ) / w_a
+//                   K2inv(n)_i = the u_i with u_i - K2_i u_i^2 = n_i (acc_k2_inverse)
+//   gyroscope       r_g = ( M_g^-1 ((w_b + b_field) ./ sf_g(dT)) + b_g(dT) + G f_b + G2 q(f_b)
+//                           + n_g ) / w_g
 // then rounded to integer counts and saturated to the sensor's bit width. n_a, n_g are the noise
 // processes, in the sensor's own axes and physical units. The sensor sits at the rotation centre:
 // centripetal and tangential accelerations are zero. Attitude is propagated exactly (closed form:
@@ -102,14 +104,36 @@ NoiseModel noise_from_allan(const sc::noise::NoiseModel &m,
 
 // ---- random unit --------------------------------------------------------------------------------
 
-// A realistic MEMS unit drawn from `seed`: every model term non-zero (biases c0..c3, scales
+// A realistic MEMS unit drawn from `seed`: every linear model term non-zero (biases c0..c3, scales
 // 1 +- 1 %, lower-triangular M_a with ~mrad non-orthogonality, full M_g with ~mrad misalignment,
-// scale temperature terms s1, s2, g-sensitivity G), field bias 0 (it is not a factory term),
+// scale temperature terms s1, s2, g-sensitivity G; K2 and G2 are 0, see add_nonlinear_truth),
+// field bias 0 (it is not a factory term),
 // T_ref 25, T range -40..85 degC, serial "SIM-<seed>" (or "SIM-" + 12 hex digits of the seed
 // when the decimal does not fit the 16-byte serial), cal_id 0. The set is passed through
 // sc_cal_from_params / sc_cal_to_params, so every value (lsb_weight: the quantised nominal
 // weight) is exactly representable in the firmware formats. Magnitudes in docs/formats.md.
 sc_params_t random_unit(std::uint64_t seed, const SensorSpec &spec = SensorSpec{});
+
+// ---- nonlinear truth terms (sim/nonlinear.cpp)
+// ---------------------------------------------------
+
+// The accelerometer's K2 and the gyro's quadratic g-sensitivity G2 of a simulated unit. Not part
+// of random_unit (whose units keep K2 = G2 = 0, so every older session and test sees the same
+// truth): add_nonlinear_truth sets them on a parameter set, after its image round trip (the
+// image v1 cannot carry them). Drawn from a stream of the seed of their own.
+struct NonlinearTruth {
+  // K2 per axis, mg/g^2: NaN draws each axis uniformly in [min, max] with a random sign (a MEMS
+  // part's typical 0.1..1 mg/g^2); a number sets every axis to it (0: none).
+  double acc_k2_mg_per_g2 = std::numeric_limits<double>::quiet_NaN();
+  double acc_k2_min_mg_per_g2 = 0.1, acc_k2_max_mg_per_g2 = 1.0;
+  // G2: each of the 18 terms drawn uniformly in +-this, (deg/h)/g^2 (0: none, the default).
+  double gyr_g2_dph_per_g2 = 0;
+};
+void add_nonlinear_truth(sc_params_t &p, std::uint64_t seed, const NonlinearTruth &o);
+double acc_k2_s2_per_m_from_mg_per_g2(double mg_per_g2);
+double g_sens2_from_dph_per_g2(double dph_per_g2);  // -> (rad/s)/(m/s^2)^2
+// u with u - k2 u^2 = n (the root near n); throws sc::Error when there is none.
+double acc_k2_inverse(double n, double k2);
 
 // ---- motion plan --------------------------------------------------------------------------------
 

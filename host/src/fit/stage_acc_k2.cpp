@@ -1,0 +1,56 @@
+// strapcal host — fit engine: whether the accelerometer's second-order nonlinearity K2 is
+// observable from the session's poses (see engine.hpp, docs/fit.md "Accelerometer K2").
+#include "fit/engine.hpp"
+
+namespace sc::fit::detail {
+
+namespace {
+
+// 1 mg/g^2 in 1/(m/s^2).
+constexpr double kMgPerG2 = 1e-3 / kStandardGravity_mps2;
+// K2 is fitted only when the poses determine every axis's K2 to this 1-sigma or better: half of
+// the typical MEMS part's upper figure (0.1..1 mg/g^2). A sigma above it cannot tell a typical
+// part's K2 from none, and the term would only add its variance to the biases and scales.
+constexpr double kK2MaxSigma = 0.5 * kMgPerG2;
+
+}  // namespace
+
+// On the scalar method's |a| = g, K2 adds -K2_i g^2 c_i^3 to a pose whose gravity has direction
+// cosine c_i on axis i, the bias c_i and the scale c_i^2: with poses only along the axes (c_i in
+// {-1, 0, 1}) c^3 = c, K2 is the bias; it needs tilted poses (corners, edges). Decided once, on
+// the constant-temperature model with white noise only (the temperature order is chosen after,
+// with K2 in every candidate when it is observable here).
+bool Engine::acc_k2_observable() {
+  const AccModel m{0, 0, true};
+  std::string why;
+  double worst = 0;
+  if (chunks.size() <= static_cast<std::size_t>(m.np())) {
+    why = "more parameters than static chunks";
+  } else {
+    const double keep = acc_floor2;
+    acc_floor2 = 0;
+    LsqOptions lo;
+    lo.use_nlopt = false;
+    const LsqResult r = solve_lsq(acc_problem(m), acc_x0(m), lo);
+    acc_floor2 = keep;
+    if (!r.full_rank) {
+      why = "rank " + std::to_string(r.rank) + " of " + std::to_string(m.np());
+    } else {
+      for (int i = 0; i < 3; ++i)
+        worst = std::max(worst, std::sqrt(std::max(0.0, r.cov(m.k2_col() + i, m.k2_col() + i))));
+      if (worst > kK2MaxSigma)
+        why = "its 1-sigma would be " + fmt("%.3g mg/g^2", worst / kMgPerG2) + ", more than " +
+              fmt("%.2g mg/g^2", kK2MaxSigma / kMgPerG2);
+    }
+  }
+  if (why.empty()) return true;
+  res.warnings.push_back(
+      "accelerometer K2 (second-order nonlinearity): 3 terms held at 0, not observable from "
+      "these poses (" +
+      why +
+      "): K2 needs poses whose gravity is tilted from the sensing axes (corners, edges), "
+      "not only the six faces; a K2 the unit has stays in the biases and scales");
+  return false;
+}
+
+}  // namespace sc::fit::detail
