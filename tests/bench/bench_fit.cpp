@@ -1,7 +1,9 @@
 // Fit-engine benchmark. Prints:
 //   BENCH fit_z_rms <x>            rms of (estimate - truth) / sigma over every fitted parameter
 //                                  of 50 default-plan seeds and 10 thermal-plan seeds
-//   BENCH fit_crlb_ratio_acc <x>   accelerometer parameters of static poses with white noise:
+//   BENCH fit_crlb_ratio_acc <x>   accelerometer parameters of static poses with white noise
+//                                  (and _no_k2: with K2 held, against the 9-term bound;
+//                                  fit_k2_crlb_cost_acc: rms CRLB ratio 12-term / 9-term):
 //                                  rms of (estimate - truth) / CRLB sigma over 50 seeds
 //   BENCH fit_seconds <x>          fit_session() wall time on a 1-hour 1 kHz thermal session
 //   BENCH fit_samples <N>          samples of that session
@@ -58,15 +60,18 @@ struct Acc {
   double mean() const { return n ? s / n : NAN; }
 };
 
+// linear_only: K2 and G2 held (the model before they were added), for the before/after figure.
 void zscores(const sc::sim::Plan &base, int seeds, std::uint64_t seed0, Acc &all,
-             std::map<std::string, Acc> &groups) {
+             std::map<std::string, Acc> &groups, bool linear_only = false) {
   for (int k = 0; k < seeds; ++k) {
     const std::uint64_t seed = seed0 + static_cast<std::uint64_t>(k);
     sc::sim::Plan plan = base;
     plan.initial_rpy_deg[2] = std::fmod(137.5 * static_cast<double>(seed), 360.0);
     const auto cfg = config(seed, 100, false);
     const auto sim = sc::sim::simulate(sc::sim::random_unit(seed, cfg.sensor), plan, cfg);
-    const auto fr = sc::fit::fit_session(sim.session, options(sim));
+    auto o = options(sim);
+    o.fit_acc_k2 = o.fit_gyr_g2 = !linear_only;
+    const auto fr = sc::fit::fit_session(sim.session, o);
     for (const auto &e : fr.entries) {
       if (!e.fitted) continue;
       const double z = (e.value - e.id.in(sim.truth)) / e.sigma;
@@ -80,7 +85,10 @@ void zscores(const sc::sim::Plan &base, int seeds, std::uint64_t seed0, Acc &all
 // rest of the session with white noise: Fisher information sum_k N_k / s_k^2 j_k j_k^T with
 // j_k = d|a_k|/dtheta at the truth and s_k^2 the per-sample variance of |a| (white density^2 *
 // rate + quantisation w^2/12, projected on the gravity direction through M).
-Eigen::VectorXd crlb_sigma(const sc::sim::SimResult &sim, const sc::sim::Config &cfg) {
+// With k2, three more parameters (the accelerometer K2, at the truth 0: d|a|/dK2_i = -(M^T n)_i
+// u_i^2), as the fit estimates them.
+Eigen::VectorXd crlb_sigma(const sc::sim::SimResult &sim, const sc::sim::Config &cfg,
+                           bool k2 = false) {
   const sc_params_t &t = sim.truth;
   Eigen::Matrix3d M, Minv;
   for (int i = 0; i < 3; ++i)
@@ -91,16 +99,19 @@ Eigen::VectorXd crlb_sigma(const sc::sim::SimResult &sim, const sc::sim::Config 
     var[i] = cfg.noise.acc.white[i] * cfg.noise.acc.white[i] * cfg.rate_hz +
              t.acc.lsb_weight * t.acc.lsb_weight / 12.0;
   const int L[6][2] = {{0, 0}, {1, 0}, {1, 1}, {2, 0}, {2, 1}, {2, 2}};
-  Eigen::MatrixXd F = Eigen::MatrixXd::Zero(9, 9);
+  const int np = k2 ? 12 : 9;
+  Eigen::MatrixXd F = Eigen::MatrixXd::Zero(np, np);
   for (std::size_t ri : sim.rest_intervals) {
     const auto &iv = sim.intervals[ri];
     const Eigen::Vector3d f(iv.f_body_mps2[0], iv.f_body_mps2[1], iv.f_body_mps2[2]);
     const Eigen::Vector3d nh = f.normalized();
     const Eigen::Vector3d u = Minv * f;  // scale terms are zero at dT = 0 (constant 25 degC)
     const Eigen::Vector3d db = -(M.transpose() * nh);
-    Eigen::VectorXd j(9);
+    Eigen::VectorXd j(np);
     for (int i = 0; i < 3; ++i) j[i] = db[i];
     for (int e = 0; e < 6; ++e) j[3 + e] = nh[L[e][0]] * u[L[e][1]];
+    if (k2)
+      for (int i = 0; i < 3; ++i) j[9 + i] = db[i] * u[i] * u[i];
     const double s2 = db.cwiseAbs2().dot(var);
     F += (static_cast<double>(iv.end - iv.begin) / s2) * j * j.transpose();
   }
@@ -126,9 +137,18 @@ int main(int argc, char **argv) {
     for (const auto &[g, a] : groups)
       std::printf("# %-28s n %5d mean z %7.3f rms z %7.3f\n", g.c_str(), a.n, a.mean(), a.rms());
     std::printf("BENCH fit_z_rms %.3f\n", all.rms());
+    {
+      Acc lin;
+      std::map<std::string, Acc> lg;
+      zscores(sc::sim::default_plan(), 50, 1000, lin, lg, true);
+      zscores(sc::sim::thermal_plan(), 10, 2000, lin, lg, true);
+      std::printf("BENCH fit_z_rms_no_k2_g2 %.3f\n", lin.rms());
+    }
 
     // ---- efficiency against the CRLB (accelerometer, white noise, default poses)
-    Acc cr;
+    // With K2 estimated (the default) against the CRLB of the 12-term model; without it (the
+    // model before K2, --no-k2) against the 9-term one; and the cost of K2 on these 9 terms.
+    Acc cr, cr9, cost;
     const char *names[9] = {"acc.bias.x.c0", "acc.bias.y.c0", "acc.bias.z.c0",
                             "acc.m.0.0",     "acc.m.1.0",     "acc.m.1.1",
                             "acc.m.2.0",     "acc.m.2.1",     "acc.m.2.2"};
@@ -137,13 +157,25 @@ int main(int argc, char **argv) {
       const auto cfg = config(seed, 100, true);
       const auto sim =
           sc::sim::simulate(sc::sim::random_unit(seed, cfg.sensor), sc::sim::default_plan(), cfg);
-      const auto fr = sc::fit::fit_session(sim.session, options(sim));
-      const Eigen::VectorXd sc = crlb_sigma(sim, cfg);
-      for (int p = 0; p < 9; ++p)
+      auto o = options(sim);
+      const auto fr = sc::fit::fit_session(sim.session, o);
+      o.fit_acc_k2 = false;
+      const auto f9 = sc::fit::fit_session(sim.session, o);
+      bool k2 = false;
+      for (const auto &e : fr.entries)
+        if (e.id.kind == sc::fit::ParamId::Kind::AccK2 && e.fitted) k2 = true;
+      const Eigen::VectorXd sc = crlb_sigma(sim, cfg, k2), s9 = crlb_sigma(sim, cfg);
+      for (int p = 0; p < 9; ++p) {
         for (const auto &e : fr.entries)
           if (e.name == names[p]) cr.add((e.value - e.id.in(sim.truth)) / sc[p]);
+        for (const auto &e : f9.entries)
+          if (e.name == names[p]) cr9.add((e.value - e.id.in(sim.truth)) / s9[p]);
+      }
+      for (int p = 0; p < 9; ++p) cost.add(sc[p] / s9[p]);
     }
     std::printf("BENCH fit_crlb_ratio_acc %.3f\n", cr.rms());
+    std::printf("BENCH fit_crlb_ratio_acc_no_k2 %.3f\n", cr9.rms());
+    std::printf("BENCH fit_k2_crlb_cost_acc %.3f\n", cost.rms());
   }
 
   // ---- speed: 1-hour 1 kHz thermal session

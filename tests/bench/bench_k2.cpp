@@ -5,6 +5,8 @@
 //   fit_k2_sigma_mean_mg_g2  mean of the sigmas, mg/g^2
 //   fit_k2_check_g_rms_with_mps2 / _without_mps2   gravity-magnitude rms on a second session of
 //                            the same unit with the calibration, and with its K2 zeroed
+//   fit_z_rms_gsens2         the same for G2 on units with a large G2 (+-300 (deg/h)/g^2 per
+//                            term), over the fitted terms (target 0.7..1.4)
 #include <cmath>
 #include <cstdio>
 
@@ -51,5 +53,26 @@ int main() {
   std::printf("BENCH fit_k2_held_units %d\n", held);
   std::printf("BENCH fit_k2_check_g_rms_with_mps2 %.3g m/s^2\n", gw);
   std::printf("BENCH fit_k2_check_g_rms_without_mps2 %.3g m/s^2\n", go);
+
+  // G2: units with every term uniform in +-300 (deg/h)/g^2 (a large quadratic g-sensitivity,
+  // which the BIC supports on the default plan); the fitted terms' normalised errors.
+  sc::sim::NonlinearTruth g2t;
+  g2t.gyr_g2_dph_per_g2 = 300;
+  double gz2 = 0;
+  int gn = 0, g_held = 0;
+  for (int s = 1; s <= kSeeds; ++s) {
+    const auto c = sc::test::k2_case(static_cast<std::uint64_t>(s) + 400, g2t);
+    bool fitted = false;
+    for (const auto &e : c.fit.entries)
+      if (e.id.kind == sc::fit::ParamId::Kind::GSens2 && e.fitted) {
+        const double d = e.value - c.sim.truth.g_sens2_rad_s_per_mps2sq[e.id.i][e.id.j];
+        gz2 += d * d / (e.sigma * e.sigma);
+        ++gn;
+        fitted = true;
+      }
+    if (!fitted) ++g_held;
+  }
+  if (gn > 0) std::printf("BENCH fit_z_rms_gsens2 %.3f\n", std::sqrt(gz2 / gn));
+  std::printf("BENCH fit_gsens2_held_units %d\n", g_held);
   return 0;
 }

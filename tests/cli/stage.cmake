@@ -22,3 +22,6 @@ add_test(NAME cli.thermal
          COMMAND bash ${CMAKE_CURRENT_LIST_DIR}/thermal.sh $<TARGET_FILE:strapcal>
                  ${CMAKE_SOURCE_DIR}/tests/data/real)
 set_tests_properties(cli.thermal PROPERTIES LABELS "cli" TIMEOUT 300)
+# K2 / G2 through simulate, fit, check and export (docs/fit.md, docs/export.md).
+add_test(NAME cli.nonlinear COMMAND bash ${CMAKE_CURRENT_LIST_DIR}/nonlinear.sh $<TARGET_FILE:strapcal>)
+set_tests_properties(cli.nonlinear PROPERTIES LABELS "cli")

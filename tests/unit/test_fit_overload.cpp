@@ -35,13 +35,13 @@ TEST(Overload, RestsWithinTheHoldAfterASaturatedSample) {
   d.gyr_saturated[190] = 1;  // 0.10 s before rest 1
   d.acc_saturated[415] = 1;  // 0.05 s before rest 2
   d.n_saturated = d.n_acc_saturated = 1;
-  const auto ov = sc::fit::rests_in_overload_hold(s, d, 0.2);
+  const auto ov = sc::fit::rests_in_overload_hold(s, d, 0.205);
   ASSERT_EQ(ov.size(), 2u);
   EXPECT_EQ(ov[0].index, 1u);
   EXPECT_NEAR(ov[0].since_s, 0.10, 1e-9);
-  EXPECT_EQ(ov[0].clear, 210u);  // 190 + 0.2 s
+  EXPECT_EQ(ov[0].clear, 211u);  // the first sample 0.205 s or more after sample 190
   EXPECT_EQ(ov[1].index, 2u);
-  EXPECT_EQ(ov[1].clear, 435u);
+  EXPECT_EQ(ov[1].clear, 436u);
   EXPECT_TRUE(sc::fit::rests_in_overload_hold(s, d, 0.05).size() == 1u);
   EXPECT_TRUE(sc::fit::rests_in_overload_hold(s, d, 0.0).empty());
 }
