@@ -65,7 +65,7 @@ int main() {
     bool fitted = false;
     for (const auto &e : c.fit.entries)
       if (e.id.kind == sc::fit::ParamId::Kind::GSens2 && e.fitted) {
-        const double d = e.value - c.sim.truth.g_sens2_rad_s_per_mps2sq[e.id.i][e.id.j];
+        const double d = e.value - sc::test::g2_tracefree(c.sim.truth, e.id.i, e.id.j);
         gz2 += d * d / (e.sigma * e.sigma);
         ++gn;
         fitted = true;

@@ -40,6 +40,13 @@ inline K2Case k2_case(std::uint64_t seed, const sc::sim::NonlinearTruth &nt = {}
   return c;
 }
 
+// What the static stage can see of a true G2 term: the trace-free part (per gyro axis the mean
+// of the three squares' coefficients is a bias at |a| = g; docs/fit.md "Gyro G2").
+inline double g2_tracefree(const sc_params_t &t, int i, int j) {
+  const double *c = t.g_sens2_rad_s_per_mps2sq[i];
+  return j < 3 ? c[j] - (c[0] + c[1] + c[2]) / 3.0 : c[j];
+}
+
 // (estimate - truth) / sigma of the fitted K2 terms (empty when K2 was held).
 inline std::vector<double> k2_z(const K2Case &c) {
   std::vector<double> z;

@@ -25,8 +25,13 @@ TEST(FitG2, LargeG2IsFittedWithinItsSigmas) {
   double z2 = 0;
   for (const auto &e : c.fit.entries)
     if (e.id.kind == sc::fit::ParamId::Kind::GSens2) {
-      ASSERT_TRUE(e.fitted) << e.name << " held: the BIC should support a G2 this large";
-      const double z = (e.value - c.sim.truth.g_sens2_rad_s_per_mps2sq[e.id.i][e.id.j]) / e.sigma;
+      ASSERT_TRUE(e.fitted) << e.name << " held: the BIC should support a G2 this large: " << [&] {
+        std::string w;
+        for (const auto &x : c.fit.warnings) w += x + "\n";
+        for (const auto &st : c.fit.stages) w += st.optimiser + "\n";
+        return w;
+      }();
+      const double z = (e.value - sc::test::g2_tracefree(c.sim.truth, e.id.i, e.id.j)) / e.sigma;
       EXPECT_LT(std::fabs(z), 5.0) << e.name;
       z2 += z * z;
       ++n;

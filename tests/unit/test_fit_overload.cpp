@@ -47,10 +47,10 @@ TEST(Overload, RestsWithinTheHoldAfterASaturatedSample) {
 }
 
 TEST(Overload, FitTrimsAndSaysSoInspectToo) {
-  // A 125 deg/s gyro: the faster turns of the default plan saturate it.
+  // A 60 deg/s gyro: the faster turns of the default plan saturate it.
   sc::sim::Config cfg;
   cfg.seed = 31;
-  cfg.sensor.gyr_range_dps = 125;
+  cfg.sensor.gyr_range_dps = 60;
   const auto sim =
       sc::sim::simulate(sc::sim::random_unit(31, cfg.sensor), sc::sim::default_plan(), cfg);
   ASSERT_GT(sim.saturated_samples, 0u);

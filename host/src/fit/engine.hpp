@@ -227,12 +227,17 @@ struct Engine {
   // (W cos lat)^2 / 2 (I - n n^T) shared by the interval's chunks (GLS with the interval's full
   // covariance, whitened by its Cholesky factor). Without a latitude the whole Earth rate is
   // such noise, W^2/3 I.
-  // with_g2: the quadratic g-sensitivity G2 (18 columns after G; stage_gyr_g2.cpp).
+  // with_g2: the quadratic g-sensitivity G2 after G (stage_gyr_g2.cpp): 15 columns in the
+  // system (per gyro axis the trace-free part: ax^2 - az^2, ay^2 - az^2, ax ay, ax az, ay az),
+  // 18 in a result expanded to the 6 products of sc/params.h (g2_expanded).
   struct GyrStaticModel {
     int kb = 0;
     bool with_g = true;
     bool with_g2 = false;
-    int np() const { return 3 * (kb + 1) + (with_g ? 9 : 0) + (with_g2 ? 18 : 0); }
+    bool g2_expanded = false;
+    int np() const {
+      return 3 * (kb + 1) + (with_g ? 9 : 0) + (with_g2 ? (g2_expanded ? 18 : 15) : 0);
+    }
     int g2_col() const { return 3 * (kb + 1) + (with_g ? 9 : 0); }
   };
 

@@ -63,8 +63,10 @@ Engine::LinearLs Engine::gyr_static_system(const GyrStaticModel &m, bool raw) co
         if (m.with_g)
           for (int j = 0; j < 3; ++j) A(r, 3 * (m.kb + 1) + 3 * i + j) = ch.a[j];
         if (m.with_g2) {
+          // Trace-free: |a|^2 = g at every pose, so the sum of the squares is a bias.
           const auto q = g2_products(ch.a);
-          for (int j = 0; j < 6; ++j) A(r, m.g2_col() + 6 * i + j) = q[j];
+          const double d[5] = {q[0] - q[2], q[1] - q[2], q[3], q[4], q[5]};
+          for (int j = 0; j < 5; ++j) A(r, m.g2_col() + 5 * i + j) = d[j];
         }
         if (have_chain) {
           for (int j = 0; j < ne; ++j) A(r, m.np() + ne * si.seg + j) = Ae(i, j);
