@@ -68,7 +68,7 @@ TEST(SimUnit, EveryTermNonZeroAndQuantisable) {
     // Exactly representable: quantising again changes nothing.
     sc_cal_t cal;
     ASSERT_EQ(sc_cal_from_params(&p, &cal), SC_OK);
-    sc_params_t q = p;  // the fields the image does not carry (K2, G2, overload) stay p's
+    sc_params_t q;
     sc_cal_to_params(&cal, &q);
     // Compared value by value (a memcmp would also compare the struct's padding bytes).
     EXPECT_EQ(sc::params_to_json(p), sc::params_to_json(q));

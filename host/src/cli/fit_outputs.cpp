@@ -21,7 +21,7 @@ QuantError firmware_core_error(const sc::Session &s, const sc_params_t &p, const
   sc_comp_t comp;
   sc::check(sc_comp_init(&comp, &cal, nullptr), "firmware core: sc_comp_init",
             sc::ErrorCode::Rejected);
-  sc_params_t pq{};  // the terms the image does not carry stay 0
+  sc_params_t pq;
   sc_cal_to_params(&cal, &pq);
   QuantError q;
   double sa = 0, sg = 0;

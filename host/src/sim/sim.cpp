@@ -222,9 +222,9 @@ sc_params_t random_unit(std::uint64_t seed, const SensorSpec &spec) {
   // Snap to the firmware formats so the truth is exactly what an image can carry.
   sc_cal_t cal;
   check(sc_cal_from_params(&p, &cal), "random unit: quantise to the firmware formats");
-  // From a copy of p: the fields the image does not carry (K2, G2, overload settings) keep
-  // p's values instead of whatever the stack held.
-  sc_params_t q = p;
+  // The terms the image does not carry (K2, G2, overload settings) come back 0
+  // (sc_cal_to_params zeroes the set): add_nonlinear_truth sets K2 and G2 after this.
+  sc_params_t q{};
   sc_cal_to_params(&cal, &q);
   return q;
 }
