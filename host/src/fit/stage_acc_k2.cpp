@@ -17,16 +17,20 @@ constexpr double kK2MaxSigma = 0.5 * kMgPerG2;
 
 // On the scalar method's |a| = g, K2 adds -K2_i g^2 c_i^3 to a pose whose gravity has direction
 // cosine c_i on axis i, the bias c_i and the scale c_i^2: with poses only along the axes (c_i in
-// {-1, 0, 1}) c^3 = c, K2 is the bias; it needs tilted poses (corners, edges). Decided once, on
-// the constant-temperature model with white noise only (the temperature order is chosen after,
-// with K2 in every candidate when it is observable here).
+// {-1, 0, 1}) c^3 = c, K2 is the bias; it needs tilted poses (corners, edges). Decided once,
+// with white noise only, on the richest supported temperature model (then the constant one);
+// the temperature order is chosen after, with K2 in every candidate when it is observable here.
 bool Engine::acc_k2_observable() {
-  const AccModel m{0, 0, true};
   std::string why;
-  double worst = 0;
-  if (chunks.size() <= static_cast<std::size_t>(m.np())) {
-    why = "more parameters than static chunks";
-  } else {
+  // The richest temperature model the poses support first (on a thermal session the constant
+  // model leaves the drift in the residuals and its scaled sigmas), then the constant one.
+  for (int kb : {temp_cap, 0}) {
+    const AccModel m{kb, std::min(kb, 2), true};
+    double worst = 0;
+    if (chunks.size() <= static_cast<std::size_t>(m.np())) {
+      why = "more parameters than static chunks";
+      continue;
+    }
     const double keep = acc_floor2;
     acc_floor2 = 0;
     LsqOptions lo;
@@ -35,15 +39,15 @@ bool Engine::acc_k2_observable() {
     acc_floor2 = keep;
     if (!r.full_rank) {
       why = "rank " + std::to_string(r.rank) + " of " + std::to_string(m.np());
-    } else {
-      for (int i = 0; i < 3; ++i)
-        worst = std::max(worst, std::sqrt(std::max(0.0, r.cov(m.k2_col() + i, m.k2_col() + i))));
-      if (worst > kK2MaxSigma)
-        why = "its 1-sigma would be " + fmt("%.3g mg/g^2", worst / kMgPerG2) + ", more than " +
-              fmt("%.2g mg/g^2", kK2MaxSigma / kMgPerG2);
+      continue;
     }
+    for (int i = 0; i < 3; ++i)
+      worst = std::max(worst, std::sqrt(std::max(0.0, r.cov(m.k2_col() + i, m.k2_col() + i))));
+    if (worst <= kK2MaxSigma) return true;
+    why = "its 1-sigma would be " + fmt("%.3g mg/g^2", worst / kMgPerG2) + ", more than " +
+          fmt("%.2g mg/g^2", kK2MaxSigma / kMgPerG2);
+    if (kb == 0) break;
   }
-  if (why.empty()) return true;
   res.warnings.push_back(
       "accelerometer K2 (second-order nonlinearity): 3 terms held at 0, not observable from "
       "these poses (" +
