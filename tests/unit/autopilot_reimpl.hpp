@@ -224,6 +224,8 @@ inline sc_params_t reduced_board_model(const sc_params_t &p,
       q.g_sens_rad_s_per_mps2[i][j] = 0;
     }
     q.acc.scale_tc[i][0] = q.acc.scale_tc[i][1] = q.gyr.scale_tc[i][0] = q.gyr.scale_tc[i][1] = 0;
+    q.acc_k2_s2_per_m[i] = 0;  // no target carries K2 or G2
+    for (int k = 0; k < SC_GSENS2_TERMS; ++k) q.g_sens2_rad_s_per_mps2sq[i][k] = 0;
   }
   for (int k = 0; k < 4; ++k) {
     double ca[3], cg[3], oa[3], og[3];

@@ -105,7 +105,7 @@ void run(const Opts &o) {
     if (nl) {
       const auto el = sc::fit::evaluate(s, det, lin, g);
       std::printf(
-          "without K2 and G2: gravity magnitude rms %.4g m/s^2, max %.4g m/s^2; gyro rate at "
+          "without K2 and G2: gravity magnitude rms %.4g m/s^2, max %.4g m/s^2; gyro at "
           "rest rms %.4g deg/h (with them: %.4g, %.4g, %.4g)\n",
           el.g_rms_mps2, el.g_max_mps2, el.rest_rate_rms_rad_s * dph, ea.g_rms_mps2, ea.g_max_mps2,
           ea.rest_rate_rms_rad_s * dph);
