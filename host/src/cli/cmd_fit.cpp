@@ -22,6 +22,7 @@
 #include "io/params_json.hpp"
 #include "io/session_csv.hpp"
 #include "report/report.hpp"
+#include "sc/comp.h"
 #include "sc/image.h"
 
 namespace {
@@ -174,6 +175,7 @@ void run(const Opts &o) {
     s = poses_raw;  // the firmware check and the report see the session as recorded
   }
   r.params.cal_id = static_cast<std::uint32_t>(std::time(nullptr));
+  sc::cli::settle_saturation(r, s);
   const double fit_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
 
@@ -211,9 +213,18 @@ void run(const Opts &o) {
   }
 
   if (!o.image.empty()) {
+    std::string image_note;
+    const sc_params_t img = sc::cli::image_params(r.params, r.g_mps2, image_note);
+    if (!image_note.empty()) {
+      std::fprintf(stderr, "warning: %s\n", image_note.c_str());
+      f.extra["warnings"].push_back(image_note);
+    }
     sc_cal_t cal;
-    sc::check(sc_cal_from_params(&r.params, &cal),
+    sc::check(sc_cal_from_params(&img, &cal),
               "cannot quantise the fitted set to the firmware formats", sc::ErrorCode::Rejected);
+    sc_comp_t probe;
+    sc::check(sc_comp_init(&probe, &cal, nullptr), "the firmware core refuses the image",
+              sc::ErrorCode::Rejected);
     std::uint8_t buf[SC_IMAGE_SIZE];
     std::size_t len = 0;
     sc::check(sc_image_encode(&cal, buf, sizeof buf, &len), "image encode",
@@ -223,7 +234,7 @@ void run(const Opts &o) {
           "--image needs a session in raw counts (lsb columns): the firmware "
           "compensates counts");
     sc::write_file_atomic(o.image, buf, len);
-    const sc::cli::QuantError q = sc::cli::firmware_core_error(s, r.params, cal);
+    const sc::cli::QuantError q = sc::cli::firmware_core_error(s, img, cal);
     std::printf(
         "\nwrote %s (%zu bytes); firmware core (sc_comp_apply) over %zu samples vs the "
         "double model:\n  acc max %.3g m/s^2 (%.3g ug) rms %.3g m/s^2; gyro max %.3g "

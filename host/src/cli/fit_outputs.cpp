@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 #include <regex>
 
@@ -16,6 +17,55 @@
 namespace sc::cli {
 
 using nlohmann::json;
+
+void settle_saturation(sc::fit::FitResult &r, const sc::Session &s) {
+  if (s.acc_unit != sc::AccUnit::Lsb || s.gyr_unit != sc::GyrUnit::Lsb) return;
+  double max_a = 0, max_g = 0;
+  for (const auto &x : s.samples)
+    for (int i = 0; i < 3; ++i) {
+      max_a = std::max(max_a, std::abs(x.acc[i]));
+      max_g = std::max(max_g, std::abs(x.gyr[i]));
+    }
+  const auto settle = [&](sc_triad_params_t &t, double max_counts, const char *key) {
+    if (t.sat_counts <= 0 || max_counts <= static_cast<double>(t.sat_counts) + 1.0) return;
+    char b[320];
+    std::snprintf(b, sizeof b,
+                  "saturation: %s counts reach %.0f, beyond the int16 full scale %d: saturation "
+                  "detection is off for this triad (sat_counts 0); set %s.sat_counts to the "
+                  "part's full-scale count and encode the image again to turn it on",
+                  key, max_counts, static_cast<int>(t.sat_counts), key);
+    t.sat_counts = 0;
+    r.warnings.emplace_back(b);
+  };
+  settle(r.params.acc, max_a, "accelerometer");
+  settle(r.params.gyr, max_g, "gyroscope");
+}
+
+sc_params_t image_params(const sc_params_t &p, double g_mps2, std::string &note) {
+  sc_params_t q = p;
+  note.clear();
+  double worst = 0;  // rad/s at 1 g, the largest row sum of |G2|: a bound over attitudes
+  bool any = false;
+  for (int i = 0; i < SC_AXES; ++i) {
+    double row = 0;
+    for (int k = 0; k < SC_GSENS2_TERMS; ++k) {
+      row += std::abs(p.g_sens2_rad_s_per_mps2sq[i][k]);
+      any = any || p.g_sens2_rad_s_per_mps2sq[i][k] != 0.0;
+      q.g_sens2_rad_s_per_mps2sq[i][k] = 0.0;
+    }
+    worst = std::max(worst, row);
+  }
+  if (!any) return q;
+  char b[400];
+  std::snprintf(b, sizeof b,
+                "image: the quadratic g-sensitivity G2 is not in the image (the firmware's "
+                "default build does not apply it; option SC_COMP_GSENS2): up to %.3g deg/h at "
+                "1 g is left uncompensated on the device; the parameter file keeps G2 (strapcal "
+                "image encode writes it for a firmware built with the option)",
+                worst * g_mps2 * g_mps2 * 180.0 / M_PI * 3600.0);
+  note = b;
+  return q;
+}
 
 QuantError firmware_core_error(const sc::Session &s, const sc_params_t &p, const sc_cal_t &cal) {
   sc_comp_t comp;

@@ -25,6 +25,18 @@ struct QuantError {
 // (unquantised) set p, and of the quantised set cal (the arithmetic alone).
 QuantError firmware_core_error(const sc::Session &s, const sc_params_t &p, const sc_cal_t &cal);
 
+// Saturation detection fitted to the part: sat_counts defaults to the int16 full scale; a session
+// whose counts go beyond it comes from a wider part, for which that threshold would flag every
+// large sample, so detection is turned off for that triad (sat_counts 0) with a warning naming
+// the JSON key to set to the part's full-scale count. Only for sessions in counts.
+void settle_saturation(sc::fit::FitResult &r, const sc::Session &s);
+
+// The parameter set the image carries. The firmware's default build does not apply G2 (it is the
+// build option SC_COMP_GSENS2, docs/compensation.md): when the fit has a non-zero G2 the image
+// gets G2 = 0 and `note` says what that leaves (the parameter JSON keeps G2; a firmware built with
+// the option takes it through `strapcal image encode`). note is empty when nothing was dropped.
+sc_params_t image_params(const sc_params_t &p, double g_mps2, std::string &note);
+
 struct FitProvenance {
   std::vector<std::string> inputs;  // files read (hashed)
   std::string serial;

@@ -123,6 +123,7 @@ FitResult fit_rate_table(const Session &s, const FitOptions &opt) {
   }
   if (!(wg > 0)) {
     std::vector<double> k;
+    k.reserve(spins.size());
     for (const auto &w : spins) k.push_back(std::fabs(w.rate_rad_s) / w.xg.norm());
     std::nth_element(k.begin(), k.begin() + std::ptrdiff_t(k.size() / 2), k.end());
     wg = k[k.size() / 2];

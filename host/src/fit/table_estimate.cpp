@@ -29,7 +29,7 @@ VectorXd solve_ls(const MatrixXd &X, const VectorXd &y, const char *what, Vector
     if (cond) {
       const VectorXd d = N.diagonal().cwiseSqrt().cwiseInverse();
       Eigen::JacobiSVD<MatrixXd> svd(X * d.asDiagonal());
-      const VectorXd sv = svd.singularValues();
+      const VectorXd &sv = svd.singularValues();
       *cond = sv(sv.size() - 1) > 0 ? sv(0) / sv(sv.size() - 1) : 0;
     }
   }

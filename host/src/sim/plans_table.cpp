@@ -15,7 +15,6 @@ namespace sc::sim {
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
-constexpr double kDeg = kPi / 180.0;
 constexpr std::uint64_t kTableStream = 0x7461626Cull;  // "tabl"
 
 class Uniform {
