@@ -41,4 +41,37 @@ if "$tool" simulate -o "$dir/bad.csv" --acc-k2 lots -q 2> "$dir/bad.err"; then
 fi
 grep -q "acc-k2 must be" "$dir/bad.err"
 test ! -e "$dir/bad.csv"
-echo "K2 through simulate, fit, check and export ok"
+# G2 and the image: the firmware's default build does not apply G2, so `fit --image` leaves it
+# out of the image with a warning (the parameter file keeps it) instead of writing an image the
+# device would refuse.
+"$tool" simulate -o "$dir/g.csv" --seed 23 --gyr-g2 300 --save-truth "$dir/gt.json" -q
+"$tool" fit "$dir/g.csv" --out "$dir/gp.json" --image "$dir/gp.bin" --lat 45 -q 2> "$dir/g.err"
+python3 - "$dir/gp.json" <<'PY'
+import json, sys
+p = json.load(open(sys.argv[1]))
+g2 = p["gyroscope"]["g_sens2_rad_s_per_mps2sq"]
+assert any(abs(x) > 0 for row in g2 for x in row), "G2 not fitted: the test needs a fitted G2"
+assert any("G2 is not in the image" in w for w in p["warnings"]), p["warnings"]
+PY
+grep -q "^warning: image: the quadratic g-sensitivity G2 is not in the image" "$dir/g.err" \
+  || { cat "$dir/g.err"; exit 1; }
+"$tool" image decode "$dir/gp.bin" -o "$dir/gd.json" 2>/dev/null
+python3 - "$dir/gd.json" <<'PY'
+import json, sys
+d = json.load(open(sys.argv[1]))
+assert all(x == 0 for row in d["gyroscope"]["g_sens2_rad_s_per_mps2sq"] for x in row)
+PY
+
+# A 20-bit part: its counts go beyond the int16 full scale, so the default saturation threshold
+# (32767) would flag every large sample; the fit turns detection off for it and says so.
+"$tool" simulate -o "$dir/w.csv" --seed 24 --acc-bits 20 --gyr-bits 20 -q
+"$tool" fit "$dir/w.csv" --out "$dir/wp.json" --lat 45 -q
+python3 - "$dir/wp.json" <<'PY'
+import json, sys
+p = json.load(open(sys.argv[1]))
+assert p["accelerometer"]["sat_counts"] == 0, p["accelerometer"]["sat_counts"]
+assert any(w.startswith("saturation: accelerometer counts reach") for w in p["warnings"]), p["warnings"]
+PY
+"$tool" fit "$dir/s.csv" --out "$dir/p16.json" --lat 45 -q
+python3 -c "import json,sys; p=json.load(open(sys.argv[1])); assert p['accelerometer']['sat_counts'] == 32767" "$dir/p16.json"
+echo "K2 through simulate, fit, check and export ok; G2 kept out of the image; wide parts ok"
