@@ -29,7 +29,9 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
       if (r.version == SC_DEVICE_STATUS_VERSION) {
         if (sc_status_record_encode(&r, out, sizeof out, &len) != SC_OK) abort();
         if (len != n || memcmp(out, b, n) != 0) abort();
-      } else if (r.install_refused != 0 || r.flags2 != 0) {
+      } else if (r.input_saturations != 0 || r.overloads != 0) {
+        abort(); /* versions 1 and 2: the version-3 counters are zero */
+      } else if (r.version == 1u && (r.install_refused != 0 || r.flags2 != 0)) {
         abort(); /* version 1: the version-2 fields are zero */
       }
       return 0;
