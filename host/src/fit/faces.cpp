@@ -11,6 +11,7 @@
 #include "fit/faces_protocol.hpp"
 #include "fit/lsq.hpp"
 #include "fit/motion.hpp"
+#include "fit/rotation_lower.hpp"
 #include "io/error.hpp"
 #include "io/params_json.hpp"
 #include "io/session_csv.hpp"
@@ -52,22 +53,6 @@ double rotation_angle_deg(const Matrix3d &R) { return Eigen::AngleAxisd(R).angle
 using faces_detail::Analysis;
 using faces_detail::Stat;
 using faces_detail::Turn;
-
-// M = Q L, Q a rotation, L lower-triangular with a positive diagonal (det M > 0).
-void rotation_times_lower(const Matrix3d &M, Matrix3d &Q, Matrix3d &L) {
-  Matrix3d P = Matrix3d::Zero();
-  P(0, 2) = P(1, 1) = P(2, 0) = 1;
-  Eigen::HouseholderQR<Matrix3d> qr(P * M * P);
-  const Matrix3d Qt = qr.householderQ();
-  const Matrix3d R = qr.matrixQR().triangularView<Eigen::Upper>();
-  Q = P * Qt * P;
-  L = P * R * P;
-  for (int i = 0; i < 3; ++i)
-    if (L(i, i) < 0) {
-      L.row(i) *= -1;
-      Q.col(i) *= -1;
-    }
-}
 
 constexpr int kLower[6][2] = {{0, 0}, {1, 0}, {1, 1}, {2, 0}, {2, 1}, {2, 2}};
 

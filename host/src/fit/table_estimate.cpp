@@ -4,6 +4,7 @@
 #include <cmath>
 #include <string>
 
+#include "fit/rotation_lower.hpp"
 #include "fit/table_detail.hpp"
 #include "io/error.hpp"
 
@@ -34,22 +35,6 @@ VectorXd solve_ls(const MatrixXd &X, const VectorXd &y, const char *what, Vector
     }
   }
   return th;
-}
-
-// M = Q L, Q a rotation, L lower-triangular with a positive diagonal.
-void rotation_times_lower(const Matrix3d &M, Matrix3d &Q, Matrix3d &L) {
-  Matrix3d P = Matrix3d::Zero();
-  P(0, 2) = P(1, 1) = P(2, 0) = 1;
-  Eigen::HouseholderQR<Matrix3d> qr(P * M * P);
-  const Matrix3d Qt = qr.householderQ();
-  const Matrix3d R = qr.matrixQR().triangularView<Eigen::Upper>();
-  Q = P * Qt * P;
-  L = P * R * P;
-  for (int i = 0; i < 3; ++i)
-    if (L(i, i) < 0) {
-      L.row(i) *= -1;
-      Q.col(i) *= -1;
-    }
 }
 
 }  // namespace
