@@ -5,6 +5,10 @@
 //   fit_k2_sigma_mean_mg_g2  mean of the sigmas, mg/g^2
 //   fit_k2_check_g_rms_with_mps2 / _without_mps2   gravity-magnitude rms on a second session of
 //                            the same unit with the calibration, and with its K2 zeroed
+//   fit_k2_zero_installed    units without K2 (the default demo unit's class) on which the
+//                            held-out gate still installed K2 (of kSeeds)
+//   fit_k2_zero_check_g_rms_mps2 / _nok2_mps2   gravity-magnitude rms on a second session of
+//                            those units with the calibration, and with one fitted with --no-k2
 //   fit_z_rms_gsens2         the same for G2 on units with a large G2 (+-300 (deg/h)/g^2 per
 //                            term), over the fitted terms (target 0.7..1.4)
 #include <cmath>
@@ -53,6 +57,38 @@ int main() {
   std::printf("BENCH fit_k2_held_units %d\n", held);
   std::printf("BENCH fit_k2_check_g_rms_with_mps2 %.3g m/s^2\n", gw);
   std::printf("BENCH fit_k2_check_g_rms_without_mps2 %.3g m/s^2\n", go);
+
+  // Units without K2: the gate must leave it out, or install it only where it does no harm.
+  {
+    sc::sim::NonlinearTruth none;
+    none.acc_k2_mg_per_g2 = 0;
+    int installed = 0;
+    double g_gate = 0, g_nok2 = 0;
+    for (int s = 1; s <= kSeeds; ++s) {
+      const auto seed = static_cast<std::uint64_t>(s) + 500;
+      const auto c = sc::test::k2_case(seed, none);
+      if (!sc::test::k2_z(c).empty()) ++installed;
+      auto o = sc::test::k2_fit_options(c.sim, sc::sim::Config{}.lat_deg);
+      o.fit_acc_k2 = false;
+      const auto nok2 = sc::fit::fit_session(c.sim.session, o);
+      sc::sim::Config cfg2;
+      cfg2.seed = seed + 5000;
+      const auto second = sc::sim::simulate(c.sim.truth, sc::sim::default_plan(), cfg2);
+      sc::fit::DetectOptions d;
+      d.require_initial_rest = false;
+      const auto det = sc::fit::detect_static(second.session, d);
+      const auto g_of = [&](const sc_params_t &p) {
+        return sc::fit::evaluate(second.session, det, sc::fit::params_for_session(p, second.session),
+                                 second.g_mps2)
+            .g_rms_mps2;
+      };
+      g_gate += g_of(c.fit.params) / kSeeds;
+      g_nok2 += g_of(nok2.params) / kSeeds;
+    }
+    std::printf("BENCH fit_k2_zero_installed %d\n", installed);
+    std::printf("BENCH fit_k2_zero_check_g_rms_mps2 %.4g m/s^2\n", g_gate);
+    std::printf("BENCH fit_k2_zero_check_g_rms_nok2_mps2 %.4g m/s^2\n", g_nok2);
+  }
 
   // G2: units with every term uniform in +-300 (deg/h)/g^2 (a large quadratic g-sensitivity,
   // which the BIC supports on the default plan); the fitted terms' normalised errors.

@@ -25,3 +25,10 @@ set_tests_properties(cli.thermal PROPERTIES LABELS "cli" TIMEOUT 300)
 # K2 / G2 through simulate, fit, check and export (docs/fit.md, docs/export.md).
 add_test(NAME cli.nonlinear COMMAND bash ${CMAKE_CURRENT_LIST_DIR}/nonlinear.sh $<TARGET_FILE:strapcal>)
 set_tests_properties(cli.nonlinear PROPERTIES LABELS "cli")
+# The imu_tk pair as published (offset-binary counts): fit, inspect, check, import, no option.
+add_test(NAME cli.imutk_pair COMMAND bash ${CMAKE_CURRENT_LIST_DIR}/imutk_pair.sh $<TARGET_FILE:strapcal>)
+set_tests_properties(cli.imutk_pair PROPERTIES LABELS "cli")
+# export: QGroundControl ids, ArduPilot slots, OpenVINS and VINS-Fusion noise files.
+add_test(NAME cli.export_targets
+         COMMAND bash ${CMAKE_CURRENT_LIST_DIR}/export_targets.sh $<TARGET_FILE:strapcal>)
+set_tests_properties(cli.export_targets PROPERTIES LABELS "cli")

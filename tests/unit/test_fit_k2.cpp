@@ -105,13 +105,21 @@ TEST(FitK2, InTheAccelerometerCovarianceBlock) {
   EXPECT_TRUE(has_warning(c.fit, "quadratic g-sensitivity G2"));
 }
 
-TEST(FitK2, ZeroTruthGivesZeroWithinItsSigma) {
+TEST(FitK2, ZeroTruthIsLeftOutUnlessItPays) {
+  // A unit without K2: K2 is observable on the default plan but is installed only when it
+  // improves the held-out prediction (docs/fit.md, "Terms only where they pay"); when held, the
+  // warning gives both scores, and an installed K2 is zero within its sigma.
   sc::sim::NonlinearTruth nt;
   nt.acc_k2_mg_per_g2 = 0;
-  const auto c = sc::test::k2_case(77, nt);
-  const auto z = sc::test::k2_z(c);
-  ASSERT_EQ(z.size(), 3u);
-  for (double v : z) EXPECT_LT(std::fabs(v), 4.5);
+  for (std::uint64_t seed : {77u, 78u}) {
+    const auto c = sc::test::k2_case(seed, nt);
+    const auto z = sc::test::k2_z(c);
+    if (z.empty())
+      EXPECT_TRUE(has_warning(c.fit, "does not improve the held-out prediction")) << seed;
+    else
+      EXPECT_EQ(z.size(), 3u) << seed;
+    for (double v : z) EXPECT_LT(std::fabs(v), 4.5) << seed;
+  }
 }
 
 TEST(FitK2, HeldWithAWarningWhenThePosesAreOnlyTheSixFaces) {

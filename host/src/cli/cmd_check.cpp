@@ -31,7 +31,9 @@ void run(const Opts &o) {
   if (!o.acc_file.empty() || !o.gyr_file.empty()) {
     if (o.acc_file.empty() || o.gyr_file.empty())
       throw sc::Error("--acc and --gyr go together (the imu_tk two-file format)");
-    s = sc::read_imutk(o.acc_file, o.gyr_file);
+    std::string summary;
+    s = sc::cli::load_imutk(o.acc_file, o.gyr_file, o.input, &summary);
+    std::fputs(summary.c_str(), stdout);
   } else {
     if (o.session.empty()) throw sc::Error("no session: give SESSION.csv or --acc/--gyr");
     std::string summary;

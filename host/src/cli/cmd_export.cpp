@@ -1,6 +1,7 @@
-// strapcal export PARAMS.json --format px4|ardupilot|kalibr [-o FILE] [--allan ALLAN.csv]
-// [--session SESSION.csv] [--instance N] [--acc-id ID --gyro-id ID] [--rotation NAME]
-// [--ap-keep-gyro-cal] [--force] — parameter files for the autopilots and Kalibr's imu.yaml
+// strapcal export PARAMS.json --format px4|ardupilot|kalibr|openvins|vins-fusion [-o FILE]
+// [--allan ALLAN.csv] [--session SESSION.csv] [--instance N] [--acc-id ID --gyro-id ID]
+// [--rotation NAME] [--sysid N --compid N] [--ap-imus N] [--ap-keep-gyro-cal] [--g G] [--force]
+// — parameter files for the autopilots and the noise files of Kalibr, OpenVINS and VINS-Fusion
 // (docs/export.md).
 #include <cstdio>
 #include <iostream>
@@ -18,7 +19,8 @@ namespace {
 struct Opts {
   std::string params, format, out, allan, session, topic = "/imu0", rotation = "ROTATION_NONE";
   std::uint32_t acc_id = 0, gyr_id = 0;
-  int instance = -1;
+  int instance = -1, sysid = 0, compid = 0, ap_imus = 0;
+  double g_mps2 = 0;
   bool keep_gyro_cal = false, force = false;
 };
 
@@ -50,6 +52,22 @@ void ids_from_inputs(const sc::ParamsFile &pf, const Opts &o, sc::exporter::Expo
   if (acc || gyr) eo.id_source = opt ? "--acc-id / --gyro-id and " + from : from;
 }
 
+// VINS-Fusion's g_norm: --g, else the local gravity the fit used (provenance.gravity_mps2).
+void vins_gravity(const sc::ParamsFile &pf, const Opts &o, sc::exporter::ExportOptions &eo) {
+  if (o.g_mps2 != 0) {
+    eo.g_mps2 = o.g_mps2;
+    eo.g_from = "--g";
+    return;
+  }
+  const auto &pv = pf.extra.contains("provenance") ? pf.extra["provenance"] : nlohmann::json();
+  if (!pv.is_object() || !pv.contains("gravity_mps2") || !pv["gravity_mps2"].is_number())
+    throw sc::Error(o.params +
+                    ": no provenance.gravity_mps2 (the local gravity of the fit) for VINS-Fusion's "
+                    "g_norm: give --g");
+  eo.g_mps2 = pv["gravity_mps2"].get<double>();
+  eo.g_from = "the local gravity the fit used (" + o.params + ", provenance.gravity_mps2)";
+}
+
 void run(const Opts &o) {
   sc::exporter::ExportOptions eo;
   // The ids come from the options; for PX4, an id not given comes from the fit's JSON
@@ -63,16 +81,32 @@ void run(const Opts &o) {
   eo.ardupilot_keep_gyro_cal = o.keep_gyro_cal;
   eo.kalibr_force = o.force;
   eo.kalibr_topic = o.topic;
+  if ((o.sysid || o.compid) && o.format != "px4")
+    throw sc::Error("--sysid and --compid apply to --format px4 (the QGroundControl .params file)");
+  if (o.ap_imus && o.format != "ardupilot")
+    throw sc::Error("--ap-imus applies to --format ardupilot");
+  if (o.g_mps2 != 0 && o.format != "vins-fusion")
+    throw sc::Error("--g applies to --format vins-fusion (its g_norm)");
+  eo.qgc_sysid = o.sysid ? o.sysid : 1;
+  eo.qgc_compid = o.compid ? o.compid : 1;
+  eo.ap_imu_count = o.ap_imus;
   std::string text;
-  if (o.format == "kalibr") {
+  const bool vio = o.format == "kalibr" || o.format == "openvins" || o.format == "vins-fusion";
+  if (vio) {
     if (o.allan.empty())
-      throw sc::Error("--format kalibr needs --allan ALLAN.csv (strapcal allan)");
+      throw sc::Error("--format " + o.format + " needs --allan ALLAN.csv (strapcal allan)");
     const auto a = sc::noise::allan_from_csv(sc::read_file_text(o.allan), o.allan);
     eo.source = o.allan;
     const auto kp = sc::load_params_file(o.params);
     eo.params = &kp.params;
-    text = sc::exporter::export_kalibr(a, eo);
-    for (const auto &w : sc::exporter::nonlinear_notes(kp.params, "Kalibr"))
+    if (o.format == "vins-fusion") vins_gravity(kp, o, eo);
+    text = o.format == "kalibr"     ? sc::exporter::export_kalibr(a, eo)
+           : o.format == "openvins" ? sc::exporter::export_openvins(a, eo)
+                                    : sc::exporter::export_vins_fusion(a, eo);
+    const char *name = o.format == "kalibr"     ? "Kalibr"
+                       : o.format == "openvins" ? "OpenVINS"
+                                                : "VINS-Fusion";
+    for (const auto &w : sc::exporter::nonlinear_notes(kp.params, name))
       std::fprintf(stderr, "warning: %s\n", w.c_str());
     if (!a.motion.empty())
       std::fprintf(stderr,
@@ -94,7 +128,8 @@ void run(const Opts &o) {
     for (const auto &w : sc::exporter::export_warnings(t, pf.params, eo))
       std::fprintf(stderr, "warning: %s\n", w.c_str());
   } else {
-    throw sc::Error("unknown --format '" + o.format + "' (px4, ardupilot or kalibr)");
+    throw sc::Error("unknown --format '" + o.format +
+                    "' (px4, ardupilot, kalibr, openvins or vins-fusion)");
   }
   if (o.out.empty()) {
     std::cout << text;
@@ -113,11 +148,15 @@ const sc::cli::Registrar reg{
       cmd->add_option("params", o.params, "parameter set (JSON)")
           ->required()
           ->check(CLI::ExistingFile);
-      cmd->add_option("--format", o.format, "px4 | ardupilot | kalibr")
+      cmd->add_option("--format", o.format,
+                      "px4 (QGroundControl .params) | ardupilot (.parm) | kalibr (imu.yaml) | "
+                      "openvins (kalibr_imu_chain.yaml, noise under imu0:) | vins-fusion "
+                      "(acc_n, acc_w, gyr_n, gyr_w, g_norm, imu_topic)")
           ->required()
-          ->check(CLI::IsMember({"px4", "ardupilot", "kalibr"}));
+          ->check(CLI::IsMember({"px4", "ardupilot", "kalibr", "openvins", "vins-fusion"}));
       cmd->add_option("-o,--out", o.out, "file to write (default: stdout)");
-      cmd->add_option("--allan", o.allan, "Allan CSV (strapcal allan), for kalibr")
+      cmd->add_option("--allan", o.allan,
+                      "Allan CSV (strapcal allan), for kalibr, openvins and vins-fusion")
           ->check(CLI::ExistingFile);
       cmd->add_option("--session", o.session,
                       "session CSV on which to compute the residual the target leaves")
@@ -136,9 +175,24 @@ const sc::cli::Registrar reg{
       cmd->add_flag("--ap-keep-gyro-cal", o.keep_gyro_cal,
                     "ArduPilot: do not write INS_GYR_CAL 0 (keeps the start-up gyro calibration; "
                     "the field bias is then not folded in)");
+      cmd->add_option("--sysid", o.sysid,
+                      "px4: the vehicle's MAV_SYS_ID, the file's Vehicle-Id (default 1; "
+                      "QGroundControl refuses a file whose id differs)")
+          ->check(CLI::Range(1, 255));
+      cmd->add_option("--compid", o.compid,
+                      "px4: the file's Component-Id (default 1, the autopilot)")
+          ->check(CLI::Range(1, 255));
+      cmd->add_option("--ap-imus", o.ap_imus,
+                      "ardupilot: how many IMUs the board detects (1..3; default: up to the "
+                      "exported slot); every one needs its id and offsets to arm")
+          ->check(CLI::Range(1, 3));
+      cmd->add_option("--g", o.g_mps2,
+                      "vins-fusion: g_norm, m/s^2 (default: the local gravity of the fit)");
       cmd->add_flag("--force", o.force,
-                    "Kalibr: write even when the Allan session had motions (rests and turns)");
-      cmd->add_option("--rostopic", o.topic, "Kalibr: IMU topic (default /imu0)");
+                    "kalibr, openvins, vins-fusion: write even when the Allan session had "
+                    "motions (rests and turns)");
+      cmd->add_option("--rostopic", o.topic,
+                      "kalibr, openvins, vins-fusion: IMU topic (default /imu0)");
       cmd->callback([] { run(o); });
     }};
 

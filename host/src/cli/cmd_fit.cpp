@@ -75,7 +75,9 @@ void run(const Opts &o) {
     if (o.acc_file.empty() || o.gyr_file.empty())
       throw sc::Error("--acc and --gyr go together (the imu_tk two-file format)");
     if (!o.session.empty()) throw sc::Error("give either SESSION.csv or --acc/--gyr, not both");
-    s = sc::read_imutk(o.acc_file, o.gyr_file);
+    std::string summary;
+    s = sc::cli::load_imutk(o.acc_file, o.gyr_file, o.input, &summary);
+    if (!o.quiet) std::fputs(summary.c_str(), stdout);
     inputs = {o.acc_file, o.gyr_file};
   } else {
     if (o.session.empty()) throw sc::Error("no input: give SESSION.csv or --acc FILE --gyr FILE");

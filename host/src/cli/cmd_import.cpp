@@ -14,7 +14,7 @@
 namespace {
 
 struct Opts {
-  std::string in, out;
+  std::string in, out, acc_file, gyr_file;
   sc::cli::SessionInput input;
   bool quiet = false, list = false;
 };
@@ -43,7 +43,27 @@ void run_log(const Opts &o) {
   std::printf("wrote %s (%zu samples)\n", o.out.c_str(), s.samples.size());
 }
 
+// The imu_tk pair (--acc/--gyr): counts converted as detected (or by --encoding/--bits).
+void run_imutk(const Opts &o) {
+  if (o.acc_file.empty() || o.gyr_file.empty())
+    throw sc::Error("--acc and --gyr go together (the imu_tk two-file format)");
+  if (!o.in.empty()) throw sc::Error("give either the input file or --acc/--gyr, not both");
+  if (o.out.empty()) throw sc::Error("--out is required");
+  if (o.out == o.acc_file || o.out == o.gyr_file)
+    throw sc::Error("--out must not be an input file");
+  std::string summary;
+  const sc::Session s = sc::cli::load_imutk(o.acc_file, o.gyr_file, o.input, &summary);
+  std::string comment = std::string("strapcal ") + sc::kToolVersion + " import of " +
+                        o.acc_file + " and " + o.gyr_file + " (imu_tk pair)";
+  comment += "\n" + summary.substr(0, summary.size() - 1);
+  sc::write_session_csv(o.out, s, comment);
+  if (!o.quiet) std::fputs(summary.c_str(), stdout);
+  std::printf("wrote %s (%zu samples)\n", o.out.c_str(), s.samples.size());
+}
+
 void run(const Opts &o) {
+  if (!o.acc_file.empty() || !o.gyr_file.empty()) return run_imutk(o);
+  if (o.in.empty()) throw sc::Error("no input: give the recording or --acc FILE --gyr FILE");
   if (o.out == o.in) throw sc::Error("--out must not be the input file");
   if (sc::detect_log_format(o.in) != sc::LogFormat::None) return run_log(o);
   if (o.list) throw sc::Error("--list: " + o.in + " is not an autopilot log (ULog, DataFlash)");
@@ -76,8 +96,13 @@ const sc::cli::Registrar reg{
              "input", o.in,
              "the recording (text: any separator, header or none; or a PX4 ULog or ArduPilot "
              "DataFlash log, or a ROS 2 bag: .db3, .mcap or a rosbag2 directory)")
-          ->required()
           ->check(CLI::ExistingPath);
+      cmd->add_option("--acc", o.acc_file,
+                      "imu_tk accelerometer file (t x y z, counts; with --gyr, instead of the "
+                      "input)")
+          ->check(CLI::ExistingFile);
+      cmd->add_option("--gyr", o.gyr_file, "imu_tk gyroscope file (t x y z, counts)")
+          ->check(CLI::ExistingFile);
       cmd->add_option("-o,--out", o.out,
                       "session CSV to write (docs/formats.md); required "
                       "unless --list");

@@ -26,7 +26,7 @@ void run(const Opts &o) {
   if (!o.acc_file.empty() || !o.gyr_file.empty()) {
     if (o.acc_file.empty() || o.gyr_file.empty())
       throw sc::Error("--acc and --gyr go together (the imu_tk two-file format)");
-    s = sc::read_imutk(o.acc_file, o.gyr_file);
+    s = sc::cli::load_imutk(o.acc_file, o.gyr_file, o.input);
   } else {
     if (o.session.empty()) throw sc::Error("no session: give SESSION.csv or --acc/--gyr");
     s = sc::cli::load_session(o.session, o.input);  // the same import options as fit

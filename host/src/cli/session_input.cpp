@@ -105,6 +105,15 @@ void add_session_input_options(CLI::App *cmd, SessionInput &in) {
       ->group(l);
 }
 
+namespace {
+
+bool any_log_option_or_layout(const SessionInput &in) {
+  return in.any_log_option() || !in.columns.empty() || in.rate_hz != 0 || in.skip_lines >= 0 ||
+         in.max_gap_s != 0;
+}
+
+}  // namespace
+
 sc::Session load_session(const std::string &path, const SessionInput &in, std::string *summary) {
   if (sc::detect_log_format(path) != sc::LogFormat::None)
     return sc::read_log_session(path, in.log_options(), summary);
@@ -118,6 +127,24 @@ sc::Session load_session(const std::string &path, const SessionInput &in, std::s
   sc::ImportReport rep;
   sc::Session s = sc::import_session_file(path, in.import_options(), &rep);
   if (summary) *summary = sc::describe_import(s, rep);
+  return s;
+}
+
+sc::Session load_imutk(const std::string &acc_path, const std::string &gyr_path,
+                       const SessionInput &in, std::string *summary) {
+  if (any_log_option_or_layout(in))
+    throw sc::Error(
+        "--acc/--gyr (the imu_tk pair) take only --encoding and --bits of the session input "
+        "options: the layout is fixed (t x y z, counts)");
+  std::vector<std::size_t> lines;
+  sc::Session s = sc::read_imutk(acc_path, gyr_path, &lines);
+  sc::ImportOptions o = in.import_options();
+  sc::convert_counts(s, o, lines, acc_path + " and " + gyr_path);
+  if (summary)
+    *summary = acc_path + ", " + gyr_path + ": " + std::to_string(s.samples.size()) +
+               " samples (imu_tk pair)\n  " + sc::describe(s.time) +
+               "\n  accelerometer counts: " + sc::describe_encoding(s.acc_encoding, s.acc_bits) +
+               "\n  gyro counts: " + sc::describe_encoding(s.gyr_encoding, s.gyr_bits) + "\n";
   return s;
 }
 

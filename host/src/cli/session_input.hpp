@@ -44,4 +44,9 @@ void add_session_input_options(CLI::App *cmd, SessionInput &in);
 sc::Session load_session(const std::string &path, const SessionInput &in,
                          std::string *summary = nullptr);
 
+// Reads the imu_tk pair (io/session_csv.hpp) with the count encoding of --encoding/--bits or
+// detected (an offset-binary pair as published needs no option); *summary as load_session.
+sc::Session load_imutk(const std::string &acc_path, const std::string &gyr_path,
+                       const SessionInput &in, std::string *summary = nullptr);
+
 }  // namespace sc::cli

@@ -378,6 +378,22 @@ int target_instance(Target t, const ExportOptions &o) {
   return i;
 }
 
+int ardupilot_imu_count(const ExportOptions &o) {
+  const int i = target_instance(Target::ArduPilot, o);
+  if (o.ap_imu_count < 0 || o.ap_imu_count > 3)
+    throw Error("--ap-imus: ArduPilot has 1..3 IMUs, not " + std::to_string(o.ap_imu_count));
+  if (o.ap_imu_count > 0 && o.ap_imu_count < i)
+    throw Error("--ap-imus " + std::to_string(o.ap_imu_count) + " is less than the exported slot " +
+                std::to_string(i) + " (--instance)");
+  return o.ap_imu_count > 0 ? o.ap_imu_count : i;
+}
+
+std::string ardupilot_slot_params(int imu) {
+  const std::string s = imu == 1 ? "" : std::to_string(imu);
+  return "IMU " + std::to_string(imu) + ": INS_ACC" + s + "_ID, INS_ACC" + s + "OFFS_*, INS_ACC" +
+         s + "SCAL_*, INS_GYR" + s + "_ID";
+}
+
 std::vector<std::string> export_warnings(Target t, const sc_params_t &p, const ExportOptions &o) {
   std::vector<std::string> w;
   const int i = target_instance(t, o);
@@ -396,14 +412,28 @@ std::vector<std::string> export_warnings(Target t, const sc_params_t &p, const E
                   "_ID are not written; PX4 applies CAL_GYRO" + a + "_* and TC_G" + a +
                   "_* only when they equal the gyro's device id (set them by hand).");
   } else {
+    const std::string s = i == 1 ? "" : std::to_string(i);
     if (!o.acc_device_id || !o.gyr_device_id)
-      w.push_back(
-          "device ids not given (--acc-id / --gyro-id): INS_ACC*_ID / INS_GYR*_ID are "
-          "not written. ArduPilot stores the ids of the IMUs it detects at boot; check "
-          "that IMU " +
-          std::to_string(i) +
-          " on the vehicle is the sensor calibrated "
-          "here.");
+      w.push_back("device ids not given (--acc-id / --gyro-id): INS_ACC" + s + "_ID / INS_GYR" +
+                  s +
+                  "_ID are not written. ArduPilot arms only when every accelerometer it "
+                  "detects has a saved id equal to the detected one and non-zero offsets "
+                  "(otherwise \"PreArm: 3D Accel calibration needed\"; gyros likewise, "
+                  "\"PreArm: Gyros not calibrated\"): keep the ids already on the vehicle for "
+                  "IMU " +
+                  std::to_string(i) + ", or give them, and check that IMU " +
+                  std::to_string(i) + " is the sensor calibrated here.");
+    const int count = ardupilot_imu_count(o);
+    if (count > 1) {
+      std::string others;
+      for (int k = 1; k <= count; ++k)
+        if (k != i) others += (others.empty() ? "" : ", ") + ardupilot_slot_params(k);
+      w.push_back("the board has " + std::to_string(count) + " IMUs and this file calibrates IMU " +
+                  std::to_string(i) + " only: ArduPilot will not arm (\"PreArm: 3D Accel "
+                  "calibration needed\") until every other IMU has its saved id and offsets (" +
+                  others + "): export each from its own calibration, or calibrate them on the "
+                  "vehicle, or leave the unused ones out with INS_ENABLE_MASK.");
+    }
     if (o.ardupilot_keep_gyro_cal) {
       char b[160];
       std::snprintf(b, sizeof b, "%.3g", max_abs3(p.field_bias_rad_s));
@@ -431,12 +461,18 @@ std::string export_px4(const sc_params_t &p, const ExportOptions &opt,
        "bias is folded into CAL_GYRO"
     << n << "_xOFF.\n# Then PX4 rotates by SENS_BOARD_ROT (board to vehicle), set by hand.\n";
   if (opt.acc_device_id || opt.gyr_device_id) o << "# device ids from " << opt.id_source << "\n";
+  if (opt.qgc_sysid < 1 || opt.qgc_sysid > 255 || opt.qgc_compid < 1 || opt.qgc_compid > 255)
+    throw Error("--sysid and --compid must be MAVLink ids 1..255");
+  o << "# QGroundControl loads this file only onto a vehicle whose MAV_SYS_ID is "
+    << opt.qgc_sysid << " (the Vehicle-Id column;\n# --sysid), into its component "
+    << opt.qgc_compid << " (--compid; 1 is the autopilot).\n";
   o << "#\n# Vehicle-Id\tComponent-Id\tName\tValue\tType\n";
+  const std::string ids = std::to_string(opt.qgc_sysid) + "\t" + std::to_string(opt.qgc_compid);
   auto f = [&](const std::string &name, double v) {
-    o << "1\t1\t" << name << "\t" << num(v) << "\t9\n";
+    o << ids << "\t" << name << "\t" << num(v) << "\t9\n";
   };
   auto i32 = [&](const std::string &name, long long v) {
-    o << "1\t1\t" << name << "\t" << v << "\t6\n";
+    o << ids << "\t" << name << "\t" << v << "\t6\n";
   };
   const char *ax = "XYZ";
   if (opt.acc_device_id) i32("CAL_ACC" + n + "_ID", opt.acc_device_id);
@@ -488,6 +524,15 @@ std::string export_ardupilot(const sc_params_t &p, const ExportOptions &opt,
   if (p.t_min_degc < -70 || p.t_max_degc > 80)
     o << "# NOTE: ArduPilot documents INS_TCALn_TMIN/TMAX for -70..80 degC.\n";
   if (opt.acc_device_id || opt.gyr_device_id) o << "# device ids from " << opt.id_source << "\n";
+  o << "# ArduPilot arms only when every IMU it detects has a saved id and offsets "
+       "(AP_InertialSensor::accel_calibrated_ok_all).\n# Slots this board needs calibrated "
+       "(--ap-imus):\n";
+  for (int k = 1; k <= ardupilot_imu_count(opt); ++k)
+    o << "#  " << ardupilot_slot_params(k)
+      << (k == imu ? (opt.acc_device_id && opt.gyr_device_id ? ": in this file"
+                                                             : ": in this file, except the ids")
+                   : ": NOT in this file")
+      << "\n";
   o << "#\n";
   auto f = [&](const std::string &name, double v) { o << name << "," << num(v) << "\n"; };
   auto u = [&](const std::string &name, long long v) { o << name << "," << v << "\n"; };
@@ -509,81 +554,6 @@ std::string export_ardupilot(const sc_params_t &p, const ExportOptions &opt,
   for (int k = 0; k < 3; ++k)
     for (int i = 0; i < 3; ++i)
       f("INS_TCAL" + n + "_GYR" + std::to_string(k + 1) + "_" + ax[i], c.gyr_tcal[k][i]);
-  return o.str();
-}
-
-std::string export_kalibr(const sc::noise::AllanResult &a, const ExportOptions &opt) {
-  if (!a.motion.empty() && !opt.kalibr_force)
-    throw Error(a.source + ": the session had motions (" + a.motion +
-                "): its Allan curve holds the rests and turns, not only the sensor's noise "
-                "(random walks come out orders of magnitude too large). Record the sensor at "
-                "rest for the noise, or pass --force");
-  struct Pick {
-    double value = 0;
-    std::string how;
-  };
-  // Largest axis value of a term; a term not found is bounded from above by the curve itself
-  // (every noise adds to the Allan variance): N <= min adev(tau) sqrt(tau), K <= adev sqrt(3 /
-  // tau) at the largest tau.
-  auto pick = [&](const char *triad, bool walk) {
-    Pick out;
-    std::ostringstream how;
-    const std::string si = triad[0] == 'a' ? "m/s^2" : "rad/s";
-    for (const char *axn : {"_x", "_y", "_z"}) {
-      const std::string name = std::string(triad) + axn;
-      const sc::noise::AllanCurve *c = nullptr;
-      for (const auto &cv : a.curves)
-        if (cv.name == name) c = &cv;
-      if (!c || c->points.empty()) throw Error("Allan result has no curve " + name);
-      if (c->unit != si)
-        throw Error("Allan curve " + name + " is in " + c->unit + ", Kalibr needs " + si +
-                    " (run strapcal allan with --params or the lsb weights)");
-      const auto &t = walk ? c->terms.rate_random_walk : c->terms.random_walk;
-      double v;
-      if (t.found) {
-        v = t.value;
-        how << " " << name << " " << num(v);
-      } else {
-        if (walk) {
-          v = c->points.back().adev * std::sqrt(3.0 / c->points.back().tau_s);
-        } else {
-          v = INFINITY;
-          for (const auto &p : c->points) v = std::min(v, p.adev * std::sqrt(p.tau_s));
-        }
-        how << " " << name << " <= " << num(v) << " (not visible: upper bound)";
-      }
-      out.value = std::max(out.value, v);
-    }
-    out.how = how.str();
-    return out;
-  };
-  const Pick an = pick("acc", false), ak = pick("acc", true), gn = pick("gyr", false),
-             gk = pick("gyr", true);
-  std::ostringstream o;
-  o << "# strapcal export for Kalibr (imu.yaml), from the Allan analysis of " << a.source << "\n"
-    << "# " << a.n_samples << " samples at " << num(a.rate_hz) << " Hz; the largest axis value "
-    << "of each term (IEEE Std 952: N read at tau = 1 s, K at tau = 3 s).\n"
-    << "# Kalibr takes one isotropic value per sensor: no per-axis noise, no bias instability "
-       "(flicker) term.\n"
-    << (a.motion.empty() ? std::string()
-                         : "# WARNING: written with --force although the session had motions (" +
-                               a.motion + ")\n")
-    << "# Kalibr's documentation advises inflating these for a moving, vibrating platform; they "
-       "are not inflated here.\n"
-    << "# Kalibr's IMU models (calibrated, scale-misalignment, scale-misalignment-size-effect) "
-       "have no accelerometer K2 and no quadratic gyro g-sensitivity G2.\n";
-  if (opt.params)
-    for (const auto &n : nonlinear_notes(*opt.params, "Kalibr")) o << "# NOTE: " << n << "\n";
-  o << "# accelerometer_noise_density per axis:" << an.how << "\n"
-    << "# accelerometer_random_walk per axis:" << ak.how << "\n"
-    << "# gyroscope_noise_density per axis:" << gn.how << "\n"
-    << "# gyroscope_random_walk per axis:" << gk.how << "\n"
-    << "accelerometer_noise_density: " << num(an.value) << "  # [ m / s^2 / sqrt(Hz) ]\n"
-    << "accelerometer_random_walk: " << num(ak.value) << "  # [ m / s^3 / sqrt(Hz) ]\n"
-    << "gyroscope_noise_density: " << num(gn.value) << "  # [ rad / s / sqrt(Hz) ]\n"
-    << "gyroscope_random_walk: " << num(gk.value) << "  # [ rad / s^2 / sqrt(Hz) ]\n"
-    << "rostopic: " << opt.kalibr_topic << "\n"
-    << "update_rate: " << num(a.rate_hz) << "  # [ Hz ]\n";
   return o.str();
 }
 

@@ -101,6 +101,15 @@ struct ExportOptions {
   bool ardupilot_keep_gyro_cal = false;
   bool kalibr_force = false;  // Kalibr: write even when the Allan session had motions
   std::string kalibr_topic = "/imu0";
+  // PX4's QGroundControl .params file: its Vehicle-Id and Component-Id columns. QGC refuses the
+  // whole file unless Vehicle-Id equals the connected vehicle's MAV_SYS_ID.
+  int qgc_sysid = 1, qgc_compid = 1;
+  // ArduPilot: how many IMUs the board detects (1..3; 0: up to the exported slot). It arms only
+  // when every one of them has a saved id and offsets.
+  int ap_imu_count = 0;
+  // VINS-Fusion's g_norm, m/s^2, and where it came from.
+  double g_mps2 = 0;
+  std::string g_from;
   std::string source;  // parameter file name, for the header comment
   // Kalibr: the parameter set, for the notes on what Kalibr cannot carry (nullptr: none).
   const sc_params_t *params = nullptr;
@@ -116,6 +125,10 @@ double g2_max_gain(const sc_params_t &p);  // (rad/s)/(m/s^2)^2, worst axis and 
 
 // The slot the export writes, checked (throws sc::Error for a slot the target does not have).
 int target_instance(Target t, const ExportOptions &o);
+// ArduPilot: the number of IMUs the board has (ExportOptions::ap_imu_count checked, or the
+// exported slot) and the parameters one slot needs for arming ("IMU 2: INS_ACC2_ID, ...").
+int ardupilot_imu_count(const ExportOptions &o);
+std::string ardupilot_slot_params(int imu);
 // What the user must know before loading the file (missing device ids, a kept start-up gyro
 // calibration); also written into the file header as NOTE lines. Empty when nothing is missing.
 std::vector<std::string> export_warnings(Target t, const sc_params_t &p, const ExportOptions &o);
@@ -132,5 +145,22 @@ std::string export_ardupilot(const sc_params_t &p, const ExportOptions &o,
 // calibration session add a random-walk-like drift to the curve, orders of magnitude above the
 // sensor's own.
 std::string export_kalibr(const sc::noise::AllanResult &a, const ExportOptions &o);
+
+// The four noise terms the visual-inertial estimators take (export/vio.cpp), with the same
+// checks as export_kalibr (o.kalibr_force lets a session with motions through).
+struct NoiseTerm {
+  double value = 0;
+  std::string how;  // per-axis values, for the comment
+};
+struct NoiseTerms {
+  NoiseTerm acc_n, acc_w, gyr_n, gyr_w;  // densities and random walks, SI
+};
+// target names the estimator in messages.
+NoiseTerms allan_noise_terms(const sc::noise::AllanResult &a, const ExportOptions &o,
+                             const std::string &target);
+// OpenVINS kalibr_imu_chain.yaml: the terms under a nested imu0: block.
+std::string export_openvins(const sc::noise::AllanResult &a, const ExportOptions &o);
+// VINS-Fusion: imu, imu_topic, acc_n, acc_w, gyr_n, gyr_w, g_norm (o.g_mps2) at the top level.
+std::string export_vins_fusion(const sc::noise::AllanResult &a, const ExportOptions &o);
 
 }  // namespace sc::exporter

@@ -190,6 +190,7 @@ struct Engine {
                   Vector3d *k2 = nullptr) const;
   // K2 observability (stage_acc_k2.cpp): whether the poses determine K2 (a warning when not).
   bool acc_k2_observable();
+  MatrixXd acc_omitted_cov(const AccModel &m, const VectorXd &x) const;
   bool k2_on = false;
 
   // keep: per chunk, 0 = held out (its residual and Jacobian row are zero).

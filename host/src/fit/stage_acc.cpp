@@ -1,6 +1,7 @@
 // strapcal host — fit engine: the accelerometer stage (scalar method) (see engine.hpp,
 // docs/fit.md).
 #include "fit/engine.hpp"
+#include "fit/truncation.hpp"
 
 namespace sc::fit::detail {
 
@@ -243,8 +244,16 @@ void Engine::fit_acc() {
   if (!opt.fit_acc_k2)
     res.warnings.push_back(
         "accelerometer K2 (second-order nonlinearity): 3 terms held at 0 by option (--no-k2)");
+  // Candidates by increasing number of terms: each temperature order without K2, then (when K2
+  // is observable) with it, so that K2, like a temperature order, is installed only when it
+  // improves the held-out prediction (docs/fit.md, "Terms only where they pay").
   std::vector<AccModel> cands;
-  for (int k = 0; k <= top; ++k) cands.push_back({k, std::min(k, 2), k2_on});
+  for (int k = 0; k <= top; ++k) {
+    cands.push_back({k, std::min(k, 2), false});
+    if (k2_on) cands.push_back({k, std::min(k, 2), true});
+  }
+  std::stable_sort(cands.begin(), cands.end(),
+                   [](const AccModel &a, const AccModel &b) { return a.np() < b.np(); });
   // Pose-level floor from the richest supported candidate (two variance-component iterations):
   // a forced lower order must not hide the drift it leaves unmodelled in a large floor.
   acc_floor2 = 0;
@@ -302,29 +311,39 @@ void Engine::fit_acc() {
   // Choice: the lowest supported order whose held-out score is within its sampling spread
   // (sqrt(2/n) relative, a mean of chi-square(1) terms) of the best supported one.
   const double spread = std::sqrt(2.0 / std::max<double>(1.0, static_cast<double>(ints.size())));
-  double best_cv = std::numeric_limits<double>::infinity();
-  for (const auto &c : fitted)
-    if (c.ok && c.m.kb <= temp_cap) best_cv = std::min(best_cv, c.cv);
-  int chosen = -1, auto_choice = -1;
-  for (std::size_t k = 0; k < fitted.size(); ++k)
-    if (fitted[k].ok && fitted[k].m.kb <= temp_cap && fitted[k].cv <= best_cv * (1 + spread)) {
-      auto_choice = static_cast<int>(k);
-      break;
+  // The same rule among the K2 variants of one order (forced --temp-order).
+  const auto pick = [&](int order) {
+    double best_cv = std::numeric_limits<double>::infinity();
+    for (const auto &c : fitted)
+      if (c.ok && (order < 0 ? c.m.kb <= temp_cap : c.m.kb == order))
+        best_cv = std::min(best_cv, c.cv);
+    for (std::size_t k = 0; k < fitted.size(); ++k) {
+      const Cand &c = fitted[k];
+      if (c.ok && (order < 0 ? c.m.kb <= temp_cap : c.m.kb == order) &&
+          c.cv <= best_cv * (1 + spread))
+        return static_cast<int>(k);
     }
+    return -1;
+  };
+  int chosen = -1;
+  const int auto_choice = pick(-1);
   std::string note;
   for (const auto &c : fitted)
-    note += (note.empty() ? "" : ", ") + std::to_string(c.m.kb) + ": " +
+    note += (note.empty() ? "" : ", ") + std::to_string(c.m.kb) + (c.m.k2 ? "+K2" : "") + ": " +
             (c.r.x.size() ? fmt("%.3g", c.cv) : std::string("-")) +
             (c.ok ? "" : " (" + c.why + ")");
   if (forced) {
-    Cand &c = fitted[static_cast<std::size_t>(opt.temp_order)];
+    int fi = pick(opt.temp_order);
+    for (std::size_t k = 0; fi < 0 && k < fitted.size(); ++k)
+      if (fitted[k].m.kb == opt.temp_order && fitted[k].m.k2 == k2_on) fi = static_cast<int>(k);
+    Cand &c = fitted[static_cast<std::size_t>(fi)];
     if (c.r.x.size() == 0 || !c.r.full_rank)
       throw Error(sc::ErrorCode::NotObservable,
                   s.source + ": --temp-order " + std::to_string(opt.temp_order) +
                       " given, but the accelerometer model of that order is not observable from "
                       "these poses (" +
                       c.why + "; " + tsup.summary + ")");
-    chosen = opt.temp_order;
+    chosen = fi;
     if (!c.ok)
       res.warnings.push_back("--temp-order " + std::to_string(opt.temp_order) + " given: " + c.why);
     if (auto_choice >= 0 && auto_choice != chosen &&
@@ -338,19 +357,35 @@ void Engine::fit_acc() {
   } else {
     chosen = auto_choice;
   }
-  if (chosen < 0)
+  if (chosen < 0) {
+    const Cand &c0 = fitted.front();
     throw Error(sc::ErrorCode::NotObservable,
-                s.source +
-                    ": the accelerometer model is not observable from these poses (poses not "
-                    "diverse: " +
-                    note + "); run `strapcal inspect` on the session to see what was found");
+                s.source + ": the accelerometer cannot be calibrated from this session: the " +
+                    std::to_string(ints.size()) + " rests found do not point gravity in enough "
+                    "different directions to determine even the simplest model's " +
+                    std::to_string(c0.m.np()) + " terms (bias, scale and misalignment; " +
+                    c0.why + "). Record rests in at least 9 clearly different orientations "
+                    "(the six faces and some tilted ones) and run `strapcal inspect` on the "
+                    "session to see the rests found (held-out score per model: " + note + ")");
+  }
   const Cand &bc = fitted[static_cast<std::size_t>(chosen)];
+  if (k2_on && !bc.m.k2) {
+    double with_k2 = std::numeric_limits<double>::quiet_NaN();
+    for (const auto &c : fitted)
+      if (c.ok && c.m.k2 && c.m.kb == bc.m.kb) with_k2 = c.cv;
+    res.warnings.push_back(
+        "accelerometer K2 (second-order nonlinearity): observable but held at 0, it does not "
+        "improve the held-out prediction (score " + fmt("%.3g", with_k2) + " with it, " +
+        fmt("%.3g", bc.cv) + " without)");
+  }
+  k2_on = bc.m.k2;
   const LsqResult &best = bc.r;
   const AccModel bm = bc.m;
   acc_unpack(bm, best.x, acc_c, Ma, acc_s, &acc_k2);
   res.acc_bias_order = bm.kb;
   res.acc_scale_order = bm.ks;
   cov_acc = best.cov;
+  if (temp_span && temp_cap < 3) cov_acc += acc_omitted_cov(bm, best.x);
   // The bias the session sees is the model's c0 plus the bias-instability process averaged
   // over the session. Its pose-to-pose part is the floor f^2; the part common to the whole
   // session cannot be told from c0: added with kCommonFloorFactor * f^2, or with the Allan
@@ -400,6 +435,30 @@ void Engine::fit_acc() {
   // Compensated acceleration of every chunk.
   for (auto &ch : chunks) ch.a = acc_apply(ch.xa, ch.P);
   acc_names = acc_names_for(bm);
+}
+
+// The bias temperature orders the plateaus cannot support (above temp_cap) are absorbed into
+// the fitted terms: their typical size enters the covariance (fit/truncation.hpp).
+MatrixXd Engine::acc_omitted_cov(const AccModel &m, const VectorXd &x) const {
+  const AccModel m3{3, m.ks, m.k2};
+  VectorXd x3 = VectorXd::Zero(m3.np());
+  std::vector<int> fitted, omitted;
+  std::vector<double> sigma;
+  for (int k = 0; k < m.np(); ++k) {
+    // c0, M and c1..c_kb keep their columns; the scale terms and K2 follow the bias block.
+    const int k3 = k < 9 + 3 * m.kb ? k : k + 3 * (3 - m.kb);
+    x3[k3] = x[k];
+    fitted.push_back(k3);
+  }
+  for (int q = std::max(temp_cap, m.kb) + 1; q <= 3; ++q)
+    for (int i = 0; i < 3; ++i) {
+      omitted.push_back(9 + 3 * (q - 1) + i);
+      sigma.push_back(typical_sigma(std::string("acc.bias.") + kAxis[i] + ".c" + std::to_string(q)));
+    }
+  VectorXd r;
+  MatrixXd J;
+  acc_problem(m3).eval(x3, r, &J);
+  return omitted_term_cov(J, fitted, omitted, sigma);
 }
 
 Vector3d Engine::acc_apply(const Vector3d &xa, const double P[4]) const {

@@ -526,6 +526,13 @@ Session import_session(const char *data, std::size_t size, const std::string &na
     s.time = stated_rate_quality(o.rate_hz);
   }
   // 6. Counts.
+  convert_counts(s, o, lines, name);
+  if (report) *report = rep;
+  return s;
+}
+
+void convert_counts(Session &s, const ImportOptions &o, const std::vector<std::size_t> &lines,
+                    const std::string &name) {
   const bool acc_lsb = s.acc_unit == AccUnit::Lsb, gyr_lsb = s.gyr_unit == GyrUnit::Lsb;
   if (!acc_lsb && !gyr_lsb && (o.encoding != EncodingChoice::Auto || o.bits > 0))
     throw Error(name + ": --encoding and --bits apply to counts (lsb columns); this file has none");
@@ -535,8 +542,6 @@ Session import_session(const char *data, std::size_t size, const std::string &na
     if (gyr_lsb) apply_encoding(s, false, explicit_encoding(s, false, o, name), lines, name);
     if (acc_lsb) apply_encoding(s, true, explicit_encoding(s, true, o, name), lines, name);
   }
-  if (report) *report = rep;
-  return s;
 }
 
 Session import_session_file(const std::string &path, const ImportOptions &o, ImportReport *report) {

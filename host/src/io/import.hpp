@@ -77,6 +77,13 @@ Session import_session(const char *data, std::size_t size, const std::string &na
 Session import_session_file(const std::string &path, const ImportOptions &o,
                             ImportReport *report = nullptr);
 
+// Step 6 alone, for a session another reader made with counts in it (the imu_tk pair): the
+// explicit --encoding/--bits of `o`, or detection (Auto); the counts become signed in place and
+// Session::{acc,gyr}_{encoding,bits} say what was found. lines[i]: the file line of sample i
+// (messages name `name` and that line).
+void convert_counts(Session &s, const ImportOptions &o, const std::vector<std::size_t> &lines,
+                    const std::string &name);
+
 // Count encoding of one triad, as decided from its values (all samples, three axes).
 struct EncodingGuess {
   CountEncoding encoding = CountEncoding::Signed;

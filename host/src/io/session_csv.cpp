@@ -477,7 +477,8 @@ TkFile parse_tk(const char *data, std::size_t size, const std::string &name) {
 }  // namespace
 
 Session parse_imutk(const char *acc, std::size_t acc_size, const std::string &acc_name,
-                    const char *gyr, std::size_t gyr_size, const std::string &gyr_name) {
+                    const char *gyr, std::size_t gyr_size, const std::string &gyr_name,
+                    std::vector<std::size_t> *acc_lines) {
   const TkFile a = parse_tk(acc, acc_size, acc_name);
   const TkFile g = parse_tk(gyr, gyr_size, gyr_name);
   // Tolerance: half the accelerometer's median period (a single sample: exact match only).
@@ -490,6 +491,7 @@ Session parse_imutk(const char *acc, std::size_t acc_size, const std::string &ac
   s.has_temp = false;
   s.source = acc_name + "," + gyr_name;
   s.samples.reserve(std::min(a.t.size(), g.t.size()));
+  if (acc_lines) acc_lines->clear();
   std::size_t i = 0, j = 0;
   while (i < a.t.size() && a.t[i] < lo) ++i;
   while (j < g.t.size() && g.t[j] < lo) ++j;
@@ -509,6 +511,7 @@ Session parse_imutk(const char *acc, std::size_t acc_size, const std::string &ac
       }
       x.temp_degc = std::numeric_limits<double>::quiet_NaN();
       s.samples.push_back(x);
+      if (acc_lines) acc_lines->push_back(a.line[i]);
       ++i;
       ++j;
     } else if (d < 0) {
@@ -531,10 +534,11 @@ Session parse_imutk(const char *acc, std::size_t acc_size, const std::string &ac
   return s;
 }
 
-Session read_imutk(const std::string &acc_path, const std::string &gyr_path) {
+Session read_imutk(const std::string &acc_path, const std::string &gyr_path,
+                   std::vector<std::size_t> *acc_lines) {
   const std::string a = text::slurp(acc_path);
   const std::string g = text::slurp(gyr_path);
-  return parse_imutk(a.data(), a.size(), acc_path, g.data(), g.size(), gyr_path);
+  return parse_imutk(a.data(), a.size(), acc_path, g.data(), g.size(), gyr_path, acc_lines);
 }
 
 void write_imutk(const std::string &acc_path, const std::string &gyr_path, const Session &s) {

@@ -68,10 +68,15 @@ void write_session_csv(const std::string &path, const Session &s, const std::str
 std::string session_csv_text(const Session &s, const std::string &comment = "");
 
 // Reads the imu_tk two-file format (see above).
-Session read_imutk(const std::string &acc_path, const std::string &gyr_path);
+// The counts are as written (io/import.hpp convert_counts detects and removes an offset-binary
+// or unsigned encoding); *acc_lines (if given) receives the accelerometer file's line of each
+// sample.
+Session read_imutk(const std::string &acc_path, const std::string &gyr_path,
+                   std::vector<std::size_t> *acc_lines = nullptr);
 // The same on buffers.
 Session parse_imutk(const char *acc, std::size_t acc_size, const std::string &acc_name,
-                    const char *gyr, std::size_t gyr_size, const std::string &gyr_name);
+                    const char *gyr, std::size_t gyr_size, const std::string &gyr_name,
+                    std::vector<std::size_t> *acc_lines = nullptr);
 // Writes the two imu_tk files (counts: requires Lsb units). For tests and interchange.
 void write_imutk(const std::string &acc_path, const std::string &gyr_path, const Session &s);
 
