@@ -32,6 +32,10 @@ grep -q "accelerometer counts: offset binary, 16 bits (32768 subtracted)" "$dir/
 grep -q "gyro counts: offset binary, 16 bits (32768 subtracted)" "$dir/fit.txt" ||
   fail "fit does not say the gyro counts were offset binary"
 [ -s "$dir/p.json" ] || fail "fit wrote no parameter set"
+# As a user would, with no option at all (weights estimated, standard gravity).
+"$tool" fit --acc "$dir/acc.txt" --gyr "$dir/gyr.txt" -o "$dir/bare.json" > "$dir/bare.txt" 2>&1 ||
+  { cat "$dir/bare.txt"; fail "fit with no option refused the pair"; }
+grep -q "gyro counts: offset binary, 16 bits" "$dir/bare.txt" || fail "bare fit: encoding not said"
 "$tool" inspect --acc "$dir/acc.txt" --gyr "$dir/gyr.txt" --lat 45 --json > "$dir/i.json"
 python3 - "$dir/i.json" <<'PY'
 import json, sys

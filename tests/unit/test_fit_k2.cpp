@@ -70,11 +70,18 @@ TEST(SimK2, DrawIsInTheTypicalRangeAndLeavesTheRestOfTheUnit) {
 
 TEST(FitK2, RecoveredWithHonestSigmas) {
   double z2 = 0;
-  int n = 0;
+  int n = 0, held = 0;
   for (std::uint64_t seed = 61; seed <= 72; ++seed) {
     const auto c = sc::test::k2_case(seed);
     const auto z = sc::test::k2_z(c);
-    ASSERT_EQ(z.size(), 3u) << "seed " << seed << ": K2 not fitted on the default plan";
+    // K2 goes in only where it improves the held-out prediction: a small K2 may be held, and
+    // says so.
+    if (z.empty()) {
+      ++held;
+      EXPECT_TRUE(has_warning(c.fit, "does not improve the held-out prediction")) << seed;
+      continue;
+    }
+    ASSERT_EQ(z.size(), 3u) << "seed " << seed;
     for (double v : z) {
       EXPECT_LT(std::fabs(v), 4.5) << "seed " << seed;
       z2 += v * v;
@@ -87,6 +94,7 @@ TEST(FitK2, RecoveredWithHonestSigmas) {
         EXPECT_EQ(e.unit, "1/(m/s^2)");
       }
   }
+  EXPECT_LE(held, 3) << "K2 (0.1..1 mg/g^2) held on most units of the default plan";
   const double zr = std::sqrt(z2 / n);
   EXPECT_GT(zr, 0.6);
   EXPECT_LT(zr, 1.45);

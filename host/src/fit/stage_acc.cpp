@@ -361,12 +361,14 @@ void Engine::fit_acc() {
     const Cand &c0 = fitted.front();
     throw Error(sc::ErrorCode::NotObservable,
                 s.source + ": the accelerometer cannot be calibrated from this session: the " +
-                    std::to_string(ints.size()) + " rests found do not point gravity in enough "
-                    "different directions to determine even the simplest model's " +
-                    std::to_string(c0.m.np()) + " terms (bias, scale and misalignment; " +
-                    c0.why + "). Record rests in at least 9 clearly different orientations "
-                    "(the six faces and some tilted ones) and run `strapcal inspect` on the "
-                    "session to see the rests found (held-out score per model: " + note + ")");
+                    std::to_string(ints.size()) + " rests found do not determine even the "
+                    "simplest model's " + std::to_string(c0.m.np()) +
+                    " terms (bias, scale and misalignment; " + c0.why +
+                    "). Either the rests do not point gravity in enough different directions "
+                    "(record at least 9 clearly different orientations, the six faces and some "
+                    "tilted ones), or the counts are not what they seem (unsigned or "
+                    "offset-binary counts read as signed: see the counts line above, and "
+                    "--encoding/--bits); `strapcal inspect` shows the rests found");
   }
   const Cand &bc = fitted[static_cast<std::size_t>(chosen)];
   if (k2_on && !bc.m.k2) {
