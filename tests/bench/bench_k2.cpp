@@ -78,8 +78,8 @@ int main() {
       d.require_initial_rest = false;
       const auto det = sc::fit::detect_static(second.session, d);
       const auto g_of = [&](const sc_params_t &p) {
-        return sc::fit::evaluate(second.session, det, sc::fit::params_for_session(p, second.session),
-                                 second.g_mps2)
+        return sc::fit::evaluate(second.session, det,
+                                 sc::fit::params_for_session(p, second.session), second.g_mps2)
             .g_rms_mps2;
       };
       g_gate += g_of(c.fit.params) / kSeeds;

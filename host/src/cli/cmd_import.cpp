@@ -53,8 +53,8 @@ void run_imutk(const Opts &o) {
     throw sc::Error("--out must not be an input file");
   std::string summary;
   const sc::Session s = sc::cli::load_imutk(o.acc_file, o.gyr_file, o.input, &summary);
-  std::string comment = std::string("strapcal ") + sc::kToolVersion + " import of " +
-                        o.acc_file + " and " + o.gyr_file + " (imu_tk pair)";
+  std::string comment = std::string("strapcal ") + sc::kToolVersion + " import of " + o.acc_file +
+                        " and " + o.gyr_file + " (imu_tk pair)";
   comment += "\n" + summary.substr(0, summary.size() - 1);
   sc::write_session_csv(o.out, s, comment);
   if (!o.quiet) std::fputs(summary.c_str(), stdout);

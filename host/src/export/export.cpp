@@ -414,24 +414,25 @@ std::vector<std::string> export_warnings(Target t, const sc_params_t &p, const E
   } else {
     const std::string s = i == 1 ? "" : std::to_string(i);
     if (!o.acc_device_id || !o.gyr_device_id)
-      w.push_back("device ids not given (--acc-id / --gyro-id): INS_ACC" + s + "_ID / INS_GYR" +
-                  s +
+      w.push_back("device ids not given (--acc-id / --gyro-id): INS_ACC" + s + "_ID / INS_GYR" + s +
                   "_ID are not written. ArduPilot arms only when every accelerometer it "
                   "detects has a saved id equal to the detected one and non-zero offsets "
                   "(otherwise \"PreArm: 3D Accel calibration needed\"; gyros likewise, "
                   "\"PreArm: Gyros not calibrated\"): keep the ids already on the vehicle for "
                   "IMU " +
-                  std::to_string(i) + ", or give them, and check that IMU " +
-                  std::to_string(i) + " is the sensor calibrated here.");
+                  std::to_string(i) + ", or give them, and check that IMU " + std::to_string(i) +
+                  " is the sensor calibrated here.");
     const int count = ardupilot_imu_count(o);
     if (count > 1) {
       std::string others;
       for (int k = 1; k <= count; ++k)
         if (k != i) others += (others.empty() ? "" : ", ") + ardupilot_slot_params(k);
       w.push_back("the board has " + std::to_string(count) + " IMUs and this file calibrates IMU " +
-                  std::to_string(i) + " only: ArduPilot will not arm (\"PreArm: 3D Accel "
+                  std::to_string(i) +
+                  " only: ArduPilot will not arm (\"PreArm: 3D Accel "
                   "calibration needed\") until every other IMU has its saved id and offsets (" +
-                  others + "): export each from its own calibration, or calibrate them on the "
+                  others +
+                  "): export each from its own calibration, or calibrate them on the "
                   "vehicle, or leave the unused ones out with INS_ENABLE_MASK.");
     }
     if (o.ardupilot_keep_gyro_cal) {
@@ -463,9 +464,9 @@ std::string export_px4(const sc_params_t &p, const ExportOptions &opt,
   if (opt.acc_device_id || opt.gyr_device_id) o << "# device ids from " << opt.id_source << "\n";
   if (opt.qgc_sysid < 1 || opt.qgc_sysid > 255 || opt.qgc_compid < 1 || opt.qgc_compid > 255)
     throw Error("--sysid and --compid must be MAVLink ids 1..255");
-  o << "# QGroundControl loads this file only onto a vehicle whose MAV_SYS_ID is "
-    << opt.qgc_sysid << " (the Vehicle-Id column;\n# --sysid), into its component "
-    << opt.qgc_compid << " (--compid; 1 is the autopilot).\n";
+  o << "# QGroundControl loads this file only onto a vehicle whose MAV_SYS_ID is " << opt.qgc_sysid
+    << " (the Vehicle-Id column;\n# --sysid), into its component " << opt.qgc_compid
+    << " (--compid; 1 is the autopilot).\n";
   o << "#\n# Vehicle-Id\tComponent-Id\tName\tValue\tType\n";
   const std::string ids = std::to_string(opt.qgc_sysid) + "\t" + std::to_string(opt.qgc_compid);
   auto f = [&](const std::string &name, double v) {

@@ -61,7 +61,8 @@ std::string noise_header(const std::string &target, const std::string &file,
                          const sc::noise::AllanResult &a, const NoiseTerms &n,
                          const ExportOptions &opt) {
   std::ostringstream o;
-  o << "# strapcal export for " << target << " (" << file << "), from the Allan analysis of " << a.source << "\n"
+  o << "# strapcal export for " << target << " (" << file << "), from the Allan analysis of "
+    << a.source << "\n"
     << "# " << a.n_samples << " samples at " << num(a.rate_hz) << " Hz; the largest axis value "
     << "of each term (IEEE Std 952: N read at tau = 1 s, K at tau = 3 s).\n"
     << "# One isotropic value per sensor: no per-axis noise, no bias instability (flicker) "

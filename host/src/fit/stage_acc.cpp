@@ -361,9 +361,10 @@ void Engine::fit_acc() {
     const Cand &c0 = fitted.front();
     throw Error(sc::ErrorCode::NotObservable,
                 s.source + ": the accelerometer cannot be calibrated from this session: the " +
-                    std::to_string(ints.size()) + " rests found do not determine even the "
-                    "simplest model's " + std::to_string(c0.m.np()) +
-                    " terms (bias, scale and misalignment; " + c0.why +
+                    std::to_string(ints.size()) +
+                    " rests found do not determine even the "
+                    "simplest model's " +
+                    std::to_string(c0.m.np()) + " terms (bias, scale and misalignment; " + c0.why +
                     "). Either the rests do not point gravity in enough different directions "
                     "(record at least 9 clearly different orientations, the six faces and some "
                     "tilted ones), or the counts are not what they seem (unsigned or "
@@ -377,8 +378,8 @@ void Engine::fit_acc() {
       if (c.ok && c.m.k2 && c.m.kb == bc.m.kb) with_k2 = c.cv;
     res.warnings.push_back(
         "accelerometer K2 (second-order nonlinearity): observable but held at 0, it does not "
-        "improve the held-out prediction (score " + fmt("%.3g", with_k2) + " with it, " +
-        fmt("%.3g", bc.cv) + " without)");
+        "improve the held-out prediction (score " +
+        fmt("%.3g", with_k2) + " with it, " + fmt("%.3g", bc.cv) + " without)");
   }
   k2_on = bc.m.k2;
   const LsqResult &best = bc.r;
@@ -455,7 +456,8 @@ MatrixXd Engine::acc_omitted_cov(const AccModel &m, const VectorXd &x) const {
   for (int q = std::max(temp_cap, m.kb) + 1; q <= 3; ++q)
     for (int i = 0; i < 3; ++i) {
       omitted.push_back(9 + 3 * (q - 1) + i);
-      sigma.push_back(typical_sigma(std::string("acc.bias.") + kAxis[i] + ".c" + std::to_string(q)));
+      sigma.push_back(
+          typical_sigma(std::string("acc.bias.") + kAxis[i] + ".c" + std::to_string(q)));
     }
   VectorXd r;
   MatrixXd J;

@@ -15,8 +15,10 @@ struct Typical {
   double upper;
 };
 constexpr Typical kTypical[] = {
-    {"acc.bias.", ".c2", 2e-5}, {"acc.bias.", ".c3", 2e-7},
-    {"gyr.bias.", ".c2", 2e-6}, {"gyr.bias.", ".c3", 2e-8},
+    {"acc.bias.", ".c2", 2e-5},
+    {"acc.bias.", ".c3", 2e-7},
+    {"gyr.bias.", ".c2", 2e-6},
+    {"gyr.bias.", ".c3", 2e-8},
 };
 
 bool has(const std::string &s, const char *pre, const char *suf) {
