@@ -4,6 +4,9 @@
 //   BENCH fit_worse_than_uncalibrated_cases <N>    cases whose written result is worse than no
 //                                                  calibration on the second session (target 0)
 //   BENCH fit_refused_cases <N>                    cases refused (nothing written)
+//   BENCH fit_false_refusals <N>                   refused cases whose forced result is better
+//                                                  than no calibration on the second session
+//                                                  (every figure; target 0)
 //   BENCH fit_rest_rate_lat_dph <x>                default plan, --lat: mean rest rate after
 //   BENCH fit_rest_rate_nolat_dph <x>              default plan, no --lat: the same (target <=
 //                                                  1.5 x the former + 15.04)
@@ -50,13 +53,25 @@ int main() {
     c.self_heat_degc = 6;
     cases.push_back(c);
   }
-  int worse = 0, refused = 0, n_lat = 0, n_nolat = 0;
+  // The default plan cut to its first 8, 9, 10 and 12 poses (the initial rest is the first).
+  for (int s = 1; s <= 25; ++s)
+    for (int cut : {8, 9, 10, 12}) {
+      FitCase c;
+      c.seed = static_cast<std::uint64_t>(1000 + s);
+      c.cut_poses = cut;
+      cases.push_back(c);
+    }
+  int worse = 0, refused = 0, false_refused = 0, n_lat = 0, n_nolat = 0;
   double rest_lat = 0, rest_nolat = 0;
   for (const auto &c : cases) {
     const auto r = sc::test::run_case(c);
     if (r.refused) {
       ++refused;
-      std::printf("# %-52s refused: %.160s\n", c.label().c_str(), r.error.c_str());
+      const auto forced = sc::test::run_case(c, true);
+      const bool better = !forced.refused && !forced.worse();
+      false_refused += better ? 1 : 0;
+      std::printf("# %-52s refused%s: %.160s\n", c.label().c_str(),
+                  better ? " FALSELY (forced: better than uncalibrated)" : "", r.error.c_str());
       continue;
     }
     if (r.worse()) ++worse;
@@ -77,6 +92,7 @@ int main() {
   std::printf("BENCH fit_sweep_cases %zu\n", cases.size());
   std::printf("BENCH fit_worse_than_uncalibrated_cases %d\n", worse);
   std::printf("BENCH fit_refused_cases %d\n", refused);
+  std::printf("BENCH fit_false_refusals %d\n", false_refused);
   std::printf("BENCH fit_rest_rate_lat_dph %.3f deg/h\n", n_lat ? rest_lat / n_lat : 0.0);
   std::printf("BENCH fit_rest_rate_nolat_dph %.3f deg/h\n", n_nolat ? rest_nolat / n_nolat : 0.0);
   return 0;

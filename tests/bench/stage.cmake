@@ -14,5 +14,6 @@ sc_bench_program(store) # power cuts at every step, random cut storms, endurance
 sc_bench_program(field) # zero-rate / reversal statistics and Earth-rate residuals
 sc_bench_program(real) # the fit on tests/data/real and on the handheld plan
 sc_bench_program(fit_sweep) # fit across plans x options x seeds, checked on a second session
+sc_bench_program(segment) # the detector against the simulator's true rests; the fit's direction figure against them
 sc_bench_program(guide) # one refresh of the record --guide view at 1 kHz; the worker update
 sc_bench_program(k2) # accelerometer K2: normalised error over seeds, check without it

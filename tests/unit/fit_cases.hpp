@@ -26,8 +26,10 @@ struct FitCase {
   bool has_lat = true;
   double lat_error_deg = 0;  // the latitude the user gives is off by this much
   std::uint64_t seed = 1;
+  int cut_poses = 0;  // > 0: the session ends after its first cut_poses rests (initial included)
   std::string label() const {
     std::string s = plan;
+    if (cut_poses > 0) s += " first " + std::to_string(cut_poses) + " poses";
     if (!plateaus.empty()) {
       s += " plateaus";
       for (double p : plateaus) s += " " + std::to_string(static_cast<int>(p));
@@ -78,6 +80,13 @@ inline CaseResult run_case(const FitCase &c, bool force = false) {
           ? (c.plateaus.empty() ? sc::sim::thermal_plan() : sc::sim::thermal_plan(c.plateaus))
           : sc::sim::default_plan();
   plan.self_heat_degc = c.self_heat_degc;
+  if (c.cut_poses > 0) {
+    int rests = 0;
+    std::size_t k = 0;
+    while (k < plan.segments.size() && rests < c.cut_poses)
+      rests += plan.segments[k++].kind == sc::sim::Segment::Kind::Rest ? 1 : 0;
+    plan.segments.resize(k);
+  }
   const sc::sim::Config cfg = case_config(c.seed);
   out.truth = sc::sim::random_unit(c.seed, cfg.sensor);
   const auto a = sc::sim::simulate(out.truth, plan, cfg);

@@ -6,31 +6,11 @@
 #include <limits>
 
 #include "fit/detect.hpp"
+#include "fit/detect_detail.hpp"
 #include "io/error.hpp"
 
 namespace sc::fit {
 namespace {
-
-double channel(const Sample &s, int ch) {
-  const double *p = ch < 3 ? s.acc : s.gyr;
-  return p[ch % 3];
-}
-
-double quantile(std::vector<double> v, double p) {
-  if (v.empty()) return 0;
-  const auto k = static_cast<std::size_t>(
-      std::clamp(p * static_cast<double>(v.size() - 1), 0.0, static_cast<double>(v.size() - 1)));
-  const auto mid = v.begin() + static_cast<std::ptrdiff_t>(k);
-  std::nth_element(v.begin(), mid, v.end());
-  return *mid;
-}
-
-std::string fmt(const char *f, double a) {
-  char b[96];
-  std::snprintf(b, sizeof b, f, a);
-  return b;
-}
-
 // Standard normal quantile (Acklam's rational approximation, |rel err| < 1.2e-9).
 double normal_quantile(double p) {
   static const double a[6] = {-3.969683028665376e+01, 2.209460984245205e+02,
@@ -55,11 +35,39 @@ double normal_quantile(double p) {
          (((((b[0] * r + b[1]) * r + b[2]) * r + b[3]) * r + b[4]) * r + 1);
 }
 
+}  // namespace
+
 // Quantile p of chi2(nu) / nu (Wilson-Hilferty; within ~1 % for nu >= 10).
-double chi2_ratio_quantile(double p, double nu) {
+double detect_detail::chi2_ratio_quantile(double p, double nu) {
   const double z = normal_quantile(p), a = 2.0 / (9.0 * nu);
   const double t = 1 - a + z * std::sqrt(a);
   return std::max(t * t * t, 1e-6);
+}
+
+
+namespace {
+
+using detect_detail::chi2_ratio_quantile;
+
+
+double channel(const Sample &s, int ch) {
+  const double *p = ch < 3 ? s.acc : s.gyr;
+  return p[ch % 3];
+}
+
+double quantile(std::vector<double> v, double p) {
+  if (v.empty()) return 0;
+  const auto k = static_cast<std::size_t>(
+      std::clamp(p * static_cast<double>(v.size() - 1), 0.0, static_cast<double>(v.size() - 1)));
+  const auto mid = v.begin() + static_cast<std::ptrdiff_t>(k);
+  std::nth_element(v.begin(), mid, v.end());
+  return *mid;
+}
+
+std::string fmt(const char *f, double a) {
+  char b[96];
+  std::snprintf(b, sizeof b, f, a);
+  return b;
 }
 
 // Sliding centred window: calls out(c, var[6], mean[6]) for every centre c in [c_begin, c_end)
@@ -135,8 +143,9 @@ struct AccSums {
   }
 };
 
-std::vector<Interval> runs(const std::vector<float> &sa, const std::vector<float> &sg, double k,
-                           double kg, std::size_t h, std::size_t min_len) {
+// The gate's raw runs (untrimmed; detect_refine.cpp draws their boundaries).
+std::vector<Interval> raw_runs(const std::vector<float> &sa, const std::vector<float> &sg,
+                               double k, double kg) {
   std::vector<Interval> out;
   const std::size_t n = sa.size();
   const auto ka = static_cast<float>(k), kgf = static_cast<float>(kg);
@@ -147,9 +156,7 @@ std::vector<Interval> runs(const std::vector<float> &sa, const std::vector<float
     }
     std::size_t j = i;
     while (j < n && sa[j] <= ka && sg[j] <= kgf) ++j;
-    // Trim half a window at both ends: the detector window straddles a motion's slow tail.
-    const std::size_t a = i == 0 ? i : i + h, b = j == n ? j : j - h;
-    if (b > a && b - a >= min_len) out.push_back({a, b});
+    out.push_back({i, j});
     i = j;
   }
   return out;
@@ -401,19 +408,32 @@ Detection detect_static(const Session &s, const DetectOptions &opt) {
   const AccSums sums(v);
   const double k_lo = 1 + 4 * sd_stat;
   const double ratio = std::pow(kMaxFactor / k_lo, 1.0 / (kCandidates - 1));
+  detect_detail::RefineSetup rs;
+  rs.h = h;
+  rs.w = w;
+  rs.min_len = min_len;
+  rs.rate_hz = d.rate_hz;
+  std::copy(nv, nv + 6, rs.nv);
+  auto rests = [&](double k, std::size_t *rej) {
+    return detect_detail::refine_runs(v, raw_runs(sa, sg, k, d.gyr_threshold_factor), rs, rej);
+  };
   double best = std::numeric_limits<double>::infinity();
   for (int j = 0; j < kCandidates; ++j) {
     ThresholdCandidate c;
     c.factor = k_lo * std::pow(ratio, j);
-    score_candidate(runs(sa, sg, c.factor, d.gyr_threshold_factor, h, min_len), sums, d.dt_s, nv, c,
-                    nullptr);
+    score_candidate(rests(c.factor, &c.n_rejected), sums, d.dt_s, nv, c, nullptr);
     if (c.eligible) best = std::min(best, c.score);
     d.candidates.push_back(c);
   }
+  // Acceptable: eligible and consistent (score within kScoreSlack of the best, or below
+  // kScoreOk, which white-noise poses reach whatever their number). Chosen: the largest
+  // acceptable k -- as many and as long rests as consistency allows; a strict k with fewer rests
+  // and a lower score cannot win over a looser one whose rests are consistent.
   bool any = false;
+  const double ok = std::max(kScoreSlack * best, kScoreOk);
   for (std::size_t j = 0; j < d.candidates.size(); ++j) {
     const auto &c = d.candidates[j];
-    if (c.eligible && c.score <= kScoreSlack * best) {
+    if (c.eligible && c.score <= ok) {
       d.chosen = j;
       any = true;
     }
@@ -431,7 +451,7 @@ Detection detect_static(const Session &s, const DetectOptions &opt) {
     }
   }
   d.threshold_factor = d.candidates[d.chosen].factor;
-  d.statics = runs(sa, sg, d.threshold_factor, d.gyr_threshold_factor, h, min_len);
+  d.statics = rests(d.threshold_factor, &d.n_rejected);
   {
     ThresholdCandidate c;
     score_candidate(d.statics, sums, d.dt_s, nv, c, &d.ellipsoid);

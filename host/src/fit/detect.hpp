@@ -57,6 +57,7 @@ constexpr double kGyroGate = 1000.0;
 constexpr double kMaxFactor = 300.0;
 constexpr int kCandidates = 24;
 constexpr double kScoreSlack = 1.5;
+constexpr double kScoreOk = 2.0;  // a candidate's score this low is consistent (white noise: 1)
 constexpr double kMinDirectionSepDeg = 10.0;
 constexpr std::size_t kMinOrientations = 9;
 
@@ -97,6 +98,7 @@ struct ThresholdCandidate {
   double static_s = 0;  // total length of the intervals
   double score = 0;     // reduced chi of the ellipsoid residuals (white noise: 1); inf: not fitted
   bool eligible = false;
+  std::size_t n_rejected = 0;  // runs refused by the stationarity test
 };
 
 struct IntervalNoise {
@@ -121,6 +123,7 @@ struct Detection {
   double initial_gyr_stat = 0;  // median gyro window variance / noise over statics[0]
   std::vector<ThresholdCandidate> candidates;
   std::size_t chosen = 0;  // index into candidates
+  std::size_t n_rejected = 0;  // the chosen candidate's runs refused by the stationarity test
   std::size_t n_orientations = 0;
   CoarseEllipsoid ellipsoid;                  // of the chosen intervals' accelerometer means
   std::vector<IntervalNoise> interval_noise;  // one per statics entry

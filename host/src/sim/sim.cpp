@@ -737,6 +737,14 @@ nlohmann::json simulation_info(const SimResult &r, const Config &cfg) {
               {"gyr_range_dps", cfg.sensor.gyr_range_dps},
               {"temp_lsb_degc", cfg.sensor.temp_lsb_degc}}},
             {"noise", noise}};
+  // The true rests (plan rest segments): samples [first, last) and their times.
+  json rests = json::array();
+  for (std::size_t k : r.rest_intervals) {
+    const IntervalTruth &it = r.intervals[k];
+    rests.push_back(
+        {{"first", it.begin}, {"last", it.end}, {"t_begin_s", it.t_begin_s}, {"t_end_s", it.t_end_s}});
+  }
+  j["rests"] = rests;
   return j;
 }
 

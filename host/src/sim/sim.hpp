@@ -322,7 +322,9 @@ constexpr int kMaxDropRun = 3;
 void to_offset_binary(Session &s, int acc_bits, int gyr_bits);
 
 // Provenance block saved next to the truth (ParamsFile::extra["simulation"]): seed, plan name,
-// rate, latitude, altitude, gravity, sensor spec and noise model.
+// rate, latitude, altitude, gravity, sensor spec and noise model, and "rests": the true rest
+// intervals (the plan's rest segments), each {first, last} samples [first, last) and
+// {t_begin_s, t_end_s}.
 nlohmann::json simulation_info(const SimResult &r, const Config &cfg);
 
 // Quaternion helpers (w, x, y, z), body->world.

@@ -1,0 +1,182 @@
+// strapcal host — rest boundaries where the sensor has settled, and the stationarity test of each
+// rest (docs/fit.md, "Boundaries"; detect.cpp calls it on the gate's raw runs).
+//
+// For a raw run [i, j) of the gate, its core is the run trimmed by W/2 (the detector window
+// straddles the motions there). Short windows of L = max(3, 0.04 s * rate) samples give two
+// statistics, each about the core's own mean (so a pose's g-sensitivity, the Earth rate or a
+// hand's steady tilt are part of the rest):
+//   gyro   mean over the window and the axes of (w - mean)^2 / sigma^2  (white: chi2(3L)/(3L))
+//   acc    mean over the axes of (window mean - mean)^2 / (sigma^2 / L)  (white: chi2(3)/3)
+// A window is settled when both are within max(white 1e-6 quantile, 2 x the core's 90 % level):
+// the white bound for a clean rest, the rest's own level for one held in a hand with tremor.
+// The rest starts L after the last unsettled window found from the previous run's end up to
+// 1.5 s into the core (a put-down's ringing included), and ends L before the first unsettled
+// window from 1.5 s before the core's end up to the next run's start (the L: a motion's start
+// and end are below the noise for a few samples; 2 L when a hand's tremor sets the bound). Two runs without an unsettled window between
+// them (a gate break inside one rest) are one rest. Then the stationarity test: the rest
+// in blocks of max(L, 0.1 s) samples, per channel the two halves' mean difference against the
+// scatter of the block means (floored at the white sigma of a block mean); a rest with
+// |z| > 6 on any of the six channels -- a step inside it -- is refused. Kept: rests of at least
+// min_len - 2 L samples (the short windows' resolution).
+#include <algorithm>
+#include <cmath>
+
+#include "fit/detect_detail.hpp"
+
+namespace sc::fit::detect_detail {
+namespace {
+
+constexpr double kShortWindowS = 0.04;
+constexpr double kSettleS = 1.5;
+constexpr double kBlockS = 0.1;
+constexpr double kFalseAlarm = 1e-6;
+constexpr double kLevelFactor = 2.0;
+constexpr double kHalvesZ = 6.0;
+
+double ch_of(const Sample &s, int ch) {
+  const double *p = ch < 3 ? s.acc : s.gyr;
+  return p[ch % 3];
+}
+
+double q90(std::vector<double> x) {
+  if (x.empty()) return 0;
+  const auto k = static_cast<std::ptrdiff_t>(0.9 * static_cast<double>(x.size() - 1));
+  std::nth_element(x.begin(), x.begin() + k, x.end());
+  return x[static_cast<std::size_t>(k)];
+}
+
+// Short-window statistics over the span [lo, hi) about the core's means.
+class Span {
+ public:
+  Span(const std::vector<Sample> &v, std::size_t lo, std::size_t hi, std::size_t cb,
+       std::size_t ce, std::size_t L, const double nv[6])
+      : lo_(lo), L_(L) {
+    double mean[6] = {0, 0, 0, 0, 0, 0};
+    for (std::size_t i = cb; i < ce; ++i)
+      for (int ch = 0; ch < 6; ++ch) mean[ch] += ch_of(v[i], ch);
+    for (double &m : mean) m /= static_cast<double>(ce - cb);
+    const std::size_t m = hi - lo;
+    g2_.assign(m + 1, 0.0);
+    for (auto &a : a_) a.assign(m + 1, 0.0);
+    for (int ax = 0; ax < 3; ++ax) sig2_[ax] = nv[ax] / static_cast<double>(L);
+    for (std::size_t k = 0; k < m; ++k) {
+      const Sample &s = v[lo + k];
+      double g = 0;
+      for (int ax = 0; ax < 3; ++ax) {
+        const double dg = s.gyr[ax] - mean[3 + ax];
+        g += dg * dg / nv[3 + ax];
+        a_[ax][k + 1] = a_[ax][k] + (s.acc[ax] - mean[ax]);
+      }
+      g2_[k + 1] = g2_[k] + g / 3.0;
+    }
+  }
+  // Statistics of the window [c, c + L) (c absolute, lo <= c, c + L <= hi).
+  double gyr(std::size_t c) const {
+    const std::size_t k = c - lo_;
+    return (g2_[k + L_] - g2_[k]) / static_cast<double>(L_);
+  }
+  double acc(std::size_t c) const {
+    const std::size_t k = c - lo_;
+    double s = 0;
+    for (int ax = 0; ax < 3; ++ax) {
+      const double d = (a_[ax][k + L_] - a_[ax][k]) / static_cast<double>(L_);
+      s += d * d / sig2_[ax];
+    }
+    return s / 3.0;
+  }
+
+ private:
+  std::size_t lo_, L_;
+  std::vector<double> g2_, a_[3];
+  double sig2_[3] = {0, 0, 0};
+};
+
+// The two halves of [a, b) agree within the scatter of the rest's own block means (floored at
+// the white sigma of a block mean): refuses a rest with a step in it (a knock, a re-placement the
+// gate did not see), not a hand's slow drift.
+bool halves_agree(const std::vector<Sample> &v, std::size_t a, std::size_t b, std::size_t B,
+                  const double nv[6]) {
+  const std::size_t K = (b - a) / B;
+  if (K < 4) return true;  // too short to split: the gate and the boundaries judged it
+  for (int ch = 0; ch < 6; ++ch) {
+    std::vector<double> m(K, 0.0);
+    for (std::size_t k = 0; k < K; ++k) {
+      for (std::size_t i = a + k * B; i < a + (k + 1) * B; ++i) m[k] += ch_of(v[i], ch);
+      m[k] /= static_cast<double>(B);
+    }
+    double mm = 0, vb = 0;
+    for (double x : m) mm += x / static_cast<double>(K);
+    for (double x : m) vb += (x - mm) * (x - mm);
+    const double s2 = std::max(vb / static_cast<double>(K - 1), nv[ch] / static_cast<double>(B));
+    const std::size_t K1 = K / 2, K2 = K - K1;
+    double m1 = 0, m2 = 0;
+    for (std::size_t k = 0; k < K1; ++k) m1 += m[k] / static_cast<double>(K1);
+    for (std::size_t k = K1; k < K; ++k) m2 += m[k] / static_cast<double>(K2);
+    const double z = (m1 - m2) / std::sqrt(s2 * (1.0 / K1 + 1.0 / K2));
+    if (std::abs(z) > kHalvesZ) return false;
+  }
+  return true;
+}
+
+}  // namespace
+
+std::vector<Interval> refine_runs(const std::vector<Sample> &v, const std::vector<Interval> &raw,
+                                  const RefineSetup &rs, std::size_t *n_rejected) {
+  const std::size_t n = v.size();
+  const auto L = std::max<std::size_t>(3, static_cast<std::size_t>(std::lround(kShortWindowS * rs.rate_hz)));
+  const auto settle = static_cast<std::size_t>(std::lround(kSettleS * rs.rate_hz));
+  const auto B = std::max(L, static_cast<std::size_t>(std::lround(kBlockS * rs.rate_hz)));
+  const double white_g = chi2_ratio_quantile(1 - kFalseAlarm, 3.0 * static_cast<double>(L));
+  const double white_a = chi2_ratio_quantile(1 - kFalseAlarm, 3.0);
+  const std::size_t keep = rs.min_len > 2 * L ? rs.min_len - 2 * L : 2;
+  std::vector<Interval> out;
+  std::size_t rejected = 0;
+  for (std::size_t r = 0; r < raw.size(); ++r) {
+    const std::size_t i = raw[r].first, j = raw[r].last;
+    const std::size_t cb = i == 0 ? i : i + rs.h, ce = j == n ? j : j - rs.h;
+    if (ce <= cb || ce - cb < 2 * L) continue;
+    const std::size_t prev = r > 0 ? raw[r - 1].last : 0;
+    const std::size_t next = r + 1 < raw.size() ? raw[r + 1].first : n;
+    const std::size_t lo = std::max(prev, i > 2 * rs.w ? i - 2 * rs.w : 0);
+    const std::size_t hi = std::min(next, j + 2 * rs.w);
+    const Span sp(v, lo, hi, cb, ce, L, rs.nv);
+    std::vector<double> lg, la;
+    for (std::size_t c = cb; c + L <= ce; c += L) {
+      lg.push_back(sp.gyr(c));
+      la.push_back(sp.acc(c));
+    }
+    const double bg = std::max(white_g, kLevelFactor * q90(lg));
+    const double ba = std::max(white_a, kLevelFactor * q90(la));
+    auto unsettled = [&](std::size_t c) { return sp.gyr(c) > bg || sp.acc(c) > ba; };
+    // Margin: L at a clean rest, 2 L when a hand's tremor sets the bound (it hides more of a
+    // motion's slow start and end).
+    const std::size_t mg = bg > white_g || ba > white_a ? 2 * L : L;
+    const std::size_t mid = cb + (ce - cb) / 2;
+    std::size_t start = lo, end = hi;
+    for (std::size_t c = lo; c + L <= hi && c < std::min(cb + settle, mid); ++c)
+      if (unsettled(c)) start = c + L + mg;
+    const std::size_t from = std::max(mid, ce > settle ? ce - settle : 0);
+    for (std::size_t c = std::max(from, start); c + L <= hi; ++c)
+      if (unsettled(c)) {
+        end = c > mg ? c - mg : 0;
+        break;
+      }
+    // A gate break without an unsettled window between two runs: one rest.
+    if (!out.empty() && start <= out.back().last && end > out.back().last &&
+        halves_agree(v, out.back().first, end, B, rs.nv)) {
+      out.back().last = end;
+      continue;
+    }
+    if (!out.empty() && start < out.back().last) start = out.back().last;
+    if (end <= start || end - start < keep) continue;
+    if (!halves_agree(v, start, end, B, rs.nv)) {
+      ++rejected;
+      continue;
+    }
+    out.push_back({start, end});
+  }
+  if (n_rejected) *n_rejected = rejected;
+  return out;
+}
+
+}  // namespace sc::fit::detect_detail
