@@ -2,11 +2,17 @@
 //   BENCH real_sessions_total <N>     multi-position sessions in tests/data/real/
 //   BENCH real_sessions_fitted <N>    of them fitted by the default `fit` (no --lat, orders auto)
 //   BENCH fit_seconds_handheld <x>    fit_session() wall time on a simulated handheld session
-// and one '#' line per session with its figures.
+// and one '#' line per session with its figures, among them the fit's direction figure and an
+// independent scoring of the same calibration (fit::evaluate, the reference compensation) on
+// the detected rests each shrunk by 0.5 s at both ends -- a deliberately conservative rule: only
+// the middle of each rest, so a boundary drawn inside a motion cannot flatter or spoil it.
 #include <chrono>
+#include <vector>
 #include <cmath>
 #include <cstdio>
 
+#include "fit/detect.hpp"
+#include "fit/evaluate.hpp"
 #include "fit/fit.hpp"
 #include "io/error.hpp"
 #include "real_sessions.hpp"
@@ -30,6 +36,19 @@ double rms_dir(const sc::fit::FitResult &r) {
   return n ? std::sqrt(s / n) : 0;
 }
 
+// Direction rms of the calibration on the detected rests shrunk by 0.5 s at both ends.
+double conservative_dir(const sc::Session &s, const sc_params_t &p) {
+  sc::fit::DetectOptions o;
+  o.require_initial_rest = false;
+  sc::fit::Detection d = sc::fit::detect_static(s, o);
+  const auto cut = static_cast<std::size_t>(std::lround(0.5 * d.rate_hz));
+  std::vector<sc::fit::Interval> kept;
+  for (const auto &iv : d.statics)
+    if (iv.last - iv.first > 3 * cut) kept.push_back({iv.first + cut, iv.last - cut});
+  d.statics = kept;
+  return sc::fit::evaluate(s, d, sc::fit::params_for_session(p, s), 9.81).dir_rms_deg;
+}
+
 }  // namespace
 
 int main() {
@@ -41,10 +60,10 @@ int main() {
       const auto r = sc::fit::fit_session(s, sc::fit::FitOptions{});
       ++fitted;
       std::printf(
-          "# %-50s %s, %zu poses, |a|-g rms %.4g m/s^2, direction rms %.3g deg, rest rate "
-          "%.4g deg/h\n",
+          "# %-50s %s, %zu poses, |a|-g rms %.4g m/s^2, direction rms %.3g deg (scored on "
+          "the rests' middles: %.3g deg), rest rate %.4g deg/h\n",
           rs.file.c_str(), r.method.c_str(), r.poses.size(), rms_g(r), rms_dir(r),
-          r.rest_rate_rms_rad_s * 180 / M_PI * 3600);
+          conservative_dir(s, r.params), r.rest_rate_rms_rad_s * 180 / M_PI * 3600);
     } catch (const sc::Error &e) {
       std::printf("# %-50s refused: %s\n", rs.file.c_str(), e.what());
     }

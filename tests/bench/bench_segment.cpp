@@ -289,8 +289,10 @@ int main() {
       if (np.encoding == 0 && (np.name == "default" || np.name == "hand-held with tremor")) {
         std::string why;
         const double q = direction_ratio(r, &why);
-        if (q > 0)
+        if (q > 0) {
           ratios.push_back(q);
+          std::printf("# %-24s seed %d: direction figure ratio %.3f\n", np.name.c_str(), s, q);
+        }
         else
           std::printf("# %-24s seed %d: fit refused: %.160s\n", np.name.c_str(), s, why.c_str());
       }

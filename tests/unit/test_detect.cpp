@@ -220,6 +220,29 @@ TEST(DetectSim, TremorOnPosesAndStart) {
   for (int a = 0; a < 3; ++a) EXPECT_NEAR(d2.gyr_var[a] / d.gyr_var[a], 1.0, 0.15) << a;
 }
 
+// The boundary rule (docs/fit.md, "Boundaries"): on the default plan every rest begins and ends
+// within 60 ms of the truth (the turns are rest-to-rest: no one could draw them closer than the
+// few samples whose rate is below the noise), and a rest that a slow turn (5 deg/s) interrupts
+// is not found as one. Before the boundary rule the gate's trimmed runs were 100-200 ms off.
+TEST(DetectSim, BoundariesWithinSixtyMilliseconds) {
+  const auto sim = simulate(7, sc::sim::default_plan());
+  const auto d = sc::fit::detect_static(sim.session);
+  expect_rests_match(sim, d);
+  std::size_t matched = 0;
+  for (std::size_t ri : sim.rest_intervals) {
+    const auto &iv = sim.intervals[ri];
+    for (const auto &s : d.statics)
+      if (s.first < iv.end && s.last > iv.begin) {
+        ++matched;
+        EXPECT_LE(static_cast<double>(s.first) - static_cast<double>(iv.begin), 6.0)
+            << "rest at " << iv.t_begin_s;
+        EXPECT_LE(static_cast<double>(iv.end) - static_cast<double>(s.last), 6.0)
+            << "rest at " << iv.t_begin_s;
+      }
+  }
+  EXPECT_EQ(matched, sim.rest_intervals.size());
+}
+
 // coarse_ellipsoid on exact means of a known ellipsoid with a large offset (offset-binary
 // counts): bias and matrix recovered; means in one plane: not determined.
 TEST(CoarseEllipsoid, RecoversOffsetAndMatrixAndRefusesAPlane) {

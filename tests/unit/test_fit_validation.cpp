@@ -195,3 +195,17 @@ TEST(FitTemperatureSupport, NoTemperatureWarnsAboutDrift) {
 }
 
 }  // namespace
+
+// Issue 26: the default plan cut to its first 9 poses was refused by the held-out motion guard
+// (8-102 deg "after" against ~2 deg before) while, forced, it gave 0.013-0.018 deg on a second
+// session: the rests began inside the turns. Now it fits, and is better than no calibration on a
+// second session.
+TEST(FitCutSession, FirstNinePosesFitAndBeatUncalibrated) {
+  sc::test::FitCase c;
+  c.seed = 1003;
+  c.cut_poses = 9;
+  const auto r = sc::test::run_case(c);
+  ASSERT_FALSE(r.refused) << r.error;
+  EXPECT_FALSE(r.worse()) << "dir " << r.before.dir_rms_deg << " -> " << r.after.dir_rms_deg;
+  EXPECT_LT(r.after.dir_rms_deg, 0.2 * r.before.dir_rms_deg);
+}

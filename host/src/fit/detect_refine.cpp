@@ -17,7 +17,7 @@
 // in blocks of max(L, 0.1 s) samples, per channel the two halves' mean difference against the
 // scatter of the block means (floored at the white sigma of a block mean); a rest with
 // |z| > 6 on any of the six channels -- a step inside it -- is refused. Kept: rests of at least
-// min_len - 2 L samples (the short windows' resolution).
+// 3/4 min_len samples (a 1 s rest loses its two margins).
 #include <algorithm>
 #include <cmath>
 
@@ -128,7 +128,7 @@ std::vector<Interval> refine_runs(const std::vector<Sample> &v, const std::vecto
   const auto B = std::max(L, static_cast<std::size_t>(std::lround(kBlockS * rs.rate_hz)));
   const double white_g = chi2_ratio_quantile(1 - kFalseAlarm, 3.0 * static_cast<double>(L));
   const double white_a = chi2_ratio_quantile(1 - kFalseAlarm, 3.0);
-  const std::size_t keep = rs.min_len > 2 * L ? rs.min_len - 2 * L : 2;
+  const std::size_t keep = std::max<std::size_t>(2, rs.min_len * 3 / 4);
   std::vector<Interval> out;
   std::size_t rejected = 0;
   for (std::size_t r = 0; r < raw.size(); ++r) {

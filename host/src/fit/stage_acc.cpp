@@ -390,7 +390,9 @@ void Engine::fit_acc() {
       const std::string what =
           "the calibration predicts held-out poses worse than no "
           "calibration (accelerometer |a|-g score " +
-          fmt("%.3g", bc.cv) + " against " + fmt("%.3g", uncal) + ")";
+          fmt("%.3g", bc.cv) + " against " + fmt("%.3g", uncal) + " without it, over " +
+          std::to_string(ints.size()) +
+          " rests that passed the stationarity test; `strapcal inspect` shows them)";
       if (!opt.force)
         throw Error(sc::ErrorCode::Rejected,
                     s.source + ": " + what + "; nothing written (--force to write it)");

@@ -365,7 +365,9 @@ void Engine::build_chain() {
 // ones by one Gauss-Newton step from the full solution (the problem is nearly linear and the
 // held-out motions move it little: the step uses the full fit's Jacobian, no re-integration),
 // their predicted gravity-direction error against the one with the nominal weights only (no
-// bias removed, M = I).
+// bias removed, M = I). Robust: the medians of the two errors are compared (a fold whose few
+// training motions leave M_g poorly determined spoils its held-out motions' rms, not the
+// median), on the rests that passed the detector's stationarity test.
 void Engine::validate_motions(const GyrMotionModel &m, const VectorXd &x_full,
                               const std::vector<int> &use) {
   constexpr int K = 3;
@@ -373,7 +375,7 @@ void Engine::validate_motions(const GyrMotionModel &m, const VectorXd &x_full,
   VectorXd r;
   MatrixXd J;
   gyr_motion_problem(m, use).eval(x_full, r, &J);
-  double s_after = 0, s_before = 0;
+  std::vector<double> e_after, e_before;
   const Vector3d zero[3] = {Vector3d::Zero(), Vector3d::Zero(), Vector3d::Zero()};
   const Eigen::Index np = J.cols();
   for (int f = 0; f < K; ++f) {
@@ -398,19 +400,25 @@ void Engine::validate_motions(const GyrMotionModel &m, const VectorXd &x_full,
       const Matrix3d R0 = integrate(raw, Matrix3d::Identity(), zero, 0, nullptr);
       const double eb = angle_deg(R0.transpose() * ints[static_cast<std::size_t>(md.from)].xa,
                                   ints[static_cast<std::size_t>(md.to)].xa);
-      s_after += ea * ea;
-      s_before += eb * eb;
+      e_after.push_back(ea);
+      e_before.push_back(eb);
     }
   }
-  const double n = static_cast<double>(use.size());
-  validation.motion_heldout_deg = std::sqrt(s_after / n);
-  validation.motion_uncal_deg = std::sqrt(s_before / n);
+  auto median = [](std::vector<double> x) {
+    std::sort(x.begin(), x.end());
+    const std::size_t h = x.size() / 2;
+    return x.size() % 2 ? x[h] : 0.5 * (x[h - 1] + x[h]);
+  };
+  validation.motion_heldout_deg = median(e_after);
+  validation.motion_uncal_deg = median(e_before);
   if (validation.motion_heldout_deg > validation.motion_uncal_deg) {
     const std::string what =
         "the calibration predicts held-out motions worse than no calibration (gravity "
         "direction after motions " +
-        fmt("%.3g deg rms", validation.motion_heldout_deg) + " against " +
-        fmt("%.3g deg", validation.motion_uncal_deg) + ")";
+        fmt("%.3g deg median", validation.motion_heldout_deg) + " against " +
+        fmt("%.3g deg", validation.motion_uncal_deg) + " without it, over " +
+        std::to_string(use.size()) + " motions between " + std::to_string(ints.size()) +
+        " rests that passed the stationarity test; `strapcal inspect` shows them)";
     if (!opt.force)
       throw Error(sc::ErrorCode::Rejected,
                   s.source + ": " + what + "; nothing written (--force to write it)");
