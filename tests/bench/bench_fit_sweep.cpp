@@ -20,6 +20,15 @@ int main() {
   using sc::test::FitCase;
   std::vector<FitCase> cases;
   const int kSeeds = 10;
+  // The default plan cut to its first 8, 9, 10 and 12 poses (the initial rest is the first);
+  // first, so that a partial run reports them.
+  for (int s = 1; s <= 25; ++s)
+    for (int cut : {8, 9, 10, 12}) {
+      FitCase c;
+      c.seed = static_cast<std::uint64_t>(1000 + s);
+      c.cut_poses = cut;
+      cases.push_back(c);
+    }
   for (int s = 1; s <= kSeeds; ++s) {
     const auto seed = static_cast<std::uint64_t>(s);
     FitCase c;
@@ -53,14 +62,6 @@ int main() {
     c.self_heat_degc = 6;
     cases.push_back(c);
   }
-  // The default plan cut to its first 8, 9, 10 and 12 poses (the initial rest is the first).
-  for (int s = 1; s <= 25; ++s)
-    for (int cut : {8, 9, 10, 12}) {
-      FitCase c;
-      c.seed = static_cast<std::uint64_t>(1000 + s);
-      c.cut_poses = cut;
-      cases.push_back(c);
-    }
   int worse = 0, refused = 0, false_refused = 0, n_lat = 0, n_nolat = 0;
   double rest_lat = 0, rest_nolat = 0;
   for (const auto &c : cases) {

@@ -414,6 +414,7 @@ Detection detect_static(const Session &s, const DetectOptions &opt) {
   rs.min_len = min_len;
   rs.rate_hz = d.rate_hz;
   std::copy(nv, nv + 6, rs.nv);
+  std::copy(d.gyr_rest_rate, d.gyr_rest_rate + 3, rs.gyr_rest);
   auto rests = [&](double k, std::size_t *rej) {
     return detect_detail::refine_runs(v, raw_runs(sa, sg, k, d.gyr_threshold_factor), rs, rej);
   };

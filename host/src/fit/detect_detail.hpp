@@ -17,6 +17,7 @@ struct RefineSetup {
   std::size_t min_len = 0;  // shortest rest kept, samples
   double rate_hz = 0;
   double nv[6] = {0, 0, 0, 0, 0, 0};  // per-sample noise variance, acc then gyro
+  double gyr_rest[3] = {0, 0, 0};     // the session's gyro rest rate (Detection::gyr_rest_rate)
 };
 
 // Boundaries of the gate's raw runs (untrimmed, in order) drawn where the sensor has settled

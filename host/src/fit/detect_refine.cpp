@@ -17,7 +17,8 @@
 // in blocks of max(L, 0.1 s) samples, per channel the two halves' mean difference against the
 // scatter of the block means (floored at the white sigma of a block mean); a rest with
 // |z| > 6 on any of the six channels -- a step inside it -- is refused. Kept: rests of at least
-// 3/4 min_len samples (a 1 s rest loses its two margins).
+// 3/4 min_len samples (a 1 s rest loses its two margins). A run whose mean rate differs from the
+// session's rest rate by more than the gyro gate (a steady turn about the vertical) is refused.
 #include <algorithm>
 #include <cmath>
 
@@ -55,6 +56,7 @@ class Span {
     for (std::size_t i = cb; i < ce; ++i)
       for (int ch = 0; ch < 6; ++ch) mean[ch] += ch_of(v[i], ch);
     for (double &m : mean) m /= static_cast<double>(ce - cb);
+    for (int ax = 0; ax < 3; ++ax) mean_g_[ax] = mean[3 + ax];
     const std::size_t m = hi - lo;
     g2_.assign(m + 1, 0.0);
     for (auto &a : a_) a.assign(m + 1, 0.0);
@@ -84,8 +86,10 @@ class Span {
     }
     return s / 3.0;
   }
+  const double *mean_gyr() const { return mean_g_; }
 
  private:
+  double mean_g_[3] = {0, 0, 0};
   std::size_t lo_, L_;
   std::vector<double> g2_, a_[3];
   double sig2_[3] = {0, 0, 0};
@@ -140,6 +144,17 @@ std::vector<Interval> refine_runs(const std::vector<Sample> &v, const std::vecto
     const std::size_t lo = std::max(prev, i > 2 * rs.w ? i - 2 * rs.w : 0);
     const std::size_t hi = std::min(next, j + 2 * rs.w);
     const Span sp(v, lo, hi, cb, ce, L, rs.nv);
+    // A steady turn about the vertical keeps the accelerometer still and the gyro steady: a rest
+    // turns at the session's rest rate, within the gate (kGyroGate noise variances).
+    double dev = 0;
+    for (int ax = 0; ax < 3; ++ax) {
+      const double dm = sp.mean_gyr()[ax] - rs.gyr_rest[ax];
+      dev += dm * dm / rs.nv[3 + ax] / 3.0;
+    }
+    if (dev > kGyroGate) {
+      ++rejected;
+      continue;
+    }
     std::vector<double> lg, la;
     for (std::size_t c = cb; c + L <= ce; c += L) {
       lg.push_back(sp.gyr(c));
