@@ -367,7 +367,8 @@ void Engine::build_chain() {
 // their predicted gravity-direction error against the one with the nominal weights only (no
 // bias removed, M = I). Robust: the medians of the two errors are compared (a fold whose few
 // training motions leave M_g poorly determined spoils its held-out motions' rms, not the
-// median), on the rests that passed the detector's stationarity test.
+// median), on the rests that passed the detector's stationarity test. The fold's step is the
+// minimum-norm one (directions its motions do not determine keep the full solution's values).
 void Engine::validate_motions(const GyrMotionModel &m, const VectorXd &x_full,
                               const std::vector<int> &use) {
   constexpr int K = 3;
@@ -388,7 +389,12 @@ void Engine::validate_motions(const GyrMotionModel &m, const VectorXd &x_full,
       Jt.middleRows(2 * static_cast<Eigen::Index>(q), 2) = J.middleRows(2 * tr[q], 2);
       rt.segment<2>(2 * static_cast<Eigen::Index>(q)) = r.segment<2>(2 * tr[q]);
     }
-    const VectorXd dx = -Jt.colPivHouseholderQr().solve(rt);
+    // Minimum-norm step: directions the training motions do not determine (singular values
+    // below 1 % of the largest; a few motions of a short session) stay at the full solution,
+    // instead of a basic solution's arbitrary large values there.
+    Eigen::JacobiSVD<MatrixXd> svd(Jt, Eigen::ComputeThinU | Eigen::ComputeThinV);
+    svd.setThreshold(1e-2);
+    const VectorXd dx = -svd.solve(rt);
     for (Eigen::Index k : te) {
       const MotionData &md = motions[static_cast<std::size_t>(use[static_cast<std::size_t>(k)])];
       const Eigen::Vector2d e = r.segment<2>(2 * k) + J.middleRows(2 * k, 2) * dx;
