@@ -155,7 +155,8 @@ void score(const sc::sim::SimResult &r, const std::vector<bool> &not_rest,
     for (std::size_t i = it.begin; i < it.end; ++i) in_rest[i] = 1;
   }
   double sig = 0;
-  for (int ax = 0; ax < 3; ++ax) sig = std::max(sig, cfg.noise.gyr.white[ax] * std::sqrt(cfg.rate_hz));
+  for (int ax = 0; ax < 3; ++ax)
+    sig = std::max(sig, cfg.noise.gyr.white[ax] * std::sqrt(cfg.rate_hz));
   const double moving = sc::sim::kEarthRate_rad_s + 3 * sig;
   const double dt_ms = 1000.0 / cfg.rate_hz;
   for (const auto &iv : det.statics) {
@@ -292,17 +293,16 @@ int main() {
         if (q > 0) {
           ratios.push_back(q);
           std::printf("# %-24s seed %d: direction figure ratio %.3f\n", np.name.c_str(), s, q);
-        }
-        else
+        } else
           std::printf("# %-24s seed %d: fit refused: %.160s\n", np.name.c_str(), s, why.c_str());
       }
     }
     double mx = 0;
     for (double e : ps.err_ms) mx = std::max(mx, e);
-    std::printf("# %-24s rests %zu/%zu found (%zu detected), boundary p95 %.0f ms max %.0f ms, "
-                "with motion %zu\n",
-                np.name.c_str(), ps.found, ps.n_true, ps.n_det, p95(ps.err_ms), mx,
-                ps.with_motion);
+    std::printf(
+        "# %-24s rests %zu/%zu found (%zu detected), boundary p95 %.0f ms max %.0f ms, "
+        "with motion %zu\n",
+        np.name.c_str(), ps.found, ps.n_true, ps.n_det, p95(ps.err_ms), mx, ps.with_motion);
     all.err_ms.insert(all.err_ms.end(), ps.err_ms.begin(), ps.err_ms.end());
     all.n_true += ps.n_true;
     all.found += ps.found;

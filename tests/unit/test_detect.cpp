@@ -27,10 +27,11 @@ void print(const char *name, const sc::Session &s, const sc::fit::Detection &d) 
   }
   std::printf("  gyro gate %.1f, initial gyro stat %.1f\n", d.gyr_threshold_factor,
               d.initial_gyr_stat);
-  std::printf("  initial rest %d (%.2f s), %zu statics (%zu refused as not stationary), %zu "
-              "orientations, sat gyr %zu acc %zu\n",
-              d.has_initial_rest ? 1 : 0, d.initial_rest_s, d.statics.size(), d.n_rejected,
-              d.n_orientations, d.n_saturated, d.n_acc_saturated);
+  std::printf(
+      "  initial rest %d (%.2f s), %zu statics (%zu refused as not stationary), %zu "
+      "orientations, sat gyr %zu acc %zu\n",
+      d.has_initial_rest ? 1 : 0, d.initial_rest_s, d.statics.size(), d.n_rejected,
+      d.n_orientations, d.n_saturated, d.n_acc_saturated);
   for (const auto &iv : d.statics)
     std::printf("    %8.2f .. %8.2f  (%5.2f s)\n", s.samples[iv.first].t_s,
                 s.samples[iv.last - 1].t_s, s.samples[iv.last - 1].t_s - s.samples[iv.first].t_s);

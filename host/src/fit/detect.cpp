@@ -44,11 +44,9 @@ double detect_detail::chi2_ratio_quantile(double p, double nu) {
   return std::max(t * t * t, 1e-6);
 }
 
-
 namespace {
 
 using detect_detail::chi2_ratio_quantile;
-
 
 double channel(const Sample &s, int ch) {
   const double *p = ch < 3 ? s.acc : s.gyr;
@@ -144,8 +142,8 @@ struct AccSums {
 };
 
 // The gate's raw runs (untrimmed; detect_refine.cpp draws their boundaries).
-std::vector<Interval> raw_runs(const std::vector<float> &sa, const std::vector<float> &sg,
-                               double k, double kg) {
+std::vector<Interval> raw_runs(const std::vector<float> &sa, const std::vector<float> &sg, double k,
+                               double kg) {
   std::vector<Interval> out;
   const std::size_t n = sa.size();
   const auto ka = static_cast<float>(k), kgf = static_cast<float>(kg);

@@ -12,13 +12,13 @@
 // The rest starts L after the last unsettled window found from the previous run's end up to
 // 1.5 s into the core (a put-down's ringing included), and ends L before the first unsettled
 // window from 1.5 s before the core's end up to the next run's start (the L: a motion's start
-// and end are below the noise for a few samples; 2 L when a hand's tremor sets the bound). Two runs without an unsettled window between
-// them (a gate break inside one rest) are one rest. Then the stationarity test: the rest
-// in blocks of max(L, 0.1 s) samples, per channel the two halves' mean difference against the
-// scatter of the block means (floored at the white sigma of a block mean); a rest with
-// |z| > 6 on any of the six channels -- a step inside it -- is refused. Kept: rests of at least
-// 3/4 min_len samples (a 1 s rest loses its two margins). A run whose mean rate differs from the
-// session's rest rate by more than the gyro gate (a steady turn about the vertical) is refused.
+// and end are below the noise for a few samples; 2 L when a hand's tremor sets the bound). Two runs
+// without an unsettled window between them (a gate break inside one rest) are one rest. Then the
+// stationarity test: the rest in blocks of max(L, 0.1 s) samples, per channel the two halves' mean
+// difference against the scatter of the block means (floored at the white sigma of a block mean); a
+// rest with |z| > 6 on any of the six channels -- a step inside it -- is refused. Kept: rests of at
+// least 3/4 min_len samples (a 1 s rest loses its two margins). A run whose mean rate differs from
+// the session's rest rate by more than the gyro gate (a steady turn about the vertical) is refused.
 #include <algorithm>
 #include <cmath>
 
@@ -49,8 +49,8 @@ double q90(std::vector<double> x) {
 // Short-window statistics over the span [lo, hi) about the core's means.
 class Span {
  public:
-  Span(const std::vector<Sample> &v, std::size_t lo, std::size_t hi, std::size_t cb,
-       std::size_t ce, std::size_t L, const double nv[6])
+  Span(const std::vector<Sample> &v, std::size_t lo, std::size_t hi, std::size_t cb, std::size_t ce,
+       std::size_t L, const double nv[6])
       : lo_(lo), L_(L) {
     double mean[6] = {0, 0, 0, 0, 0, 0};
     for (std::size_t i = cb; i < ce; ++i)
@@ -127,7 +127,8 @@ bool halves_agree(const std::vector<Sample> &v, std::size_t a, std::size_t b, st
 std::vector<Interval> refine_runs(const std::vector<Sample> &v, const std::vector<Interval> &raw,
                                   const RefineSetup &rs, std::size_t *n_rejected) {
   const std::size_t n = v.size();
-  const auto L = std::max<std::size_t>(3, static_cast<std::size_t>(std::lround(kShortWindowS * rs.rate_hz)));
+  const auto L =
+      std::max<std::size_t>(3, static_cast<std::size_t>(std::lround(kShortWindowS * rs.rate_hz)));
   const auto settle = static_cast<std::size_t>(std::lround(kSettleS * rs.rate_hz));
   const auto B = std::max(L, static_cast<std::size_t>(std::lround(kBlockS * rs.rate_hz)));
   const double white_g = chi2_ratio_quantile(1 - kFalseAlarm, 3.0 * static_cast<double>(L));

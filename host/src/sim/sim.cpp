@@ -741,8 +741,10 @@ nlohmann::json simulation_info(const SimResult &r, const Config &cfg) {
   json rests = json::array();
   for (std::size_t k : r.rest_intervals) {
     const IntervalTruth &it = r.intervals[k];
-    rests.push_back(
-        {{"first", it.begin}, {"last", it.end}, {"t_begin_s", it.t_begin_s}, {"t_end_s", it.t_end_s}});
+    rests.push_back({{"first", it.begin},
+                     {"last", it.end},
+                     {"t_begin_s", it.t_begin_s},
+                     {"t_end_s", it.t_end_s}});
   }
   j["rests"] = rests;
   return j;
