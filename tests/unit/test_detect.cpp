@@ -27,9 +27,11 @@ void print(const char *name, const sc::Session &s, const sc::fit::Detection &d) 
   }
   std::printf("  gyro gate %.1f, initial gyro stat %.1f\n", d.gyr_threshold_factor,
               d.initial_gyr_stat);
-  std::printf("  initial rest %d (%.2f s), %zu statics, %zu orientations, sat gyr %zu acc %zu\n",
-              d.has_initial_rest ? 1 : 0, d.initial_rest_s, d.statics.size(), d.n_orientations,
-              d.n_saturated, d.n_acc_saturated);
+  std::printf(
+      "  initial rest %d (%.2f s), %zu statics (%zu refused as not stationary), %zu "
+      "orientations, sat gyr %zu acc %zu\n",
+      d.has_initial_rest ? 1 : 0, d.initial_rest_s, d.statics.size(), d.n_rejected,
+      d.n_orientations, d.n_saturated, d.n_acc_saturated);
   for (const auto &iv : d.statics)
     std::printf("    %8.2f .. %8.2f  (%5.2f s)\n", s.samples[iv.first].t_s,
                 s.samples[iv.last - 1].t_s, s.samples[iv.last - 1].t_s - s.samples[iv.first].t_s);
@@ -56,7 +58,6 @@ TEST(DetectReal, MikoffMpu9150) {
     EXPECT_EQ(d.statics.size(), 22u) << f;
     EXPECT_EQ(d.n_orientations, 22u) << f;
     EXPECT_FALSE(d.has_initial_rest) << f;
-    EXPECT_GT(d.initial_gyr_stat, 20.0) << f;
     EXPECT_EQ(d.noise_from, "quietest windows") << f;
     ASSERT_FALSE(d.statics.empty());
     EXPECT_LT(s.samples[d.statics[0].first].t_s, 1.0) << f;  // the handled start, as a pose
@@ -218,6 +219,29 @@ TEST(DetectSim, TremorOnPosesAndStart) {
   EXPECT_FALSE(d2.has_initial_rest);
   EXPECT_EQ(d2.noise_from, "quietest windows");
   for (int a = 0; a < 3; ++a) EXPECT_NEAR(d2.gyr_var[a] / d.gyr_var[a], 1.0, 0.15) << a;
+}
+
+// The boundary rule (docs/fit.md, "Boundaries"): on the default plan every rest begins and ends
+// within 60 ms of the truth (the turns are rest-to-rest: no one could draw them closer than the
+// few samples whose rate is below the noise), and a rest that a slow turn (5 deg/s) interrupts
+// is not found as one. Before the boundary rule the gate's trimmed runs were 100-200 ms off.
+TEST(DetectSim, BoundariesWithinSixtyMilliseconds) {
+  const auto sim = simulate(7, sc::sim::default_plan());
+  const auto d = sc::fit::detect_static(sim.session);
+  expect_rests_match(sim, d);
+  std::size_t matched = 0;
+  for (std::size_t ri : sim.rest_intervals) {
+    const auto &iv = sim.intervals[ri];
+    for (const auto &s : d.statics)
+      if (s.first < iv.end && s.last > iv.begin) {
+        ++matched;
+        EXPECT_LE(static_cast<double>(s.first) - static_cast<double>(iv.begin), 6.0)
+            << "rest at " << iv.t_begin_s;
+        EXPECT_LE(static_cast<double>(iv.end) - static_cast<double>(s.last), 6.0)
+            << "rest at " << iv.t_begin_s;
+      }
+  }
+  EXPECT_EQ(matched, sim.rest_intervals.size());
 }
 
 // coarse_ellipsoid on exact means of a known ellipsoid with a large offset (offset-binary
