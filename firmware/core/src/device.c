@@ -24,6 +24,7 @@
  */
 #include "sc/device.h"
 
+#include "device_dcan.h"
 #include "sc/image.h"
 #include "sc/le.h"
 #include "sc/version.h"
@@ -58,6 +59,10 @@ void sc_device_config_default(sc_device_config_t *cfg) {
   cfg->gyr_bias_instability_rad_s = 0;
   cfg->acc_density_mps2 = 0;
   cfg->acc_bias_instability_mps2 = 0;
+  cfg->dcan_enable = 0;
+  cfg->dcan_node_id = 0;
+  cfg->dcan_rawimu_hz = 50u;
+  for (unsigned i = 0; i < 16u; ++i) cfg->unique_id[i] = 0;
 }
 
 static uint32_t sc_dev_now(const sc_device_t *d) { return d->port->now_ms(d->port->ctx); }
@@ -525,7 +530,9 @@ static sc_status_t sc_dev_boot(sc_device_t *d) {
   sc_i2c_config_t tc;
   tc.ops = &d->ops;
   tc.sa = &d->sa;
-  return sc_i2c_init(&d->i2c, &tc, now);
+  st = sc_i2c_init(&d->i2c, &tc, now);
+  if (st != SC_OK) return st;
+  return sc_dev_dcan_boot(d);
 }
 
 sc_status_t sc_device_init(sc_device_t *d, const sc_port_t *port, const sc_device_config_t *cfg) {
@@ -570,6 +577,10 @@ sc_status_t sc_device_init(sc_device_t *d, const sc_port_t *port, const sc_devic
 
 void sc_device_can_rx(sc_device_t *d, uint32_t id, const uint8_t *data, uint8_t dlc) {
   if (d->reset_pending) return; /* the MCU is going down */
+  if ((id & SC_CAN_ID_EXT) != 0u) {
+    sc_dev_dcan_rx(d, id, data, dlc);
+    return;
+  }
   sc_isotp_on_frame(&d->isotp, id, data, dlc, sc_dev_now(d));
 }
 
@@ -646,6 +657,7 @@ void sc_device_sample(sc_device_t *d, const sc_raw_sample_t *raw) {
                           c.gyr_rad_s[0], c.gyr_rad_s[1], c.gyr_rad_s[2]};
     sc_dev_stream_set(d, v, raw->temp_degc, seq, flags, SC_STREAM_KIND_COMP);
   }
+  if (d->comp_valid) sc_dev_dcan_sample(d, &c);
 }
 
 /* Keeps the store's copy of the SecurityAccess failed-attempt counter equal to the one in RAM
@@ -686,8 +698,10 @@ void sc_device_poll(sc_device_t *d) {
   sc_uds_poll(&d->uds, now);
   sc_i2c_poll(&d->i2c, now);
   sc_dev_persist_sa(d);
-  /* The reset waits until the positive response has left the ISO-TP link. */
-  if (d->reset_pending && !sc_isotp_tx_busy(&d->isotp) && !d->uds.out_queued) {
+  sc_dev_dcan_poll(d);
+  /* The reset waits until the positive response has left the ISO-TP link (and DroneCAN's). */
+  if (d->reset_pending && !sc_isotp_tx_busy(&d->isotp) && !d->uds.out_queued &&
+      sc_dev_dcan_idle(d)) {
     d->stats.resets++;
     (void)sc_dev_boot(d);
   }

@@ -77,10 +77,10 @@ static void sc_sect_header(uint32_t erase_count, uint8_t out[SC_STORE_SECTOR_HDR
 
 /* The field record in its byte form. */
 /* Word 32 ("meta"): byte 0 the source, byte 1 the SecurityAccess failed-attempt counter
- * (sc/uds.h, power-up delay), bytes 2-3 zero. Records written before the counter existed have
- * byte 1 = 0: no failed attempt. */
-static void sc_field_encode(const sc_field_bias_t *b, uint8_t sa_failed, uint32_t seq,
-                            uint8_t out[SC_STORE_FIELD_RECORD]) {
+ * (sc/uds.h, power-up delay), bytes 2-3 the DroneCAN node settings (sc_store_node_cfg; 0 = never
+ * set). Records written before the counter existed have byte 1 = 0: no failed attempt. */
+static void sc_field_encode(const sc_field_bias_t *b, uint8_t sa_failed, uint16_t node_cfg,
+                            uint32_t seq, uint8_t out[SC_STORE_FIELD_RECORD]) {
   uint32_t i;
   sc_le_put32(out + 0, FIELD_MAGIC);
   sc_le_put32(out + 4, seq);
@@ -88,17 +88,17 @@ static void sc_field_encode(const sc_field_bias_t *b, uint8_t sa_failed, uint32_
     sc_le_put32(out + 8 + 4 * i, sc_i32_to_u32(b->bias_rad_s[i]));
     sc_le_put32(out + 20 + 4 * i, sc_i32_to_u32(b->sigma_rad_s[i]));
   }
-  sc_le_put32(out + 32, (uint32_t)b->source | ((uint32_t)sa_failed << 8));
+  sc_le_put32(out + 32,
+              (uint32_t)b->source | ((uint32_t)sa_failed << 8) | ((uint32_t)node_cfg << 16));
   sc_le_put32(out + 36, sc_crc32c(out, 36));
 }
 
 static int sc_field_decode(const uint8_t in[SC_STORE_FIELD_RECORD], sc_field_bias_t *b,
-                           uint8_t *sa_failed, uint32_t *seq) {
+                           uint8_t *sa_failed, uint16_t *node_cfg, uint32_t *seq) {
   uint32_t i, meta;
   if (sc_le_get32(in + 0) != FIELD_MAGIC) return 0;
   if (sc_le_get32(in + 36) != sc_crc32c(in, 36)) return 0;
   meta = sc_le_get32(in + 32);
-  if (meta > 0xFFFFu) return 0;
   *seq = sc_le_get32(in + 4);
   if (*seq == 0u) return 0;
   for (i = 0; i < SC_AXES; ++i) {
@@ -107,6 +107,7 @@ static int sc_field_decode(const uint8_t in[SC_STORE_FIELD_RECORD], sc_field_bia
   }
   b->source = (uint8_t)(meta & 0xFFu);
   *sa_failed = (uint8_t)(meta >> 8);
+  *node_cfg = (uint16_t)(meta >> 16);
   return 1;
 }
 
@@ -174,12 +175,13 @@ static sc_status_t sc_scan_field_sector(sc_store_t *s, uint32_t sector) {
   uint32_t off, seq;
   sc_field_bias_t b;
   uint8_t sa_failed = 0;
+  uint16_t node_cfg = 0;
   for (off = SC_STORE_SECTOR_HDR; off + SC_STORE_FIELD_RECORD <= s->flash.sector_size;
        off += SC_STORE_FIELD_RECORD) {
     const sc_status_t st = sc_fl_read(s, sc_sect_addr(s, sector) + off, rec, SC_STORE_FIELD_RECORD);
     if (st != SC_OK) return st;
     if (sc_all_ff(rec, SC_STORE_FIELD_RECORD)) continue;
-    if (!sc_field_decode(rec, &b, &sa_failed, &seq)) {
+    if (!sc_field_decode(rec, &b, &sa_failed, &node_cfg, &seq)) {
       ++s->corrupt_field_count;
       continue;
     }
@@ -190,6 +192,7 @@ static sc_status_t sc_scan_field_sector(sc_store_t *s, uint32_t sector) {
       s->field_seq = seq;
       s->field = b;
       s->sa_failed = sa_failed;
+      s->node_cfg = node_cfg;
       s->field_sector = (int32_t)sector;
     }
   }
@@ -402,12 +405,13 @@ sc_status_t sc_store_image_write_start(sc_store_t *s, const uint8_t *image, uint
 
 /* A new field-log record: the field bias and the SecurityAccess counter (store.h). */
 static sc_status_t sc_field_record_start(sc_store_t *s, const sc_field_bias_t *bias,
-                                         uint8_t sa_failed) {
+                                         uint8_t sa_failed, uint16_t node_cfg) {
   if (!s->mounted) return SC_ERR_STATE;
   if (s->op != SC_STORE_OP_NONE) return SC_ERR_BUSY;
   if (bias->source > SC_FIELD_SRC_EXTERNAL) return SC_ERR_ARG;
   s->pending_field = *bias;
   s->pending_sa_failed = sa_failed;
+  s->pending_node_cfg = node_cfg;
   s->new_seq = s->field_seq + 1u;
   /* 0 is reserved for "never written": skip it when the counter wraps after 2^32 writes
    * (cppcheck does not model the unsigned wrap). */
@@ -424,7 +428,7 @@ static sc_status_t sc_field_record_start(sc_store_t *s, const sc_field_bias_t *b
     s->gc = 1;
   }
   s->buf_len = SC_STORE_FIELD_RECORD;
-  sc_field_encode(bias, sa_failed, s->new_seq, s->buf);
+  sc_field_encode(bias, sa_failed, node_cfg, s->new_seq, s->buf);
   s->op = SC_STORE_OP_FIELD;
   s->step = 0;
   return SC_OK;
@@ -432,11 +436,11 @@ static sc_status_t sc_field_record_start(sc_store_t *s, const sc_field_bias_t *b
 
 sc_status_t sc_store_field_write_start(sc_store_t *s, const sc_field_bias_t *bias) {
   if (!s || !bias) return SC_ERR_ARG;
-  return sc_field_record_start(s, bias, s->sa_failed);
+  return sc_field_record_start(s, bias, s->sa_failed, s->node_cfg);
 }
 
-sc_status_t sc_store_sa_write_start(sc_store_t *s, uint8_t sa_failed) {
-  if (!s) return SC_ERR_ARG;
+/* A record carrying the field bias over unchanged (source NONE when none is stored). */
+static sc_status_t sc_carry_start(sc_store_t *s, uint8_t sa_failed, uint16_t node_cfg) {
   sc_field_bias_t none;
   if (s->field_valid) {
     none = s->field; /* carried over unchanged */
@@ -447,8 +451,20 @@ sc_status_t sc_store_sa_write_start(sc_store_t *s, uint8_t sa_failed) {
     }
     none.source = (uint8_t)SC_FIELD_SRC_NONE;
   }
-  return sc_field_record_start(s, &none, sa_failed);
+  return sc_field_record_start(s, &none, sa_failed, node_cfg);
 }
+
+sc_status_t sc_store_sa_write_start(sc_store_t *s, uint8_t sa_failed) {
+  if (!s) return SC_ERR_ARG;
+  return sc_carry_start(s, sa_failed, s->node_cfg);
+}
+
+sc_status_t sc_store_node_write_start(sc_store_t *s, uint16_t node_cfg) {
+  if (!s) return SC_ERR_ARG;
+  return sc_carry_start(s, s->sa_failed, node_cfg);
+}
+
+uint16_t sc_store_node_cfg(const sc_store_t *s) { return s ? s->node_cfg : 0u; }
 
 uint8_t sc_store_sa_failed(const sc_store_t *s) { return s ? s->sa_failed : 0u; }
 
@@ -562,6 +578,7 @@ static sc_status_t sc_step_field(sc_store_t *s, int *done) {
     if (st == SC_OK) {
       s->field = s->pending_field;
       s->sa_failed = s->pending_sa_failed;
+      s->node_cfg = s->pending_node_cfg;
       s->field_seq = s->new_seq;
       s->field_valid = 1;
       s->field_sector = (int32_t)s->target;

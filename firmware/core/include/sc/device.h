@@ -23,6 +23,7 @@
 #include <stdint.h>
 
 #include "sc/comp.h"
+#include "sc/dronecan.h"
 #include "sc/field.h"
 #include "sc/i2c_target.h"
 #include "sc/isotp.h"
@@ -53,6 +54,13 @@ typedef struct {
   sc_q8_24_t gyr_bias_instability_rad_s; /* rad/s */
   sc_q10_22_t acc_density_mps2;          /* (m/s^2)/sqrt(Hz) */
   sc_q10_22_t acc_bias_instability_mps2; /* m/s^2 */
+  /* DroneCAN node (sc/dronecan.h, docs/protocol.md "DroneCAN node"): on when dcan_enable;
+   * the node id and RawIMU rate until a GetSet + ExecuteOpcode SAVE stores others (0 = dynamic
+   * allocation; 0 Hz = no RawIMU); unique_id is the hardware unique id (allocation, GetNodeInfo). */
+  uint8_t dcan_enable;
+  uint8_t dcan_node_id;
+  uint16_t dcan_rawimu_hz;
+  uint8_t unique_id[16];
 } sc_device_config_t;
 
 /* Defaults: 0x7E0 / 0x7E8, stream at 0x180 compensated, 200 Hz, secret all zero (set it),
@@ -111,6 +119,17 @@ typedef struct {
   sc_uds_server_t uds;
   sc_isotp_t isotp;
   sc_i2c_target_t i2c;
+  /* DroneCAN (device_dcan.c) */
+  sc_dcan_node_t dcan;
+  uint8_t dcan_on;
+  uint8_t dcan_node_id;  /* the parameter (takes effect at the next restart) */
+  uint8_t dcan_div;      /* RawIMU every dcan_div samples; 0 = off */
+  uint8_t dcan_zr;       /* zero-rate trigger: 1 started, 2 result being stored */
+  uint8_t dcan_restart;  /* RestartNode accepted: reset once no write is in progress */
+  int32_t dcan_zr_lat_udeg;
+  uint16_t dcan_zr_duration_s;
+  uint32_t dcan_count;   /* samples in the RawIMU sums */
+  int64_t dcan_sum[6];   /* acc (Q12.20), gyr (Q10.22) */
 } sc_device_t;
 
 /* Initialise: mount the store, install the stored image (if one is valid) and field bias,
@@ -119,7 +138,7 @@ typedef struct {
  * that an image can be written, and streams uncalibrated samples). */
 sc_status_t sc_device_init(sc_device_t *d, const sc_port_t *port, const sc_device_config_t *cfg);
 
-/* One received CAN frame (any identifier). */
+/* One received CAN frame (any identifier; a 29-bit one with SC_CAN_ID_EXT, sc/port.h). */
 void sc_device_can_rx(sc_device_t *d, uint32_t id, const uint8_t *data, uint8_t dlc);
 
 /* One I2C write transaction [reg][data...] (1..33 bytes): SC_OK = ACK, else NACK. */

@@ -27,12 +27,17 @@ typedef struct {
   void *ctx;
 } sc_flash_t;
 
+/* Flag of a 29-bit (extended) identifier, in can_send's id and sc_device_can_rx's id. */
+#define SC_CAN_ID_EXT 0x80000000u
+#define SC_CAN_ID_EXT_MASK 0x1FFFFFFFu
+
 typedef struct {
   sc_flash_t flash;
   uint32_t (*now_ms)(void *ctx); /* monotonic milliseconds (wraps after 49 days) */
   /* Fill buf with len bytes from a hardware/OS entropy source; SC_OK or an error. */
   sc_status_t (*entropy)(void *ctx, uint8_t *buf, uint32_t len);
-  /* Queue one classic CAN frame (11-bit id, dlc 0..8); SC_ERR_BUSY when the mailbox is full. */
+  /* Queue one classic CAN frame (dlc 0..8): an 11-bit id, or a 29-bit id with SC_CAN_ID_EXT
+   * set (the DroneCAN node, sc/dronecan.h); SC_ERR_BUSY when the mailbox is full. */
   sc_status_t (*can_send)(void *ctx, uint32_t id, const uint8_t *data, uint8_t dlc);
   void *ctx; /* passed to now_ms, entropy and can_send */
 } sc_port_t;

@@ -112,6 +112,7 @@ typedef struct {
   uint8_t field_valid;
   sc_field_bias_t field;
   uint8_t sa_failed; /* SecurityAccess failed-attempt counter of the newest record */
+  uint16_t node_cfg; /* DroneCAN node settings of the newest record */
   /* counters */
   uint32_t erase_count[SC_STORE_SECTORS];
   uint8_t erase_count_known[SC_STORE_SECTORS];
@@ -130,6 +131,7 @@ typedef struct {
   uint8_t gc;       /* field write needs a sector erase first */
   sc_field_bias_t pending_field;
   uint8_t pending_sa_failed;
+  uint16_t pending_node_cfg;
   uint8_t buf[SC_STORE_SLOT_HDR + SC_IMAGE_MAX_SIZE + 8u]; /* slot body being written */
   uint32_t buf_len;
 } sc_store_t;
@@ -176,6 +178,12 @@ sc_status_t sc_store_sa_write_start(sc_store_t *s, uint8_t sa_failed);
 sc_status_t sc_store_sa_write(sc_store_t *s, uint8_t sa_failed);
 /* The stored counter (0 when nothing was ever stored). */
 uint8_t sc_store_sa_failed(const sc_store_t *s);
+
+/* The DroneCAN node settings (16 bits, sc/device.h: SC_DEV_DCAN_CFG_*), in the same log record
+ * as the field bias and the counter, which it carries over; 0 when never stored. Stepwise like a
+ * field write. */
+sc_status_t sc_store_node_write_start(sc_store_t *s, uint16_t node_cfg);
+uint16_t sc_store_node_cfg(const sc_store_t *s);
 
 /* The stored field bias; SC_ERR_EMPTY when none was ever stored (the caller uses zero). */
 sc_status_t sc_store_field_read(const sc_store_t *s, sc_field_bias_t *out);
