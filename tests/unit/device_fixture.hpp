@@ -82,6 +82,8 @@ class DeviceTest : public ::testing::Test {
     sc_device_config_default(&cfg);
     std::memcpy(cfg.secret, kSecret, sizeof kSecret);
     cfg.stream_mode = stream_mode;
+    cfg.dcan_enable = dcan_enable_;
+    cfg.dcan_node_id = dcan_node_id_;
     dev_ = std::make_unique<sc_device_t>();
     ASSERT_EQ(sc_device_init(dev_.get(), &port_, &cfg), SC_OK);
     tester_ = std::make_unique<sc_isotp_t>();
@@ -194,6 +196,7 @@ class DeviceTest : public ::testing::Test {
   std::uint32_t now_ = 1000;
   int pending_ = 0;
   std::minstd_rand rng_{42};
+  std::uint8_t dcan_enable_ = 0, dcan_node_id_ = 0;  // the DroneCAN node (test_device_dcan.cpp)
 };
 
 }  // namespace sc_device_test
