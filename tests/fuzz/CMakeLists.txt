@@ -12,7 +12,7 @@ foreach(lib sc_fw_core sc_common)
   target_compile_options(${lib} PRIVATE -fsanitize=fuzzer-no-link ${SC_FUZZ_SAN})
 endforeach()
 
-set(SC_FUZZ_HARNESSES fuzz_isotp_rx fuzz_uds fuzz_i2c fuzz_image fuzz_wire)
+set(SC_FUZZ_HARNESSES fuzz_isotp_rx fuzz_uds fuzz_i2c fuzz_image fuzz_wire fuzz_dronecan)
 foreach(h ${SC_FUZZ_HARNESSES})
   add_executable(${h} ${h}.c)
   if(h STREQUAL "fuzz_uds" OR h STREQUAL "fuzz_i2c")

@@ -22,7 +22,7 @@ out=$(mktemp -d "${TMPDIR:-/tmp}/sc-fuzz.XXXXXX")
 # The harnesses run side by side, as many at a time as there are cores (SC_FUZZ_JOBS overrides):
 # each still runs for the full time on one core.
 jobs=${SC_FUZZ_JOBS:-$(nproc 2>/dev/null || echo 1)}
-names="isotp_rx uds i2c image wire"
+names="isotp_rx uds i2c image wire dronecan"
 for name in $names; do
   bin="$build/tests/fuzz/fuzz_$name"
   if [ ! -x "$bin" ]; then

@@ -4,12 +4,14 @@
 # --rwdir. Exit: 0 all checks passed, 1 a check failed, 77 skipped (ctest SKIP_RETURN_CODE).
 # Where the VM cannot start: in CI (CI=true) that is a failure with a clear message; elsewhere a
 # visible skip, never a pass.
-# Usage: run.sh BUILD_DIR
+# Usage: run.sh BUILD_DIR [GUEST_SCRIPT]   (default guest.sh; guest_dronecan.sh: vm.dronecan_interop)
 set -uo pipefail
 here=$(cd "$(dirname "$0")" && pwd)
 src=$(cd "$here/../.." && pwd)
 build=$(cd "${1:?build dir}" && pwd)
+guest=${2:-guest.sh}
 work="$build/vm"
+[ "$guest" = guest.sh ] || work="$build/vm-${guest%.sh}"
 mkdir -p "$work"
 t0=$(date +%s)
 
@@ -33,9 +35,9 @@ if [ ${#missing[@]} -gt 0 ]; then
     >"$work/apt.log" 2>&1 || { tail -5 "$work/apt.log"; cannot "apt-get install failed"; }
 fi
 venv="$build/vm-venv"
-if [ ! -x "$venv/bin/vng" ] || ! "$venv/bin/python" -c 'import udsoncan, isotp, can' 2>/dev/null; then
-  echo "vm: creating $venv (virtme-ng, udsoncan, can-isotp, python-can from PyPI)"
-  /usr/bin/python3 -m venv "$venv" && "$venv/bin/pip" install -q virtme-ng udsoncan can-isotp python-can \
+if [ ! -x "$venv/bin/vng" ] || ! "$venv/bin/python" -c 'import udsoncan, isotp, can, dronecan' 2>/dev/null; then
+  echo "vm: creating $venv (virtme-ng, udsoncan, can-isotp, python-can, dronecan from PyPI)"
+  /usr/bin/python3 -m venv "$venv" && "$venv/bin/pip" install -q virtme-ng udsoncan can-isotp python-can dronecan \
     >"$work/pip.log" 2>&1 || { tail -5 "$work/pip.log"; cannot "pip install failed"; }
 fi
 kernel=$(ls /boot/vmlinuz-*-amd64 2>/dev/null | sort -V | tail -n 1)
@@ -49,13 +51,14 @@ rm -rf "$logs"
 mkdir -p "$logs"
 echo "vm: booting $kernel under TCG (no KVM: with KVM the guest hangs on these machines)"
 PATH="$venv/bin:$PATH" timeout 1200 vng -r "$kernel" --disable-kvm --user root --memory 2G \
-  --rwdir="$logs" -- "bash $here/guest.sh $src $build $logs $venv" </dev/null >"$work/console.log" 2>&1
+  --rwdir="$logs" -- "bash $here/$guest $src $build $logs $venv" </dev/null >"$work/console.log" 2>&1
 rc=$?
 t1=$(date +%s)
 echo "---- guest log"
 cat "$logs/guest.log" 2>/dev/null || echo "(no guest log: see $work/console.log)"
 echo "----"
-echo "BENCH vm_stage_seconds $((t1 - t0)) s"
+[ "$guest" = guest.sh ] && echo "BENCH vm_stage_seconds $((t1 - t0)) s"
+cat "$logs/bench.txt" 2>/dev/null
 if [ ! -f "$logs/result" ]; then
   tail -20 "$work/console.log"
   echo "VM stage: FAILED (the guest did not finish, vng exit $rc)"

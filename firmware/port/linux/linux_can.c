@@ -7,6 +7,8 @@
  */
 #include "linux_can.h"
 
+#include "sc/port.h"
+
 #include <errno.h>
 #include <linux/can.h>
 #include <linux/can/raw.h>
@@ -17,7 +19,7 @@
 #include <sys/socket.h>
 #include <unistd.h>
 
-int sc_linux_can_open(sc_linux_can_t *c, const char *iface, uint32_t rx_id) {
+int sc_linux_can_open(sc_linux_can_t *c, const char *iface, uint32_t rx_id, int ext) {
   memset(c, 0, sizeof *c);
   c->fd = -1;
   if (strlen(iface) >= sizeof c->iface || strlen(iface) >= IFNAMSIZ) {
@@ -44,10 +46,12 @@ int sc_linux_can_open(sc_linux_can_t *c, const char *iface, uint32_t rx_id) {
     sc_linux_can_close(c);
     return 1;
   }
-  struct can_filter flt;
-  flt.can_id = rx_id & CAN_SFF_MASK;
-  flt.can_mask = CAN_SFF_MASK | CAN_EFF_FLAG | CAN_RTR_FLAG;
-  if (setsockopt(c->fd, SOL_CAN_RAW, CAN_RAW_FILTER, &flt, sizeof flt) != 0) {
+  struct can_filter flt[2];
+  flt[0].can_id = rx_id & CAN_SFF_MASK;
+  flt[0].can_mask = CAN_SFF_MASK | CAN_EFF_FLAG | CAN_RTR_FLAG;
+  flt[1].can_id = CAN_EFF_FLAG; /* every 29-bit data frame */
+  flt[1].can_mask = CAN_EFF_FLAG | CAN_RTR_FLAG;
+  if (setsockopt(c->fd, SOL_CAN_RAW, CAN_RAW_FILTER, flt, (ext ? 2u : 1u) * sizeof flt[0]) != 0) {
     fprintf(stderr, "strapcal-device: CAN filter: %s\n", strerror(errno));
     sc_linux_can_close(c);
     return 1;
@@ -78,10 +82,10 @@ int sc_linux_can_recv(sc_linux_can_t *c, uint32_t *id, uint8_t *data, uint8_t *d
       fprintf(stderr, "strapcal-device: CAN read on %s: %s\n", c->iface, strerror(errno));
       return -1;
     }
-    if ((size_t)n != sizeof fr || (fr.can_id & (CAN_EFF_FLAG | CAN_RTR_FLAG | CAN_ERR_FLAG)) ||
-        fr.can_dlc > 8)
+    if ((size_t)n != sizeof fr || (fr.can_id & (CAN_RTR_FLAG | CAN_ERR_FLAG)) || fr.can_dlc > 8)
       continue; /* not a classic data frame */
-    *id = fr.can_id & CAN_SFF_MASK;
+    *id = (fr.can_id & CAN_EFF_FLAG) ? ((fr.can_id & CAN_EFF_MASK) | SC_CAN_ID_EXT)
+                                     : (fr.can_id & CAN_SFF_MASK);
     *dlc = fr.can_dlc;
     memcpy(data, fr.data, fr.can_dlc);
     return 1;
@@ -92,7 +96,7 @@ int sc_linux_can_send(sc_linux_can_t *c, uint32_t id, const uint8_t *data, uint8
   struct can_frame fr;
   memset(&fr, 0, sizeof fr);
   if (dlc > 8) return -1;
-  fr.can_id = id & CAN_SFF_MASK;
+  fr.can_id = (id & SC_CAN_ID_EXT) ? ((id & CAN_EFF_MASK) | CAN_EFF_FLAG) : (id & CAN_SFF_MASK);
   fr.can_dlc = dlc;
   memcpy(fr.data, data, dlc);
   for (;;) {

@@ -23,6 +23,7 @@
 #include "linux_replay.h"
 #include "linux_simbus.h"
 #include "sc/device.h"
+#include "sc/sha256.h"
 #include "sc/simbus.h"
 #include "sc/store.h"
 
@@ -68,7 +69,8 @@ static sc_status_t sc_port_entropy(void *ctx, uint8_t *buf, uint32_t len) {
 static sc_status_t sc_port_can_send(void *ctx, uint32_t id, const uint8_t *data, uint8_t dlc) {
   sc_app_t *a = (sc_app_t *)ctx;
   sc_status_t st = SC_OK;
-  if (a->bus != NULL) sc_simbus_send_can(a->bus, id, data, dlc);
+  /* 29-bit frames (the DroneCAN node) go to SocketCAN only: the simulator bus is 11-bit. */
+  if (a->bus != NULL && (id & SC_CAN_ID_EXT) == 0u) sc_simbus_send_can(a->bus, id, data, dlc);
   if (a->can != NULL) {
     const int r = sc_linux_can_send(a->can, id, data, dlc);
     if (r == 1) st = SC_ERR_BUSY;
@@ -114,6 +116,10 @@ static void sc_usage(FILE *out) {
           "  --stream-id ID        first of the 4 stream identifiers (default 0x180)\n"
           "  --stream MODE         off | raw | compensated | both (default both)\n"
           "  --i2c-addr ADDR       I2C target address on the simulator bus (default 0x68)\n"
+          "  --dronecan NODE       also be a DroneCAN node on --can (29-bit frames beside UDS);\n"
+          "                        NODE 1..125, or 0 for dynamic node id allocation (the\n"
+          "                        default until a saved uavcan.node_id overrides it)\n"
+          "  --rawimu-rate HZ      DroneCAN RawIMU rate until a saved one (default 50; 0 off)\n"
           "  --acc-noise UG        accelerometer white noise, ug/sqrt(Hz) (default 70)\n"
           "  --acc-bi UG           accelerometer bias instability, ug (default 20)\n"
           "  --gyr-noise DPS       gyro white noise, deg/s/sqrt(Hz) (default 0.004)\n"
@@ -212,6 +218,14 @@ int main(int argc, char **argv) {
       secret_path = v;
     else if (strcmp(o, "--can") == 0)
       can_iface = v;
+    else if (strcmp(o, "--dronecan") == 0) {
+      if (sc_parse_u32(o, v, 125, &u)) return 2;
+      cfg.dcan_enable = 1;
+      cfg.dcan_node_id = (uint8_t)u;
+    } else if (strcmp(o, "--rawimu-rate") == 0) {
+      if (sc_parse_u32(o, v, 8000, &u)) return 2;
+      cfg.dcan_rawimu_hz = (uint16_t)u;
+    }
     else if (strcmp(o, "--bus") == 0) {
       if (strncmp(v, "sim:", 4) != 0 || v[4] == '\0') {
         fprintf(stderr, "strapcal-device: --bus expects sim:PATH, got '%s'\n", v);
@@ -283,6 +297,19 @@ int main(int argc, char **argv) {
     return 2;
   }
   if (sc_load_secret(secret_path, cfg.secret)) return 2;
+  if (cfg.dcan_enable && can_iface == NULL) {
+    fprintf(stderr, "strapcal-device: --dronecan needs --can IFACE\n");
+    return 2;
+  }
+  {
+    /* The hardware unique id of this simulated unit: derived from its secret, so that one
+     * device keeps its id across runs and two devices with different secrets differ. */
+    uint8_t msg[7 + SC_UDS_SECRET_LEN], dig[SC_SHA256_DIGEST_LEN];
+    memcpy(msg, "sc-uid:", 7);
+    memcpy(msg + 7, cfg.secret, SC_UDS_SECRET_LEN);
+    sc_sha256(msg, sizeof msg, dig);
+    memcpy(cfg.unique_id, dig, sizeof cfg.unique_id);
+  }
 
   sc_replay_t rp;
   memset(&rp, 0, sizeof rp);
@@ -336,7 +363,7 @@ int main(int argc, char **argv) {
     app.bus = &bus;
   }
   if (can_iface != NULL) {
-    if (sc_linux_can_open(&can, can_iface, cfg.can_request_id)) {
+    if (sc_linux_can_open(&can, can_iface, cfg.can_request_id, cfg.dcan_enable)) {
       if (app.bus != NULL) sc_simbus_close(&bus);
       return 1;
     }
