@@ -6,12 +6,14 @@
  * overload hold, the serial, the calibration id) is read-only over DroneCAN. Writable are the
  * node's own settings (node id, RawIMU rate: RAM until ExecuteOpcode SAVE stores them in the
  * field log, sc/store.h) and the zero-rate trigger, whose result is stored as the field bias
- * exactly as the UDS routine 0xF001 stores it (the same code: the device's routine handler).
+ * exactly as the UDS routine 0x0201 stores it (the same code: the device's routine handler).
  */
 #include "device_dcan.h"
 
 #include "sc/crc32c.h"
 #include "sc/version.h"
+
+#if defined(SC_FW_DRONECAN) && SC_FW_DRONECAN
 
 enum {
   P_NODE_ID = 0,
@@ -335,3 +337,27 @@ void sc_dev_dcan_sample(sc_device_t *d, const sc_comp_sample_t *c) {
   d->dcan_count = 0;
   (void)sc_dcan_node_publish_rawimu(&d->dcan, &m); /* a full queue drops this one (counted) */
 }
+
+#else /* built without the node (SC_FW_DRONECAN off): nothing of it is linked */
+
+sc_status_t sc_dev_dcan_boot(sc_device_t *d) {
+  d->dcan_on = 0;
+  return d->cfg.dcan_enable ? SC_ERR_UNSUPPORTED : SC_OK;
+}
+void sc_dev_dcan_rx(sc_device_t *d, uint32_t id, const uint8_t *data, uint8_t dlc) {
+  (void)d;
+  (void)id;
+  (void)data;
+  (void)dlc;
+}
+void sc_dev_dcan_poll(sc_device_t *d) { (void)d; }
+void sc_dev_dcan_sample(sc_device_t *d, const sc_comp_sample_t *c) {
+  (void)d;
+  (void)c;
+}
+int sc_dev_dcan_idle(const sc_device_t *d) {
+  (void)d;
+  return 1;
+}
+
+#endif

@@ -43,3 +43,19 @@ sc_add_bench(
           -DFLASH_BUDGET=${SC_FW_CORE_FLASH_BUDGET_BYTES}
           -P ${CMAKE_CURRENT_SOURCE_DIR}/bench_run.cmake
   DEPENDS m4_bench_comp m4_bench_comp_alt m4_bench_comp_float sc_insn_count_plugin)
+
+# The DroneCAN node's flash and RAM on the Cortex-M4 (issue 29).
+add_library(m4_dcan_ram_probe OBJECT dcan_ram_probe.c)
+target_link_libraries(m4_dcan_ram_probe PRIVATE sc_fw_core)
+# device_dcan.c as it is with the node built in (the image leaves it out: SC_FW_DRONECAN).
+add_library(m4_dcan_glue OBJECT ${CMAKE_SOURCE_DIR}/firmware/core/src/device_dcan.c)
+target_link_libraries(m4_dcan_glue PRIVATE sc_fw_core)
+target_compile_definitions(m4_dcan_glue PRIVATE SC_FW_DRONECAN=1)
+target_compile_options(m4_dcan_glue PRIVATE -O2 -ffreestanding)
+sc_add_bench(
+  fw_dronecan
+  COMMAND ${CMAKE_COMMAND} -DOBJ_DIR=${CMAKE_BINARY_DIR}/firmware/core/CMakeFiles/sc_fw_core.dir/src
+          -DGLUE_OBJ=$<TARGET_OBJECTS:m4_dcan_glue>
+          -DPROBE_OBJ=$<TARGET_OBJECTS:m4_dcan_ram_probe> -DFW_ELF=$<TARGET_FILE:strapcal-fw>
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/dronecan_size.cmake
+  DEPENDS m4_dcan_ram_probe m4_dcan_glue strapcal-fw sc_fw_core)
