@@ -59,7 +59,7 @@ class DcanDeviceTest : public DeviceTest {
       for (const auto &f : stream_) {
         const std::uint32_t id = f.id & SC_CAN_ID_EXT_MASK;
         if (!(f.id & SC_CAN_ID_EXT) || (id & 0x80) == 0 || ((id >> 8) & 0x7F) != kClient) continue;
-        EXPECT_EQ(id, sc_dcan_srv_id(24, dtid, 0, kClient, node_id_));
+        EXPECT_EQ(id, sc_dcan_srv_id(20, dtid, 0, kClient, node_id_));  // the request's priority
         const std::uint8_t tail = f.data[f.dlc - 1];
         EXPECT_EQ(tail & 0x1F, tid);
         all.insert(all.end(), f.data, f.data + f.dlc - 1);

@@ -425,7 +425,7 @@ TEST(DronecanNode, ServicesAnswerTheirRequester) {
   h.feed(client_frames(sc_dcan_srv_id(20, SC_DCAN_GETNODEINFO_ID, 1, 42, 100),
                        SC_DCAN_GETNODEINFO_SIG, 9, {}));
   ASSERT_GT(h.out.size(), 1u);
-  EXPECT_EQ(h.out[0].id & SC_CAN_ID_EXT_MASK, sc_dcan_srv_id(24, SC_DCAN_GETNODEINFO_ID, 0, 100, 42));
+  EXPECT_EQ(h.out[0].id & SC_CAN_ID_EXT_MASK, sc_dcan_srv_id(20, SC_DCAN_GETNODEINFO_ID, 0, 100, 42));
   EXPECT_EQ(h.out[0].d.back() & 0x1F, 9);
   const Bytes info = reassemble(h.out, SC_DCAN_GETNODEINFO_SIG);
   EXPECT_EQ(std::string(info.end() - 9, info.end()), "test.node");

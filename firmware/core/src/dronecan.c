@@ -119,6 +119,7 @@ static sc_dcan_rx_slot_t *sc_dcan_slot_for_start(sc_dcan_node_t *n, const sc_dca
 }
 
 static void sc_dcan_parse_id(uint32_t id, sc_dcan_rx_slot_t *k, uint8_t *dst) {
+  k->prio = (uint8_t)((id >> 24) & 0x1Fu);
   k->src = (uint8_t)(id & 0x7Fu);
   k->service = (uint8_t)((id >> 7) & 1u);
   if (k->service) {

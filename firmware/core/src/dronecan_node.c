@@ -7,7 +7,6 @@
  */
 #include "dronecan_int.h"
 
-#define SC_DCAN_PRIO_SERVICE 24u /* responses: the priority of the request is used instead */
 #define SC_DCAN_PRIO_ALLOC 30u   /* allocation requests: low, as the specification advises */
 
 static uint32_t sc_now(const sc_dcan_node_t *n) { return n->app.now_ms(n->app.ctx); }
@@ -190,8 +189,8 @@ void sc_dcan_node_on_transfer(sc_dcan_node_t *n, const sc_dcan_rx_slot_t *key,
     if (key->src != 0u) sc_dcan_alloc_answer(n, payload, len);
     return;
   }
-  /* The request's priority travels with its frames; our node id is its destination. */
-  sc_dcan_service(n, key, SC_DCAN_PRIO_SERVICE, payload, len);
+  /* The response goes out with the request's priority, to its source, with its transfer id. */
+  sc_dcan_service(n, key, key->prio, payload, len);
 }
 
 void sc_dcan_node_poll(sc_dcan_node_t *n) {

@@ -173,6 +173,7 @@ uint16_t sc_dcan_crc_seed(uint64_t signature);
 
 typedef struct {
   uint8_t used;
+  uint8_t prio;       /* priority of the frames (a response is sent with the request's) */
   uint8_t src;        /* source node */
   uint8_t service;    /* 1: service frame */
   uint8_t request;    /* service: 1 request, 0 response */
