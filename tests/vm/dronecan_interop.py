@@ -48,7 +48,10 @@ def crc32c(data):
 
 class Client:
     def __init__(self, iface):
-        self.node = dronecan.make_node(iface, node_id=127, bitrate=1000000)
+        # The stack's own SocketCAN driver: its python-can driver fails on the python-can of
+        # PyPI (flush_tx_buffer is not implemented for socketcan there).
+        from dronecan.driver.socketcan import SocketCAN
+        self.node = dronecan.node.Node(SocketCAN(iface), node_id=127)
         self.monitor = dronecan.app.node_monitor.NodeMonitor(self.node)
         self.allocator = dronecan.app.dynamic_node_id.CentralizedServer(self.node, self.monitor)
         self.imu = []  # (source, transfer id, message)
