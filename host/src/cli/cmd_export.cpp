@@ -129,7 +129,8 @@ const sc::cli::Registrar reg{
                       "the gyro's device id (PX4: CAL_GYROi_ID, TC_Gi_ID; ArduPilot: INS_GYR*_ID)");
       cmd->add_option("--instance", o.instance,
                       "sensor slot in the autopilot's numbering: PX4 0..3 (default 0), ArduPilot "
-                      "1..3 (default 1)");
+                      "1..3 (default 1)")
+          ->check(CLI::Range(0, 3));
       cmd->add_option("--rotation", o.rotation,
                       "the driver's chip-to-board rotation: ROTATION_YAW_90, Yaw90, ... (default "
                       "ROTATION_NONE; docs/export.md)");

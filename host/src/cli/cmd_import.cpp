@@ -22,7 +22,7 @@ struct Opts {
 void run_log(const Opts &o) {
   const sc::LogOptions lo = o.input.log_options();
   if (o.list) {
-    std::fputs(sc::list_log(o.in, lo).c_str(), stdout);
+    std::fputs(sc::printable(sc::list_log(o.in, lo), true).c_str(), stdout);
     return;
   }
   if (o.out.empty()) throw sc::Error("--out is required (or --list)");
@@ -39,7 +39,7 @@ void run_log(const Opts &o) {
   if (!opts.empty()) comment += " with" + opts;
   comment += "\n" + summary.substr(0, summary.size() - 1);
   sc::write_session_csv(o.out, s, comment);
-  if (!o.quiet) std::fputs(summary.c_str(), stdout);
+  if (!o.quiet) std::fputs(sc::printable(summary, true).c_str(), stdout);
   std::printf("wrote %s (%zu samples)\n", o.out.c_str(), s.samples.size());
 }
 

@@ -42,10 +42,10 @@ int main(int argc, char **argv) {
     // part of strapcal's exit-status table).
     return app.exit(e) == 0 ? 0 : sc::exit_status(sc::ErrorCode::BadInput);
   } catch (const sc::Error &e) {
-    std::fprintf(stderr, "strapcal: %s\n", e.what());
+    std::fprintf(stderr, "strapcal: %s\n", sc::printable(e.what()).c_str());
     return sc::exit_status(e.code());
   } catch (const std::exception &e) {
-    std::fprintf(stderr, "strapcal: internal error: %s\n", e.what());
+    std::fprintf(stderr, "strapcal: internal error: %s\n", sc::printable(e.what()).c_str());
     return sc::exit_status(sc::ErrorCode::Internal);
   }
   return sc::cli::exit_status();

@@ -1,11 +1,16 @@
 // strapcal host — shared session input options (session_input.hpp).
 #include "cli/session_input.hpp"
 
+#include "cli/args.hpp"
 #include "io/error.hpp"
 #include "io/session_csv.hpp"
 #include "io/time_quality.hpp"
 
 namespace sc::cli {
+namespace {
+constexpr double kImportRateMinHz = 0.1;
+constexpr double kImportRateMaxHz = 100000.0;
+}  // namespace
 
 bool SessionInput::any_import_option() const {
   return !columns.empty() || rate_hz != 0 || skip_lines >= 0 || encoding != "auto" || bits != 0;
@@ -39,7 +44,9 @@ sc::ImportOptions SessionInput::import_options() const {
         "autopilot logs (PX4 ULog, ArduPilot DataFlash) and ROS bags, not to text files");
   sc::ImportOptions o;
   if (!columns.empty()) o.columns = sc::parse_column_list(columns);
-  if (rate_hz < 0 || (rate_hz != 0 && !(rate_hz > 0))) throw sc::Error("--rate must be positive");
+  // Stated rates from a slow logger to the fastest MEMS output data rate (32 kHz), with margin:
+  // 1e-300 Hz or 1e300 Hz would give times that mean nothing.
+  if (rate_hz != 0) check_range("--rate", rate_hz, kImportRateMinHz, kImportRateMaxHz, "Hz");
   o.rate_hz = rate_hz;
   o.skip_lines = skip_lines;
   if (encoding == "auto")
@@ -63,7 +70,8 @@ void add_session_input_options(CLI::App *cmd, SessionInput &in) {
                   "t_ns, acc_x_lsb|mps2|g, ..., gyr_z_lsb|rad_s|dps, temp_degc; - skips one), "
                   "comma separated")
       ->group(g);
-  cmd->add_option("--rate", in.rate_hz, "sample rate, Hz, for a file without a time column")
+  cmd->add_option("--rate", in.rate_hz,
+                  "sample rate, Hz (0.1..100000), for a file without a time column")
       ->group(g);
   cmd->add_option("--skip-lines", in.skip_lines,
                   "lines to skip at the top (metadata) before the header or the data; default: "

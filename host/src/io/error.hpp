@@ -39,6 +39,27 @@ inline const char *error_code_name(ErrorCode c) {
 // The exit status of `strapcal` for an error of this code.
 inline int exit_status(ErrorCode c) { return static_cast<int>(c); }
 
+// Text from a file (a topic, format or parameter name in an error or a listing) made safe for
+// a terminal: control bytes (ESC, CR, LF, ... below 0x20, and DEL) become \xHH, so a name can
+// neither move the cursor, rewrite a line nor forge one. keep_newlines keeps '\n' (for
+// multi-line text the tool wrote itself, such as a listing). Other bytes (UTF-8) are kept.
+inline std::string printable(const std::string &s, bool keep_newlines = false) {
+  static const char *hex = "0123456789abcdef";
+  std::string out;
+  out.reserve(s.size());
+  for (const char ch : s) {
+    const auto c = static_cast<unsigned char>(ch);
+    if ((c >= 0x20 && c != 0x7F) || (keep_newlines && c == '\n')) {
+      out += ch;
+    } else {
+      out += "\\x";
+      out += hex[c >> 4];
+      out += hex[c & 0xF];
+    }
+  }
+  return out;
+}
+
 class Error : public std::runtime_error {
  public:
   // Most errors are refusals of what the user gave: BadInput unless a code is named.

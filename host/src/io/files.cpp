@@ -19,6 +19,8 @@ namespace {
 
 struct Prepared {
   std::string tmp, path;
+  bool in_place = false;  // a character device or FIFO: written at commit, never renamed over
+  std::string data;       // what an in-place output receives
 };
 
 // The outputs prepared by the live transaction of this thread (files.hpp).
@@ -58,20 +60,56 @@ void sync_dir_of(const std::string &path) {
   ::close(fd);
 }
 
-// Writes data to a new temporary file next to path; returns its name. Throws (and leaves
-// nothing behind) on any failure.
-std::string prepare(const std::string &path, const void *data, std::size_t size) {
-  if (path.empty()) throw Error("empty output file name");
+// Writes every byte to fd; returns 0 or the errno of the failure.
+int write_all(int fd, const void *data, std::size_t size) {
+  const auto *p = static_cast<const char *>(data);
+  std::size_t left = size;
+  while (left > 0) {
+    const ssize_t n = ::write(fd, p, left);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) return n == 0 ? EIO : errno;
+    p += n;
+    left -= static_cast<std::size_t>(n);
+  }
+  return 0;
+}
+
+// An existing target that is not a regular file: a character device or a FIFO (also through a
+// symbolic link, e.g. /dev/stdout) is written in place (true); a directory, a block device, a
+// socket, or a symbolic link to anything else is refused. A missing or regular target: false.
+bool written_in_place(const std::string &path) {
   struct stat st {};
-  if (::lstat(path.c_str(), &st) == 0) {
-    if (S_ISLNK(st.st_mode))
-      throw Error(path +
-                  ": is a symbolic link; refusing to write through or replace it (name the "
-                  "file it points to)");
-    if (S_ISDIR(st.st_mode)) throw Error(path + ": is a directory, not a file name");
-  } else if (errno != ENOENT) {
+  if (::lstat(path.c_str(), &st) != 0) {
+    if (errno == ENOENT) return false;
     throw Error(sc::ErrorCode::Io, path + ": " + std::strerror(errno));
   }
+  const bool link = S_ISLNK(st.st_mode);
+  if (link && ::stat(path.c_str(), &st) != 0) st.st_mode = 0;  // dangling: refused below
+  if (S_ISCHR(st.st_mode) || S_ISFIFO(st.st_mode)) return true;
+  if (link)
+    throw Error(path +
+                ": is a symbolic link; refusing to write through or replace it (name the "
+                "file it points to)");
+  if (S_ISDIR(st.st_mode)) throw Error(path + ": is a directory, not a file name");
+  if (S_ISBLK(st.st_mode)) throw Error(path + ": is a block device; refusing to write to it");
+  if (!S_ISREG(st.st_mode))
+    throw Error(path + ": is neither a regular file, a character device nor a FIFO");
+  return false;
+}
+
+// Writes data into an existing character device or FIFO (no temporary file, no rename).
+void write_in_place(const std::string &path, const std::string &data) {
+  const int fd = ::open(path.c_str(), O_WRONLY | O_NOCTTY | O_CLOEXEC);
+  if (fd < 0) throw Error(sc::ErrorCode::Io, path + ": cannot open: " + std::strerror(errno));
+  const int e = write_all(fd, data.data(), data.size());
+  const int c = ::close(fd) != 0 ? errno : 0;
+  if (e != 0 || c != 0)
+    throw Error(sc::ErrorCode::Io, path + ": write failed: " + std::strerror(e != 0 ? e : c));
+}
+
+// Writes data to a new temporary file next to path (a missing or regular target, checked by
+// written_in_place); returns its name. Throws (and leaves nothing behind) on any failure.
+std::string prepare(const std::string &path, const void *data, std::size_t size) {
   const auto slash = path.rfind('/');
   const std::string dir = slash == std::string::npos ? "" : path.substr(0, slash + 1);
   const std::string base = slash == std::string::npos ? path : path.substr(slash + 1);
@@ -84,19 +122,10 @@ std::string prepare(const std::string &path, const void *data, std::size_t size)
     if (fd < 0 && errno != EEXIST) break;
   }
   if (fd < 0) throw Error(sc::ErrorCode::Io, path + ": cannot create: " + std::strerror(errno));
-  const auto *p = static_cast<const char *>(data);
-  std::size_t left = size;
-  while (left > 0) {
-    const ssize_t n = ::write(fd, p, left);
-    if (n < 0 && errno == EINTR) continue;
-    if (n <= 0) {
-      const int e = n == 0 ? EIO : errno;
-      ::close(fd);
-      ::unlink(tmp.c_str());
-      throw Error(sc::ErrorCode::Io, path + ": write failed: " + std::strerror(e));
-    }
-    p += n;
-    left -= static_cast<std::size_t>(n);
+  if (const int e = write_all(fd, data, size); e != 0) {
+    ::close(fd);
+    ::unlink(tmp.c_str());
+    throw Error(sc::ErrorCode::Io, path + ": write failed: " + std::strerror(e));
   }
   if (::fsync(fd) != 0) {
     const int e = errno;
@@ -113,6 +142,15 @@ std::string prepare(const std::string &path, const void *data, std::size_t size)
 }
 
 void rename_into_place(const Prepared &f) {
+  if (f.in_place) {
+    write_in_place(f.path, f.data);
+    return;
+  }
+  struct stat st {};  // the target may have changed since it was prepared: never rename over
+  if (::lstat(f.path.c_str(), &st) == 0 && !S_ISREG(st.st_mode)) {  // anything but a file
+    ::unlink(f.tmp.c_str());
+    throw Error(sc::ErrorCode::Io, f.path + ": is no longer a regular file; not replaced");
+  }
   if (::rename(f.tmp.c_str(), f.path.c_str()) != 0) {
     const int e = errno;
     ::unlink(f.tmp.c_str());
@@ -141,7 +179,15 @@ std::string read_file_text(const std::string &path) {
 }
 
 void write_file_atomic(const std::string &path, const void *data, std::size_t size) {
-  Prepared f{prepare(path, data, size), path};
+  if (path.empty()) throw Error("empty output file name");
+  Prepared f;
+  f.path = path;
+  if (written_in_place(path)) {
+    f.in_place = true;
+    f.data.assign(static_cast<const char *>(data), size);
+  } else {
+    f.tmp = prepare(path, data, size);
+  }
   if (g_tx.depth == 0) {
     rename_into_place(f);
     return;
@@ -149,8 +195,8 @@ void write_file_atomic(const std::string &path, const void *data, std::size_t si
   // A second write of the same output within one transaction replaces the first.
   for (auto &old : g_tx.files)
     if (old.path == path) {
-      ::unlink(old.tmp.c_str());
-      old.tmp = f.tmp;
+      if (!old.in_place) ::unlink(old.tmp.c_str());
+      old = f;
       return;
     }
   g_tx.files.push_back(f);
@@ -161,7 +207,8 @@ OutputTransaction::OutputTransaction() : outer_(g_tx.depth == 0) { ++g_tx.depth;
 OutputTransaction::~OutputTransaction() {
   --g_tx.depth;
   if (!outer_ || done_) return;
-  for (const auto &f : g_tx.files) ::unlink(f.tmp.c_str());
+  for (const auto &f : g_tx.files)
+    if (!f.in_place) ::unlink(f.tmp.c_str());
   g_tx.files.clear();
 }
 
@@ -177,7 +224,8 @@ void OutputTransaction::commit() {
     try {
       rename_into_place(files[i]);
     } catch (const Error &e) {
-      for (std::size_t k = i + 1; k < files.size(); ++k) ::unlink(files[k].tmp.c_str());
+      for (std::size_t k = i + 1; k < files.size(); ++k)
+        if (!files[k].in_place) ::unlink(files[k].tmp.c_str());
       throw Error(e.code(), std::string(e.what()) +
                                 (written.empty()
                                      ? "; no output was written"

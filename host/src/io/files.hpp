@@ -4,9 +4,12 @@
 // A write goes to a new temporary file in the target's directory, named .<name>.tmp-<64 random
 // bits>, created with O_CREAT|O_EXCL|O_NOFOLLOW (a planted file or symlink of that name makes
 // the creation fail, it is never followed or truncated), written, fsync'ed, then renamed over
-// the target. A target that is an existing symbolic link is refused (the link is neither
-// followed nor replaced: name the file it points to instead); a target that is a directory is
-// refused.
+// the target. A target that exists and is not a regular file is never renamed over: a character
+// device or a FIFO (also through a symbolic link: /dev/null, /dev/stdout, a named pipe) is
+// opened and written in place, without a temporary file; any other symbolic link is refused (the
+// link is neither followed nor replaced: name the file it points to instead), and so are a
+// directory, a block device and a socket. In a transaction an in-place output is written at
+// commit, after the renames before it.
 //
 // Output transactions (a command writes all its outputs or none): while an OutputTransaction
 // is alive, every

@@ -166,8 +166,8 @@ std::string rate_str(std::size_t n, std::uint64_t first, std::uint64_t last) {
   return "rate " + fmt("%.1f", (n - 1) / ((last - first) * 1e-6)) + " Hz";
 }
 
-ulog::Log load_ulog(const std::string &path, const LogOptions &o) {
-  const std::vector<std::uint8_t> bytes = read_log_bytes(path);
+ulog::Log load_ulog(const std::vector<std::uint8_t> &bytes, const std::string &path,
+                    const LogOptions &o) {
   return ulog::parse(bytes.data(), bytes.size(), path, o.allow_truncated);
 }
 
@@ -189,8 +189,9 @@ std::string ulog_head(const ulog::Log &log) {
   return h;
 }
 
-Session ulog_session(const std::string &path, const LogOptions &o, std::string *summary) {
-  const ulog::Log log = load_ulog(path, o);
+Session ulog_session(const std::vector<std::uint8_t> &bytes, const std::string &path,
+                     const LogOptions &o, std::string *summary) {
+  const ulog::Log log = load_ulog(bytes, path, o);
   int inst = o.instance < 0 ? 0 : o.instance;
   if (o.device_id >= 0) {
     if (o.instance >= 0) throw Error("--instance and --device-id: give one of them");
@@ -271,8 +272,9 @@ Session ulog_session(const std::string &path, const LogOptions &o, std::string *
   return s;
 }
 
-std::string ulog_list(const std::string &path, const LogOptions &o) {
-  const ulog::Log log = load_ulog(path, o);
+std::string ulog_list(const std::vector<std::uint8_t> &bytes, const std::string &path,
+                      const LogOptions &o) {
+  const ulog::Log log = load_ulog(bytes, path, o);
   std::string out = ulog_head(log);
   if (log.imu.empty()) out += "  no sensor_accel, sensor_gyro or sensor_combined data\n";
   for (const auto &s : log.imu) {
@@ -297,8 +299,8 @@ std::string ulog_list(const std::string &path, const LogOptions &o) {
   return out;
 }
 
-dataflash::Log load_df(const std::string &path, const LogOptions &o) {
-  const std::vector<std::uint8_t> bytes = read_log_bytes(path);
+dataflash::Log load_df(const std::vector<std::uint8_t> &bytes, const std::string &path,
+                       const LogOptions &o) {
   return dataflash::parse(bytes.data(), bytes.size(), path, o.allow_truncated);
 }
 
@@ -313,8 +315,9 @@ std::string df_head(const dataflash::Log &log) {
   return h;
 }
 
-Session dataflash_session(const std::string &path, const LogOptions &o, std::string *summary) {
-  const dataflash::Log log = load_df(path, o);
+Session dataflash_session(const std::vector<std::uint8_t> &bytes, const std::string &path,
+                          const LogOptions &o, std::string *summary) {
+  const dataflash::Log log = load_df(bytes, path, o);
   if (o.device_id >= 0)
     throw Error("--device-id: a DataFlash log's IMU records carry no device id; use --instance");
   if (!o.topic.empty() && o.topic != "IMU" && o.topic != "ISBD")
@@ -391,8 +394,9 @@ Session dataflash_session(const std::string &path, const LogOptions &o, std::str
   return s;
 }
 
-std::string dataflash_list(const std::string &path, const LogOptions &o) {
-  const dataflash::Log log = load_df(path, o);
+std::string dataflash_list(const std::vector<std::uint8_t> &bytes, const std::string &path,
+                           const LogOptions &o) {
+  const dataflash::Log log = load_df(bytes, path, o);
   std::string out = df_head(log);
   if (log.imu.empty()) out += "  no IMU records\n";
   for (const auto &r : log.imu)
@@ -428,23 +432,34 @@ Session read_log_session(const std::string &path, const LogOptions &o, std::stri
     throw Error(
         "--temp-topic applies to ROS bags; a ULog or DataFlash log has its IMU's own "
         "temperature");
-  switch (f) {
-    case LogFormat::ULog: return ulog_session(path, o, summary);
-    case LogFormat::DataFlash: return dataflash_session(path, o, summary);
-    case LogFormat::RosBag: return ros_bag_session(path, o, summary);
-    case LogFormat::None: break;
-  }
-  throw Error(path + ": not a PX4 ULog or an ArduPilot DataFlash log");
+  if (f == LogFormat::RosBag) return ros_bag_session(path, o, summary);
+  if (f == LogFormat::None) throw Error(path + ": not a PX4 ULog or an ArduPilot DataFlash log");
+  return read_log_session_bytes(read_log_bytes(path), path, o, summary);
+}
+
+Session read_log_session_bytes(const std::vector<std::uint8_t> &bytes, const std::string &name,
+                               const LogOptions &o, std::string *summary) {
+  if (ulog::has_magic(bytes.data(), bytes.size())) return ulog_session(bytes, name, o, summary);
+  if (dataflash::has_magic(bytes.data(), bytes.size()))
+    return dataflash_session(bytes, name, o, summary);
+  throw Error(name + ": not a PX4 ULog or an ArduPilot DataFlash log");
 }
 
 std::string list_log(const std::string &path, const LogOptions &o) {
   switch (detect_log_format(path)) {
-    case LogFormat::ULog: return ulog_list(path, o);
-    case LogFormat::DataFlash: return dataflash_list(path, o);
     case LogFormat::RosBag: return ros_bag_list(path, o);
+    case LogFormat::ULog:
+    case LogFormat::DataFlash: return list_log_bytes(read_log_bytes(path), path, o);
     case LogFormat::None: break;
   }
   throw Error(path + ": --list: not a PX4 ULog or an ArduPilot DataFlash log");
+}
+
+std::string list_log_bytes(const std::vector<std::uint8_t> &bytes, const std::string &name,
+                           const LogOptions &o) {
+  if (ulog::has_magic(bytes.data(), bytes.size())) return ulog_list(bytes, name, o);
+  if (dataflash::has_magic(bytes.data(), bytes.size())) return dataflash_list(bytes, name, o);
+  throw Error(name + ": --list: not a PX4 ULog or an ArduPilot DataFlash log");
 }
 
 }  // namespace sc

@@ -24,6 +24,7 @@
 
 #include <cstdint>
 #include <string>
+#include <vector>
 
 #include "io/session.hpp"
 
@@ -52,5 +53,11 @@ Session read_log_session(const std::string &path, const LogOptions &o,
 // What a log holds: IMU topics or records, instances, device ids, sample counts, rates,
 // temperature (lines ending in '\n').
 std::string list_log(const std::string &path, const LogOptions &o);
+
+// The same for a ULog or DataFlash log held in memory (`name` in messages; fuzzing, tests).
+Session read_log_session_bytes(const std::vector<std::uint8_t> &bytes, const std::string &name,
+                               const LogOptions &o, std::string *summary = nullptr);
+std::string list_log_bytes(const std::vector<std::uint8_t> &bytes, const std::string &name,
+                           const LogOptions &o);
 
 }  // namespace sc

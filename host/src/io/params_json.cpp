@@ -230,10 +230,39 @@ sc_params_t params_from_json(const json &j) {
   return p;
 }
 
+void check_json_depth(const std::string &text, const std::string &path, std::size_t max_depth) {
+  std::size_t depth = 0;
+  bool in_string = false, escaped = false;
+  for (std::size_t i = 0; i < text.size(); ++i) {
+    const char c = text[i];
+    if (in_string) {
+      if (escaped)
+        escaped = false;
+      else if (c == '\\')
+        escaped = true;
+      else if (c == '"')
+        in_string = false;
+    } else if (c == '"') {
+      in_string = true;
+    } else if (c == '[' || c == '{') {
+      if (++depth > max_depth)
+        throw Error(path + ": JSON nested deeper than " + std::to_string(max_depth) +
+                    " levels (at byte " + std::to_string(i) + ")");
+    } else if ((c == ']' || c == '}') && depth > 0) {
+      --depth;
+    }
+  }
+}
+
 ParamsFile load_params_file(const std::string &path) {
+  return parse_params_text(read_file_text(path), path);
+}
+
+ParamsFile parse_params_text(const std::string &text, const std::string &path) {
   json j;
+  check_json_depth(text, path);
   try {
-    j = json::parse(read_file_text(path));
+    j = json::parse(text);
   } catch (const json::out_of_range &e) {
     // e.g. a number such as 1e400 that no double holds (nlohmann's out_of_range.406)
     throw Error(path + ": a number is out of the range of a double (|x| < 1.8e308): " +

@@ -35,7 +35,15 @@ struct ParamsFile {
   sc_params_t params{};
   nlohmann::json extra = nlohmann::json::object();  // provenance, uncertainty, fit ...
 };
+// Throws sc::Error for a JSON file nested deeper than kMaxJsonDepth (a parameter file is about
+// 4 levels deep, a plan or limits file no deeper): 100,000 nested brackets would otherwise
+// overflow the stack of a recursive reader. Scans the text before it is parsed.
+constexpr std::size_t kMaxJsonDepth = 64;
+void check_json_depth(const std::string &text, const std::string &path,
+                      std::size_t max_depth = kMaxJsonDepth);
 ParamsFile load_params_file(const std::string &path);
+// The same from the file's text (path names it in errors).
+ParamsFile parse_params_text(const std::string &text, const std::string &path);
 void save_params_file(const std::string &path, const ParamsFile &f);
 
 // A field quoted for an error message: at most max_chars characters (then "... (N bytes)"),

@@ -186,6 +186,15 @@ BagKind detect_bag(const std::string &path) {
   return file_kind(path);
 }
 
+void check_chunk_size(std::uint64_t uncompressed, std::uint64_t compressed,
+                      const std::string &where) {
+  const std::uint64_t cap = compressed * kMaxChunkRatio + kChunkSlack;
+  if (uncompressed > cap)
+    throw Error(where + ": uncompressed size " + std::to_string(uncompressed) + " bytes from " +
+                std::to_string(compressed) + " compressed: more than " +
+                std::to_string(kMaxChunkRatio) + " times as large (corrupt chunk?)");
+}
+
 std::size_t topic_index(Bag &bag, const std::string &name, const std::string &type,
                         const std::string &encoding) {
   for (std::size_t i = 0; i < bag.topics.size(); ++i)

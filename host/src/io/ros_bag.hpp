@@ -65,6 +65,16 @@ std::size_t topic_index(Bag &bag, const std::string &name, const std::string &ty
 void add_message(Topic &t, std::int64_t recv_ns, const std::uint8_t *data, std::size_t size,
                  const std::function<std::string()> &where);
 
+// A compressed chunk (MCAP zstd/lz4, ROS 1 bz2/lz4) says how large it is uncompressed; the
+// buffer for it is allocated only when that size is within what the chunk can hold:
+// at most kMaxChunkRatio times its compressed size, plus kChunkSlack bytes (IMU messages
+// compress 3-20 times; 256 leaves a wide margin), so a 131 kB file cannot ask for 4 GB.
+// Throws sc::Error (`where` names the chunk and its offset) when the claim is larger.
+constexpr std::uint64_t kMaxChunkRatio = 256;
+constexpr std::uint64_t kChunkSlack = 64 * 1024;
+void check_chunk_size(std::uint64_t uncompressed, std::uint64_t compressed,
+                      const std::string &where);
+
 // The parts: one file each.
 void read_db3_file(const std::string &path, Bag &bag);
 void read_mcap_bytes(const std::uint8_t *data, std::size_t size, const std::string &name, Bag &bag);

@@ -143,6 +143,7 @@ void records(State &s, const std::uint8_t *d, std::size_t n, std::size_t start,
         if (size != dlen)
           throw Error(cw + ": size " + std::to_string(size) + ", data " + std::to_string(dlen));
       } else if (c->second == "bz2") {
+        check_chunk_size(size, dlen, cw);
         buf.resize(static_cast<std::size_t>(size));
         unsigned int out_n = static_cast<unsigned int>(size);
         const int rc = BZ2_bzBuffToBuffDecompress(
@@ -155,6 +156,7 @@ void records(State &s, const std::uint8_t *d, std::size_t n, std::size_t start,
                            : std::to_string(out_n) + " bytes, not " + std::to_string(size)));
         rd = buf.data();
       } else if (c->second == "lz4") {
+        check_chunk_size(size, dlen, cw);
         buf.resize(static_cast<std::size_t>(size));
         LZ4F_dctx *dc = nullptr;
         if (LZ4F_isError(LZ4F_createDecompressionContext(&dc, LZ4F_VERSION)))

@@ -196,8 +196,7 @@ void records(State &s, const std::uint8_t *d, std::size_t n, std::size_t start,
             throw Error(cw + ": uncompressed chunk of " + std::to_string(clen) +
                         " bytes says uncompressed_size " + std::to_string(usize));
         } else if (comp == "zstd" || comp == "lz4") {
-          if (usize > (std::uint64_t{1} << 32))
-            throw Error(cw + ": uncompressed_size " + std::to_string(usize) + " (corrupt?)");
+          check_chunk_size(usize, clen, cw);
           buf.resize(static_cast<std::size_t>(usize));
           if (comp == "zstd") {
             const std::size_t r = ZSTD_decompress(buf.data(), buf.size(), cd, clen);

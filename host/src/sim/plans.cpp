@@ -9,6 +9,7 @@
 
 #include "io/error.hpp"
 #include "io/files.hpp"
+#include "io/params_json.hpp"
 #include "sim/detail.hpp"
 #include "sim/plans_table.hpp"
 #include "sim/sim.hpp"
@@ -265,7 +266,9 @@ json plan_to_json(const Plan &p) {
 Plan load_plan_file(const std::string &path) {
   json j;
   try {
-    j = json::parse(read_file_text(path));
+    const std::string text = read_file_text(path);
+    check_json_depth(text, path);
+    j = json::parse(text);
   } catch (const json::parse_error &e) {
     throw Error(path + ": not valid JSON: " + e.what());
   }
