@@ -23,3 +23,42 @@ foreach(h ${SC_FUZZ_HARNESSES})
   target_link_options(${h} PRIVATE -fsanitize=fuzzer ${SC_FUZZ_SAN})
 endforeach()
 add_custom_target(fuzz ALL DEPENDS ${SC_FUZZ_HARNESSES})
+
+# The host's file readers (host/src/io, the sc_io room of host/rooms.txt), built here with the
+# same instrumentation, and one harness per reader (tests/fuzz/host). The harness names are
+# listed in run.sh (SC_FUZZ_HOST there) as well.
+find_package(nlohmann_json 3 REQUIRED)
+find_package(OpenSSL REQUIRED)
+find_package(SQLite3 REQUIRED)
+find_package(BZip2 REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(ZSTD REQUIRED IMPORTED_TARGET libzstd)
+pkg_check_modules(LZ4 REQUIRED IMPORTED_TARGET liblz4)
+file(GLOB SC_FUZZ_IO_SRC CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/host/src/io/*.cpp)
+configure_file(${PROJECT_SOURCE_DIR}/host/src/version.hpp.in
+               ${CMAKE_CURRENT_BINARY_DIR}/gen/sc/host_version.hpp @ONLY)
+add_library(sc_fuzz_io STATIC ${SC_FUZZ_IO_SRC})
+target_include_directories(sc_fuzz_io PUBLIC ${PROJECT_SOURCE_DIR}/host/src
+                                             ${CMAKE_CURRENT_BINARY_DIR}/gen)
+target_link_libraries(sc_fuzz_io PUBLIC sc_common nlohmann_json::nlohmann_json OpenSSL::Crypto
+                                        SQLite::SQLite3 PkgConfig::ZSTD PkgConfig::LZ4 BZip2::BZip2)
+target_compile_options(sc_fuzz_io PRIVATE -fsanitize=fuzzer-no-link ${SC_FUZZ_SAN} ${SC_WARN_CXX})
+
+set(SC_FUZZ_HOST_HARNESSES fuzz_ulog fuzz_dataflash fuzz_mcap fuzz_ros1 fuzz_cdr fuzz_db3
+    fuzz_session_csv fuzz_columns fuzz_imutk fuzz_params_json fuzz_image_host)
+foreach(h ${SC_FUZZ_HOST_HARNESSES})
+  add_executable(${h} host/${h}.cpp)
+  target_link_libraries(${h} PRIVATE sc_fuzz_io)
+  target_compile_options(${h} PRIVATE -fsanitize=fuzzer ${SC_FUZZ_SAN} ${SC_WARN_CXX})
+  target_link_options(${h} PRIVATE -fsanitize=fuzzer ${SC_FUZZ_SAN})
+endforeach()
+add_custom_target(fuzz_host ALL DEPENDS ${SC_FUZZ_HOST_HARNESSES})
+
+# A campaign over the host harnesses (docs/fuzz.md): one process at nice 19, one harness after
+# the other, SC_FUZZ_HOST_SECONDS each (default here 900 s).
+set(SC_FUZZ_LONG_SECONDS 900 CACHE STRING "seconds per host harness in the fuzz-long campaign")
+add_custom_target(fuzz-long
+                  COMMAND ${CMAKE_COMMAND} -E env SC_FUZZ_SET=host SC_FUZZ_JOBS=1
+                          SC_FUZZ_HOST_SECONDS=${SC_FUZZ_LONG_SECONDS}
+                          nice -n 19 sh ${CMAKE_CURRENT_SOURCE_DIR}/run.sh ${CMAKE_BINARY_DIR}
+                  DEPENDS fuzz_host USES_TERMINAL VERBATIM)

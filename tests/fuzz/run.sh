@@ -3,8 +3,17 @@
 #   tests/fuzz/run.sh [seconds per harness, default 30] [build dir, default build/fuzz]
 # (the two arguments may come in either order: a number is the time, anything else the dir)
 # Build first: cmake --preset fuzz && cmake --build --preset fuzz
+# The firmware harnesses run for the given time; the host file readers' harnesses (tests/fuzz/host)
+# for SC_FUZZ_HOST_SECONDS each (default 12: the CI's fuzz stage stays short). SC_FUZZ_SET=host
+# or fw runs only those; SC_FUZZ_JOBS sets how many run side by side (default: the cores).
+# Every input runs under ASan + UBSan with -rss_limit_mb=512 (libFuzzer's malloc limit is the
+# same: one allocation above 512 MB is a finding) and -timeout=10 s, so a memory bomb or a hang
+# fails as a crash does. The `fuzz-long` build target is a campaign: one process (SC_FUZZ_JOBS=1)
+# at nice 19, the host harnesses one after the other (docs/fuzz.md).
 # New inputs go to a temporary directory; the committed corpus (tests/fuzz/corpus/<name>) is
-# only read. A crashing input is kept as $OUT/crash-* and the script exits non-zero.
+# only read. A crashing input is kept as $OUT/<name>-crash-* and the script exits non-zero.
+# Prints "FUZZ <name> <N> executions ..." per harness and, when the host harnesses ran,
+# "BENCH fuzz_harnesses_host <n>" and "BENCH fuzz_host_execs <total>".
 set -u
 here=$(cd "$(dirname "$0")" && pwd)
 root=$(cd "$here/../.." && pwd)
@@ -17,12 +26,21 @@ for arg in "$@"; do
     *) secs=$arg ;;
   esac
 done
-if [ "$secs" -lt 1 ]; then echo "run.sh: seconds must be at least 1" >&2; exit 2; fi
+host_secs=${SC_FUZZ_HOST_SECONDS:-12}
+if [ "$secs" -lt 1 ] || [ "$host_secs" -lt 1 ]; then
+  echo "run.sh: seconds must be at least 1" >&2
+  exit 2
+fi
 out=$(mktemp -d "${TMPDIR:-/tmp}/sc-fuzz.XXXXXX")
-# The harnesses run side by side, as many at a time as there are cores (SC_FUZZ_JOBS overrides):
-# each still runs for the full time on one core.
 jobs=${SC_FUZZ_JOBS:-$(nproc 2>/dev/null || echo 1)}
-names="isotp_rx uds i2c image wire"
+fw_names="isotp_rx uds i2c image wire"
+host_names="ulog dataflash mcap ros1 cdr db3 session_csv columns imutk params_json image_host"
+case ${SC_FUZZ_SET:-all} in
+  all) names="$fw_names $host_names" ;;
+  fw) names=$fw_names; host_names="" ;;
+  host) names=$host_names ;;
+  *) echo "run.sh: SC_FUZZ_SET must be all, fw or host" >&2; exit 2 ;;
+esac
 for name in $names; do
   bin="$build/tests/fuzz/fuzz_$name"
   if [ ! -x "$bin" ]; then
@@ -30,9 +48,12 @@ for name in $names; do
     exit 2
   fi
 done
+is_host() { case " $host_names " in *" $1 "*) return 0 ;; esac; return 1; }
 run_one() {  # run_one NAME: fuzz it, leave its exit status in $out/NAME.rc
+  t=$secs
+  if is_host "$1"; then t=$host_secs; fi
   mkdir -p "$out/$1"
-  "$build/tests/fuzz/fuzz_$1" -max_total_time="$secs" -timeout=10 -rss_limit_mb=2048 \
+  "$build/tests/fuzz/fuzz_$1" -max_total_time="$t" -timeout=10 -rss_limit_mb=512 \
     -print_final_stats=1 -artifact_prefix="$out/$1-" "$out/$1" "$here/corpus/$1" \
     >"$out/$1.log" 2>&1
   echo $? >"$out/$1.rc"
@@ -48,18 +69,31 @@ for name in $names; do
 done
 wait
 status=0
+host_n=0
+host_execs=0
 for name in $names; do
   log="$out/$name.log"
   rc=$(cat "$out/$name.rc")
   execs=$(sed -n 's/^stat::number_of_executed_units: *//p' "$log" | tail -n 1)
+  t=$secs
+  if is_host "$name"; then
+    t=$host_secs
+    host_n=$((host_n + 1))
+    host_execs=$((host_execs + ${execs:-0}))
+  fi
+  rss=$(sed -n 's/^stat::peak_rss_mb: *//p' "$log" | tail -n 1)
   if [ "$rc" -ne 0 ]; then
     echo "FUZZ $name FAILED (exit $rc) after ${execs:-?} executions; log $log"
-    grep -m 5 -E "ERROR|SUMMARY|runtime error|deadly signal" "$log"
+    grep -m 5 -E "ERROR|SUMMARY|runtime error|deadly signal|out-of-memory|timeout|not an sc::Error" "$log"
     ls "$out/$name-"* 2>/dev/null
     status=1
   else
-    echo "FUZZ $name ${execs:-?} executions in ${secs} s, no crash"
+    echo "FUZZ $name ${execs:-?} executions in ${t} s, peak RSS ${rss:-?} MB, no crash"
   fi
 done
+if [ -n "$host_names" ]; then
+  echo "BENCH fuzz_harnesses_host $host_n"
+  echo "BENCH fuzz_host_execs $host_execs"
+fi
 [ $status -eq 0 ] && rm -rf "$out"
 exit $status
