@@ -10,7 +10,6 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t *data, std::size_t size
   const void *z = std::memchr(text, '\0', size);
   const std::size_t a = z ? static_cast<std::size_t>(static_cast<const char *>(z) - text) : size;
   const std::size_t g0 = a < size ? a + 1 : size;
-  return sc::fuzz::run_reader("imutk", [&] {
-    (void)sc::parse_imutk(text, a, "acc.txt", text + g0, size - g0, "gyr.txt");
-  });
+  return sc::fuzz::run_reader(
+      "imutk", [&] { (void)sc::parse_imutk(text, a, "acc.txt", text + g0, size - g0, "gyr.txt"); });
 }
