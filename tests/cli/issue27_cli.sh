@@ -68,7 +68,13 @@ fi
 ls -A "$dir" | grep -q "\.tmp" && bad "temporary files left behind: $(ls -A "$dir" | grep tmp)"
 
 # ---- 2: 100,000 levels of nesting
-python3 -c "import sys; sys.stdout.write('[' * 100000 + ']' * 100000)" >"$dir/deep.json"
+# a valid parameter file whose "provenance" is 100,000 arrays deep (copying it overflowed the stack)
+python3 - "$params" >"$dir/deep.json" <<'PY'
+import sys
+t = open(sys.argv[1]).read().rstrip()
+assert t.endswith("}")
+sys.stdout.write(t[:-1] + ', "provenance": ' + "[" * 100000 + "]" * 100000 + "}\n")
+PY
 expect_status 1 "nested deeper than" "$tool" image encode "$dir/deep.json" -o "$dir/deep.bin"
 expect_status 1 "nested deeper than" "$tool" check "$dir/deep.json" "$dir/s.csv"
 expect_status 1 "nested deeper than" "$tool" export "$dir/deep.json" --format px4 --out "$dir/d.txt"

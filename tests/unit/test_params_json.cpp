@@ -179,15 +179,16 @@ TEST(ParamsJson, SchemaOneIsReadAsTheOldModel) {
 // Issue 27 item 2: 100,000 nested brackets (200 kB) overflowed the stack of the reader
 // (exit 139); now a clear error before parsing. Brackets inside strings do not count.
 TEST(ParamsJson, DeepNestingIsRefusedBeforeParsing) {
-  const std::string deep = std::string(100000, '[') + std::string(100000, ']');
+  std::string deep = sc::params_to_json(sample_params()).dump();
+  deep.pop_back();  // a valid parameter set whose provenance is 100,000 arrays deep
+  deep += ", \"provenance\": " + std::string(100000, '[') + std::string(100000, ']') + "}";
   try {
     (void)sc::parse_params_text(deep, "deep.json");
     FAIL() << "accepted";
   } catch (const sc::Error &e) {
     EXPECT_EQ(e.code(), sc::ErrorCode::BadInput);
-    EXPECT_NE(
-        std::string(e.what()).find("deep.json: JSON nested deeper than 64 levels (at byte 64)"),
-        std::string::npos)
+    EXPECT_NE(std::string(e.what()).find("deep.json: JSON nested deeper than 64 levels"),
+              std::string::npos)
         << e.what();
   }
   EXPECT_NO_THROW(sc::check_json_depth("{\"a\": \"" + std::string(1000, '[') + "\"}", "s.json"));
