@@ -13,6 +13,7 @@
 #include "io/error.hpp"
 #include "io/files.hpp"
 #include "io/ros_bag.hpp"
+#include "io/time_quality.hpp"
 
 namespace {
 
@@ -81,6 +82,16 @@ TEST(ReaderLimits, NamesAreEscapedForTheTerminal) {
                           "C"),
             "temp \xc2\xb0"
             "C");  // UTF-8 kept
+}
+
+// Found by fuzz_imutk (tests/fuzz/corpus/imutk/crash_time_overflow): a gap of 2e17 s at a
+// 0.01 s step overflowed std::lround (signed overflow, UBSan); the count is now capped.
+TEST(ReaderLimits, HugeGapCountsAreCapped) {
+  const sc::TimeQuality q = sc::measure_time_quality({0.0, 0.01, 0.02, 0.03, 2e17}, 0, nullptr);
+  EXPECT_EQ(q.gaps, 1u);
+  EXPECT_EQ(q.dropped, static_cast<std::size_t>(1e15));
+  EXPECT_NE(sc::long_gap_message(1e300, q).find("about 1e+302 samples missing"), std::string::npos)
+      << sc::long_gap_message(1e300, q);
 }
 
 }  // namespace

@@ -30,7 +30,10 @@ TimeQuality measure_time_quality(const std::vector<double> &t, double max_gap_s,
     if (dt > kGapStepFactor * h) {
       ++q.gaps;
       q.longest_gap_s = std::max(q.longest_gap_s, dt);
-      q.dropped += static_cast<std::size_t>(std::max(1L, std::lround(dt / h) - 1));
+      // Samples missing in the gap, at least 1; in double, since a time of 1e300 s in a file
+      // makes dt / h too large for std::lround (the count is capped at 1e15).
+      const double missing = std::min(1e15, std::max(1.0, std::round(dt / h) - 1));
+      q.dropped += static_cast<std::size_t>(missing);
       if (dt > q.max_gap_s && first_long_gap && *first_long_gap == SIZE_MAX) *first_long_gap = i;
     } else {
       const double d = dt - h;
@@ -93,8 +96,8 @@ std::string describe(const TimeQuality &q) {
 }
 
 std::string long_gap_message(double gap_s, const TimeQuality &q) {
-  const long missing = q.step_s > 0 ? std::lround(gap_s / q.step_s) - 1 : 0;
-  return "gap of " + text::fmt_num(gap_s) + " s before this row (about " + std::to_string(missing) +
+  const double missing = q.step_s > 0 ? std::round(gap_s / q.step_s) - 1 : 0;  // may be 1e300
+  return "gap of " + text::fmt_num(gap_s) + " s before this row (about " + text::fmt_num(missing) +
          " samples missing at the median step of " + text::fmt_num(q.step_s) +
          " s; longer than the limit of " + text::fmt_num(q.max_gap_s) +
          " s, across which a motion cannot be integrated; --max-gap-s accepts longer gaps)";
