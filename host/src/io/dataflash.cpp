@@ -5,6 +5,7 @@
 #include <cstring>
 
 #include "io/error.hpp"
+#include "io/num_cast.hpp"
 
 namespace sc::dataflash {
 namespace {
@@ -252,7 +253,7 @@ void Parser::on_fmt(std::size_t at, const std::uint8_t *p) {
 
 void Parser::on_imu(const Type &t, const std::uint8_t *p) {
   const int inst =
-      t.inst.ok() ? static_cast<int>(read_num(t.inst.c, p + t.inst.off)) : t.fixed_instance;
+      t.inst.ok() ? saturate_cast<int>(read_num(t.inst.c, p + t.inst.off)) : t.fixed_instance;
   auto it = imu_index_.find(inst);
   if (it == imu_index_.end()) {
     it = imu_index_.emplace(inst, log_.imu.size()).first;
@@ -262,7 +263,7 @@ void Parser::on_imu(const Type &t, const std::uint8_t *p) {
     log_.imu.push_back(std::move(r));
   }
   ImuRecords &r = log_.imu[it->second];
-  r.t_us.push_back(static_cast<std::uint64_t>(read_num(t.time.c, p + t.time.off)));
+  r.t_us.push_back(saturate_cast<std::uint64_t>(read_num(t.time.c, p + t.time.off)));
   for (int k = 0; k < 3; ++k) {
     r.gyr[k].push_back(static_cast<float>(read_num(t.g[k].c, p + t.g[k].off)));
     r.acc[k].push_back(static_cast<float>(read_num(t.a[k].c, p + t.a[k].off)));
@@ -282,11 +283,11 @@ BatchSamples &Parser::batch(int inst, bool gyro) {
 
 void Parser::on_isbh(const Type &t, const std::uint8_t *p) {
   Header h;
-  h.instance = static_cast<int>(read_num(t.inst.c, p + t.inst.off));
+  h.instance = saturate_cast<int>(read_num(t.inst.c, p + t.inst.off));
   h.gyro = static_cast<int>(read_num(t.stype.c, p + t.stype.off));
   h.mul = read_num(t.mul.c, p + t.mul.off);
   h.rate = read_num(t.rate.c, p + t.rate.off);
-  h.sample_us = static_cast<std::uint64_t>(read_num(t.sample_us.c, p + t.sample_us.off));
+  h.sample_us = saturate_cast<std::uint64_t>(read_num(t.sample_us.c, p + t.sample_us.off));
   h.count = t.count.ok() ? static_cast<std::size_t>(read_num(t.count.c, p + t.count.off)) : 0;
   headers_[static_cast<int>(read_num(t.seq.c, p + t.seq.off))] = h;
   BatchSamples &b = batch(h.instance, h.gyro == 1);

@@ -6,6 +6,7 @@
 #include <unordered_map>
 
 #include "io/error.hpp"
+#include "io/num_cast.hpp"
 
 namespace sc::ulog {
 namespace {
@@ -328,7 +329,7 @@ void Parser::on_data(std::size_t at, const std::uint8_t *p, std::size_t len) {
   if (sub.temp.ok())
     s.temp_degc.push_back(static_cast<float>(read_num(sub.temp.num, q + sub.temp.offset)));
   if (sub.dev.ok()) {
-    const auto dev = static_cast<std::uint32_t>(read_num(sub.dev.num, q + sub.dev.offset));
+    const auto dev = saturate_cast<std::uint32_t>(read_num(sub.dev.num, q + sub.dev.offset));
     if (s.t_us.size() > 1 && dev != s.device_id) s.device_id_changed = true;
     s.device_id = dev;
   }
