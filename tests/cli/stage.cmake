@@ -32,3 +32,9 @@ set_tests_properties(cli.imutk_pair PROPERTIES LABELS "cli")
 add_test(NAME cli.export_targets
          COMMAND bash ${CMAKE_CURRENT_LIST_DIR}/export_targets.sh $<TARGET_FILE:strapcal>)
 set_tests_properties(cli.export_targets PROPERTIES LABELS "cli")
+# Issue 27: outputs that are FIFOs or devices, deep JSON, memory bombs, control bytes in names.
+add_test(NAME cli.issue27
+         COMMAND bash ${CMAKE_CURRENT_LIST_DIR}/issue27_cli.sh $<TARGET_FILE:strapcal>
+                 ${CMAKE_SOURCE_DIR}/tests/data/params_example.json
+                 ${CMAKE_SOURCE_DIR}/tests/fuzz/corpus)
+set_tests_properties(cli.issue27 PROPERTIES LABELS "cli" TIMEOUT 300)
