@@ -25,3 +25,8 @@ set_tests_properties(cli.thermal PROPERTIES LABELS "cli" TIMEOUT 300)
 # K2 / G2 through simulate, fit, check and export (docs/fit.md, docs/export.md).
 add_test(NAME cli.nonlinear COMMAND bash ${CMAKE_CURRENT_LIST_DIR}/nonlinear.sh $<TARGET_FILE:strapcal>)
 set_tests_properties(cli.nonlinear PROPERTIES LABELS "cli")
+# Issue 27 items 6, 7, 9: fit on a rosbag2 directory, a cut log naming --allow-truncated, faces --truth.
+add_test(NAME cli.issue27
+         COMMAND bash ${CMAKE_CURRENT_LIST_DIR}/issue27_cli.sh $<TARGET_FILE:strapcal>
+                 ${CMAKE_SOURCE_DIR}/tests/data/real)
+set_tests_properties(cli.issue27 PROPERTIES LABELS "cli" TIMEOUT 300)

@@ -57,6 +57,17 @@ rc=$?
 set -e
 [ $rc = 4 ] || fail "tight limits: exit $rc"
 [ "$(grep -c '^FAIL B[123]: |acc.bias.x.c0| = ' b3.txt)" = 3 ] || fail "$(cat b3.txt)"
+# Issue 27 item 9: K2 and G2 are scalars of the model too (a limits pattern may name them).
+echo '{"params": {"acc.k2.*": {"abs_max": 1}, "gyr.g_sens2.2.*": {"abs_max": 1}}}' > k2.json
+"$S" batch lot -o out --jobs 2 --limits k2.json --lat 45 > b5.txt 2>&1 ||
+  fail "limits on acc.k2.* / gyr.g_sens2.*: $(cat b5.txt)"
+grep -q "3 pass, 0 fail" b5.txt || fail "$(cat b5.txt)"
+echo '{"params": {"acc.k2.x": {"abs_max": -1}}}' > k2neg.json
+set +e
+"$S" batch lot -o out --jobs 2 --limits k2neg.json --lat 45 > b6.txt 2>&1
+rc=$?
+set -e
+[ $rc = 4 ] && [ "$(grep -c '^FAIL B[123]: |acc.k2.x| = ' b6.txt)" = 3 ] || fail "acc.k2.x not judged: $(cat b6.txt)"
 echo '{"params": {"acc.nothing.*": {"abs_max": 1}}}' > typo.json
 set +e
 "$S" batch lot -o out --limits typo.json > b4.txt 2>&1

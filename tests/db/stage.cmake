@@ -18,6 +18,8 @@ sc_add_bench(db_insert
 
 add_test(NAME db.cli COMMAND bash ${CMAKE_CURRENT_LIST_DIR}/cli_db.sh $<TARGET_FILE:strapcal>)
 set_tests_properties(db.cli PROPERTIES LABELS "db;cli" TIMEOUT 900)
+add_test(NAME db.defects COMMAND bash ${CMAKE_CURRENT_LIST_DIR}/db_defects.sh $<TARGET_FILE:strapcal>)
+set_tests_properties(db.defects PROPERTIES LABELS "db;cli" TIMEOUT 300)
 add_test(NAME db.batch COMMAND bash ${CMAKE_CURRENT_LIST_DIR}/batch.sh $<TARGET_FILE:strapcal>)
 set_tests_properties(db.batch PROPERTIES LABELS "db;cli" TIMEOUT 900)
 sc_add_bench(batch COMMAND bash ${CMAKE_CURRENT_LIST_DIR}/batch.sh $<TARGET_FILE:strapcal> bench 20

@@ -15,6 +15,7 @@
 
 #include "fit/detect.hpp"
 #include "fit/faces.hpp"
+#include "fit/fit_output.hpp"
 #include "io/error.hpp"
 #include "sim/sim.hpp"
 
@@ -217,6 +218,29 @@ TEST(Faces, RecoversOneUnit) {
       EXPECT_FALSE(e.fitted) << e.name;
       EXPECT_EQ(e.value, 0.0) << e.name;
     }
+}
+
+// Issue 27 item 9: every entry of the six-face fit carries its id (its name was right but the
+// id stayed at the default, acc.bias.x.c0, so `fit --truth` compared every term with that).
+TEST(Faces, EntriesCarryTheirIdsAndTruthComparesTermByTerm) {
+  const auto sim = simulate_faces(11, false);
+  const auto fr = sc::fit::fit_faces(sim.session, truth_detection(sim), options_for(sim));
+  ASSERT_EQ(fr.entries.size(), 84u);  // 2 x 27 triad terms, 9 G, 3 K2, 18 G2
+  for (const auto &e : fr.entries) {
+    EXPECT_EQ(e.id.name(), e.name);
+    EXPECT_EQ(e.id.in(fr.params), e.value) << e.name;
+  }
+  const auto tc = sc::fit::compare_with_truth(fr, sim.truth);
+  std::size_t n = 0;
+  for (const auto &e : fr.entries) {
+    if (!e.fitted) continue;
+    ++n;
+    ASSERT_TRUE(tc.z.contains(e.name)) << e.name;
+    const double want = (e.value - e.id.in(sim.truth)) / e.sigma;
+    EXPECT_NEAR(tc.z[e.name].get<double>(), want, 1e-9 * (1 + std::fabs(want))) << e.name;
+    EXPECT_LT(std::fabs(want), 5.0) << e.name;  // e.g. acc.m.0.0 vs 1 + scale error, not vs a bias
+  }
+  EXPECT_GE(n, 27u);
 }
 
 struct Z {

@@ -49,6 +49,9 @@ std::vector<sc::fit::ParamId> all_ids() {
   }
   for (int i = 0; i < 3; ++i)
     for (int j = 0; j < 3; ++j) ids.push_back({P::Triad::Gyr, P::Kind::GSens, i, j});
+  for (int i = 0; i < 3; ++i) ids.push_back({P::Triad::Acc, P::Kind::AccK2, i, 0});
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < SC_GSENS2_TERMS; ++j) ids.push_back({P::Triad::Gyr, P::Kind::GSens2, i, j});
   return ids;
 }
 

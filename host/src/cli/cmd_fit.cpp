@@ -212,6 +212,7 @@ void run(const Opts &o) {
         {"neither", "scale-factor temperature terms (held at 0)"}};
   }
 
+  std::vector<std::string> wrote;  // announced after the commit
   if (!o.image.empty()) {
     std::string image_note;
     const sc_params_t img = sc::cli::image_params(r.params, r.g_mps2, image_note);
@@ -234,9 +235,10 @@ void run(const Opts &o) {
           "--image needs a session in raw counts (lsb columns): the firmware "
           "compensates counts");
     sc::write_file_atomic(o.image, buf, len);
+    wrote.push_back(o.image);
     const sc::cli::QuantError q = sc::cli::firmware_core_error(s, img, cal);
     std::printf(
-        "\nwrote %s (%zu bytes); firmware core (sc_comp_apply) over %zu samples vs the "
+        "\nimage %s (%zu bytes); firmware core (sc_comp_apply) over %zu samples vs the "
         "double model:\n  acc max %.3g m/s^2 (%.3g ug) rms %.3g m/s^2; gyro max %.3g "
         "rad/s (%.3g deg/h) rms %.3g rad/s\n  (fixed-point arithmetic alone, vs the "
         "quantised set in double: acc max %.3g m/s^2, gyro max %.3g rad/s)\n",
@@ -248,7 +250,7 @@ void run(const Opts &o) {
                                             {"gyr_rms_rad_s", q.gyr_rms}};
   }
   sc::save_params_file(o.out, f);
-  std::printf("wrote %s\n", o.out.c_str());
+  wrote.push_back(o.out);
 
   if (!o.report.empty()) {
     sc::report::ReportInput ri = sc::fit::report_input(r, o.serial, s.source);
@@ -260,10 +262,12 @@ void run(const Opts &o) {
       ri.gyro_comparison = sc::cli::hand_turn_comparison(r, lat, &ri.comparison_note);
     }
     sc::report::write_report(o.report, ri);
-    std::printf("wrote %s\n", o.report.c_str());
+    wrote.push_back(o.report);
   }
   sc::cli::record_fit(o.db, r, o.serial, inputs, f);  // before the commit: --db-required
   outputs.commit();
+  // Only now are the outputs in place (a refused --db-required record leaves none).
+  for (const auto &w : wrote) std::printf("wrote %s\n", w.c_str());
 }
 
 const sc::cli::Registrar reg{

@@ -2,6 +2,7 @@
 #include <cmath>
 #include <cstdio>
 #include <string>
+#include <vector>
 
 #include "cli/command.hpp"
 #include "cli/db_device.hpp"
@@ -58,9 +59,10 @@ void run(const Opts &o) {
     std::printf("image fmt  version %u (%zu bytes)\n",
                 sc_image_version(d.image.data(), d.image.size()), d.image.size());
   sc::OutputTransaction outputs;  // --out and --image-out: both or none
+  std::vector<std::string> wrote;  // announced after the commit
   if (!o.image_out.empty()) {
     sc::write_file_atomic(o.image_out, d.image.data(), d.image.size());
-    std::printf("wrote %s (%zu bytes)\n", o.image_out.c_str(), d.image.size());
+    wrote.push_back(o.image_out + " (" + std::to_string(d.image.size()) + " bytes)");
   }
   if (!o.out.empty()) {
     sc_cal_t cal;
@@ -73,10 +75,11 @@ void run(const Opts &o) {
                              {"firmware", d.fw_version},
                              {"image_sequence", s.image_seq}};
     sc::save_params_file(o.out, f);
-    std::printf("wrote %s\n", o.out.c_str());
+    wrote.push_back(o.out);
   }
   sc::cli::record_device(o.db, "read", port.text, d, {});  // before the commit: --db-required
   outputs.commit();
+  for (const auto &w : wrote) std::printf("wrote %s\n", w.c_str());
 }
 
 const sc::cli::Registrar reg{

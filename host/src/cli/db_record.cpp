@@ -3,7 +3,9 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdio>
+#include <filesystem>
 #include <ctime>
 
 #include "io/error.hpp"
@@ -29,9 +31,24 @@ std::string station_name(const DbOptions &o) {
   return host;
 }
 
+std::string input_sha256(const std::string &path) {
+  std::error_code ec;
+  if (!std::filesystem::is_directory(path, ec)) return sc::sha256_file_hex(path);
+  std::vector<std::string> files;
+  for (const auto &e : std::filesystem::directory_iterator(path, ec))
+    if (e.is_regular_file(ec) && e.path().filename().string().rfind('.', 0) != 0)
+      files.push_back(e.path().string());
+  if (ec) throw sc::Error(sc::ErrorCode::Io, path + ": cannot list the directory: " + ec.message());
+  if (files.empty()) throw sc::Error(path + ": a directory without files");
+  std::sort(files.begin(), files.end());
+  std::string s;
+  for (const auto &f : files) s += (s.empty() ? "" : "+") + sc::sha256_file_hex(f);
+  return s;
+}
+
 std::string inputs_sha256(const std::vector<std::string> &inputs) {
   std::string s;
-  for (const auto &in : inputs) s += (s.empty() ? "" : "+") + sc::sha256_file_hex(in);
+  for (const auto &in : inputs) s += (s.empty() ? "" : "+") + input_sha256(in);
   return s;
 }
 

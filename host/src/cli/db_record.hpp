@@ -25,7 +25,10 @@ void add_db_options(CLI::App *cmd, DbOptions &o);
 // The station name: --station, else the hostname.
 std::string station_name(const DbOptions &o);
 
-// SHA-256 of the input files, joined by '+' (the imu_tk pair).
+// SHA-256 of an input: a file's, or for a directory (a ROS 2 bag: metadata.yaml and its
+// storage files) those of its regular files in name order, joined by '+'.
+std::string input_sha256(const std::string &path);
+// input_sha256 of each input, joined by '+' (the imu_tk pair).
 std::string inputs_sha256(const std::vector<std::string> &inputs);
 
 // The record of a fit: every entry with its sigma, the statistics of the "fit" section without

@@ -8,6 +8,7 @@
 #include <fstream>
 #include <regex>
 
+#include "cli/db_record.hpp"
 #include "io/error.hpp"
 #include "io/files.hpp"
 #include "sc/comp.h"
@@ -113,7 +114,7 @@ json provenance_json(const sc::fit::FitResult &r, const FitProvenance &p) {
   json prov;
   json hashes = json::array();
   for (const auto &in : p.inputs)
-    hashes.push_back({{"file", in}, {"sha256", sc::sha256_file_hex(in)}});
+    hashes.push_back({{"file", in}, {"sha256", input_sha256(in)}});
   prov["inputs"] = hashes;
   prov["tool"] = std::string("strapcal ") + sc::kToolVersion;
   prov["serial"] = p.serial;

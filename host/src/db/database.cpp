@@ -4,6 +4,7 @@
 
 #include <atomic>
 #include <cctype>
+#include <cerrno>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -23,6 +24,49 @@ std::string format_double(double v) {
   return b;
 }
 
+namespace {
+
+// The cell's text for a message: at most 40 characters, anything not printable as '?'.
+std::string shown(const Value &v) {
+  if (!v) return "NULL";
+  std::string t;
+  for (char ch : v->substr(0, 40)) t += (ch >= 0x20 && ch < 0x7f) ? ch : '?';
+  return "\"" + t + (v->size() > 40 ? "...\"" : "\"");
+}
+
+[[noreturn]] void bad_cell(const Value &v, const std::string &where, const char *want) {
+  throw sc::Error("database: " + where + ": " + shown(v) + " is not " + want +
+                  " (the database was edited outside strapcal?); nothing was changed");
+}
+
+}  // namespace
+
+std::int64_t cell_int(const Value &v, const std::string &where) {
+  if (!v || v->empty()) bad_cell(v, where, "an integer");
+  errno = 0;
+  char *end = nullptr;
+  const long long x = std::strtoll(v->c_str(), &end, 10);
+  if (errno != 0 || end != v->c_str() + v->size()) bad_cell(v, where, "an integer");
+  return x;
+}
+
+double cell_double(const Value &v, const std::string &where) {
+  if (!v || v->empty()) bad_cell(v, where, "a number");
+  errno = 0;
+  char *end = nullptr;
+  const double x = std::strtod(v->c_str(), &end);
+  if (errno != 0 || end != v->c_str() + v->size() || !std::isfinite(x))
+    bad_cell(v, where, "a finite number");
+  return x;
+}
+
+nlohmann::json cell_json(const Value &v, const std::string &where) {
+  if (!v) bad_cell(v, where, "a JSON object");
+  auto j = nlohmann::json::parse(*v, nullptr, false);
+  if (j.is_discarded() || !j.is_object()) bad_cell(v, where, "a JSON object");
+  return j;
+}
+
 std::string redact_url(const std::string &url) {
   // postgresql://user:secret@host/db -> postgresql://user:***@host/db
   const auto scheme = url.find("://");
@@ -37,6 +81,12 @@ std::unique_ptr<Connection> connect(const std::string &url) {
   if (url.rfind("sqlite:", 0) == 0) {
     std::string path = url.substr(7);
     if (path.rfind("//", 0) == 0) path = path.substr(2);  // sqlite://PATH
+    // SQLite opens ":memory:" and "" as databases that vanish when strapcal exits: a run
+    // "recorded" there is kept nowhere.
+    if (path.empty() || path == ":memory:")
+      throw sc::Error("database URL \"" + url +
+                      "\": an in-memory or temporary SQLite database keeps nothing after "
+                      "strapcal exits; give a file (sqlite:PATH)");
     return connect_sqlite(path);
   }
   if (url.rfind("postgresql://", 0) == 0 || url.rfind("postgres://", 0) == 0)
@@ -150,7 +200,7 @@ std::int64_t Database::insert(const RunRecord &r, const std::function<void()> &b
     const auto seen = c_->query("SELECT id FROM runs WHERE token = $1", {r.token});
     if (!seen.empty()) {
       c_->rollback();
-      return std::stoll(*seen[0][0]);
+      return cell_int(seen[0][0], "runs row of token " + r.token + ", column id");
     }
     std::vector<Value> a = {r.token,       r.kind,
                             r.serial,      r.session_sha256,
@@ -191,7 +241,7 @@ std::int64_t Database::insert(const RunRecord &r, const std::function<void()> &b
     }
     if (before_commit) before_commit();
     c_->commit();
-    return std::stoll(id);
+    return cell_int(id, "runs row just written, column id");
   } catch (...) {
     c_->rollback();
     throw;
@@ -203,14 +253,15 @@ std::vector<RunRecord> Database::runs(const std::string &serial, const std::stri
   const auto rows = c_->query(
       std::string("SELECT id, token, kind, serial, session_sha256, tool, station, time_utc, "
                   "unix_time, method, stats_json") +
-          (v2 ? ", image_hex" : "") +
+          (v2 ? ", image_hex" : "") + ", n_params" +
           " FROM runs WHERE serial = $1 AND ($2 = '' OR kind = $2) ORDER BY unix_time, id",
       {serial, kind});
   std::vector<RunRecord> out;
   std::map<std::int64_t, std::size_t> at;
   for (const auto &row : rows) {
     RunRecord r;
-    r.id = std::stoll(*row[0]);
+    r.id = cell_int(row[0], "a runs row of serial " + serial + ", column id");
+    const std::string where = "runs row " + std::to_string(r.id) + ", column ";
     r.token = *row[1];
     r.kind = *row[2];
     r.serial = *row[3];
@@ -218,9 +269,10 @@ std::vector<RunRecord> Database::runs(const std::string &serial, const std::stri
     r.tool = *row[5];
     r.station = *row[6];
     r.time_utc = *row[7];
-    r.unix_time = std::stoll(*row[8]);
+    r.unix_time = cell_int(row[8], where + "unix_time");
     r.method = *row[9];
-    r.stats = nlohmann::json::parse(*row[10]);
+    r.stats = cell_json(row[10], where + "stats_json");
+    cell_int(row[v2 ? 12 : 11], where + "n_params");
     if (v2) r.image_hex = row[11].value_or("");
     at[r.id] = out.size();
     out.push_back(std::move(r));
@@ -232,13 +284,15 @@ std::vector<RunRecord> Database::runs(const std::string &serial, const std::stri
       "p.name",
       {serial, kind});
   for (const auto &row : prows) {
-    const auto it = at.find(std::stoll(*row[0]));
+    const auto it = at.find(cell_int(row[0], "a params row of serial " + serial + ", column run_id"));
     if (it == at.end()) continue;  // a run committed between the two reads
     ParamValue p;
     p.name = *row[1];
     p.unit = *row[2];
-    p.value = std::stod(*row[3]);
-    if (row[4]) p.sigma = std::stod(*row[4]);
+    const std::string where =
+        "params row of run " + *row[0] + " (" + shown(row[1]) + "), column ";
+    p.value = cell_double(row[3], where + "value");
+    if (row[4]) p.sigma = cell_double(row[4], where + "sigma");
     p.fitted = *row[5] == "1";
     out[it->second].params.push_back(p);
   }

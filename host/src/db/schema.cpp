@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "db/db.hpp"
+#include "db/db_backends.hpp"
 #include "io/error.hpp"
 #include "sc/host_version.hpp"
 
@@ -75,7 +76,7 @@ bool has_version_table(Connection &c) {
 int version_in(Connection &c) {
   if (!has_version_table(c)) return 0;
   const auto rows = c.query("SELECT MAX(version) FROM schema_version", {});
-  return rows.empty() || !rows[0][0] ? 0 : std::stoi(*rows[0][0]);
+  return rows.empty() || !rows[0][0] ? 0 : static_cast<int>(cell_int(rows[0][0], "schema_version, column version"));
 }
 
 void refuse_newer(int v) {

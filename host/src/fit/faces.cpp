@@ -27,7 +27,6 @@ namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 constexpr double kTwoPi = 2 * kPi;
-constexpr const char *kAxis[3] = {"x", "y", "z"};
 constexpr double kMinTempSpanDegc = 2.0;
 
 std::string fmt(const char *f, double a) {
@@ -575,25 +574,28 @@ struct Engine {
         p.g_sens_rad_s_per_mps2[i][j] = G(i, j);
       }
     }
-    // Entries: every term of the model, in the order of fit_session.
-    auto add = [&](const std::string &name, const std::string &unit, double value, double sigma2,
-                   bool fitted) {
+    // Entries: every term of the model, in the order of fit_session, each with its id (the
+    // name is id.name(): callers find terms by the id, e.g. compare_with_truth).
+    using PI = ParamId;
+    using T = PI::Triad;
+    using K = PI::Kind;
+    auto add = [&](const PI &id, const std::string &unit, double sigma2, bool fitted) {
       ParamEntry e;
-      e.name = name;
+      e.id = id;
+      e.name = id.name();
       e.unit = unit;
-      e.value = value;
+      e.value = id.in(p);
       e.fitted = fitted;
       e.sigma = fitted ? std::sqrt(std::max(0.0, sigma2)) : 0.0;
       res.entries.push_back(e);
     };
     const char *pw[4] = {"", "/degC", "/degC^2", "/degC^3"};
-    auto add_triad = [&](const std::string &name, const std::string &unit,
-                         const sc_triad_params_t &t, const MatrixXd &cov_b, int b_off,
+    auto add_triad = [&](T t, const std::string &unit, const MatrixXd &cov_b, int b_off,
                          const MatrixXd &cov_m, bool lower) {
       for (int i = 0; i < 3; ++i)
         for (int q = 0; q < 4; ++q)
-          add(name + ".bias." + kAxis[i] + ".c" + std::to_string(q), unit + pw[q], t.bias[i][q],
-              q == 0 ? cov_b(b_off + i, b_off + i) : 0.0, q == 0);
+          add({t, K::Bias, i, q}, unit + pw[q], q == 0 ? cov_b(b_off + i, b_off + i) : 0.0,
+              q == 0);
       for (int i = 0; i < 3; ++i)
         for (int j = 0; j < 3; ++j) {
           double v2 = 0;
@@ -605,29 +607,22 @@ struct Engine {
           } else {
             v2 = cov_m(3 * i + j, 3 * i + j);
           }
-          add(name + ".m." + std::to_string(i) + "." + std::to_string(j), "1", t.m[i][j], v2,
-              fitted);
+          add({t, K::Matrix, i, j}, "1", v2, fitted);
         }
       for (int i = 0; i < 3; ++i)
-        for (int q = 0; q < 2; ++q)
-          add(name + ".scale_tc." + kAxis[i] + ".s" + std::to_string(q + 1),
-              std::string("1") + pw[q + 1], t.scale_tc[i][q], 0, false);
+        for (int q = 1; q <= 2; ++q)
+          add({t, K::ScaleTc, i, q}, std::string("1") + pw[q], 0, false);
     };
-    add_triad("acc", "m/s^2", p.acc, cov_acc, 0, cov_acc, true);
-    add_triad("gyr", "rad/s", p.gyr, cov_gs, 0, cov_gm, false);
+    add_triad(T::Acc, "m/s^2", cov_acc, 0, cov_acc, true);
+    add_triad(T::Gyr, "rad/s", cov_gs, 0, cov_gm, false);
     for (int i = 0; i < 3; ++i)
       for (int j = 0; j < 3; ++j)
-        add("gyr.g_sens." + std::to_string(i) + "." + std::to_string(j), "(rad/s)/(m/s^2)",
-            p.g_sens_rad_s_per_mps2[i][j], cov_gs(3 + 3 * i + j, 3 + 3 * i + j), g_fitted);
-    using PI = ParamId;
+        add({T::Gyr, K::GSens, i, j}, "(rad/s)/(m/s^2)", cov_gs(3 + 3 * i + j, 3 + 3 * i + j),
+            g_fitted);
     for (int i = 0; i < 3; ++i) {
-      add(std::string("acc.k2.") + kAxis[i], "1/(m/s^2)", 0, 0, false);
-      res.entries.back().id = {PI::Triad::Acc, PI::Kind::AccK2, i, 0};
-      for (int k = 0; k < SC_GSENS2_TERMS; ++k) {
-        add("gyr.g_sens2." + std::to_string(i) + "." + std::to_string(k), "(rad/s)/(m/s^2)^2", 0, 0,
-            false);
-        res.entries.back().id = {PI::Triad::Gyr, PI::Kind::GSens2, i, k};
-      }
+      add({T::Acc, K::AccK2, i, 0}, "1/(m/s^2)", 0, false);
+      for (int k = 0; k < SC_GSENS2_TERMS; ++k)
+        add({T::Gyr, K::GSens2, i, k}, "(rad/s)/(m/s^2)^2", 0, false);
     }
     res.warnings.push_back(
         "six-face method: accelerometer K2 (3 terms) and gyro quadratic g-sensitivity G2 (18 "

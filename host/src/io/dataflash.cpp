@@ -316,6 +316,10 @@ void Parser::on_isbd(std::size_t at, const Type &t, const std::uint8_t *p) {
   }
 }
 
+// A log cut by a power loss or a full card is common: say how to read what it holds.
+constexpr const char *kTruncHint =
+    " (a cut log: --allow-truncated reads it up to the last whole record)";
+
 Log Parser::run() {
   // FMT's own definition is fixed; a log's first record is normally FMT of FMT.
   Type fmt;
@@ -330,7 +334,7 @@ Log Parser::run() {
         log_.truncated_bytes = n_ - pos;
         break;
       }
-      fail(pos, "record header", "truncated: " + std::to_string(n_ - pos) + " bytes left");
+      fail(pos, "record header", "truncated: " + std::to_string(n_ - pos) + " bytes left" + kTruncHint);
     }
     if (d_[pos] != kH1 || d_[pos + 1] != kH2)
       fail(pos, "record header", "no A3 95 where a record starts (corrupt log?)");
@@ -344,7 +348,7 @@ Log Parser::run() {
       }
       fail(pos, t.name,
            "truncated: the record has " + std::to_string(t.len) + " bytes, the file " +
-               std::to_string(n_ - pos) + " left");
+               std::to_string(n_ - pos) + " left" + kTruncHint);
     }
     const std::uint8_t *p = d_ + pos;
     ++log_.counts[t.name];

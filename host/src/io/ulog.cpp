@@ -347,6 +347,10 @@ void Parser::on_info(std::size_t at, std::uint8_t type, const std::uint8_t *p, s
                                          len - skip - 1 - klen);
 }
 
+// A log cut by a power loss or a full card is common: say how to read what it holds.
+constexpr const char *kTruncHint =
+    " (a cut log: --allow-truncated reads it up to the last whole message)";
+
 Log Parser::run() {
   if (!has_magic(d_, n_))
     throw Error(log_.name + ": byte 0: header: not a ULog (magic \"ULog\" 01 12 35 missing)");
@@ -366,7 +370,8 @@ Log Parser::run() {
         break;
       }
       throw Error(log_.name + ": byte " + std::to_string(pos) + ": truncated: " +
-                  std::to_string(n_ - pos) + " bytes left, a message header has 3");
+                  std::to_string(n_ - pos) + " bytes left, a message header has 3" +
+                  kTruncHint);
     }
     const std::size_t len = u16(d_ + pos);
     const std::uint8_t type = d_[pos + 2];
@@ -384,7 +389,7 @@ Log Parser::run() {
       }
       fail(pos, type,
            "truncated: the message has " + std::to_string(len) + " bytes, the file " +
-               std::to_string(n_ - pos - 3) + " more");
+               std::to_string(n_ - pos - 3) + " more" + kTruncHint);
     }
     const std::uint8_t *p = d_ + pos + 3;
     switch (type) {
