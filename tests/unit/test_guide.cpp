@@ -261,6 +261,37 @@ TEST(Guide, TemperatureSpanWarning) {
   }
 }
 
+// Issue 27 item 11: a jump of the stream's time (samples lost) is detected and said, once per
+// jump, where before the guide ran its full time and advised "more turns between poses"; the
+// view speaks in words and physical units (no "x noise variance", no "lsb").
+TEST(Guide, StreamJumpIsDetectedAndTheViewSpeaksPlainly) {
+  const auto sim = handheld(7);
+  sc::guide::GuideOptions go;
+  go.threaded = false;
+  sc::guide::Guide g(sim.session, go);
+  const std::size_t cut = 3000, lost = 150;  // 1.5 s of samples missing at 100 Hz
+  for (std::size_t i = 0; i < 6000; ++i) {
+    if (i >= cut && i < cut + lost) continue;
+    g.push(sim.session.samples[i]);
+    if (i + 1 == cut) {
+      const auto s = g.snapshot();
+      EXPECT_EQ(s.n_jumps, 0u);  // jitter-free 100 Hz: no false jump
+      for (const auto &l : sc::guide::render_lines(s, go, {"sim:x", "s.csv", 600}, 200, 60)) {
+        EXPECT_EQ(l.find("noise variance"), std::string::npos) << l;
+        EXPECT_EQ(l.find("lsb"), std::string::npos) << l;
+      }
+    }
+  }
+  const auto s = g.snapshot();
+  EXPECT_EQ(s.n_jumps, 1u);
+  EXPECT_NEAR(s.last_jump_t_s, sim.session.samples[cut + lost].t_s, 1e-9);
+  EXPECT_NEAR(s.largest_jump_s, 1.51, 1e-6);
+  const auto lines = sc::guide::render_lines(s, go, {"sim:x", "s.csv", 600}, 200, 60);
+  EXPECT_TRUE(std::any_of(lines.begin(), lines.end(), [](const std::string &l) {
+    return l.find("! the stream jumped 1 time(s)") != std::string::npos;
+  }));
+}
+
 // One line per event: the steps and the captured directions appear, each once.
 TEST(GuideView, EventLines) {
   const auto sim = handheld(7);

@@ -48,6 +48,26 @@ TEST(Lsq, SolvesASmallProblemThroughNlopt) {
   EXPECT_NE(res.optimiser.find("NLopt LD_LBFGS"), std::string::npos) << res.optimiser;
 }
 
+// Issue 27 item 10: when L-BFGS gives up (NLOPT_FAILURE, here forced by a gradient of the wrong
+// sign) the fit goes on with Gauss-Newton; the optimiser text said "(failure, N evaluations)" on
+// fits that succeeded. It says what happened instead.
+TEST(Lsq, AnLbfgsThatGivesUpIsNotReportedAsAFailure) {
+  LsqProblem p;
+  p.n_res = 1;
+  p.n_par = 1;
+  int calls = 0;
+  p.eval = [&calls](const Eigen::VectorXd &x, Eigen::VectorXd &r, Eigen::MatrixXd *J) {
+    r.resize(1);
+    r[0] = x[0] - 3.0;
+    if (J) J->setConstant(1, 1, ++calls == 1 ? 1.0 : -1.0);  // NLopt sees the wrong sign
+  };
+  LsqOptions o;
+  o.max_gn_iter = 0;
+  const auto res = solve_lsq(p, Eigen::VectorXd::Constant(1, 10.0), o);
+  EXPECT_EQ(res.optimiser.find("(failure"), std::string::npos) << res.optimiser;
+  EXPECT_NE(res.optimiser.find("line search gave up"), std::string::npos) << res.optimiser;
+}
+
 // The first call is solve_lsq's own evaluation at x0; the second and third are NLopt's first
 // calls of the objective, inside nlopt_optimize. The exception must come out of solve_lsq as
 // thrown: the same type, code and message (before, it unwound through NLopt's C frames, which is

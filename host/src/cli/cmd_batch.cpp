@@ -272,7 +272,20 @@ void run(const Opts &o) {
   lot.source = o.dir;
   lot.limits = o.limits;
   const auto ids = all_ids();
-  for (const auto &id : ids) lot.params.push_back({id.name(), unit_of(id)});
+  for (const auto &id : ids) {
+    sc::report::LotParam lp{id.name(), unit_of(id)};
+    for (const auto &pl : limits.params) {  // drawn in the lot report
+      if (fnmatch(pl.first.c_str(), lp.name.c_str(), 0) != 0) continue;
+      const Bound &b = pl.second;
+      if (!std::isnan(b.abs_max)) {
+        lp.limit_min = -b.abs_max;
+        lp.limit_max = b.abs_max;
+      }
+      if (!std::isnan(b.min)) lp.limit_min = b.min;
+      if (!std::isnan(b.max)) lp.limit_max = b.max;
+    }
+    lot.params.push_back(lp);
+  }
   std::vector<std::string> failed;
   for (std::size_t k = 0; k < sessions.size(); ++k) {
     sc::report::LotUnit u;

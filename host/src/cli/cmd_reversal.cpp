@@ -10,6 +10,7 @@
 
 #include "cli/command.hpp"
 #include "cli/db_device.hpp"
+#include "cli/field_progress.hpp"
 #include "transport/ops.hpp"
 #include "transport/uds_client.hpp"
 
@@ -46,12 +47,14 @@ const sc::cli::Registrar reg{
         ro.duration_s = o.duration;
         ro.positions = o.positions;
         ro.info = [](const std::string &s) { std::fprintf(stderr, "%s\n", s.c_str()); };
+        ro.progress = sc::cli::field_progress(o.duration);
         const int step = o.positions == 4 ? 90 : 180;
+        // `next` is the pose about to be measured: the one before it is done.
         ro.prompt = [step](int next, int total) {
           std::fprintf(stderr,
                        "pose %d of %d measured. Rotate the sensor by %d deg about the vertical "
-                       "and keep it still%s\n",
-                       next, total, step, o.yes ? "" : "; press Enter when it rests");
+                       "(always the same way) for pose %d and keep it still%s\n",
+                       next - 1, total, step, next, o.yes ? "" : "; press Enter when it rests");
           if (!o.yes) {
             std::string line;
             std::getline(std::cin, line);

@@ -6,6 +6,7 @@
 
 #include "cli/command.hpp"
 #include "cli/db_device.hpp"
+#include "cli/field_progress.hpp"
 #include "transport/ops.hpp"
 #include "transport/uds_client.hpp"
 
@@ -43,6 +44,7 @@ const sc::cli::Registrar reg{
         ro.lat_deg = o.lat;
         ro.duration_s = o.duration;
         ro.info = [](const std::string &s) { std::fprintf(stderr, "%s\n", s.c_str()); };
+        ro.progress = sc::cli::field_progress(o.duration);
         const RoutineRecord r = run_field_routine(parse_port_uri(o.port), false, ro);
         print_result(r);
         sc::cli::record_device_read_back(db, "zero", parse_port_uri(o.port),

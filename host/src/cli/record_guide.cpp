@@ -99,7 +99,9 @@ void run_guided_record(const GuidedRecordArgs &a0) {
     const auto now = std::chrono::steady_clock::now();
     if (now - last >= std::chrono::milliseconds(200)) {
       last = now;
-      if (refresh().step == guide::Step::Done) {
+      const guide::Snapshot s = refresh();
+      if (s.n_jumps > 0) return false;  // the session is spoiled: stop and say so
+      if (s.step == guide::Step::Done) {
         target_stop = true;
         return false;
       }
@@ -113,7 +115,7 @@ void run_guided_record(const GuidedRecordArgs &a0) {
     if (tty) std::fputs("\n", stdout);
     throw;
   }
-  refresh();
+  const guide::Snapshot last_s = refresh();
   // The verdict of the whole recording, as `strapcal inspect` gives it for the file.
   const fit::Verdict v = g.finish();
   {
@@ -126,6 +128,11 @@ void run_guided_record(const GuidedRecordArgs &a0) {
   std::printf("\nrecorded %zu samples at %u Hz to %s (%s)\n", r.main.samples.size(), r.rate_hz,
               a.out.c_str(), target_stop ? "target met" : "end of --duration");
   std::fputs(fit::verdict_text(v).c_str(), stdout);
+  if (last_s.n_jumps > 0)
+    throw Error(ErrorCode::Transport,
+                guide::jump_line(last_s).substr(2) + ": " + a.out +
+                    " holds the samples recorded until it stopped; check the link (bus load, adapter) and record "
+                    "again (the verdict above is of a broken stream, not of the poses)");
   if (r.restarted)
     throw Error(ErrorCode::Transport,
                 "the device's sample stream restarted during the recording: " + a.out +

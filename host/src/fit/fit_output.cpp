@@ -255,6 +255,39 @@ json fit_section_json(const FitResult &r, double fit_seconds) {
   return fit;
 }
 
+namespace {
+
+// Temperature dependence: the bias polynomials, and the scale-factor polynomials
+// (s1 dT + s2 dT^2, in ppm) when any of them was fitted. No per-axis points: a static plateau
+// measures |a| - g and the rest rate, not each axis's bias (the caption says so).
+std::vector<sc::report::TempDependence> temperature_plots(const FitResult &r) {
+  std::vector<sc::report::TempDependence> out;
+  bool scale_fitted = false;
+  for (const auto &e : r.entries)
+    scale_fitted = scale_fitted || (e.fitted && e.id.kind == ParamId::Kind::ScaleTc);
+  for (int kind = 0; kind < (scale_fitted ? 4 : 2); ++kind) {
+    const bool acc = kind % 2 == 0, scale = kind >= 2;
+    sc::report::TempDependence td;
+    td.title = std::string(acc ? "accelerometer" : "gyroscope") + (scale ? " scale factor" : " bias");
+    td.unit = scale ? "ppm" : acc ? "m/s^2" : "rad/s";
+    td.t_ref_degc = r.params.t_ref_degc;
+    td.t_min_degc = r.params.t_min_degc;
+    td.t_max_degc = r.params.t_max_degc;
+    const sc_triad_params_t &t = acc ? r.params.acc : r.params.gyr;
+    for (int i = 0; i < 3; ++i) {
+      auto &ax = td.axes[static_cast<std::size_t>(i)];
+      if (scale)
+        ax.coeffs = {0.0, t.scale_tc[i][0] * 1e6, t.scale_tc[i][1] * 1e6};
+      else
+        ax.coeffs = {t.bias[i][0], t.bias[i][1], t.bias[i][2], t.bias[i][3]};
+    }
+    out.push_back(td);
+  }
+  return out;
+}
+
+}  // namespace
+
 sc::report::ReportInput report_input(const FitResult &r, const std::string &serial,
                                      const std::string &source) {
   const ResidualFigures f = residual_figures(r);
@@ -298,21 +331,7 @@ sc::report::ReportInput report_input(const FitResult &r, const std::string &seri
     m.dir_err_after_deg = r.motions[k].dir_err_after_deg;
     ri.motions.push_back(m);
   }
-  // Temperature dependence of the biases: the fitted polynomials (the poses' |a|-g is not per
-  // axis, so only the curves are drawn).
-  for (int tri = 0; tri < 2; ++tri) {
-    sc::report::TempDependence td;
-    td.title = tri == 0 ? "accelerometer bias" : "gyroscope bias";
-    td.unit = tri == 0 ? "m/s^2" : "rad/s";
-    td.t_ref_degc = r.params.t_ref_degc;
-    td.t_min_degc = r.params.t_min_degc;
-    td.t_max_degc = r.params.t_max_degc;
-    for (int i = 0; i < 3; ++i) {
-      const double *c = tri == 0 ? r.params.acc.bias[i] : r.params.gyr.bias[i];
-      td.axes[static_cast<std::size_t>(i)].coeffs = {c[0], c[1], c[2], c[3]};
-    }
-    ri.temperature.push_back(td);
-  }
+  ri.temperature = temperature_plots(r);
   for (const auto &e : r.entries)
     ri.params.push_back({e.name, e.value, e.fitted ? e.sigma : -1.0, e.unit});
   ri.warnings = r.warnings;

@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <utility>
 
 namespace sc::guide {
@@ -53,12 +54,31 @@ void Guide::worker_loop() {
   }
 }
 
+void Guide::check_jump(double t_s) {
+  const double dt = t_s - prev_t_s_;
+  if (step_s_ == 0) {
+    if (dt > 0) first_steps_.push_back(dt);
+    if (first_steps_.size() == 64) {
+      std::nth_element(first_steps_.begin(), first_steps_.begin() + 32, first_steps_.end());
+      step_s_ = first_steps_[32];
+    }
+  }
+  if (dt <= 0 || (step_s_ > 0 && dt > kJumpSteps * step_s_)) {
+    ++cur_.n_jumps;
+    cur_.last_jump_t_s = t_s;
+    cur_.largest_jump_s = std::max(cur_.largest_jump_s, std::fabs(dt));
+  }
+}
+
 void Guide::push(const Sample &x) {
   if (!any_sample_) {
     any_sample_ = true;
     t0_s_ = x.t_s;
     cur_.temp_min_degc = cur_.temp_max_degc = x.temp_degc;
+  } else {
+    check_jump(x.t_s);
   }
+  prev_t_s_ = x.t_s;
   cur_.t_s = x.t_s;
   ++cur_.n_samples;
   if (proto_.has_temp) {

@@ -48,7 +48,14 @@ struct Snapshot {
   bool temp_warning = false;
   std::size_t n_saturation_events = 0;
   double last_saturation_t_s = -1;
+  // Jumps of the stream's time (samples lost between the device and this computer, or a
+  // clock step): a gap of more than kJumpSteps sample steps, or time going backwards.
+  std::size_t n_jumps = 0;
+  double last_jump_t_s = -1, largest_jump_s = 0;
 };
+
+// A gap longer than this many median sample steps is a jump of the stream.
+constexpr double kJumpSteps = 5;
 
 class Guide {
  public:
@@ -78,7 +85,10 @@ class Guide {
   fit::StillnessGate gate_;
   Snapshot cur_;
   bool any_sample_ = false;
-  double t0_s_ = 0;
+  double t0_s_ = 0, prev_t_s_ = 0;
+  std::vector<double> first_steps_;  // the first steps, for the median step
+  double step_s_ = 0;                // median of the first steps (0: not known yet)
+  void check_jump(double t_s);
   std::size_t seen_seq_ = 0;
   // Shared with the worker.
   std::mutex mu_;

@@ -41,14 +41,31 @@ std::string cell(const fit::CubeCell &c, bool next, std::size_t w) {
   return s;
 }
 
+// A term's uncertainty in the units a technician reads: the gyro bias in deg/h, the
+// accelerometer bias in mg; in raw counts (the gyro's weight not known yet) it is not shown.
 std::string term_row(const fit::TermSigma &t) {
-  if (!t.determined) return printf_line("  %-22s not determined", t.name.c_str());
-  std::string r = printf_line("  %-22s %10.3g %-12s", t.name.c_str(), t.sigma, t.unit.c_str());
-  if (t.target > 0) r += printf_line(" target %-9.3g %s", t.target, t.met ? "ok" : "not yet");
+  if (!t.determined) return printf_line("  %-22s not determined yet", t.name.c_str());
+  if (t.unit.find("lsb") != std::string::npos)
+    return printf_line("  %-22s known once the gyro's scale is (after the first turns)",
+                       t.name.c_str());
+  double k = 1;
+  std::string unit = t.unit;
+  if (unit == "rad/s") k = 180 / M_PI * 3600, unit = "deg/h";
+  if (unit == "m/s^2") k = 1e3 / 9.80665, unit = "mg";
+  std::string r = printf_line("  %-22s +-%-9.3g %-8s", t.name.c_str(), t.sigma * k, unit.c_str());
+  if (t.target > 0)
+    r += printf_line(" target %-9.3g %s", t.target * k, t.met ? "ok" : "not yet");
   return r;
 }
 
 }  // namespace
+
+std::string jump_line(const Snapshot &s) {
+  return printf_line(
+      "! the stream jumped %zu time(s), last at t %.1f s (largest gap %.3g s): samples were "
+      "lost between the sensor and this computer; the recording stops",
+      s.n_jumps, s.last_jump_t_s, s.largest_jump_s);
+}
 
 std::vector<std::string> render_lines(const Snapshot &s, const GuideOptions &o, const ViewInfo &vi,
                                       int width, int height) {
@@ -84,7 +101,8 @@ std::vector<std::string> render_lines(const Snapshot &s, const GuideOptions &o, 
   else
     L.push_back(printf_line("now: %s", still_word(st.state)));
   if (st.state != fit::Still::Unknown)
-    L.push_back(printf_line("     detector: acc %.3g of %.3g, gyro %.3g of %.4g (x noise variance)",
+    L.push_back(printf_line("     shaking: accelerometer %.3g x its noise at rest (still below "
+                            "%.3g), gyro %.3g x (still below %.3g)",
                             st.acc_stat, st.acc_gate, st.gyr_stat, st.gyr_gate));
   else
     L.push_back("");
@@ -117,7 +135,9 @@ std::vector<std::string> render_lines(const Snapshot &s, const GuideOptions &o, 
     L.push_back("coverage: waiting for the first detection");
   }
   const bool sat_now = s.last_saturation_t_s >= 0 && s.t_s - s.last_saturation_t_s < 3.0;
-  if (sat_now || s.temp_warning || s.initial_cut_short) L.push_back("");
+  if (sat_now || s.temp_warning || s.initial_cut_short || s.n_jumps > 0) L.push_back("");
+  if (s.n_jumps > 0)
+    L.push_back(jump_line(s));
   if (sat_now)
     L.push_back(printf_line("! gyro saturated at t %.1f s (%zu times): turn more slowly",
                             s.last_saturation_t_s, s.n_saturation_events));
@@ -164,6 +184,7 @@ std::vector<std::string> event_lines(const Snapshot *prev, const Snapshot &cur,
   if (cur.temp_warning && !(prev && prev->temp_warning))
     at(printf_line("warning: temperature span %.2f degC exceeds %.2f degC",
                    cur.temp_max_degc - cur.temp_min_degc, o.max_temp_span_degc));
+  if (cur.n_jumps > (prev ? prev->n_jumps : 0)) at(jump_line(cur).substr(2));
   if (cur.step == Step::Done && ps != Step::Done) at("step 3 done: target met");
   return E;
 }

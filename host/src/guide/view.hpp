@@ -29,6 +29,9 @@ std::vector<std::string> render_lines(const Snapshot &s, const GuideOptions &o, 
 std::vector<std::string> event_lines(const Snapshot *prev, const Snapshot &cur,
                                      const GuideOptions &o);
 
+// The warning of a jump of the stream (Snapshot::n_jumps > 0).
+std::string jump_line(const Snapshot &s);
+
 // An ANSI frame of the lines: cursor home (clear first when cleared is true), every line followed
 // by erase-to-end-of-line, then erase-below.
 std::string ansi_frame(const std::vector<std::string> &lines, bool clear);

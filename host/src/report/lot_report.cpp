@@ -52,27 +52,54 @@ figcaption { font-size: 0.9em; color: #555; }
 .warn { background: #fff4e0; border-left: 4px solid #f0a000; padding: 0.4em 0.8em; }
 )";
 
-// Units (fitted) on x, one series per parameter ks (value - offset).
+// Whether parameter k is exactly 0 in every fitted unit (held at 0 by the model: nothing to
+// plot, e.g. acc.m.i.j above the diagonal, K2 and G2 of a lot fitted without them).
+bool always_zero(const LotInput &in, std::size_t k) {
+  for (const auto &u : in.units)
+    if (u.fitted && u.values[k] != 0) return false;
+  return true;
+}
+
+// The x axis of a plot over the units: labelled by serial.
+std::string unit_axis(const LotInput &in) {
+  const double n = static_cast<double>(in.units.size());
+  std::string c = "set xlabel 'unit (serial)'\nset xrange [-0.5:" + num(n - 0.5) + "]\n";
+  if (in.units.size() > 12) c += "set xtics rotate by -60\n";
+  return c;
+}
+
+// Units (fitted) on x (their serials), one series per parameter ks, (value - offset) * scale,
+// with the limits of each drawn as dashed lines.
 std::string group_plot(Gnuplot &gp, const LotInput &in, const std::vector<std::size_t> &ks,
-                       const std::string &title, const std::string &unit, double offset) {
+                       const std::string &title, const std::string &ylabel, double offset,
+                       double scale) {
   std::ostringstream d;
   for (std::size_t u = 0; u < in.units.size(); ++u) {
     if (!in.units[u].fitted) continue;
     d << u;
-    for (std::size_t k : ks) d << ' ' << num(in.units[u].values[k] - offset, "%.12g");
-    d << '\n';
+    for (std::size_t k : ks) d << ' ' << num((in.units[u].values[k] - offset) * scale, "%.12g");
+    d << " \"" << in.units[u].serial << "\"\n";
   }
   const std::string f = gp.data(
       "group" + std::to_string(ks.front()) + "_" + std::to_string(ks.size()) + ".dat", d.str());
   std::ostringstream c;
-  c << "set title " << gp_quote(title) << "\nset xlabel 'unit'\nset ylabel " << gp_quote(unit)
-    << "\nset grid\nset key outside right\n"
-    << (in.units.size() <= 30 ? "set xtics 1\n" : "")
-    << "set xrange [-0.5:" << static_cast<double>(in.units.size()) - 0.5
-    << "]\nset offsets 0, 0, graph 0.05, graph 0.05\nplot ";
+  c << "set title " << gp_quote(title) << "\n"
+    << unit_axis(in) << "set ylabel " << gp_quote(ylabel)
+    << "\nset grid\nset key outside right\nset offsets 0, 0, graph 0.05, graph 0.05\nplot ";
+  const std::size_t label_col = ks.size() + 2;
   for (std::size_t i = 0; i < ks.size(); ++i)
-    c << (i ? ", " : "") << f << " using 1:" << i + 2 << " with points pt 7 title "
-      << gp_quote(in.params[ks[i]].name);
+    c << (i ? ", " : "") << f << " using 1:" << i + 2 << (i ? "" : ":xtic(" + std::to_string(label_col) + ")")
+      << " with points pt 7 title " << gp_quote(in.params[ks[i]].name);
+  std::vector<double> drawn;
+  for (std::size_t k : ks)
+    for (double lim : {in.params[k].limit_min, in.params[k].limit_max}) {
+      if (std::isnan(lim)) continue;
+      const double y = (lim - offset) * scale;
+      if (std::find(drawn.begin(), drawn.end(), y) != drawn.end()) continue;
+      drawn.push_back(y);
+      c << ", " << num(y, "%.12g") << " with lines dt 2 lw 2 lc rgb '#d62728' title "
+        << gp_quote(drawn.size() == 1 ? "limit" : "");
+    }
   c << "\n";
   return gp.svg(c.str(), 900, 320);
 }
@@ -80,17 +107,15 @@ std::string group_plot(Gnuplot &gp, const LotInput &in, const std::vector<std::s
 std::string residual_plot(Gnuplot &gp, const LotInput &in) {
   std::ostringstream d;
   for (std::size_t u = 0; u < in.units.size(); ++u)
-    if (in.units[u].fitted) d << u << ' ' << num(in.units[u].g_rms_after_mps2, "%.9g") << '\n';
+    if (in.units[u].fitted)
+      d << u << ' ' << num(in.units[u].g_rms_after_mps2, "%.9g") << " \"" << in.units[u].serial
+        << "\"\n";
   const std::string f = gp.data("residual.dat", d.str());
   return gp.svg(
-      "set title 'gravity magnitude rms after calibration'\nset xlabel 'unit'\n"
-      "set ylabel 'm/s^2'\nset grid\nset style fill solid 0.6\nset boxwidth 0.8\n"
-      "set yrange [0:*]\n" +
-          std::string(in.units.size() <= 30 ? "set xtics 1\n" : "") +
-          "set xrange [-0.5:" + std::to_string(static_cast<double>(in.units.size()) - 0.5) +
-          "]\n"
-          "plot " +
-          f + " using 1:2 with boxes notitle\n",
+      "set title 'gravity magnitude rms after calibration'\n" + unit_axis(in) +
+          "set ylabel '|a| - g rms (m/s^2)'\nset grid\nset style fill solid 0.6\n"
+          "set boxwidth 0.8\nset yrange [0:*]\nplot " +
+          f + " using 1:2:xtic(3) with boxes notitle\n",
       900, 300);
 }
 
@@ -200,11 +225,16 @@ std::string render_lot_report(const LotInput &in) {
       const bool on_diag = n.size() >= 3 && n[n.size() - 1] == n[n.size() - 3];
       if (g.diag == 1 && !on_diag) continue;
       if (g.diag == 0 && on_diag) continue;
-      ks.push_back(k);
+      if (!always_zero(in, k)) ks.push_back(k);
     }
     if (ks.empty() || nfit == 0) continue;
+    // The M terms are dimensionless ("1"): plotted in ppm.
+    const bool m = g.diag >= 0;
+    const std::string ylabel = m ? (g.diag == 1 ? "scale error, ppm" : "misalignment, ppm (urad)")
+                                 : "bias (" + in.params[ks[0]].unit + ")";
     h << "<figure class=\"plot\" data-plot=\"" << esc(g.title) << "\">\n"
-      << inline_svg(group_plot(gp, in, ks, g.title, in.params[ks[0]].unit, g.diag == 1 ? 1.0 : 0.0),
+      << inline_svg(group_plot(gp, in, ks, g.title, ylabel, g.diag == 1 ? 1.0 : 0.0,
+                               m ? 1e6 : 1.0),
                     "g" + std::to_string(ks[0]) + "_" + std::to_string(g.diag + 1) + "_")
       << "\n<figcaption>" << esc(g.title) << " of every fitted unit</figcaption></figure>\n";
   }

@@ -4,6 +4,7 @@
 // the pass/fail of every unit against the limits. docs/db.md, "Batch".
 #pragma once
 
+#include <cmath>
 #include <string>
 #include <vector>
 
@@ -20,6 +21,8 @@ struct LotUnit {
 
 struct LotParam {
   std::string name, unit;
+  // The limits that apply to it (the bounds of every matching pattern); NaN: none.
+  double limit_min = NAN, limit_max = NAN;
 };
 
 struct LotInput {

@@ -93,6 +93,12 @@ std::string motions_plot(Gnuplot &gp, const std::vector<Motion> &motions) {
   return gp.svg(c.str());
 }
 
+bool has_points(const TempDependence &t) {
+  for (const auto &a : t.axes)
+    if (!a.temp_degc.empty()) return true;
+  return false;
+}
+
 std::string temp_plot(Gnuplot &gp, const TempDependence &t, int n) {
   std::ostringstream c;
   c << kCommon << "set title " << gp_quote(t.title + " against temperature") << "\n"
@@ -265,9 +271,8 @@ std::string render_report(const ReportInput &in) {
       not_available(h, t.title + ": no data");
     else
       figure(h, name, svg,
-             t.title +
-                 ": points measured at the static plateaus, lines the fitted polynomial "
-                 "about T_ref = " +
+             t.title + ": " + (has_points(t) ? "points measured at the static plateaus, " : "") +
+                 "lines: the fitted polynomial about T_ref = " +
                  fmt(t.t_ref_degc, "%.1f") + " degC over the calibrated range " +
                  fmt(t.t_min_degc, "%.1f") + ".." + fmt(t.t_max_degc, "%.1f") + " degC.");
   }

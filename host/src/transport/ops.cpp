@@ -6,7 +6,9 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <condition_variable>
 #include <map>
+#include <mutex>
 #include <thread>
 
 #include "io/files.hpp"
@@ -273,6 +275,110 @@ DeviceInfo read_device(const PortUri &port) {
   });
 }
 
+namespace {
+
+// Calls tick(k) at k = 1, 2, ... seconds from a second thread while alive (around a request the
+// device answers only when its window ends), then tick(-1) once if it ticked.
+class Ticker {
+ public:
+  explicit Ticker(std::function<void(double)> tick) : tick_(std::move(tick)) {
+    if (!tick_) return;
+    th_ = std::thread([this] {
+      const auto t0 = std::chrono::steady_clock::now();
+      std::unique_lock<std::mutex> lk(m_);
+      for (int k = 1;; ++k) {
+        if (cv_.wait_until(lk, t0 + std::chrono::seconds(k), [this] { return stop_; })) break;
+        tick_(k);
+        ticked_ = true;
+      }
+      if (ticked_) tick_(-1);
+    });
+  }
+  ~Ticker() {
+    if (!th_.joinable()) return;
+    {
+      std::lock_guard<std::mutex> lk(m_);
+      stop_ = true;
+    }
+    cv_.notify_all();
+    th_.join();
+  }
+  Ticker(const Ticker &) = delete;
+  Ticker &operator=(const Ticker &) = delete;
+
+ private:
+  std::function<void(double)> tick_;
+  std::thread th_;
+  std::mutex m_;
+  std::condition_variable cv_;
+  bool stop_ = false, ticked_ = false;
+};
+
+// Before a routine: the device must have a calibration in use and see the sensor still. Its
+// motion detector restarts at "moving" on every power-up, reset or flash (a quarter second of
+// still samples clears it, firmware/core/src/device.c): wait for that, bounded.
+void wait_until_settled(SensorClient &dev, const RoutineOptions &opt) {
+  const auto t0 = std::chrono::steady_clock::now();
+  bool said = false;
+  for (;;) {
+    const auto st =
+        parse_status(guarded("read the status", [&] { return dev.read_did(SC_DID_STATUS); }));
+    if (!(st.flags & SC_DEVICE_ST_IMAGE_VALID))
+      throw sc::Error(sc::ErrorCode::DeviceRefused,
+                      "the device has no calibration in use (flash one first: strapcal flash); "
+                      "the field bias corrects a calibrated sensor; nothing was changed");
+    if (!(st.flags & SC_DEVICE_ST_MOVING)) {
+      if (said && opt.info) opt.info("the device sees the sensor still");
+      return;
+    }
+    const double waited =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    if (waited >= opt.settle_wait_s) {
+      char b[200];
+      std::snprintf(b, sizeof b,
+                    "the device still reports motion after %.0f s: keep the sensor still on a "
+                    "steady base and retry; nothing was changed",
+                    opt.settle_wait_s);
+      throw sc::Error(sc::ErrorCode::DeviceRefused, b);
+    }
+    if (!said && opt.info) {
+      char b[200];
+      std::snprintf(b, sizeof b,
+                    "waiting (up to %.0f s) for the device to see the sensor still: its motion "
+                    "detector restarts after a power-up, a reset or a flash",
+                    opt.settle_wait_s);
+      opt.info(b);
+    }
+    said = true;
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  }
+}
+
+// The refusal of an aborted or rejected routine; for a reversal, what the rotation lacked.
+std::string routine_failure(const RoutineRecord &r, bool reversal) {
+  const auto st = static_cast<sc_field_state_t>(r.state);
+  const auto why = static_cast<sc_field_reason_t>(r.reason);
+  std::string s = std::string("the routine was ") +
+                  (st == SC_FIELD_ABORTED ? "aborted" : "rejected") + ": " +
+                  sc_field_reason_str(why);
+  const int step = r.positions == 4 ? 90 : 180;
+  const std::string pose = "pose " + std::to_string(r.pose + 1) + " of " +
+                           std::to_string(r.positions);
+  if (reversal && why == SC_FIELD_R_TIMEOUT)
+    s += " (" + pose + " never came: the sensor was not turned by " + std::to_string(step) +
+         " deg about the vertical and set down still in time: the rotation is missing)";
+  else if (reversal && why == SC_FIELD_R_ROT_ANGLE)
+    s += " (the turn before " + pose + " was not " + std::to_string(step) +
+         " deg, or not in the same direction as the one before)";
+  else if (reversal && why == SC_FIELD_R_ROT_TILT)
+    s += " (the turn before " + pose + " tilted the sensor: turn it about the vertical only)";
+  else if (reversal)
+    s += " (in " + pose + ")";
+  return s + "; nothing was stored: keep the sensor still on a steady base and retry";
+}
+
+}  // namespace
+
 RoutineRecord run_field_routine(const PortUri &port, bool reversal, const RoutineOptions &opt) {
   if (!(std::fabs(opt.lat_deg) <= 90.0)) throw sc::Error("--lat must be within -90..90 degrees");
   if (!(opt.duration_s >= 1 && opt.duration_s <= 3600))
@@ -294,23 +400,26 @@ RoutineRecord run_field_routine(const PortUri &port, bool reversal, const Routin
   auto say = [&](const std::string &s) {
     if (opt.info) opt.info(s);
   };
+  wait_until_settled(*dev, opt);
   RoutineRecord r = parse_routine_record(guarded(
       "start the routine", [&] { return dev->routine(SC_UDS_ROUTINE_START, rid, option); }));
   say(std::string(reversal ? "reversal" : "zero-rate") + " started: keep the sensor still");
   int prompted_pose = 0;
   for (;;) {
     // Results answer (after responsePending) when the current window ends.
-    r = parse_routine_record(guarded("read the routine results",
-                                     [&] { return dev->routine(SC_UDS_ROUTINE_RESULTS, rid); }));
+    {
+      const int pose = r.pose + 1, total = std::max<int>(1, r.positions);
+      Ticker tick(opt.progress ? std::function<void(double)>([&opt, pose, total](double t) {
+        opt.progress(pose, total, t);
+      })
+                               : std::function<void(double)>());
+      r = parse_routine_record(guarded(
+          "read the routine results", [&] { return dev->routine(SC_UDS_ROUTINE_RESULTS, rid); }));
+    }
     const auto st = static_cast<sc_field_state_t>(r.state);
     if (st == SC_FIELD_DONE && r.committed) return r;
-    if (st == SC_FIELD_ABORTED || st == SC_FIELD_REJECTED) {
-      throw sc::Error(sc::ErrorCode::DeviceRefused,
-                      std::string("the routine was ") +
-                          (st == SC_FIELD_ABORTED ? "aborted" : "rejected") + ": " +
-                          sc_field_reason_str(static_cast<sc_field_reason_t>(r.reason)) +
-                          "; nothing was stored: keep the sensor still on a steady base and retry");
-    }
+    if (st == SC_FIELD_ABORTED || st == SC_FIELD_REJECTED)
+      throw sc::Error(sc::ErrorCode::DeviceRefused, routine_failure(r, reversal));
     if (st == SC_FIELD_ROTATE) {
       if (prompted_pose != r.pose + 1) {
         prompted_pose = r.pose + 1;

@@ -60,6 +60,13 @@ struct RoutineOptions {
   // the operator is ready. Null: do not wait.
   std::function<void(int next_pose, int total)> prompt;
   std::function<void(const std::string &line)> info;
+  // Progress of a measuring window, called once a second from a second thread while the
+  // device measures (pose 1-based of total; 1 of 1 for zero-rate; elapsed wall-clock seconds
+  // of the window); elapsed_s < 0 once when the window has ended. Null: none.
+  std::function<void(int pose, int total, double elapsed_s)> progress;
+  // After a power-up, a reset or a flash the device's motion detector starts from "moving"
+  // (it needs a quarter second of still samples): wait up to this long for it, and say so.
+  double settle_wait_s = 5;
 };
 // Runs zero-rate (positions 0) or reversal; returns the final record (committed on success).
 // Throws sc::Error naming the reason when the routine was refused, aborted or rejected.
