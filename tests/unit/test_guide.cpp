@@ -278,7 +278,7 @@ TEST(Guide, StreamJumpIsDetectedAndTheViewSpeaksPlainly) {
       EXPECT_EQ(s.n_jumps, 0u);  // jitter-free 100 Hz: no false jump
       for (const auto &l : sc::guide::render_lines(s, go, {"sim:x", "s.csv", 600}, 200, 60)) {
         EXPECT_EQ(l.find("noise variance"), std::string::npos) << l;
-        EXPECT_EQ(l.find("lsb"), std::string::npos) << l;
+        EXPECT_EQ(l.find(" lsb"), std::string::npos) << l;  // a unit, not --gyr-lsb
       }
     }
   }
