@@ -30,3 +30,8 @@ add_test(NAME cli.issue27
          COMMAND bash ${CMAKE_CURRENT_LIST_DIR}/issue27_cli.sh $<TARGET_FILE:strapcal>
                  ${CMAKE_SOURCE_DIR}/tests/data/real)
 set_tests_properties(cli.issue27 PROPERTIES LABELS "cli" TIMEOUT 300)
+# Issue 27 item 8: zero right after a flash, reversal prompts and abort reason, progress.
+add_test(NAME cli.field_start
+         COMMAND bash ${CMAKE_CURRENT_LIST_DIR}/field_start.sh $<TARGET_FILE:strapcal>
+                 $<TARGET_FILE:strapcal-device>)
+set_tests_properties(cli.field_start PROPERTIES LABELS "cli" TIMEOUT 300)
