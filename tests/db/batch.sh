@@ -39,6 +39,16 @@ grep -q "^FAIL BAD: not fitted" b1.txt || fail "BAD not listed: $(cat b1.txt)"
 grep -q "3 pass, 1 fail" b1.txt || fail "$(cat b1.txt)"
 for k in 1 2 3; do [ -s "out/B$k.json" ] || fail "no parameter set for B$k"; done
 grep -q "<svg" lot.html && grep -q "B2" lot.html && grep -q "FAIL" lot.html || fail "lot report"
+# Issue 27 item 10: the plots' x axis names the serials, the limits are drawn, terms held at 0 in
+# every unit (acc.m above the diagonal) are not plotted, the M terms' axis reads ppm, not "1".
+python3 - <<'PY'
+h = open("lot.html").read()
+assert h.count(">B2<") >= 3, ("serial B2 is not an axis label", h.count(">B2<"))
+assert ">limit<" in h, "no limit line in the lot report"
+assert "acc.m.0.1" not in h and "acc.m.1.0" in h, "an always-zero term is plotted"
+assert "scale error, ppm" in h and "ylabel '1'" not in h, "the M terms' axis"
+print("lot report: serials on x, limits drawn, always-zero terms left out")
+PY
 python3 - <<PY
 import sqlite3
 c = sqlite3.connect("$T/lot.db")

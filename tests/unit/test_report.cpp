@@ -9,6 +9,7 @@
 #include <set>
 #include <string>
 
+#include "fit/fit_output.hpp"
 #include "io/error.hpp"
 #include "io/files.hpp"
 #include "report/gnuplot.hpp"
@@ -98,6 +99,33 @@ TEST(Report, EmptySectionsSaySo) {
   const std::string html = sc::report::render_report(in);
   EXPECT_EQ(count(html, "<svg"), 0u);
   EXPECT_GE(count(html, "Not available"), 5u);
+}
+
+// Issue 27 item 10: the scale-factor temperature terms, when fitted, get their own plots (ppm);
+// the bias plots promise no measured points (a plateau measures |a| - g, not each axis's bias).
+TEST(Report, ScaleFactorOverTemperatureWhenFitted) {
+  sc::fit::FitResult r;
+  sc_params_identity(&r.params, 1e-3, 1e-4);
+  r.params.t_ref_degc = 25;
+  r.params.gyr.scale_tc[0][0] = 2e-5;  // 20 ppm/degC
+  sc::fit::ParamEntry e;
+  e.id = {sc::fit::ParamId::Triad::Gyr, sc::fit::ParamId::Kind::ScaleTc, 0, 1};
+  e.name = e.id.name();
+  e.value = 2e-5;
+  e.sigma = 1e-6;
+  e.fitted = true;
+  r.entries.push_back(e);
+  auto ri = sc::fit::report_input(r, "U1", "s.csv");
+  ASSERT_EQ(ri.temperature.size(), 4u);
+  EXPECT_EQ(ri.temperature[3].title, "gyroscope scale factor");
+  EXPECT_EQ(ri.temperature[3].unit, "ppm");
+  ASSERT_EQ(ri.temperature[3].axes[0].coeffs.size(), 3u);
+  EXPECT_NEAR(ri.temperature[3].axes[0].coeffs[1], 20.0, 1e-9);
+  const std::string html = sc::report::render_report(ri);
+  EXPECT_NE(html.find("gyroscope scale factor: lines: the fitted polynomial"), std::string::npos);
+  EXPECT_EQ(html.find("points measured at the static plateaus"), std::string::npos);
+  r.entries[0].fitted = false;
+  EXPECT_EQ(sc::fit::report_input(r, "U1", "s.csv").temperature.size(), 2u);
 }
 
 TEST(Report, MissingGnuplotIsAClearError) {
