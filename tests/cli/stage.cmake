@@ -38,3 +38,13 @@ add_test(NAME cli.issue27
                  ${CMAKE_SOURCE_DIR}/tests/data/params_example.json
                  ${CMAKE_SOURCE_DIR}/tests/fuzz/corpus)
 set_tests_properties(cli.issue27 PROPERTIES LABELS "cli" TIMEOUT 300)
+# Issue 27 items 6, 7, 9: fit on a rosbag2 directory, a cut log naming --allow-truncated, faces --truth.
+add_test(NAME cli.defects27
+         COMMAND bash ${CMAKE_CURRENT_LIST_DIR}/defects27_cli.sh $<TARGET_FILE:strapcal>
+                 ${CMAKE_SOURCE_DIR}/tests/data/real)
+set_tests_properties(cli.defects27 PROPERTIES LABELS "cli" TIMEOUT 300)
+# Issue 27 item 8: zero right after a flash, reversal prompts and abort reason, progress.
+add_test(NAME cli.field_start
+         COMMAND bash ${CMAKE_CURRENT_LIST_DIR}/field_start.sh $<TARGET_FILE:strapcal>
+                 $<TARGET_FILE:strapcal-device>)
+set_tests_properties(cli.field_start PROPERTIES LABELS "cli" TIMEOUT 300)

@@ -39,6 +39,16 @@ grep -q "^FAIL BAD: not fitted" b1.txt || fail "BAD not listed: $(cat b1.txt)"
 grep -q "3 pass, 1 fail" b1.txt || fail "$(cat b1.txt)"
 for k in 1 2 3; do [ -s "out/B$k.json" ] || fail "no parameter set for B$k"; done
 grep -q "<svg" lot.html && grep -q "B2" lot.html && grep -q "FAIL" lot.html || fail "lot report"
+# Issue 27 item 10: the plots' x axis names the serials, the limits are drawn, terms held at 0 in
+# every unit (acc.m above the diagonal) are not plotted, the M terms' axis reads ppm, not "1".
+python3 - <<'PY'
+h = open("lot.html").read()
+assert h.count(">B2<") >= 3, ("serial B2 is not an axis label", h.count(">B2<"))
+assert ">limit<" in h, "no limit line in the lot report"
+assert "acc.m.0.1" not in h and "acc.m.1.0" in h, "an always-zero term is plotted"
+assert "scale error, ppm" in h and "ylabel '1'" not in h, "the M terms' axis"
+print("lot report: serials on x, limits drawn, always-zero terms left out")
+PY
 python3 - <<PY
 import sqlite3
 c = sqlite3.connect("$T/lot.db")
@@ -57,6 +67,17 @@ rc=$?
 set -e
 [ $rc = 4 ] || fail "tight limits: exit $rc"
 [ "$(grep -c '^FAIL B[123]: |acc.bias.x.c0| = ' b3.txt)" = 3 ] || fail "$(cat b3.txt)"
+# Issue 27 item 9: K2 and G2 are scalars of the model too (a limits pattern may name them).
+echo '{"params": {"acc.k2.*": {"abs_max": 1}, "gyr.g_sens2.2.*": {"abs_max": 1}}}' > k2.json
+"$S" batch lot -o out --jobs 2 --limits k2.json --lat 45 > b5.txt 2>&1 ||
+  fail "limits on acc.k2.* / gyr.g_sens2.*: $(cat b5.txt)"
+grep -q "3 pass, 0 fail" b5.txt || fail "$(cat b5.txt)"
+echo '{"params": {"acc.k2.x": {"abs_max": -1}}}' > k2neg.json
+set +e
+"$S" batch lot -o out --jobs 2 --limits k2neg.json --lat 45 > b6.txt 2>&1
+rc=$?
+set -e
+[ $rc = 4 ] && [ "$(grep -c '^FAIL B[123]: |acc.k2.x| = ' b6.txt)" = 3 ] || fail "acc.k2.x not judged: $(cat b6.txt)"
 echo '{"params": {"acc.nothing.*": {"abs_max": 1}}}' > typo.json
 set +e
 "$S" batch lot -o out --limits typo.json > b4.txt 2>&1
