@@ -76,7 +76,7 @@ static void fz_decoders(const uint8_t *p, size_t n) {
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size);
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
   if (size < 1u) return 0;
-  const sc_dcan_app_t app = {0,      fz_send, fz_now,   fz_status, fz_info,
+  const sc_dcan_app_t app = {0,      fz_send, fz_now,    fz_status, fz_info,
                              fz_get, fz_set,  fz_opcode, fz_restart};
   sc_dcan_node_config_t cfg;
   memset(&cfg, 0, sizeof cfg);

@@ -210,8 +210,8 @@ TEST_F(DcanDeviceTest, SettingsSavedSurviveRestartNode) {
   EXPECT_EQ(ok[6] & 0x80, 0x80);
   // RestartNode: answered, then the device restarts and comes back as node 42.
   const std::uint32_t resets = sc_device_stats(dev_.get())->resets;
-  const Bytes rr = request(SC_DCAN_RESTARTNODE_ID, SC_DCAN_RESTARTNODE_SIG,
-                           {0x1E, 0x1B, 0x55, 0xCE, 0xAC});
+  const Bytes rr =
+      request(SC_DCAN_RESTARTNODE_ID, SC_DCAN_RESTARTNODE_SIG, {0x1E, 0x1B, 0x55, 0xCE, 0xAC});
   ASSERT_EQ(rr.size(), 1u);
   EXPECT_EQ(rr[0], 0x80);
   for (int t = 0; t < 10; ++t) tick();
@@ -223,7 +223,8 @@ TEST_F(DcanDeviceTest, SettingsSavedSurviveRestartNode) {
   boot();
   EXPECT_EQ(parse(getset(rate)).i, 100);
   // ERASE: the build's defaults from the next restart on.
-  EXPECT_EQ(request(SC_DCAN_OPCODE_ID, SC_DCAN_OPCODE_SIG, {1, 0, 0, 0, 0, 0, 0}).at(6) & 0x80, 0x80);
+  EXPECT_EQ(request(SC_DCAN_OPCODE_ID, SC_DCAN_OPCODE_SIG, {1, 0, 0, 0, 0, 0, 0}).at(6) & 0x80,
+            0x80);
   boot();
   node_id_ = 10;
   EXPECT_EQ(parse(getset(0)).i, 10);
@@ -273,8 +274,7 @@ TEST_F(DcanDeviceTest, RawImuCarriesTheCompensatedStream) {
       EXPECT_EQ(sc_dcan_get(&b, 32), sc_dcan_f32_bits(set.v[3 + i], 200, 22));
     for (int i = 0; i < 3; ++i)
       EXPECT_EQ(sc_dcan_get(&b, 16), sc_dcan_f16_from_f32(sc_dcan_f32_bits(set.v[i], 1, 20)));
-    for (int i = 0; i < 3; ++i)
-      EXPECT_EQ(sc_dcan_get(&b, 32), sc_dcan_f32_bits(set.v[i], 200, 20));
+    for (int i = 0; i < 3; ++i) EXPECT_EQ(sc_dcan_get(&b, 32), sc_dcan_f32_bits(set.v[i], 200, 20));
   }
 }
 

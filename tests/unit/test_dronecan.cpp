@@ -364,9 +364,10 @@ TEST(DronecanTransport, FramesMatchThePythonStack) {
   EXPECT_EQ(frames_str(h.out), golden().v.at("node_status_frames"));
   h.out.clear();
   const Bytes info = golden().bytes("node_info");
-  ASSERT_EQ(sc_dcan_send_transfer(h.node.get(), sc_dcan_srv_id(24, SC_DCAN_GETNODEINFO_ID, 0, 100, 42),
-                                  SC_DCAN_GETNODEINFO_SIG, 7, info.data(), info.size()),
-            SC_OK);
+  ASSERT_EQ(
+      sc_dcan_send_transfer(h.node.get(), sc_dcan_srv_id(24, SC_DCAN_GETNODEINFO_ID, 0, 100, 42),
+                            SC_DCAN_GETNODEINFO_SIG, 7, info.data(), info.size()),
+      SC_OK);
   EXPECT_EQ(frames_str(h.out), golden().v.at("node_info_frames"));
   h.out.clear();
   const sc_dcan_rawimu_t m = golden_rawimu();
@@ -425,7 +426,8 @@ TEST(DronecanNode, ServicesAnswerTheirRequester) {
   h.feed(client_frames(sc_dcan_srv_id(20, SC_DCAN_GETNODEINFO_ID, 1, 42, 100),
                        SC_DCAN_GETNODEINFO_SIG, 9, {}));
   ASSERT_GT(h.out.size(), 1u);
-  EXPECT_EQ(h.out[0].id & SC_CAN_ID_EXT_MASK, sc_dcan_srv_id(20, SC_DCAN_GETNODEINFO_ID, 0, 100, 42));
+  EXPECT_EQ(h.out[0].id & SC_CAN_ID_EXT_MASK,
+            sc_dcan_srv_id(20, SC_DCAN_GETNODEINFO_ID, 0, 100, 42));
   EXPECT_EQ(h.out[0].d.back() & 0x1F, 9);
   const Bytes info = reassemble(h.out, SC_DCAN_GETNODEINFO_SIG);
   EXPECT_EQ(std::string(info.end() - 9, info.end()), "test.node");
@@ -540,7 +542,8 @@ TEST(DronecanNode, DynamicAllocationAsClient) {
       // The allocator's answer: everything received so far, node id 77 once complete.
       std::uint8_t p[17];
       std::size_t len = 0;
-      ASSERT_EQ(sc_dcan_enc_alloc(confirmed == 16 ? 77 : 0, 0, uid, confirmed, p, sizeof p, &len), SC_OK);
+      ASSERT_EQ(sc_dcan_enc_alloc(confirmed == 16 ? 77 : 0, 0, uid, confirmed, p, sizeof p, &len),
+                SC_OK);
       h.feed(client_frames(sc_dcan_msg_id(30, SC_DCAN_ALLOC_ID, 1), SC_DCAN_ALLOC_SIG, 0,
                            Bytes(p, p + len)));
     }

@@ -32,12 +32,19 @@ enum {
   P_COUNT
 };
 
-static const char *const sc_dcan_names[P_COUNT] = {
-    "uavcan.node_id",        "imu.rawimu_rate_hz",        "comp.overload_hold_ms",
-    "field.bias_x_rad_s",    "field.bias_y_rad_s",        "field.bias_z_rad_s",
-    "field.source",          "image.cal_id",              "image.serial",
-    "image.crc32c",          "field.zero_rate",           "field.zero_rate_lat_udeg",
-    "field.zero_rate_duration_s"};
+static const char *const sc_dcan_names[P_COUNT] = {"uavcan.node_id",
+                                                   "imu.rawimu_rate_hz",
+                                                   "comp.overload_hold_ms",
+                                                   "field.bias_x_rad_s",
+                                                   "field.bias_y_rad_s",
+                                                   "field.bias_z_rad_s",
+                                                   "field.source",
+                                                   "image.cal_id",
+                                                   "image.serial",
+                                                   "image.crc32c",
+                                                   "field.zero_rate",
+                                                   "field.zero_rate_lat_udeg",
+                                                   "field.zero_rate_duration_s"};
 
 #define SC_DCAN_ZR_DURATION_DEFAULT_S 10u
 
@@ -264,8 +271,15 @@ sc_status_t sc_dev_dcan_boot(sc_device_t *d) {
     d->dcan_div = (uint8_t)(div > SC_DEV_DCAN_CFG_DIV_MASK ? SC_DEV_DCAN_CFG_DIV_MASK : div);
   }
   if (d->dcan_node_id > 125u) d->dcan_node_id = 0;
-  sc_dcan_app_t app = {d,           sc_dd_send,      sc_dd_now,       sc_dd_status, sc_dd_info,
-                       sc_dd_param_get, sc_dd_param_set, sc_dd_opcode, sc_dd_restart};
+  sc_dcan_app_t app = {d,
+                       sc_dd_send,
+                       sc_dd_now,
+                       sc_dd_status,
+                       sc_dd_info,
+                       sc_dd_param_get,
+                       sc_dd_param_set,
+                       sc_dd_opcode,
+                       sc_dd_restart};
   sc_dcan_node_config_t nc;
   nc.node_id = d->dcan_node_id;
   for (unsigned i = 0; i < 16u; ++i) nc.unique_id[i] = d->cfg.unique_id[i];
@@ -297,8 +311,8 @@ static void sc_dd_zero_rate_poll(sc_device_t *d) {
     d->dcan_zr = nrc == SC_NRC_RESPONSE_PENDING ? 2u : 0u;
     return;
   }
-  if (d->dcan_zr == 2u && d->ops.poll_pending(d, out, sizeof out, &out_len) !=
-                              SC_NRC_RESPONSE_PENDING)
+  if (d->dcan_zr == 2u &&
+      d->ops.poll_pending(d, out, sizeof out, &out_len) != SC_NRC_RESPONSE_PENDING)
     d->dcan_zr = 0;
 }
 

@@ -17,8 +17,7 @@ uint32_t sc_dcan_msg_id(uint8_t prio, uint16_t dtid, uint8_t src) {
 
 uint32_t sc_dcan_srv_id(uint8_t prio, uint8_t dtid, uint8_t request, uint8_t dst, uint8_t src) {
   return ((uint32_t)(prio & 0x1Fu) << 24) | ((uint32_t)dtid << 16) |
-         ((uint32_t)(request != 0u) << 15) | ((uint32_t)(dst & 0x7Fu) << 8) | 0x80u |
-         (src & 0x7Fu);
+         ((uint32_t)(request != 0u) << 15) | ((uint32_t)(dst & 0x7Fu) << 8) | 0x80u | (src & 0x7Fu);
 }
 
 uint16_t sc_dcan_crc16(uint16_t crc, const uint8_t *data, size_t len) {
@@ -82,7 +81,7 @@ sc_status_t sc_dcan_send_transfer(sc_dcan_node_t *n, uint32_t id, uint64_t signa
     for (size_t k = 0; k < frames; ++k) {
       size_t m = 0;
       while (m < 7u && pos < len + 2u) {
-        chunk[m++] = pos == 0u ? (uint8_t)(crc & 0xFFu)
+        chunk[m++] = pos == 0u   ? (uint8_t)(crc & 0xFFu)
                      : pos == 1u ? (uint8_t)(crc >> 8)
                                  : payload[pos - 2u];
         ++pos;
@@ -98,7 +97,8 @@ sc_status_t sc_dcan_send_transfer(sc_dcan_node_t *n, uint32_t id, uint64_t signa
   return SC_OK;
 }
 
-/* ---- reception -------------------------------------------------------------------------------- */
+/* ---- reception --------------------------------------------------------------------------------
+ */
 
 static int sc_dcan_same(const sc_dcan_rx_slot_t *s, const sc_dcan_rx_slot_t *k) {
   return s->used && s->src == k->src && s->service == k->service && s->request == k->request &&

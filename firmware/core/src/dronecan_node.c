@@ -7,7 +7,7 @@
  */
 #include "dronecan_int.h"
 
-#define SC_DCAN_PRIO_ALLOC 30u   /* allocation requests: low, as the specification advises */
+#define SC_DCAN_PRIO_ALLOC 30u /* allocation requests: low, as the specification advises */
 
 static uint32_t sc_now(const sc_dcan_node_t *n) { return n->app.now_ms(n->app.ctx); }
 
@@ -62,7 +62,8 @@ uint64_t sc_dcan_node_wants(const sc_dcan_node_t *n, uint8_t service, uint8_t re
   }
 }
 
-/* ---- services ---------------------------------------------------------------------------------- */
+/* ---- services ----------------------------------------------------------------------------------
+ */
 
 static int sc_dcan_name_eq(const sc_dcan_getset_resp_t *r, const sc_dcan_getset_req_t *q) {
   if (r->name_len != q->name_len) return 0;
@@ -144,7 +145,8 @@ static void sc_dcan_service(sc_dcan_node_t *n, const sc_dcan_rx_slot_t *k, uint8
   }
 }
 
-/* ---- dynamic node id allocation --------------------------------------------------------------- */
+/* ---- dynamic node id allocation ---------------------------------------------------------------
+ */
 
 static void sc_dcan_alloc_send(sc_dcan_node_t *n) {
   const uint8_t got = n->alloc_got;

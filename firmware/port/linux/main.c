@@ -225,8 +225,7 @@ int main(int argc, char **argv) {
     } else if (strcmp(o, "--rawimu-rate") == 0) {
       if (sc_parse_u32(o, v, 8000, &u)) return 2;
       cfg.dcan_rawimu_hz = (uint16_t)u;
-    }
-    else if (strcmp(o, "--bus") == 0) {
+    } else if (strcmp(o, "--bus") == 0) {
       if (strncmp(v, "sim:", 4) != 0 || v[4] == '\0') {
         fprintf(stderr, "strapcal-device: --bus expects sim:PATH, got '%s'\n", v);
         return 2;

@@ -58,7 +58,7 @@ void run(const Opts &o) {
   if (!d.image.empty())
     std::printf("image fmt  version %u (%zu bytes)\n",
                 sc_image_version(d.image.data(), d.image.size()), d.image.size());
-  sc::OutputTransaction outputs;  // --out and --image-out: both or none
+  sc::OutputTransaction outputs;   // --out and --image-out: both or none
   std::vector<std::string> wrote;  // announced after the commit
   if (!o.image_out.empty()) {
     sc::write_file_atomic(o.image_out, d.image.data(), d.image.size());

@@ -113,8 +113,7 @@ QuantError firmware_core_error(const sc::Session &s, const sc_params_t &p, const
 json provenance_json(const sc::fit::FitResult &r, const FitProvenance &p) {
   json prov;
   json hashes = json::array();
-  for (const auto &in : p.inputs)
-    hashes.push_back({{"file", in}, {"sha256", input_sha256(in)}});
+  for (const auto &in : p.inputs) hashes.push_back({{"file", in}, {"sha256", input_sha256(in)}});
   prov["inputs"] = hashes;
   prov["tool"] = std::string("strapcal ") + sc::kToolVersion;
   prov["serial"] = p.serial;

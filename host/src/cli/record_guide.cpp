@@ -131,7 +131,8 @@ void run_guided_record(const GuidedRecordArgs &a0) {
   if (last_s.n_jumps > 0)
     throw Error(ErrorCode::Transport,
                 guide::jump_line(last_s).substr(2) + ": " + a.out +
-                    " holds the samples recorded until it stopped; check the link (bus load, adapter) and record "
+                    " holds the samples recorded until it stopped; check the link (bus load, "
+                    "adapter) and record "
                     "again (the verdict above is of a broken stream, not of the poses)");
   if (r.restarted)
     throw Error(ErrorCode::Transport,

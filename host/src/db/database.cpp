@@ -284,13 +284,13 @@ std::vector<RunRecord> Database::runs(const std::string &serial, const std::stri
       "p.name",
       {serial, kind});
   for (const auto &row : prows) {
-    const auto it = at.find(cell_int(row[0], "a params row of serial " + serial + ", column run_id"));
+    const auto it =
+        at.find(cell_int(row[0], "a params row of serial " + serial + ", column run_id"));
     if (it == at.end()) continue;  // a run committed between the two reads
     ParamValue p;
     p.name = *row[1];
     p.unit = *row[2];
-    const std::string where =
-        "params row of run " + *row[0] + " (" + shown(row[1]) + "), column ";
+    const std::string where = "params row of run " + *row[0] + " (" + shown(row[1]) + "), column ";
     p.value = cell_double(row[3], where + "value");
     if (row[4]) p.sigma = cell_double(row[4], where + "sigma");
     p.fitted = *row[5] == "1";

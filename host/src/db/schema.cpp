@@ -76,7 +76,9 @@ bool has_version_table(Connection &c) {
 int version_in(Connection &c) {
   if (!has_version_table(c)) return 0;
   const auto rows = c.query("SELECT MAX(version) FROM schema_version", {});
-  return rows.empty() || !rows[0][0] ? 0 : static_cast<int>(cell_int(rows[0][0], "schema_version, column version"));
+  return rows.empty() || !rows[0][0]
+             ? 0
+             : static_cast<int>(cell_int(rows[0][0], "schema_version, column version"));
 }
 
 void refuse_newer(int v) {

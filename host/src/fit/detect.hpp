@@ -122,7 +122,7 @@ struct Detection {
   double initial_rest_s = 0;    // length of statics[0] when it is the initial rest, else 0
   double initial_gyr_stat = 0;  // median gyro window variance / noise over statics[0]
   std::vector<ThresholdCandidate> candidates;
-  std::size_t chosen = 0;  // index into candidates
+  std::size_t chosen = 0;      // index into candidates
   std::size_t n_rejected = 0;  // the chosen candidate's runs refused by the stationarity test
   std::size_t n_orientations = 0;
   CoarseEllipsoid ellipsoid;                  // of the chosen intervals' accelerometer means

@@ -594,8 +594,7 @@ struct Engine {
                          const MatrixXd &cov_m, bool lower) {
       for (int i = 0; i < 3; ++i)
         for (int q = 0; q < 4; ++q)
-          add({t, K::Bias, i, q}, unit + pw[q], q == 0 ? cov_b(b_off + i, b_off + i) : 0.0,
-              q == 0);
+          add({t, K::Bias, i, q}, unit + pw[q], q == 0 ? cov_b(b_off + i, b_off + i) : 0.0, q == 0);
       for (int i = 0; i < 3; ++i)
         for (int j = 0; j < 3; ++j) {
           double v2 = 0;
@@ -610,8 +609,7 @@ struct Engine {
           add({t, K::Matrix, i, j}, "1", v2, fitted);
         }
       for (int i = 0; i < 3; ++i)
-        for (int q = 1; q <= 2; ++q)
-          add({t, K::ScaleTc, i, q}, std::string("1") + pw[q], 0, false);
+        for (int q = 1; q <= 2; ++q) add({t, K::ScaleTc, i, q}, std::string("1") + pw[q], 0, false);
     };
     add_triad(T::Acc, "m/s^2", cov_acc, 0, cov_acc, true);
     add_triad(T::Gyr, "rad/s", cov_gs, 0, cov_gm, false);

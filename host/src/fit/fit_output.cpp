@@ -268,7 +268,8 @@ std::vector<sc::report::TempDependence> temperature_plots(const FitResult &r) {
   for (int kind = 0; kind < (scale_fitted ? 4 : 2); ++kind) {
     const bool acc = kind % 2 == 0, scale = kind >= 2;
     sc::report::TempDependence td;
-    td.title = std::string(acc ? "accelerometer" : "gyroscope") + (scale ? " scale factor" : " bias");
+    td.title =
+        std::string(acc ? "accelerometer" : "gyroscope") + (scale ? " scale factor" : " bias");
     td.unit = scale ? "ppm" : acc ? "m/s^2" : "rad/s";
     td.t_ref_degc = r.params.t_ref_degc;
     td.t_min_degc = r.params.t_min_degc;

@@ -134,11 +134,10 @@ LsqResult solve_lsq(const LsqProblem &p, const Eigen::VectorXd &x0, const LsqOpt
                                                std::to_string(static_cast<int>(res)) + " after " +
                                                std::to_string(ctx.evals) + " evaluations)");
     // NLOPT_FAILURE is not the fit's failure: L-BFGS gave up and Gauss-Newton goes on from x0.
-    optimiser = res == NLOPT_FAILURE
-                    ? "NLopt LD_LBFGS (its line search gave up after " +
-                          std::to_string(ctx.evals) + " evaluations; not used)"
-                    : std::string("NLopt LD_LBFGS (") + nlopt_reason(res) + ", " +
-                          std::to_string(ctx.evals) + " evaluations)";
+    optimiser = res == NLOPT_FAILURE ? "NLopt LD_LBFGS (its line search gave up after " +
+                                           std::to_string(ctx.evals) + " evaluations; not used)"
+                                     : std::string("NLopt LD_LBFGS (") + nlopt_reason(res) + ", " +
+                                           std::to_string(ctx.evals) + " evaluations)";
     if (res > 0 || res == NLOPT_ROUNDOFF_LIMITED) {
       Eigen::VectorXd xn(n);
       for (int j = 0; j < n; ++j) xn[j] = z[static_cast<std::size_t>(j)] / d[j];

@@ -53,8 +53,7 @@ std::string term_row(const fit::TermSigma &t) {
   if (unit == "rad/s") k = 180 / M_PI * 3600, unit = "deg/h";
   if (unit == "m/s^2") k = 1e3 / 9.80665, unit = "mg";
   std::string r = printf_line("  %-22s +-%-9.3g %-8s", t.name.c_str(), t.sigma * k, unit.c_str());
-  if (t.target > 0)
-    r += printf_line(" target %-9.3g %s", t.target * k, t.met ? "ok" : "not yet");
+  if (t.target > 0) r += printf_line(" target %-9.3g %s", t.target * k, t.met ? "ok" : "not yet");
   return r;
 }
 
@@ -101,9 +100,10 @@ std::vector<std::string> render_lines(const Snapshot &s, const GuideOptions &o, 
   else
     L.push_back(printf_line("now: %s", still_word(st.state)));
   if (st.state != fit::Still::Unknown)
-    L.push_back(printf_line("     shaking: accelerometer %.3g x its noise at rest (still below "
-                            "%.3g), gyro %.3g x (still below %.3g)",
-                            st.acc_stat, st.acc_gate, st.gyr_stat, st.gyr_gate));
+    L.push_back(
+        printf_line("     shaking: accelerometer %.3g x its noise at rest (still below "
+                    "%.3g), gyro %.3g x (still below %.3g)",
+                    st.acc_stat, st.acc_gate, st.gyr_stat, st.gyr_gate));
   else
     L.push_back("");
   L.push_back("");
@@ -136,8 +136,7 @@ std::vector<std::string> render_lines(const Snapshot &s, const GuideOptions &o, 
   }
   const bool sat_now = s.last_saturation_t_s >= 0 && s.t_s - s.last_saturation_t_s < 3.0;
   if (sat_now || s.temp_warning || s.initial_cut_short || s.n_jumps > 0) L.push_back("");
-  if (s.n_jumps > 0)
-    L.push_back(jump_line(s));
+  if (s.n_jumps > 0) L.push_back(jump_line(s));
   if (sat_now)
     L.push_back(printf_line("! gyro saturated at t %.1f s (%zu times): turn more slowly",
                             s.last_saturation_t_s, s.n_saturation_events));

@@ -335,7 +335,8 @@ Log Parser::run() {
         log_.truncated_bytes = n_ - pos;
         break;
       }
-      fail(pos, "record header", "truncated: " + std::to_string(n_ - pos) + " bytes left" + kTruncHint);
+      fail(pos, "record header",
+           "truncated: " + std::to_string(n_ - pos) + " bytes left" + kTruncHint);
     }
     if (d_[pos] != kH1 || d_[pos + 1] != kH2)
       fail(pos, "record header", "no A3 95 where a record starts (corrupt log?)");

@@ -371,8 +371,7 @@ Log Parser::run() {
         break;
       }
       throw Error(log_.name + ": byte " + std::to_string(pos) + ": truncated: " +
-                  std::to_string(n_ - pos) + " bytes left, a message header has 3" +
-                  kTruncHint);
+                  std::to_string(n_ - pos) + " bytes left, a message header has 3" + kTruncHint);
     }
     const std::size_t len = u16(d_ + pos);
     const std::uint8_t type = d_[pos + 2];

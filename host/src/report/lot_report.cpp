@@ -88,8 +88,9 @@ std::string group_plot(Gnuplot &gp, const LotInput &in, const std::vector<std::s
     << "\nset grid\nset key outside right\nset offsets 0, 0, graph 0.05, graph 0.05\nplot ";
   const std::size_t label_col = ks.size() + 2;
   for (std::size_t i = 0; i < ks.size(); ++i)
-    c << (i ? ", " : "") << f << " using 1:" << i + 2 << (i ? "" : ":xtic(" + std::to_string(label_col) + ")")
-      << " with points pt 7 title " << gp_quote(in.params[ks[i]].name);
+    c << (i ? ", " : "") << f << " using 1:" << i + 2
+      << (i ? "" : ":xtic(" + std::to_string(label_col) + ")") << " with points pt 7 title "
+      << gp_quote(in.params[ks[i]].name);
   std::vector<double> drawn;
   for (std::size_t k : ks)
     for (double lim : {in.params[k].limit_min, in.params[k].limit_max}) {
@@ -111,12 +112,11 @@ std::string residual_plot(Gnuplot &gp, const LotInput &in) {
       d << u << ' ' << num(in.units[u].g_rms_after_mps2, "%.9g") << " \"" << in.units[u].serial
         << "\"\n";
   const std::string f = gp.data("residual.dat", d.str());
-  return gp.svg(
-      "set title 'gravity magnitude rms after calibration'\n" + unit_axis(in) +
-          "set ylabel '|a| - g rms (m/s^2)'\nset grid\nset style fill solid 0.6\n"
-          "set boxwidth 0.8\nset yrange [0:*]\nplot " +
-          f + " using 1:2:xtic(3) with boxes notitle\n",
-      900, 300);
+  return gp.svg("set title 'gravity magnitude rms after calibration'\n" + unit_axis(in) +
+                    "set ylabel '|a| - g rms (m/s^2)'\nset grid\nset style fill solid 0.6\n"
+                    "set boxwidth 0.8\nset yrange [0:*]\nplot " +
+                    f + " using 1:2:xtic(3) with boxes notitle\n",
+                900, 300);
 }
 
 std::string now_utc() {
@@ -233,8 +233,7 @@ std::string render_lot_report(const LotInput &in) {
     const std::string ylabel = m ? (g.diag == 1 ? "scale error, ppm" : "misalignment, ppm (urad)")
                                  : "bias (" + in.params[ks[0]].unit + ")";
     h << "<figure class=\"plot\" data-plot=\"" << esc(g.title) << "\">\n"
-      << inline_svg(group_plot(gp, in, ks, g.title, ylabel, g.diag == 1 ? 1.0 : 0.0,
-                               m ? 1e6 : 1.0),
+      << inline_svg(group_plot(gp, in, ks, g.title, ylabel, g.diag == 1 ? 1.0 : 0.0, m ? 1e6 : 1.0),
                     "g" + std::to_string(ks[0]) + "_" + std::to_string(g.diag + 1) + "_")
       << "\n<figcaption>" << esc(g.title) << " of every fitted unit</figcaption></figure>\n";
   }

@@ -272,9 +272,9 @@ std::string render_report(const ReportInput &in) {
     else
       figure(h, name, svg,
              t.title + ": " + (has_points(t) ? "points measured at the static plateaus, " : "") +
-                 "lines: the fitted polynomial about T_ref = " +
-                 fmt(t.t_ref_degc, "%.1f") + " degC over the calibrated range " +
-                 fmt(t.t_min_degc, "%.1f") + ".." + fmt(t.t_max_degc, "%.1f") + " degC.");
+                 "lines: the fitted polynomial about T_ref = " + fmt(t.t_ref_degc, "%.1f") +
+                 " degC over the calibrated range " + fmt(t.t_min_degc, "%.1f") + ".." +
+                 fmt(t.t_max_degc, "%.1f") + " degC.");
   }
   if (in.temperature.empty()) not_available(h, "no temperature terms in the input");
   if (!in.thermal.empty()) {

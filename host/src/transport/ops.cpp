@@ -362,8 +362,8 @@ std::string routine_failure(const RoutineRecord &r, bool reversal) {
                   (st == SC_FIELD_ABORTED ? "aborted" : "rejected") + ": " +
                   sc_field_reason_str(why);
   const int step = r.positions == 4 ? 90 : 180;
-  const std::string pose = "pose " + std::to_string(r.pose + 1) + " of " +
-                           std::to_string(r.positions);
+  const std::string pose =
+      "pose " + std::to_string(r.pose + 1) + " of " + std::to_string(r.positions);
   if (reversal && why == SC_FIELD_R_TIMEOUT)
     s += " (" + pose + " never came: the sensor was not turned by " + std::to_string(step) +
          " deg about the vertical and set down still in time: the rotation is missing)";
@@ -413,8 +413,8 @@ RoutineRecord run_field_routine(const PortUri &port, bool reversal, const Routin
         opt.progress(pose, total, t);
       })
                                : std::function<void(double)>());
-      r = parse_routine_record(guarded(
-          "read the routine results", [&] { return dev->routine(SC_UDS_ROUTINE_RESULTS, rid); }));
+      r = parse_routine_record(guarded("read the routine results",
+                                       [&] { return dev->routine(SC_UDS_ROUTINE_RESULTS, rid); }));
     }
     const auto st = static_cast<sc_field_state_t>(r.state);
     if (st == SC_FIELD_DONE && r.committed) return r;

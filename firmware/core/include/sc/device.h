@@ -56,7 +56,8 @@ typedef struct {
   sc_q10_22_t acc_bias_instability_mps2; /* m/s^2 */
   /* DroneCAN node (sc/dronecan.h, docs/protocol.md "DroneCAN node"): on when dcan_enable;
    * the node id and RawIMU rate until a GetSet + ExecuteOpcode SAVE stores others (0 = dynamic
-   * allocation; 0 Hz = no RawIMU); unique_id is the hardware unique id (allocation, GetNodeInfo). */
+   * allocation; 0 Hz = no RawIMU); unique_id is the hardware unique id (allocation, GetNodeInfo).
+   */
   uint8_t dcan_enable;
   uint8_t dcan_node_id;
   uint16_t dcan_rawimu_hz;
@@ -122,14 +123,14 @@ typedef struct {
   /* DroneCAN (device_dcan.c) */
   sc_dcan_node_t dcan;
   uint8_t dcan_on;
-  uint8_t dcan_node_id;  /* the parameter (takes effect at the next restart) */
-  uint8_t dcan_div;      /* RawIMU every dcan_div samples; 0 = off */
-  uint8_t dcan_zr;       /* zero-rate trigger: 1 started, 2 result being stored */
-  uint8_t dcan_restart;  /* RestartNode accepted: reset once no write is in progress */
+  uint8_t dcan_node_id; /* the parameter (takes effect at the next restart) */
+  uint8_t dcan_div;     /* RawIMU every dcan_div samples; 0 = off */
+  uint8_t dcan_zr;      /* zero-rate trigger: 1 started, 2 result being stored */
+  uint8_t dcan_restart; /* RestartNode accepted: reset once no write is in progress */
   int32_t dcan_zr_lat_udeg;
   uint16_t dcan_zr_duration_s;
-  uint32_t dcan_count;   /* samples in the RawIMU sums */
-  int64_t dcan_sum[6];   /* acc (Q12.20), gyr (Q10.22) */
+  uint32_t dcan_count; /* samples in the RawIMU sums */
+  int64_t dcan_sum[6]; /* acc (Q12.20), gyr (Q10.22) */
 } sc_device_t;
 
 /* Initialise: mount the store, install the stored image (if one is valid) and field bias,

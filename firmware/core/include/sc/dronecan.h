@@ -135,12 +135,12 @@ typedef struct {
 } sc_dcan_getset_resp_t;
 
 typedef struct {
-  uint64_t timestamp_us;        /* uint56 */
-  uint32_t interval_f32;        /* seconds */
-  uint16_t rate_latest_f16[3];  /* rad/s */
+  uint64_t timestamp_us;         /* uint56 */
+  uint32_t interval_f32;         /* seconds */
+  uint16_t rate_latest_f16[3];   /* rad/s */
   uint32_t rate_integral_f32[3]; /* rad */
-  uint16_t acc_latest_f16[3];   /* m/s^2 */
-  uint32_t acc_integral_f32[3]; /* m/s */
+  uint16_t acc_latest_f16[3];    /* m/s^2 */
+  uint32_t acc_integral_f32[3];  /* m/s */
 } sc_dcan_rawimu_t;
 
 /* Encoders: the payload into out[0..cap), its length in *len; SC_ERR_BUF when it does not fit.
@@ -173,14 +173,14 @@ uint16_t sc_dcan_crc_seed(uint64_t signature);
 
 typedef struct {
   uint8_t used;
-  uint8_t prio;       /* priority of the frames (a response is sent with the request's) */
-  uint8_t src;        /* source node */
-  uint8_t service;    /* 1: service frame */
-  uint8_t request;    /* service: 1 request, 0 response */
+  uint8_t prio;    /* priority of the frames (a response is sent with the request's) */
+  uint8_t src;     /* source node */
+  uint8_t service; /* 1: service frame */
+  uint8_t request; /* service: 1 request, 0 response */
   uint16_t dtid;
-  uint8_t tid;        /* transfer id */
-  uint8_t toggle;     /* expected toggle bit of the next frame */
-  uint16_t len;       /* bytes so far, transfer CRC included */
+  uint8_t tid;    /* transfer id */
+  uint8_t toggle; /* expected toggle bit of the next frame */
+  uint16_t len;   /* bytes so far, transfer CRC included */
   uint32_t start_ms;
   uint8_t buf[SC_DCAN_MAX_TRANSFER + 2];
 } sc_dcan_rx_slot_t;
@@ -208,7 +208,8 @@ typedef struct {
 /* What the node asks of its application. Every function is required unless marked optional. */
 typedef struct {
   void *ctx;
-  sc_status_t (*send)(void *ctx, uint32_t id, const uint8_t *data, uint8_t dlc); /* SC_CAN_ID_EXT set */
+  sc_status_t (*send)(void *ctx, uint32_t id, const uint8_t *data,
+                      uint8_t dlc); /* SC_CAN_ID_EXT set */
   uint32_t (*now_ms)(void *ctx);
   /* health, mode, vendor status (uptime is the node's own). */
   void (*status)(void *ctx, sc_dcan_node_status_t *st);
@@ -225,10 +226,10 @@ typedef struct {
 } sc_dcan_app_t;
 
 typedef struct {
-  uint8_t node_id;           /* 1..125; 0: allocate dynamically */
-  uint8_t unique_id[16];     /* the hardware unique id (allocation and GetNodeInfo) */
-  uint8_t priority_status;   /* priority of NodeStatus (default 16) */
-  uint8_t priority_rawimu;   /* priority of RawIMU (default 8) */
+  uint8_t node_id;         /* 1..125; 0: allocate dynamically */
+  uint8_t unique_id[16];   /* the hardware unique id (allocation and GetNodeInfo) */
+  uint8_t priority_status; /* priority of NodeStatus (default 16) */
+  uint8_t priority_rawimu; /* priority of RawIMU (default 8) */
 } sc_dcan_node_config_t;
 
 /* All fields private. */
