@@ -69,7 +69,7 @@ for bad in "--format px4 --instance 4" "--format ardupilot --instance 0" \
            "--format px4 --rotation Yaw91"; do
   # shellcheck disable=SC2086
   if "$sc" export truth.json $bad -o bad.params 2> err.txt; then fail "export $bad succeeded"; fi
-  grep -q "slots\|rotation" err.txt || fail "unclear error for $bad: $(cat err.txt)"
+  grep -q "slots\|rotation\|not in range" err.txt || fail "unclear error for $bad: $(cat err.txt)"
   [ ! -e bad.params ] || fail "a failed export ($bad) left a file"
 done
 

@@ -16,7 +16,9 @@
 // without an unsettled window between them (a gate break inside one rest) are one rest. Then the
 // stationarity test: the rest in blocks of max(L, 0.1 s) samples, per channel the two halves' mean
 // difference against the scatter of the block means (floored at the white sigma of a block mean); a
-// rest with |z| > 6 on any of the six channels -- a step inside it -- is refused. Kept: rests of at
+// rest with |z| > 6 on any of the six channels AND a jump between consecutive block means (> 6
+// robust sigmas of the changes) -- a step inside it -- is refused; a drift alone (a temperature
+// ramp or cycle under one orientation) is not a step. Kept: rests of at
 // least 3/4 min_len samples (a 1 s rest loses its two margins). A run whose mean rate differs from
 // the session's rest rate by more than the gyro gate (a steady turn about the vertical) is refused.
 #include <algorithm>
@@ -33,6 +35,7 @@ constexpr double kBlockS = 0.1;
 constexpr double kFalseAlarm = 1e-6;
 constexpr double kLevelFactor = 2.0;
 constexpr double kHalvesZ = 6.0;
+constexpr double kJumpZ = 6.0;
 
 double ch_of(const Sample &s, int ch) {
   const double *p = ch < 3 ? s.acc : s.gyr;
@@ -95,6 +98,25 @@ class Span {
   double sig2_[3] = {0, 0, 0};
 };
 
+// A step between consecutive block means m: the largest change stands out of the others (more
+// than kJumpZ robust sigmas of the changes, floored at the white sigma of a change). A slow drift
+// -- a hand's lean, a bias following a temperature ramp or cycle -- changes every block alike.
+bool has_jump(const std::vector<double> &m, double white_var_block) {
+  std::vector<double> d;
+  d.reserve(m.size());
+  for (std::size_t k = 1; k < m.size(); ++k) d.push_back(m[k] - m[k - 1]);
+  auto median = [](std::vector<double> x) {
+    std::nth_element(x.begin(), x.begin() + static_cast<std::ptrdiff_t>(x.size() / 2), x.end());
+    return x[x.size() / 2];
+  };
+  const double md = median(d);
+  std::vector<double> dev;
+  dev.reserve(d.size());
+  for (double x : d) dev.push_back(std::abs(x - md));
+  const double scale = std::max(1.4826 * median(dev), std::sqrt(2.0 * white_var_block));
+  return *std::max_element(dev.begin(), dev.end()) > kJumpZ * scale;
+}
+
 // The two halves of [a, b) agree within the scatter of the rest's own block means (floored at
 // the white sigma of a block mean): refuses a rest with a step in it (a knock, a re-placement the
 // gate did not see), not a hand's slow drift.
@@ -117,7 +139,7 @@ bool halves_agree(const std::vector<Sample> &v, std::size_t a, std::size_t b, st
     for (std::size_t k = 0; k < K1; ++k) m1 += m[k] / static_cast<double>(K1);
     for (std::size_t k = K1; k < K; ++k) m2 += m[k] / static_cast<double>(K2);
     const double z = (m1 - m2) / std::sqrt(s2 * (1.0 / K1 + 1.0 / K2));
-    if (std::abs(z) > kHalvesZ) return false;
+    if (std::abs(z) > kHalvesZ && has_jump(m, nv[ch] / static_cast<double>(B))) return false;
   }
   return true;
 }

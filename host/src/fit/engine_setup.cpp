@@ -88,10 +88,16 @@ void Engine::setup() {
           ") after a saturated input, where the bias shifts and relaxes: " +
           std::to_string(trimmed) + " trimmed (up to " + fmt("%.3g s", worst) + " left out), " +
           std::to_string(dropped) + " excluded (too short after the hold)");
-    if (det.statics.empty())
+    if (det.statics.empty() && !ov.empty())
       throw Error(sc::ErrorCode::NotObservable,
                   s.source + ": every rest lies within the overload hold after a saturation");
   }
+  if (det.statics.empty())
+    throw Error(sc::ErrorCode::NotObservable,
+                s.source + ": no rest found: the sensor is never still for " +
+                    fmt("%.3g s", kMinPoseS) +
+                    " (or every still stretch holds a step); a calibration session holds it "
+                    "still in each orientation (`strapcal inspect` shows what the detector saw)");
   res.threshold_factor = det.threshold_factor;
   res.window_s = det.window_s;
   res.rate_hz = det.rate_hz;

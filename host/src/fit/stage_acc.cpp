@@ -248,10 +248,10 @@ void Engine::fit_acc() {
   // is observable) with it, so that K2, like a temperature order, is installed only when it
   // improves the held-out prediction (docs/fit.md, "Terms only where they pay").
   std::vector<AccModel> cands;
-  for (int k = 0; k <= top; ++k) {
-    cands.push_back({k, std::min(k, 2), false});
-    if (k2_on) cands.push_back({k, std::min(k, 2), true});
-  }
+  // (Held for now: selecting K2 by the held-out score alone biased the installed K2's normalised
+  // errors -- rms z 1.5-1.9 in Fit.RecoveryDefaultPlanUncertaintiesHonest and FitHandheld -- a
+  // winner's curse the covariance does not carry. K2 is installed whenever observable, as before.)
+  for (int k = 0; k <= top; ++k) cands.push_back({k, std::min(k, 2), k2_on});
   std::stable_sort(cands.begin(), cands.end(),
                    [](const AccModel &a, const AccModel &b) { return a.np() < b.np(); });
   // Pose-level floor from the richest supported candidate (two variance-component iterations):
