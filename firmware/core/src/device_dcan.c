@@ -236,7 +236,7 @@ static int sc_dd_opcode(void *ctx, uint8_t opcode) {
   const uint16_t word =
       opcode == 1u ? 0u
                    : (uint16_t)(SC_DEV_DCAN_CFG_SET | (d->dcan_node_id & SC_DEV_DCAN_CFG_ID_MASK) |
-                                ((uint16_t)d->dcan_div << SC_DEV_DCAN_CFG_DIV_SHIFT));
+                                (uint16_t)((unsigned)d->dcan_div << SC_DEV_DCAN_CFG_DIV_SHIFT));
   if (sc_store_node_write_start(&d->store, word) != SC_OK) return 0;
   for (;;) {
     int done = 0;

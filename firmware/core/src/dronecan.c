@@ -24,7 +24,8 @@ uint16_t sc_dcan_crc16(uint16_t crc, const uint8_t *data, size_t len) {
   for (size_t i = 0; i < len; ++i) {
     crc ^= (uint16_t)((uint16_t)data[i] << 8);
     for (unsigned k = 0; k < 8u; ++k)
-      crc = (crc & 0x8000u) != 0u ? (uint16_t)((crc << 1) ^ 0x1021u) : (uint16_t)(crc << 1);
+      crc = (crc & 0x8000u) != 0u ? (uint16_t)(((unsigned)crc << 1u) ^ 0x1021u)
+                                  : (uint16_t)((unsigned)crc << 1u);
   }
   return crc;
 }

@@ -7,7 +7,16 @@
 
 void sc_dcan_bits_init(sc_dcan_bits_t *b, uint8_t *buf, size_t cap_bytes) {
   b->buf = buf;
+  b->rbuf = buf;
   b->cap_bits = cap_bytes * 8u;
+  b->bit = 0;
+  b->failed = 0;
+}
+
+void sc_dcan_bits_init_read(sc_dcan_bits_t *b, const uint8_t *in, size_t len_bytes) {
+  b->buf = 0;
+  b->rbuf = in;
+  b->cap_bits = len_bytes * 8u;
   b->bit = 0;
   b->failed = 0;
 }
@@ -29,7 +38,7 @@ static uint32_t sc_get_msb(sc_dcan_bits_t *b, unsigned n) {
   uint32_t v = 0;
   for (unsigned i = 0; i < n; ++i) {
     const size_t pos = b->bit++;
-    v = (v << 1) | ((b->buf[pos / 8u] >> (7u - pos % 8u)) & 1u);
+    v = (v << 1) | ((b->rbuf[pos / 8u] >> (7u - pos % 8u)) & 1u);
   }
   return v;
 }
@@ -37,7 +46,7 @@ static uint32_t sc_get_msb(sc_dcan_bits_t *b, unsigned n) {
 /* A scalar of len bits: its bytes from the least significant, each MSB first; the last, partial
  * byte carries the top len % 8 bits (DroneCAN specification, "Bit and byte ordering"). */
 void sc_dcan_put(sc_dcan_bits_t *b, unsigned len, uint64_t v) {
-  if (b->failed || len == 0u || len > 64u || b->bit + len > b->cap_bits) {
+  if (b->failed || b->buf == 0 || len == 0u || len > 64u || b->bit + len > b->cap_bits) {
     b->failed = 1;
     return;
   }
@@ -221,7 +230,7 @@ static size_t sc_tail_bytes(const sc_dcan_bits_t *b) {
 
 sc_status_t sc_dcan_dec_getset_req(const uint8_t *in, size_t len, sc_dcan_getset_req_t *m) {
   sc_dcan_bits_t b;
-  sc_dcan_bits_init(&b, (uint8_t *)(uintptr_t)in, len); /* read only */
+  sc_dcan_bits_init_read(&b, in, len);
   m->index = (uint16_t)sc_dcan_get(&b, 13);
   sc_dec_value(&b, &m->value);
   if (b.failed) return SC_ERR_LENGTH;
@@ -265,7 +274,7 @@ sc_status_t sc_dcan_enc_rawimu(const sc_dcan_rawimu_t *m, uint8_t *out, size_t c
 sc_status_t sc_dcan_dec_opcode_req(const uint8_t *in, size_t len, uint8_t *opcode, int64_t *arg) {
   if (len != 7u) return SC_ERR_LENGTH;
   sc_dcan_bits_t b;
-  sc_dcan_bits_init(&b, (uint8_t *)(uintptr_t)in, len);
+  sc_dcan_bits_init_read(&b, in, len);
   *opcode = (uint8_t)sc_dcan_get(&b, 8);
   *arg = sc_dcan_get_signed(&b, 48);
   return SC_OK;
@@ -295,7 +304,7 @@ sc_status_t sc_dcan_dec_alloc(const uint8_t *in, size_t len, uint8_t *node_id, u
                               uint8_t uid[16], size_t *uid_len) {
   if (len < 1u || len > 17u) return SC_ERR_LENGTH;
   sc_dcan_bits_t b;
-  sc_dcan_bits_init(&b, (uint8_t *)(uintptr_t)in, len);
+  sc_dcan_bits_init_read(&b, in, len);
   *node_id = (uint8_t)sc_dcan_get(&b, 7);
   *first = (uint8_t)sc_dcan_get(&b, 1);
   *uid_len = len - 1u;

@@ -303,8 +303,9 @@ int main(int argc, char **argv) {
   {
     /* The hardware unique id of this simulated unit: derived from its secret, so that one
      * device keeps its id across runs and two devices with different secrets differ. */
-    uint8_t msg[7 + SC_UDS_SECRET_LEN], dig[SC_SHA256_DIGEST_LEN];
-    memcpy(msg, "sc-uid:", 7);
+    static const uint8_t tag[7] = {'s', 'c', '-', 'u', 'i', 'd', ':'};
+    uint8_t msg[sizeof tag + SC_UDS_SECRET_LEN], dig[SC_SHA256_DIGEST_LEN];
+    memcpy(msg, tag, sizeof tag);
     memcpy(msg + 7, cfg.secret, SC_UDS_SECRET_LEN);
     sc_sha256(msg, sizeof msg, dig);
     memcpy(cfg.unique_id, dig, sizeof cfg.unique_id);

@@ -122,15 +122,15 @@ typedef struct {
   sc_i2c_target_t i2c;
   /* DroneCAN (device_dcan.c) */
   sc_dcan_node_t dcan;
+  int64_t dcan_sum[6]; /* acc (Q12.20), gyr (Q10.22) */
+  uint32_t dcan_count; /* samples in the RawIMU sums */
+  int32_t dcan_zr_lat_udeg;
+  uint16_t dcan_zr_duration_s;
   uint8_t dcan_on;
   uint8_t dcan_node_id; /* the parameter (takes effect at the next restart) */
   uint8_t dcan_div;     /* RawIMU every dcan_div samples; 0 = off */
   uint8_t dcan_zr;      /* zero-rate trigger: 1 started, 2 result being stored */
   uint8_t dcan_restart; /* RestartNode accepted: reset once no write is in progress */
-  int32_t dcan_zr_lat_udeg;
-  uint16_t dcan_zr_duration_s;
-  uint32_t dcan_count; /* samples in the RawIMU sums */
-  int64_t dcan_sum[6]; /* acc (Q12.20), gyr (Q10.22) */
 } sc_device_t;
 
 /* Initialise: mount the store, install the stored image (if one is valid) and field bias,

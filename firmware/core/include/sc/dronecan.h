@@ -67,13 +67,16 @@ extern "C" {
 
 /* ---- DSDL bit stream ------------------------------------------------------------------------ */
 typedef struct {
-  uint8_t *buf;
+  uint8_t *buf;        /* the bytes written (NULL for a reader) */
+  const uint8_t *rbuf; /* the bytes read */
   size_t cap_bits;
   size_t bit;     /* next bit to write / read */
   uint8_t failed; /* a write beyond cap or a read beyond the end */
 } sc_dcan_bits_t;
 
 void sc_dcan_bits_init(sc_dcan_bits_t *b, uint8_t *buf, size_t cap_bytes);
+/* A reader over bytes it never writes (sc_dcan_put on it fails). */
+void sc_dcan_bits_init_read(sc_dcan_bits_t *b, const uint8_t *in, size_t len_bytes);
 /* The bytes used so far (rounded up). */
 size_t sc_dcan_bits_len(const sc_dcan_bits_t *b);
 void sc_dcan_put(sc_dcan_bits_t *b, unsigned len, uint64_t v); /* len 1..64 */
