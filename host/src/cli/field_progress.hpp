@@ -5,6 +5,7 @@
 
 #include <unistd.h>
 
+#include <cmath>
 #include <cstdio>
 #include <functional>
 
@@ -17,7 +18,7 @@ inline std::function<void(int, int, double)> field_progress(double window_s) {
       if (tty) std::fputc('\n', stderr);
       return;
     }
-    const long t = static_cast<long>(elapsed_s + 0.5);
+    const long t = std::lround(elapsed_s);
     if (!tty && t % 10 != 0) return;
     std::fprintf(stderr, "%smeasuring pose %d of %d: %ld s (window %.0f s of device time)%s",
                  tty ? "\r" : "", pose, total, t, window_s, tty ? "" : "\n");
