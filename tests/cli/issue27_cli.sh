@@ -100,8 +100,17 @@ i = b.index(b"\x09\x00\x00\x00size=")
 b[i + 9:i + 13] = b"\xff\xff\xff\xff"
 open(out + "/bomb.bag", "wb").write(b)
 PY
+# The memory limit: ulimit -v, except for a build under AddressSanitizer, whose shadow memory
+# needs terabytes of address space; there ASan's own cap on one allocation (1000 MB) does it.
+asan=0
+if nm "$tool" 2>/dev/null | grep __asan_init >/dev/null; then asan=1; fi
 for f in bomb.mcap bomb.bag; do
-  ( ulimit -v 1000000; "$tool" import "$dir/$f" --out "$dir/bomb.csv" ) >"$dir/out.txt" 2>"$dir/err.txt"
+  if [ $asan -eq 1 ]; then
+    ASAN_OPTIONS="${ASAN_OPTIONS:-}:max_allocation_size_mb=1000" \
+      "$tool" import "$dir/$f" --out "$dir/bomb.csv" >"$dir/out.txt" 2>"$dir/err.txt"
+  else
+    ( ulimit -v 1000000; "$tool" import "$dir/$f" --out "$dir/bomb.csv" ) >"$dir/out.txt" 2>"$dir/err.txt"
+  fi
   rc=$?
   [ $rc -eq 1 ] || { bad "$f: exit $rc (want 1)"; sed -n 1,3p "$dir/err.txt"; }
   grep -qE "byte [0-9]+.*(Chunk|chunk).*more than 256 times" "$dir/err.txt" ||
