@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <cstdio>
+#include <algorithm>
 #include <array>
 #include <map>
 #include <vector>
@@ -119,6 +120,38 @@ TEST(Fit, ThermalSession) {
     }
   EXPECT_DOUBLE_EQ(fr.params.t_min_degc, std::floor(fr.session_t_min_degc * 100) / 100);
   EXPECT_DOUBLE_EQ(fr.params.t_max_degc, std::ceil(fr.session_t_max_degc * 100) / 100);
+}
+
+// The biases the report draws as measured points (one per 1 degC bin of the rests) lie on the
+// true temperature curve: the accelerometer one at every plateau, within the bias instability's
+// few mm/s^2; the gyro one within what the fit allows a rest's rate after calibration (the Earth
+// rate plus 3 sigma of a rest's noise), far below the biases themselves.
+TEST(Fit, ThermalSessionMeasuredBiasPoints) {
+  const auto sim = simulate(2, sc::sim::thermal_plan({-10, 15, 40, 65}, 5.0, 20.0));
+  const auto fr = sc::fit::fit_session(sim.session, options_for(sim));
+  auto truth_bias = [&](const sc_triad_params_t &t, int i, double T) {
+    const double d = T - sim.truth.t_ref_degc;
+    return t.bias[i][0] + d * (t.bias[i][1] + d * (t.bias[i][2] + d * t.bias[i][3]));
+  };
+  std::vector<double> plateaus_seen;
+  double acc_max = 0, gyr_max = 0;
+  for (const auto &p : fr.acc_bias_points) {
+    for (double T : {-10.0, 15.0, 40.0, 65.0})
+      if (std::abs(p.temp_degc - T) < 1.5 &&
+          std::find(plateaus_seen.begin(), plateaus_seen.end(), T) == plateaus_seen.end())
+        plateaus_seen.push_back(T);
+    for (int i = 0; i < 3; ++i)
+      acc_max = std::max(acc_max, std::abs(p.value[i] - truth_bias(sim.truth.acc, i, p.temp_degc)));
+  }
+  for (const auto &p : fr.gyr_bias_points)
+    for (int i = 0; i < 3; ++i)
+      gyr_max = std::max(gyr_max, std::abs(p.value[i] - truth_bias(sim.truth.gyr, i, p.temp_degc)));
+  std::printf("acc points %zu (max error %.3g m/s^2), gyr points %zu (max error %.3g rad/s)\n",
+              fr.acc_bias_points.size(), acc_max, fr.gyr_bias_points.size(), gyr_max);
+  EXPECT_EQ(plateaus_seen.size(), 4u);
+  EXPECT_LT(acc_max, 5e-3);
+  EXPECT_GE(fr.gyr_bias_points.size(), fr.acc_bias_points.size());
+  EXPECT_LT(gyr_max, fr.rest_rate_allowance_rad_s);
 }
 
 }  // namespace

@@ -102,7 +102,7 @@ TEST(Report, EmptySectionsSaySo) {
 }
 
 // Issue 27 item 10: the scale-factor temperature terms, when fitted, get their own plots (ppm);
-// the bias plots promise no measured points (a plateau measures |a| - g, not each axis's bias).
+// a bias plot without measured points promises none.
 TEST(Report, ScaleFactorOverTemperatureWhenFitted) {
   sc::fit::FitResult r;
   sc_params_identity(&r.params, 1e-3, 1e-4);
@@ -126,6 +126,26 @@ TEST(Report, ScaleFactorOverTemperatureWhenFitted) {
   EXPECT_EQ(html.find("points measured at the static plateaus"), std::string::npos);
   r.entries[0].fitted = false;
   EXPECT_EQ(sc::fit::report_input(r, "U1", "s.csv").temperature.size(), 2u);
+}
+
+// Issue 27 item 10: the measured biases of the fit (temp_points.cpp) are drawn as points on the
+// bias plots, and the caption says what they are; the scale-factor plots carry lines only.
+TEST(Report, BiasPlotsDrawTheMeasuredPoints) {
+  sc::fit::FitResult r;
+  sc_params_identity(&r.params, 1e-3, 1e-4);
+  r.params.t_ref_degc = 25;
+  r.acc_bias_points = {{-10.0, {0.01, 0.02, 0.03}}, {40.0, {0.011, 0.021, 0.031}}};
+  r.gyr_bias_points = {{-10.0, {1e-3, 2e-3, 3e-3}}};
+  auto ri = sc::fit::report_input(r, "U1", "s.csv");
+  ASSERT_EQ(ri.temperature.size(), 2u);
+  ASSERT_EQ(ri.temperature[0].axes[2].temp_degc.size(), 2u);
+  EXPECT_DOUBLE_EQ(ri.temperature[0].axes[2].value[1], 0.031);
+  ASSERT_EQ(ri.temperature[1].axes[1].value.size(), 1u);
+  EXPECT_DOUBLE_EQ(ri.temperature[1].axes[1].value[0], 2e-3);
+  const std::string html = sc::report::render_report(ri);
+  EXPECT_NE(html.find("accelerometer bias: points: the bias each 1 degC bin"), std::string::npos);
+  EXPECT_NE(html.find("gyroscope bias: points: the mean rate at rest"), std::string::npos);
+  EXPECT_GE(count(html, "<svg"), 2u);
 }
 
 TEST(Report, MissingGnuplotIsAClearError) {

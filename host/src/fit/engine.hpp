@@ -341,6 +341,9 @@ struct Engine {
 
   void residuals();
 
+  // The bias measured in each 1 degC bin of the rests, for the report (temp_points.cpp).
+  void temperature_points();
+
   void fill_params();
 
   void run();

@@ -92,6 +92,7 @@ void Engine::residuals() {
                                      ints[static_cast<std::size_t>(md.to)].a);
     res.motions.push_back(mr);
   }
+  temperature_points();
   (void)use;
 }
 

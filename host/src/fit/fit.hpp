@@ -129,6 +129,13 @@ struct CovarianceBlock {
   std::vector<double> cov;  // names.size()^2
 };
 
+// A bias measured at one temperature, independently of the fitted polynomial (the report draws
+// the polynomial against these): the mean over the rests' chunks within one 1 degC bin.
+struct TempPoint {
+  double temp_degc = 0;
+  double value[3] = {0, 0, 0};
+};
+
 struct FitResult {
   std::string method = "scalar";  // the method used: "scalar" or "faces"
   sc_params_t params{};
@@ -138,6 +145,10 @@ struct FitResult {
   std::vector<StageStats> stages;
   std::vector<CovarianceBlock> covariance;  // per stage, of its fitted terms
   std::vector<std::string> warnings;
+  // Gyro: the mean rate at rest minus the g-sensitivity (Earth rate included), rad/s.
+  // Accelerometer: the constant bias that makes the bin's poses agree with gravity, the rest of
+  // the model held at the fit (only bins with at least four poses spanning the three axes), m/s^2.
+  std::vector<TempPoint> gyr_bias_points, acc_bias_points;
   double g_mps2 = 0;
   double threshold_factor = 0;        // static threshold as a multiple of the rest variance
   double threshold_acc_std_mps2 = 0;  // the same, as a window standard deviation (rms of axes)

@@ -275,8 +275,19 @@ std::vector<sc::report::TempDependence> temperature_plots(const FitResult &r) {
     td.t_min_degc = r.params.t_min_degc;
     td.t_max_degc = r.params.t_max_degc;
     const sc_triad_params_t &t = acc ? r.params.acc : r.params.gyr;
+    const std::vector<TempPoint> &pts = acc ? r.acc_bias_points : r.gyr_bias_points;
+    if (!scale)
+      td.points_note = acc ? "points: the bias each 1 degC bin of the rests needs to agree with "
+                             "gravity, the rest of the model held at the fit"
+                           : "points: the mean rate at rest in each 1 degC bin minus the "
+                             "g-sensitivity (Earth rate, at most 0.004 deg/s, included)";
     for (int i = 0; i < 3; ++i) {
       auto &ax = td.axes[static_cast<std::size_t>(i)];
+      if (!scale)
+        for (const TempPoint &pt : pts) {
+          ax.temp_degc.push_back(pt.temp_degc);
+          ax.value.push_back(pt.value[i]);
+        }
       if (scale)
         ax.coeffs = {0.0, t.scale_tc[i][0] * 1e6, t.scale_tc[i][1] * 1e6};
       else

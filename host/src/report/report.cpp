@@ -271,7 +271,11 @@ std::string render_report(const ReportInput &in) {
       not_available(h, t.title + ": no data");
     else
       figure(h, name, svg,
-             t.title + ": " + (has_points(t) ? "points measured at the static plateaus, " : "") +
+             t.title + ": " +
+                 (has_points(t)
+                      ? (t.points_note.empty() ? std::string("points: measured") : t.points_note) +
+                            "; "
+                      : std::string()) +
                  "lines: the fitted polynomial about T_ref = " + fmt(t.t_ref_degc, "%.1f") +
                  " degC over the calibrated range " + fmt(t.t_min_degc, "%.1f") + ".." +
                  fmt(t.t_max_degc, "%.1f") + " degC.");

@@ -49,6 +49,7 @@ struct TempDependence {
   std::string unit;
   double t_ref_degc = 25, t_min_degc = -40, t_max_degc = 85;
   std::array<TempAxis, 3> axes;  // x, y, z
+  std::string points_note;       // what the measured points are (the caption says it)
 };
 
 // One axis of a thermal ramp fit (fit/thermal.hpp): the runs' readings by leg (minus their
