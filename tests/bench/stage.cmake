@@ -17,3 +17,7 @@ sc_bench_program(fit_sweep) # fit across plans x options x seeds, checked on a s
 sc_bench_program(segment) # the detector against the simulator's true rests; the fit's direction figure against them
 sc_bench_program(guide) # one refresh of the record --guide view at 1 kHz; the worker update
 sc_bench_program(k2) # accelerometer K2: normalised error over seeds, check without it
+# Functions over 150 lines and files over 600 lines in host/src and the Linux port (issue 28).
+find_package(Python3 REQUIRED COMPONENTS Interpreter)
+sc_add_bench(code_size COMMAND Python3::Interpreter ${CMAKE_CURRENT_LIST_DIR}/code_size.py
+                               ${CMAKE_SOURCE_DIR} --list)

@@ -24,7 +24,8 @@ foreach(h ${SC_FUZZ_HARNESSES})
 endforeach()
 add_custom_target(fuzz ALL DEPENDS ${SC_FUZZ_HARNESSES})
 
-# The host's file readers (host/src/io, the sc_io room of host/rooms.txt), built here with the
+# The host's file readers (host/src/io and host/src/importers, the io and importers rooms of
+# host/rooms.txt), built here with the
 # same instrumentation, and one harness per reader (tests/fuzz/host). The harness names are
 # listed in run.sh (SC_FUZZ_HOST there) as well.
 find_package(nlohmann_json 3 REQUIRED)
@@ -34,7 +35,8 @@ find_package(BZip2 REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(ZSTD REQUIRED IMPORTED_TARGET libzstd)
 pkg_check_modules(LZ4 REQUIRED IMPORTED_TARGET liblz4)
-file(GLOB SC_FUZZ_IO_SRC CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/host/src/io/*.cpp)
+file(GLOB SC_FUZZ_IO_SRC CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/host/src/io/*.cpp
+     ${PROJECT_SOURCE_DIR}/host/src/importers/*.cpp)
 configure_file(${PROJECT_SOURCE_DIR}/host/src/version.hpp.in
                ${CMAKE_CURRENT_BINARY_DIR}/gen/sc/host_version.hpp @ONLY)
 add_library(sc_fuzz_io STATIC ${SC_FUZZ_IO_SRC})

@@ -4,7 +4,7 @@ ULog) and pymavlink (ArduPilot DataFlash), and their benchmark side.
 
   ref_check.py ulog LOG OURS.csv [--instance N] [--topic sensor_combined]
   ref_check.py df   LOG OURS.csv [--instance N] [--topic ISBD]
-      Builds the session the reader documentation (host/src/io/log_import.hpp) promises from
+      Builds the session the reader documentation (host/src/importers/log_import.hpp) promises from
       the reference reader's decoded messages, and compares it with the session CSV that
       `strapcal import` wrote: sample count, times (1e-9 s) and values (float32 exact, 1e-9
       relative after interpolation). Exit 1 with the first difference.

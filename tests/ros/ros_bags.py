@@ -15,7 +15,7 @@
   ros_bags.py write bag1 OUT.bag SECONDS [--compression none|bz2|lz4] [--zero-stamps]
       The same topics in a ROS 1 bag (format 2.0), written by rosbags (ROS 1 serialization).
   ros_bags.py check db3|mcap|bag1 BAG OURS.csv [--topic T] [--temp-topic T]
-      Builds the session that host/src/io/ros_import.hpp promises from the messages the Python
+      Builds the session that host/src/importers/ros_import.hpp promises from the messages the Python
       library reads back, and compares it with the session CSV: sample count, t0, times
       (1e-9 s) and values (exact: float64 written shortest round-trip). Exit 1 on a difference.
   ros_bags.py bench-read db3|mcap BAG

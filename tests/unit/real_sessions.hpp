@@ -6,7 +6,7 @@
 #include <string>
 #include <vector>
 
-#include "io/import.hpp"
+#include "importers/import.hpp"
 
 #ifndef SC_SOURCE_DIR
 #error "SC_SOURCE_DIR must be defined (tests/CMakeLists.txt)"

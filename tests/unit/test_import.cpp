@@ -1,4 +1,4 @@
-// strapcal import (io/import.hpp): the layouts loggers write, read through options alone.
+// strapcal import (importers/import.hpp): the layouts loggers write, read through options alone.
 // - Real recordings of tests/data/real/ (other people's files, as published): sample count,
 //   rate, units, encoding and the first values as the file has them.
 // - Count encodings derived in memory from a real int16 session: offset binary (16 and 20 bits)
@@ -18,7 +18,7 @@
 #include <vector>
 
 #include "io/error.hpp"
-#include "io/import.hpp"
+#include "importers/import.hpp"
 #include "io/session_csv.hpp"
 #include "io/text_scan.hpp"
 

@@ -12,7 +12,7 @@
 
 #include "io/error.hpp"
 #include "io/files.hpp"
-#include "io/ros_bag.hpp"
+#include "importers/ros_bag.hpp"
 #include "io/time_quality.hpp"
 
 namespace {

@@ -1,4 +1,4 @@
-// Hand-built CDR and ROS 1 messages through the decoders of host/src/io/ros_msgs.hpp: the
+// Hand-built CDR and ROS 1 messages through the decoders of host/src/importers/ros_msgs.hpp: the
 // alignment after a string of every length modulo 8, both byte orders, truncation and the
 // encapsulations that are refused. (The bags written by the Python libraries are checked in
 // tests/ros/run_ros.sh.)
@@ -9,7 +9,7 @@
 #include <vector>
 
 #include "io/error.hpp"
-#include "io/ros_msgs.hpp"
+#include "importers/ros_msgs.hpp"
 #include "io/session_csv.hpp"
 
 namespace {

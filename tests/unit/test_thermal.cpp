@@ -10,7 +10,7 @@
 
 #include "fit/thermal.hpp"
 #include "io/error.hpp"
-#include "io/import.hpp"
+#include "importers/import.hpp"
 #include "sim/sim.hpp"
 
 namespace {

@@ -1,13 +1,13 @@
 // strapcal import IN --out S.csv [session input options] — read a recording in a logger's own
-// layout (io/import.hpp, docs/formats.md "Import") and write it as a session CSV, saying what was
+// layout (importers/import.hpp, docs/formats.md "Import") and write it as a session CSV, saying what was
 // detected. Nothing is written when the input has a problem.
 #include <cstdio>
 
 #include "cli/command.hpp"
 #include "cli/session_input.hpp"
 #include "io/error.hpp"
-#include "io/import.hpp"
-#include "io/log_import.hpp"
+#include "importers/import.hpp"
+#include "importers/log_import.hpp"
 #include "io/session_csv.hpp"
 #include "sc/host_version.hpp"
 

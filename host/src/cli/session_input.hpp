@@ -1,14 +1,14 @@
 // strapcal host — the session input options shared by every command that reads a session
 // (import, fit, check, allan, inspect): the file's layout (--columns, --rate, --skip-lines), its
-// count encoding (--encoding, --bits) and the gap limit (--max-gap-s). io/import.hpp has the
+// count encoding (--encoding, --bits) and the gap limit (--max-gap-s). importers/import.hpp has the
 // rules; docs/formats.md, "Import", documents them.
 #pragma once
 
 #include <CLI/CLI.hpp>
 #include <string>
 
-#include "io/import.hpp"
-#include "io/log_import.hpp"
+#include "importers/import.hpp"
+#include "importers/log_import.hpp"
 #include "io/session.hpp"
 
 namespace sc::cli {
@@ -20,7 +20,7 @@ struct SessionInput {
   std::string encoding = "auto";
   int bits = 0;
   double max_gap_s = 0;
-  // Autopilot logs (io/log_import.hpp): which IMU, and whether a cut last record is accepted.
+  // Autopilot logs (importers/log_import.hpp): which IMU, and whether a cut last record is accepted.
   std::string topic;
   int instance = -1;
   long long device_id = -1;
@@ -38,7 +38,7 @@ struct SessionInput {
 void add_session_input_options(CLI::App *cmd, SessionInput &in);
 
 // Reads a session: an autopilot log (PX4 ULog, ArduPilot DataFlash: detected by its first
-// bytes) through io/log_import.hpp; else the session CSV reader when no import option is given
+// bytes) through importers/log_import.hpp; else the session CSV reader when no import option is given
 // (the native format), else the importer. *summary (if given) receives what was read and detected:
 // layout, counts, time quality (lines ending in '\n').
 sc::Session load_session(const std::string &path, const SessionInput &in,

@@ -1,8 +1,8 @@
-// libFuzzer harness: one ROS message (host/src/io/ros_msgs.cpp): the first byte picks the
+// libFuzzer harness: one ROS message (host/src/importers/ros_msgs.cpp): the first byte picks the
 // decoder (sensor_msgs Imu or Temperature, CDR (ROS 2) or ROS 1 serialization), the rest is
 // the message.
 #include "fuzz_host.hpp"
-#include "io/ros_msgs.hpp"
+#include "importers/ros_msgs.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t *data, std::size_t size) {
   if (size < 1) return 0;

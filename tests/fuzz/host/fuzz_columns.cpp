@@ -1,10 +1,10 @@
-// libFuzzer harness: `strapcal import` of a text file (host/src/io/import.cpp): the first line
+// libFuzzer harness: `strapcal import` of a text file (host/src/importers/import.cpp): the first line
 // of the input is the --columns list (empty: detected from the file), its first byte also picks
 // --rate and --bits; the rest is the file.
 #include <cstring>
 
 #include "fuzz_host.hpp"
-#include "io/import.hpp"
+#include "importers/import.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t *data, std::size_t size) {
   const auto *text = reinterpret_cast<const char *>(data);

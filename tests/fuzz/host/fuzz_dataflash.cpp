@@ -1,4 +1,4 @@
-// libFuzzer harness: ArduPilot DataFlash (host/src/io/dataflash.cpp) through the import path;
+// libFuzzer harness: ArduPilot DataFlash (host/src/importers/dataflash.cpp) through the import path;
 // the first byte picks the options (fuzz_host.hpp, run_log), the rest is the log.
 #include "fuzz_host.hpp"
 

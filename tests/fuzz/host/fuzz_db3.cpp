@@ -1,4 +1,4 @@
-// libFuzzer harness: the rosbag2 .db3 reader (host/src/io/ros_bag.cpp: the SQLite header's
+// libFuzzer harness: the rosbag2 .db3 reader (host/src/importers/ros_bag.cpp: the SQLite header's
 // page count check, then SQLite reading the topics and messages tables and the CDR decoding).
 // SQLite opens files only: the input is written to one temporary file, reused for every input.
 #include <unistd.h>
@@ -7,7 +7,7 @@
 #include <string>
 
 #include "fuzz_host.hpp"
-#include "io/ros_bag.hpp"
+#include "importers/ros_bag.hpp"
 
 namespace {
 const std::string &db_path() {

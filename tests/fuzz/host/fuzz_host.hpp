@@ -13,7 +13,7 @@
 #include <vector>
 
 #include "io/error.hpp"
-#include "io/log_import.hpp"
+#include "importers/log_import.hpp"
 
 namespace sc::fuzz {
 
@@ -34,7 +34,7 @@ inline std::string as_text(const std::uint8_t *data, std::size_t size) {
   return std::string(reinterpret_cast<const char *>(data), size);
 }
 
-// An autopilot log through the import path (io/log_import.hpp: the --list text and the
+// An autopilot log through the import path (importers/log_import.hpp: the --list text and the
 // session): the first byte picks the options (bit 0 --allow-truncated, bit 1 --instance 1,
 // bit 2 --topic alt_topic), the rest is the log.
 inline int run_log(const std::uint8_t *data, std::size_t size, const char *name,

@@ -1,7 +1,7 @@
-// libFuzzer harness: the MCAP reader (host/src/io/ros_mcap.cpp) with its zstd and lz4 chunks,
+// libFuzzer harness: the MCAP reader (host/src/importers/ros_mcap.cpp) with its zstd and lz4 chunks,
 // and the CDR decoding of the Imu and Temperature messages it finds.
 #include "fuzz_host.hpp"
-#include "io/ros_bag.hpp"
+#include "importers/ros_bag.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t *data, std::size_t size) {
   return sc::fuzz::run_reader("mcap", [&] {

@@ -1,4 +1,4 @@
-// libFuzzer harness: PX4 ULog (host/src/io/ulog.cpp) through the import path; the first byte
+// libFuzzer harness: PX4 ULog (host/src/importers/ulog.cpp) through the import path; the first byte
 // picks the options (fuzz_host.hpp, run_log), the rest is the log.
 #include "fuzz_host.hpp"
 

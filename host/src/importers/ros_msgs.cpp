@@ -1,5 +1,5 @@
 // strapcal host — sensor_msgs/Imu and sensor_msgs/Temperature decoders (ros_msgs.hpp).
-#include "io/ros_msgs.hpp"
+#include "importers/ros_msgs.hpp"
 
 #include <cstdio>
 #include <cstring>

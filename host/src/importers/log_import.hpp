@@ -1,5 +1,5 @@
-// strapcal host — sessions from autopilot logs: PX4 ULog (io/ulog.hpp) and ArduPilot DataFlash
-// (io/dataflash.hpp), detected by their magic bytes, so that `import`, `fit`, `check`, `allan`
+// strapcal host — sessions from autopilot logs: PX4 ULog (importers/ulog.hpp) and ArduPilot DataFlash
+// (importers/dataflash.hpp), detected by their magic bytes, so that `import`, `fit`, `check`, `allan`
 // and `inspect` read them directly (docs/formats.md, "Autopilot logs").
 //
 // Which IMU a session is made of:
@@ -33,7 +33,7 @@ namespace sc {
 enum class LogFormat { None, ULog, DataFlash, RosBag };
 
 // The format of a file from its first bytes (None: not an autopilot log). RosBag: a ROS 2 bag
-// (.db3, .mcap, or a rosbag2 directory; io/ros_import.hpp).
+// (.db3, .mcap, or a rosbag2 directory; importers/ros_import.hpp).
 LogFormat detect_log_format(const std::string &path);
 
 struct LogOptions {

@@ -15,7 +15,7 @@
 #include <map>
 
 #include "io/error.hpp"
-#include "io/ros_bag.hpp"
+#include "importers/ros_bag.hpp"
 
 namespace sc::ros {
 namespace {

@@ -1,5 +1,5 @@
 // strapcal host — PX4 ULog reader (ulog.hpp).
-#include "io/ulog.hpp"
+#include "importers/ulog.hpp"
 
 #include <cstring>
 #include <limits>

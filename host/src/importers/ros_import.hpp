@@ -1,4 +1,4 @@
-// strapcal host — sessions from ROS bags (io/ros_bag.hpp), for io/log_import.hpp's
+// strapcal host — sessions from ROS bags (importers/ros_bag.hpp), for importers/log_import.hpp's
 // read_log_session and list_log (docs/formats.md, "ROS bags").
 //
 // The IMU topic: --topic, else the bag's only sensor_msgs Imu topic (several: an error listing
@@ -13,7 +13,7 @@
 
 #include <string>
 
-#include "io/log_import.hpp"
+#include "importers/log_import.hpp"
 #include "io/session.hpp"
 
 namespace sc {

@@ -1,5 +1,5 @@
 // strapcal host — import of foreign IMU recordings (import.hpp, docs/formats.md "Import").
-#include "io/import.hpp"
+#include "importers/import.hpp"
 
 #include <algorithm>
 #include <charconv>

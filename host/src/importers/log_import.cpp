@@ -1,5 +1,5 @@
 // strapcal host — sessions from autopilot logs (log_import.hpp).
-#include "io/log_import.hpp"
+#include "importers/log_import.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -8,12 +8,12 @@
 #include <cstring>
 #include <fstream>
 
-#include "io/dataflash.hpp"
+#include "importers/dataflash.hpp"
 #include "io/error.hpp"
-#include "io/ros_bag.hpp"
-#include "io/ros_import.hpp"
+#include "importers/ros_bag.hpp"
+#include "importers/ros_import.hpp"
 #include "io/time_quality.hpp"
-#include "io/ulog.hpp"
+#include "importers/ulog.hpp"
 
 namespace sc {
 namespace {

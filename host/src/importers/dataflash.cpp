@@ -1,5 +1,5 @@
 // strapcal host — ArduPilot DataFlash reader (dataflash.hpp).
-#include "io/dataflash.hpp"
+#include "importers/dataflash.hpp"
 
 #include <cmath>
 #include <cstring>

@@ -1,12 +1,12 @@
 // strapcal host — sessions from ROS bags (ros_import.hpp).
-#include "io/ros_import.hpp"
+#include "importers/ros_import.hpp"
 
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 
 #include "io/error.hpp"
-#include "io/ros_bag.hpp"
+#include "importers/ros_bag.hpp"
 #include "io/time_quality.hpp"
 
 namespace sc {

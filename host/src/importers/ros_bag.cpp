@@ -1,6 +1,6 @@
 // strapcal host — ROS bags: detection, rosbag2 directories, the SQLite3 (.db3) storage
 // (ros_bag.hpp; MCAP is in ros_mcap.cpp).
-#include "io/ros_bag.hpp"
+#include "importers/ros_bag.hpp"
 
 #include <sqlite3.h>
 
