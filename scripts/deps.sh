@@ -5,7 +5,7 @@ set -euo pipefail
 mode=${1:-build}
 pkgs=(cmake ninja-build g++ pkg-config libeigen3-dev libnlopt-cxx-dev libgpiod-dev libgtest-dev
       libgmock-dev nlohmann-json3-dev libcli11-dev libssl-dev gnuplot-nox python3 python3-venv)
-pkgs+=(libsqlite3-dev libzstd-dev liblz4-dev libbz2-dev)  # ROS bag readers (host/src/io/ros_*)
+pkgs+=(libsqlite3-dev libzstd-dev liblz4-dev libbz2-dev)  # ROS bag readers (host/src/importers/ros_*)
 if [ "$mode" = test ]; then
   pkgs+=(clang clang-tidy clang-format cppcheck libclang-rt-14-dev gcc-arm-none-eabi
          libnewlib-arm-none-eabi qemu-system-arm can-utils i2c-tools)
