@@ -47,7 +47,7 @@ static bool bin_acc_bias(const Engine &e, const Bin &bin, Vector3d &b) {
       Jtr += ch->n * J * r;
     }
     const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(JtJ);
-    const Vector3d ev = es.eigenvalues();
+    const Vector3d &ev = es.eigenvalues();
     if (!(ev[2] > 0) || ev[0] < kMinConditionRatio * ev[2]) return false;
     const Vector3d step = JtJ.ldlt().solve(Jtr);
     b -= step;
