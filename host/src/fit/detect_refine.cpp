@@ -190,13 +190,24 @@ std::vector<Interval> refine_runs(const std::vector<Sample> &v, const std::vecto
     // motion's slow start and end).
     const std::size_t mg = bg > white_g || ba > white_a ? 2 * L : L;
     const std::size_t mid = cb + (ce - cb) / 2;
+    // A motion's tail (onset) goes on past (before) the bound: windows still above the white bound
+    // and still falling (rising) towards the rest belong to the motion, not to the tremor.
+    auto excess = [&](std::size_t c) { return std::max(sp.gyr(c) / white_g, sp.acc(c) / white_a); };
     std::size_t start = lo, end = hi;
+    std::size_t last_u = hi;
     for (std::size_t c = lo; c + L <= hi && c < std::min(cb + settle, mid); ++c)
-      if (unsettled(c)) start = c + L + mg;
+      if (unsettled(c)) last_u = c;
+    if (last_u < hi) {
+      std::size_t w = last_u;
+      while (w + 1 + L <= hi && w + 1 < mid && excess(w + 1) > 1 && excess(w + 1) <= excess(w)) ++w;
+      start = w + L + mg;
+    }
     const std::size_t from = std::max(mid, ce > settle ? ce - settle : 0);
     for (std::size_t c = std::max(from, start); c + L <= hi; ++c)
       if (unsettled(c)) {
-        end = c > mg ? c - mg : 0;
+        std::size_t w = c;
+        while (w > start && excess(w - 1) > 1 && excess(w - 1) <= excess(w)) --w;
+        end = w > mg ? w - mg : 0;
         break;
       }
     // A gate break without an unsettled window between two runs: one rest.
