@@ -118,20 +118,27 @@ TEST(FitTemperatureSupport, WarmUpFitsAtTheMeanTemperature) {
 }
 
 // Case 2: a forced lower order on a thermal session left the drift to the pose floor until the
-// objective went flat (c0 = -696 m/s^2). Now the floor comes from the supported model and the
-// forced order is refused as contradicted; with --force it is written with that warning.
-TEST(FitTemperatureSupport, ForcedOrderContradictedIsRefused) {
+// objective went flat (c0 = -696 m/s^2). Now the floor comes from the supported model; the order
+// the user forced is installed as asked (issue 26: refusing it was a false refusal, the result
+// still beats no calibration), with a warning naming the misfit and the sigmas scaled by
+// sqrt(chi2/dof).
+TEST(FitTemperatureSupport, ForcedOrderContradictedIsInstalledWithTheMisfitNamed) {
   FitCase c;
   c.plan = "thermal";
   c.temp_order = 0;
   c.seed = 1;
   const CaseResult r = run(c);
-  ASSERT_TRUE(r.refused);
-  EXPECT_NE(r.error.find("--temp-order 0 given"), std::string::npos) << r.error;
-  const CaseResult f = run(c, true);
-  ASSERT_FALSE(f.refused) << f.error;
-  EXPECT_TRUE(has_warning(f.fit, "--temp-order 0 given"));
-  for (const auto &e : f.fit.entries)
+  ASSERT_FALSE(r.refused) << r.error;
+  EXPECT_TRUE(has_warning(r.fit, "--temp-order 0 given"));
+  EXPECT_TRUE(has_warning(r.fit, "installed as asked by --temp-order"));
+  double chi2_dof = 0;
+  for (const auto &st : r.fit.stages)
+    if (st.name == "accelerometer") chi2_dof = st.chi2_dof;
+  EXPECT_GT(chi2_dof, 30.0);
+  EXPECT_TRUE(has_warning(r.fit, "sqrt(chi2/dof) = "));
+  EXPECT_LT(r.after.dir_rms_deg, r.before.dir_rms_deg);
+  EXPECT_LT(r.after.g_rms_mps2, r.before.g_rms_mps2);
+  for (const auto &e : r.fit.entries)
     if (e.name.rfind("acc.bias.", 0) == 0 && e.fitted) {
       EXPECT_LT(std::abs(e.value), 2.0) << e.name;
     }

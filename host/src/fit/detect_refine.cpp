@@ -12,7 +12,9 @@
 // The rest starts L after the last unsettled window found from the previous run's end up to
 // 1.5 s into the core (a put-down's ringing included), and ends L before the first unsettled
 // window from 1.5 s before the core's end up to the next run's start (the L: a motion's start
-// and end are below the noise for a few samples; 2 L when a hand's tremor sets the bound). Two runs
+// and end are below the noise for a few samples; 2 L when a hand's tremor sets the bound), after
+// following a motion's tail (onset) past the bound while its windows stay above the white bound
+// and keep falling (rising): a turn's decay is monotone, tremor is not for long. Two runs
 // without an unsettled window between them (a gate break inside one rest) are one rest. Then the
 // stationarity test: the rest in blocks of max(L, 0.1 s) samples, per channel the two halves' mean
 // difference against the scatter of the block means (floored at the white sigma of a block mean); a

@@ -218,6 +218,10 @@ struct Engine {
   VectorXd acc_x0(const AccModel &m) const;
 
   void fit_acc();
+  // A stage's chi2/dof above kChi2FailFactor: a refusal (naming `what`), a warning with --force,
+  // or, when the user gave --temp-order (the model was asked for), a warning naming the misfit:
+  // the result is installed with its sigmas scaled by sqrt(chi2/dof) (docs/fit.md, "Checks").
+  void stage_misfit(const std::string &what, double chi2_dof);
 
   Vector3d acc_apply(const Vector3d &xa, const double P[4]) const;
 
@@ -314,6 +318,9 @@ struct Engine {
                      MatrixXd *Jm) const;
 
   static Eigen::Matrix<double, 3, 2> tangent_basis(const Vector3d &n);
+  // Gravity directions of a motion's two ends, at the rests' end attitudes (the rests' mean
+  // directions turned by M phi_from / M phi_to: what a hand's tremor moved at the rests' ends).
+  void end_directions(const MotionData &md, const Matrix3d &M, Vector3d &g0, Vector3d &g1) const;
 
   std::vector<int> used_motions() const;
 

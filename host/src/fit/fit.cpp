@@ -88,8 +88,11 @@ void Engine::residuals() {
     mr.dir_err_before_deg = angle_deg(R1.transpose() * ints[static_cast<std::size_t>(md.from)].xa,
                                       ints[static_cast<std::size_t>(md.to)].xa);
     const Matrix3d R2 = integrate(md, Mg, gyr_s, 2, nullptr);
-    mr.dir_err_after_deg = angle_deg(R2.transpose() * ints[static_cast<std::size_t>(md.from)].a,
-                                     ints[static_cast<std::size_t>(md.to)].a);
+    // At the rests' end attitudes, as the motion stage fits them: the rests' mean directions
+    // alone would add a hand's tremor at the rests' ends to the calibration's figure.
+    Vector3d g0, g1;
+    end_directions(md, Mg, g0, g1);
+    mr.dir_err_after_deg = angle_deg(R2.transpose() * g0, g1);
     res.motions.push_back(mr);
   }
   (void)use;

@@ -205,6 +205,17 @@ double Engine::acc_cv(const AccModel &m, const VectorXd &x_full, const std::vect
   return n > 0 ? score / n : 0.0;
 }
 
+void Engine::stage_misfit(const std::string &what, double chi2_dof) {
+  if (opt.temp_order >= 0 && !opt.force) {
+    res.warnings.push_back(what + "; installed as asked by --temp-order, its sigmas scaled by " +
+                           fmt("sqrt(chi2/dof) = %.3g", std::sqrt(chi2_dof)));
+    return;
+  }
+  if (!opt.force)
+    throw Error(sc::ErrorCode::Rejected, s.source + ": " + what + " (--force to write it anyway)");
+  res.warnings.push_back(what);
+}
+
 void Engine::fit_acc() {
   progress(0.2, "accelerometer (scalar method)");
   const bool forced = opt.temp_order >= 0;
@@ -413,10 +424,7 @@ void Engine::fit_acc() {
                              (forced ? " with --temp-order " + std::to_string(opt.temp_order) +
                                            " given: the data contradicts that order"
                                      : ": the model does not describe the poses");
-    if (!opt.force)
-      throw Error(sc::ErrorCode::Rejected,
-                  s.source + ": " + what + " (--force to write it anyway)");
-    res.warnings.push_back(what);
+    stage_misfit(what, best.chi2_dof);
   }
   // Never worse than uncalibrated: held-out |a| - g against the nominal model's.
   {

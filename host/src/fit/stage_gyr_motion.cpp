@@ -142,6 +142,16 @@ Matrix3d Engine::integrate(const MotionData &md, const Matrix3d &M, const Vector
   return quat_to_matrix(q);
 }
 
+void Engine::end_directions(const MotionData &md, const Matrix3d &M, Vector3d &g0,
+                            Vector3d &g1) const {
+  const Vector3d a0 = ints[static_cast<std::size_t>(md.from)].a.normalized();
+  const Vector3d a1 = ints[static_cast<std::size_t>(md.to)].a.normalized();
+  // The end attitudes scale with M like the motion itself (they are in the nominal units;
+  // their dependence on M is left out of the Jacobian: ~1 mrad times M - I).
+  g0 = (a0 - (M * md.phi_from).cross(a0)).normalized();
+  g1 = (a1 - (M * md.phi_to).cross(a1)).normalized();
+}
+
 Eigen::Matrix<double, 3, 2> Engine::tangent_basis(const Vector3d &n) {
   Vector3d a = std::abs(n[0]) < 0.9 ? Vector3d::UnitX() : Vector3d::UnitY();
   Vector3d e1 = (a - n * n.dot(a)).normalized();
@@ -175,12 +185,8 @@ LsqProblem Engine::gyr_motion_problem(const GyrMotionModel &m, const std::vector
     for (std::size_t k = 0; k < use.size(); ++k) {
       const MotionData &md = motions[static_cast<std::size_t>(use[k])];
       const Matrix3d R = integrate(md, M, sc, m.ks, J ? &Jm : nullptr);
-      const Vector3d a0 = ints[static_cast<std::size_t>(md.from)].a.normalized();
-      const Vector3d a1 = ints[static_cast<std::size_t>(md.to)].a.normalized();
-      // The end attitudes scale with M like the motion itself (they are in the nominal units;
-      // their dependence on M is left out of the Jacobian: ~1 mrad times M - I).
-      const Vector3d g0 = (a0 - (M * md.phi_from).cross(a0)).normalized();  // at `first`
-      const Vector3d g1 = (a1 - (M * md.phi_to).cross(a1)).normalized();    // at `last`
+      Vector3d g0, g1;  // at `first`, at `last`
+      end_directions(md, M, g0, g1);
       const auto B = tangent_basis(g1);
       const Vector3d pred = R.transpose() * g0;
       const Eigen::Vector2d e = B.transpose() * (pred - g1) / md.sigma;
@@ -334,11 +340,10 @@ void Engine::fit_gyr_motion() {
         "gyroscope motion stage chi2/dof " + fmt("%.3g", best.chi2_dof) +
         ": the integrated gyro does not carry the gravity direction from pose to pose as the "
         "noise allows (timing gaps, rotations beyond the gyro's range, or a wrong "
-        "accelerometer model)";
-    if (!opt.force)
-      throw Error(sc::ErrorCode::Rejected,
-                  s.source + ": " + what + " (--force to write it anyway)");
-    res.warnings.push_back(what);
+        "accelerometer model)" +
+        (opt.temp_order >= 0 ? ", with --temp-order " + std::to_string(opt.temp_order) + " given"
+                             : std::string());
+    stage_misfit(what, best.chi2_dof);
   }
 }
 
