@@ -12,7 +12,9 @@
 // The rest starts L after the last unsettled window found from the previous run's end up to
 // 1.5 s into the core (a put-down's ringing included), and ends L before the first unsettled
 // window from 1.5 s before the core's end up to the next run's start (the L: a motion's start
-// and end are below the noise for a few samples; 2 L when a hand's tremor sets the bound). Two runs
+// and end are below the noise for a few samples; 2 L when a hand's tremor sets the bound), after
+// following a motion's tail (onset) past the bound while its windows stay above the white bound
+// and keep falling (rising): a turn's decay is monotone, tremor is not for long. Two runs
 // without an unsettled window between them (a gate break inside one rest) are one rest. Then the
 // stationarity test: the rest in blocks of max(L, 0.1 s) samples, per channel the two halves' mean
 // difference against the scatter of the block means (floored at the white sigma of a block mean); a
@@ -190,13 +192,24 @@ std::vector<Interval> refine_runs(const std::vector<Sample> &v, const std::vecto
     // motion's slow start and end).
     const std::size_t mg = bg > white_g || ba > white_a ? 2 * L : L;
     const std::size_t mid = cb + (ce - cb) / 2;
+    // A motion's tail (onset) goes on past (before) the bound: windows still above the white bound
+    // and still falling (rising) towards the rest belong to the motion, not to the tremor.
+    auto excess = [&](std::size_t c) { return std::max(sp.gyr(c) / white_g, sp.acc(c) / white_a); };
     std::size_t start = lo, end = hi;
+    std::size_t last_u = hi;
     for (std::size_t c = lo; c + L <= hi && c < std::min(cb + settle, mid); ++c)
-      if (unsettled(c)) start = c + L + mg;
+      if (unsettled(c)) last_u = c;
+    if (last_u < hi) {
+      std::size_t w = last_u;
+      while (w + 1 + L <= hi && w + 1 < mid && excess(w + 1) > 1 && excess(w + 1) <= excess(w)) ++w;
+      start = w + L + mg;
+    }
     const std::size_t from = std::max(mid, ce > settle ? ce - settle : 0);
     for (std::size_t c = std::max(from, start); c + L <= hi; ++c)
       if (unsettled(c)) {
-        end = c > mg ? c - mg : 0;
+        std::size_t w = c;
+        while (w > start && excess(w - 1) > 1 && excess(w - 1) <= excess(w)) --w;
+        end = w > mg ? w - mg : 0;
         break;
       }
     // A gate break without an unsettled window between two runs: one rest.
