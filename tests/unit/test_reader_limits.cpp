@@ -13,6 +13,8 @@
 #include "io/error.hpp"
 #include "io/files.hpp"
 #include "importers/ros_bag.hpp"
+#include "io/session_csv.hpp"
+#include "io/text_scan.hpp"
 #include "io/time_quality.hpp"
 
 namespace {
@@ -92,6 +94,24 @@ TEST(ReaderLimits, HugeGapCountsAreCapped) {
   EXPECT_EQ(q.dropped, static_cast<std::size_t>(1e15));
   EXPECT_NE(sc::long_gap_message(1e300, q).find("about 1e+302 samples missing"), std::string::npos)
       << sc::long_gap_message(1e300, q);
+}
+
+// The text readers reserve their samples by the rows the input can hold: a file of empty lines
+// gets one sample's room per 12 bytes, not 80 bytes of samples per byte of input.
+TEST(ReaderLimits, TextReadersReserveByWhatTheFileCanHold) {
+  const std::string newlines(1000000, '\n');
+  const char *b = newlines.data();
+  EXPECT_EQ(sc::text::rows_upper_bound(b, b + newlines.size()), 1000000u / 12 + 1);
+  std::string rows;
+  for (int i = 0; i < 100; ++i) rows += "0.01,0.1,0.2,9.8,0.001,0.002,0.003\n";
+  EXPECT_EQ(sc::text::rows_upper_bound(rows.data(), rows.data() + rows.size()), 101u);
+  // Through the reader: a header, then a megabyte of empty lines, then one row.
+  const std::string csv =
+      "t_s,acc_x_mps2,acc_y_mps2,acc_z_mps2,gyr_x_rad_s,gyr_y_rad_s,gyr_z_rad_s\n" + newlines +
+      "0,0,0,9.8,0,0,0\n";
+  const sc::Session s = sc::parse_session_csv(csv.data(), csv.size(), "newlines.csv");
+  EXPECT_EQ(s.samples.size(), 1u);
+  EXPECT_LE(s.samples.capacity(), csv.size() / 12 + 1);
 }
 
 }  // namespace

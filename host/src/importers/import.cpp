@@ -464,7 +464,7 @@ Session import_session(const char *data, std::size_t size, const std::string &na
   while (lr.lineno() + 1 < rep.first_data_line && lr.next(l)) {
   }
   std::vector<std::size_t> lines;
-  s.samples.reserve(std::size_t(std::count(lr.pos(), lr.end(), '\n')) + 1);
+  s.samples.reserve(text::rows_upper_bound(lr.pos(), lr.end()));
   lines.reserve(s.samples.capacity());
   TimeVal t0{}, tv{};
   double prev_t = -std::numeric_limits<double>::infinity();

@@ -260,11 +260,9 @@ Session parse_session_csv(const char *data, std::size_t size, const std::string 
                  " (the rate-table columns come all four together)");
   const std::size_t ncols = col_slot.size();
 
-  // Rows. Reserve by the number of line ends left (cheap memchr scan) to avoid regrowth.
-  {
-    const std::size_t nl = std::size_t(std::count(l.e, data + size, '\n'));
-    s.samples.reserve(nl + 1);
-  }
+  // Rows. Reserve by the rows the rest can hold (line ends, bounded by its size) to avoid
+  // regrowth.
+  s.samples.reserve(text::rows_upper_bound(l.e, data + size));
   LineMap map;
   map.first_data_line = header_line + 1;
   double prev_t = -std::numeric_limits<double>::infinity();

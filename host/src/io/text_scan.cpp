@@ -35,6 +35,12 @@ bool LineReader::next(Line &l) {
   return true;
 }
 
+std::size_t rows_upper_bound(const char *b, const char *e) {
+  const auto bytes = static_cast<std::size_t>(e - b);
+  const auto ends = static_cast<std::size_t>(std::count(b, e, '\n'));
+  return std::min(ends, bytes / kMinRowBytes) + 1;
+}
+
 bool is_empty_line(const Line &l) {
   for (const char *c = l.b; c < l.e; ++c)
     if (!is_blank(*c)) return false;

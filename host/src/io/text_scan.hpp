@@ -36,6 +36,13 @@ class LineReader {
   std::size_t lineno_ = 0;
 };
 
+// How many sample rows [b, e) can hold, for a reserve(): its line ends, but no more than one row
+// per kMinRowBytes (six one-digit numbers and their separators), so that a file of empty lines
+// cannot make a reader reserve 80 bytes of samples per byte of input (the bound is then about
+// 7 bytes per input byte, and a real row is 30 or more bytes).
+constexpr std::size_t kMinRowBytes = 12;
+std::size_t rows_upper_bound(const char *b, const char *e);
+
 bool is_empty_line(const Line &l);
 // First non-blank character is '#'.
 bool is_comment(const Line &l);
