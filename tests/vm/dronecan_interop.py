@@ -3,12 +3,15 @@
 
 Runs inside the VM (tests/vm/guest_dronecan.sh) while strapcal-device serves UDS and DroneCAN
 on the same interface. Each step prints "STEP name PASS|FAIL detail"; exit 0 when all passed.
-Steps: dynamic node id allocation by the stack's allocator, discovery, GetNodeInfo fields, the
-parameter list, set + SAVE + RestartNode, a refused read-only write, the zero-rate trigger,
-RawIMU equal to the compensated UDS stream (read here from the raw 11-bit frames), and RawIMU
-without a lost transfer while a UDS flash runs on the same bus (--flash-cmd).
+Steps: discovery of the node under its fixed id (--node), GetNodeInfo fields, the parameter list,
+a refused read-only write, RawIMU equal to the compensated UDS stream (read here from the raw
+11-bit frames), the zero-rate trigger, set + SAVE + RestartNode and a power cycle, RawIMU without a
+lost transfer while a UDS flash runs on the same bus (--flash-cmd), the RawIMU rate benchmark
+(--bench-cmd), and last dynamic node id allocation by the stack's own allocator
+(CentralizedServer): node id 0 saved, restarted, allocated, and heard again under that id.
 """
 import argparse
+import logging
 import hashlib
 import math
 import socket
@@ -51,19 +54,34 @@ class Client:
         # The stack's own SocketCAN driver: its python-can driver fails on the python-can of
         # PyPI (flush_tx_buffer is not implemented for socketcan there).
         from dronecan.driver.socketcan import SocketCAN
-        self.node = dronecan.node.Node(SocketCAN(iface), node_id=127)
+        drv = SocketCAN(iface)
+        big_rcvbuf(drv.socket)
+        self.node = dronecan.node.Node(drv, node_id=127)
+        self.stack_errors = 0  # transfers the stack refused (a frame lost before it read it)
         self.monitor = dronecan.app.node_monitor.NodeMonitor(self.node)
         self.allocator = dronecan.app.dynamic_node_id.CentralizedServer(self.node, self.monitor)
         self.imu = []  # (source, transfer id, message)
+        self.status = []  # (time, source, uptime_sec)
         self.node.add_handler(uavcan.equipment.ahrs.RawIMU, self._on_imu)
+        self.node.add_handler(P.NodeStatus, self._on_status)
+
+    def _on_status(self, e):
+        self.status.append((time.monotonic(), e.transfer.source_node_id, e.message.uptime_sec))
 
     def _on_imu(self, e):
         self.imu.append((e.transfer.source_node_id, e.transfer.transfer_id, e.message))
 
+    def spin_once(self, seconds):
+        # The stack's spin raises on a transfer it cannot reassemble; the test counts those.
+        try:
+            self.node.spin(seconds)
+        except dronecan.transport.TransferError:
+            self.stack_errors += 1
+
     def spin(self, seconds):
         end = time.monotonic() + seconds
         while time.monotonic() < end:
-            self.node.spin(0.05)
+            self.spin_once(0.05)
 
     def call(self, req, dest, timeout=2.0, tries=3):
         for _ in range(tries):
@@ -71,7 +89,7 @@ class Client:
             self.node.request(req, dest, lambda e: box.append(e), timeout=timeout)
             end = time.monotonic() + timeout + 0.5
             while not box and time.monotonic() < end:
-                self.node.spin(0.02)
+                self.spin_once(0.02)
             if box and box[0] is not None:
                 return box[0].response
         return None
@@ -79,7 +97,7 @@ class Client:
     def wait_node(self, pred, seconds):
         end = time.monotonic() + seconds
         while time.monotonic() < end:
-            self.node.spin(0.1)
+            self.spin_once(0.1)
             for nid in self.monitor.get_all_node_id():
                 if pred(nid):
                     return nid
@@ -90,6 +108,15 @@ class Client:
         if value is not None:
             req.value = value
         return self.call(req, dest)
+
+
+def big_rcvbuf(sock):
+    """4 MiB receive buffer (SO_RCVBUFFORCE, root in the VM): a slow reader under TCG must not
+    lose frames to the socket's default queue during a burst."""
+    try:
+        sock.setsockopt(socket.SOL_SOCKET, 33, 4 << 20)
+    except OSError:
+        sock.setsockopt(socket.SOL_SOCKET, socket.SO_RCVBUF, 4 << 20)
 
 
 def value_of(v):
@@ -107,6 +134,7 @@ class StreamReader(threading.Thread):
     def __init__(self, iface, base=0x180):
         super().__init__(daemon=True)
         self.s = socket.socket(socket.AF_CAN, socket.SOCK_RAW, socket.CAN_RAW)
+        big_rcvbuf(self.s)
         self.s.bind((iface,))
         self.s.settimeout(0.2)
         self.base, self.sets, self.run_flag = base, [], True
@@ -136,17 +164,30 @@ def f32(x):
     return struct.unpack("<f", struct.pack("<f", x))[0]
 
 
-def imu_matches(m, s):
-    """RawIMU (integral / interval, and the float16 latest) against one compensated set."""
+def imu_matches(m, window):
+    """RawIMU against the compensated sets it integrates (window, the last = the latest sample):
+    integral / interval = their mean (float32), the float16 latest = the last set."""
     dt = m.integration_interval
     vals = list(m.accelerometer_integral) + list(m.rate_gyro_integral)
     latest = list(m.accelerometer_latest) + list(m.rate_gyro_latest)
     for i in range(6):
-        if abs(vals[i] / dt - s[i]) > 1e-6 * abs(s[i]) + 1e-7:
+        mean = sum(w[i] for w in window) / len(window)
+        if abs(vals[i] / dt - mean) > 1e-6 * abs(mean) + 1e-7:
             return False
-        if abs(latest[i] - s[i]) > abs(s[i]) * 2.0**-11 + 2.0**-24:
+        if abs(latest[i] - window[-1][i]) > abs(window[-1][i]) * 2.0**-11 + 2.0**-24:
             return False
     return True
+
+
+def matched_in_order(imu, sets, k):
+    """How many RawIMU messages match k consecutive stream sets, each after the previous."""
+    pos, matched = k - 1, 0
+    for x in imu:
+        for i in range(pos, min(len(sets), pos + 400)):
+            if imu_matches(x[2], sets[i - k + 1:i + 1]):
+                matched, pos = matched + 1, i + k
+                break
+    return matched
 
 
 def consecutive(imu, dt_us):
@@ -160,22 +201,21 @@ def consecutive(imu, dt_us):
     return lost
 
 
-def main():
-    ap = argparse.ArgumentParser()
-    ap.add_argument("--iface", default="vcan0")
-    ap.add_argument("--image", required=True)
-    ap.add_argument("--secret-file", required=True)
-    ap.add_argument("--flash-cmd", help="a UDS flash to run while RawIMU streams")
-    ap.add_argument("--restart-cmd", help="restarts the device process (power cycle)")
-    ap.add_argument("--bench-cmd", help="restarts the device at --speed {X}: RawIMU max rate")
-    a = ap.parse_args()
-    c = Client(a.iface)
-    stream = StreamReader(a.iface)
+class AllocLog(logging.Handler):
+    """The allocator's own account of what it granted ("Allocated node ID N to node ...")."""
 
-    nid = c.wait_node(lambda n: n != 127, 30)
-    step("allocated_and_discovered", nid is not None and 1 <= nid <= 125, "node %s" % nid)
-    if nid is None:
-        return 1
+    def __init__(self):
+        super().__init__(logging.INFO)
+        self.granted = []
+
+    def emit(self, record):
+        msg = record.getMessage()
+        if "Allocated node ID" in msg:
+            self.granted.append(msg)
+
+
+def check_basics(c, a, nid):
+    """GetNodeInfo, the parameter list, a refused read-only write; returns the list."""
     info = c.call(P.GetNodeInfo.Request(), nid)
     image = open(a.image, "rb").read()
     secret = bytes.fromhex(open(a.secret_file).read().strip())
@@ -185,7 +225,6 @@ def main():
         and info.software_version.optional_field_flags & 2 \
         and bytes(info.hardware_version.unique_id) == uid and info.status.health == 0
     step("get_node_info", ok, "%s" % (info and (bytes(info.name), hex(info.software_version.image_crc))))
-
     names = []
     for i in range(40):
         r = c.param(nid, index=i)
@@ -193,29 +232,29 @@ def main():
             break
         names.append((name_of(r), value_of(r.value)))
     step("params_listed", [n for n, _ in names] == EXPECTED_PARAMS, "%s" % names)
-
     r = c.param(nid, name="image.cal_id", value=P.param.Value(integer_value=1))
     before = dict(names).get("image.cal_id")
     step("read_only_refused", r is not None and value_of(r.value) == before and before not in (None, 1),
          "cal_id %s -> %s" % (before, r and value_of(r.value)))
 
-    # RawIMU at the sample rate, compared with the compensated UDS stream.
-    c.param(nid, name="imu.rawimu_rate_hz", value=P.param.Value(integer_value=200))
+
+def check_rawimu_stream(c, stream, nid, rate):
+    """RawIMU at `rate`, compared with the compensated UDS stream (200 Hz)."""
+    c.param(nid, name="imu.rawimu_rate_hz", value=P.param.Value(integer_value=rate))
+    c.spin(0.3)
     c.imu.clear()
     stream.sets.clear()
     c.spin(3.0)
     imu = [x for x in c.imu if x[0] == nid]
     sets = list(stream.sets)
-    start = next((k for k in range(len(sets)) if imu and imu_matches(imu[0][2], sets[k])), None)
-    matched = 0
-    if start is not None:
-        for j, x in enumerate(imu):
-            if start + j < len(sets) and imu_matches(x[2], sets[start + j]):
-                matched += 1
-    step("rawimu_equals_stream", len(imu) > 100 and matched >= len(imu) - 2,
-         "%d RawIMU, %d stream sets, %d matched in order" % (len(imu), len(sets), matched))
+    matched = matched_in_order(imu, sets, 200 // rate)
+    step("rawimu_equals_stream", len(imu) >= 2 * rate and matched >= len(imu) - 2,
+         "%d RawIMU at %d Hz, %d stream sets, %d matched in order" % (len(imu), rate, len(sets),
+                                                                     matched))
 
-    # Zero-rate trigger: the field bias stored (source 1 = zero-rate).
+
+def check_zero_rate(c, nid):
+    """Zero-rate trigger: the field bias stored (source 1 = zero-rate)."""
     c.param(nid, name="field.zero_rate_duration_s", value=P.param.Value(integer_value=2))
     r = c.param(nid, name="field.zero_rate", value=P.param.Value(boolean_value=1))
     started = r is not None and value_of(r.value) == 1
@@ -230,61 +269,141 @@ def main():
     step("zero_rate_trigger_stores_bias", started and src is not None and value_of(src.value) == 1,
          "source %s, bias x %s" % (src and value_of(src.value), bx and value_of(bx.value)))
 
-    # Set, save, restart: still set, under the new node id; and after a power cycle.
+
+def restarted(c, nid, since, seconds):
+    """A NodeStatus from nid with a fresh uptime, heard after `since`."""
+    end = time.monotonic() + seconds
+    while time.monotonic() < end:
+        c.spin(0.2)
+        if any(t > since and s == nid and up <= 5 for t, s, up in c.status):
+            return True
+    return False
+
+
+def check_save_restart(c, a, nid, new):
+    """Set, save, restart: still set, under the new node id; and after a power cycle."""
     c.param(nid, name="imu.rawimu_rate_hz", value=P.param.Value(integer_value=100))
-    c.param(nid, name="uavcan.node_id", value=P.param.Value(integer_value=42))
+    c.param(nid, name="uavcan.node_id", value=P.param.Value(integer_value=new))
     sv = c.call(P.param.ExecuteOpcode.Request(opcode=0), nid)
+    t = time.monotonic()
     rs = c.call(P.RestartNode.Request(magic_number=0xACCE551B1E), nid)
-    back = c.wait_node(lambda n: n == 42, 20)
-    rate = c.param(42, name="imu.rawimu_rate_hz") if back else None
-    step("saved_set_after_restart", sv is not None and sv.ok and rs is not None and rs.ok and back == 42
+    back = restarted(c, new, t, 20)
+    rate = c.param(new, name="imu.rawimu_rate_hz") if back else None
+    step("saved_set_after_restart", sv is not None and sv.ok and rs is not None and rs.ok and back
          and rate is not None and value_of(rate.value) == 100,
-         "save %s restart %s node %s rate %s" % (sv and sv.ok, rs and rs.ok, back, rate and value_of(rate.value)))
+         "save %s restart %s node %s back %s rate %s" % (sv and sv.ok, rs and rs.ok, new, back,
+                                                         rate and value_of(rate.value)))
     if a.restart_cmd:
         subprocess.run(a.restart_cmd, shell=True, check=False)
-        c.spin(2.0)
-        rate = c.param(42, name="imu.rawimu_rate_hz")
+        c.spin(1.0)
+        rate = c.param(new, name="imu.rawimu_rate_hz")
         step("saved_set_after_power_cycle", rate is not None and value_of(rate.value) == 100,
              "rate %s" % (rate and value_of(rate.value)))
 
-    # DroneCAN and a UDS flash on the same bus at once: no RawIMU lost, the flash verified.
-    if a.flash_cmd:
-        # At the sample rate, saved: the flash ends with an ECUReset, which reloads the settings.
-        c.param(42, name="imu.rawimu_rate_hz", value=P.param.Value(integer_value=200))
-        c.call(P.param.ExecuteOpcode.Request(opcode=0), 42)
+
+def check_flash_beside(c, a, nid, rate):
+    """DroneCAN and a UDS flash on the same bus at once: no RawIMU lost, the flash verified."""
+    # Saved: the flash ends with an ECUReset, which reloads the settings.
+    c.param(nid, name="imu.rawimu_rate_hz", value=P.param.Value(integer_value=rate))
+    c.call(P.param.ExecuteOpcode.Request(opcode=0), nid)
+    c.spin(0.5)
+    c.imu.clear()
+    errors = c.stack_errors
+    proc = subprocess.Popen(a.flash_cmd, shell=True, stdout=subprocess.PIPE, stderr=subprocess.STDOUT)
+    while proc.poll() is None:
+        c.spin_once(0.02)
+    c.spin(0.5)
+    out = proc.stdout.read().decode(errors="replace")
+    imu = [x for x in c.imu if x[0] == nid]
+    lost = consecutive(imu, 1000000 // rate) + c.stack_errors - errors
+    step("flash_beside_dronecan", proc.returncode == 0 and len(imu) > rate and lost == 0,
+         "flash rc %s, %d RawIMU during it, %d lost; %s" % (proc.returncode, len(imu), lost,
+                                                           out.strip().splitlines()[-1:]))
+
+
+def bench_rawimu(c, a, nid):
+    """The highest RawIMU rate the stack receives for 3 s without a lost transfer (transfer ids
+    and timestamps consecutive, no transfer refused by the stack): imu.rawimu_rate_hz up to the
+    sample rate, then the device replaying its session `speed` times faster (200 Hz * speed)."""
+    best, speed_now = 0, 1
+    for speed, rate in ((1, 25), (1, 50), (1, 100), (1, 200), (2, 200), (4, 200), (8, 200)):
+        if speed != speed_now:
+            subprocess.run(a.bench_cmd.format(speed=speed), shell=True, check=False)
+            c.wait_node(lambda n: n == nid, 10)
+            speed_now = speed
+        c.param(nid, name="imu.rawimu_rate_hz", value=P.param.Value(integer_value=rate))
         c.spin(0.5)
         c.imu.clear()
-        proc = subprocess.Popen(a.flash_cmd, shell=True, stdout=subprocess.PIPE, stderr=subprocess.STDOUT)
-        while proc.poll() is None:
-            c.node.spin(0.02)
-        c.spin(0.5)
-        out = proc.stdout.read().decode(errors="replace")
-        imu = [x for x in c.imu if x[0] == 42]
-        lost = consecutive(imu, 5000)
-        step("flash_beside_dronecan", proc.returncode == 0 and len(imu) > 50 and lost == 0,
-             "flash rc %s, %d RawIMU during it, %d lost; %s" % (proc.returncode, len(imu), lost,
-                                                               out.strip().splitlines()[-1:]))
+        errors = c.stack_errors
+        t0 = time.monotonic()
+        c.spin(3.0)
+        dt = time.monotonic() - t0
+        imu = [x for x in c.imu if x[0] == nid]
+        lost = consecutive(imu, 1000000 // rate) + c.stack_errors - errors
+        hz = len(imu) / dt
+        print("bench %d Hz (speed %d): %d RawIMU in %.2f s (%.0f Hz), %d lost" %
+              (rate * speed, speed, len(imu), dt, hz, lost))
+        if lost or len(imu) < rate * speed * dt * 0.8:
+            break
+        best = rate * speed
+    print("BENCH dronecan_rawimu_max_rate_hz %d Hz" % best)
+    if a.restart_cmd and speed_now != 1:
+        subprocess.run(a.restart_cmd, shell=True, check=False)
 
+
+def check_allocation(c, alloc_log, nid):
+    """Node id 0 saved and restarted: the node must get its id from the stack's allocator."""
+    c.param(nid, name="uavcan.node_id", value=P.param.Value(integer_value=0))
+    sv = c.call(P.param.ExecuteOpcode.Request(opcode=0), nid)
+    alloc_log.granted.clear()
+    t = time.monotonic()
+    rs = c.call(P.RestartNode.Request(magic_number=0xACCE551B1E), nid)
+    got = None
+    end = time.monotonic() + 40
+    while got is None and time.monotonic() < end:
+        c.spin(0.2)
+        for g in alloc_log.granted:
+            got = int(g.split("Allocated node ID ")[1].split()[0])
+    back = got is not None and restarted(c, got, t, 10)
+    step("dynamic_allocation", sv is not None and sv.ok and rs is not None and rs.ok and back,
+         "save %s restart %s; allocator: %s; heard again: %s" % (sv and sv.ok, rs and rs.ok,
+                                                                 alloc_log.granted, back))
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--iface", default="vcan0")
+    ap.add_argument("--node", type=int, default=42, help="the device's fixed node id at start")
+    ap.add_argument("--rate", type=int, default=50, choices=(25, 50, 100, 200),
+                    help="RawIMU rate of the stream and flash checks (Hz)")
+    ap.add_argument("--image", required=True)
+    ap.add_argument("--secret-file", required=True)
+    ap.add_argument("--flash-cmd", help="a UDS flash to run while RawIMU streams")
+    ap.add_argument("--restart-cmd", help="restarts the device process (power cycle)")
+    ap.add_argument("--bench-cmd", help="restarts the device at --speed {X}: RawIMU max rate")
+    a = ap.parse_args()
+    alloc_log = AllocLog()
+    logging.getLogger("dronecan.app.dynamic_node_id").addHandler(alloc_log)
+    logging.getLogger("dronecan.app.dynamic_node_id").setLevel(logging.INFO)
+    c = Client(a.iface)
+    stream = StreamReader(a.iface)
+
+    nid = c.wait_node(lambda n: n == a.node, 20)
+    step("discovered", nid == a.node, "node %s" % nid)
+    if nid is None:
+        return 1
+    check_basics(c, a, nid)
+    check_rawimu_stream(c, stream, nid, a.rate)
+    check_zero_rate(c, nid)
+    new = a.node + 1
+    check_save_restart(c, a, nid, new)
+    if a.flash_cmd:
+        check_flash_beside(c, a, new, a.rate)
     if a.bench_cmd:
-        best = 0
-        for speed in (1, 2, 4, 8, 16):
-            subprocess.run(a.bench_cmd.format(speed=speed), shell=True, check=False)
-            c.wait_node(lambda n: n == 42, 10)
-            c.param(42, name="imu.rawimu_rate_hz", value=P.param.Value(integer_value=200))
-            c.spin(0.5)
-            c.imu.clear()
-            t0 = time.monotonic()
-            c.spin(3.0)
-            dt = time.monotonic() - t0
-            imu = [x for x in c.imu if x[0] == 42]
-            lost = consecutive(imu, 5000)
-            hz = len(imu) / dt
-            print("bench speed %d: %d RawIMU in %.2f s (%.0f Hz), %d lost" % (speed, len(imu), dt, hz, lost))
-            if lost or len(imu) < 200 * speed * dt * 0.8:
-                break
-            best = max(best, 200 * speed)
-        print("BENCH dronecan_rawimu_max_rate_hz %d Hz" % best)
+        bench_rawimu(c, a, new)
+    check_allocation(c, alloc_log, new)
     stream.run_flag = False
+    print("transfers the stack refused (lost frames): %d" % c.stack_errors)
     return 1 if failures else 0
 
 

@@ -57,7 +57,7 @@ t1=$(date +%s)
 echo "---- guest log"
 cat "$logs/guest.log" 2>/dev/null || echo "(no guest log: see $work/console.log)"
 echo "----"
-[ "$guest" = guest.sh ] && echo "BENCH vm_stage_seconds $((t1 - t0)) s"
+if [ "$guest" = guest.sh ]; then echo "BENCH vm_stage_seconds $((t1 - t0)) s"; else echo "BENCH vm_${guest%.sh}_seconds $((t1 - t0)) s"; fi
 cat "$logs/bench.txt" 2>/dev/null
 if [ ! -f "$logs/result" ]; then
   tail -20 "$work/console.log"

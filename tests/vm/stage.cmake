@@ -7,6 +7,9 @@ add_test(NAME vm.kernel_transports
          COMMAND bash ${CMAKE_CURRENT_LIST_DIR}/run.sh ${CMAKE_BINARY_DIR})
 set_tests_properties(vm.kernel_transports PROPERTIES LABELS "vm" TIMEOUT 1500 SKIP_RETURN_CODE 77
                      RUN_SERIAL TRUE)
-# vm.dronecan_interop (tests/vm/run.sh BUILD guest_dronecan.sh, tests/vm/dronecan_interop.py) is
-# not registered yet: its first step (dynamic node id allocation by the Python stack's allocator)
-# failed in the VM on 2026-12-23 and was not debugged before the deadline (issue 29).
+# The DroneCAN node against the Python DroneCAN stack (tests/vm/guest_dronecan.sh,
+# dronecan_interop.py); prints BENCH dronecan_rawimu_max_rate_hz.
+add_test(NAME vm.dronecan_interop
+         COMMAND bash ${CMAKE_CURRENT_LIST_DIR}/run.sh ${CMAKE_BINARY_DIR} guest_dronecan.sh)
+set_tests_properties(vm.dronecan_interop PROPERTIES LABELS "vm" TIMEOUT 1500 SKIP_RETURN_CODE 77
+                     RUN_SERIAL TRUE)
