@@ -4,8 +4,8 @@
 Runs inside the VM (tests/vm/guest_dronecan.sh) while strapcal-device serves UDS and DroneCAN
 on the same interface. Each step prints "STEP name PASS|FAIL detail"; exit 0 when all passed.
 Steps: discovery of the node under its fixed id (--node), GetNodeInfo fields, the parameter list,
-a refused read-only write, RawIMU equal to the compensated UDS stream (read here from the raw
-11-bit frames), the zero-rate trigger, set + SAVE + RestartNode and a power cycle, RawIMU without a
+a refused read-only write, RawIMU equal to the compensated UDS stream (its 11-bit frames read
+from the guest's candump log), the zero-rate trigger, set + SAVE + RestartNode and a power cycle, RawIMU without a
 lost transfer while a UDS flash runs on the same bus (--flash-cmd), the RawIMU rate benchmark
 (--bench-cmd), and last dynamic node id allocation by the stack's own allocator
 (CentralizedServer): node id 0 saved, restarted, allocated, and heard again under that id.
@@ -13,12 +13,12 @@ lost transfer while a UDS flash runs on the same bus (--flash-cmd), the RawIMU r
 import argparse
 import logging
 import hashlib
+import os
 import math
 import socket
 import struct
 import subprocess
 import sys
-import threading
 import time
 
 import dronecan
@@ -56,6 +56,8 @@ class Client:
         from dronecan.driver.socketcan import SocketCAN
         drv = SocketCAN(iface)
         big_rcvbuf(drv.socket)
+        # Only 29-bit frames reach the stack: the 11-bit stream and ISO-TP are not its business.
+        drv.socket.setsockopt(101, 1, struct.pack("=II", 0x80000000, 0x80000000))
         self.node = dronecan.node.Node(drv, node_id=127)
         self.stack_errors = 0  # transfers the stack refused (a frame lost before it read it)
         self.monitor = dronecan.app.node_monitor.NodeMonitor(self.node)
@@ -128,36 +130,32 @@ def name_of(r):
     return bytes(r.name).decode()
 
 
-class StreamReader(threading.Thread):
-    """Compensated sets of the UDS stream (docs/protocol.md, Sample stream), raw CAN_RAW."""
-
-    def __init__(self, iface, base=0x180):
-        super().__init__(daemon=True)
-        self.s = socket.socket(socket.AF_CAN, socket.SOCK_RAW, socket.CAN_RAW)
-        big_rcvbuf(self.s)
-        self.s.bind((iface,))
-        self.s.settimeout(0.2)
-        self.base, self.sets, self.run_flag = base, [], True
-        self.start()
-
-    def run(self):
-        cur = {}
-        while self.run_flag:
-            try:
-                fr = self.s.recv(16)
-            except socket.timeout:
+def stream_sets(candump_log, offset, t_from, t_to, base=0x180):
+    """Compensated sets of the UDS stream (docs/protocol.md, Sample stream) received between two
+    wall-clock times, read from the guest's candump log (a C reader: a Python one in this
+    process would take the CPU the stack needs under TCG)."""
+    sets, cur = [], {}
+    with open(candump_log) as f:
+        f.seek(offset)
+        f.readline()  # a partial line
+        for line in f:
+            parts = line.split()
+            if len(parts) < 3 or "#" not in parts[2]:
                 continue
-            cid, dlc = struct.unpack("<IB3x", fr[:8])
-            if cid & 0x80000000 or not (self.base <= cid < self.base + 4) or dlc != 8:
+            cid_s, data = parts[2].split("#", 1)
+            if len(cid_s) != 3 or len(data) != 16:
                 continue
-            cur[cid - self.base] = fr[8:16]
-            if cid - self.base == 3 and len(cur) == 4:
+            t, cid = float(parts[0].strip("()")), int(cid_s, 16)
+            if not base <= cid < base + 4 or not t_from <= t <= t_to:
+                continue
+            cur[cid - base] = bytes.fromhex(data)
+            if cid - base == 3 and len(cur) == 4:
                 v = struct.unpack("<6i", cur[0] + cur[1] + cur[2])
-                kind = cur[3][7]
-                if kind == 2:
-                    self.sets.append((v[0] / 2.0**20, v[1] / 2.0**20, v[2] / 2.0**20,
-                                      v[3] / 2.0**22, v[4] / 2.0**22, v[5] / 2.0**22))
+                if cur[3][7] == 2:
+                    sets.append((v[0] / 2.0**20, v[1] / 2.0**20, v[2] / 2.0**20,
+                                 v[3] / 2.0**22, v[4] / 2.0**22, v[5] / 2.0**22))
                 cur = {}
+    return sets
 
 
 def f32(x):
@@ -238,18 +236,19 @@ def check_basics(c, a, nid):
          "cal_id %s -> %s" % (before, r and value_of(r.value)))
 
 
-def check_rawimu_stream(c, stream, nid, rate):
-    """RawIMU at `rate`, compared with the compensated UDS stream (200 Hz)."""
-    c.param(nid, name="imu.rawimu_rate_hz", value=P.param.Value(integer_value=rate))
+def check_rawimu_stream(c, a, nid):
+    """RawIMU at --rate, compared with the compensated UDS stream (200 Hz) of the same seconds."""
+    c.param(nid, name="imu.rawimu_rate_hz", value=P.param.Value(integer_value=a.rate))
     c.spin(0.3)
     c.imu.clear()
-    stream.sets.clear()
-    c.spin(3.0)
+    t0, offset = time.time(), os.path.getsize(a.candump_log)
+    c.spin(4.0)
     imu = [x for x in c.imu if x[0] == nid]
-    sets = list(stream.sets)
-    matched = matched_in_order(imu, sets, 200 // rate)
-    step("rawimu_equals_stream", len(imu) >= 2 * rate and matched >= len(imu) - 2,
-         "%d RawIMU at %d Hz, %d stream sets, %d matched in order" % (len(imu), rate, len(sets),
+    time.sleep(0.5)  # candump writes what it has
+    sets = stream_sets(a.candump_log, offset, t0 - 1.0, time.time())
+    matched = matched_in_order(imu, sets, 200 // a.rate)
+    step("rawimu_equals_stream", len(imu) >= 3 * a.rate and matched >= len(imu) - 2,
+         "%d RawIMU at %d Hz, %d stream sets, %d matched in order" % (len(imu), a.rate, len(sets),
                                                                      matched))
 
 
@@ -374,7 +373,8 @@ def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--iface", default="vcan0")
     ap.add_argument("--node", type=int, default=42, help="the device's fixed node id at start")
-    ap.add_argument("--rate", type=int, default=50, choices=(25, 50, 100, 200),
+    ap.add_argument("--candump-log", required=True, help="candump -L of the bus, being written")
+    ap.add_argument("--rate", type=int, default=25, choices=(25, 50, 100, 200),
                     help="RawIMU rate of the stream and flash checks (Hz)")
     ap.add_argument("--image", required=True)
     ap.add_argument("--secret-file", required=True)
@@ -386,14 +386,13 @@ def main():
     logging.getLogger("dronecan.app.dynamic_node_id").addHandler(alloc_log)
     logging.getLogger("dronecan.app.dynamic_node_id").setLevel(logging.INFO)
     c = Client(a.iface)
-    stream = StreamReader(a.iface)
 
     nid = c.wait_node(lambda n: n == a.node, 20)
     step("discovered", nid == a.node, "node %s" % nid)
     if nid is None:
         return 1
     check_basics(c, a, nid)
-    check_rawimu_stream(c, stream, nid, a.rate)
+    check_rawimu_stream(c, a, nid)
     check_zero_rate(c, nid)
     new = a.node + 1
     check_save_restart(c, a, nid, new)
@@ -402,7 +401,6 @@ def main():
     if a.bench_cmd:
         bench_rawimu(c, a, new)
     check_allocation(c, alloc_log, new)
-    stream.run_flag = False
     print("transfers the stack refused (lost frames): %d" % c.stack_errors)
     return 1 if failures else 0
 

@@ -28,10 +28,10 @@ flash_image() { "$tmp/restart.sh" 1 && "$tool" flash "$tmp/p.bin" --port can:vca
 check image_flashed flash_image
 
 # candump of the whole exchange (-r: no drops on vcan); its 29-bit frames are kept in the logs.
-candump -L -r 4000000 vcan0 >"$tmp/candump.log" 2>/dev/null &
+stdbuf -oL candump -L -r 4000000 vcan0 >"$tmp/candump.log" 2>/dev/null &
 dumppid=$!
 "$venv/bin/python" "$src/tests/vm/dronecan_interop.py" --iface vcan0 --node 42 --image "$tmp/p.bin" \
-  --secret-file "$tmp/key.hex" \
+  --candump-log "$tmp/candump.log" --secret-file "$tmp/key.hex" \
   --flash-cmd "$tool flash $tmp/p.bin --port can:vcan0 --key-file $tmp/key.hex" \
   --restart-cmd "$tmp/restart.sh 1" --bench-cmd "$tmp/restart.sh {speed}" >"$tmp/interop.out" 2>&1
 rc=$?
