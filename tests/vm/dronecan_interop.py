@@ -222,7 +222,7 @@ def check_basics(c, a, nid):
         and info.software_version.image_crc == crc32c(image) \
         and info.software_version.optional_field_flags & 2 \
         and bytes(info.hardware_version.unique_id) == uid and info.status.health == 0
-    step("get_node_info", ok, "%s" % (info and (bytes(info.name), hex(info.software_version.image_crc))))
+    step("get_node_info", ok, str(info and (bytes(info.name), hex(info.software_version.image_crc))))
     names = []
     for i in range(40):
         r = c.param(nid, index=i)
@@ -274,14 +274,15 @@ def restarted(c, nid, since, seconds):
     end = time.monotonic() + seconds
     while time.monotonic() < end:
         c.spin(0.2)
-        if any(t > since and s == nid and up <= 5 for t, s, up in c.status):
+        # uptime no older than the restart: not a NodeStatus from before it, read late
+        if any(t > since and s == nid and up <= t - since + 2 for t, s, up in c.status):
             return True
     return False
 
 
 def check_save_restart(c, a, nid, new):
     """Set, save, restart: still set, under the new node id; and after a power cycle."""
-    c.param(nid, name="imu.rawimu_rate_hz", value=P.param.Value(integer_value=100))
+    c.param(nid, name="imu.rawimu_rate_hz", value=P.param.Value(integer_value=20))
     c.param(nid, name="uavcan.node_id", value=P.param.Value(integer_value=new))
     sv = c.call(P.param.ExecuteOpcode.Request(opcode=0), nid)
     t = time.monotonic()
@@ -289,14 +290,14 @@ def check_save_restart(c, a, nid, new):
     back = restarted(c, new, t, 20)
     rate = c.param(new, name="imu.rawimu_rate_hz") if back else None
     step("saved_set_after_restart", sv is not None and sv.ok and rs is not None and rs.ok and back
-         and rate is not None and value_of(rate.value) == 100,
+         and rate is not None and value_of(rate.value) == 20,
          "save %s restart %s node %s back %s rate %s" % (sv and sv.ok, rs and rs.ok, new, back,
                                                          rate and value_of(rate.value)))
     if a.restart_cmd:
         subprocess.run(a.restart_cmd, shell=True, check=False)
         c.spin(1.0)
         rate = c.param(new, name="imu.rawimu_rate_hz")
-        step("saved_set_after_power_cycle", rate is not None and value_of(rate.value) == 100,
+        step("saved_set_after_power_cycle", rate is not None and value_of(rate.value) == 20,
              "rate %s" % (rate and value_of(rate.value)))
 
 
@@ -348,6 +349,9 @@ def bench_rawimu(c, a, nid):
     print("BENCH dronecan_rawimu_max_rate_hz %d Hz" % best)
     if a.restart_cmd and speed_now != 1:
         subprocess.run(a.restart_cmd, shell=True, check=False)
+    # Back to the test's rate; let the stack catch up with what the last step queued.
+    c.param(nid, name="imu.rawimu_rate_hz", value=P.param.Value(integer_value=a.rate))
+    c.spin(3.0)
 
 
 def check_allocation(c, alloc_log, nid):

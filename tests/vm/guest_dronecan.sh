@@ -18,7 +18,7 @@ cat >"$tmp/restart.sh" <<SH
 #!/bin/bash
 [ -f $tmp/dev.pid ] && kill \$(cat $tmp/dev.pid) 2>/dev/null && sleep 0.5
 $dev --can vcan0 --flash $tmp/flash.bin --secret-file $tmp/key.hex --stream compensated \\
-  --session $tmp/rest.csv --dronecan 42 --rawimu-rate 200 --speed \${1:-1} --quiet </dev/null >/dev/null 2>&1 &
+  --session $tmp/rest.csv --dronecan 42 --rawimu-rate 25 --speed \${1:-1} --quiet </dev/null >/dev/null 2>&1 &
 echo \$! >$tmp/dev.pid
 for i in \$(seq 40); do $tool read --port can:vcan0 >/dev/null 2>&1 && exit 0; sleep 0.5; done
 echo "the device did not come up on vcan0"; exit 1

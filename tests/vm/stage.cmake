@@ -1,5 +1,6 @@
 # VM stage (label vm): real kernel paths — SocketCAN vcan + CAN_ISOTP, i2c-dev + i2c-stub,
-# libgpiod error handling — and interop with udsoncan, in a virtme-ng VM (tests/vm/run.sh).
+# libgpiod error handling — interop with udsoncan and the Python DroneCAN stack, in a
+# virtme-ng VM (tests/vm/run.sh).
 add_executable(vm_i2c_replay ${CMAKE_CURRENT_LIST_DIR}/vm_i2c_replay.cpp)
 target_link_libraries(vm_i2c_replay PRIVATE sc_host)
 sc_host_target(vm_i2c_replay)
