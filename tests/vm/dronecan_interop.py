@@ -193,8 +193,11 @@ def consecutive(imu, dt_us):
     lost = 0
     for a, b in zip(imu, imu[1:]):
         gap = round((b[2].timestamp.usec - a[2].timestamp.usec) / dt_us)
-        # A restart (the flash ends with an ECUReset) begins the transfer ids again at 0.
-        if gap != 1 or ((a[1] + 1) % 32 != b[1] and b[1] != 0):
+        # A restart (the flash ends with an ECUReset) begins the transfer ids and the sample
+        # clock again at 0: a new sequence, not a lost transfer.
+        if b[1] == 0 and b[2].timestamp.usec < a[2].timestamp.usec:
+            continue
+        if gap != 1 or (a[1] + 1) % 32 != b[1]:
             lost += max(gap - 1, 1)
     return lost
 
