@@ -1,5 +1,6 @@
 # VM stage (label vm): real kernel paths — SocketCAN vcan + CAN_ISOTP, i2c-dev + i2c-stub,
-# libgpiod error handling — and interop with udsoncan, in a virtme-ng VM (tests/vm/run.sh).
+# libgpiod error handling — interop with udsoncan and the Python DroneCAN stack, in a
+# virtme-ng VM (tests/vm/run.sh).
 add_executable(vm_i2c_replay ${CMAKE_CURRENT_LIST_DIR}/vm_i2c_replay.cpp)
 target_link_libraries(vm_i2c_replay PRIVATE sc_host)
 sc_host_target(vm_i2c_replay)
@@ -7,6 +8,9 @@ add_test(NAME vm.kernel_transports
          COMMAND bash ${CMAKE_CURRENT_LIST_DIR}/run.sh ${CMAKE_BINARY_DIR})
 set_tests_properties(vm.kernel_transports PROPERTIES LABELS "vm" TIMEOUT 1500 SKIP_RETURN_CODE 77
                      RUN_SERIAL TRUE)
-# vm.dronecan_interop (tests/vm/run.sh BUILD guest_dronecan.sh, tests/vm/dronecan_interop.py) is
-# not registered yet: its first step (dynamic node id allocation by the Python stack's allocator)
-# failed in the VM on 2026-12-23 and was not debugged before the deadline (issue 29).
+# The DroneCAN node against the Python DroneCAN stack (tests/vm/guest_dronecan.sh,
+# dronecan_interop.py); prints BENCH dronecan_rawimu_max_rate_hz.
+add_test(NAME vm.dronecan_interop
+         COMMAND bash ${CMAKE_CURRENT_LIST_DIR}/run.sh ${CMAKE_BINARY_DIR} guest_dronecan.sh)
+set_tests_properties(vm.dronecan_interop PROPERTIES LABELS "vm" TIMEOUT 1500 SKIP_RETURN_CODE 77
+                     RUN_SERIAL TRUE)
