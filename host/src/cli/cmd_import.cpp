@@ -1,6 +1,6 @@
 // strapcal import IN --out S.csv [session input options] — read a recording in a logger's own
-// layout (importers/import.hpp, docs/formats.md "Import") and write it as a session CSV, saying what was
-// detected. Nothing is written when the input has a problem.
+// layout (importers/import.hpp, docs/formats.md "Import") and write it as a session CSV, saying
+// what was detected. Nothing is written when the input has a problem.
 #include <cstdio>
 
 #include "cli/command.hpp"

@@ -20,7 +20,8 @@ struct SessionInput {
   std::string encoding = "auto";
   int bits = 0;
   double max_gap_s = 0;
-  // Autopilot logs (importers/log_import.hpp): which IMU, and whether a cut last record is accepted.
+  // Autopilot logs (importers/log_import.hpp): which IMU, and whether a cut last record is
+  // accepted.
   std::string topic;
   int instance = -1;
   long long device_id = -1;
@@ -38,9 +39,9 @@ struct SessionInput {
 void add_session_input_options(CLI::App *cmd, SessionInput &in);
 
 // Reads a session: an autopilot log (PX4 ULog, ArduPilot DataFlash: detected by its first
-// bytes) through importers/log_import.hpp; else the session CSV reader when no import option is given
-// (the native format), else the importer. *summary (if given) receives what was read and detected:
-// layout, counts, time quality (lines ending in '\n').
+// bytes) through importers/log_import.hpp; else the session CSV reader when no import option is
+// given (the native format), else the importer. *summary (if given) receives what was read and
+// detected: layout, counts, time quality (lines ending in '\n').
 sc::Session load_session(const std::string &path, const SessionInput &in,
                          std::string *summary = nullptr);
 

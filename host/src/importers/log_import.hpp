@@ -1,6 +1,6 @@
-// strapcal host — sessions from autopilot logs: PX4 ULog (importers/ulog.hpp) and ArduPilot DataFlash
-// (importers/dataflash.hpp), detected by their magic bytes, so that `import`, `fit`, `check`, `allan`
-// and `inspect` read them directly (docs/formats.md, "Autopilot logs").
+// strapcal host — sessions from autopilot logs: PX4 ULog (importers/ulog.hpp) and ArduPilot
+// DataFlash (importers/dataflash.hpp), detected by their magic bytes, so that `import`, `fit`,
+// `check`, `allan` and `inspect` read them directly (docs/formats.md, "Autopilot logs").
 //
 // Which IMU a session is made of:
 // - ULog: sensor_gyro and sensor_accel of one instance (multi_id; --instance N, default 0, or

@@ -7,9 +7,9 @@
 // A bag is one file (.db3: SQLite magic "SQLite format 3\0"; .mcap: magic 89 "MCAP0" 0d 0a) or a
 // rosbag2 directory (metadata.yaml and one or more .db3 or .mcap files: read in the order of the
 // split index in their names, bag_0, bag_1, ...). Every topic is counted; the messages of the
-// sensor_msgs Imu and Temperature topics are decoded (importers/ros_msgs.hpp), each topic's messages in
-// the order of their receive time (db3 timestamp, MCAP log_time; stable, so equal times keep
-// the file's order), as rosbag2's and the Python readers' default order is.
+// sensor_msgs Imu and Temperature topics are decoded (importers/ros_msgs.hpp), each topic's
+// messages in the order of their receive time (db3 timestamp, MCAP log_time; stable, so equal times
+// keep the file's order), as rosbag2's and the Python readers' default order is.
 //
 // MCAP records read: Header, Schema, Channel, Message, Chunk (compression "", "zstd", "lz4";
 // the uncompressed CRC32 checked when it is not 0), DataEnd, Footer and the closing magic;

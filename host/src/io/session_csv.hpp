@@ -68,9 +68,9 @@ void write_session_csv(const std::string &path, const Session &s, const std::str
 std::string session_csv_text(const Session &s, const std::string &comment = "");
 
 // Reads the imu_tk two-file format (see above).
-// The counts are as written (importers/import.hpp convert_counts detects and removes an offset-binary
-// or unsigned encoding); *acc_lines (if given) receives the accelerometer file's line of each
-// sample.
+// The counts are as written (importers/import.hpp convert_counts detects and removes an
+// offset-binary or unsigned encoding); *acc_lines (if given) receives the accelerometer file's line
+// of each sample.
 Session read_imutk(const std::string &acc_path, const std::string &gyr_path,
                    std::vector<std::size_t> *acc_lines = nullptr);
 // The same on buffers.

@@ -1,6 +1,6 @@
-// libFuzzer harness: `strapcal import` of a text file (host/src/importers/import.cpp): the first line
-// of the input is the --columns list (empty: detected from the file), its first byte also picks
-// --rate and --bits; the rest is the file.
+// libFuzzer harness: `strapcal import` of a text file (host/src/importers/import.cpp): the first
+// line of the input is the --columns list (empty: detected from the file), its first byte also
+// picks --rate and --bits; the rest is the file.
 #include <cstring>
 
 #include "fuzz_host.hpp"

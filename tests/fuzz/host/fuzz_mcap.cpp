@@ -1,5 +1,5 @@
-// libFuzzer harness: the MCAP reader (host/src/importers/ros_mcap.cpp) with its zstd and lz4 chunks,
-// and the CDR decoding of the Imu and Temperature messages it finds.
+// libFuzzer harness: the MCAP reader (host/src/importers/ros_mcap.cpp) with its zstd and lz4
+// chunks, and the CDR decoding of the Imu and Temperature messages it finds.
 #include "fuzz_host.hpp"
 #include "importers/ros_bag.hpp"
 
