@@ -9,12 +9,15 @@
 //   acc    mean over the axes of (window mean - mean)^2 / (sigma^2 / L)  (white: chi2(3)/3)
 // A window is settled when both are within max(white 1e-6 quantile, 2 x the core's 90 % level):
 // the white bound for a clean rest, the rest's own level for one held in a hand with tremor.
-// The rest starts L after the last unsettled window found from the previous run's end up to
-// 1.5 s into the core (a put-down's ringing included), and ends L before the first unsettled
-// window from 1.5 s before the core's end up to the next run's start (the L: a motion's start
-// and end are below the noise for a few samples; 2 L when a hand's tremor sets the bound), after
-// following a motion's tail (onset) past the bound while its windows stay above the white bound
-// and keep falling (rising): a turn's decay is monotone, tremor is not for long. Two runs
+// The rest starts after the last unsettled window found from the previous run's end up to 1.5 s
+// into the core (a put-down's ringing included), and ends before the first unsettled window from
+// 1.5 s before the core's end up to the next run's start, after following a motion's tail (onset)
+// past the bound while its windows stay above the white bound and keep falling (rising): a turn's
+// decay is monotone, tremor is not for long. At a clean rest the motion's last (first) sample is
+// the unsettled window's first (last); under a tremor bound the whole window is taken. Then a
+// margin of L (a motion's start and end are below the noise for a few samples; 2 L when a hand's
+// tremor sets a bound). Under a tremor-set gyro bound, a window above it after 0.25 s of settled
+// windows (from the motion's side) is a tremor peak and counts only above 4 x the bound. Two runs
 // without an unsettled window between them (a gate break inside one rest) are one rest. Then the
 // stationarity test: the rest in blocks of max(L, 0.1 s) samples, per channel the two halves' mean
 // difference against the scatter of the block means (floored at the white sigma of a block mean); a
@@ -38,6 +41,8 @@ constexpr double kFalseAlarm = 1e-6;
 constexpr double kLevelFactor = 2.0;
 constexpr double kHalvesZ = 6.0;
 constexpr double kJumpZ = 6.0;
+constexpr double kQuietGapS = 0.25;
+constexpr double kFarFactor = 4.0;
 
 double ch_of(const Sample &s, int ch) {
   const double *p = ch < 3 ? s.acc : s.gyr;
@@ -100,6 +105,92 @@ class Span {
   double sig2_[3] = {0, 0, 0};
 };
 
+// Where a rest begins and ends inside the span [lo, hi) around a raw run's core [cb, ce).
+class Edges {
+ public:
+  Edges(const Span &sp, std::size_t cb, std::size_t ce, std::size_t lo, std::size_t hi,
+        std::size_t L, std::size_t gap)
+      : sp_(sp), lo_(lo), hi_(hi), L_(L), gap_(gap) {
+    std::vector<double> lg, la;
+    for (std::size_t c = cb; c + L <= ce; c += L) {
+      lg.push_back(sp.gyr(c));
+      la.push_back(sp.acc(c));
+    }
+    white_g_ = chi2_ratio_quantile(1 - kFalseAlarm, 3.0 * static_cast<double>(L));
+    white_a_ = chi2_ratio_quantile(1 - kFalseAlarm, 3.0);
+    bg_ = std::max(white_g_, kLevelFactor * q90(lg));
+    ba_ = std::max(white_a_, kLevelFactor * q90(la));
+    tremor_ = bg_ > white_g_;
+    // Margin: L at a clean rest, 2 L when a hand's tremor sets a bound (it hides more of a
+    // motion's slow start and end).
+    mg_ = bg_ > white_g_ || ba_ > white_a_ ? 2 * L : L;
+    // The window at w is unsettled and the one at w + 1 is not. At a clean rest (white gyro
+    // bound) the difference is w's own sample: the motion's last sample is w, the rest begins at
+    // w + 1. Under a tremor bound a window's excess is spread over its samples: the rest begins
+    // at w + L. Then the margin. The end is the mirror image (the motion's first sample
+    // w + L - 1, or w).
+    edge_ = tremor_ ? L : 1;
+  }
+
+  // The rest's first sample: after the last unsettled window from lo up to `limit`, the motion's
+  // tail followed up to `mid`; lo when there is none.
+  std::size_t start(std::size_t limit, std::size_t mid) const {
+    std::size_t last_u = hi_, quiet = 0;
+    bool far = false;
+    for (std::size_t c = lo_; c + L_ <= hi_ && c < limit; ++c) {
+      if (unsettled(c, far)) {
+        last_u = c, quiet = 0, far = false;
+      } else if (tremor_ && last_u < hi_ && ++quiet >= gap_) {
+        far = true;
+      }
+    }
+    if (last_u == hi_) return lo_;
+    std::size_t w = last_u;
+    while (w + 1 + L_ <= hi_ && w + 1 < mid && excess(w + 1) > 1 && excess(w + 1) <= excess(w)) ++w;
+    return w + edge_ + mg_;
+  }
+
+  // One past the rest's last sample: before the first unsettled window from `from` to hi, the
+  // motion's onset followed back to `start`; hi when there is none.
+  std::size_t end(std::size_t from, std::size_t start) const {
+    std::size_t first_u = hi_, quiet = 0;
+    bool far = false;
+    for (std::size_t c = hi_ - L_ + 1; c-- > from;) {
+      if (unsettled(c, far)) {
+        first_u = c, quiet = 0, far = false;
+      } else if (tremor_ && first_u < hi_ && ++quiet >= gap_) {
+        far = true;
+      }
+    }
+    if (first_u == hi_) return hi_;
+    std::size_t w = first_u;
+    while (w > start && excess(w - 1) > 1 && excess(w - 1) <= excess(w)) --w;
+    const std::size_t first = w + L_ - edge_;
+    return first > mg_ ? first - mg_ : 0;
+  }
+
+ private:
+  // A window is unsettled above the bounds. Under a tremor-set gyro bound, a window above it
+  // after a settled stretch of kQuietGapS (counted from the motion's side: `far`) is a tremor
+  // peak, not the motion: a motion's tail and onset are contiguous. Beyond such a stretch the
+  // gyro counts only above kFarFactor x its bound (a hand's nudge); the accelerometer's bound
+  // stays as it is (a slow lean is a motion: on the MPU-6050 file a looser accelerometer let
+  // 1 deg leans into four rests, 2026-12-24).
+  bool unsettled(std::size_t c, bool far) const {
+    return sp_.gyr(c) > (far ? kFarFactor : 1.0) * bg_ || sp_.acc(c) > ba_;
+  }
+  // A motion's tail (onset) goes on past (before) the bound: windows still above the white bound
+  // and still falling (rising) towards the rest belong to the motion, not to the tremor.
+  double excess(std::size_t c) const {
+    return std::max(sp_.gyr(c) / white_g_, sp_.acc(c) / white_a_);
+  }
+
+  const Span &sp_;
+  std::size_t lo_, hi_, L_, gap_, mg_ = 0, edge_ = 1;
+  double white_g_ = 0, white_a_ = 0, bg_ = 0, ba_ = 0;
+  bool tremor_ = false;
+};
+
 // A step between consecutive block means m: the largest change stands out of the others (more
 // than kJumpZ robust sigmas of the changes, floored at the white sigma of a change). A slow drift
 // -- a hand's lean, a bias following a temperature ramp or cycle -- changes every block alike.
@@ -155,9 +246,9 @@ std::vector<Interval> refine_runs(const std::vector<Sample> &v, const std::vecto
       std::max<std::size_t>(3, static_cast<std::size_t>(std::lround(kShortWindowS * rs.rate_hz)));
   const auto settle = static_cast<std::size_t>(std::lround(kSettleS * rs.rate_hz));
   const auto B = std::max(L, static_cast<std::size_t>(std::lround(kBlockS * rs.rate_hz)));
-  const double white_g = chi2_ratio_quantile(1 - kFalseAlarm, 3.0 * static_cast<double>(L));
-  const double white_a = chi2_ratio_quantile(1 - kFalseAlarm, 3.0);
   const std::size_t keep = std::max<std::size_t>(2, rs.min_len * 3 / 4);
+  const auto gap =
+      std::max<std::size_t>(L, static_cast<std::size_t>(std::lround(kQuietGapS * rs.rate_hz)));
   std::vector<Interval> out;
   std::size_t rejected = 0;
   for (std::size_t r = 0; r < raw.size(); ++r) {
@@ -180,51 +271,23 @@ std::vector<Interval> refine_runs(const std::vector<Sample> &v, const std::vecto
       ++rejected;
       continue;
     }
-    std::vector<double> lg, la;
-    for (std::size_t c = cb; c + L <= ce; c += L) {
-      lg.push_back(sp.gyr(c));
-      la.push_back(sp.acc(c));
-    }
-    const double bg = std::max(white_g, kLevelFactor * q90(lg));
-    const double ba = std::max(white_a, kLevelFactor * q90(la));
-    auto unsettled = [&](std::size_t c) { return sp.gyr(c) > bg || sp.acc(c) > ba; };
-    // Margin: L at a clean rest, 2 L when a hand's tremor sets the bound (it hides more of a
-    // motion's slow start and end).
-    const std::size_t mg = bg > white_g || ba > white_a ? 2 * L : L;
+    const Edges ed(sp, cb, ce, lo, hi, L, gap);
     const std::size_t mid = cb + (ce - cb) / 2;
-    // A motion's tail (onset) goes on past (before) the bound: windows still above the white bound
-    // and still falling (rising) towards the rest belong to the motion, not to the tremor.
-    auto excess = [&](std::size_t c) { return std::max(sp.gyr(c) / white_g, sp.acc(c) / white_a); };
-    std::size_t start = lo, end = hi;
-    std::size_t last_u = hi;
-    for (std::size_t c = lo; c + L <= hi && c < std::min(cb + settle, mid); ++c)
-      if (unsettled(c)) last_u = c;
-    if (last_u < hi) {
-      std::size_t w = last_u;
-      while (w + 1 + L <= hi && w + 1 < mid && excess(w + 1) > 1 && excess(w + 1) <= excess(w)) ++w;
-      start = w + L + mg;
-    }
-    const std::size_t from = std::max(mid, ce > settle ? ce - settle : 0);
-    for (std::size_t c = std::max(from, start); c + L <= hi; ++c)
-      if (unsettled(c)) {
-        std::size_t w = c;
-        while (w > start && excess(w - 1) > 1 && excess(w - 1) <= excess(w)) --w;
-        end = w > mg ? w - mg : 0;
-        break;
-      }
+    const std::size_t start = ed.start(std::min(cb + settle, mid), mid);
+    const std::size_t end = ed.end(std::max({mid, ce > settle ? ce - settle : 0, start}), start);
     // A gate break without an unsettled window between two runs: one rest.
     if (!out.empty() && start <= out.back().last && end > out.back().last &&
         halves_agree(v, out.back().first, end, B, rs.nv)) {
       out.back().last = end;
       continue;
     }
-    if (!out.empty() && start < out.back().last) start = out.back().last;
-    if (end <= start || end - start < keep) continue;
-    if (!halves_agree(v, start, end, B, rs.nv)) {
+    const std::size_t first = out.empty() ? start : std::max(start, out.back().last);
+    if (end <= first || end - first < keep) continue;
+    if (!halves_agree(v, first, end, B, rs.nv)) {
       ++rejected;
       continue;
     }
-    out.push_back({start, end});
+    out.push_back({first, end});
   }
   if (n_rejected) *n_rejected = rejected;
   return out;
