@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdio>
 
+#include "io/constants.hpp"
 #include "cli/command.hpp"
 #include "cli/session_input.hpp"
 #include "fit/detect.hpp"
@@ -83,7 +84,7 @@ std::string session_motion(const sc::Session &s, double gyr_w, std::string *not_
     if (worst > kTurnRate_rad_s) {
       char b[120];
       std::snprintf(b, sizeof b, "turns up to %.3g deg/s in 1 s means of the gyro",
-                    worst * 180.0 / M_PI);
+                    worst * 180.0 / sc::kPi);
       add(b);
     }
   } else if (f <= 0) {

@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <string>
 
+#include "io/constants.hpp"
 #include "cli/args.hpp"
 #include "cli/command.hpp"
 #include "cli/db_record.hpp"
@@ -88,13 +89,13 @@ void run(const Opts &o) {
   for (std::size_t k = 0; k < ea.poses.size(); ++k)
     std::printf("%4zu %10.2f %10.2f %19.6f %12.6f %12.2f\n", k, ea.poses[k].t_start_s,
                 ea.poses[k].temp_degc, eb.poses[k].g_err_after_mps2, ea.poses[k].g_err_after_mps2,
-                ea.rest_rate_rad_s[k] * 180 / M_PI * 3600);
+                ea.rest_rate_rad_s[k] * 180 / sc::kPi * 3600);
   std::printf("\nmotion from->to  direction error before deg  after deg\n");
   for (std::size_t k = 0; k < ea.motions.size(); ++k)
     std::printf("%6zu %4d->%-4d %26.4f %10.4f%s\n", k, ea.motions[k].from_pose,
                 ea.motions[k].to_pose, eb.motions[k].dir_err_after_deg,
                 ea.motions[k].dir_err_after_deg, ea.motions[k].used ? "" : "  (saturated)");
-  const double dph = 180 / M_PI * 3600;
+  const double dph = 180 / sc::kPi * 3600;
   std::printf("\n                                 before        after\n");
   std::printf("gravity magnitude rms, m/s^2   %10.4g   %10.4g\n", eb.g_rms_mps2, ea.g_rms_mps2);
   std::printf("gravity magnitude max, m/s^2   %10.4g   %10.4g\n", eb.g_max_mps2, ea.g_max_mps2);

@@ -7,6 +7,7 @@
 #include <ctime>
 #include <limits>
 
+#include "io/constants.hpp"
 #include "cli/args.hpp"
 #include "cli/command.hpp"
 #include "cli/db_record.hpp"
@@ -244,8 +245,9 @@ void run(const Opts &o) {
         "double model:\n  acc max %.3g m/s^2 (%.3g ug) rms %.3g m/s^2; gyro max %.3g "
         "rad/s (%.3g deg/h) rms %.3g rad/s\n  (fixed-point arithmetic alone, vs the "
         "quantised set in double: acc max %.3g m/s^2, gyro max %.3g rad/s)\n",
-        o.image.c_str(), len, q.n, q.acc_max, q.acc_max / 9.80665e-6, q.acc_rms, q.gyr_max,
-        q.gyr_max * 180 / M_PI * 3600, q.gyr_rms, q.acc_max_a, q.gyr_max_a);
+        o.image.c_str(), len, q.n, q.acc_max, q.acc_max / (1e-6 * sc::kStandardGravity_mps2),
+        q.acc_rms, q.gyr_max, q.gyr_max * 180 / sc::kPi * 3600, q.gyr_rms, q.acc_max_a,
+        q.gyr_max_a);
     f.extra["fit"]["quantisation_error"] = {{"acc_max_mps2", q.acc_max},
                                             {"acc_rms_mps2", q.acc_rms},
                                             {"gyr_max_rad_s", q.gyr_max},

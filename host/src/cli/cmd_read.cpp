@@ -4,6 +4,7 @@
 #include <string>
 #include <vector>
 
+#include "io/constants.hpp"
 #include "cli/command.hpp"
 #include "cli/db_device.hpp"
 #include "io/error.hpp"
@@ -33,7 +34,7 @@ void run(const Opts &o) {
                 s.image_seq, s.cal_id);
   else
     std::printf("image      none stored\n");
-  const double lsb = std::ldexp(1.0, -22) * 180.0 / M_PI * 3600.0;
+  const double lsb = std::ldexp(1.0, -22) * 180.0 / sc::kPi * 3600.0;
   std::printf("field bias %.4f %.4f %.4f deg/h%s\n", d.field_bias_q22[0] * lsb,
               d.field_bias_q22[1] * lsb, d.field_bias_q22[2] * lsb,
               (s.flags & SC_DEVICE_ST_FIELD_STORED) ? "" : " (none stored)");

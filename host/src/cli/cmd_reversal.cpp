@@ -8,6 +8,7 @@
 #include <iostream>
 #include <string>
 
+#include "io/constants.hpp"
 #include "cli/command.hpp"
 #include "cli/db_device.hpp"
 #include "cli/field_progress.hpp"
@@ -61,7 +62,7 @@ const sc::cli::Registrar reg{
           }
         };
         const RoutineRecord r = run_field_routine(parse_port_uri(o.port), true, ro);
-        const double k = std::ldexp(1.0, -22) * 180.0 / M_PI * 3600.0;
+        const double k = std::ldexp(1.0, -22) * 180.0 / sc::kPi * 3600.0;
         std::printf("field bias stored: %.4f %.4f %.4f deg/h (1-sigma %.4f %.4f %.4f deg/h)\n",
                     r.bias_rad_s[0] * k, r.bias_rad_s[1] * k, r.bias_rad_s[2] * k,
                     r.sigma_rad_s[0] * k, r.sigma_rad_s[1] * k, r.sigma_rad_s[2] * k);

@@ -9,6 +9,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "io/constants.hpp"
 #include "cli/args.hpp"
 #include "cli/command.hpp"
 #include "io/error.hpp"
@@ -122,7 +123,7 @@ void run(Opts &o) {
     sc::sim::ThermalEffects &fx = cfg.thermal;
     for (int i = 0; i < 3; ++i) {
       fx.acc_hysteresis_mps2[i] = o.hyst_acc_mps2 * sg[i];
-      fx.gyr_hysteresis_rad_s[i] = o.hyst_gyr_dph * M_PI / 180.0 / 3600.0 * sg[i];
+      fx.gyr_hysteresis_rad_s[i] = o.hyst_gyr_dph * sc::kPi / 180.0 / 3600.0 * sg[i];
       fx.acc_bias_t5[i] = o.acc_t5 * sg[i];
       fx.gyr_bias_t5[i] = o.gyr_t5 * sg[i];
     }

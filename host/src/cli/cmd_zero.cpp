@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <string>
 
+#include "io/constants.hpp"
 #include "cli/command.hpp"
 #include "cli/db_device.hpp"
 #include "cli/field_progress.hpp"
@@ -18,7 +19,7 @@ struct Opts {
 };
 
 void print_result(const sc::transport::RoutineRecord &r) {
-  const double k = std::ldexp(1.0, -22) * 180.0 / M_PI * 3600.0;
+  const double k = std::ldexp(1.0, -22) * 180.0 / sc::kPi * 3600.0;
   std::printf("field bias stored: %.4f %.4f %.4f deg/h (1-sigma %.4f %.4f %.4f deg/h)\n",
               r.bias_rad_s[0] * k, r.bias_rad_s[1] * k, r.bias_rad_s[2] * k, r.sigma_rad_s[0] * k,
               r.sigma_rad_s[1] * k, r.sigma_rad_s[2] * k);

@@ -8,6 +8,7 @@
 #include <fstream>
 #include <regex>
 
+#include "io/constants.hpp"
 #include "cli/db_record.hpp"
 #include "io/error.hpp"
 #include "io/files.hpp"
@@ -63,7 +64,7 @@ sc_params_t image_params(const sc_params_t &p, double g_mps2, std::string &note)
                 "default build does not apply it; option SC_COMP_GSENS2): up to %.3g deg/h at "
                 "1 g is left uncompensated on the device; the parameter file keeps G2 (strapcal "
                 "image encode writes it for a firmware built with the option)",
-                worst * g_mps2 * g_mps2 * 180.0 / M_PI * 3600.0);
+                worst * g_mps2 * g_mps2 * 180.0 / kPi * 3600.0);
   note = b;
   return q;
 }

@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <limits>
 
+#include "io/constants.hpp"
 #include "fit/thermal_output.hpp"
 #include "io/error.hpp"
 #include "io/files.hpp"
@@ -136,7 +137,7 @@ nlohmann::json check_ramps(const ThermalRun &run, const sc_params_t &before,
           "  %s: |a|-g rms %.4g -> %.4g m/s^2; gyro change over temperature rms %.4g -> %.4g "
           "deg/h (without -> with the ramps' terms)\n",
           s.source.c_str(), b.acc_g_rms_mps2, a.acc_g_rms_mps2,
-          b.gyr_spread_rms_rad_s * 180 / M_PI * 3600, a.gyr_spread_rms_rad_s * 180 / M_PI * 3600);
+          b.gyr_spread_rms_rad_s * 180 / kPi * 3600, a.gyr_spread_rms_rad_s * 180 / kPi * 3600);
     out.push_back({{"source", s.source},
                    {"bins", a.bins},
                    {"acc_g_rms_mps2", {{"without", b.acc_g_rms_mps2}, {"with", a.acc_g_rms_mps2}}},

@@ -1,3 +1,4 @@
+#include "io/constants.hpp"
 #include "export/export.hpp"
 
 #include <Eigen/Dense>
@@ -223,7 +224,7 @@ Residual residual_grid(const sc_params_t &p, Target t, const SensorRotation &rot
   temps.reserve(static_cast<std::size_t>(n_steps) + 1);
   for (int k = 0; k < n_steps; ++k) temps.push_back(p.t_min_degc + 5.0 * k);
   temps.push_back(p.t_max_degc);
-  const double g = 9.80665;
+  const double g = kStandardGravity_mps2;
   for (double T : temps) {
     const double dT = clampd(T, p.t_min_degc, p.t_max_degc) - p.t_ref_degc;
     for (int dx = -1; dx <= 1; ++dx)
@@ -354,8 +355,9 @@ void header(std::ostringstream &o, Target t, const sc_params_t &p, const ExportO
     std::snprintf(b, sizeof b,
                   "#  %s (%zu states):\n#    acc rms %.4g max %.4g m/s^2 (max %.3g mg); gyro "
                   "rms %.4g max %.4g rad/s (max %.3g deg/s)\n",
-                  r.where.c_str(), r.n, r.acc_rms_mps2, r.acc_max_mps2, r.acc_max_mps2 / 9.80665e-3,
-                  r.gyr_rms_rad_s, r.gyr_max_rad_s, r.gyr_max_rad_s * 180.0 / M_PI);
+                  r.where.c_str(), r.n, r.acc_rms_mps2, r.acc_max_mps2,
+                  r.acc_max_mps2 / (1e-3 * kStandardGravity_mps2), r.gyr_rms_rad_s, r.gyr_max_rad_s,
+                  r.gyr_max_rad_s * 180.0 / kPi);
     o << b;
   }
   for (const auto &w : export_warnings(t, p, opt)) o << "# NOTE: " << w << "\n";

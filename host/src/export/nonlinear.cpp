@@ -5,13 +5,12 @@
 #include <cmath>
 #include <cstdio>
 
+#include "io/constants.hpp"
 #include "export/export.hpp"
 
 namespace sc::exporter {
 
 namespace {
-
-constexpr double kG = 9.80665;
 
 std::string fmt3(const char *f, double a, double b, double c) {
   char buf[256];
@@ -55,15 +54,19 @@ std::vector<std::string> nonlinear_notes(const sc_params_t &p, const std::string
         target + " has no accelerometer nonlinearity term: K2 (largest |K2| " +
         fmt3("%.3g mg/g^2) is left out; it leaves up to %.3g mg at 1 g along an axis "
              "and %.3g mg at the full scale",
-             k2 * kG * 1e3, k2 * kG * kG / kG * 1e3, k2 * fs * fs / kG * 1e3) +
-        fmt3(" (%.3g g; about %.3g m/s^2 and %.3g m/s^2)", fs / kG, k2 * kG * kG, k2 * fs * fs));
+             k2 * kStandardGravity_mps2 * 1e3,
+             k2 * kStandardGravity_mps2 * kStandardGravity_mps2 / kStandardGravity_mps2 * 1e3,
+             k2 * fs * fs / kStandardGravity_mps2 * 1e3) +
+        fmt3(" (%.3g g; about %.3g m/s^2 and %.3g m/s^2)", fs / kStandardGravity_mps2,
+             k2 * kStandardGravity_mps2 * kStandardGravity_mps2, k2 * fs * fs));
   const double g2 = g2_max_gain(p);
   if (g2 > 0) {
-    const double dph = 180.0 / M_PI * 3600.0;
+    const double dph = 180.0 / kPi * 3600.0;
     w.push_back(target + " has no quadratic gyro g-sensitivity: G2 is left out; it leaves up to " +
                 fmt3("%.3g deg/h at 1 g and %.3g deg/s at the accelerometer full scale "
                      "(%.3g g), worst gyro axis and direction",
-                     g2 * kG * kG * dph, g2 * fs * fs * 180.0 / M_PI, fs / kG));
+                     g2 * kStandardGravity_mps2 * kStandardGravity_mps2 * dph,
+                     g2 * fs * fs * 180.0 / kPi, fs / kStandardGravity_mps2));
   }
   return w;
 }

@@ -4,6 +4,7 @@
 #include <cctype>
 #include <cmath>
 
+#include "io/constants.hpp"
 #include "io/error.hpp"
 
 namespace sc::exporter {
@@ -84,7 +85,7 @@ void sincos_deg(int deg, double &s, double &c) {
     c = cc[d / 90];
     return;
   }
-  const double a = d * M_PI / 180.0;
+  const double a = d * kPi / 180.0;
   s = std::sin(a);
   c = std::cos(a);
 }

@@ -6,6 +6,7 @@
 #include <limits>
 
 #include "fit/detect.hpp"
+#include "io/constants.hpp"
 #include "fit/detect_detail.hpp"
 #include "io/error.hpp"
 
@@ -253,7 +254,7 @@ void score_candidate(const std::vector<Interval> &iv, const AccSums &sums, doubl
 
 std::size_t count_distinct_directions(const std::vector<Eigen::Vector3d> &unit_dirs,
                                       double min_sep_deg) {
-  const double cos_sep = std::cos(min_sep_deg * M_PI / 180.0);
+  const double cos_sep = std::cos(min_sep_deg * kPi / 180.0);
   std::vector<Eigen::Vector3d> kept;
   for (const auto &d : unit_dirs) {
     if (!d.allFinite()) continue;

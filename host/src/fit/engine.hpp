@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "io/constants.hpp"
 #include "fit/detect.hpp"
 #include "fit/fit.hpp"
 #include "fit/lsq.hpp"
@@ -104,9 +105,8 @@ inline double temp_of(const Session &s, const Sample &x, double t_ref) {
   return s.has_temp ? x.temp_degc : t_ref;
 }
 
-// Parameter packing of the accelerometer stage: c0 (3), M lower (6), c1..cKb (3 each),
-// s1..sKs (3 each).
-constexpr int kLower[6][2] = {{0, 0}, {1, 0}, {1, 1}, {2, 0}, {2, 1}, {2, 2}};
+// Parameter packing of the accelerometer stage: c0 (3), M lower (6, kLower order), c1..cKb
+// (3 each), s1..sKs (3 each).
 
 struct Engine {
   const Session &s;

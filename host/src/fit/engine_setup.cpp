@@ -1,5 +1,6 @@
 // strapcal host — fit engine: setup, weights, static statistics, pose diversity (see engine.hpp,
 // docs/fit.md).
+#include "io/constants.hpp"
 #include "fit/engine.hpp"
 #include "fit/overload.hpp"
 #include "io/session_csv.hpp"
@@ -15,12 +16,14 @@ void Engine::setup() {
   } else {
     g = kStandardGravity_mps2;
     res.warnings.push_back(
-        "local gravity not given (--g or --lat/--alt): standard gravity 9.80665 m/s^2 assumed; "
+        "local gravity not given (--g or --lat/--alt): standard gravity " +
+        fmt("%.5f", kStandardGravity_mps2) +
+        " m/s^2 assumed; "
         "an error of dg in g becomes a common scale error dg/g of the accelerometer");
   }
   if (opt.has_lat) {
-    lat_s = std::sin(opt.lat_deg * M_PI / 180.0);
-    lat_c = std::cos(opt.lat_deg * M_PI / 180.0);
+    lat_s = std::sin(opt.lat_deg * kPi / 180.0);
+    lat_c = std::cos(opt.lat_deg * kPi / 180.0);
   } else {
     res.warnings.push_back(
         "latitude not given (--lat): the vertical Earth rate is one unknown bounded by the "

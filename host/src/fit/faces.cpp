@@ -1,4 +1,5 @@
 // strapcal host — the six-face protocol fit (faces.hpp; docs/fit.md, "Six-face method").
+#include "io/constants.hpp"
 #include "fit/faces.hpp"
 
 #include <Eigen/Dense>
@@ -25,7 +26,6 @@ using Eigen::VectorXd;
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 constexpr double kTwoPi = 2 * kPi;
 constexpr double kMinTempSpanDegc = 2.0;
 
@@ -52,8 +52,6 @@ double rotation_angle_deg(const Matrix3d &R) { return Eigen::AngleAxisd(R).angle
 using faces_detail::Analysis;
 using faces_detail::Stat;
 using faces_detail::Turn;
-
-constexpr int kLower[6][2] = {{0, 0}, {1, 0}, {1, 1}, {2, 0}, {2, 1}, {2, 2}};
 
 struct Engine {
   const Session &s;
@@ -103,7 +101,9 @@ struct Engine {
       g = normal_gravity_mps2(opt.lat_deg, opt.alt_m);
     } else {
       res.warnings.push_back(
-          "local gravity not given (--g or --lat/--alt): standard gravity 9.80665 m/s^2 assumed; "
+          "local gravity not given (--g or --lat/--alt): standard gravity " +
+          fmt("%.5f", kStandardGravity_mps2) +
+          " m/s^2 assumed; "
           "an error of dg in g becomes a common scale error dg/g of the accelerometer");
     }
     has_lat = opt.has_lat;

@@ -1,4 +1,5 @@
 // strapcal host — the six-face protocol's front end: faces and turns (faces_protocol.hpp).
+#include "io/constants.hpp"
 #include "fit/faces_protocol.hpp"
 
 #include <algorithm>
@@ -19,7 +20,6 @@ namespace faces_detail {
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 constexpr double kTwoPi = 2 * kPi;
 constexpr const char *kAxis[3] = {"x", "y", "z"};
 constexpr const char *kFaceName[6] = {"+x", "-x", "+y", "-y", "+z", "-z"};

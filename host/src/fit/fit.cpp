@@ -2,6 +2,7 @@
 // the order of the stages, residuals and the parameter set. The stages are in engine.hpp's units.
 #include "fit/fit.hpp"
 
+#include "io/constants.hpp"
 #include "fit/engine.hpp"
 #include "fit/faces.hpp"
 #include "fit/table.hpp"
@@ -62,9 +63,9 @@ void Engine::residuals() {
   validation.rest_uncal = std::sqrt(u2 / np);
   if (validation.rest_heldout > validation.rest_uncal) {
     const std::string what = "the gyro at rest is worse after calibration than without it (" +
-                             fmt("%.4g deg/h rms", validation.rest_heldout * 180 / M_PI * 3600) +
+                             fmt("%.4g deg/h rms", validation.rest_heldout * 180 / kPi * 3600) +
                              " against " +
-                             fmt("%.4g deg/h", validation.rest_uncal * 180 / M_PI * 3600) + ")";
+                             fmt("%.4g deg/h", validation.rest_uncal * 180 / kPi * 3600) + ")";
     if (!opt.force)
       throw Error(sc::ErrorCode::Rejected,
                   s.source + ": " + what + "; nothing written (--force to write it)");
@@ -73,9 +74,9 @@ void Engine::residuals() {
   if (res.rest_rate_rms_rad_s > 1.5 * res.rest_rate_allowance_rad_s)
     res.warnings.push_back(
         "gyro rate at rest after calibration " +
-        fmt("%.4g deg/h rms", res.rest_rate_rms_rad_s * 180 / M_PI * 3600) +
+        fmt("%.4g deg/h rms", res.rest_rate_rms_rad_s * 180 / kPi * 3600) +
         " exceeds the Earth rate plus the rest noise (" +
-        fmt("%.4g deg/h", res.rest_rate_allowance_rad_s * 180 / M_PI * 3600) +
+        fmt("%.4g deg/h", res.rest_rate_allowance_rad_s * 180 / kPi * 3600) +
         ") by more than 1.5x: the gyro bias or g-sensitivity is wrong for these poses");
   for (std::size_t k = 0; k < motions.size(); ++k) {
     const MotionData &md = motions[k];

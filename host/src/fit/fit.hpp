@@ -17,6 +17,7 @@
 #include <string>
 #include <vector>
 
+#include "io/constants.hpp"
 #include "fit/param_id.hpp"
 #include "io/session.hpp"
 #include "sc/geo.h"
@@ -24,9 +25,9 @@
 
 namespace sc::fit {
 
-// The Earth's constants are defined once, in common/include/sc/geo.h.
-constexpr double kEarthRate_rad_s = SC_EARTH_RATE_RAD_S;
-constexpr double kStandardGravity_mps2 = SC_STANDARD_GRAVITY_MPS2;
+// The Earth's constants are defined once, in common/include/sc/geo.h (io/constants.hpp).
+using sc::kEarthRate_rad_s;
+using sc::kStandardGravity_mps2;
 
 // WGS-84 normal gravity at a latitude and height (sc_geo_normal_gravity_mps2).
 inline double normal_gravity_mps2(double lat_deg, double alt_m) {

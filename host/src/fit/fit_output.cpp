@@ -1,4 +1,5 @@
 // strapcal host — the fit's printed summary, JSON sections and report input (fit_output.hpp).
+#include "io/constants.hpp"
 #include "fit/fit_output.hpp"
 
 #include <algorithm>
@@ -13,7 +14,7 @@ namespace {
 
 using nlohmann::json;
 
-constexpr double kDegPerHourPerRadS = 180.0 / M_PI * 3600.0;
+constexpr double kDegPerHourPerRadS = 180.0 / kPi * 3600.0;
 
 // printf onto a string.
 void put(std::string &out, const char *f, ...) __attribute__((format(printf, 2, 3)));

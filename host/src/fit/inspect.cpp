@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <limits>
 
+#include "io/constants.hpp"
 #include "fit/overload.hpp"
 #include "io/printf.hpp"
 #include "io/error.hpp"
@@ -136,7 +137,7 @@ Inspection inspect_session(const Session &s, const FitOptions &opt) {
     for (const auto &r : in.rests)
       if (r.gravity.allFinite())
         c.nearest_deg = std::min(
-            c.nearest_deg, std::acos(std::clamp(c.dir.dot(r.gravity), -1.0, 1.0)) * 180 / M_PI);
+            c.nearest_deg, std::acos(std::clamp(c.dir.dot(r.gravity), -1.0, 1.0)) * 180 / kPi);
     c.covered = c.nearest_deg <= kCoverDeg;
     in.n_cube_covered += c.covered ? 1 : 0;
   }

@@ -15,6 +15,8 @@
 
 #include <Eigen/Dense>
 
+#include "io/constants.hpp"
+
 namespace sc::fit {
 
 struct Quat {
@@ -67,7 +69,7 @@ inline void rk4_step(Quat &q, const double w0[3], const double wm[3], const doub
 
 // Angle in degrees between two vectors.
 inline double angle_deg(const Eigen::Vector3d &a, const Eigen::Vector3d &b) {
-  return std::atan2(a.cross(b).norm(), a.dot(b)) * 180.0 / 3.14159265358979323846;
+  return std::atan2(a.cross(b).norm(), a.dot(b)) * 180.0 / kPi;
 }
 
 }  // namespace sc::fit

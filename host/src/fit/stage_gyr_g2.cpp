@@ -1,5 +1,6 @@
 // strapcal host — fit engine: the gyro's quadratic g-sensitivity G2 in the static stage, fitted
 // only when the data supports it (see engine.hpp, docs/fit.md "Gyro G2").
+#include "io/constants.hpp"
 #include "fit/engine.hpp"
 
 namespace sc::fit::detail {
@@ -7,8 +8,7 @@ namespace sc::fit::detail {
 namespace {
 
 // 1 (deg/h)/g^2 in (rad/s)/(m/s^2)^2.
-constexpr double kDphPerG2 =
-    M_PI / 180.0 / 3600.0 / (kStandardGravity_mps2 * kStandardGravity_mps2);
+constexpr double kDphPerG2 = kPi / 180.0 / 3600.0 / (kStandardGravity_mps2 * kStandardGravity_mps2);
 
 double bic_of(const LsqResult &r, double n, int np) {
   return n * std::log(std::max(r.chi2, 1e-300) / n) + np * std::log(n);

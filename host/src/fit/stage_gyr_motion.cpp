@@ -1,5 +1,6 @@
 // strapcal host — fit engine: the gyro motion stage (misalignment and scale) and the attitude chain
 // (see engine.hpp, docs/fit.md).
+#include "io/constants.hpp"
 #include "fit/engine.hpp"
 
 namespace sc::fit::detail {
@@ -403,7 +404,7 @@ void Engine::validate_motions(const GyrMotionModel &m, const VectorXd &x_full,
     for (Eigen::Index k : te) {
       const MotionData &md = motions[static_cast<std::size_t>(use[static_cast<std::size_t>(k)])];
       const Eigen::Vector2d e = r.segment<2>(2 * k) + J.middleRows(2 * k, 2) * dx;
-      const double ea = e.norm() * md.sigma * 180.0 / M_PI;
+      const double ea = e.norm() * md.sigma * 180.0 / kPi;
       MotionData raw = md;
       for (std::size_t i = md.first; i <= md.last; ++i)
         for (int c = 0; c < 3; ++c)

@@ -6,6 +6,7 @@
 #include <limits>
 #include <vector>
 
+#include "io/constants.hpp"
 #include "fit/table.hpp"
 #include "fit/table_detail.hpp"
 #include "io/error.hpp"
@@ -28,11 +29,8 @@ using table_detail::Win;
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
-constexpr double kDeg = kPi / 180.0;
 constexpr double kAllanFloorPerB = 0.664;   // IEEE Std 952: Allan floor of a flicker B
 constexpr double kCommonFloorFactor = 2.0;  // as fit/engine.hpp (docs/fit.md)
-constexpr int kLower[6][2] = {{0, 0}, {1, 0}, {1, 1}, {2, 0}, {2, 1}, {2, 2}};
 constexpr const char *kAxis[3] = {"x", "y", "z"};
 
 std::string fmt(const char *f, double a) {
@@ -68,7 +66,8 @@ FitResult fit_rate_table(const Session &s, const FitOptions &opt) {
   else
     res.warnings.push_back(
         "local gravity not given (--g or --lat/--alt, or table_lat_deg in the log): standard "
-        "gravity 9.80665 m/s^2 assumed");
+        "gravity " +
+        fmt("%.5f", kStandardGravity_mps2) + " m/s^2 assumed");
   res.g_mps2 = g;
   std::vector<double> dts;
   for (std::size_t i = 1; i < N; i += std::max<std::size_t>(1, N / 5000))
@@ -205,10 +204,11 @@ FitResult fit_rate_table(const Session &s, const FitOptions &opt) {
   const bool dir =
       lev || (std::isfinite(tg.axis_elevation_deg) && std::isfinite(tg.axis_heading_deg));
   if (dir && std::isfinite(lat)) {
-    const double e = tg.axis_elevation_deg * kDeg, h = lev ? 0.0 : tg.axis_heading_deg * kDeg;
+    const double e = tg.axis_elevation_deg * kRadPerDeg,
+                 h = lev ? 0.0 : tg.axis_heading_deg * kRadPerDeg;
     m.omega_known = true;
-    m.omega = kEarthRate_rad_s * (std::cos(e) * std::cos(h) * std::cos(lat * kDeg) +
-                                  std::sin(e) * std::sin(lat * kDeg));
+    m.omega = kEarthRate_rad_s * (std::cos(e) * std::cos(h) * std::cos(lat * kRadPerDeg) +
+                                  std::sin(e) * std::sin(lat * kRadPerDeg));
   } else {
     m.w_omega = 3.0 / (kEarthRate_rad_s * kEarthRate_rad_s);
     res.warnings.push_back(

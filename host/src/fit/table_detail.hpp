@@ -7,6 +7,7 @@
 #include <cstddef>
 #include <vector>
 
+#include "io/constants.hpp"
 #include "fit/table.hpp"
 #include "io/session.hpp"
 
@@ -47,7 +48,7 @@ struct Model {
   std::vector<double> w_y;    // per spin
   std::vector<double> w_d;    // per mounting, step 1b (one component of d_k)
   std::vector<double> w_c;    // per mounting, step 2
-  double g = 9.80665;
+  double g = kStandardGravity_mps2;
   bool omega_known = false;
   double omega = 0;    // known value
   double w_omega = 0;  // prior weight when not known

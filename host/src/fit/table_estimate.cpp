@@ -4,6 +4,7 @@
 #include <cmath>
 #include <string>
 
+#include "io/constants.hpp"
 #include "fit/rotation_lower.hpp"
 #include "fit/table_detail.hpp"
 #include "io/error.hpp"
@@ -11,8 +12,6 @@
 namespace sc::fit::table_detail {
 
 namespace {
-
-constexpr int kLower[6][2] = {{0, 0}, {1, 0}, {1, 1}, {2, 0}, {2, 1}, {2, 2}};
 
 // Weighted linear least squares on whitened rows; throws NotObservable when rank-deficient.
 VectorXd solve_ls(const MatrixXd &X, const VectorXd &y, const char *what, VectorXd *r,

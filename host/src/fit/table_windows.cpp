@@ -2,15 +2,14 @@
 // "Rate-table method", step 1).
 #include <cmath>
 
+#include "io/constants.hpp"
 #include "fit/fit.hpp"
 
 #include "fit/table_detail.hpp"
 
 namespace sc::fit::table_detail {
 
-namespace {
-constexpr double kDeg = 3.14159265358979323846 / 180.0;
-}  // namespace
+namespace {}  // namespace
 
 Windows table_windows(const Session &s) {
   Windows W;
@@ -37,7 +36,7 @@ Windows table_windows(const Session &s) {
     if (mounted && tb > ta) {
       Win w;
       w.mount = mount_of(t0.axis);
-      w.rate_rad_s = t0.rate_dps * kDeg;
+      w.rate_rad_s = t0.rate_dps * kRadPerDeg;
       double from = ta;
       if (t0.rate_dps != 0) {
         const double turn_s = 360.0 / std::fabs(t0.rate_dps);

@@ -1,4 +1,5 @@
 // strapcal host — temperature support of a session (see temp_support.hpp).
+#include "io/constants.hpp"
 #include "fit/temp_support.hpp"
 
 #include <algorithm>
@@ -10,7 +11,7 @@ namespace sc::fit {
 
 int distinct_directions(const std::vector<Eigen::Vector3d> &dirs, double *min_moment) {
   std::vector<Eigen::Vector3d> u;
-  const double cos10 = std::cos(10.0 * M_PI / 180.0);
+  const double cos10 = std::cos(10.0 * kPi / 180.0);
   for (const auto &d : dirs) {
     bool dup = false;
     for (const auto &e : u)

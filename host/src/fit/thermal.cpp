@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <limits>
 
+#include "io/constants.hpp"
 #include "fit/thermal_detail.hpp"
 #include "fit/thermal_sensor.hpp"
 #include "io/error.hpp"
@@ -112,7 +113,7 @@ PreparedRamp prepare_ramp(const Session &s, int index) {
         m += Eigen::Vector3d(s.samples[i].acc[0], s.samples[i].acc[1], s.samples[i].acc[2]);
     if (m.norm() > 0) {
       const double c = std::clamp(m.normalized().dot(dir), -1.0, 1.0);
-      r.tilt_spread_deg = std::max(r.tilt_spread_deg, std::acos(c) * 180.0 / M_PI);
+      r.tilt_spread_deg = std::max(r.tilt_spread_deg, std::acos(c) * 180.0 / kPi);
     }
     i0 = i;
   }

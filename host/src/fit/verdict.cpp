@@ -1,4 +1,5 @@
 // strapcal host — the session verdict (verdict.hpp: the information model and its cost).
+#include "io/constants.hpp"
 #include "fit/verdict.hpp"
 
 #include <algorithm>
@@ -11,7 +12,6 @@
 namespace sc::fit {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
 std::string fmt(const char *f, double a) {

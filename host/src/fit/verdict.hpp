@@ -35,6 +35,7 @@
 #include <string>
 #include <vector>
 
+#include "io/constants.hpp"
 #include "fit/detect.hpp"
 #include "io/session.hpp"
 
@@ -52,7 +53,7 @@ struct VerdictTargets {
 
 struct VerdictOptions {
   VerdictTargets target;
-  double g_mps2 = 9.80665;
+  double g_mps2 = kStandardGravity_mps2;
   double gyr_lsb_rad_s = 0;  // gyro count weight for lsb columns; 0: estimated from the motions
 };
 

@@ -1,4 +1,5 @@
 // strapcal host — the terminal view of `strapcal record --guide` (view.hpp).
+#include "io/constants.hpp"
 #include "guide/view.hpp"
 #include "io/printf.hpp"
 
@@ -50,8 +51,8 @@ std::string term_row(const fit::TermSigma &t) {
                        t.name.c_str());
   double k = 1;
   std::string unit = t.unit;
-  if (unit == "rad/s") k = 180 / M_PI * 3600, unit = "deg/h";
-  if (unit == "m/s^2") k = 1e3 / 9.80665, unit = "mg";
+  if (unit == "rad/s") k = 180 / kPi * 3600, unit = "deg/h";
+  if (unit == "m/s^2") k = 1e3 / kStandardGravity_mps2, unit = "mg";
   std::string r = printf_line("  %-22s +-%-9.3g %-8s", t.name.c_str(), t.sigma * k, unit.c_str());
   if (t.target > 0) r += printf_line(" target %-9.3g %s", t.target * k, t.met ? "ok" : "not yet");
   return r;

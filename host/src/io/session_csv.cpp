@@ -41,7 +41,7 @@ const char *unit_suffix(GyrUnit u) {
 double acc_unit_to_mps2(AccUnit u) {
   switch (u) {
     case AccUnit::Mps2: return 1.0;
-    case AccUnit::G: return kStandardGravity;
+    case AccUnit::G: return kStandardGravity_mps2;
     case AccUnit::Lsb: break;
   }
   throw Error("accelerometer counts (lsb) have no physical unit factor: apply the lsb weight");
@@ -50,7 +50,7 @@ double acc_unit_to_mps2(AccUnit u) {
 double gyr_unit_to_rad_s(GyrUnit u) {
   switch (u) {
     case GyrUnit::RadS: return 1.0;
-    case GyrUnit::Dps: return 3.14159265358979323846 / 180.0;
+    case GyrUnit::Dps: return kRadPerDeg;
     case GyrUnit::Lsb: break;
   }
   throw Error("gyro counts (lsb) have no physical unit factor: apply the lsb weight");

@@ -36,6 +36,7 @@
 #include <cstddef>
 #include <string>
 
+#include "io/constants.hpp"
 #include "io/session.hpp"
 
 namespace sc {
@@ -43,13 +44,10 @@ namespace sc {
 // Unit suffixes as they appear in the column names ("lsb", "mps2", "g", "rad_s", "dps").
 const char *unit_suffix(AccUnit u);
 const char *unit_suffix(GyrUnit u);
-// Physical value of one unit of a column: m/s^2 per unit (Mps2: 1, G: kStandardGravity) and
+// Physical value of one unit of a column: m/s^2 per unit (Mps2: 1, G: kStandardGravity_mps2) and
 // rad/s per unit (RadS: 1, Dps: pi/180). Lsb columns have no physical factor: throws sc::Error.
 double acc_unit_to_mps2(AccUnit u);
 double gyr_unit_to_rad_s(GyrUnit u);
-
-// Standard gravity (CGPM 1901), the value of the `g` unit: 9.80665 m/s^2.
-constexpr double kStandardGravity = 9.80665;
 
 // Reads a session CSV file (see above). Session::source is set to `path`. max_gap_s: the gap
 // limit (<= 0: the default of io/time_quality.hpp).

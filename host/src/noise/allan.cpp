@@ -10,6 +10,7 @@
 #include <memory>
 #include <sstream>
 
+#include "io/constants.hpp"
 #include "io/error.hpp"
 #include "io/session_csv.hpp"
 
@@ -19,7 +20,7 @@ namespace {
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 // Bias instability: the Allan floor of flicker rate noise is sqrt(2 ln2 / pi) B = 0.664 B
 // (IEEE Std 952-1997 annex C, table C.1).
-const double kBiFactor = std::sqrt(2.0 * std::log(2.0) / M_PI);
+const double kBiFactor = std::sqrt(2.0 * std::log(2.0) / kPi);
 
 // ---- chi-square quantiles -----------------------------------------------------------------------
 // Regularised lower incomplete gamma P(a, x): power series for x < a + 1, Lentz continued
@@ -268,7 +269,7 @@ double basis(int k, double tau) {
   switch (k) {
     case 0: return 3.0 / (tau * tau);
     case 1: return 1.0 / tau;
-    case 2: return 2.0 * std::log(2.0) / M_PI;
+    case 2: return 2.0 * std::log(2.0) / kPi;
     case 3: return tau / 3.0;
     default: return tau * tau / 2.0;
   }

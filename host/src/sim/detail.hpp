@@ -3,6 +3,8 @@
 
 #include <cmath>
 
+#include "io/constants.hpp"
+
 namespace sc::sim::detail {
 
 // out = in / |in|; false (out untouched) when |in| is zero, tiny or not finite.
@@ -22,9 +24,8 @@ inline void spin_profile(double R, double Rm, double D, double tau, double &phi,
       r = R;
       return;
     }
-    p = R *
-        (0.5 * x - Rm / (2 * 3.14159265358979323846) * std::sin(3.14159265358979323846 * x / Rm));
-    r = 0.5 * R * (1.0 - std::cos(3.14159265358979323846 * x / Rm));
+    p = R * (0.5 * x - Rm / (2 * kPi) * std::sin(kPi * x / Rm));
+    r = 0.5 * R * (1.0 - std::cos(kPi * x / Rm));
   };
   const double total = R * (D - Rm);
   if (tau < Rm) {

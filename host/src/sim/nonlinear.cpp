@@ -4,6 +4,7 @@
 #include <cmath>
 #include <random>
 
+#include "io/constants.hpp"
 #include "io/error.hpp"
 #include "sim/sim.hpp"
 
@@ -12,7 +13,7 @@ namespace sc::sim {
 namespace {
 
 constexpr double kG0 = SC_STANDARD_GRAVITY_MPS2;
-constexpr double kDegPerHour = 3.14159265358979323846 / 180.0 / 3600.0;
+constexpr double kDegPerHour = kRadPerDeg / 3600.0;
 
 // A stream of its own (not the unit draw's): adding these terms leaves every other term of a
 // drawn unit, and the noise, exactly as they were.

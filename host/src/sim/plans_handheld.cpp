@@ -6,15 +6,13 @@
 #include <random>
 #include <vector>
 
+#include "io/constants.hpp"
 #include "io/error.hpp"
 #include "sim/sim.hpp"
 
 namespace sc::sim {
 
 namespace {
-
-constexpr double kPi = 3.14159265358979323846;
-constexpr double kDeg = kPi / 180.0;
 
 // Uniform deviates on the standard-fixed std::mt19937_64 sequence (53-bit), so a plan does not
 // depend on the standard library's distributions.
@@ -58,9 +56,9 @@ Segment rotate_seg(const Eigen::Vector3d &axis, double angle_deg, double d) {
 
 // Roll, pitch, yaw (Z-Y-X, deg) of a body->world rotation matrix C = Rz(y) Ry(p) Rx(r).
 void rpy_of(const Eigen::Matrix3d &C, double rpy_deg[3]) {
-  rpy_deg[0] = std::atan2(C(2, 1), C(2, 2)) / kDeg;
-  rpy_deg[1] = -std::asin(std::clamp(C(2, 0), -1.0, 1.0)) / kDeg;
-  rpy_deg[2] = std::atan2(C(1, 0), C(0, 0)) / kDeg;
+  rpy_deg[0] = std::atan2(C(2, 1), C(2, 2)) / kRadPerDeg;
+  rpy_deg[1] = -std::asin(std::clamp(C(2, 0), -1.0, 1.0)) / kRadPerDeg;
+  rpy_deg[2] = std::atan2(C(1, 0), C(0, 0)) / kRadPerDeg;
 }
 
 Eigen::Matrix3d rot_z(double a) {
@@ -72,7 +70,7 @@ Eigen::Vector3d tilt(const Eigen::Vector3d &u, double max_deg, Uniform &r) {
   const Eigen::Vector3d a =
       std::fabs(u.x()) < 0.9 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY();
   const Eigen::Vector3d e1 = u.cross(a).normalized(), e2 = u.cross(e1);
-  const double phi = r.in(0, 2 * kPi), th = r.in(0, max_deg) * kDeg;
+  const double phi = r.in(0, 2 * kPi), th = r.in(0, max_deg) * kRadPerDeg;
   return (std::cos(th) * u + std::sin(th) * (std::cos(phi) * e1 + std::sin(phi) * e2)).normalized();
 }
 
@@ -132,7 +130,7 @@ Plan handheld_plan(const HandheldOptions &o) {
   while (!cand.empty()) {
     std::vector<std::size_t> ok;
     for (std::size_t i = 0; i < cand.size(); ++i) {
-      const double a = std::acos(std::clamp(cur.dot(cand[i]), -1.0, 1.0)) / kDeg;
+      const double a = std::acos(std::clamp(cur.dot(cand[i]), -1.0, 1.0)) / kRadPerDeg;
       if (a >= 30 && a <= 120) ok.push_back(i);
     }
     std::size_t pick = 0;

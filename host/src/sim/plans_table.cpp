@@ -1,5 +1,6 @@
 // strapcal host — rate-table plans and their log (plans_table.hpp; docs/formats.md,
 // "Rate-table sessions").
+#include "io/constants.hpp"
 #include "sim/plans_table.hpp"
 
 #include <Eigen/Dense>
@@ -14,7 +15,6 @@ namespace sc::sim {
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 constexpr std::uint64_t kTableStream = 0x7461626Cull;  // "tabl"
 
 class Uniform {

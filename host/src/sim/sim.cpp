@@ -1,4 +1,5 @@
 // strapcal host — IMU simulator (sim.hpp; docs/formats.md "Simulator").
+#include "io/constants.hpp"
 #include "sim/sim.hpp"
 
 #include <Eigen/Dense>
@@ -21,9 +22,6 @@ namespace sc::sim {
 using nlohmann::json;
 
 namespace {
-
-constexpr double kPi = 3.14159265358979323846;
-constexpr double kDeg = kPi / 180.0;
 
 // Normal deviates: Marsaglia's polar form of the Box-Muller transform on 53-bit uniforms of a
 // std::mt19937_64 (whose output sequence is fixed by the standard), so the stream does not depend
@@ -158,21 +156,21 @@ void quat_rotate_inv(const double q[4], const double v[3], double out[3]) {
 }
 
 double nominal_acc_weight_mps2(const SensorSpec &s) {
-  return 2.0 * s.acc_range_g * kStandardGravity / std::ldexp(1.0, s.acc_bits);
+  return 2.0 * s.acc_range_g * kStandardGravity_mps2 / std::ldexp(1.0, s.acc_bits);
 }
 double nominal_gyr_weight_rad_s(const SensorSpec &s) {
-  return 2.0 * s.gyr_range_dps * kDeg / std::ldexp(1.0, s.gyr_bits);
+  return 2.0 * s.gyr_range_dps * kRadPerDeg / std::ldexp(1.0, s.gyr_bits);
 }
 
 NoiseModel default_noise() {
   NoiseModel n;
   for (int i = 0; i < 3; ++i) {
-    n.acc.white[i] = 70e-6 * kStandardGravity;             // 70 ug/sqrt(Hz)
-    n.acc.bias_instability[i] = 20e-6 * kStandardGravity;  // 20 ug
-    n.acc.bias_random_walk[i] = 1e-5;                      // m/s^2/sqrt(s)
-    n.gyr.white[i] = 0.004 * kDeg;                         // 0.004 deg/s/sqrt(Hz)
-    n.gyr.bias_instability[i] = 3.0 * kDeg / 3600.0;       // 3 deg/h
-    n.gyr.bias_random_walk[i] = 5e-7;                      // rad/s/sqrt(s)
+    n.acc.white[i] = 70e-6 * kStandardGravity_mps2;             // 70 ug/sqrt(Hz)
+    n.acc.bias_instability[i] = 20e-6 * kStandardGravity_mps2;  // 20 ug
+    n.acc.bias_random_walk[i] = 1e-5;                           // m/s^2/sqrt(s)
+    n.gyr.white[i] = 0.004 * kRadPerDeg;                        // 0.004 deg/s/sqrt(Hz)
+    n.gyr.bias_instability[i] = 3.0 * kRadPerDeg / 3600.0;      // 3 deg/h
+    n.gyr.bias_random_walk[i] = 5e-7;                           // rad/s/sqrt(s)
   }
   return n;
 }
@@ -349,7 +347,7 @@ SimResult simulate(const sc_params_t &truth, const Plan &plan, const Config &cfg
   res.earth_rate_rad_s = kEarthRate_rad_s;
   const double g = res.g_mps2;
   const double f_world[3] = {0, 0, g};  // specific force at rest, ENU: up
-  const double lat = cfg.lat_deg * kDeg;
+  const double lat = cfg.lat_deg * kRadPerDeg;
   const double wie_world[3] = {0, kEarthRate_rad_s * std::cos(lat),
                                kEarthRate_rad_s * std::sin(lat)};
 
@@ -357,8 +355,9 @@ SimResult simulate(const sc_params_t &truth, const Plan &plan, const Config &cfg
   std::vector<Leg> legs;
   {
     double q[4];
-    const double rpy[3] = {plan.initial_rpy_deg[0] * kDeg, plan.initial_rpy_deg[1] * kDeg,
-                           plan.initial_rpy_deg[2] * kDeg};
+    const double rpy[3] = {plan.initial_rpy_deg[0] * kRadPerDeg,
+                           plan.initial_rpy_deg[1] * kRadPerDeg,
+                           plan.initial_rpy_deg[2] * kRadPerDeg};
     quat_from_rpy(rpy, q);
     double t = 0;
     for (std::size_t i = 0; i < plan.segments.size(); ++i) {
@@ -379,7 +378,7 @@ SimResult simulate(const sc_params_t &truth, const Plan &plan, const Config &cfg
       if (s.kind == Segment::Kind::Rotate) {
         if (!normalise3(s.axis, l.n))
           throw Error("simulate: segment " + std::to_string(i) + ": zero axis");
-        l.angle = s.angle_deg * kDeg;
+        l.angle = s.angle_deg * kRadPerDeg;
       } else if (s.kind == Segment::Kind::Spin) {
         // A world-fixed axis a_w is the body-fixed axis n = C0^T a_w: turning about n keeps
         // C n = a_w, so the body-axis machinery below is exact for a table's turn.
@@ -390,7 +389,7 @@ SimResult simulate(const sc_params_t &truth, const Plan &plan, const Config &cfg
           throw Error("simulate: segment " + std::to_string(i) +
                       ": a spin needs a finite rate and 0 <= ramp_s <= duration / 2");
         quat_rotate_inv(q, aw, l.n);
-        l.spin_rad_s = s.rate_dps * kDeg;
+        l.spin_rad_s = s.rate_dps * kRadPerDeg;
         l.ramp_s = s.ramp_s;
         l.angle = l.spin_rad_s * (s.duration_s - s.ramp_s);
       } else if (s.kind == Segment::Kind::FaceUp) {

@@ -43,6 +43,7 @@
 #include <string>
 #include <vector>
 
+#include "io/constants.hpp"
 #include "io/session.hpp"
 #include "sc/geo.h"
 #include "sc/params.h"
@@ -54,8 +55,8 @@ struct NoiseModel;
 
 namespace sc::sim {
 
-// The Earth's constants are defined once, in common/include/sc/geo.h (the fit uses the same).
-constexpr double kEarthRate_rad_s = SC_EARTH_RATE_RAD_S;
+// The Earth's constants are defined once, in common/include/sc/geo.h (io/constants.hpp).
+using sc::kEarthRate_rad_s;
 
 // WGS-84 normal gravity (sc_geo_normal_gravity_mps2: TR8350.2 eqs. 4-1 and 4-3), m/s^2.
 inline double normal_gravity_mps2(double lat_deg, double alt_m) {

@@ -1,4 +1,5 @@
 // strapcal host — simulator internals: hand tremor and offset-binary counts (traits.hpp).
+#include "io/constants.hpp"
 #include "sim/traits.hpp"
 
 #include <algorithm>
@@ -12,9 +13,7 @@ namespace sc::sim {
 
 namespace detail {
 
-namespace {
-constexpr double kPi = 3.14159265358979323846;
-}  // namespace
+namespace {}  // namespace
 
 Tremor::Tremor(std::uint64_t seed) {
   std::mt19937_64 eng(seed);
