@@ -10,28 +10,6 @@ if(CMAKE_CROSSCOMPILING)
   target_compile_options(sc_fw_core PRIVATE -O2 -ffreestanding -fstack-usage)
 endif()
 
-# The quadratic g-sensitivity G2 in the compensation (sc/comp.h): off by default, because it
-# does not fit the Cortex-M4 budget of the int16 path (docs/compensation.md). Off, a parameter
-# set with non-zero G2 is refused (SC_ERR_UNSUPPORTED), never ignored.
-option(SC_COMP_GSENS2 "Apply the quadratic gyro g-sensitivity G2 in the firmware compensation" OFF)
-if(SC_COMP_GSENS2)
-  target_compile_definitions(sc_fw_core PRIVATE SC_COMP_GSENS2=1) # read by comp.c only
-endif()
-# comp.c built the other way round, for the tests and the benchmark that measure both builds: an
-# object library whose comp.c takes precedence over the archive's when linked into an executable.
-add_library(sc_fw_comp_alt OBJECT ${CMAKE_CURRENT_SOURCE_DIR}/src/comp.c)
-target_link_libraries(sc_fw_comp_alt PUBLIC sc_common)
-target_include_directories(sc_fw_comp_alt PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-if(SC_COMP_GSENS2)
-  target_compile_definitions(sc_fw_comp_alt PRIVATE SC_COMP_GSENS2=0)
-else()
-  target_compile_definitions(sc_fw_comp_alt PRIVATE SC_COMP_GSENS2=1)
-endif()
-sc_embedded_target(sc_fw_comp_alt)
-if(CMAKE_CROSSCOMPILING)
-  target_compile_options(sc_fw_comp_alt PRIVATE -O2 -ffreestanding -fstack-usage)
-endif()
-
 # The DroneCAN node (sc/dronecan.h, device_dcan.c). On by default for the Linux device simulator.
 # Off by default in the Cortex-M4 image: with it the image needs 45016 B of flash, over the
 # 40960 B budget of cmake/budgets.cmake (the node's four objects: ~8.6 KB at -O2); the lead

@@ -62,22 +62,9 @@ static inline void sc_gen_triad(sc_gen_t *g, unsigned count_bits, sc_cal_triad_t
   }
 }
 
-/* Whether the linked compensation applies G2 (sc_comp_supports); SC_GEN_NO_COMP: a program
- * without the firmware core (the float yardstick), whose sets then have G2 = 0 like the default
- * build's. */
-static inline int sc_gen_gsens2_built(void) {
-#if defined(SC_GEN_NO_COMP)
-  return 0;
-#else
-  static sc_cal_t probe; /* zero but for one G2 term */
-  probe.g_sens2_rad_s_per_mps2sq[0][0] = 1;
-  return sc_comp_supports(&probe) == SC_OK;
-#endif
-}
-
 /* A complete admissible set: T range -40..85 degC about a T_ref of 0..50 degC, G across its
  * format range (each entry to half its limit), G2 up to 2^-21 (rad/s)/(m/s^2)^2 per term, so
- * that a row stays within (C4) (drawn always, kept only when the compensation applies it), K2
+ * that a row stays within (C4), K2
  * up to 2^-12 s^2/m (2.4 mg/g^2), saturation detection at 3/4..1 of the counts' full scale
  * and an overload hold of 0..20 ms. */
 static inline void sc_gen_cal(sc_gen_t *g, unsigned count_bits, sc_cal_t *c) {
@@ -91,13 +78,9 @@ static inline void sc_gen_cal(sc_gen_t *g, unsigned count_bits, sc_cal_t *c) {
   sc_gen_triad(g, count_bits, &c->gyr);
   for (int i = 0; i < SC_AXES; ++i)
     for (int j = 0; j < SC_AXES; ++j) c->g_sens_rad_s_per_mps2[i][j] = sc_gen_bits(g, 30u);
-  const int g2 = sc_gen_gsens2_built();
   for (int i = 0; i < SC_AXES; ++i) {
     c->acc_k2_s2_per_m[i] = sc_gen_mag(g, 16u, 29u);
-    for (int k = 0; k < SC_GSENS2_TERMS; ++k) {
-      const int32_t v = sc_gen_mag(g, 12u, 26u);
-      c->g_sens2_rad_s_per_mps2sq[i][k] = g2 ? v : 0;
-    }
+    for (int k = 0; k < SC_GSENS2_TERMS; ++k) c->g_sens2_rad_s_per_mps2sq[i][k] = sc_gen_mag(g, 12u, 26u);
   }
   const int32_t full = (int32_t)1 << (count_bits - 1u);
   c->acc.sat_counts = full - sc_gen_range(g, 0, full / 4);

@@ -4,15 +4,18 @@
  * Q flag) are proved bit-identical.
  *
  * The inputs come from a seeded integer generator (tests/portable/sc_comp_gen.h, splitmix64):
- * 16 parameter sets with every term of the model active (K2; G2 when the linked comp.c applies
- * it: this file also builds against the other build of comp.c, *_gsens2, with its own stored
- * values), saturated-input detection and an overload hold, 64 samples each, on both input paths,
+ * 16 parameter sets with every term of the model active (K2 and G2 included), saturated-input
+ * detection and an overload hold, 64 samples each, on both input paths,
  * including counts beyond the int32 path's range, temperatures outside [T_min, T_max], and
  * outputs beyond their formats (each case's flags are hashed too). The stored CRC was produced
  * by this file on x86-64 and reproduced on the Cortex-M4 under qemu-system-arm; a few full
  * vectors are stored verbatim so that a mismatch shows where it starts. Independently of the
  * stored values, every unsaturated output is checked against the double reference
- * (sc_cal_to_params + sc_ref_compensate, soft-float on the M4) to within 1 output LSB. */
+ * (sc_cal_to_params + sc_ref_compensate, soft-float on the M4) to within 1 output LSB.
+ * The per-temperature terms (computed once per temperature code, comp.c): the stream's
+ * temperatures differ from sample to sample, so each sample recomputes them; a second state
+ * fed every sample twice in a row (the second time from the kept terms) must give the same
+ * bits as the first for every output and the stateless flags. */
 #include <stdint.h>
 #include <string.h>
 
@@ -28,25 +31,18 @@ int main(void);
 #define GOLD_SETS 16
 #define GOLD_SAMPLES 64
 
-/* CRC-32C of all outputs (acc[3], gyr[3], flags as little-endian int32) of both paths, with
- * sc_comp_overload after each sample; [0] for a comp.c without G2, [1] with it. */
-static const uint32_t gold_crc_of[2] = {0x47ca2a0cu, 0x6a8f8f82u};
-static uint32_t GOLD_CRC;
+/* CRC-32C of all outputs (acc[3], gyr[3], flags as little-endian int32) of both paths. */
+#define GOLD_CRC 0x6a8f8f82u
 
-/* Set 0, samples 0 and 1, int16 path; set 1, sample 0, int32 path; per build as above. */
-static const int32_t gold_vec_of[2][3][7] = {
-    {
-        {382431, -1846112, 383603, 4685371, -17746119, 9858140, 12},
-        {563758, -1634584, 1072084, -416409, -17527295, 7969472, 9},
-        {916624, -22589333, -8108032, -17314397, 1957528, 7753980, 0},
-    },
-    {
-        {382431, -1846112, 383603, 4685373, -17746119, 9858140, 12},
-        {563758, -1634584, 1072084, -416407, -17527297, 7969472, 9},
-        {916624, -22589333, -8108032, -17314409, 1957468, 7753978, 0},
-    },
+/* Set 0, samples 0 and 1, int16 path; set 1, sample 0, int32 path. */
+static const int32_t gold_vec[3][7] = {
+    {382431, -1846112, 383603, 4685373, -17746119, 9858140, 12},
+    {563758, -1634584, 1072084, -416407, -17527297, 7969472, 9},
+    {916624, -22589333, -8108032, -17314409, 1957468, 7753978, 0},
 };
-static const int32_t (*gold_vec)[7];
+
+/* Set to 1 to print the vectors to store (after a deliberate change of the arithmetic). */
+static const int sc_gold_generate = 0;
 
 static double max_err_lsb;
 
@@ -120,7 +116,7 @@ static void check_vec(int k, const sc_comp_sample_t *o) {
   const int32_t got[7] = {o->acc_mps2[0],  o->acc_mps2[1],  o->acc_mps2[2],   o->gyr_rad_s[0],
                           o->gyr_rad_s[1], o->gyr_rad_s[2], (int32_t)o->flags};
   for (int i = 0; i < 7; ++i) SC_CHECK_EQ_U32(got[i], gold_vec[k][i]);
-  if (GOLD_CRC == 0u) { /* generation mode: print the vector to store */
+  if (sc_gold_generate) { /* generation mode: print the vector to store */
     sc_check_out("vec");
     for (int i = 0; i < 7; ++i) {
       sc_check_out(" ");
@@ -130,10 +126,22 @@ static void check_vec(int k, const sc_comp_sample_t *o) {
   }
 }
 
+/* One sample through either path. */
+static void apply(sc_comp_t *c, int int32_path, const sc_raw_sample_t *in, sc_comp_sample_t *out) {
+  if (int32_path) {
+    sc_comp_apply(c, in, out);
+    return;
+  }
+  sc_raw16_sample_t in16;
+  for (int i = 0; i < 3; ++i) {
+    in16.acc_lsb[i] = (int16_t)in->acc_lsb[i];
+    in16.gyr_lsb[i] = (int16_t)in->gyr_lsb[i];
+  }
+  in16.temp_degc = in->temp_degc;
+  sc_comp_apply16(c, &in16, out);
+}
+
 int main(void) {
-  const int g2 = sc_gen_gsens2_built();
-  GOLD_CRC = gold_crc_of[g2];
-  gold_vec = gold_vec_of[g2];
   sc_gen_t g = {0x5C03601Dull};
   uint32_t crc = SC_CRC32C_INIT;
   unsigned saturated = 0, clamped = 0, input_sat = 0, held = 0;
@@ -144,26 +152,23 @@ int main(void) {
     sc_gen_cal(&g, bits, &cal);
     sc_q10_22_t fb[3];
     for (int i = 0; i < 3; ++i) fb[i] = sc_gen_mag(&g, 4u, 24u);
-    sc_comp_t c;
+    sc_comp_t c, twice;
     SC_CHECK(sc_comp_init(&c, &cal, fb) == SC_OK);
+    SC_CHECK(sc_comp_init(&twice, &cal, fb) == SC_OK);
     for (int k = 0; k < GOLD_SAMPLES; ++k) {
       sc_raw_sample_t in;
       sc_gen_sample(&g, bits, &in);
       if (int32_path && k % 16 == 15) in.acc_lsb[k % 3] = sc_gen_bits(&g, 31u);
-      sc_comp_sample_t out;
-      if (int32_path) {
-        sc_comp_apply(&c, &in, &out);
-        sc_comp_overload(&c, &in, &out);
-      } else {
-        sc_raw16_sample_t in16;
-        for (int i = 0; i < 3; ++i) {
-          in16.acc_lsb[i] = (int16_t)in.acc_lsb[i];
-          in16.gyr_lsb[i] = (int16_t)in.gyr_lsb[i];
-        }
-        in16.temp_degc = in.temp_degc;
-        sc_comp_apply16(&c, &in16, &out);
-        sc_comp_overload16(&c, &in16, &out);
+      sc_comp_sample_t out, o1, o2;
+      apply(&c, int32_path, &in, &out);
+      apply(&twice, int32_path, &in, &o1);
+      apply(&twice, int32_path, &in, &o2); /* the same temperature code: the kept terms */
+      for (int i = 0; i < 3; ++i) {
+        SC_CHECK(o1.acc_mps2[i] == out.acc_mps2[i] && o2.acc_mps2[i] == out.acc_mps2[i]);
+        SC_CHECK(o1.gyr_rad_s[i] == out.gyr_rad_s[i] && o2.gyr_rad_s[i] == out.gyr_rad_s[i]);
       }
+      const uint32_t stateless = SC_FLAG_TEMP_CLAMPED | SC_FLAG_SATURATED | SC_FLAG_INPUT_SATURATED;
+      SC_CHECK((o2.flags & stateless) == (out.flags & stateless));
       crc = hash_out(crc, &out);
       if ((out.flags & SC_FLAG_SATURATED) != 0u) ++saturated;
       if ((out.flags & SC_FLAG_TEMP_CLAMPED) != 0u) ++clamped;
@@ -173,7 +178,7 @@ int main(void) {
       if (set == 0 && k < 2) check_vec(k, &out);
       if (set == 1 && k == 0) check_vec(2, &out);
     }
-    SC_CHECK(c.sample_count == GOLD_SAMPLES);
+    SC_CHECK(c.sample_count == GOLD_SAMPLES && twice.sample_count == 2 * GOLD_SAMPLES);
   }
   crc ^= SC_CRC32C_XOROUT;
   /* The data must exercise both flags, or the CRC would not cover those paths. */
@@ -191,7 +196,6 @@ int main(void) {
   sc_check_out_i64(input_sat);
   sc_check_out(", held ");
   sc_check_out_i64(held);
-  sc_check_out(g2 ? ", G2 built" : ", G2 not built");
   sc_check_out(", max error vs double reference (micro-LSB) ");
   sc_check_out_i64((int64_t)(max_err_lsb * 1e6));
   sc_check_out("\n");

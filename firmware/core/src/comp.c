@@ -37,11 +37,6 @@
 #pragma GCC optimize("no-schedule-insns")
 #endif
 
-/* The quadratic g-sensitivity G2: a build option (sc/comp.h). */
-#ifndef SC_COMP_GSENS2
-#define SC_COMP_GSENS2 0
-#endif
-
 #if defined(__ARM_FEATURE_DSP) && defined(__ARM_FEATURE_QBIT) && defined(__ARM_FEATURE_SAT)
 #define SC_COMP_DSP 1
 #include <arm_acle.h>
@@ -60,10 +55,17 @@
 #endif
 #if defined(__GNUC__) && !defined(__clang__)
 #define SC_UNROLL _Pragma("GCC unroll 3")
+#define SC_UNROLL6 _Pragma("GCC unroll 6")
 #else
 #define SC_UNROLL
+#define SC_UNROLL6
 #endif
 #define SC_K29 ((int32_t)1 << 29)
+#if defined(__GNUC__)
+#define SC_NOINLINE __attribute__((noinline))
+#else
+#define SC_NOINLINE
+#endif
 
 /* ---- primitives ----
  * Each has a portable C definition and, on DSP cores, one or two instructions computing exactly
@@ -141,18 +143,70 @@ static inline SC_INLINE int32_t sc_sat_sub(int32_t a, int32_t b, uint32_t *sat) 
 #endif
 }
 
-/* ---- temperature ----
+/* Saturating clamp of an int32 to `bits` bits (SSAT, sets Q; portable: flags *sat). `bits` is a
+ * constant after inlining (SSAT takes an immediate). */
+static inline SC_INLINE int32_t sc_comp_ssat(int32_t r, unsigned bits, uint32_t *sat) {
+#if SC_COMP_DSP
+  (void)sat;
+  int32_t q;
+  __asm__ volatile("ssat %0, %1, %2"
+                   : "=r"(q)
+                   : "n"(bits), "r"(r)
+                   : "cc"); /* ACLE's __ssat trips -Wsign-conversion */
+  return q;
+#else
+  const int32_t rmax = (int32_t)((1u << (bits - 1u)) - 1u);
+  if (r > rmax) {
+    *sat = 1u;
+    return rmax;
+  }
+  if (r < -rmax - 1) {
+    *sat = 1u;
+    return -rmax - 1;
+  }
+  return r;
+#endif
+}
+
+/* Counters stop at UINT32_MAX instead of wrapping. */
+static inline SC_INLINE uint32_t sc_comp_inc(uint32_t n) {
+  return n + ((n != UINT32_MAX) ? 1u : 0u);
+}
+
+/* ---- temperature: once per temperature code ----
+ * Everything that depends on the temperature alone is computed by sc_comp_temperature when the
+ * sample's Q16.16 code differs from the previous sample's (and by sc_comp_init, for T_ref), and
+ * kept in sc_comp_t: the clamp flag, the bias constants tb (below) and the scale corrections d.
+ * A sample with the same code as the one before reads them; the arithmetic is the same either
+ * way (every sum is exact), so a cached and a recomputed sample give the same bits.
  * T (Q16.16) clamps to [T_min, T_max] (SC_FLAG_TEMP_CLAMPED); dT = T - T_ref, |dT| < 2^23 raw
  * (sc_cal_validate: |T - T_ref| < 128 degC). tau = dT/128 in Q1.31 is dT * 2^8: exact.
  * tau^2 = rshr(tau * tau, 31), tau^3 = rshr(tau^2 * tau, 31): Q1.31, |error| <= 2^-32 and
- * <= 2^-32 * (1 + |tau|); both stay inside (-1, 1). The bias terms use the negated powers
- * (-tau^k fits int32: |tau^k| < 2^31), so the whole u sum is one chain of multiply-adds. */
-typedef struct {
-  int32_t tau[3]; /* tau, tau^2, tau^3, Q1.31 */
-} sc_comp_tau_t;
+ * <= 2^-32 * (1 + |tau|); both stay inside (-1, 1), so -tau^k fits int32.
+ * tb = -c0 * 2^31 + 2^30 + sum_k c_k * (-tau^k), k = 1..3, in Q.(f+31): the bias part of u's
+ * accumulator with u's rounding constant 2^30, every product exact (SMLAL), |tb| < 2^61 by (C1).
+ * The polynomial is evaluated in power form on the shared tau^k (the reference's Horner form is
+ * the same polynomial; in 32 bits Horner would round three times, the power form rounds only
+ * tau^k): its error is |c2'| 2^-32 + |c3'| 2^-31 at most, below 1/4 internal LSB for |c2'|,
+ * |c3'| < 2^29 (128 m/s^2, 32 rad/s at 128 degC from T_ref).
+ * d = sf - 1 = rshr(s1' tau + s2' tau^2, 30) in Q0.32 (the products are Q.62, their sum
+ * |.| < 2^61 by (C3), so |d| < 2^31 raw): |error| <= 2^-33 relative to v. */
+static inline SC_INLINE int64_t sc_comp_bias_at(const int32_t b[SC_BIAS_TERMS],
+                                                const int32_t nt[SC_BIAS_TERMS - 1]) {
+  int64_t s = (int64_t)b[0] * INT32_MIN + SC_K30;
+  SC_UNROLL
+  for (int k = 1; k < SC_BIAS_TERMS; ++k) s = sc_mla64(s, b[k], nt[k - 1]);
+  return s;
+}
 
-static inline SC_INLINE uint32_t sc_comp_temperature(const sc_cal_t *cal, sc_q16_16_t t,
-                                                     sc_comp_tau_t *tp) {
+static inline SC_INLINE int32_t sc_comp_d(const int32_t s[SC_SCALE_TERMS], const int32_t tau[3]) {
+  const int64_t dsum = sc_mla64((int64_t)s[0] * tau[0], s[1], tau[1]);
+  return (int32_t)sc_rshr64(dsum, 30u);
+}
+
+static SC_NOINLINE void sc_comp_temperature(sc_comp_t *c, sc_q16_16_t t_in) {
+  const sc_cal_t *cal = &c->cal;
+  sc_q16_16_t t = t_in;
   uint32_t flags = 0u;
   if (t < cal->t_min_degc) {
     t = cal->t_min_degc;
@@ -164,28 +218,64 @@ static inline SC_INLINE uint32_t sc_comp_temperature(const sc_cal_t *cal, sc_q16
   const int32_t tau1 = (t - cal->t_ref_degc) * 256; /* |dT| < 2^23: no overflow */
   const int32_t tau2 = (int32_t)sc_rshr64((int64_t)tau1 * tau1, 31u);
   const int32_t tau3 = (int32_t)sc_rshr64((int64_t)tau2 * tau1, 31u);
-  tp->tau[0] = tau1;
-  tp->tau[1] = tau2;
-  tp->tau[2] = tau3;
-  return flags;
+  const int32_t tau[3] = {tau1, tau2, tau3};
+  const int32_t nt[3] = {-tau1, -tau2, -tau3};
+  SC_UNROLL
+  for (int i = 0; i < SC_AXES; ++i) {
+    c->tb_acc[i] = sc_comp_bias_at(cal->acc.bias[i], nt);
+    c->tb_gyr[i] = sc_comp_bias_at(cal->gyr.bias[i], nt);
+    c->td_acc[i] = sc_comp_d(cal->acc.scale_tc[i], tau);
+    c->td_gyr[i] = sc_comp_d(cal->gyr.scale_tc[i], tau);
+  }
+  c->t_key = t_in;
+  c->t_flags = flags;
 }
 
-/* ---- u = w*r - b(tau) [- G a] ----
- * Accumulator: int64, Q.(f+31). Terms: the scaled reading wr = w*r*2^16 (Q17.15 weight times
- * counts is Q.(f+15); |wr| < 2^62: int16 counts are <= 2^15, the int32 path bounds w*r by
- * 2^46), -c0 * 2^31 + 2^30 (with the rounding constant; prepared once by sc_comp_init as one
- * int64), and (-c_k) * tau^k, k = 1..3 (-c_k prepared; the bias sum is < 2^61 by (C1)); for
- * the gyro also -G a / 4 (< 2^61, below). Total < 2^63, exact: nothing is rounded before the
- * single rounding to Q.f (floor of /2^31 after the +2^30: rshr 31) and the saturation to
- * int32 there, the chain's range (+-512 m/s^2, +-128 rad/s). The 31 bits below u are kept as
- * the residual eps = (u_exact - u) * 2^32, so that M (below) sees u to 2^-32 internal LSB:
- * without it M's gain (sum |M_ij| up to 4, times sf up to 1.5) would amplify u's rounding to
- * more than one output LSB. The residual of a saturated u is meaningless but bounded
- * (|eps| < 2^31, i.e. < 1/2 internal LSB); such a sample is flagged anyway.
- * The polynomial is evaluated in power form on the shared tau^k (the reference's Horner form
- * is the same polynomial; in 32 bits Horner would round three times, the power form rounds
- * only tau^k): its error is |c2'| 2^-32 + |c3'| 2^-31 at most, below 1/4 internal LSB for
- * |c2'|, |c3'| < 2^29 (128 m/s^2, 32 rad/s at 128 degC from T_ref).
+/* ---- the scaled reading, and the saturated-input test on the raw count ----
+ * Accumulator: int64, Q.(f+31): tb (above) plus the scaled reading wr = w*r*2^16 (Q17.15 weight
+ * times counts is Q.(f+15); |wr| <= 2^62).
+ * int16: |w*r| < 2^31 * 2^15, so w * (r*2^16) is one SMLAL onto tb and needs no check.
+ * int32: counts clamp to [-2^23, 2^23 - 1] (the API's range; SSAT #24, flagged SATURATED).
+ * p = w * (r*2^8) is one SMULL (|p| < 2^62); its high word saturates to 23 bits (SSAT #23,
+ * flagged), which only a product |w*r| >= 2^46 - 2^24 can reach (beyond 2^31 internal LSB, the
+ * chain's range: a weight of 256 LSB/count or more with counts near 2^23), and then
+ * wr = p*2^8 <= 2^62 in magnitude. Below that, wr is exact for every weight: the 16-bit-class
+ * weights of 20/24-bit parts take the same few instructions as the small ones.
+ * Saturated input (overload): |r| >= S  <=>  (uint32)(r + S - 1) >= 2S - 1, exact for every
+ * int32 r and 1 <= S < 2^31 (r + S - 1 wraps only for r <= -S, landing at or above
+ * 2^31 + S - 1 >= 2S - 1), with off = S - 1 and span = 2S - 1 prepared by sc_comp_init;
+ * detection off: off = 2^31 and span = 2^32 - 1, which only a count of INT32_MAX reaches (far
+ * outside the int32 path's range, |count| < 2^23). The test sees the count before any clamp. */
+static inline SC_INLINE uint32_t sc_comp_hit(int32_t r, uint32_t off, uint32_t span) {
+  return ((uint32_t)r + off >= span) ? 1u : 0u;
+}
+
+static inline SC_INLINE int64_t sc_comp_reading(const sc_comp_t *c, const sc_raw16_sample_t *s16,
+                                                const sc_raw_sample_t *s32, int gyr, int i,
+                                                int64_t tb, uint32_t *hit, uint32_t *sat) {
+  const sc_cal_triad_t *t = gyr ? &c->cal.gyr : &c->cal.acc;
+  if (s16 != 0) {
+    const int32_t r = gyr ? s16->gyr_lsb[i] : s16->acc_lsb[i];
+    *hit |= sc_comp_hit(r, c->sat_off[gyr], c->sat_span[gyr]);
+    return sc_mla64(tb, t->lsb_weight, r * 65536);
+  }
+  const int32_t r = gyr ? s32->gyr_lsb[i] : s32->acc_lsb[i];
+  *hit |= sc_comp_hit(r, c->sat_off[gyr], c->sat_span[gyr]);
+  const int64_t p = (int64_t)t->lsb_weight * (sc_comp_ssat(r, 24u, sat) * 256);
+  const int32_t hi = sc_comp_ssat((int32_t)(p >> 32), 23u, sat);
+  const uint64_t wr = ((uint64_t)(int64_t)hi << 40) | ((uint64_t)(uint32_t)p << 8);
+  return tb + (int64_t)wr;
+}
+
+/* ---- u = w*r - b(tau) [- G a] from its accumulator ----
+ * acc holds tb + wr, for the gyro also -G a / 4 and -G2 q (< 2^61 together, below): total
+ * < 2^63, exact: nothing is rounded before the single rounding to Q.f (floor of /2^31 after the
+ * +2^30 in tb: rshr 31) and the saturation to int32 there, the chain's range (+-512 m/s^2,
+ * +-128 rad/s). The 31 bits below u are kept as the residual eps = (u_exact - u) * 2^32, so
+ * that M (below) sees u to 2^-32 internal LSB: without it M's gain (sum |M_ij| up to 4, times
+ * sf up to 1.5) would amplify u's rounding to more than one output LSB. The residual of a
+ * saturated u is meaningless but bounded (|eps| < 2^31, i.e. < 1/2 internal LSB); such a sample
+ * is flagged anyway.
  *
  * K2 (accelerometer only; nk2 = NULL for the gyro): n = u - K2 u^2 on the same accumulator.
  * u0 = sat32(rshr(acc, 31)) is u rounded to Q.f (saturated: an input beyond the chain's range
@@ -194,12 +284,8 @@ static inline SC_INLINE uint32_t sc_comp_temperature(const sc_cal_t *cal, sc_q16
  * p * u0 is then Q.(f+31), added exactly (|.| <= 2^61; the sum stays below 2^63). The error
  * against K2 * u_exact^2: |u0| 2^-32 (p's rounding, <= 1/2 internal LSB at 512 m/s^2, 0.15 at
  * 16 g) plus 2 |K2 u| |u_exact - u0| <= |K2 u| internal LSB (0.016 at 1 mg/g^2 and 16 g). */
-static inline SC_INLINE int32_t sc_comp_u(int64_t acc, const int32_t nc[SC_BIAS_TERMS - 1],
-                                          const int32_t *nk2, const sc_comp_tau_t *tp, int32_t *eps,
+static inline SC_INLINE int32_t sc_comp_u(int64_t acc, const int32_t *nk2, int32_t *eps,
                                           uint32_t *sat) {
-  acc = sc_mla64(acc, nc[0], tp->tau[0]);
-  acc = sc_mla64(acc, nc[1], tp->tau[1]);
-  acc = sc_mla64(acc, nc[2], tp->tau[2]);
   if (nk2 != 0) {
     const int32_t u0 = sc_narrow31(acc, sat);
     acc = sc_mla64(acc, sc_mmulr(*nk2, u0), u0);
@@ -218,21 +304,13 @@ static inline SC_INLINE int32_t sc_comp_u(int64_t acc, const int32_t nc[SC_BIAS_
 /* ---- v = M u, y = (1 + s1 dT + s2 dT^2) .* v, to the output format ----
  * v: three 32x32->64 products, Q3.29 * Q.f = Q.(f+29), summed exactly: |v| < 2^62 by (C2),
  * plus M eps / 2^32 (three SMMUL/SMMLA, in the same Q.(f+29); three floors lose < 3 units).
- * Not rounded: the scale factor is applied to the 64-bit v.
- * d = sf - 1 = rshr(s1' tau + s2' tau^2, 30) in Q0.32 (the products are Q.62, their sum
- * |.| < 2^61 by (C3), so |d| < 2^31 raw): |error| <= 2^-33 relative to v.
+ * Not rounded: the scale factor d (per temperature, above) is applied to the 64-bit v.
  * y = v + d*v/2^32, with v = vh*2^32 + vl (vh signed high word, vl unsigned low word):
  * d*vh exactly (SMLAL), plus 2*floor(d * floor(vl/2) / 2^32) (SMMLA), which loses < 4 units
  * of Q.(f+29) (< 2^-27 internal LSB). The output's rounding constant 2^30 rides in the SMMLA's
  * addend (2 * 2^29). |y| < 2^62 + 2^61 + 2^31 < 2^63.
  * Output: sat32(floor(y / 2^31)), Q.(f+29) -> Q.(f-2): one rounding (<= 1/2 output LSB) and
  * the output format's saturation (+-2048 m/s^2, +-512 rad/s), the only saturation point of y. */
-static inline SC_INLINE int32_t sc_comp_d(const int32_t s[SC_SCALE_TERMS],
-                                          const sc_comp_tau_t *tp) {
-  const int64_t dsum = sc_mla64((int64_t)s[0] * tp->tau[0], s[1], tp->tau[1]);
-  return (int32_t)sc_rshr64(dsum, 30u);
-}
-
 static inline SC_INLINE int32_t sc_comp_out(int64_t v, int32_t d, uint32_t *sat) {
   const int32_t vh = (int32_t)(v >> 32);
   const int32_t vl2 = (int32_t)((uint32_t)v >> 1);
@@ -241,17 +319,13 @@ static inline SC_INLINE int32_t sc_comp_out(int64_t v, int32_t d, uint32_t *sat)
   return sc_narrow31(y, sat);
 }
 
-/* One triad from its partial u accumulators acc[i] (Q.(f+31): the scaled reading, and for the
- * gyro the g-sensitivity term, already in). */
-static inline SC_INLINE void sc_comp_triad(const sc_cal_triad_t *t,
-                                           const int32_t nc[SC_AXES][SC_BIAS_TERMS - 1],
-                                           const int32_t *nk2, const sc_comp_tau_t *tp,
+/* One triad from its u accumulators acc[i] (Q.(f+31), above). */
+static inline SC_INLINE void sc_comp_triad(const sc_cal_triad_t *t, const int32_t *nk2,
                                            const int32_t d[SC_AXES], const int64_t acc[SC_AXES],
                                            int32_t out[SC_AXES], uint32_t *sat) {
   int32_t u[SC_AXES], e[SC_AXES];
   SC_UNROLL
-  for (int i = 0; i < SC_AXES; ++i)
-    u[i] = sc_comp_u(acc[i], nc[i], nk2 != 0 ? nk2 + i : 0, tp, &e[i], sat);
+  for (int i = 0; i < SC_AXES; ++i) u[i] = sc_comp_u(acc[i], nk2 != 0 ? nk2 + i : 0, &e[i], sat);
   SC_UNROLL
   for (int i = 0; i < SC_AXES; ++i) {
     const int32_t *m = t->m[i];
@@ -263,225 +337,94 @@ static inline SC_INLINE void sc_comp_triad(const sc_cal_triad_t *t,
   }
 }
 
-/* ---- the sample ----
- * wa/wg: the scaled readings w*r*2^16 (Q.(f+31)). The gyro's g-sensitivity uses the
- * compensated acceleration output a (Q12.20, as the model: after its scale terms): with
- * na = sat32(-a) (only -INT32_MIN needs the saturation, a value already flagged),
- * G * na is Q.(37+20) = Q.(f+33) rad/s, |.| < 2^63 by (C4); floor(/4) brings it to Q.(f+31)
- * (error < 2^-31 internal LSB).
- * G2 (SC_COMP_GSENS2 builds): the six products -q_k = rshr(a_j * na_l, 32) in Q.8 (m/s^2)^2
- * (|.| <= 2^30; rounding <= 2^-9 (m/s^2)^2 each), times G2 (Qm16.47) is Q.55 = Q.(f+31),
- * summed exactly into the same accumulator (|.| < 2^61 with G by (C4)). Error: sum_k |G2_ik|
- * 2^-9 rad/s, below 1/16 internal LSB for sum_k |G2_ik| < 2^-19 (0.01 (deg/s)/g^2).
- * Field bias last: a saturating int32 subtraction in the output format. */
-static inline SC_INLINE void sc_comp_run(sc_comp_t *c, const int64_t wa[SC_AXES],
-                                         const int64_t wg[SC_AXES], sc_q16_16_t temp, uint32_t sat,
-                                         sc_comp_sample_t *out) {
-  sc_comp_tau_t tp;
-  uint32_t flags = sc_comp_temperature(&c->cal, temp, &tp);
-  int32_t da[SC_AXES], dg[SC_AXES];
-  SC_UNROLL
-  for (int i = 0; i < SC_AXES; ++i) {
-    da[i] = sc_comp_d(c->cal.acc.scale_tc[i], &tp);
-    dg[i] = sc_comp_d(c->cal.gyr.scale_tc[i], &tp);
+/* The rare part of a sample, out of line: the counters of a saturated or clamped sample and the
+ * overload hold (a saturated input (re)starts it, every other sample while it runs counts it
+ * down). Reached only when one of them has work. */
+SC_COLD static SC_NOINLINE void sc_comp_rare(sc_comp_t *c, uint32_t hit, sc_comp_sample_t *out) {
+  uint32_t f = out->flags;
+  if ((f & SC_FLAG_SATURATED) != 0u) c->saturation_count = sc_comp_inc(c->saturation_count);
+  if ((f & SC_FLAG_TEMP_CLAMPED) != 0u) c->temp_clamp_count = sc_comp_inc(c->temp_clamp_count);
+  if ((hit | c->hold_left) != 0u) {
+    f |= SC_FLAG_OVERLOAD;
+    if (hit != 0u) {
+      f |= SC_FLAG_INPUT_SATURATED;
+      c->hold_left = c->hold_samples;
+      c->input_sat_count = sc_comp_inc(c->input_sat_count);
+    } else {
+      --c->hold_left;
+    }
+    c->overload_count = sc_comp_inc(c->overload_count);
   }
+  out->flags = f;
+}
+
+/* ---- the sample (both entry points: exactly one of s16, s32 is non-null) ----
+ * The gyro's g-sensitivity uses the compensated acceleration output a (Q12.20, as the model:
+ * after its scale terms): with na = sat32(-a) (only -INT32_MIN needs the saturation, a value
+ * already flagged), G * na is Q.(37+20) = Q.(f+33) rad/s, |.| < 2^63 by (C4); floor(/4) brings
+ * it to Q.(f+31) (error < 2^-31 internal LSB).
+ * G2: the six products -q_k = rshr(a_j * na_l, 32) in Q.8 (m/s^2)^2 (|.| <= 2^30; rounding
+ * <= 2^-9 (m/s^2)^2 each), times G2 (Qm16.47) is Q.55 = Q.(f+31), summed exactly into the same
+ * accumulator (|.| < 2^61 with G by (C4)). Error: sum_k |G2_ik| 2^-9 rad/s, below 1/16 internal
+ * LSB for sum_k |G2_ik| < 2^-19 (0.01 (deg/s)/g^2).
+ * Field bias last: a saturating int32 subtraction in the output format. */
+static inline SC_INLINE void sc_comp_run(sc_comp_t *c, const sc_raw16_sample_t *s16,
+                                         const sc_raw_sample_t *s32, sc_comp_sample_t *out) {
+  const sc_q16_16_t temp = s16 != 0 ? s16->temp_degc : s32->temp_degc;
+  if (temp != c->t_key) sc_comp_temperature(c, temp);
+#if SC_COMP_DSP
+  __set_saturation_occurred(0);
+#endif
+  uint32_t sat = 0u, hit = 0u;
   int64_t acc[SC_AXES];
   SC_UNROLL
-  for (int i = 0; i < SC_AXES; ++i) acc[i] = wa[i] + c->c0t_acc[i];
-  /* ISO C99 does not convert int32_t (*)[N] to const int32_t (*)[N] implicitly (-pedantic). */
-  sc_comp_triad(&c->cal.acc, (const int32_t(*)[SC_BIAS_TERMS - 1]) c->nc_acc, c->nk2, &tp, da, acc,
-                out->acc_mps2, &sat);
+  for (int i = 0; i < SC_AXES; ++i)
+    acc[i] = sc_comp_reading(c, s16, s32, 0, i, c->tb_acc[i], &hit, &sat);
+  sc_comp_triad(&c->cal.acc, c->nk2, c->td_acc, acc, out->acc_mps2, &sat);
+  const int32_t *a = out->acc_mps2;
   int32_t na[SC_AXES];
   SC_UNROLL
-  for (int j = 0; j < SC_AXES; ++j) na[j] = sc_sat_sub(0, out->acc_mps2[j], &sat);
-#if SC_COMP_GSENS2
-  const int32_t *a = out->acc_mps2;
+  for (int j = 0; j < SC_AXES; ++j) na[j] = sc_sat_sub(0, a[j], &sat);
   const int32_t nq[SC_GSENS2_TERMS] = {sc_mmulr(a[0], na[0]), sc_mmulr(a[1], na[1]),
                                        sc_mmulr(a[2], na[2]), sc_mmulr(a[0], na[1]),
                                        sc_mmulr(a[0], na[2]), sc_mmulr(a[1], na[2])};
-#endif
   SC_UNROLL
   for (int i = 0; i < SC_AXES; ++i) {
     const int32_t *g = c->cal.g_sens_rad_s_per_mps2[i];
-    const int64_t ga = sc_mla64(sc_mla64((int64_t)g[0] * na[0], g[1], na[1]), g[2], na[2]);
-    acc[i] = wg[i] + (ga >> 2) + c->c0t_gyr[i];
-#if SC_COMP_GSENS2
     const int32_t *g2 = c->cal.g_sens2_rad_s_per_mps2sq[i];
-    for (int k = 0; k < SC_GSENS2_TERMS; ++k) acc[i] = sc_mla64(acc[i], g2[k], nq[k]);
-#endif
+    const int64_t ga = sc_mla64(sc_mla64((int64_t)g[0] * na[0], g[1], na[1]), g[2], na[2]);
+    int64_t s = sc_comp_reading(c, s16, s32, 1, i, c->tb_gyr[i], &hit, &sat) + (ga >> 2);
+    SC_UNROLL6
+    for (int k = 0; k < SC_GSENS2_TERMS; ++k) s = sc_mla64(s, g2[k], nq[k]);
+    acc[i] = s;
   }
   int32_t w[SC_AXES];
-  sc_comp_triad(&c->cal.gyr, (const int32_t(*)[SC_BIAS_TERMS - 1]) c->nc_gyr, 0, &tp, dg, acc, w,
-                &sat);
+  sc_comp_triad(&c->cal.gyr, 0, c->td_gyr, acc, w, &sat);
   SC_UNROLL
   for (int i = 0; i < SC_AXES; ++i)
     out->gyr_rad_s[i] = sc_sat_sub(w[i], c->field_bias_rad_s[i], &sat);
 #if SC_COMP_DSP
   sat |= (uint32_t)__saturation_occurred();
 #endif
-  sat = (sat != 0u) ? 1u : 0u;
-  flags |= sat * SC_FLAG_SATURATED;
+  const uint32_t flags = c->t_flags | ((sat != 0u) ? SC_FLAG_SATURATED : 0u);
   out->flags = flags;
-  /* Counters stop at UINT32_MAX instead of wrapping. */
-  c->sample_count += (c->sample_count != UINT32_MAX) ? 1u : 0u;
-  c->saturation_count += (sat != 0u && c->saturation_count != UINT32_MAX) ? 1u : 0u;
-  c->temp_clamp_count +=
-      ((flags & SC_FLAG_TEMP_CLAMPED) != 0u && c->temp_clamp_count != UINT32_MAX) ? 1u : 0u;
+  c->sample_count = sc_comp_inc(c->sample_count);
+  if ((flags | hit | c->hold_left) != 0u) sc_comp_rare(c, hit, out);
 }
 
-/* ---- entry points ----
- * int16: |w*r| < 2^31 * 2^15, so wr = w * (r*2^16) is one SMULL and needs no check.
- * int32: counts clamp to [-2^23, 2^23 - 1] (the API's range); then w*r clamps to +-2^46
- * (|w*r| = 2^31 internal LSB, the chain's range: beyond it u saturates anyway, the clamp only
- * keeps the sum inside int64). Both clamps flag SATURATED. The second one cannot trigger for
- * weights below 256 LSB/count, the usual case of 20/24-bit parts. */
+/* ---- entry points: the same chain, inlined into each ---- */
 void sc_comp_apply16(sc_comp_t *c, const sc_raw16_sample_t *in, sc_comp_sample_t *out) {
-#if SC_COMP_DSP
-  __set_saturation_occurred(0);
-#endif
-  int64_t wa[SC_AXES], wg[SC_AXES];
-  SC_UNROLL
-  for (int i = 0; i < SC_AXES; ++i) {
-    wa[i] = (int64_t)c->cal.acc.lsb_weight * (in->acc_lsb[i] * 65536);
-    wg[i] = (int64_t)c->cal.gyr.lsb_weight * (in->gyr_lsb[i] * 65536);
-  }
-  sc_comp_run(c, wa, wg, in->temp_degc, 0u, out);
-}
-
-/* Count clamp of the int32 path: SSAT #24 (sets Q) or its portable equivalent. */
-static inline SC_INLINE int32_t sc_comp_clamp24(int32_t r, uint32_t *sat) {
-#if SC_COMP_DSP
-  (void)sat;
-  int32_t q;
-  __asm__ volatile("ssat %0, #24, %1"
-                   : "=r"(q)
-                   : "r"(r)
-                   : "cc"); /* ACLE's __ssat trips -Wsign-conversion */
-  return q;
-#else
-  const int32_t rmax = (1 << 23) - 1;
-  if (r > rmax) {
-    *sat = 1u;
-    return rmax;
-  }
-  if (r < -rmax - 1) {
-    *sat = 1u;
-    return -rmax - 1;
-  }
-  return r;
-#endif
-}
-
-/* w*r*2^16 for a clamped count r and a weight of 2^23 raw (256 LSB/count) or more: w*r is
- * clamped to +-2^46 first. */
-SC_COLD static int64_t sc_comp_scaled32_wide(int32_t w, int32_t r, uint32_t *sat) {
-  const int64_t lim = (int64_t)1 << 46;
-  int64_t p = (int64_t)w * r;
-  if (p > lim) {
-    p = lim;
-    *sat = 1u;
-  } else if (p < -lim) {
-    p = -lim;
-    *sat = 1u;
-  }
-  return p * 65536;
-}
-
-/* The int32 path runs the same chain as a called function (one more copy of the inlined chain
- * would double the flash for a path that is rarely the hot one). */
-static void __attribute__((noinline))
-sc_comp_run_called(sc_comp_t *c, const int64_t wa[SC_AXES], const int64_t wg[SC_AXES],
-                   sc_q16_16_t temp, uint32_t sat, sc_comp_sample_t *out) {
-  sc_comp_run(c, wa, wg, temp, sat, out);
+  sc_comp_run(c, in, 0, out);
 }
 
 void sc_comp_apply(sc_comp_t *c, const sc_raw_sample_t *in, sc_comp_sample_t *out) {
-#if SC_COMP_DSP
-  __set_saturation_occurred(0);
-#endif
-  int64_t wa[SC_AXES], wg[SC_AXES];
-  uint32_t sat = 0u;
-  int32_t ra[SC_AXES], rg[SC_AXES];
-  SC_UNROLL
-  for (int i = 0; i < SC_AXES; ++i) {
-    ra[i] = sc_comp_clamp24(in->acc_lsb[i], &sat);
-    rg[i] = sc_comp_clamp24(in->gyr_lsb[i], &sat);
-  }
-  if (c->w8_acc != 0 && c->w8_gyr != 0) {
-    /* Both weights below 2^23 raw (set-up decides, not the data): |w*r| < 2^46 always, and
-     * w*r*2^16 = (w*2^8) * (r*2^8) is one SMULL with both factors inside int32. */
-    SC_UNROLL
-    for (int i = 0; i < SC_AXES; ++i) {
-      wa[i] = (int64_t)c->w8_acc * (ra[i] * 256);
-      wg[i] = (int64_t)c->w8_gyr * (rg[i] * 256);
-    }
-  } else {
-    for (int i = 0; i < SC_AXES; ++i) {
-      wa[i] = sc_comp_scaled32_wide(c->cal.acc.lsb_weight, ra[i], &sat);
-      wg[i] = sc_comp_scaled32_wide(c->cal.gyr.lsb_weight, rg[i], &sat);
-    }
-  }
-  sc_comp_run_called(c, wa, wg, in->temp_degc, sat, out);
-}
-
-/* ---- overload (sc/comp.h) ----
- * Saturated-input test of one count: |r| >= S  <=>  (uint32)(r + S - 1) >= 2S - 1, exact for
- * every int32 r and 1 <= S < 2^31 (r + S - 1 wraps only for r <= -S, landing at or above
- * 2^31 + S - 1 >= 2S - 1), with off = S - 1 and span = 2S - 1 prepared by sc_comp_init;
- * detection off: off = 2^31 and span = 2^32 - 1, which only a count of INT32_MAX reaches (far
- * outside the int32 path's range, |count| < 2^23). */
-static inline SC_INLINE uint32_t sc_comp_hit(int32_t r, uint32_t off, uint32_t span) {
-  return ((uint32_t)r + off >= span) ? 1u : 0u;
-}
-
-/* The hold, on the rare path (a hit, or a hold running): a hit (re)starts it, every other
- * sample while it runs counts it down. */
-SC_COLD static void __attribute__((noinline))
-sc_comp_hold(sc_comp_t *c, uint32_t hit, sc_comp_sample_t *out) {
-  uint32_t f = SC_FLAG_OVERLOAD;
-  if (hit != 0u) {
-    f |= SC_FLAG_INPUT_SATURATED;
-    c->hold_left = c->hold_samples;
-    c->input_sat_count += (c->input_sat_count != UINT32_MAX) ? 1u : 0u;
-  } else {
-    --c->hold_left;
-  }
-  c->overload_count += (c->overload_count != UINT32_MAX) ? 1u : 0u;
-  out->flags |= f;
-}
-
-void sc_comp_overload(sc_comp_t *c, const sc_raw_sample_t *in, sc_comp_sample_t *out) {
-  uint32_t hit = 0u;
-  SC_UNROLL
-  for (int i = 0; i < SC_AXES; ++i) {
-    hit |= sc_comp_hit(in->acc_lsb[i], c->sat_off[0], c->sat_span[0]);
-    hit |= sc_comp_hit(in->gyr_lsb[i], c->sat_off[1], c->sat_span[1]);
-  }
-  if ((hit | c->hold_left) != 0u) sc_comp_hold(c, hit, out);
-}
-
-/* The int16 sample through the same test (one copy of it in flash: the overload is not on the
- * budgeted chain). */
-void sc_comp_overload16(sc_comp_t *c, const sc_raw16_sample_t *in, sc_comp_sample_t *out) {
-  sc_raw_sample_t w;
-  for (int i = 0; i < SC_AXES; ++i) {
-    w.acc_lsb[i] = in->acc_lsb[i];
-    w.gyr_lsb[i] = in->gyr_lsb[i];
-  }
-  sc_comp_overload(c, &w, out);
+  sc_comp_run(c, 0, in, out);
 }
 
 /* ---- set-up (not on the per-sample path) ---- */
 
 SC_COLD sc_status_t sc_comp_supports(const sc_cal_t *cal) {
-  if (cal == 0) return SC_ERR_ARG;
-#if !SC_COMP_GSENS2
-  const int32_t *g2 = &cal->g_sens2_rad_s_per_mps2sq[0][0];
-  int32_t any = 0;
-  for (int k = 0; k < SC_AXES * SC_GSENS2_TERMS; ++k) any |= g2[k];
-  if (any != 0) return SC_ERR_UNSUPPORTED;
-#endif
-  return SC_OK;
+  return cal != 0 ? SC_OK : SC_ERR_ARG;
 }
 
 SC_COLD void sc_comp_set_rate(sc_comp_t *c, uint32_t rate_hz) {
@@ -494,8 +437,7 @@ SC_COLD void sc_comp_set_rate(sc_comp_t *c, uint32_t rate_hz) {
 SC_COLD sc_status_t sc_comp_init(sc_comp_t *c, const sc_cal_t *cal, const sc_q10_22_t *field_bias) {
   if (c == 0 || cal == 0) return SC_ERR_ARG;
   /* One rule for every reader and writer (sc/image.h): the accumulator limits are in it. */
-  sc_status_t st = sc_cal_validate(cal);
-  if (st == SC_OK) st = sc_comp_supports(cal);
+  const sc_status_t st = sc_cal_validate(cal);
   if (st != SC_OK) return st;
   c->cal = *cal;
   /* The saturated-input test's constants of each triad (sc_comp_hit). */
@@ -507,20 +449,11 @@ SC_COLD sc_status_t sc_comp_init(sc_comp_t *c, const sc_cal_t *cal, const sc_q10
   }
   c->hold_left = 0u;
   sc_comp_set_rate(c, SC_COMP_DEFAULT_RATE_HZ);
-  /* int32 path: w * 2^8 when the weight is below 2^23 raw (else 0: the clamping path). */
-  c->w8_acc = cal->acc.lsb_weight < (1 << 23) ? cal->acc.lsb_weight * 256 : 0;
-  c->w8_gyr = cal->gyr.lsb_weight < (1 << 23) ? cal->gyr.lsb_weight * 256 : 0;
   for (int i = 0; i < SC_AXES; ++i) {
-    /* -c0 * 2^31 plus the rounding constant 2^30 of u's narrowing (comp.c, u). */
-    c->c0t_acc[i] = (int64_t)cal->acc.bias[i][0] * INT32_MIN + SC_K30;
-    c->c0t_gyr[i] = (int64_t)cal->gyr.bias[i][0] * INT32_MIN + SC_K30;
-    for (int k = 1; k < SC_BIAS_TERMS; ++k) { /* -c_k fits: |c_k| < 2^30 by (C1) */
-      c->nc_acc[i][k - 1] = -cal->acc.bias[i][k];
-      c->nc_gyr[i][k - 1] = -cal->gyr.bias[i][k];
-    }
     c->field_bias_rad_s[i] = field_bias ? field_bias[i] : 0;
     c->nk2[i] = -cal->acc_k2_s2_per_m[i]; /* fits: K2 != INT32_MIN by (C5) */
   }
+  sc_comp_temperature(c, cal->t_ref_degc); /* the per-temperature terms are always valid */
   c->saturation_count = 0u;
   c->temp_clamp_count = 0u;
   c->sample_count = 0u;

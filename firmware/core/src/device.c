@@ -254,8 +254,8 @@ static sc_nrc_t sc_dev_write_did(void *ctx, uint16_t did, const uint8_t *data, s
     case SC_DID_PARAM_IMAGE: {
       if (d->op != SC_DEV_OP_NONE) return SC_NRC_CONDITIONS_NOT_CORRECT;
       sc_cal_t cal;
-      /* A valid image with a term this build does not apply (G2 without SC_COMP_GSENS2) is
-       * refused like an invalid one: never stored to be ignored. */
+      /* A valid image with a term the compensation does not apply would be refused like an
+       * invalid one, never stored to be ignored (sc_comp_supports: today every term is). */
       if (sc_image_decode(data, len, &cal) != SC_OK || sc_comp_supports(&cal) != SC_OK) {
         d->stats.image_rejects++;
         return SC_NRC_REQUEST_OUT_OF_RANGE;
@@ -617,8 +617,7 @@ void sc_device_sample(sc_device_t *d, const sc_raw_sample_t *raw) {
   sc_comp_sample_t c;
   uint8_t flags = 0;
   if (d->comp_valid) {
-    sc_comp_apply(&d->comp, raw, &c);
-    sc_comp_overload(&d->comp, raw, &c);
+    sc_comp_apply(&d->comp, raw, &c); /* overload detection included */
     flags = (uint8_t)(c.flags & (SC_FLAG_TEMP_CLAMPED | SC_FLAG_SATURATED));
     if ((c.flags & SC_FLAG_OVERLOAD) != 0u) flags |= SC_STREAM_FLAG_OVERLOAD;
     /* A saturated output or an overload (a shock) is not a still sample. */

@@ -11,12 +11,6 @@ sc_m4_executable(m4_bench_comp bench_comp.c)
 target_include_directories(m4_bench_comp PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}
                                                  ${CMAKE_SOURCE_DIR}/tests/portable)
 target_link_libraries(m4_bench_comp PRIVATE sc_fw_core sc_common)
-# The same benchmark against the other build of comp.c (SC_COMP_GSENS2 toggled): both costs.
-sc_m4_executable(m4_bench_comp_alt bench_comp.c $<TARGET_OBJECTS:sc_fw_comp_alt>)
-target_include_directories(m4_bench_comp_alt PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}
-                                                     ${CMAKE_SOURCE_DIR}/tests/portable)
-target_link_libraries(m4_bench_comp_alt PRIVATE sc_fw_core sc_common)
-
 # The float yardstick (hard-float ABI) lives in float/: that directory drops the toolchain's
 # -mfloat-abi=soft from CMAKE_C_FLAGS, which would otherwise select the soft-float multilib.
 add_subdirectory(float)
@@ -36,13 +30,11 @@ sc_add_bench(
   fw_comp
   COMMAND ${CMAKE_COMMAND} -DPLUGIN=${SC_PLUGIN} -DFIXED_ELF=$<TARGET_FILE:m4_bench_comp>
           -DFLOAT_ELF=$<TARGET_FILE:m4_bench_comp_float>
-          -DALT_ELF=$<TARGET_FILE:m4_bench_comp_alt>
           -DCOMP_OBJ=${CMAKE_BINARY_DIR}/firmware/core/CMakeFiles/sc_fw_core.dir/src/comp.c.obj
-          -DALT_OBJ=${CMAKE_BINARY_DIR}/firmware/core/CMakeFiles/sc_fw_comp_alt.dir/src/comp.c.obj
-          -DGSENS2=$<BOOL:${SC_COMP_GSENS2}> -DINSNS_BUDGET=${SC_FW_COMP_INSNS_BUDGET}
+          -DINSNS_BUDGET=${SC_FW_COMP_INSNS_BUDGET}
           -DFLASH_BUDGET=${SC_FW_CORE_FLASH_BUDGET_BYTES}
           -P ${CMAKE_CURRENT_SOURCE_DIR}/bench_run.cmake
-  DEPENDS m4_bench_comp m4_bench_comp_alt m4_bench_comp_float sc_insn_count_plugin)
+  DEPENDS m4_bench_comp m4_bench_comp_float sc_insn_count_plugin)
 
 # The DroneCAN node's flash and RAM on the Cortex-M4 (issue 29).
 add_library(m4_dcan_ram_probe OBJECT dcan_ram_probe.c)

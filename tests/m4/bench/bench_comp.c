@@ -2,17 +2,19 @@
  * own build of sc_fw_core). Run under qemu-system-arm with the sc_insn_count plugin by
  * bench_run.cmake, which turns the plugin's region counts into BENCH lines.
  *
- * Regions (plugin output "sc_insn_count <k> <n>"):
+ * Regions (plugin output "sc_insn_count <k> <n>"), every one a whole per-sample path
+ * (compensation + saturated-input check + overload hold; every term of the model active):
  *   0  empty (the fixed cost of the markers, subtracted from the others)
- *   1  sc_comp_apply16: one full 6-axis sample, every term of the model active
- *   2  sc_comp_apply (int32 counts), a parameter set of a 24-bit part (weight < 256 LSB/count)
- *   3  sc_comp_apply16 on a sample that clamps its temperature and saturates outputs
- *   4  sc_comp_apply with the 16-bit part's set (weights >= 256 LSB/count: the clamping path)
- *   5  sc_comp_overload16 alone on the usual sample (detection on, no hold running)
- *   6  sc_comp_apply16 + sc_comp_overload16: a sample with the overload detection
- *   7  sc_comp_overload alone (int32 counts, the device's path), usual sample
- * The set has every term of the model non-zero, K2 and saturated-input detection included, and
- * G2 when the linked comp.c applies it (m4_bench_comp_alt: the other build of comp.c).
+ *   1  sc_comp_apply16, usual sample: its temperature code is the previous sample's
+ *   2  sc_comp_apply (int32 counts) with the 16-bit part's set (weights >= 256 LSB/count), usual
+ *   3  sc_comp_apply16 on a sample with a new temperature code (the per-temperature terms
+ *      recomputed: one out-of-line call)
+ *   4  sc_comp_apply, 16-bit-class weights, new temperature code
+ *   5  sc_comp_apply with a 24-bit part's set (weight < 256 LSB/count), usual sample
+ *   6  sc_comp_apply16 on a sample that clamps its temperature, saturates outputs and inputs
+ *      (new temperature code; starts the overload hold)
+ *   7  sc_comp_apply16, usual sample inside the running hold
+ * The set has every term of the model non-zero, K2, G2 and saturated-input detection included.
  * Then an on-target accuracy run: seeded parameter sets and samples (sc_comp_gen.h), the
  * fixed-point outputs against the double reference computed on the M4 itself
  * (sc_cal_to_params + sc_ref_compensate in soft-float double), max |error| in output LSB over
@@ -103,7 +105,7 @@ int main(void) {
   sc_cal_t cal;
   sc_gen_cal(&g, 16u, &cal);
   /* Saturated-input detection on (at the int16 full scale, 100 ms hold): the usual sample pays
-   * the test, the saturating one (region 3) the overload path too. */
+   * the test, the saturating one (region 6) the overload path too. */
   cal.acc.sat_counts = 32767;
   cal.gyr.sat_counts = 32767;
   cal.overload_hold_ms = 100u;
@@ -122,10 +124,28 @@ int main(void) {
   const sc_raw_sample_t in24 = {
       {1234567, -2034567, 8000001}, {-32100, 777777, -3000000}, 47 * 65536 + 1234};
 
+  /* The 16-bit set's weights are 16-bit-class (>= 2^23 raw, 256 LSB/count): region 2 measures
+   * the int32 path with such a weight, as its BENCH line says. */
+  if (cal.acc.lsb_weight < (1 << 23) || cal.gyr.lsb_weight < (1 << 23)) return 4;
+  const sc_raw16_sample_t in16b = {{-4321, 20345, -16001}, {321, -7777, 30000}, 31 * 65536 + 77};
+  const sc_raw_sample_t in32b = {{4321, -20345, 16001}, {-321, 7777, -30000}, 30 * 65536 + 5};
+  sc_comp_sample_t o16b, o32b, ohold;
+  sc_comp_apply16(&comp, &in16, &o16);  /* primes the temperature: regions 1 and 2 are usual */
+  sc_comp_apply(&comp24, &in24, &o32); /* the same for region 5 */
+
   sc_bench_begin();
   sc_bench_end();
   sc_bench_begin();
   sc_comp_apply16(&comp, &in16, &o16);
+  sc_bench_end();
+  sc_bench_begin();
+  sc_comp_apply(&comp, &in32, &owide);
+  sc_bench_end();
+  sc_bench_begin();
+  sc_comp_apply16(&comp, &in16b, &o16b);
+  sc_bench_end();
+  sc_bench_begin();
+  sc_comp_apply(&comp, &in32b, &o32b);
   sc_bench_end();
   sc_bench_begin();
   sc_comp_apply(&comp24, &in24, &o32);
@@ -133,42 +153,27 @@ int main(void) {
   sc_bench_begin();
   sc_comp_apply16(&comp, &in_sat, &osat);
   sc_bench_end();
+  sc_comp_apply16(&comp, &in16, &ohold); /* new temperature code again, inside the hold */
   sc_bench_begin();
-  sc_comp_apply(&comp, &in32, &owide);
-  sc_bench_end();
-  /* The saturating sample above started a hold: restart the state for regions 5 and 6. */
-  if (sc_comp_init(&comp, &cal, fb) != SC_OK) return 3;
-  sc_comp_sample_t oov, oboth;
-  oov.flags = 0u;
-  sc_bench_begin();
-  sc_comp_overload16(&comp, &in16, &oov);
-  sc_bench_end();
-  sc_bench_begin();
-  sc_comp_apply16(&comp, &in16, &oboth);
-  sc_comp_overload16(&comp, &in16, &oboth);
-  sc_bench_end();
-  sc_comp_sample_t oov32;
-  oov32.flags = 0u;
-  sc_bench_begin();
-  sc_comp_overload(&comp, &in32, &oov32);
-  sc_bench_end();
-  /* The overload path itself: a saturated input, then one sample inside the hold. */
-  sc_comp_apply16(&comp, &in_sat, &osat);
-  sc_comp_overload16(&comp, &in_sat, &osat);
-  sc_comp_sample_t ohold;
   sc_comp_apply16(&comp, &in16, &ohold);
-  sc_comp_overload16(&comp, &in16, &ohold);
+  sc_bench_end();
 
   int bad = 0;
   for (int i = 0; i < 3; ++i) /* both paths compute the same sample */
     bad |= (o16.acc_mps2[i] != owide.acc_mps2[i]) | (o16.gyr_rad_s[i] != owide.gyr_rad_s[i]);
-  bad |= (o16.flags != 0u) | ((osat.flags & SC_FLAG_TEMP_CLAMPED) == 0u);
-  bad |= (osat.flags & (SC_FLAG_INPUT_SATURATED | SC_FLAG_OVERLOAD)) !=
-         (SC_FLAG_INPUT_SATURATED | SC_FLAG_OVERLOAD);
-  bad |= (ohold.flags != SC_FLAG_OVERLOAD) | (oov.flags != 0u) | (oboth.flags != 0u);
-  bad |= (oov32.flags != 0u);
-  bad |= (comp.input_sat_count != 1u) | (comp.overload_count != 2u);
+  bad |= (o16.flags != 0u) | (owide.flags != 0u) | (o16b.flags != 0u) | (o32b.flags != 0u);
+  bad |= (osat.flags & (SC_FLAG_TEMP_CLAMPED | SC_FLAG_INPUT_SATURATED | SC_FLAG_OVERLOAD)) !=
+         (SC_FLAG_TEMP_CLAMPED | SC_FLAG_INPUT_SATURATED | SC_FLAG_OVERLOAD);
+  bad |= (ohold.flags != SC_FLAG_OVERLOAD);
+  bad |= (comp.input_sat_count != 1u) | (comp.overload_count != 3u);
   bad |= (o32.flags != 0u);
+  /* A usual sample gives the bits of the same sample with its terms recomputed. */
+  const sc_comp_sample_t o16_hit = o16;
+  if (sc_comp_init(&comp, &cal, fb) != SC_OK) return 3;
+  sc_comp_apply16(&comp, &in_sat, &osat);
+  sc_comp_apply16(&comp, &in16, &o16);
+  for (int i = 0; i < 3; ++i)
+    bad |= (o16.acc_mps2[i] != o16_hit.acc_mps2[i]) | (o16.gyr_rad_s[i] != o16_hit.gyr_rad_s[i]);
 
   sc_m4_puts("fixed_out");
   for (int i = 0; i < 3; ++i) {
@@ -189,9 +194,6 @@ int main(void) {
   sc_m4_puts("bench_comp: accuracy outputs checked on target ");
   sc_m4_put_u32(checked);
   sc_m4_puts("\n");
-  sc_m4_puts(sc_comp_supports(&cal) == SC_OK && cal.g_sens2_rad_s_per_mps2sq[0][0] != 0
-                 ? "bench_comp: G2 applied\n"
-                 : "bench_comp: G2 not built\n");
   sc_m4_puts("BENCH fw_core_ram_bytes ");
   sc_m4_put_u32((uint32_t)sizeof(sc_comp_t));
   sc_m4_puts(" bytes\n");

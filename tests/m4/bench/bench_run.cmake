@@ -1,8 +1,7 @@
 # Run the compensation benchmark ELFs under qemu-system-arm with the instruction-count plugin and
-# print the compensation's BENCH lines. Arguments: PLUGIN, FIXED_ELF, FLOAT_ELF, COMP_OBJ, and
-# ALT_ELF / ALT_OBJ (the other build of comp.c: SC_COMP_GSENS2 toggled), GSENS2 (0/1: whether the
-# default build applies G2), INSNS_BUDGET and FLASH_BUDGET (cmake/budgets.cmake; the default build
-# must hold them).
+# print the compensation's BENCH lines. Arguments: PLUGIN, FIXED_ELF, FLOAT_ELF, COMP_OBJ,
+# INSNS_BUDGET and FLASH_BUDGET (cmake/budgets.cmake: both per-sample paths of the usual sample
+# must hold the first, comp.c's object the second).
 # Plugin lines: "sc_insn_count <region> <instructions from sc_bench_begin to sc_bench_end>".
 # Region 0 of each ELF is empty; its count (the markers' own cost) is subtracted.
 
@@ -32,29 +31,15 @@ endmacro()
 
 run_elf(${FIXED_ELF} fixed)
 run_elf(${FLOAT_ELF} flt)
-run_elf(${ALT_ELF} alt)
-region("${alt}" 0 a0)
-region("${alt}" 1 a1)
-math(EXPR nalt "${a1} - ${a0}")
 region("${fixed}" 0 f0)
-region("${fixed}" 1 f1)
-region("${fixed}" 2 f2)
-region("${fixed}" 3 f3)
-region("${fixed}" 4 f4)
-region("${fixed}" 5 f5)
-region("${fixed}" 6 f6)
-region("${fixed}" 7 f7)
-math(EXPR nov32 "${f7} - ${f0}")
-math(EXPR nov "${f5} - ${f0}")
-math(EXPR nboth "${f6} - ${f0}")
+foreach(k RANGE 1 7)
+  region("${fixed}" ${k} fk)
+  math(EXPR n${k} "${fk} - ${f0}")
+endforeach()
 region("${flt}" 0 g0)
 region("${flt}" 1 g1)
-math(EXPR n16 "${f1} - ${f0}")
-math(EXPR n32 "${f2} - ${f0}")
-math(EXPR nsat "${f3} - ${f0}")
-math(EXPR nwide "${f4} - ${f0}")
 math(EXPR nflt "${g1} - ${g0}")
-math(EXPR ratio_x100 "(${n16} * 100 + ${nflt} / 2) / ${nflt}")
+math(EXPR ratio_x100 "(${n1} * 100 + ${nflt} / 2) / ${nflt}")
 
 # Sanity: the float yardstick computes the same sample (to float32 precision).
 string(REGEX MATCH "fixed_out ([-0-9 ]+)" mf "${fixed}")
@@ -87,25 +72,15 @@ if(NOT rc EQUAL 0 OR NOT m)
   message(FATAL_ERROR "bench: arm-none-eabi-size ${COMP_OBJ} failed: ${sz}")
 endif()
 math(EXPR flash "${CMAKE_MATCH_1} + ${CMAKE_MATCH_2}")  # text (incl. rodata) + data
-execute_process(COMMAND arm-none-eabi-size ${ALT_OBJ} OUTPUT_VARIABLE sz RESULT_VARIABLE rc)
-string(REGEX MATCH "\n *([0-9]+)[ \t]+([0-9]+)[ \t]+([0-9]+)" m "${sz}")
-if(NOT rc EQUAL 0 OR NOT m)
-  message(FATAL_ERROR "bench: arm-none-eabi-size ${ALT_OBJ} failed: ${sz}")
-endif()
-math(EXPR flash_alt "${CMAKE_MATCH_1} + ${CMAKE_MATCH_2}")
-if(GSENS2)
-  set(with_g2 ${n16})
-  set(without_g2 ${nalt})
-  set(flash_g2 ${flash})
-  set(flash_nog2 ${flash_alt})
-else()
-  set(with_g2 ${nalt})
-  set(without_g2 ${n16})
-  set(flash_g2 ${flash_alt})
-  set(flash_nog2 ${flash})
-endif()
 
-bench("BENCH fw_comp_insns_per_sample ${n16} insns")
+# The whole per-sample path (bench_comp.c regions): compensation + overload, every term.
+bench("BENCH fw_sample_path_insns ${n1} insns")
+bench("BENCH fw_sample_path_insns_int32 ${n2} insns")
+bench("BENCH fw_sample_path_insns_temp_change ${n3} insns")
+bench("BENCH fw_sample_path_insns_int32_temp_change ${n4} insns")
+bench("BENCH fw_comp_insns_per_sample_int32 ${n5} insns")
+bench("BENCH fw_comp_insns_per_sample_saturating ${n6} insns")
+bench("BENCH fw_comp_insns_per_sample_in_hold ${n7} insns")
 bench("BENCH fw_comp_float_insns_per_sample ${nflt} insns")
 math(EXPR rint "${ratio_x100} / 100")
 math(EXPR rfrac "${ratio_x100} % 100")
@@ -113,34 +88,26 @@ if(rfrac LESS 10)
   set(rfrac "0${rfrac}")
 endif()
 bench("BENCH fw_comp_fixed_to_float_ratio ${rint}.${rfrac}")
-bench("BENCH fw_comp_insns_per_sample_int32 ${n32} insns")
-bench("BENCH fw_comp_insns_per_sample_saturating ${nsat} insns")
-bench("BENCH fw_comp_insns_per_sample_int32_wide_weight ${nwide} insns")
-bench("BENCH fw_overload_insns_per_sample ${nov} insns")
-bench("BENCH fw_overload_insns_per_sample_int32 ${nov32} insns")
-bench("BENCH fw_comp_insns_per_sample_with_overload ${nboth} insns")
 string(REGEX MATCHALL "BENCH [a-z0-9_]+ [^\n]*" guest "${fixed}")
 foreach(l ${guest})
   bench("${l}")
 endforeach()
 bench("BENCH fw_core_flash_bytes ${flash} bytes")
-# Both builds of comp.c, whichever is the default (sc/comp.h, SC_COMP_GSENS2).
-bench("BENCH fw_comp_insns_per_sample_with_gsens2 ${with_g2} insns")
-bench("BENCH fw_comp_insns_per_sample_without_gsens2 ${without_g2} insns")
-bench("BENCH fw_core_flash_bytes_with_gsens2 ${flash_g2} bytes")
-bench("BENCH fw_core_flash_bytes_without_gsens2 ${flash_nog2} bytes")
-if(INSNS_BUDGET AND n16 GREATER INSNS_BUDGET)
-  message(FATAL_ERROR "bench: ${n16} instructions per sample, budget ${INSNS_BUDGET} "
-                      "(cmake/budgets.cmake)")
-endif()
+foreach(k 1 2)
+  if(INSNS_BUDGET AND n${k} GREATER INSNS_BUDGET)
+    message(FATAL_ERROR "bench: ${n${k}} instructions per sample (region ${k}), budget "
+                        "${INSNS_BUDGET} (cmake/budgets.cmake)")
+  endif()
+endforeach()
 if(FLASH_BUDGET AND flash GREATER FLASH_BUDGET)
   message(FATAL_ERROR "bench: comp.c takes ${flash} bytes of flash, budget ${FLASH_BUDGET} "
                       "(cmake/budgets.cmake)")
 endif()
 
 # Stack of the two entry points, from GCC's -fstack-usage of comp.c (firmware/core's cross
-# build): sc_comp_apply16 inlines the whole chain; sc_comp_apply calls one out-of-line copy of
-# it (sc_comp_run_called). Any other out-of-line function would change that sum: refuse then.
+# build): each inlines the whole chain and calls, one at a time, sc_comp_temperature (a new
+# temperature code) and sc_comp_rare (a saturated or clamped sample, the overload hold), which
+# call nothing. Any other out-of-line function would change that sum: refuse then.
 string(REGEX REPLACE "\\.obj$" ".su" su_file "${COMP_OBJ}")
 file(STRINGS "${su_file}" su_lines)
 foreach(l ${su_lines})
@@ -152,16 +119,21 @@ foreach(l ${su_lines})
   endif()
   set(su_${CMAKE_MATCH_1} ${CMAKE_MATCH_2})
   if(NOT CMAKE_MATCH_1 MATCHES
-     "^sc_comp_(apply16|apply|run_called|init|set_field_bias|overload|overload16|hold|supports|set_rate|sat_prepare)$")
+     "^sc_comp_(apply16|apply|temperature|rare|init|set_field_bias|supports|set_rate)$")
     message(FATAL_ERROR "bench: comp.c has a new out-of-line function ${CMAKE_MATCH_1}: "
                         "check the stack sums below")
   endif()
 endforeach()
-if(NOT DEFINED su_sc_comp_apply16 OR NOT DEFINED su_sc_comp_apply OR NOT DEFINED
-   su_sc_comp_run_called)
-  message(FATAL_ERROR "bench: ${su_file} lacks the entry points")
+foreach(f apply16 apply temperature rare)
+  if(NOT DEFINED su_sc_comp_${f})
+    message(FATAL_ERROR "bench: ${su_file} lacks sc_comp_${f}")
+  endif()
+endforeach()
+set(callee ${su_sc_comp_temperature})
+if(su_sc_comp_rare GREATER callee)
+  set(callee ${su_sc_comp_rare})
 endif()
-set(stack16 ${su_sc_comp_apply16})
-math(EXPR stack32 "${su_sc_comp_apply} + ${su_sc_comp_run_called}")
+math(EXPR stack16 "${su_sc_comp_apply16} + ${callee}")
+math(EXPR stack32 "${su_sc_comp_apply} + ${callee}")
 bench("BENCH fw_comp_apply16_stack_bytes ${stack16} bytes")
 bench("BENCH fw_comp_apply_stack_bytes ${stack32} bytes")

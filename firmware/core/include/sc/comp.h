@@ -40,12 +40,8 @@ typedef struct {
                      SC_FLAG_OVERLOAD */
 } sc_comp_sample_t;
 
-/* The quadratic g-sensitivity G2 (image version 2) is a build option of comp.c alone (CMake
- * option SC_COMP_GSENS2, compile definition SC_COMP_GSENS2=1 on comp.c; docs/compensation.md has
- * its cost): built in, it is applied; left out (the default), sc_comp_init and sc_comp_supports
- * refuse a set whose G2 is not all zero with SC_ERR_UNSUPPORTED, so it is never ignored
- * silently. K2 and the overload detection are always built. This header and sc_comp_t are the
- * same either way; sc_comp_supports tells at run time what the linked comp.c does. */
+/* Every term of the model is applied, K2 and the quadratic g-sensitivity G2 (image version 2)
+ * included, and the overload detection is part of every sample (no build options). */
 
 /* Sample rate that sc_comp_init assumes for the overload hold until sc_comp_set_rate. */
 #define SC_COMP_DEFAULT_RATE_HZ 1000u
@@ -72,12 +68,13 @@ typedef struct {
 typedef struct {
   sc_cal_t cal; /* the active parameter set */
   sc_q10_22_t field_bias_rad_s[SC_AXES];
-  int64_t c0t_acc[SC_AXES]; /* prepared by sc_comp_init: -c0' * 2^31 + 2^30 (comp.c, u) */
-  int64_t c0t_gyr[SC_AXES];
-  int32_t nc_acc[SC_AXES][SC_BIAS_TERMS - 1]; /* prepared: -c1', -c2', -c3' (comp.c, u) */
-  int32_t nc_gyr[SC_AXES][SC_BIAS_TERMS - 1];
-  int32_t w8_acc; /* prepared: weight * 2^8 for the int32 path, or 0 (comp.c, entry points) */
-  int32_t w8_gyr;
+  /* The per-temperature terms (comp.c, "temperature"), computed once per temperature code: */
+  int64_t tb_acc[SC_AXES]; /* -b(tau) * 2^31 + 2^30, Q.(f+31) */
+  int64_t tb_gyr[SC_AXES];
+  int32_t td_acc[SC_AXES]; /* d = sf(tau) - 1, Q0.32 */
+  int32_t td_gyr[SC_AXES];
+  sc_q16_16_t t_key; /* the temperature input they were computed for */
+  uint32_t t_flags;  /* its SC_FLAG_TEMP_CLAMPED */
   int32_t nk2[SC_AXES];      /* prepared: -K2 (comp.c, K2) */
   uint32_t sat_off[2];       /* prepared per triad: sat_counts - 1, or 2^31 (detection off) */
   uint32_t sat_span[2];      /* prepared per triad: 2 sat_counts - 1, or 2^32 - 1 */
@@ -90,11 +87,12 @@ typedef struct {
   uint32_t overload_count;  /* samples flagged SC_FLAG_OVERLOAD */
 } sc_comp_t;
 
-/* SC_OK when this build applies every term of cal (SC_ERR_UNSUPPORTED: a non-zero G2 on a build
- * without SC_COMP_GSENS2); does not validate otherwise (sc_cal_validate). */
+/* SC_OK for any set (cal != NULL): every term of a valid set is applied (kept for the callers
+ * that ask; before image version 2's G2 was always built, a build could refuse it). Does not
+ * validate (sc_cal_validate). */
 sc_status_t sc_comp_supports(const sc_cal_t *cal);
 
-/* Validate (sc_cal_validate, then sc_comp_supports) and install a parameter set and field bias;
+/* Validate (sc_cal_validate) and install a parameter set and field bias;
  * resets the counters and the overload hold, which it computes for SC_COMP_DEFAULT_RATE_HZ.
  * On error the state is unchanged. field_bias may be NULL (zero). */
 sc_status_t sc_comp_init(sc_comp_t *c, const sc_cal_t *cal, const sc_q10_22_t *field_bias);
@@ -106,32 +104,22 @@ void sc_comp_set_rate(sc_comp_t *c, uint32_t rate_hz);
 /* Replace only the field bias (the factory set stays). */
 void sc_comp_set_field_bias(sc_comp_t *c, const sc_q10_22_t field_bias[SC_AXES]);
 
-/* Compensate one 6-axis sample with temperature.
+/* Compensate one 6-axis sample with temperature, the overload detection included: a count at
+ * or beyond its triad's sat_counts flags the sample SC_FLAG_INPUT_SATURATED | SC_FLAG_OVERLOAD
+ * (with detection off, a count of INT32_MAX still reads as one) and (re)starts the hold; the
+ * hold_samples samples after the last such one are flagged SC_FLAG_OVERLOAD; counted in
+ * input_sat_count and overload_count. Stateful, unlike the reference.
  *
- * Cost on a Cortex-M4 (GCC 12.2 -O2, soft-float ABI, every term of the model active incl. K2,
- * the default build without G2, the call included; instructions counted exactly by the
- * `fw_comp` benchmark under QEMU, stack from GCC's -fstack-usage; docs/compensation.md,
- * "Cortex-M4 figures"):
- *   sc_comp_apply16  465 instructions (467 with a clamped temperature and saturated outputs;
- *                    557 in a build with SC_COMP_GSENS2), 120 bytes of stack, no calls;
- *   sc_comp_apply    500 instructions for a 20/24-bit part (weight below 256 LSB/count), 600
- *                    for a 16-bit-class weight through this entry (it clamps w*r in 64 bits);
- *                    232 bytes of stack (136 + 96 in the chain it calls).
- *   sc_comp_overload (below, a separate call) 42 instructions, 28 bytes of stack;
- *   sc_comp_overload16 60 instructions, 40 + 28 bytes of stack.
- * The same work for every sample: no data-dependent loop. */
+ * Cost on a Cortex-M4 (GCC 12.2 -O2, soft-float ABI, every term of the model active incl. K2
+ * and G2, saturated-input detection on, the call included; instructions counted exactly by the
+ * `fw_comp` benchmark under QEMU; docs/compensation.md, "Cortex-M4 figures"): see the README's
+ * table (fw_sample_path_insns, fw_sample_path_insns_int32 and their _temp_change figures: a
+ * sample whose temperature code differs from the previous sample's also recomputes the
+ * per-temperature terms, one out-of-line call). The same work for every sample but for that
+ * call and the rare out-of-line part (a saturated or clamped sample, a running hold): no
+ * data-dependent loop. */
 void sc_comp_apply(sc_comp_t *c, const sc_raw_sample_t *in, sc_comp_sample_t *out);
 void sc_comp_apply16(sc_comp_t *c, const sc_raw16_sample_t *in, sc_comp_sample_t *out);
-
-/* The saturated-input check and the overload hold of the same sample, after its sc_comp_apply
- * (or sc_comp_apply16) into the same `out`: ORs SC_FLAG_INPUT_SATURATED (a count at or beyond
- * its triad's sat_counts; with detection off, a count of INT32_MAX still reads as one) and
- * SC_FLAG_OVERLOAD (that sample and the hold_samples after the last such one) into out->flags
- * and counts them (input_sat_count, overload_count). Stateful, unlike the reference; apart from
- * the chain so that the chain's cost stays what it was measured for (sc_comp_apply16's figure
- * above does not include it; the benchmark measures both, docs/compensation.md). */
-void sc_comp_overload(sc_comp_t *c, const sc_raw_sample_t *in, sc_comp_sample_t *out);
-void sc_comp_overload16(sc_comp_t *c, const sc_raw16_sample_t *in, sc_comp_sample_t *out);
 
 #ifdef __cplusplus
 }

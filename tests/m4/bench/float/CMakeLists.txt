@@ -14,7 +14,6 @@ target_include_directories(
                               ${CMAKE_SOURCE_DIR}/common/include
                               ${CMAKE_SOURCE_DIR}/firmware/core/include)
 # No firmware core here: the generator's sets have G2 = 0, as the default build's (sc_comp_gen.h).
-target_compile_definitions(m4_bench_comp_float PRIVATE SC_GEN_NO_COMP)
 target_compile_options(m4_bench_comp_float PRIVATE ${SC_BENCH_HARD_FP} -O2 -ffreestanding
                                                    -ffp-contract=fast ${SC_WARN_C})
 target_link_options(m4_bench_comp_float PRIVATE ${SC_BENCH_HARD_FP} -nostartfiles --specs=nano.specs
