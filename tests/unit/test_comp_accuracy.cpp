@@ -409,32 +409,37 @@ TEST(CompAccuracy, FormatExtremesWithin1Lsb) {
   EXPECT_GT(b.out_saturated, 0u);
 }
 
-// Which build this is: SC_TEST_EXPECT_GSENS2 (tests/comp_alt/stage.cmake sets it for both this
-// test and test_comp_accuracy_alt from the CMake option). Without G2 built, a set with any G2
-// term is refused by sc_comp_supports and sc_comp_init (the state untouched) and never applied
-// as zero; with it, the same set is accepted (and the runs above hold it to 1 LSB).
-#ifndef SC_TEST_EXPECT_GSENS2
-#define SC_TEST_EXPECT_GSENS2 0
-#endif
-TEST(CompBuild, Gsens2IsAppliedOrRefusedNeverIgnored) {
+// G2 is always built: a set with a G2 term is accepted (sc_comp_supports, sc_comp_init) and
+// applied: the same sample differs from the one of the set without it, by the model's amount
+// (the runs above hold every output to 1 LSB of the reference).
+TEST(CompBuild, Gsens2IsAppliedNeverIgnored) {
   Rng r(0x5C0307u);
   sc_cal_t cal = random_cal(r, Env::kPhysical, false, 16);
-  cal.g_sens2_rad_s_per_mps2sq[1][3] = -12345;
+  cal.g_sens2_rad_s_per_mps2sq[1][3] = -(1 << 20);
   ASSERT_EQ(sc_cal_validate(&cal), SC_OK);
-  sc_comp_t c;
-  std::memset(&c, 0x5A, sizeof c);
-  sc_comp_t before;
-  std::memcpy(&before, &c, sizeof c);
-  if (SC_TEST_EXPECT_GSENS2) {
-    EXPECT_EQ(sc_comp_supports(&cal), SC_OK);
-    EXPECT_EQ(sc_comp_init(&c, &cal, nullptr), SC_OK);
-  } else {
-    EXPECT_EQ(sc_comp_supports(&cal), SC_ERR_UNSUPPORTED);
-    EXPECT_EQ(sc_comp_init(&c, &cal, nullptr), SC_ERR_UNSUPPORTED);
-    EXPECT_EQ(std::memcmp(&c, &before, sizeof c), 0);
-    std::memset(cal.g_sens2_rad_s_per_mps2sq, 0, sizeof cal.g_sens2_rad_s_per_mps2sq);
-    EXPECT_EQ(sc_comp_init(&c, &cal, nullptr), SC_OK);
-  }
+  EXPECT_EQ(sc_comp_supports(&cal), SC_OK);
+  sc_comp_t c, c0;
+  ASSERT_EQ(sc_comp_init(&c, &cal, nullptr), SC_OK);
+  sc_cal_t cal0 = cal;
+  cal0.g_sens2_rad_s_per_mps2sq[1][3] = 0;
+  ASSERT_EQ(sc_comp_init(&c0, &cal0, nullptr), SC_OK);
+  const sc_raw16_sample_t in = {{12000, -9000, 7000}, {100, -200, 300}, 30 * 65536};
+  sc_comp_sample_t o, o0;
+  sc_comp_apply16(&c, &in, &o);
+  sc_comp_apply16(&c0, &in, &o0);
+  EXPECT_EQ(o.gyr_rad_s[0], o0.gyr_rad_s[0]);
+  EXPECT_EQ(o.gyr_rad_s[2], o0.gyr_rad_s[2]);
+  // The G2 term's share of gyro y, against the double reference's (within 2 output LSB).
+  sc_params_t p, p0;
+  sc_cal_to_params(&cal, &p);
+  sc_cal_to_params(&cal0, &p0);
+  const double ra[3] = {12000, -9000, 7000}, rg[3] = {100, -200, 300};
+  double a[3], w[3], a0[3], w0[3];
+  sc_ref_compensate(&p, ra, rg, 30.0, a, w);
+  sc_ref_compensate(&p0, ra, rg, 30.0, a0, w0);
+  const double expect_lsb = (w[1] - w0[1]) * 4194304.0;
+  ASSERT_GT(std::abs(expect_lsb), 100.0);  // a term the test can see
+  EXPECT_NEAR(static_cast<double>(o.gyr_rad_s[1] - o0.gyr_rad_s[1]), expect_lsb, 2.0);
   EXPECT_STREQ(sc_status_str(SC_ERR_UNSUPPORTED), "term not supported by this firmware build");
 }
 

@@ -35,7 +35,6 @@ sc_comp_sample_t step16(sc_comp_t &c, std::int16_t a, std::int16_t g) {
   const sc_raw16_sample_t in = {{a, 0, 0}, {0, 0, g}, 25 * 65536};
   sc_comp_sample_t out;
   sc_comp_apply16(&c, &in, &out);
-  sc_comp_overload16(&c, &in, &out);
   return out;
 }
 
@@ -43,7 +42,6 @@ sc_comp_sample_t step32(sc_comp_t &c, std::int32_t a, std::int32_t g) {
   const sc_raw_sample_t in = {{0, a, 0}, {g, 0, 0}, 25 * 65536};
   sc_comp_sample_t out;
   sc_comp_apply(&c, &in, &out);
-  sc_comp_overload(&c, &in, &out);
   return out;
 }
 

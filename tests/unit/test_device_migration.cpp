@@ -178,9 +178,8 @@ TEST_F(MigrationTest, Version2ImageFlagsOverloadInTheStreamAndCounts) {
   EXPECT_EQ(st.flags & SC_DEVICE_ST_MOVING, SC_DEVICE_ST_MOVING);  // a shock is not still
 }
 
-// Without SC_COMP_GSENS2 (the default build), an image with a G2 term is refused like an
-// invalid one (0x31, counted) and the stored image stays; with it, the image is accepted.
-TEST_F(MigrationTest, Gsens2ImageIsRefusedByABuildWithoutIt) {
+// An image with a G2 term is accepted and stored like any other (G2 is always applied).
+TEST_F(MigrationTest, Gsens2ImageIsAccepted) {
   unlock(SC_UDS_SESSION_PROGRAMMING);
   const Bytes first = encode_v2(old_params());
   ASSERT_EQ(write_image(first), (Bytes{0x6E, 0xFD, 0x00}));
@@ -190,18 +189,11 @@ TEST_F(MigrationTest, Gsens2ImageIsRefusedByABuildWithoutIt) {
   const Bytes g2 = encode_v2(p);
   sc_cal_t cal;
   ASSERT_EQ(sc_image_decode(g2.data(), g2.size(), &cal), SC_OK);
-  if (sc_comp_supports(&cal) == SC_OK) {
-    EXPECT_EQ(write_image(g2), (Bytes{0x6E, 0xFD, 0x00}));
-    EXPECT_EQ(status_record().cal_id, 1700000002u);
-  } else {
-    EXPECT_EQ(write_image(g2), (Bytes{0x7F, 0x2E, 0x31}));
-    const sc_status_record_t st = status_record();
-    EXPECT_EQ(st.cal_id, 1700000001u);
-    EXPECT_EQ(st.image_writes, 1u);
-    EXPECT_EQ(sc_device_stats(dev_.get())->image_rejects, 1u);
-    const Bytes back = uds({0x22, 0xFD, 0x00});
-    EXPECT_EQ(Bytes(back.begin() + 3, back.end()), first);
-  }
+  EXPECT_EQ(sc_comp_supports(&cal), SC_OK);
+  EXPECT_EQ(write_image(g2), (Bytes{0x6E, 0xFD, 0x00}));
+  EXPECT_EQ(status_record().cal_id, 1700000002u);
+  const Bytes back = uds({0x22, 0xFD, 0x00});
+  EXPECT_EQ(Bytes(back.begin() + 3, back.end()), g2);
 }
 
 }  // namespace

@@ -191,9 +191,9 @@ static inline SC_INLINE uint32_t sc_comp_inc(uint32_t n) {
  * |c3'| < 2^29 (128 m/s^2, 32 rad/s at 128 degC from T_ref).
  * d = sf - 1 = rshr(s1' tau + s2' tau^2, 30) in Q0.32 (the products are Q.62, their sum
  * |.| < 2^61 by (C3), so |d| < 2^31 raw): |error| <= 2^-33 relative to v. */
-static inline SC_INLINE int64_t sc_comp_bias_at(const int32_t b[SC_BIAS_TERMS],
+static inline SC_INLINE int64_t sc_comp_bias_at(int64_t c0t, const int32_t b[SC_BIAS_TERMS],
                                                 const int32_t nt[SC_BIAS_TERMS - 1]) {
-  int64_t s = (int64_t)b[0] * INT32_MIN + SC_K30;
+  int64_t s = c0t; /* -c0 * 2^31 + 2^30, prepared by sc_comp_init */
   SC_UNROLL
   for (int k = 1; k < SC_BIAS_TERMS; ++k) s = sc_mla64(s, b[k], nt[k - 1]);
   return s;
@@ -222,8 +222,8 @@ static SC_NOINLINE void sc_comp_temperature(sc_comp_t *c, sc_q16_16_t t_in) {
   const int32_t nt[3] = {-tau1, -tau2, -tau3};
   SC_UNROLL
   for (int i = 0; i < SC_AXES; ++i) {
-    c->tb_acc[i] = sc_comp_bias_at(cal->acc.bias[i], nt);
-    c->tb_gyr[i] = sc_comp_bias_at(cal->gyr.bias[i], nt);
+    c->tb_acc[i] = sc_comp_bias_at(c->c0t_acc[i], cal->acc.bias[i], nt);
+    c->tb_gyr[i] = sc_comp_bias_at(c->c0t_gyr[i], cal->gyr.bias[i], nt);
     c->td_acc[i] = sc_comp_d(cal->acc.scale_tc[i], tau);
     c->td_gyr[i] = sc_comp_d(cal->gyr.scale_tc[i], tau);
   }
@@ -254,7 +254,7 @@ static inline SC_INLINE int64_t sc_comp_reading(const sc_comp_t *c, const sc_raw
                                                 const sc_raw_sample_t *s32, int gyr, int i,
                                                 int64_t tb, uint32_t *hit, uint32_t *sat) {
   const sc_cal_triad_t *t = gyr ? &c->cal.gyr : &c->cal.acc;
-  if (s16 != 0) {
+  if (s32 == 0) {
     const int32_t r = gyr ? s16->gyr_lsb[i] : s16->acc_lsb[i];
     *hit |= sc_comp_hit(r, c->sat_off[gyr], c->sat_span[gyr]);
     return sc_mla64(tb, t->lsb_weight, r * 65536);
@@ -358,7 +358,8 @@ SC_COLD static SC_NOINLINE void sc_comp_rare(sc_comp_t *c, uint32_t hit, sc_comp
   out->flags = f;
 }
 
-/* ---- the sample (both entry points: exactly one of s16, s32 is non-null) ----
+/* ---- the sample (both entry points: exactly one of s16, s32 is non-null, and each entry point
+ * passes the other as a constant NULL, so that the choice is made at compile time) ----
  * The gyro's g-sensitivity uses the compensated acceleration output a (Q12.20, as the model:
  * after its scale terms): with na = sat32(-a) (only -INT32_MIN needs the saturation, a value
  * already flagged), G * na is Q.(37+20) = Q.(f+33) rad/s, |.| < 2^63 by (C4); floor(/4) brings
@@ -370,7 +371,7 @@ SC_COLD static SC_NOINLINE void sc_comp_rare(sc_comp_t *c, uint32_t hit, sc_comp
  * Field bias last: a saturating int32 subtraction in the output format. */
 static inline SC_INLINE void sc_comp_run(sc_comp_t *c, const sc_raw16_sample_t *s16,
                                          const sc_raw_sample_t *s32, sc_comp_sample_t *out) {
-  const sc_q16_16_t temp = s16 != 0 ? s16->temp_degc : s32->temp_degc;
+  const sc_q16_16_t temp = s32 == 0 ? s16->temp_degc : s32->temp_degc;
   if (temp != c->t_key) sc_comp_temperature(c, temp);
 #if SC_COMP_DSP
   __set_saturation_occurred(0);
@@ -385,18 +386,21 @@ static inline SC_INLINE void sc_comp_run(sc_comp_t *c, const sc_raw16_sample_t *
   int32_t na[SC_AXES];
   SC_UNROLL
   for (int j = 0; j < SC_AXES; ++j) na[j] = sc_sat_sub(0, a[j], &sat);
-  const int32_t nq[SC_GSENS2_TERMS] = {sc_mmulr(a[0], na[0]), sc_mmulr(a[1], na[1]),
-                                       sc_mmulr(a[2], na[2]), sc_mmulr(a[0], na[1]),
-                                       sc_mmulr(a[0], na[2]), sc_mmulr(a[1], na[2])};
   SC_UNROLL
   for (int i = 0; i < SC_AXES; ++i) {
     const int32_t *g = c->cal.g_sens_rad_s_per_mps2[i];
-    const int32_t *g2 = c->cal.g_sens2_rad_s_per_mps2sq[i];
     const int64_t ga = sc_mla64(sc_mla64((int64_t)g[0] * na[0], g[1], na[1]), g[2], na[2]);
-    int64_t s = sc_comp_reading(c, s16, s32, 1, i, c->tb_gyr[i], &hit, &sat) + (ga >> 2);
-    SC_UNROLL6
-    for (int k = 0; k < SC_GSENS2_TERMS; ++k) s = sc_mla64(s, g2[k], nq[k]);
-    acc[i] = s;
+    acc[i] = sc_comp_reading(c, s16, s32, 1, i, c->tb_gyr[i], &hit, &sat) + (ga >> 2);
+  }
+  /* G2, one product at a time into the three rows (the sums are exact: any order). */
+  static const uint8_t qj[SC_GSENS2_TERMS] = {0, 1, 2, 0, 0, 1};
+  static const uint8_t ql[SC_GSENS2_TERMS] = {0, 1, 2, 1, 2, 2};
+  SC_UNROLL6
+  for (int k = 0; k < SC_GSENS2_TERMS; ++k) {
+    const int32_t nq = sc_mmulr(a[qj[k]], na[ql[k]]);
+    SC_UNROLL
+    for (int i = 0; i < SC_AXES; ++i)
+      acc[i] = sc_mla64(acc[i], c->cal.g_sens2_rad_s_per_mps2sq[i][k], nq);
   }
   int32_t w[SC_AXES];
   sc_comp_triad(&c->cal.gyr, 0, c->td_gyr, acc, w, &sat);
@@ -452,6 +456,9 @@ SC_COLD sc_status_t sc_comp_init(sc_comp_t *c, const sc_cal_t *cal, const sc_q10
   for (int i = 0; i < SC_AXES; ++i) {
     c->field_bias_rad_s[i] = field_bias ? field_bias[i] : 0;
     c->nk2[i] = -cal->acc_k2_s2_per_m[i]; /* fits: K2 != INT32_MIN by (C5) */
+    /* -c0 * 2^31 plus the rounding constant 2^30 of u's narrowing (comp.c, temperature). */
+    c->c0t_acc[i] = (int64_t)cal->acc.bias[i][0] * INT32_MIN + SC_K30;
+    c->c0t_gyr[i] = (int64_t)cal->gyr.bias[i][0] * INT32_MIN + SC_K30;
   }
   sc_comp_temperature(c, cal->t_ref_degc); /* the per-temperature terms are always valid */
   c->saturation_count = 0u;
