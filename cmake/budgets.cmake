@@ -9,8 +9,10 @@ set(SC_FW_FLASH_BUDGET_BYTES 40960)
 set(SC_FW_RAM_BUDGET_BYTES 40960)
 
 # The compensation's own budgets (tests/m4/bench, `--target bench` fails beyond them): instructions
-# per sample of sc_comp_apply16 with every term of the default build active, and the flash of
-# comp.c's object (text + data) of the default build. The other build of comp.c (SC_COMP_GSENS2
-# toggled) is measured and printed, not held to them.
+# of the whole per-sample path (compensation + overload check and hold, every term incl. K2 and
+# G2, the usual sample: temperature code unchanged) on both entry points, int16
+# (fw_sample_path_insns) and int32 with a 16-bit-class weight (fw_sample_path_insns_int32); and
+# the flash of comp.c's object (text + data). A sample with a new temperature code costs ~130
+# more (printed as *_temp_change, not held to the budget: docs/compensation.md).
 set(SC_FW_COMP_INSNS_BUDGET 500)
 set(SC_FW_CORE_FLASH_BUDGET_BYTES 4096)
