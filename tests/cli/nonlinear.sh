@@ -41,26 +41,25 @@ if "$tool" simulate -o "$dir/bad.csv" --acc-k2 lots -q 2> "$dir/bad.err"; then
 fi
 grep -q "acc-k2 must be" "$dir/bad.err"
 test ! -e "$dir/bad.csv"
-# G2 and the image: the firmware's default build does not apply G2, so `fit --image` leaves it
-# out of the image with a warning (the parameter file keeps it) instead of writing an image the
-# device would refuse.
+# G2 and the image: the firmware applies every term, so `fit --image` writes the fitted G2 into
+# the image, without a warning, and the image decodes to it (to the format's LSB).
 "$tool" simulate -o "$dir/g.csv" --seed 23 --gyr-g2 300 --save-truth "$dir/gt.json" -q
 "$tool" fit "$dir/g.csv" --out "$dir/gp.json" --image "$dir/gp.bin" --lat 45 -q 2> "$dir/g.err"
-python3 - "$dir/gp.json" <<'PY'
+"$tool" image decode "$dir/gp.bin" -o "$dir/gd.json" 2>/dev/null
+python3 - "$dir/gp.json" "$dir/gd.json" <<'PY'
 import json, sys
 p = json.load(open(sys.argv[1]))
+d = json.load(open(sys.argv[2]))
 g2 = p["gyroscope"]["g_sens2_rad_s_per_mps2sq"]
 assert any(abs(x) > 0 for row in g2 for x in row), "G2 not fitted: the test needs a fitted G2"
-assert any("G2 is not in the image" in w for w in p["warnings"]), p["warnings"]
+assert not any("G2 is not in the image" in w for w in p.get("warnings", [])), p["warnings"]
+gd = d["gyroscope"]["g_sens2_rad_s_per_mps2sq"]
+lsb = 2.0 ** -47
+for rp, rd in zip(g2, gd):
+    for x, y in zip(rp, rd):
+        assert abs(x - y) <= lsb, (x, y)
 PY
-grep -q "^warning: image: the quadratic g-sensitivity G2 is not in the image" "$dir/g.err" \
-  || { cat "$dir/g.err"; exit 1; }
-"$tool" image decode "$dir/gp.bin" -o "$dir/gd.json" 2>/dev/null
-python3 - "$dir/gd.json" <<'PY'
-import json, sys
-d = json.load(open(sys.argv[1]))
-assert all(x == 0 for row in d["gyroscope"]["g_sens2_rad_s_per_mps2sq"] for x in row)
-PY
+if grep -q "G2 is not in the image" "$dir/g.err"; then cat "$dir/g.err"; exit 1; fi
 
 # A 20-bit part: its counts go beyond the int16 full scale, so the default saturation threshold
 # (32767) would flag every large sample; the fit turns detection off for it and says so.

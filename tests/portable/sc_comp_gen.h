@@ -80,7 +80,8 @@ static inline void sc_gen_cal(sc_gen_t *g, unsigned count_bits, sc_cal_t *c) {
     for (int j = 0; j < SC_AXES; ++j) c->g_sens_rad_s_per_mps2[i][j] = sc_gen_bits(g, 30u);
   for (int i = 0; i < SC_AXES; ++i) {
     c->acc_k2_s2_per_m[i] = sc_gen_mag(g, 16u, 29u);
-    for (int k = 0; k < SC_GSENS2_TERMS; ++k) c->g_sens2_rad_s_per_mps2sq[i][k] = sc_gen_mag(g, 12u, 26u);
+    for (int k = 0; k < SC_GSENS2_TERMS; ++k)
+      c->g_sens2_rad_s_per_mps2sq[i][k] = sc_gen_mag(g, 12u, 26u);
   }
   const int32_t full = (int32_t)1 << (count_bits - 1u);
   c->acc.sat_counts = full - sc_gen_range(g, 0, full / 4);

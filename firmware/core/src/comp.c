@@ -251,10 +251,10 @@ static inline SC_INLINE uint32_t sc_comp_hit(int32_t r, uint32_t off, uint32_t s
 }
 
 static inline SC_INLINE int64_t sc_comp_reading(const sc_comp_t *c, const sc_raw16_sample_t *s16,
-                                                const sc_raw_sample_t *s32, int gyr, int i,
-                                                int64_t tb, uint32_t *hit, uint32_t *sat) {
+                                                const sc_raw_sample_t *s32, int wide, int gyr,
+                                                int i, int64_t tb, uint32_t *hit, uint32_t *sat) {
   const sc_cal_triad_t *t = gyr ? &c->cal.gyr : &c->cal.acc;
-  if (s32 == 0) {
+  if (!wide) {
     const int32_t r = gyr ? s16->gyr_lsb[i] : s16->acc_lsb[i];
     *hit |= sc_comp_hit(r, c->sat_off[gyr], c->sat_span[gyr]);
     return sc_mla64(tb, t->lsb_weight, r * 65536);
@@ -358,8 +358,8 @@ SC_COLD static SC_NOINLINE void sc_comp_rare(sc_comp_t *c, uint32_t hit, sc_comp
   out->flags = f;
 }
 
-/* ---- the sample (both entry points: exactly one of s16, s32 is non-null, and each entry point
- * passes the other as a constant NULL, so that the choice is made at compile time) ----
+/* ---- the sample (both entry points: wide = 0 reads s16, wide = 1 reads s32; each entry point
+ * passes a constant, so that the choice is made at compile time) ----
  * The gyro's g-sensitivity uses the compensated acceleration output a (Q12.20, as the model:
  * after its scale terms): with na = sat32(-a) (only -INT32_MIN needs the saturation, a value
  * already flagged), G * na is Q.(37+20) = Q.(f+33) rad/s, |.| < 2^63 by (C4); floor(/4) brings
@@ -370,8 +370,9 @@ SC_COLD static SC_NOINLINE void sc_comp_rare(sc_comp_t *c, uint32_t hit, sc_comp
  * LSB for sum_k |G2_ik| < 2^-19 (0.01 (deg/s)/g^2).
  * Field bias last: a saturating int32 subtraction in the output format. */
 static inline SC_INLINE void sc_comp_run(sc_comp_t *c, const sc_raw16_sample_t *s16,
-                                         const sc_raw_sample_t *s32, sc_comp_sample_t *out) {
-  const sc_q16_16_t temp = s32 == 0 ? s16->temp_degc : s32->temp_degc;
+                                         const sc_raw_sample_t *s32, int wide,
+                                         sc_comp_sample_t *out) {
+  const sc_q16_16_t temp = wide ? s32->temp_degc : s16->temp_degc;
   if (temp != c->t_key) sc_comp_temperature(c, temp);
 #if SC_COMP_DSP
   __set_saturation_occurred(0);
@@ -380,7 +381,7 @@ static inline SC_INLINE void sc_comp_run(sc_comp_t *c, const sc_raw16_sample_t *
   int64_t acc[SC_AXES];
   SC_UNROLL
   for (int i = 0; i < SC_AXES; ++i)
-    acc[i] = sc_comp_reading(c, s16, s32, 0, i, c->tb_acc[i], &hit, &sat);
+    acc[i] = sc_comp_reading(c, s16, s32, wide, 0, i, c->tb_acc[i], &hit, &sat);
   sc_comp_triad(&c->cal.acc, c->nk2, c->td_acc, acc, out->acc_mps2, &sat);
   const int32_t *a = out->acc_mps2;
   int32_t na[SC_AXES];
@@ -390,7 +391,7 @@ static inline SC_INLINE void sc_comp_run(sc_comp_t *c, const sc_raw16_sample_t *
   for (int i = 0; i < SC_AXES; ++i) {
     const int32_t *g = c->cal.g_sens_rad_s_per_mps2[i];
     const int64_t ga = sc_mla64(sc_mla64((int64_t)g[0] * na[0], g[1], na[1]), g[2], na[2]);
-    acc[i] = sc_comp_reading(c, s16, s32, 1, i, c->tb_gyr[i], &hit, &sat) + (ga >> 2);
+    acc[i] = sc_comp_reading(c, s16, s32, wide, 1, i, c->tb_gyr[i], &hit, &sat) + (ga >> 2);
   }
   /* G2, one product at a time into the three rows (the sums are exact: any order). */
   static const uint8_t qj[SC_GSENS2_TERMS] = {0, 1, 2, 0, 0, 1};
@@ -418,18 +419,16 @@ static inline SC_INLINE void sc_comp_run(sc_comp_t *c, const sc_raw16_sample_t *
 
 /* ---- entry points: the same chain, inlined into each ---- */
 void sc_comp_apply16(sc_comp_t *c, const sc_raw16_sample_t *in, sc_comp_sample_t *out) {
-  sc_comp_run(c, in, 0, out);
+  sc_comp_run(c, in, 0, 0, out);
 }
 
 void sc_comp_apply(sc_comp_t *c, const sc_raw_sample_t *in, sc_comp_sample_t *out) {
-  sc_comp_run(c, 0, in, out);
+  sc_comp_run(c, 0, in, 1, out);
 }
 
 /* ---- set-up (not on the per-sample path) ---- */
 
-SC_COLD sc_status_t sc_comp_supports(const sc_cal_t *cal) {
-  return cal != 0 ? SC_OK : SC_ERR_ARG;
-}
+SC_COLD sc_status_t sc_comp_supports(const sc_cal_t *cal) { return cal != 0 ? SC_OK : SC_ERR_ARG; }
 
 SC_COLD void sc_comp_set_rate(sc_comp_t *c, uint32_t rate_hz) {
   if (c == 0 || rate_hz < 1u || rate_hz > 8000u) return;

@@ -43,29 +43,9 @@ void settle_saturation(sc::fit::FitResult &r, const sc::Session &s) {
 }
 
 sc_params_t image_params(const sc_params_t &p, double g_mps2, std::string &note) {
-  sc_params_t q = p;
+  (void)g_mps2;
   note.clear();
-  double worst = 0;  // rad/s at 1 g, the largest row sum of |G2|: a bound over attitudes
-  bool any = false;
-  for (int i = 0; i < SC_AXES; ++i) {
-    double row = 0;
-    for (int k = 0; k < SC_GSENS2_TERMS; ++k) {
-      row += std::abs(p.g_sens2_rad_s_per_mps2sq[i][k]);
-      any = any || p.g_sens2_rad_s_per_mps2sq[i][k] != 0.0;
-      q.g_sens2_rad_s_per_mps2sq[i][k] = 0.0;
-    }
-    worst = std::max(worst, row);
-  }
-  if (!any) return q;
-  char b[400];
-  std::snprintf(b, sizeof b,
-                "image: the quadratic g-sensitivity G2 is not in the image (the firmware's "
-                "default build does not apply it; option SC_COMP_GSENS2): up to %.3g deg/h at "
-                "1 g is left uncompensated on the device; the parameter file keeps G2 (strapcal "
-                "image encode writes it for a firmware built with the option)",
-                worst * g_mps2 * g_mps2 * 180.0 / M_PI * 3600.0);
-  note = b;
-  return q;
+  return p;  // every term, G2 included: the firmware applies them all (sc/comp.h)
 }
 
 QuantError firmware_core_error(const sc::Session &s, const sc_params_t &p, const sc_cal_t &cal) {

@@ -31,10 +31,9 @@ QuantError firmware_core_error(const sc::Session &s, const sc_params_t &p, const
 // the JSON key to set to the part's full-scale count. Only for sessions in counts.
 void settle_saturation(sc::fit::FitResult &r, const sc::Session &s);
 
-// The parameter set the image carries. The firmware's default build does not apply G2 (it is the
-// build option SC_COMP_GSENS2, docs/compensation.md): when the fit has a non-zero G2 the image
-// gets G2 = 0 and `note` says what that leaves (the parameter JSON keeps G2; a firmware built with
-// the option takes it through `strapcal image encode`). note is empty when nothing was dropped.
+// The parameter set the image carries: the fitted set as it is, every term included (the firmware
+// applies every term, G2 too, since issue 30). `note` says what was left out: nothing, so it is
+// empty (kept for the callers; g_mps2 is unused).
 sc_params_t image_params(const sc_params_t &p, double g_mps2, std::string &note);
 
 struct FitProvenance {

@@ -130,7 +130,7 @@ int main(void) {
   const sc_raw16_sample_t in16b = {{-4321, 20345, -16001}, {321, -7777, 30000}, 31 * 65536 + 77};
   const sc_raw_sample_t in32b = {{4321, -20345, 16001}, {-321, 7777, -30000}, 30 * 65536 + 5};
   sc_comp_sample_t o16b, o32b, ohold;
-  sc_comp_apply16(&comp, &in16, &o16);  /* primes the temperature: regions 1 and 2 are usual */
+  sc_comp_apply16(&comp, &in16, &o16); /* primes the temperature: regions 1 and 2 are usual */
   sc_comp_apply(&comp24, &in24, &o32); /* the same for region 5 */
 
   sc_bench_begin();

@@ -75,8 +75,8 @@ typedef struct {
   int32_t td_gyr[SC_AXES];
   int64_t c0t_acc[SC_AXES]; /* prepared by sc_comp_init: -c0' * 2^31 + 2^30 */
   int64_t c0t_gyr[SC_AXES];
-  sc_q16_16_t t_key; /* the temperature input they were computed for */
-  uint32_t t_flags;  /* its SC_FLAG_TEMP_CLAMPED */
+  sc_q16_16_t t_key;         /* the temperature input they were computed for */
+  uint32_t t_flags;          /* its SC_FLAG_TEMP_CLAMPED */
   int32_t nk2[SC_AXES];      /* prepared: -K2 (comp.c, K2) */
   uint32_t sat_off[2];       /* prepared per triad: sat_counts - 1, or 2^31 (detection off) */
   uint32_t sat_span[2];      /* prepared per triad: 2 sat_counts - 1, or 2^32 - 1 */
