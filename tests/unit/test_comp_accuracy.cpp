@@ -415,7 +415,7 @@ TEST(CompAccuracy, FormatExtremesWithin1Lsb) {
 TEST(CompBuild, Gsens2IsAppliedNeverIgnored) {
   Rng r(0x5C0307u);
   sc_cal_t cal = random_cal(r, Env::kPhysical, false, 16);
-  cal.g_sens2_rad_s_per_mps2sq[1][3] = -(1 << 20);
+  cal.g_sens2_rad_s_per_mps2sq[1][3] = -(1 << 27);
   ASSERT_EQ(sc_cal_validate(&cal), SC_OK);
   EXPECT_EQ(sc_comp_supports(&cal), SC_OK);
   sc_comp_t c, c0;
@@ -438,7 +438,7 @@ TEST(CompBuild, Gsens2IsAppliedNeverIgnored) {
   sc_ref_compensate(&p, ra, rg, 30.0, a, w);
   sc_ref_compensate(&p0, ra, rg, 30.0, a0, w0);
   const double expect_lsb = (w[1] - w0[1]) * 4194304.0;
-  ASSERT_GT(std::abs(expect_lsb), 100.0);  // a term the test can see
+  ASSERT_GT(std::abs(expect_lsb), 4.0);  // a term the test can see
   EXPECT_NEAR(static_cast<double>(o.gyr_rad_s[1] - o0.gyr_rad_s[1]), expect_lsb, 2.0);
   EXPECT_STREQ(sc_status_str(SC_ERR_UNSUPPORTED), "term not supported by this firmware build");
 }

@@ -236,16 +236,16 @@ static SC_NOINLINE void sc_comp_temperature(sc_comp_t *c, sc_q16_16_t t_in) {
  * times counts is Q.(f+15); |wr| <= 2^62).
  * int16: |w*r| < 2^31 * 2^15, so w * (r*2^16) is one SMLAL onto tb and needs no check.
  * int32: counts clamp to [-2^23, 2^23 - 1] (the API's range; SSAT #24, flagged SATURATED).
- * p = w * (r*2^8) is one SMULL (|p| < 2^62); its high word saturates to 23 bits (SSAT #23,
- * flagged), which only a product |w*r| >= 2^46 - 2^24 can reach (beyond 2^31 internal LSB, the
- * chain's range: a weight of 256 LSB/count or more with counts near 2^23), and then
- * wr = p*2^8 <= 2^62 in magnitude. Below that, wr is exact for every weight: the 16-bit-class
- * weights of 20/24-bit parts take the same few instructions as the small ones.
- * Saturated input (overload): |r| >= S  <=>  (uint32)(r + S - 1) >= 2S - 1, exact for every
- * int32 r and 1 <= S < 2^31 (r + S - 1 wraps only for r <= -S, landing at or above
- * 2^31 + S - 1 >= 2S - 1), with off = S - 1 and span = 2S - 1 prepared by sc_comp_init;
- * detection off: off = 2^31 and span = 2^32 - 1, which only a count of INT32_MAX reaches (far
- * outside the int32 path's range, |count| < 2^23). The test sees the count before any clamp. */
+ * p = w * (r*2^8) is one SMULL (|p| < 2^62); it saturates to [-2^54, 2^54 - 1] (SSAT #23 on
+ * its high word, flagged, the low word then the limit's), which only |w*r| >= 2^46 reaches
+ * (2^31 internal LSB, the chain's range: a weight of 256 LSB/count or more with counts near
+ * 2^23; u saturates there too), and then wr = p*2^8 <= 2^62 in magnitude. Below that, wr is exact
+ * for every weight: the 16-bit-class weights of 20/24-bit parts take the same few instructions as
+ * the small ones. Saturated input (overload): |r| >= S  <=>  (uint32)(r + S - 1) >= 2S - 1, exact
+ * for every int32 r and 1 <= S < 2^31 (r + S - 1 wraps only for r <= -S, landing at or above 2^31 +
+ * S - 1 >= 2S - 1), with off = S - 1 and span = 2S - 1 prepared by sc_comp_init; detection off: off
+ * = 2^31 and span = 2^32 - 1, which only a count of INT32_MAX reaches (far outside the int32 path's
+ * range, |count| < 2^23). The test sees the count before any clamp. */
 static inline SC_INLINE uint32_t sc_comp_hit(int32_t r, uint32_t off, uint32_t span) {
   return ((uint32_t)r + off >= span) ? 1u : 0u;
 }
@@ -262,8 +262,11 @@ static inline SC_INLINE int64_t sc_comp_reading(const sc_comp_t *c, const sc_raw
   const int32_t r = gyr ? s32->gyr_lsb[i] : s32->acc_lsb[i];
   *hit |= sc_comp_hit(r, c->sat_off[gyr], c->sat_span[gyr]);
   const int64_t p = (int64_t)t->lsb_weight * (sc_comp_ssat(r, 24u, sat) * 256);
-  const int32_t hi = sc_comp_ssat((int32_t)(p >> 32), 23u, sat);
-  const uint64_t wr = ((uint64_t)(int64_t)hi << 40) | ((uint64_t)(uint32_t)p << 8);
+  const int32_t hi0 = (int32_t)(p >> 32);
+  const int32_t hi = sc_comp_ssat(hi0, 23u, sat);
+  /* Saturated: the low word of the limit (2^54 - 1 or -2^54), not the product's. */
+  const uint32_t lo = (hi == hi0) ? (uint32_t)p : ~(uint32_t)(hi >> 31);
+  const uint64_t wr = ((uint64_t)(int64_t)hi << 40) | ((uint64_t)lo << 8);
   return tb + (int64_t)wr;
 }
 
