@@ -265,7 +265,7 @@ static inline SC_INLINE int64_t sc_comp_reading(const sc_comp_t *c, const sc_raw
   const int32_t hi0 = (int32_t)(p >> 32);
   const int32_t hi = sc_comp_ssat(hi0, 23u, sat);
   /* Saturated: the low word of the limit (2^54 - 1 or -2^54), not the product's. */
-  const uint32_t lo = (hi == hi0) ? (uint32_t)p : ~(uint32_t)(hi >> 31);
+  const uint32_t lo = (hi == hi0) ? (uint32_t)p : ((hi < 0) ? 0u : 0xFFFFFFFFu);
   const uint64_t wr = ((uint64_t)(int64_t)hi << 40) | ((uint64_t)lo << 8);
   return tb + (int64_t)wr;
 }
