@@ -42,8 +42,10 @@ fi
 grep -q "acc-k2 must be" "$dir/bad.err"
 test ! -e "$dir/bad.csv"
 # G2 and the image: the firmware applies every term, so `fit --image` writes the fitted G2 into
-# the image, without a warning, and the image decodes to it (to the format's LSB).
-"$tool" simulate -o "$dir/g.csv" --seed 23 --gyr-g2 300 --save-truth "$dir/gt.json" -q
+# the image, without a warning, and the image decodes to it (to the format's LSB). 30 (deg/h)/g^2
+# per term is a MEMS part's; a G2 beyond the image's limits (its format, (C4): sc_cal_validate) fails the
+# image with a clear error instead of leaving G2 out.
+"$tool" simulate -o "$dir/g.csv" --seed 23 --gyr-g2 30 --save-truth "$dir/gt.json" -q
 "$tool" fit "$dir/g.csv" --out "$dir/gp.json" --image "$dir/gp.bin" --lat 45 -q 2> "$dir/g.err"
 "$tool" image decode "$dir/gp.bin" -o "$dir/gd.json" 2>/dev/null
 python3 - "$dir/gp.json" "$dir/gd.json" <<'PY'
