@@ -89,9 +89,9 @@ typedef struct {
   uint32_t overload_count;  /* samples flagged SC_FLAG_OVERLOAD */
 } sc_comp_t;
 
-/* SC_OK for any set (cal != NULL): every term of a valid set is applied (kept for the callers
- * that ask; before image version 2's G2 was always built, a build could refuse it). Does not
- * validate (sc_cal_validate). */
+/* SC_OK for any set (cal != NULL): every term of a valid set is applied. Kept for the callers
+ * that ask (until issue 30 a build without G2 refused a set with it). Does not validate
+ * (sc_cal_validate). */
 sc_status_t sc_comp_supports(const sc_cal_t *cal);
 
 /* Validate (sc_cal_validate) and install a parameter set and field bias;
