@@ -217,14 +217,9 @@ void run(const Opts &o) {
 
   std::vector<std::string> wrote;  // announced after the commit
   if (!o.image.empty()) {
-    std::string image_note;
-    const sc_params_t img = sc::cli::image_params(r.params, r.g_mps2, image_note);
-    if (!image_note.empty()) {
-      std::fprintf(stderr, "warning: %s\n", image_note.c_str());
-      f.extra["warnings"].push_back(image_note);
-    }
+    // The image carries the fitted set as it is, every term (G2 too: the firmware applies all).
     sc_cal_t cal;
-    sc::check(sc_cal_from_params(&img, &cal),
+    sc::check(sc_cal_from_params(&r.params, &cal),
               "cannot quantise the fitted set to the firmware formats", sc::ErrorCode::Rejected);
     sc_comp_t probe;
     sc::check(sc_comp_init(&probe, &cal, nullptr), "the firmware core refuses the image",
@@ -239,7 +234,7 @@ void run(const Opts &o) {
           "compensates counts");
     sc::write_file_atomic(o.image, buf, len);
     wrote.push_back(o.image);
-    const sc::cli::QuantError q = sc::cli::firmware_core_error(s, img, cal);
+    const sc::cli::QuantError q = sc::cli::firmware_core_error(s, r.params, cal);
     std::printf(
         "\nimage %s (%zu bytes); firmware core (sc_comp_apply) over %zu samples vs the "
         "double model:\n  acc max %.3g m/s^2 (%.3g ug) rms %.3g m/s^2; gyro max %.3g "

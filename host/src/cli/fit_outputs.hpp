@@ -31,12 +31,6 @@ QuantError firmware_core_error(const sc::Session &s, const sc_params_t &p, const
 // the JSON key to set to the part's full-scale count. Only for sessions in counts.
 void settle_saturation(sc::fit::FitResult &r, const sc::Session &s);
 
-// The parameter set the image carries. The firmware's default build does not apply G2 (it is the
-// build option SC_COMP_GSENS2, docs/compensation.md): when the fit has a non-zero G2 the image
-// gets G2 = 0 and `note` says what that leaves (the parameter JSON keeps G2; a firmware built with
-// the option takes it through `strapcal image encode`). note is empty when nothing was dropped.
-sc_params_t image_params(const sc_params_t &p, double g_mps2, std::string &note);
-
 struct FitProvenance {
   std::vector<std::string> inputs;  // files read (hashed)
   std::string serial;
