@@ -297,3 +297,60 @@ TEST_F(DcanDeviceTest, ZeroRateTriggerStoresAFieldBias) {
   ASSERT_EQ(fb.size(), 15u);
   EXPECT_EQ(sc_dcan_f32_bits(static_cast<std::int32_t>(sc_le_get32(fb.data() + 3)), 1, 22), bx.f32);
 }
+
+// An ECUReset (the end of every UDS flash) or RestartNode restarts the node: its transfer ids
+// begin again at 0, as the DroneCAN specification allows a restarted node. But no compensated
+// sample may go unpublished: the samples since the last RawIMU leave in one shorter RawIMU before
+// the reset, so that the integration intervals cover every sample and each timestamp advances by
+// its own interval (tests/vm/dronecan_interop.py checks the same on vcan, `consecutive`).
+TEST_F(DcanDeviceTest, ResetCostsNoRawImuSample) {
+  install_image();  // RawIMU at the default 50 Hz: every 4 samples
+  stream_.clear();
+  int fed = 0;
+  auto feed = [&](int n) {
+    for (int k = 0; k < n; ++k, ++fed) {
+      sample(3 * k, 0, 2048, 2, 0, 0);
+      tick();
+    }
+  };
+  feed(14);  // three RawIMU and 2 samples of the next
+  ASSERT_EQ(uds({0x11, 0x01}), (Bytes{0x51, 0x01}));
+  for (int t = 0; t < 5; ++t) tick();
+  EXPECT_EQ(sc_device_stats(dev_.get())->resets, 1u);
+  feed(16);
+  std::vector<sc_dcan_rawimu_t> imus;
+  std::vector<int> tids;
+  Bytes cur;
+  for (const auto &f : stream_) {
+    if (!(f.id & SC_CAN_ID_EXT) || ((f.id >> 8) & 0xFFFF) != SC_DCAN_RAWIMU_ID) continue;
+    cur.insert(cur.end(), f.data, f.data + f.dlc - 1);
+    if (!(f.data[f.dlc - 1] & 0x40)) continue;
+    sc_dcan_rawimu_t m{};
+    ASSERT_EQ(sc_dcan_dec_rawimu(cur.data() + 2, cur.size() - 2, &m), SC_OK);
+    imus.push_back(m);
+    tids.push_back(f.data[f.dlc - 1] & 0x1F);
+    cur.clear();
+  }
+  std::string seen;  // tid:timestamp/interval of each, for a failure message
+  for (std::size_t k = 0; k < imus.size(); ++k) {
+    float dt = 0;
+    std::memcpy(&dt, &imus[k].interval_f32, sizeof dt);
+    seen += std::to_string(tids[k]) + ":" + std::to_string(imus[k].timestamp_us) + "/" +
+            std::to_string(std::lround(dt * 200.0f)) + " ";
+  }
+  ASSERT_EQ(imus.size(), 8u) << seen;  // 3 x 4, the 2 before the reset, 4 x 4
+  EXPECT_EQ(tids, (std::vector<int>{0, 1, 2, 3, 0, 1, 2, 3})) << seen;  // from 0 after a restart
+  int covered = 0;
+  for (std::size_t k = 0; k < imus.size(); ++k) {
+    float dt = 0;
+    std::memcpy(&dt, &imus[k].interval_f32, sizeof dt);
+    const int n = static_cast<int>(std::lround(dt * 200.0f));
+    covered += n;
+    if (k > 0) {
+      EXPECT_EQ(imus[k].timestamp_us - imus[k - 1].timestamp_us,
+                static_cast<std::uint64_t>(n) * 5000u)
+          << k;
+    }
+  }
+  EXPECT_EQ(covered, fed);  // every sample fed, in exactly one RawIMU
+}

@@ -30,6 +30,7 @@ EXPECTED_PARAMS = ["uavcan.node_id", "imu.rawimu_rate_hz", "comp.overload_hold_m
                    "image.cal_id", "image.serial", "image.crc32c", "field.zero_rate",
                    "field.zero_rate_lat_udeg", "field.zero_rate_duration_s"]
 failures = 0
+SAMPLE_RATE_HZ = 200  # the device's sample rate (its replayed session), for consecutive()
 
 
 def step(name, ok, detail=""):
@@ -188,17 +189,27 @@ def matched_in_order(imu, sets, k):
     return matched
 
 
-def consecutive(imu, dt_us):
-    """Count RawIMU transfers lost: transfer ids and time stamps must advance by one period."""
+def consecutive(imu, dt_us, gaps=None):
+    """Count RawIMU transfers lost. Each RawIMU integrates the samples since the previous one, so
+    its timestamp must advance by its own integration_interval (within half a sample period,
+    --sample-rate): any lost transfer, or samples left out of every transfer, shows as time not
+    covered. Transfer ids must advance by one, except that a node restart (RestartNode, the
+    ECUReset that ends a UDS flash) begins them again at 0, as the specification allows; a
+    process restart also restarts the sample clock (a new sequence, not a loss).
+    gaps (a list): gets (transfer id, timestamp, interval) before and after each loss."""
     lost = 0
+    half = 500000 // SAMPLE_RATE_HZ
     for a, b in zip(imu, imu[1:]):
-        gap = round((b[2].timestamp.usec - a[2].timestamp.usec) / dt_us)
-        # A restart (the flash ends with an ECUReset) begins the transfer ids and the sample
-        # clock again at 0: a new sequence, not a lost transfer.
-        if b[1] == 0 and b[2].timestamp.usec < a[2].timestamp.usec:
+        ta, tb = a[2].timestamp.usec, b[2].timestamp.usec
+        if b[1] == 0 and tb < ta:
             continue
-        if gap != 1 or (a[1] + 1) % 32 != b[1]:
-            lost += max(gap - 1, 1)
+        step = tb - ta
+        interval_us = b[2].integration_interval * 1e6
+        tid_ok = (a[1] + 1) % 32 == b[1] or b[1] == 0
+        if abs(step - interval_us) > half or not tid_ok:
+            lost += max(round((step - interval_us) / dt_us), 1)
+            if gaps is not None:
+                gaps.append(((a[1], ta), (b[1], tb, round(interval_us))))
     return lost
 
 
@@ -318,10 +329,13 @@ def check_flash_beside(c, a, nid, rate):
     c.spin(0.5)
     out = proc.stdout.read().decode(errors="replace")
     imu = [x for x in c.imu if x[0] == nid]
-    lost = consecutive(imu, 1000000 // rate) + c.stack_errors - errors
+    gaps = []
+    lost = consecutive(imu, 1000000 // rate, gaps) + c.stack_errors - errors
     step("flash_beside_dronecan", proc.returncode == 0 and len(imu) > rate and lost == 0,
-         "flash rc %s, %d RawIMU during it, %d lost; %s" % (proc.returncode, len(imu), lost,
-                                                           out.strip().splitlines()[-1:]))
+         "flash rc %s, %d RawIMU during it, %d lost %s; %s" % (
+             proc.returncode, len(imu), lost, gaps, out.strip().splitlines()[-1:]))
+    print("flash_beside: first %s last %s" % (
+        [(x[1], x[2].timestamp.usec) for x in imu[:2]], [(x[1], x[2].timestamp.usec) for x in imu[-2:]]))
 
 
 def bench_rawimu(c, a, nid):

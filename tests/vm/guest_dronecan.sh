@@ -18,7 +18,7 @@ cat >"$tmp/restart.sh" <<SH
 #!/bin/bash
 [ -f $tmp/dev.pid ] && kill \$(cat $tmp/dev.pid) 2>/dev/null && sleep 0.5
 $dev --can vcan0 --flash $tmp/flash.bin --secret-file $tmp/key.hex --stream compensated \\
-  --session $tmp/rest.csv --dronecan 42 --rawimu-rate 25 --speed \${1:-1} --quiet </dev/null >/dev/null 2>&1 &
+  --session $tmp/rest.csv --dronecan 42 --rawimu-rate 25 --speed \${1:-1} </dev/null >/dev/null 2>>$logs/device.log &
 echo \$! >$tmp/dev.pid
 for i in \$(seq 40); do $tool read --port can:vcan0 >/dev/null 2>&1 && exit 0; sleep 0.5; done
 echo "the device did not come up on vcan0"; exit 1
@@ -30,12 +30,11 @@ check image_flashed flash_image
 # candump of the whole exchange (-r: no drops on vcan); its 29-bit frames are kept in the logs.
 stdbuf -oL candump -L -r 4000000 vcan0 >"$tmp/candump.log" 2>/dev/null &
 dumppid=$!
-# The check "RawIMU with no lost transfer while a UDS flash runs" (--flash-cmd) is left out of this
-# run: it counts 1 RawIMU lost across the flash and is not yet explained (docs/protocol.md, issue
-# 29 open). By hand: add --flash-cmd "$tool flash $tmp/p.bin --port can:vcan0 --key-file ...".
 "$venv/bin/python" "$src/tests/vm/dronecan_interop.py" --iface vcan0 --node 42 --image "$tmp/p.bin" \
   --candump-log "$tmp/candump.log" --secret-file "$tmp/key.hex" \
-  --restart-cmd "$tmp/restart.sh 1" --bench-cmd "$tmp/restart.sh {speed}" >"$tmp/interop.out" 2>&1
+  --flash-cmd "$tool flash $tmp/p.bin --port can:vcan0 --key-file $tmp/key.hex" \
+  --restart-cmd "$tmp/restart.sh 1" >"$tmp/interop.out" 2>&1
+cp "$tmp/candump.log" "$logs/candump_full.log"
 rc=$?
 kill "$dumppid" 2>/dev/null
 grep -E ' vcan0 [0-9A-F]{8}#' "$tmp/candump.log" | grep -v ' 0803EB' | head -20000 >"$logs/candump_dronecan.log"

@@ -699,9 +699,11 @@ void sc_device_poll(sc_device_t *d) {
   sc_i2c_poll(&d->i2c, now);
   sc_dev_persist_sa(d);
   sc_dev_dcan_poll(d);
-  /* The reset waits until the positive response has left the ISO-TP link (and DroneCAN's). */
-  if (d->reset_pending && !sc_isotp_tx_busy(&d->isotp) && !d->uds.out_queued &&
-      sc_dev_dcan_idle(d)) {
+  /* The reset waits until the positive response has left the ISO-TP link, and until the
+   * DroneCAN node has sent everything, the samples since its last RawIMU included. */
+  if (d->reset_pending && !sc_isotp_tx_busy(&d->isotp) && !d->uds.out_queued) {
+    sc_dev_dcan_flush(d);
+    if (!sc_dev_dcan_idle(d)) return;
     d->stats.resets++;
     (void)sc_dev_boot(d);
   }

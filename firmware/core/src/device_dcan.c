@@ -279,7 +279,9 @@ sc_status_t sc_dev_dcan_boot(sc_device_t *d) {
                        sc_dd_param_get,
                        sc_dd_param_set,
                        sc_dd_opcode,
-                       sc_dd_restart};
+                       sc_dd_restart,
+                       0,
+                       0};
   sc_dcan_node_config_t nc;
   nc.node_id = d->dcan_node_id;
   for (unsigned i = 0; i < 16u; ++i) nc.unique_id[i] = d->cfg.unique_id[i];
@@ -328,21 +330,16 @@ void sc_dev_dcan_poll(sc_device_t *d) {
 
 int sc_dev_dcan_idle(const sc_device_t *d) { return !d->dcan_on || sc_dcan_node_idle(&d->dcan); }
 
-void sc_dev_dcan_sample(sc_device_t *d, const sc_comp_sample_t *c) {
-  if (!d->dcan_on || d->dcan_div == 0u || sc_dcan_node_id(&d->dcan) == 0u) return;
-  for (unsigned i = 0; i < SC_AXES; ++i) {
-    d->dcan_sum[i] += c->acc_mps2[i];
-    d->dcan_sum[3u + i] += c->gyr_rad_s[i];
-  }
-  if (++d->dcan_count < d->dcan_div) return;
+/* One RawIMU of the dcan_count samples summed, the latest in dcan_last; the sums restart. */
+static void sc_dd_publish(sc_device_t *d) {
   const uint32_t hz = d->cfg.sample_rate_hz;
   sc_dcan_rawimu_t m;
   /* The sensor's sample clock since power-on: the time of this (the latest) sample. */
   m.timestamp_us = (uint64_t)(d->stats.samples - 1u) * 1000000u / hz;
   m.interval_f32 = sc_dcan_f32_bits(d->dcan_count, hz, 0u);
   for (unsigned i = 0; i < SC_AXES; ++i) {
-    m.acc_latest_f16[i] = sc_dcan_f16_from_f32(sc_dcan_f32_bits(c->acc_mps2[i], 1u, 20u));
-    m.rate_latest_f16[i] = sc_dcan_f16_from_f32(sc_dcan_f32_bits(c->gyr_rad_s[i], 1u, 22u));
+    m.acc_latest_f16[i] = sc_dcan_f16_from_f32(sc_dcan_f32_bits(d->dcan_last[i], 1u, 20u));
+    m.rate_latest_f16[i] = sc_dcan_f16_from_f32(sc_dcan_f32_bits(d->dcan_last[3u + i], 1u, 22u));
     m.acc_integral_f32[i] = sc_dcan_f32_bits(d->dcan_sum[i], hz, 20u);
     m.rate_integral_f32[i] = sc_dcan_f32_bits(d->dcan_sum[3u + i], hz, 22u);
     d->dcan_sum[i] = 0;
@@ -350,6 +347,21 @@ void sc_dev_dcan_sample(sc_device_t *d, const sc_comp_sample_t *c) {
   }
   d->dcan_count = 0;
   (void)sc_dcan_node_publish_rawimu(&d->dcan, &m); /* a full queue drops this one (counted) */
+}
+
+void sc_dev_dcan_sample(sc_device_t *d, const sc_comp_sample_t *c) {
+  if (!d->dcan_on || d->dcan_div == 0u || sc_dcan_node_id(&d->dcan) == 0u) return;
+  for (unsigned i = 0; i < SC_AXES; ++i) {
+    d->dcan_sum[i] += c->acc_mps2[i];
+    d->dcan_sum[3u + i] += c->gyr_rad_s[i];
+    d->dcan_last[i] = c->acc_mps2[i];
+    d->dcan_last[3u + i] = c->gyr_rad_s[i];
+  }
+  if (++d->dcan_count >= d->dcan_div) sc_dd_publish(d);
+}
+
+void sc_dev_dcan_flush(sc_device_t *d) {
+  if (d->dcan_on && d->dcan_count > 0u && sc_dcan_node_id(&d->dcan) != 0u) sc_dd_publish(d);
 }
 
 #else /* built without the node (SC_FW_DRONECAN off): nothing of it is linked */
@@ -369,6 +381,7 @@ void sc_dev_dcan_sample(sc_device_t *d, const sc_comp_sample_t *c) {
   (void)d;
   (void)c;
 }
+void sc_dev_dcan_flush(sc_device_t *d) { (void)d; }
 int sc_dev_dcan_idle(const sc_device_t *d) {
   (void)d;
   return 1;

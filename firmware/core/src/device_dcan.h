@@ -16,6 +16,9 @@ void sc_dev_dcan_rx(sc_device_t *d, uint32_t id, const uint8_t *data, uint8_t dl
 void sc_dev_dcan_poll(sc_device_t *d);
 /* One compensated sample (only while an image is active). */
 void sc_dev_dcan_sample(sc_device_t *d, const sc_comp_sample_t *c);
+/* Before a reset: the samples since the last RawIMU leave as one shorter RawIMU (a restart
+ * costs no sample); the reset then waits for sc_dev_dcan_idle. */
+void sc_dev_dcan_flush(sc_device_t *d);
 /* 1 when the node has nothing left to send (a restart may proceed). */
 int sc_dev_dcan_idle(const sc_device_t *d);
 

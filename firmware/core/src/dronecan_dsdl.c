@@ -142,6 +142,70 @@ uint16_t sc_dcan_f16_from_f32(uint32_t f32) {
 }
 
 /* ---- messages ------------------------------------------------------------------------------- */
+/* Each message's layout is written once (sc_io_*) and serves both directions: on a writer
+ * (b->buf set) every field is put from the struct, which is only read; on a reader every field
+ * is got into it. The node encodes what it sends and decodes what it serves; a client (the
+ * host's DroneCAN port) does the reverse with the same layouts. */
+
+static int sc_rd(const sc_dcan_bits_t *b) { return b->buf == 0; }
+
+static void sc_io8(sc_dcan_bits_t *b, unsigned len, uint8_t *f) {
+  if (sc_rd(b))
+    *f = (uint8_t)sc_dcan_get(b, len);
+  else
+    sc_dcan_put(b, len, *f);
+}
+
+static void sc_io16(sc_dcan_bits_t *b, uint16_t *f) {
+  if (sc_rd(b))
+    *f = (uint16_t)sc_dcan_get(b, 16);
+  else
+    sc_dcan_put(b, 16, *f);
+}
+
+static void sc_io32(sc_dcan_bits_t *b, uint32_t *f) {
+  if (sc_rd(b))
+    *f = (uint32_t)sc_dcan_get(b, 32);
+  else
+    sc_dcan_put(b, 32, *f);
+}
+
+static void sc_io64(sc_dcan_bits_t *b, unsigned len, uint64_t *f) {
+  if (sc_rd(b))
+    *f = sc_dcan_get(b, len);
+  else
+    sc_dcan_put(b, len, *f);
+}
+
+static void sc_io_signed(sc_dcan_bits_t *b, unsigned len, int64_t *f) {
+  if (sc_rd(b))
+    *f = sc_dcan_get_signed(b, len);
+  else
+    sc_dcan_put(b, len, (uint64_t)*f);
+}
+
+static void sc_io_void(sc_dcan_bits_t *b, unsigned len) {
+  uint8_t zero = 0;
+  sc_io8(b, len, &zero);
+}
+
+/* The bytes left for a tail array of bytes (a reader). */
+static size_t sc_tail_bytes(const sc_dcan_bits_t *b) {
+  return b->bit > b->cap_bits ? 0u : (b->cap_bits - b->bit) / 8u;
+}
+
+/* A tail array of bytes (no length on the wire): a reader takes what is left, up to max. */
+static void sc_io_tail(sc_dcan_bits_t *b, uint8_t *bytes, uint8_t *n, size_t max) {
+  if (sc_rd(b)) {
+    const size_t t = sc_tail_bytes(b);
+    if (t > max) {
+      b->failed = 1;
+      return;
+    }
+    *n = (uint8_t)t;
+  }
+  for (size_t i = 0; i < *n && i < max; ++i) sc_io8(b, 8, &bytes[i]);
+}
 
 static sc_status_t sc_dcan_finish(sc_dcan_bits_t *b, size_t *len) {
   if (b->failed) return SC_ERR_BUF;
@@ -149,144 +213,202 @@ static sc_status_t sc_dcan_finish(sc_dcan_bits_t *b, size_t *len) {
   return SC_OK;
 }
 
-static void sc_enc_status(sc_dcan_bits_t *b, const sc_dcan_node_status_t *m) {
-  sc_dcan_put(b, 32, m->uptime_sec);
-  sc_dcan_put(b, 2, m->health);
-  sc_dcan_put(b, 3, m->mode);
-  sc_dcan_put(b, 3, m->sub_mode);
-  sc_dcan_put(b, 16, m->vendor_status);
+static void sc_io_status(sc_dcan_bits_t *b, sc_dcan_node_status_t *m) {
+  sc_io32(b, &m->uptime_sec);
+  sc_io8(b, 2, &m->health);
+  sc_io8(b, 3, &m->mode);
+  sc_io8(b, 3, &m->sub_mode);
+  sc_io16(b, &m->vendor_status);
 }
+
+static void sc_io_node_info(sc_dcan_bits_t *b, sc_dcan_node_info_t *m) {
+  sc_io_status(b, &m->status);
+  sc_io8(b, 8, &m->sw_major);
+  sc_io8(b, 8, &m->sw_minor);
+  sc_io8(b, 8, &m->sw_flags);
+  sc_io32(b, &m->vcs_commit);
+  sc_io64(b, 64, &m->image_crc);
+  sc_io8(b, 8, &m->hw_major);
+  sc_io8(b, 8, &m->hw_minor);
+  for (unsigned i = 0; i < 16u; ++i) sc_io8(b, 8, &m->unique_id[i]);
+  uint8_t coa = 0; /* certificate_of_authenticity: none sent; a received one is skipped */
+  sc_io8(b, 8, &coa);
+  for (unsigned i = 0; i < coa; ++i) sc_io_void(b, 8);
+  /* name: a tail array, NUL-terminated in the struct */
+  uint8_t n = 0;
+  if (!sc_rd(b))
+    while (n < SC_DCAN_NAME_MAX && m->name[n] != '\0') ++n;
+  sc_io_tail(b, (uint8_t *)m->name, &n, SC_DCAN_NAME_MAX);
+  if (sc_rd(b)) m->name[b->failed ? 0u : n] = '\0';
+}
+
+/* Value (5 fields, 3-bit tag) or NumericValue (3 fields, 2-bit tag). */
+static void sc_io_value(sc_dcan_bits_t *b, sc_dcan_value_t *v, unsigned tag_bits) {
+  sc_io8(b, tag_bits, &v->kind);
+  if (sc_rd(b)) {
+    v->i = 0;
+    v->f32 = 0;
+    v->str_len = 0;
+  }
+  switch (v->kind) {
+    case SC_DCAN_VAL_EMPTY: break;
+    case SC_DCAN_VAL_INT: sc_io_signed(b, 64, &v->i); break;
+    case SC_DCAN_VAL_REAL: sc_io32(b, &v->f32); break;
+    case SC_DCAN_VAL_BOOL: {
+      uint8_t x = (uint8_t)(v->i != 0);
+      sc_io8(b, 8, &x);
+      if (sc_rd(b)) v->i = x;
+      break;
+    }
+    case SC_DCAN_VAL_STRING:
+      sc_io8(b, 8, &v->str_len);
+      if (v->str_len > SC_DCAN_PARAM_STR_MAX) {
+        b->failed = 1;
+        return;
+      }
+      for (unsigned i = 0; i < v->str_len; ++i) sc_io8(b, 8, &v->str[i]);
+      break;
+    default: b->failed = 1; /* tags 5..7 do not exist */
+  }
+  if (tag_bits == 2u && v->kind > SC_DCAN_VAL_REAL) b->failed = 1;
+}
+
+static void sc_io_getset_req(sc_dcan_bits_t *b, sc_dcan_getset_req_t *m) {
+  uint64_t index = m->index; /* uint13 */
+  sc_io64(b, 13, &index);
+  if (sc_rd(b)) m->index = (uint16_t)index;
+  sc_io_value(b, &m->value, 3);
+  sc_io_tail(b, m->name, &m->name_len, SC_DCAN_PARAM_NAME_MAX);
+}
+
+static void sc_io_getset_resp(sc_dcan_bits_t *b, sc_dcan_getset_resp_t *m) {
+  sc_io_void(b, 5);
+  sc_io_value(b, &m->value, 3);
+  sc_io_void(b, 5);
+  sc_io_value(b, &m->def, 3);
+  sc_io_void(b, 6);
+  sc_io_value(b, &m->max, 2);
+  sc_io_void(b, 6);
+  sc_io_value(b, &m->min, 2);
+  sc_io_tail(b, m->name, &m->name_len, SC_DCAN_PARAM_NAME_MAX);
+}
+
+static void sc_io_rawimu(sc_dcan_bits_t *b, sc_dcan_rawimu_t *m) {
+  sc_io64(b, 56, &m->timestamp_us);
+  sc_io32(b, &m->interval_f32);
+  for (unsigned i = 0; i < 3u; ++i) sc_io16(b, &m->rate_latest_f16[i]);
+  for (unsigned i = 0; i < 3u; ++i) sc_io32(b, &m->rate_integral_f32[i]);
+  for (unsigned i = 0; i < 3u; ++i) sc_io16(b, &m->acc_latest_f16[i]);
+  for (unsigned i = 0; i < 3u; ++i) sc_io32(b, &m->acc_integral_f32[i]);
+  /* covariance: the tail array, empty ("unknown") when sent; a reader ignores it */
+}
+
+/* ExecuteOpcode request {uint8 opcode, int48 argument}; response {int48 argument, bool ok}. */
+static void sc_io_opcode_req(sc_dcan_bits_t *b, uint8_t *opcode, int64_t *arg) {
+  sc_io8(b, 8, opcode);
+  sc_io_signed(b, 48, arg);
+}
+
+static void sc_io_opcode_resp(sc_dcan_bits_t *b, int64_t *arg, uint8_t *ok) {
+  sc_io_signed(b, 48, arg);
+  sc_io8(b, 1, ok);
+}
+
+/* Writers: the struct is only read (the casts drop a const the layouts do not need). */
+#define SC_DCAN_WRITE(io, m)                                                                     \
+  do {                                                                                           \
+    sc_dcan_bits_t b;                                                                            \
+    sc_dcan_bits_init(&b, out, cap);                                                             \
+    io(&b, m);                                                                                   \
+    return sc_dcan_finish(&b, len);                                                              \
+  } while (0)
+/* Readers: the whole payload, or SC_ERR_LENGTH. */
+#define SC_DCAN_READ(io, m)                                                                      \
+  do {                                                                                           \
+    sc_dcan_bits_t b;                                                                            \
+    sc_dcan_bits_init_read(&b, in, len);                                                         \
+    io(&b, m);                                                                                   \
+    return b.failed ? SC_ERR_LENGTH : SC_OK;                                                     \
+  } while (0)
 
 sc_status_t sc_dcan_enc_node_status(const sc_dcan_node_status_t *m, uint8_t *out, size_t cap,
                                     size_t *len) {
-  sc_dcan_bits_t b;
-  sc_dcan_bits_init(&b, out, cap);
-  sc_enc_status(&b, m);
-  return sc_dcan_finish(&b, len);
+  SC_DCAN_WRITE(sc_io_status, (sc_dcan_node_status_t *)m);
 }
 
 sc_status_t sc_dcan_enc_node_info(const sc_dcan_node_info_t *m, uint8_t *out, size_t cap,
                                   size_t *len) {
-  sc_dcan_bits_t b;
-  sc_dcan_bits_init(&b, out, cap);
-  sc_enc_status(&b, &m->status);
-  sc_dcan_put(&b, 8, m->sw_major);
-  sc_dcan_put(&b, 8, m->sw_minor);
-  sc_dcan_put(&b, 8, m->sw_flags);
-  sc_dcan_put(&b, 32, m->vcs_commit);
-  sc_dcan_put(&b, 64, m->image_crc);
-  sc_dcan_put(&b, 8, m->hw_major);
-  sc_dcan_put(&b, 8, m->hw_minor);
-  for (unsigned i = 0; i < 16u; ++i) sc_dcan_put(&b, 8, m->unique_id[i]);
-  sc_dcan_put(&b, 8, 0u); /* certificate_of_authenticity: empty */
-  for (unsigned i = 0; i < SC_DCAN_NAME_MAX && m->name[i] != '\0'; ++i)
-    sc_dcan_put(&b, 8, (uint8_t)m->name[i]); /* tail array: no length */
-  return sc_dcan_finish(&b, len);
-}
-
-/* Value (5 fields, 3-bit tag) or NumericValue (3 fields, 2-bit tag). */
-static void sc_dec_value(sc_dcan_bits_t *b, sc_dcan_value_t *v) {
-  v->kind = (uint8_t)sc_dcan_get(b, 3);
-  v->i = 0;
-  v->f32 = 0;
-  v->str_len = 0;
-  switch (v->kind) {
-    case SC_DCAN_VAL_EMPTY: break;
-    case SC_DCAN_VAL_INT: v->i = sc_dcan_get_signed(b, 64); break;
-    case SC_DCAN_VAL_REAL: v->f32 = (uint32_t)sc_dcan_get(b, 32); break;
-    case SC_DCAN_VAL_BOOL: v->i = (int64_t)sc_dcan_get(b, 8); break;
-    case SC_DCAN_VAL_STRING: {
-      const unsigned n = (unsigned)sc_dcan_get(b, 8);
-      if (n > SC_DCAN_PARAM_STR_MAX) {
-        b->failed = 1;
-        return;
-      }
-      v->str_len = (uint8_t)n;
-      for (unsigned i = 0; i < n; ++i) v->str[i] = (uint8_t)sc_dcan_get(b, 8);
-      break;
-    }
-    default: b->failed = 1; /* tags 5..7 do not exist */
-  }
-}
-
-static void sc_enc_value(sc_dcan_bits_t *b, const sc_dcan_value_t *v, unsigned tag_bits) {
-  sc_dcan_put(b, tag_bits, v->kind);
-  switch (v->kind) {
-    case SC_DCAN_VAL_INT: sc_dcan_put(b, 64, (uint64_t)v->i); break;
-    case SC_DCAN_VAL_REAL: sc_dcan_put(b, 32, v->f32); break;
-    case SC_DCAN_VAL_BOOL: sc_dcan_put(b, 8, (uint64_t)(v->i != 0)); break;
-    case SC_DCAN_VAL_STRING:
-      sc_dcan_put(b, 8, v->str_len);
-      for (unsigned i = 0; i < v->str_len; ++i) sc_dcan_put(b, 8, v->str[i]);
-      break;
-    default: break;
-  }
-}
-
-/* The bytes left for a tail array of bytes; fails on a partial byte. */
-static size_t sc_tail_bytes(const sc_dcan_bits_t *b) {
-  return b->bit > b->cap_bits ? 0u : (b->cap_bits - b->bit) / 8u;
+  SC_DCAN_WRITE(sc_io_node_info, (sc_dcan_node_info_t *)m);
 }
 
 sc_status_t sc_dcan_dec_getset_req(const uint8_t *in, size_t len, sc_dcan_getset_req_t *m) {
-  sc_dcan_bits_t b;
-  sc_dcan_bits_init_read(&b, in, len);
-  m->index = (uint16_t)sc_dcan_get(&b, 13);
-  sc_dec_value(&b, &m->value);
-  if (b.failed) return SC_ERR_LENGTH;
-  const size_t n = sc_tail_bytes(&b);
-  if (n > SC_DCAN_PARAM_NAME_MAX) return SC_ERR_LENGTH;
-  m->name_len = (uint8_t)n;
-  for (size_t i = 0; i < n; ++i) m->name[i] = (uint8_t)sc_dcan_get(&b, 8);
-  return b.failed ? SC_ERR_LENGTH : SC_OK;
+  SC_DCAN_READ(sc_io_getset_req, m);
 }
 
 sc_status_t sc_dcan_enc_getset_resp(const sc_dcan_getset_resp_t *m, uint8_t *out, size_t cap,
                                     size_t *len) {
-  sc_dcan_bits_t b;
-  sc_dcan_bits_init(&b, out, cap);
-  sc_dcan_put(&b, 5, 0u);
-  sc_enc_value(&b, &m->value, 3);
-  sc_dcan_put(&b, 5, 0u);
-  sc_enc_value(&b, &m->def, 3);
-  sc_dcan_put(&b, 6, 0u);
-  sc_enc_value(&b, &m->max, 2);
-  sc_dcan_put(&b, 6, 0u);
-  sc_enc_value(&b, &m->min, 2);
-  for (unsigned i = 0; i < m->name_len && i < SC_DCAN_PARAM_NAME_MAX; ++i)
-    sc_dcan_put(&b, 8, m->name[i]);
-  return sc_dcan_finish(&b, len);
+  SC_DCAN_WRITE(sc_io_getset_resp, (sc_dcan_getset_resp_t *)m);
 }
 
 sc_status_t sc_dcan_enc_rawimu(const sc_dcan_rawimu_t *m, uint8_t *out, size_t cap, size_t *len) {
-  sc_dcan_bits_t b;
-  sc_dcan_bits_init(&b, out, cap);
-  sc_dcan_put(&b, 56, m->timestamp_us & ((1ull << 56) - 1u));
-  sc_dcan_put(&b, 32, m->interval_f32);
-  for (unsigned i = 0; i < 3u; ++i) sc_dcan_put(&b, 16, m->rate_latest_f16[i]);
-  for (unsigned i = 0; i < 3u; ++i) sc_dcan_put(&b, 32, m->rate_integral_f32[i]);
-  for (unsigned i = 0; i < 3u; ++i) sc_dcan_put(&b, 16, m->acc_latest_f16[i]);
-  for (unsigned i = 0; i < 3u; ++i) sc_dcan_put(&b, 32, m->acc_integral_f32[i]);
-  /* covariance: the tail array, empty ("unknown") */
-  return sc_dcan_finish(&b, len);
+  SC_DCAN_WRITE(sc_io_rawimu, (sc_dcan_rawimu_t *)m);
 }
 
 sc_status_t sc_dcan_dec_opcode_req(const uint8_t *in, size_t len, uint8_t *opcode, int64_t *arg) {
   if (len != 7u) return SC_ERR_LENGTH;
   sc_dcan_bits_t b;
   sc_dcan_bits_init_read(&b, in, len);
-  *opcode = (uint8_t)sc_dcan_get(&b, 8);
-  *arg = sc_dcan_get_signed(&b, 48);
-  return SC_OK;
+  sc_io_opcode_req(&b, opcode, arg);
+  return b.failed ? SC_ERR_LENGTH : SC_OK;
 }
 
 sc_status_t sc_dcan_enc_opcode_resp(int64_t arg, uint8_t ok, uint8_t *out, size_t cap,
                                     size_t *len) {
+  uint8_t k = ok != 0u;
   sc_dcan_bits_t b;
   sc_dcan_bits_init(&b, out, cap);
-  sc_dcan_put(&b, 48, (uint64_t)arg & ((1ull << 48) - 1u));
-  sc_dcan_put(&b, 1, ok != 0u);
+  sc_io_opcode_resp(&b, &arg, &k);
   return sc_dcan_finish(&b, len);
+}
+
+/* The client's directions (host): unused by the node, dropped from its image by the linker. */
+sc_status_t sc_dcan_dec_node_status(const uint8_t *in, size_t len, sc_dcan_node_status_t *m) {
+  if (len != 7u) return SC_ERR_LENGTH;
+  SC_DCAN_READ(sc_io_status, m);
+}
+
+sc_status_t sc_dcan_dec_node_info(const uint8_t *in, size_t len, sc_dcan_node_info_t *m) {
+  SC_DCAN_READ(sc_io_node_info, m);
+}
+
+sc_status_t sc_dcan_enc_getset_req(const sc_dcan_getset_req_t *m, uint8_t *out, size_t cap,
+                                   size_t *len) {
+  SC_DCAN_WRITE(sc_io_getset_req, (sc_dcan_getset_req_t *)m);
+}
+
+sc_status_t sc_dcan_dec_getset_resp(const uint8_t *in, size_t len, sc_dcan_getset_resp_t *m) {
+  SC_DCAN_READ(sc_io_getset_resp, m);
+}
+
+sc_status_t sc_dcan_dec_rawimu(const uint8_t *in, size_t len, sc_dcan_rawimu_t *m) {
+  if (len < 47u) return SC_ERR_LENGTH; /* the fixed part: 7 + 4 + 6 + 12 + 6 + 12 bytes */
+  SC_DCAN_READ(sc_io_rawimu, m);
+}
+
+sc_status_t sc_dcan_enc_opcode_req(uint8_t opcode, int64_t arg, uint8_t *out, size_t cap,
+                                   size_t *len) {
+  sc_dcan_bits_t b;
+  sc_dcan_bits_init(&b, out, cap);
+  sc_io_opcode_req(&b, &opcode, &arg);
+  return sc_dcan_finish(&b, len);
+}
+
+sc_status_t sc_dcan_dec_opcode_resp(const uint8_t *in, size_t len, int64_t *arg, uint8_t *ok) {
+  if (len != 7u) return SC_ERR_LENGTH;
+  sc_dcan_bits_t b;
+  sc_dcan_bits_init_read(&b, in, len);
+  sc_io_opcode_resp(&b, arg, ok);
+  return b.failed ? SC_ERR_LENGTH : SC_OK;
 }
 
 sc_status_t sc_dcan_enc_alloc(uint8_t node_id, uint8_t first, const uint8_t *uid, size_t uid_len,

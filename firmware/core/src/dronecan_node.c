@@ -25,7 +25,7 @@ sc_status_t sc_dcan_node_init(sc_dcan_node_t *n, const sc_dcan_app_t *app,
                               const sc_dcan_node_config_t *cfg) {
   if (n == 0 || app == 0 || cfg == 0 || app->send == 0 || app->now_ms == 0 || app->status == 0 ||
       app->info == 0 || app->param_get == 0 || app->param_set == 0 || app->opcode == 0 ||
-      app->restart == 0 || cfg->node_id > 125u)
+      app->restart == 0 || cfg->node_id > 127u)
     return SC_ERR_ARG;
   uint8_t *p = (uint8_t *)n;
   for (size_t i = 0; i < sizeof *n; ++i) p[i] = 0;
@@ -49,8 +49,8 @@ static void sc_dcan_status_now(sc_dcan_node_t *n, sc_dcan_node_status_t *st) {
   st->uptime_sec = (sc_now(n) - n->boot_ms) / 1000u;
 }
 
-uint64_t sc_dcan_node_wants(const sc_dcan_node_t *n, uint8_t service, uint8_t request,
-                            uint16_t dtid) {
+static uint64_t sc_dcan_served(const sc_dcan_node_t *n, uint8_t service, uint8_t request,
+                               uint16_t dtid) {
   if (!service) return (n->node_id == 0u && dtid == SC_DCAN_ALLOC_ID) ? SC_DCAN_ALLOC_SIG : 0u;
   if (!request) return 0u;
   switch (dtid) {
@@ -60,6 +60,13 @@ uint64_t sc_dcan_node_wants(const sc_dcan_node_t *n, uint8_t service, uint8_t re
     case SC_DCAN_RESTARTNODE_ID: return SC_DCAN_RESTARTNODE_SIG;
     default: return 0u;
   }
+}
+
+uint64_t sc_dcan_node_wants(const sc_dcan_node_t *n, uint8_t service, uint8_t request,
+                            uint16_t dtid) {
+  const uint64_t sig = sc_dcan_served(n, service, request, dtid);
+  if (sig != 0u || n->app.client_wants == 0) return sig;
+  return n->app.client_wants(n->app.ctx, service, request, dtid);
 }
 
 /* ---- services ----------------------------------------------------------------------------------
@@ -187,6 +194,10 @@ static void sc_dcan_alloc_answer(sc_dcan_node_t *n, const uint8_t *in, size_t le
 
 void sc_dcan_node_on_transfer(sc_dcan_node_t *n, const sc_dcan_rx_slot_t *key,
                               const uint8_t *payload, size_t len) {
+  if (sc_dcan_served(n, key->service, key->request, key->dtid) == 0u) {
+    if (n->app.client_transfer != 0) n->app.client_transfer(n->app.ctx, key, payload, len);
+    return;
+  }
   if (!key->service) {
     if (key->src != 0u) sc_dcan_alloc_answer(n, payload, len);
     return;

@@ -448,6 +448,13 @@ int main(int argc, char **argv) {
             "clients), %u resets; flash: %u erases, %u programs\n",
             s->samples, s->stream_frames, app.bus ? bus.frames_missed : 0u, s->resets,
             flash.erase_count, flash.program_count);
+    if (cfg.dcan_enable) {
+      const sc_dcan_stats_t *ds = sc_dcan_node_stats(&dev.dcan);
+      fprintf(stderr,
+              "strapcal-device: DroneCAN since the last reset: %u RawIMU published, %u frames "
+              "sent, %u transfers refused by a full queue, %u frames the port refused\n",
+              ds->rawimu_published, ds->frames_tx, ds->tx_queue_full, ds->tx_errors);
+    }
   }
   if (app.bus != NULL) sc_simbus_close(&bus);
   if (app.can != NULL) sc_linux_can_close(&can);

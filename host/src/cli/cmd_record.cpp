@@ -24,7 +24,8 @@ const sc::cli::Registrar reg{
     "record", [](CLI::App &app) {
       static Opts o;
       auto *cmd = app.add_subcommand("record", "Record the sensor's sample stream to a CSV");
-      cmd->add_option("--port", o.port, "can:IFACE | sim:PATH")->required();
+      cmd->add_option("--port", o.port, "can:IFACE | sim:PATH | dronecan:IFACE[,node=N] (RawIMU)")
+          ->required();
       auto *dur = cmd->add_option("--duration", o.duration,
                                   "seconds to record (with --guide: at most, default 600)");
       cmd->add_option("--out", o.out, "session CSV to write")->required();

@@ -8,6 +8,7 @@
 #include "cli/db_device.hpp"
 #include "cli/field_progress.hpp"
 #include "transport/ops.hpp"
+#include "transport/ops_dronecan.hpp"
 #include "transport/uds_client.hpp"
 
 namespace {
@@ -28,10 +29,11 @@ const sc::cli::Registrar reg{
     "zero", [](CLI::App &app) {
       static Opts o;
       auto *cmd = app.add_subcommand("zero", "In-field zero-rate gyro bias (sensor still)");
-      cmd->add_option("--port", o.port, "can:IFACE | sim:PATH | i2c:... | sim-i2c:PATH")
+      cmd->add_option("--port", o.port, "can:IFACE | sim:PATH | i2c:... | sim-i2c:PATH | dronecan:IFACE[,node=N]")
           ->required();
-      cmd->add_option("--key-file", o.key_file, "device secret: 32 hex characters")
-          ->required()
+      cmd->add_option("--key-file", o.key_file,
+                      "device secret: 32 hex characters (not with dronecan:, whose trigger "
+                      "needs none)")
           ->check(CLI::ExistingFile);
       cmd->add_option("--lat", o.lat, "latitude in degrees (vertical Earth rate)")->required();
       cmd->add_option("--duration", o.duration, "measurement window in seconds (default 30)");
@@ -39,6 +41,20 @@ const sc::cli::Registrar reg{
       sc::cli::add_db_options(cmd, db);
       cmd->callback([] {
         using namespace sc::transport;
+        const PortUri port = parse_port_uri(o.port);
+        if (port.kind == PortUri::Kind::DroneCan) {
+          if (!db.url.empty() || db.required) throw sc::Error("--db: not over DroneCAN");
+          auto c = open_dronecan(port);
+          const auto r = dronecan_zero(*c, c->select_node(port.dcan_node), o.lat, o.duration,
+                                       [](const std::string &s) {
+                                         std::fprintf(stderr, "%s\n", s.c_str());
+                                       });
+          const double k = 180.0 / M_PI * 3600.0;
+          std::printf("field bias stored: %.4f %.4f %.4f deg/h (over DroneCAN, %.0f s)\n",
+                      r.bias_rad_s[0] * k, r.bias_rad_s[1] * k, r.bias_rad_s[2] * k, r.seconds);
+          return;
+        }
+        if (o.key_file.empty()) throw sc::Error("--key-file is required (UDS unlock)");
         RoutineOptions ro;
         ro.secret = load_key_file(o.key_file);
         ro.lat_deg = o.lat;

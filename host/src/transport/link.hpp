@@ -6,6 +6,7 @@
 //                                   firmware's own ISO-TP linked into the host  -> MessageLink
 //   i2c:/dev/i2c-N@0x68             i2c-dev, SMBus I2C-block transfers (<= 32 bytes) -> I2cBus
 //   sim-i2c:PATH[@0x68]             I2C transactions over the simulator bus    -> I2cBus
+//   dronecan:IFACE[,node=N,host=127] DroneCAN node on SocketCAN (transport/dronecan_client.hpp)
 // Every failure is a TransportError with one line that says what to check.
 #pragma once
 
@@ -71,11 +72,13 @@ class FrameSource {
 };
 
 struct PortUri {
-  enum class Kind { Can, Sim, I2c, SimI2c } kind = Kind::Sim;
+  enum class Kind { Can, Sim, I2c, SimI2c, DroneCan } kind = Kind::Sim;
   std::string path;             // interface name, socket path or i2c-dev node
   std::uint32_t tx_id = 0x7E0;  // tester -> sensor
   std::uint32_t rx_id = 0x7E8;  // sensor -> tester
   std::uint8_t i2c_addr = 0x68;
+  std::uint8_t dcan_node = 0;    // dronecan: the sensor's node id (0: the only node heard)
+  std::uint8_t dcan_host = 127;  // dronecan: the host's own node id
   std::string text;  // as given
   bool is_can_like() const { return kind == Kind::Can || kind == Kind::Sim; }
 };

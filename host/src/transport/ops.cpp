@@ -1,5 +1,6 @@
 // strapcal host — sensor operations (transport/ops.hpp).
 #include "transport/ops.hpp"
+#include "transport/ops_dronecan.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -437,6 +438,10 @@ RoutineRecord run_field_routine(const PortUri &port, bool reversal, const Routin
 }
 
 Recording record_stream(const PortUri &port, const RecordOptions &opt) {
+  if (port.kind == PortUri::Kind::DroneCan) {  // RawIMU of the node (transport/ops_dronecan)
+    auto c = open_dronecan(port);
+    return dronecan_record(*c, c->select_node(port.dcan_node), opt, port.text);
+  }
   if (!port.is_can_like())
     throw sc::Error("the sample stream is sent on CAN: record from a can: or sim: port");
   if (!(opt.duration_s > 0 && opt.duration_s <= 24 * 3600))

@@ -10,7 +10,7 @@ namespace {
 
 const char *kForms =
     "expected can:IFACE[,tx=0x7E0,rx=0x7E8], sim:PATH[,tx=..,rx=..], i2c:/dev/i2c-N@0x68 or "
-    "sim-i2c:PATH[@0x68]";
+    "sim-i2c:PATH[@0x68] or dronecan:IFACE[,node=N,host=127]";
 
 std::uint32_t parse_num(const std::string &uri, const std::string &s, std::uint32_t max) {
   if (s.empty()) throw sc::Error("port " + uri + ": empty number; " + kForms);
@@ -42,6 +42,28 @@ void parse_can_opts(const std::string &uri, const std::string &rest, PortUri &p)
       throw sc::Error("port " + uri + ": unknown option '" + k + "' (tx=, rx=)");
   }
   if (p.tx_id == p.rx_id) throw sc::Error("port " + uri + ": tx and rx identifiers are equal");
+}
+
+// "IFACE[,node=N][,host=N]": the DroneCAN options.
+void parse_dronecan_opts(const std::string &uri, const std::string &rest, PortUri &p) {
+  const auto comma = rest.find(',');
+  p.path = rest.substr(0, comma);
+  std::string opts = comma == std::string::npos ? "" : rest.substr(comma + 1);
+  while (!opts.empty()) {
+    const auto c = opts.find(',');
+    const std::string kv = opts.substr(0, c);
+    opts = c == std::string::npos ? "" : opts.substr(c + 1);
+    const auto eq = kv.find('=');
+    const std::string k = kv.substr(0, eq);
+    const std::string v = eq == std::string::npos ? "" : kv.substr(eq + 1);
+    if (k != "node" && k != "host")
+      throw sc::Error("port " + uri + ": unknown option '" + k + "' (node=, host=)");
+    const std::uint32_t id = parse_num(uri, v, 127);
+    if (id == 0) throw sc::Error("port " + uri + ": " + k + "=0: a node id is 1..127");
+    (k == "node" ? p.dcan_node : p.dcan_host) = static_cast<std::uint8_t>(id);
+  }
+  if (p.dcan_node == p.dcan_host)
+    throw sc::Error("port " + uri + ": node and host ids are equal (the host's default is 127)");
 }
 
 void parse_i2c_addr(const std::string &uri, const std::string &rest, PortUri &p,
@@ -78,6 +100,9 @@ PortUri parse_port_uri(const std::string &uri) {
   } else if (scheme == "i2c") {
     p.kind = PortUri::Kind::I2c;
     parse_i2c_addr(uri, rest, p, true);
+  } else if (scheme == "dronecan") {
+    p.kind = PortUri::Kind::DroneCan;
+    parse_dronecan_opts(uri, rest, p);
   } else if (scheme == "sim-i2c") {
     p.kind = PortUri::Kind::SimI2c;
     parse_i2c_addr(uri, rest, p, false);
@@ -92,6 +117,10 @@ std::unique_ptr<MessageLink> open_message_link(const PortUri &p) {
   switch (p.kind) {
     case PortUri::Kind::Can: return open_kernel_isotp(p.path, p.tx_id, p.rx_id);
     case PortUri::Kind::Sim: return open_sim_isotp(p.path, p.tx_id, p.rx_id);
+    case PortUri::Kind::DroneCan:
+      throw sc::Error("port " + p.text +
+                      " is a DroneCAN port: this command needs UDS (can:IFACE); DroneCAN serves "
+                      "read, zero and record");
     default: throw sc::Error("port " + p.text + " is an I2C port, not a CAN port");
   }
 }

@@ -247,7 +247,8 @@ class I2cSensor final : public SensorClient {
 }  // namespace
 
 std::unique_ptr<SensorClient> open_sensor(const PortUri &port) {
-  if (port.is_can_like()) return std::make_unique<UdsSensor>(open_message_link(port));
+  if (port.is_can_like() || port.kind == PortUri::Kind::DroneCan)
+    return std::make_unique<UdsSensor>(open_message_link(port));  // DroneCAN: refused there
   return std::make_unique<I2cSensor>(open_i2c_bus(port));
 }
 

@@ -124,6 +124,7 @@ typedef struct {
   sc_dcan_node_t dcan;
   int64_t dcan_sum[6]; /* acc (Q12.20), gyr (Q10.22) */
   uint32_t dcan_count; /* samples in the RawIMU sums */
+  int32_t dcan_last[6]; /* the latest compensated sample: acc (Q12.20), gyr (Q10.22) */
   int32_t dcan_zr_lat_udeg;
   uint16_t dcan_zr_duration_s;
   uint8_t dcan_on;

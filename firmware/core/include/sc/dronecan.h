@@ -159,6 +159,16 @@ sc_status_t sc_dcan_enc_rawimu(const sc_dcan_rawimu_t *m, uint8_t *out, size_t c
 /* ExecuteOpcode request {uint8 opcode, int48 argument}; response {int48 argument, bool ok}. */
 sc_status_t sc_dcan_dec_opcode_req(const uint8_t *in, size_t len, uint8_t *opcode, int64_t *arg);
 sc_status_t sc_dcan_enc_opcode_resp(int64_t arg, uint8_t ok, uint8_t *out, size_t cap, size_t *len);
+/* The client's directions (the host's DroneCAN port), on the same layouts as the node's. */
+sc_status_t sc_dcan_dec_node_status(const uint8_t *in, size_t len, sc_dcan_node_status_t *m);
+sc_status_t sc_dcan_dec_node_info(const uint8_t *in, size_t len, sc_dcan_node_info_t *m);
+sc_status_t sc_dcan_enc_getset_req(const sc_dcan_getset_req_t *m, uint8_t *out, size_t cap,
+                                   size_t *len);
+sc_status_t sc_dcan_dec_getset_resp(const uint8_t *in, size_t len, sc_dcan_getset_resp_t *m);
+sc_status_t sc_dcan_dec_rawimu(const uint8_t *in, size_t len, sc_dcan_rawimu_t *m);
+sc_status_t sc_dcan_enc_opcode_req(uint8_t opcode, int64_t arg, uint8_t *out, size_t cap,
+                                   size_t *len);
+sc_status_t sc_dcan_dec_opcode_resp(const uint8_t *in, size_t len, int64_t *arg, uint8_t *ok);
 /* dynamic_node_id.Allocation {uint7 node_id, bool first_part, uint8[<=16] unique_id (tail)}. */
 sc_status_t sc_dcan_enc_alloc(uint8_t node_id, uint8_t first, const uint8_t *uid, size_t uid_len,
                               uint8_t *out, size_t cap, size_t *len);
@@ -226,10 +236,16 @@ typedef struct {
   int (*opcode)(void *ctx, uint8_t opcode);
   /* RestartNode accepted: restart after the response has left (sc_dcan_node_idle). */
   void (*restart)(void *ctx);
+  /* Optional, for a client (the host): the signature of a further data type to receive (a
+   * response addressed to this node: service 1, request 0; or a message: service 0), 0 for
+   * none; and each such transfer once complete (key: src, prio, service, request, dtid, tid). */
+  uint64_t (*client_wants)(void *ctx, uint8_t service, uint8_t request, uint16_t dtid);
+  void (*client_transfer)(void *ctx, const sc_dcan_rx_slot_t *key, const uint8_t *payload,
+                          size_t len);
 } sc_dcan_app_t;
 
 typedef struct {
-  uint8_t node_id;         /* 1..125; 0: allocate dynamically */
+  uint8_t node_id;         /* 1..127 (126, 127: tools); 0: allocate dynamically */
   uint8_t unique_id[16];   /* the hardware unique id (allocation and GetNodeInfo) */
   uint8_t priority_status; /* priority of NodeStatus (default 16) */
   uint8_t priority_rawimu; /* priority of RawIMU (default 8) */
