@@ -114,8 +114,7 @@ TEST_F(ClientTest, ReadReportsNodeInfoAndEveryParameter) {
   for (std::size_t p = r.find("\nparam "); p != std::string::npos; p = r.find("\nparam ", p + 1))
     ++params;
   EXPECT_EQ(params, 13u) << r;
-  EXPECT_NE(r.find("uavcan.node_id               10 (default 10, range 0..125)"),
-            std::string::npos)
+  EXPECT_NE(r.find("uavcan.node_id               10 (default 10, range 0..125)"), std::string::npos)
       << r;
   EXPECT_NE(r.find("image.cal_id                 24301"), std::string::npos) << r;
   EXPECT_NE(r.find("image.serial                 \"DEV-1\""), std::string::npos) << r;
@@ -202,7 +201,7 @@ TEST(DronecanPortUri, NodeAndHostIds) {
   EXPECT_EQ(p.dcan_host, 127);
   EXPECT_EQ(sc::transport::parse_port_uri("dronecan:vcan0").dcan_node, 0);
   EXPECT_EQ(sc::transport::parse_port_uri("dronecan:vcan0,host=100").dcan_host, 100);
-  for (const char *bad : {"dronecan:can0,node=0", "dronecan:can0,node=128", "dronecan:",
-                          "dronecan:can0,node=5,host=5", "dronecan:can0,tx=1"})
+  for (const char *bad : {"dronecan:can0,node=0", "dronecan:can0,node=128",
+                          "dronecan:", "dronecan:can0,node=5,host=5", "dronecan:can0,tx=1"})
     EXPECT_THROW(sc::transport::parse_port_uri(bad), sc::Error) << bad;
 }

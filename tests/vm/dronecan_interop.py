@@ -178,14 +178,18 @@ def imu_matches(m, window):
     return True
 
 
-def matched_in_order(imu, sets, k):
-    """How many RawIMU messages match k consecutive stream sets, each after the previous."""
+def matched_in_order(imu, sets, k, unmatched=None):
+    """How many RawIMU messages match k consecutive stream sets, each after the previous.
+    unmatched (a list): gets (index, transfer id, timestamp) of those that match none."""
     pos, matched = k - 1, 0
-    for x in imu:
+    for n, x in enumerate(imu):
         for i in range(pos, min(len(sets), pos + 400)):
             if imu_matches(x[2], sets[i - k + 1:i + 1]):
                 matched, pos = matched + 1, i + k
                 break
+        else:
+            if unmatched is not None:
+                unmatched.append((n, x[1], x[2].timestamp.usec))
     return matched
 
 
@@ -260,10 +264,11 @@ def check_rawimu_stream(c, a, nid):
     imu = [x for x in c.imu if x[0] == nid]
     time.sleep(0.5)  # candump writes what it has
     sets = stream_sets(a.candump_log, offset, t0 - 1.0, time.time())
-    matched = matched_in_order(imu, sets, 200 // a.rate)
+    unmatched = []
+    matched = matched_in_order(imu, sets, 200 // a.rate, unmatched)
     step("rawimu_equals_stream", len(imu) >= 3 * a.rate and matched >= len(imu) - 2,
-         "%d RawIMU at %d Hz, %d stream sets, %d matched in order" % (len(imu), a.rate, len(sets),
-                                                                     matched))
+         "%d RawIMU at %d Hz, %d stream sets, %d matched in order; unmatched %s" % (
+             len(imu), a.rate, len(sets), matched, unmatched))
 
 
 def check_zero_rate(c, nid):

@@ -315,20 +315,20 @@ static void sc_io_opcode_resp(sc_dcan_bits_t *b, int64_t *arg, uint8_t *ok) {
 }
 
 /* Writers: the struct is only read (the casts drop a const the layouts do not need). */
-#define SC_DCAN_WRITE(io, m)                                                                     \
-  do {                                                                                           \
-    sc_dcan_bits_t b;                                                                            \
-    sc_dcan_bits_init(&b, out, cap);                                                             \
-    io(&b, m);                                                                                   \
-    return sc_dcan_finish(&b, len);                                                              \
+#define SC_DCAN_WRITE(io, m)         \
+  do {                               \
+    sc_dcan_bits_t b;                \
+    sc_dcan_bits_init(&b, out, cap); \
+    io(&b, m);                       \
+    return sc_dcan_finish(&b, len);  \
   } while (0)
 /* Readers: the whole payload, or SC_ERR_LENGTH. */
-#define SC_DCAN_READ(io, m)                                                                      \
-  do {                                                                                           \
-    sc_dcan_bits_t b;                                                                            \
-    sc_dcan_bits_init_read(&b, in, len);                                                         \
-    io(&b, m);                                                                                   \
-    return b.failed ? SC_ERR_LENGTH : SC_OK;                                                     \
+#define SC_DCAN_READ(io, m)                  \
+  do {                                       \
+    sc_dcan_bits_t b;                        \
+    sc_dcan_bits_init_read(&b, in, len);     \
+    io(&b, m);                               \
+    return b.failed ? SC_ERR_LENGTH : SC_OK; \
   } while (0)
 
 sc_status_t sc_dcan_enc_node_status(const sc_dcan_node_status_t *m, uint8_t *out, size_t cap,

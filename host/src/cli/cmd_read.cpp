@@ -26,8 +26,9 @@ void run(const Opts &o) {
   const PortUri port = parse_port_uri(o.port);
   if (port.kind == PortUri::Kind::DroneCan) {  // the node's info and parameters only
     if (!o.out.empty() || !o.image_out.empty() || !o.db.url.empty() || o.db.required)
-      throw sc::Error("--out, --image-out and --db need the image over UDS (can:IFACE), which "
-                      "DroneCAN does not carry");
+      throw sc::Error(
+          "--out, --image-out and --db need the image over UDS (can:IFACE), which "
+          "DroneCAN does not carry");
     auto c = open_dronecan(port);
     std::fputs(dronecan_read_report(*c, c->select_node(port.dcan_node)).c_str(), stdout);
     return;
@@ -95,7 +96,9 @@ const sc::cli::Registrar reg{
     "read", [](CLI::App &app) {
       static Opts o;
       auto *cmd = app.add_subcommand("read", "Read the sensor's identity, status and parameters");
-      cmd->add_option("--port", o.port, "can:IFACE | sim:PATH | i2c:/dev/i2c-N@0x68 | sim-i2c:PATH | dronecan:IFACE[,node=N]")
+      cmd->add_option(
+             "--port", o.port,
+             "can:IFACE | sim:PATH | i2c:/dev/i2c-N@0x68 | sim-i2c:PATH | dronecan:IFACE[,node=N]")
           ->required();
       cmd->add_option("--out", o.out, "save the parameters as JSON");
       cmd->add_option("--image-out", o.image_out, "save the binary image as read");

@@ -29,7 +29,8 @@ const sc::cli::Registrar reg{
     "zero", [](CLI::App &app) {
       static Opts o;
       auto *cmd = app.add_subcommand("zero", "In-field zero-rate gyro bias (sensor still)");
-      cmd->add_option("--port", o.port, "can:IFACE | sim:PATH | i2c:... | sim-i2c:PATH | dronecan:IFACE[,node=N]")
+      cmd->add_option("--port", o.port,
+                      "can:IFACE | sim:PATH | i2c:... | sim-i2c:PATH | dronecan:IFACE[,node=N]")
           ->required();
       cmd->add_option("--key-file", o.key_file,
                       "device secret: 32 hex characters (not with dronecan:, whose trigger "
@@ -45,10 +46,9 @@ const sc::cli::Registrar reg{
         if (port.kind == PortUri::Kind::DroneCan) {
           if (!db.url.empty() || db.required) throw sc::Error("--db: not over DroneCAN");
           auto c = open_dronecan(port);
-          const auto r = dronecan_zero(*c, c->select_node(port.dcan_node), o.lat, o.duration,
-                                       [](const std::string &s) {
-                                         std::fprintf(stderr, "%s\n", s.c_str());
-                                       });
+          const auto r =
+              dronecan_zero(*c, c->select_node(port.dcan_node), o.lat, o.duration,
+                            [](const std::string &s) { std::fprintf(stderr, "%s\n", s.c_str()); });
           const double k = 180.0 / M_PI * 3600.0;
           std::printf("field bias stored: %.4f %.4f %.4f deg/h (over DroneCAN, %.0f s)\n",
                       r.bias_rad_s[0] * k, r.bias_rad_s[1] * k, r.bias_rad_s[2] * k, r.seconds);

@@ -30,8 +30,8 @@ class DronecanSocket final : public ExtFrameBus {
     if (fd_ < 0) {
       const int e = errno;
       if (e == EAFNOSUPPORT || e == EPROTONOSUPPORT)
-        throw TransportError("this kernel has no SocketCAN CAN_RAW: cannot open dronecan:" +
-                             iface + " (modprobe can-raw, or use a machine with CAN)");
+        throw TransportError("this kernel has no SocketCAN CAN_RAW: cannot open dronecan:" + iface +
+                             " (modprobe can-raw, or use a machine with CAN)");
       throw TransportError("cannot open a CAN socket: " + std::string(std::strerror(e)));
     }
     const unsigned idx = iface.size() < IFNAMSIZ ? ::if_nametoindex(iface.c_str()) : 0;
@@ -304,8 +304,7 @@ sc_dcan_node_info_t DronecanClient::node_info(std::uint8_t node) {
 }
 
 std::optional<DcanParam> DronecanClient::getset(std::uint8_t node, std::uint16_t index,
-                                                const std::string &name,
-                                                const sc_dcan_value_t *v) {
+                                                const std::string &name, const sc_dcan_value_t *v) {
   sc_dcan_getset_req_t q{};
   q.index = index;
   if (name.size() > SC_DCAN_PARAM_NAME_MAX)
@@ -380,8 +379,8 @@ void DronecanClient::rawimu(
       sc_dcan_rawimu_t m{};
       if (t.key.src != node) continue;
       if (sc_dcan_dec_rawimu(t.payload.data(), t.payload.size(), &m) != SC_OK)
-        throw TransportError("malformed RawIMU from DroneCAN node " + std::to_string(node) +
-                             " (" + std::to_string(t.payload.size()) + " bytes)");
+        throw TransportError("malformed RawIMU from DroneCAN node " + std::to_string(node) + " (" +
+                             std::to_string(t.payload.size()) + " bytes)");
       if (!fn(m, t.key.tid)) return;
     }
   }

@@ -79,7 +79,7 @@ struct PortUri {
   std::uint8_t i2c_addr = 0x68;
   std::uint8_t dcan_node = 0;    // dronecan: the sensor's node id (0: the only node heard)
   std::uint8_t dcan_host = 127;  // dronecan: the host's own node id
-  std::string text;  // as given
+  std::string text;              // as given
   bool is_can_like() const { return kind == Kind::Can || kind == Kind::Sim; }
 };
 

@@ -80,7 +80,8 @@ std::string dronecan_read_report(DronecanClient &c, std::uint8_t node) {
 }
 
 DcanZeroResult dronecan_zero(DronecanClient &c, std::uint8_t node, double lat_deg,
-                             double duration_s, const std::function<void(const std::string &)> &info) {
+                             double duration_s,
+                             const std::function<void(const std::string &)> &info) {
   if (!(lat_deg >= -90.0 && lat_deg <= 90.0))
     throw sc::Error("--lat " + std::to_string(lat_deg) + ": use -90..90 degrees");
   const long dur = std::lround(duration_s);
@@ -116,9 +117,9 @@ DcanZeroResult dronecan_zero(DronecanClient &c, std::uint8_t node, double lat_de
     (void)c.listen(500);
     if (c.param(node, "field.zero_rate").value.i == 0) break;
     if (now_ms() > limit)
-      throw sc::Error(sc::ErrorCode::Transport,
-                      node_name(node) + ": the zero-rate routine did not end within " +
-                          std::to_string(dur + 60) + " s");
+      throw sc::Error(sc::ErrorCode::Transport, node_name(node) +
+                                                    ": the zero-rate routine did not end within " +
+                                                    std::to_string(dur + 60) + " s");
   }
   DcanParam src1;
   const auto after = bias(&src1);
@@ -141,8 +142,9 @@ Recording dronecan_record(DronecanClient &c, std::uint8_t node, const RecordOpti
   const DcanParam rate = c.param(node, "imu.rawimu_rate_hz");
   if (rate.value.i <= 0)
     throw sc::Error(sc::ErrorCode::DeviceRefused,
-                    node_name(node) + " publishes no RawIMU (imu.rawimu_rate_hz is 0): set it "
-                                      "from a ground station or the DroneCAN GUI tool first");
+                    node_name(node) +
+                        " publishes no RawIMU (imu.rawimu_rate_hz is 0): set it "
+                        "from a ground station or the DroneCAN GUI tool first");
   Recording rec;
   rec.rate_hz = static_cast<std::uint16_t>(rate.value.i);
   rec.main.acc_unit = AccUnit::Mps2;

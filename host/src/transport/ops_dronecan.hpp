@@ -27,7 +27,8 @@ struct DcanZeroResult {
 // field.zero_rate; waits until it clears and reads the stored field bias (field.source 1).
 // Throws when the node refuses the trigger or stores nothing (the gates rejected the window).
 DcanZeroResult dronecan_zero(DronecanClient &c, std::uint8_t node, double lat_deg,
-                             double duration_s, const std::function<void(const std::string &)> &info);
+                             double duration_s,
+                             const std::function<void(const std::string &)> &info);
 
 // `strapcal record`: RawIMU into a compensated session (m/s^2, rad/s, no temperature column):
 // one sample per RawIMU, the interval's mean (integral / integration_interval) at its

@@ -122,8 +122,8 @@ typedef struct {
   sc_i2c_target_t i2c;
   /* DroneCAN (device_dcan.c) */
   sc_dcan_node_t dcan;
-  int64_t dcan_sum[6]; /* acc (Q12.20), gyr (Q10.22) */
-  uint32_t dcan_count; /* samples in the RawIMU sums */
+  int64_t dcan_sum[6];  /* acc (Q12.20), gyr (Q10.22) */
+  uint32_t dcan_count;  /* samples in the RawIMU sums */
   int32_t dcan_last[6]; /* the latest compensated sample: acc (Q12.20), gyr (Q10.22) */
   int32_t dcan_zr_lat_udeg;
   uint16_t dcan_zr_duration_s;
