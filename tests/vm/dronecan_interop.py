@@ -255,15 +255,18 @@ def check_basics(c, a, nid):
 
 
 def check_rawimu_stream(c, a, nid):
-    """RawIMU at --rate, compared with the compensated UDS stream (200 Hz) of the same seconds."""
+    """RawIMU at --rate, compared with the compensated UDS stream (200 Hz) of the same seconds.
+    The log is read from before the rate is set: under TCG the stack can be a few hundred ms
+    behind the bus, so the first RawIMU it hands over integrate sets logged before it did."""
+    offset = os.path.getsize(a.candump_log)
     c.param(nid, name="imu.rawimu_rate_hz", value=P.param.Value(integer_value=a.rate))
     c.spin(0.3)
     c.imu.clear()
-    t0, offset = time.time(), os.path.getsize(a.candump_log)
+    t0 = time.time()
     c.spin(4.0)
     imu = [x for x in c.imu if x[0] == nid]
     time.sleep(0.5)  # candump writes what it has
-    sets = stream_sets(a.candump_log, offset, t0 - 1.0, time.time())
+    sets = stream_sets(a.candump_log, offset, t0 - 3.0, time.time())
     unmatched = []
     matched = matched_in_order(imu, sets, 200 // a.rate, unmatched)
     step("rawimu_equals_stream", len(imu) >= 3 * a.rate and matched >= len(imu) - 2,
