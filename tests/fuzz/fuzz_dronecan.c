@@ -71,13 +71,27 @@ static void fz_decoders(const uint8_t *p, size_t n) {
   (void)sc_dcan_dec_opcode_req(p, n, &op, &arg);
   if (sc_dcan_dec_alloc(p, n, &id, &first, uid, &uid_len) == SC_OK && (uid_len > 16u || id > 127u))
     abort();
+  /* The client's directions (the host's dronecan: port receives these from the bus). */
+  static sc_dcan_node_info_t info;
+  if (sc_dcan_dec_node_info(p, n, &info) == SC_OK && info.name[SC_DCAN_NAME_MAX] != '\0') abort();
+  static sc_dcan_getset_resp_t r;
+  if (sc_dcan_dec_getset_resp(p, n, &r) == SC_OK &&
+      (r.name_len > SC_DCAN_PARAM_NAME_MAX || r.value.str_len > SC_DCAN_PARAM_STR_MAX ||
+       r.max.kind > SC_DCAN_VAL_REAL || r.min.kind > SC_DCAN_VAL_REAL))
+    abort();
+  sc_dcan_rawimu_t m;
+  sc_dcan_node_status_t st;
+  uint8_t ok = 0;
+  (void)sc_dcan_dec_rawimu(p, n, &m);
+  (void)sc_dcan_dec_node_status(p, n, &st);
+  (void)sc_dcan_dec_opcode_resp(p, n, &arg, &ok);
 }
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size);
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
   if (size < 1u) return 0;
-  const sc_dcan_app_t app = {0,      fz_send, fz_now,    fz_status, fz_info,
-                             fz_get, fz_set,  fz_opcode, fz_restart};
+  const sc_dcan_app_t app = {0,      fz_send,   fz_now,     fz_status, fz_info, fz_get,
+                             fz_set, fz_opcode, fz_restart, 0,         0};
   sc_dcan_node_config_t cfg;
   memset(&cfg, 0, sizeof cfg);
   cfg.node_id = (data[0] & 1u) ? 0u : 42u;
