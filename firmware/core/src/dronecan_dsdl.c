@@ -274,7 +274,7 @@ static void sc_io_value(sc_dcan_bits_t *b, sc_dcan_value_t *v, unsigned tag_bits
 }
 
 static void sc_io_getset_req(sc_dcan_bits_t *b, sc_dcan_getset_req_t *m) {
-  uint64_t index = m->index; /* uint13 */
+  uint64_t index = sc_rd(b) ? 0u : m->index; /* uint13 */
   sc_io64(b, 13, &index);
   if (sc_rd(b)) m->index = (uint16_t)index;
   sc_io_value(b, &m->value, 3);
