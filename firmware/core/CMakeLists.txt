@@ -10,6 +10,16 @@ if(CMAKE_CROSSCOMPILING)
   target_compile_options(sc_fw_core PRIVATE -O2 -ffreestanding -fstack-usage)
 endif()
 
+# Cold code on the Cortex-M4 (protocol handlers, the store, the DroneCAN node: none of it on the
+# compensation's sample path, and never comp.c) is built for size: -Os after the -O2 above.
+if(CMAKE_CROSSCOMPILING)
+  set(SC_FW_COLD_SOURCES uds.c isotp.c store.c i2c_target.c sha256.c hmac.c dronecan.c dronecan_dsdl.c
+                         dronecan_node.c device_dcan.c)
+  list(TRANSFORM SC_FW_COLD_SOURCES PREPEND ${CMAKE_CURRENT_SOURCE_DIR}/src/)
+  set_source_files_properties(${SC_FW_COLD_SOURCES} TARGET_DIRECTORY sc_fw_core
+                              PROPERTIES COMPILE_OPTIONS -Os)
+endif()
+
 # The quadratic g-sensitivity G2 in the compensation (sc/comp.h): off by default, because it
 # does not fit the Cortex-M4 budget of the int16 path (docs/compensation.md). Off, a parameter
 # set with non-zero G2 is refused (SC_ERR_UNSUPPORTED), never ignored.
@@ -32,16 +42,12 @@ if(CMAKE_CROSSCOMPILING)
   target_compile_options(sc_fw_comp_alt PRIVATE -O2 -ffreestanding -fstack-usage)
 endif()
 
-# The DroneCAN node (sc/dronecan.h, device_dcan.c). On by default for the Linux device simulator.
-# Off by default in the Cortex-M4 image: with it the image needs 45016 B of flash, over the
-# 40960 B budget of cmake/budgets.cmake (the node's four objects: ~8.6 KB at -O2); the lead
-# decides between a larger budget and a smaller node (issue 29). Off, the device ignores
-# cfg.dcan_enable (sc_device_init refuses it: SC_ERR_UNSUPPORTED) and the linker drops the node.
-if(CMAKE_CROSSCOMPILING)
-  option(SC_FW_DRONECAN "Build the DroneCAN node into the firmware core" OFF)
-else()
-  option(SC_FW_DRONECAN "Build the DroneCAN node into the firmware core" ON)
-endif()
+# The DroneCAN node (sc/dronecan.h, device_dcan.c): on by default, in the Linux device simulator
+# and in the Cortex-M4 image. On the M4 it fits the 40960 B flash budget of cmake/budgets.cmake
+# only with the cold code above built with -Os (2026-12-24: 40796 B with the node, 164 B left;
+# at -O2 it needed 46232 B). Off, the device refuses cfg.dcan_enable (sc_device_init:
+# SC_ERR_UNSUPPORTED) and the linker drops the node.
+option(SC_FW_DRONECAN "Build the DroneCAN node into the firmware core" ON)
 if(SC_FW_DRONECAN)
   target_compile_definitions(sc_fw_core PRIVATE SC_FW_DRONECAN=1) # read by device_dcan.c only
 endif()

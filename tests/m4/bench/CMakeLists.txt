@@ -51,7 +51,7 @@ target_link_libraries(m4_dcan_ram_probe PRIVATE sc_fw_core)
 add_library(m4_dcan_glue OBJECT ${CMAKE_SOURCE_DIR}/firmware/core/src/device_dcan.c)
 target_link_libraries(m4_dcan_glue PRIVATE sc_fw_core)
 target_compile_definitions(m4_dcan_glue PRIVATE SC_FW_DRONECAN=1)
-target_compile_options(m4_dcan_glue PRIVATE -O2 -ffreestanding)
+target_compile_options(m4_dcan_glue PRIVATE -Os -ffreestanding) # as in sc_fw_core (cold code)
 sc_add_bench(
   fw_dronecan
   COMMAND ${CMAKE_COMMAND} -DOBJ_DIR=${CMAKE_BINARY_DIR}/firmware/core/CMakeFiles/sc_fw_core.dir/src

@@ -21,5 +21,5 @@ math(EXPR ram "0x${CMAKE_MATCH_1}")
 execute_process(COMMAND arm-none-eabi-size ${FW_ELF} OUTPUT_VARIABLE fw)
 message("BENCH dronecan_flash_bytes ${flash} bytes")
 message("BENCH dronecan_ram_bytes ${ram} bytes")
-message("the image as built (SC_FW_DRONECAN off by default on the M4: the node does not fit the\n"
-        "flash budget of cmake/budgets.cmake; with it: image flash + dronecan_flash_bytes):\n${fw}")
+message("the image as built (SC_FW_DRONECAN on by default; the objects' sizes above include\n"
+        "functions the linker drops from the image, e.g. the host client's DSDL directions):\n${fw}")
