@@ -1,5 +1,6 @@
 // strapcal host — sensor operations (transport/ops.hpp).
 #include "transport/ops.hpp"
+#include "transport/ops_dronecan.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -200,13 +201,13 @@ FlashResult flash_image(const PortUri &port, const std::vector<std::uint8_t> &im
           "diagnostic session after this one unlocked it; nothing was written by this client: "
           "wait until the other client has finished and retry");
     std::string why = explain(e, "write the parameter image");
-    // A firmware built without the quadratic g-sensitivity (SC_COMP_GSENS2, the default)
-    // refuses an image with G2 terms with the same 0x31 as an invalid one: say so.
+    // Firmware from before G2 was always applied (issue 30; its default build had no
+    // SC_COMP_GSENS2) refuses an image with G2 terms with the same 0x31 as an invalid one.
     if (e.nrc() == SC_NRC_REQUEST_OUT_OF_RANGE && has_g2(cal))
       why +=
-          " (the image has non-zero quadratic g-sensitivity (G2) terms, which a firmware "
-          "built without SC_COMP_GSENS2 refuses: fit with G2 held at 0, or flash a firmware "
-          "built with it)";
+          " (the image has non-zero quadratic g-sensitivity (G2) terms, which an older "
+          "firmware built without SC_COMP_GSENS2 refuses: update the firmware, or fit with "
+          "G2 held at 0)";
     throw sc::Error(sc::ErrorCode::DeviceRefused, why);
   }
   stage("verify", 0, 1);
@@ -437,6 +438,10 @@ RoutineRecord run_field_routine(const PortUri &port, bool reversal, const Routin
 }
 
 Recording record_stream(const PortUri &port, const RecordOptions &opt) {
+  if (port.kind == PortUri::Kind::DroneCan) {  // RawIMU of the node (transport/ops_dronecan)
+    auto c = open_dronecan(port);
+    return dronecan_record(*c, c->select_node(port.dcan_node), opt, port.text);
+  }
   if (!port.is_can_like())
     throw sc::Error("the sample stream is sent on CAN: record from a can: or sim: port");
   if (!(opt.duration_s > 0 && opt.duration_s <= 24 * 3600))
