@@ -194,6 +194,31 @@ TEST_F(DeviceTest, ZeroRateMeasuresCommitsAndApplies) {
   EXPECT_EQ(sc_u32_to_i32(sc_le_get32(f.data + 4)), o.gyr_rad_s[0] - bias_x);
 }
 
+// A second zero-rate on a device that already has a field bias measures the same bias again:
+// the routine sees the output before the field correction, so a re-zero keeps the correction
+// (it stored the residual, about 0, and dropped the first run's bias until 2026-12-24).
+TEST_F(DeviceTest, ZeroRateAgainKeepsTheCorrection) {
+  unlock(SC_UDS_SESSION_PROGRAMMING);
+  ASSERT_EQ(write_image(make_image(11)), (Bytes{0x6E, 0xFD, 0x00}));
+  unlock(SC_UDS_SESSION_EXTENDED);
+  for (int i = 0; i < 60; ++i) still_sample();
+  const Bytes start = {0x31, 0x01, 0x02, 0x01, 0, 0, 0, 0, 5, 0};  // equator, 5 s
+  std::int32_t bias[2] = {0, 0};
+  for (int run = 0; run < 2; ++run) {
+    ASSERT_EQ(uds(start).at(0), 0x71) << "run " << run;
+    const Bytes res = uds({0x31, 0x03, 0x02, 0x01}, /*feed_still=*/true);
+    ASSERT_EQ(res.size(), 4u + SC_ROUTINE_RECORD_LEN) << "run " << run;
+    ASSERT_EQ(res[4], SC_FIELD_DONE) << "run " << run;
+    ASSERT_EQ(res[8], 1u) << "run " << run;  // committed
+    const Bytes fb = uds({0x22, 0xFD, 0x02});
+    ASSERT_EQ(fb.size(), 15u);
+    bias[run] = sc_u32_to_i32(sc_le_get32(fb.data() + 3));
+    EXPECT_EQ(sc_u32_to_i32(sc_le_get32(res.data() + 10)), bias[run]) << "run " << run;
+  }
+  EXPECT_NE(bias[0], 0);
+  EXPECT_NEAR(bias[1], bias[0], 2);
+}
+
 // Reversal, 2 poses: the first window ends in ROTATE (answered at once, so the tester can
 // prompt), the device follows the 180 deg turn about the vertical, measures the second pose,
 // then stores the result.

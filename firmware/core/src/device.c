@@ -72,6 +72,19 @@ static int sc_dev_routine_running(const sc_device_t *d) {
   return d->routine_rid != 0 && (st == SC_FIELD_MEASURE || st == SC_FIELD_ROTATE);
 }
 
+/* Feed the running field routine. The routines measure the model's field bias b_field
+ * (docs/field.md), so they see the output before the field correction: a re-run measures the
+ * same bias again instead of the residual of the one applied (which it then stored in place of
+ * it, dropping the correction, until 2026-12-24). */
+static void sc_dev_feed_field(sc_device_t *d, const sc_comp_sample_t *c) {
+  sc_comp_sample_t u = *c;
+  for (unsigned i = 0; i < SC_AXES; ++i) {
+    const int64_t w = (int64_t)c->gyr_rad_s[i] + (int64_t)d->field_bias.bias_rad_s[i];
+    u.gyr_rad_s[i] = w > INT32_MAX ? INT32_MAX : (w < INT32_MIN ? INT32_MIN : (int32_t)w);
+  }
+  (void)sc_field_feed(&d->field, &u);
+}
+
 static int sc_dev_moving(const sc_device_t *d) { return d->still_count < d->motion_hold; }
 
 /* Install the store's active image and field bias into the compensation. Leaves the previous
@@ -629,7 +642,7 @@ void sc_device_sample(sc_device_t *d, const sc_raw_sample_t *raw) {
       d->still_count = 0;
     else if (d->still_count < d->motion_hold)
       d->still_count++;
-    if (sc_dev_routine_running(d)) (void)sc_field_feed(&d->field, &c);
+    if (sc_dev_routine_running(d)) sc_dev_feed_field(d, &c);
   } else {
     for (unsigned i = 0; i < SC_AXES; ++i) {
       c.acc_mps2[i] = 0;
