@@ -3,9 +3,9 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdarg>
 #include <cstdio>
 
+#include "io/printf.hpp"
 #include "sc/device.h"
 
 namespace sc::transport {
@@ -34,16 +34,6 @@ sc_dcan_value_t int_value(std::int64_t x) {
   return v;
 }
 
-std::string fmt(const char *f, ...) __attribute__((format(printf, 1, 2)));
-std::string fmt(const char *f, ...) {
-  char b[256];
-  va_list ap;
-  va_start(ap, f);
-  std::vsnprintf(b, sizeof b, f, ap);
-  va_end(ap);
-  return b;
-}
-
 std::string node_name(std::uint8_t node) { return "DroneCAN node " + std::to_string(node); }
 
 }  // namespace
@@ -54,19 +44,22 @@ std::unique_ptr<DronecanClient> open_dronecan(const PortUri &port) {
 
 std::string dronecan_read_report(DronecanClient &c, std::uint8_t node) {
   const sc_dcan_node_info_t info = c.node_info(node);
-  std::string out = fmt("node       %u on %s\n", node, c.where().c_str());
-  out += fmt("name       %s\n", info.name);
-  out += fmt("software   %u.%u", info.sw_major, info.sw_minor);
-  if (info.sw_flags & 1u) out += fmt(", vcs commit %08x", info.vcs_commit);
+  std::string out = sc::text::printf_line("node       %u on %s\n", node, c.where().c_str());
+  out += sc::text::printf_line("name       %s\n", info.name);
+  out += sc::text::printf_line("software   %u.%u", info.sw_major, info.sw_minor);
+  if (info.sw_flags & 1u) out += sc::text::printf_line(", vcs commit %08x", info.vcs_commit);
   if (info.sw_flags & 2u)
-    out += fmt(", image crc 0x%08llx", static_cast<unsigned long long>(info.image_crc));
-  out += fmt("\nhardware   %u.%u, unique id ", info.hw_major, info.hw_minor);
-  for (const auto b : info.unique_id) out += fmt("%02x", b);
+    out += sc::text::printf_line(", image crc 0x%08llx",
+                                 static_cast<unsigned long long>(info.image_crc));
+  out += sc::text::printf_line("\nhardware   %u.%u, unique id ", info.hw_major, info.hw_minor);
+  for (const auto b : info.unique_id) out += sc::text::printf_line("%02x", b);
   const sc_dcan_node_status_t &st = info.status;
-  out += fmt("\nstatus     health %s, mode %s, uptime %u s, vendor status 0x%04x\n",
-             health_name(st.health), mode_name(st.mode), st.uptime_sec, st.vendor_status);
+  out += sc::text::printf_line(
+      "\nstatus     health %s, mode %s, uptime %u s, vendor status 0x%04x\n",
+      health_name(st.health), mode_name(st.mode), st.uptime_sec, st.vendor_status);
   for (const auto &p : c.params(node)) {
-    out += fmt("param %2u   %-28s %s", p.index, p.name.c_str(), dcan_value_text(p.value).c_str());
+    out += sc::text::printf_line("param %2u   %-28s %s", p.index, p.name.c_str(),
+                                 dcan_value_text(p.value).c_str());
     if (p.def.kind != SC_DCAN_VAL_EMPTY) out += " (default " + dcan_value_text(p.def);
     if (p.min.kind != SC_DCAN_VAL_EMPTY || p.max.kind != SC_DCAN_VAL_EMPTY)
       out += std::string(p.def.kind != SC_DCAN_VAL_EMPTY ? ", " : " (") + "range " +
