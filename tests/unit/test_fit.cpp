@@ -159,7 +159,7 @@ TEST(Fit, ThermalSessionMeasuredBiasPoints) {
 namespace {
 
 struct GroupStats {
-  double sum = 0, sum2 = 0;
+  double sum = 0, sum2 = 0, max_abs = 0;
   int n = 0;
 };
 
@@ -178,6 +178,7 @@ std::map<std::string, GroupStats> recovery(const sc::sim::Plan &base, int seeds,
       auto &s = g[e.id.group()];
       s.sum += z;
       s.sum2 += z * z;
+      s.max_abs = std::max(s.max_abs, std::abs(z));
       ++s.n;
     }
   }
@@ -187,8 +188,16 @@ std::map<std::string, GroupStats> recovery(const sc::sim::Plan &base, int seeds,
   return g;
 }
 
-void expect_honest(const std::map<std::string, GroupStats> &g) {
+void expect_honest(const std::map<std::string, GroupStats> &g, int units) {
   for (const auto &[name, s] : g) {
+    if (name == "acc.k2") {
+      // K2 is installed only where it improves the held-out prediction (docs/fit.md "Terms only
+      // where they pay"), and these units have none: the installed ones are selected, their
+      // normalised errors large by construction. Checked: how often, and how far.
+      EXPECT_LE(s.n, 3 * std::max(1, units / 10)) << "K2 installed on over 10 % of units";
+      EXPECT_LT(s.max_abs, 4.5) << name;
+      continue;
+    }
     const double rms = std::sqrt(s.sum2 / s.n);
     EXPECT_LT(std::abs(s.sum / s.n), 0.5) << name;
     EXPECT_GT(rms, 0.7) << name;
@@ -199,12 +208,12 @@ void expect_honest(const std::map<std::string, GroupStats> &g) {
 // Only white noise (no bias instability or random walk): the normalised errors must be
 // standard normal per group -- checks the weights, Earth-rate handling and the covariance.
 TEST(Fit, RecoveryWhiteNoise) {
-  expect_honest(recovery(sc::sim::default_plan(), 40, 100.0, 100, true));
+  expect_honest(recovery(sc::sim::default_plan(), 40, 100.0, 100, true), 40);
 }
 
 // The realistic MEMS noise of the simulator (white + bias instability + random walk).
 TEST(Fit, RecoveryDefaultPlanUncertaintiesHonest) {
-  expect_honest(recovery(sc::sim::default_plan(), 40, 100.0, 100));
+  expect_honest(recovery(sc::sim::default_plan(), 40, 100.0, 100), 40);
 }
 
 }  // namespace

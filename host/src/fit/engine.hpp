@@ -190,6 +190,17 @@ struct Engine {
                   Vector3d *k2 = nullptr) const;
   // K2 observability (stage_acc_k2.cpp): whether the poses determine K2 (a warning when not).
   bool acc_k2_observable();
+  // Whether an observable K2 pays at the chosen temperature order (stage_acc_k2.cpp): the
+  // held-out score of the model with K2 against the same model without it, over folds of about
+  // two rests. keep false: *without is the fit without K2 (its 4-fold score in cv_without4).
+  struct K2Verdict {
+    bool keep = true;
+    double cv_with = 0, cv_without = 0, cv_without4 = 0;
+    int folds = 0;
+    LsqResult without;
+  };
+  K2Verdict acc_k2_pays(const AccModel &with, const VectorXd &x_with, const std::vector<int> &fold4,
+                        int folds4);
   MatrixXd acc_omitted_cov(const AccModel &m, const VectorXd &x) const;
   bool k2_on = false;
 

@@ -255,13 +255,11 @@ void Engine::fit_acc() {
   if (!opt.fit_acc_k2)
     res.warnings.push_back(
         "accelerometer K2 (second-order nonlinearity): 3 terms held at 0 by option (--no-k2)");
-  // Candidates by increasing number of terms: each temperature order without K2, then (when K2
-  // is observable) with it, so that K2, like a temperature order, is installed only when it
-  // improves the held-out prediction (docs/fit.md, "Terms only where they pay").
+  // Candidates by increasing number of terms, each temperature order with K2 when it is
+  // observable; K2 itself is then decided at the chosen order, like a temperature order only
+  // where it improves the held-out prediction (acc_k2_pays; docs/fit.md "Terms only where
+  // they pay").
   std::vector<AccModel> cands;
-  // (Held for now: selecting K2 by the held-out score alone biased the installed K2's normalised
-  // errors -- rms z 1.5-1.9 in Fit.RecoveryDefaultPlanUncertaintiesHonest and FitHandheld -- a
-  // winner's curse the covariance does not carry. K2 is installed whenever observable, as before.)
   for (int k = 0; k <= top; ++k) cands.push_back({k, std::min(k, 2), k2_on});
   std::stable_sort(cands.begin(), cands.end(),
                    [](const AccModel &a, const AccModel &b) { return a.np() < b.np(); });
@@ -382,15 +380,38 @@ void Engine::fit_acc() {
                     "offset-binary counts read as signed: see the counts line above, and "
                     "--encoding/--bits); `strapcal inspect` shows the rests found");
   }
-  const Cand &bc = fitted[static_cast<std::size_t>(chosen)];
-  if (k2_on && !bc.m.k2) {
-    double with_k2 = std::numeric_limits<double>::quiet_NaN();
-    for (const auto &c : fitted)
-      if (c.ok && c.m.k2 && c.m.kb == bc.m.kb) with_k2 = c.cv;
-    res.warnings.push_back(
-        "accelerometer K2 (second-order nonlinearity): observable but held at 0, it does not "
-        "improve the held-out prediction (score " +
-        fmt("%.3g", with_k2) + " with it, " + fmt("%.3g", bc.cv) + " without)");
+  Cand &bc = fitted[static_cast<std::size_t>(chosen)];
+  std::string k2_note;
+  if (bc.m.k2 && ints.size() < 2 * static_cast<std::size_t>(kFolds)) {
+    // Too few rests to score K2 on held-out ones: it is held (terms only where they pay).
+    const AccModel m0{bc.m.kb, bc.m.ks, false};
+    LsqOptions lo;
+    lo.use_nlopt = true;
+    const LsqResult r0 = solve_lsq(acc_problem(m0), acc_x0(m0), lo);
+    if (r0.full_rank) {
+      res.warnings.push_back(
+          "accelerometer K2 (second-order nonlinearity): observable but held at 0, " +
+          std::to_string(ints.size()) + " rests are too few to show that it improves the " +
+          "held-out prediction (at least " + std::to_string(2 * kFolds) + " needed)");
+      bc.m = m0;
+      bc.r = r0;
+      bc.cv = r0.chi2_dof;
+    }
+  } else if (bc.m.k2) {
+    const K2Verdict kv = acc_k2_pays(bc.m, bc.r.x, fold, kFolds);
+    const std::string scores = fmt("%.3g", kv.cv_with) + " with it, " + fmt("%.3g", kv.cv_without) +
+                               " without, over " + std::to_string(kv.folds) + " folds of the rests";
+    if (!kv.keep) {
+      res.warnings.push_back(
+          "accelerometer K2 (second-order nonlinearity): observable but held at 0, it does "
+          "not improve the held-out prediction (score " +
+          scores + ")");
+      bc.m.k2 = false;
+      bc.r = kv.without;
+      bc.cv = kv.cv_without4;
+    } else if (kv.folds > 0) {
+      k2_note = "; K2 by held-out score " + scores;
+    }
   }
   k2_on = bc.m.k2;
   const LsqResult &best = bc.r;
@@ -416,7 +437,8 @@ void Engine::fit_acc() {
   st.condition = best.condition;
   st.rank = best.rank;
   st.optimiser = best.optimiser;
-  if (fitted.size() > 1) st.optimiser += "; temperature order by held-out score {" + note + "}";
+  if (fitted.size() > 1 || !k2_note.empty())
+    st.optimiser += "; temperature order by held-out score {" + note + "}" + k2_note;
   res.stages.push_back(st);
   // A model far from the data (chi2/dof with the supported model's pose floor) is a failure.
   if (best.chi2_dof > kChi2FailFactor) {

@@ -57,4 +57,29 @@ bool Engine::acc_k2_observable() {
   return false;
 }
 
+// Observable is not enough: a unit without K2 gets an estimated K2 whose noise makes a second
+// session worse. At the chosen temperature order the model without K2 is fitted too, and both
+// are scored on held-out rests; K2 stays only when the model without it is not within the
+// score's sampling spread (sqrt(2/n) relative, the rule of the temperature order) of the model
+// with it. The folds hold about two rests each (dealt by temperature like the order's four):
+// with four folds on an 18-rest plan a refit of 13-14 rests for 12 or more terms is too weak
+// to score a K2 model (scores of 1400-2600 where the model needs K2; docs/fit.md).
+Engine::K2Verdict Engine::acc_k2_pays(const AccModel &with, const VectorXd &x_with,
+                                      const std::vector<int> &fold4, int folds4) {
+  K2Verdict v;
+  const AccModel without{with.kb, with.ks, false};
+  LsqOptions lo;
+  lo.use_nlopt = true;
+  v.without = solve_lsq(acc_problem(without), acc_x0(without), lo);
+  if (!v.without.full_rank) return v;  // the model without K2 is not determined: K2 stays
+  v.cv_without4 = acc_cv(without, v.without.x, fold4, folds4);
+  v.folds = std::max(folds4, static_cast<int>(ints.size() / 2));
+  const std::vector<int> fold = interval_folds(v.folds);
+  v.cv_with = acc_cv(with, x_with, fold, v.folds);
+  v.cv_without = acc_cv(without, v.without.x, fold, v.folds);
+  const double spread = std::sqrt(2.0 / std::max<double>(1.0, static_cast<double>(ints.size())));
+  v.keep = !(v.cv_without <= v.cv_with * (1 + spread));
+  return v;
+}
+
 }  // namespace sc::fit::detail
