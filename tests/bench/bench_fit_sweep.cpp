@@ -46,8 +46,8 @@ int main() {
     }
     c.self_heat_degc = 0;
     c.plan = "thermal";
-    for (const auto &p :
-         std::vector<std::vector<double>>{{15, 35}, {0, 25, 50}, {-10, 10, 30, 50}, {}}) {
+    for (const auto &p : std::vector<std::vector<double>>{
+             {15, 35}, {0, 25, 50}, {-20, 25, 70}, {-10, 10, 30, 50}, {}}) {
       c.plateaus = p;
       cases.push_back(c);
     }

@@ -4,6 +4,7 @@
 // three plateaus. Each case asserts the figures of `strapcal check` on the other session.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstdio>
 #include <map>
 #include <string>
@@ -170,6 +171,28 @@ TEST(FitTemperatureSupport, ThreePlateausAtMostQuadratic) {
   EXPECT_LE(r.fit.acc_bias_order, 2);
   EXPECT_FALSE(r.worse());
   EXPECT_LT(r.after.g_rms_mps2, 0.005);
+}
+
+// Case 4b: three plateaus over a qualification range (-20, 25, 70 degC). The gyro motion stage
+// refused it (chi2/dof 41: the end attitudes of the 1400 s ramp rests were integrated over the
+// whole rest, 2-4 deg of drift), and the gyro bias slope took the true cubic with a sigma that
+// did not know it (|z| 6-10); both fixed (docs/fit.md "Few temperature plateaus").
+TEST(FitTemperatureSupport, ThreePlateausWideRange) {
+  FitCase c;
+  c.plan = "thermal";
+  c.plateaus = {-20, 25, 70};
+  c.seed = 1;
+  const CaseResult r = run(c);
+  ASSERT_FALSE(r.refused) << r.error;
+  EXPECT_FALSE(r.worse());
+  EXPECT_LT(r.after.dir_rms_deg, 0.05);
+  int n = 0;
+  for (const auto &e : r.fit.entries)
+    if (e.fitted && e.id.group() == "gyr.bias.c1") {
+      EXPECT_LT(std::abs((e.value - e.id.in(r.truth)) / e.sigma), 4.0) << e.name;
+      ++n;
+    }
+  EXPECT_EQ(n, 3);
 }
 
 // Case 5: the thermal plan without --lat.

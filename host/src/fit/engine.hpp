@@ -42,6 +42,9 @@ constexpr double kChi2FailFactor = 30.0;
 // averages, 2 sigma_A^2 ~ 2 f^2. Checked against the simulator's Gauss-Markov bank
 // (tests/unit/test_fit.cpp, recovery tests).
 constexpr double kCommonFloorFactor = 2.0;
+// A rest's end attitudes (MotionData::phi_*) are integrated over at most this much of the rest
+// at that end (stage_gyr_motion.cpp, rest_end_attitude).
+constexpr double kRestAttitudeWindow_s = 10.0;
 // The Allan deviation floor of a flicker bias instability B (IEEE Std 952): 0.664 B.
 constexpr double kAllanFloorPerB = 0.664;
 
@@ -292,6 +295,9 @@ struct Engine {
   RwWhitener rw_whitener(double K2, double floor_scale) const;
 
   LinearLs rw_system(const GyrStaticModel &m, const RwWhitener &w) const;
+  // The gyro bias orders the plateaus cannot support (above temp_cap), absorbed into the fitted
+  // terms, as acc_omitted_cov: their typical size as covariance of the bias and G columns.
+  MatrixXd gyr_omitted_cov(const GyrStaticModel &m, bool use_rw, const RwWhitener &w) const;
 
   double gyr_rw_K2 = 0;
   std::string rw_note;

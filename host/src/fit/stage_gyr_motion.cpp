@@ -44,9 +44,20 @@ Vector3d Engine::rate_less_bias(const Sample &x, double *dT_out) const {
 // body axes, and what is left of the bias), so only the hand's motion about the mean remains.
 // That constant is the Welch-windowed mean (as Chunk::xg): the rectangular mean would carry the
 // tremor's (theta_end - theta_begin) / T and remove half of what is measured here.
+// Only the last (at_end) or first kRestAttitudeWindow_s (engine.hpp) of a longer rest: over a long
+// rest the integral of what is left of the bias (its drift, an unmodelled temperature dependence
+// while the session ramps) grows like t^1.5 and swamps the hand's motion (a 1400 s ramp rest of a
+// thermal session gave 2-4 deg at its ends); a fixture does not move, a hand's wander beyond
+// this is not tremor. The window's mean attitude stands for the rest's.
 Vector3d Engine::rest_end_attitude(const StaticInt &si, bool at_end) const {
   const auto &v = s.samples;
-  const std::size_t f = si.first, l = si.last;
+  std::size_t f = si.first, l = si.last;
+  if (l > f + 2 && v[l - 1].t_s - v[f].t_s > kRestAttitudeWindow_s) {
+    if (at_end)
+      while (f + 2 < l && v[l - 1].t_s - v[f].t_s > kRestAttitudeWindow_s) ++f;
+    else
+      while (l > f + 2 && v[l - 1].t_s - v[f].t_s > kRestAttitudeWindow_s) --l;
+  }
   if (l < f + 2) return Vector3d::Zero();
   const double N = static_cast<double>(l - f);
   std::vector<Vector3d> u_of(l - 1 - f);
@@ -211,8 +222,10 @@ void Engine::motion_sigmas() {
   for (auto &md : motions) {
     const double n0 = ints[static_cast<std::size_t>(md.from)].n;
     const double n1 = ints[static_cast<std::size_t>(md.to)].n;
-    // The white part of the end attitudes phi_from/phi_to: var_g h^2 N / 3 per axis each.
-    const double v_ends = var_g * det.dt_s * det.dt_s * (n0 + n1) / 3.0;
+    // The white part of the end attitudes phi_from/phi_to: var_g h^2 N / 3 per axis each, N
+    // the samples of the window they are integrated over (rest_end_attitude).
+    const double nw = kRestAttitudeWindow_s / det.dt_s + 1;
+    const double v_ends = var_g * det.dt_s * det.dt_s * (std::min(n0, nw) + std::min(n1, nw)) / 3.0;
     const double v = var_g * det.dt_s * md.duration + var_a / (g * g) * (1.0 / n0 + 1.0 / n1) +
                      v_ends + (sh2 + sb2) * md.duration * md.duration;
     md.sigma = std::sqrt(v);

@@ -1,6 +1,7 @@
 // strapcal host — fit engine: the gyro static stage (bias, g-sensitivity, Earth rate, slow drift)
 // (see engine.hpp, docs/fit.md).
 #include "fit/engine.hpp"
+#include "fit/truncation.hpp"
 
 namespace sc::fit::detail {
 
@@ -285,6 +286,10 @@ void Engine::fit_gyr_static(bool final_pass) {
       for (int j = 0; j < 3; ++j) G(i, j) = best.x[3 * (bm.kb + 1) + 3 * i + j];
   res.gyr_bias_order = bm.kb;
   cov_gs = best.cov;
+  if (temp_span && temp_cap < 3) {
+    const MatrixXd om = gyr_omitted_cov(bm, use_rw, rw);
+    cov_gs.topLeftCorner(om.rows(), om.cols()) += om;
+  }
   // As for the accelerometer; with the drift model the session-common offset is part of it.
   if (!use_rw || gyr_rw_K2 == 0) {
     const double sg_bi = kAllanFloorPerB * opt.gyr_bias_instability_rad_s;
@@ -332,6 +337,33 @@ void Engine::fit_gyr_static(bool final_pass) {
       res.warnings.push_back(
           "gyro g-sensitivity G is not observable from these poses: held at 0 (nominal)");
   }
+}
+
+// With k + 1 plateaus the fitted bias polynomial passes through every plateau and takes the
+// higher orders the sensor has with no residual to show them (docs/fit.md "Few temperature
+// plateaus"). The Jacobian of the same model with the cubic bias, without G2 (its trace-free
+// parametrisation is only for the fit), gives B = (J_f^T J_f)^-1 J_f^T J_o; the result covers
+// the bias and G columns of m, the rest (G2, Earth rate) gets none.
+MatrixXd Engine::gyr_omitted_cov(const GyrStaticModel &m, bool use_rw, const RwWhitener &w) const {
+  GyrStaticModel m3 = m;
+  m3.kb = 3;
+  m3.with_g2 = m3.g2_expanded = false;
+  const LinearLs L = use_rw ? rw_system(m3, w) : gyr_static_system(m3);
+  const int nb = 3 * (m.kb + 1);                             // m's bias columns
+  const int nf = nb + (m.with_g ? 9 : 0);                    // ... and G
+  const int extra = static_cast<int>(L.A.cols()) - m3.np();  // Earth-rate columns
+  std::vector<int> fitted, omitted;
+  std::vector<double> sigma;
+  for (int k = 0; k < nb; ++k) fitted.push_back(k);
+  for (int k = 0; k < (m.with_g ? 9 : 0) + extra; ++k) fitted.push_back(12 + k);
+  for (int q = std::max(temp_cap, m.kb) + 1; q <= 3; ++q)
+    for (int i = 0; i < 3; ++i) {
+      omitted.push_back(3 * q + i);
+      sigma.push_back(
+          typical_sigma(std::string("gyr.bias.") + kAxis[i] + ".c" + std::to_string(q)));
+    }
+  if (omitted.empty()) return MatrixXd::Zero(0, 0);
+  return omitted_term_cov(L.A, fitted, omitted, sigma).topLeftCorner(nf, nf);
 }
 
 }  // namespace sc::fit::detail
