@@ -12,6 +12,11 @@ pkg_check_modules(GPIOD REQUIRED IMPORTED_TARGET libgpiod)
 # back end (host/src/db, docs/db.md).
 find_package(SQLite3 REQUIRED)
 pkg_check_modules(PQ REQUIRED IMPORTED_TARGET libpq)
+# libpq is loaded at run time by db/pg_conn.cpp (dlopen, only for a postgresql:// database):
+# linked, its twenty-odd dependencies were most of every command's start-up (issue 30).
+add_library(sc_libpq_headers INTERFACE)
+target_include_directories(sc_libpq_headers SYSTEM INTERFACE ${PQ_INCLUDE_DIRS})
+target_link_libraries(sc_libpq_headers INTERFACE ${CMAKE_DL_LIBS})
 pkg_check_modules(ZSTD REQUIRED IMPORTED_TARGET libzstd)  # MCAP chunks
 pkg_check_modules(LZ4 REQUIRED IMPORTED_TARGET liblz4)
 find_package(BZip2 REQUIRED)  # ROS 1 bag chunks

@@ -21,3 +21,6 @@ sc_bench_program(k2) # accelerometer K2: normalised error over seeds, check with
 find_package(Python3 REQUIRED COMPONENTS Interpreter)
 sc_add_bench(code_size COMMAND Python3::Interpreter ${CMAKE_CURRENT_LIST_DIR}/code_size.py
                                ${CMAKE_SOURCE_DIR} --list)
+# Process CPU of `strapcal fit` run as a child, start-up included (issue 30 item 1).
+sc_add_bench(fit_cpu COMMAND Python3::Interpreter ${CMAKE_CURRENT_LIST_DIR}/bench_fit_cpu.py
+                             $<TARGET_FILE:strapcal> ${CMAKE_SOURCE_DIR} DEPENDS strapcal)

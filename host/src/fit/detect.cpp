@@ -414,8 +414,10 @@ Detection detect_static(const Session &s, const DetectOptions &opt) {
   rs.rate_hz = d.rate_hz;
   std::copy(nv, nv + 6, rs.nv);
   std::copy(d.gyr_rest_rate, d.gyr_rest_rate + 3, rs.gyr_rest);
+  detect_detail::RefineCache cache;
   auto rests = [&](double k, std::size_t *rej) {
-    return detect_detail::refine_runs(v, raw_runs(sa, sg, k, d.gyr_threshold_factor), rs, rej);
+    return detect_detail::refine_runs(v, raw_runs(sa, sg, k, d.gyr_threshold_factor), rs, rej,
+                                      &cache);
   };
   double best = std::numeric_limits<double>::infinity();
   for (int j = 0; j < kCandidates; ++j) {

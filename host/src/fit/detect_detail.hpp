@@ -2,6 +2,9 @@
 #pragma once
 
 #include <cstddef>
+#include <map>
+#include <tuple>
+#include <utility>
 #include <vector>
 
 #include "fit/detect.hpp"
@@ -20,10 +23,30 @@ struct RefineSetup {
   double gyr_rest[3] = {0, 0, 0};     // the session's gyro rest rate (Detection::gyr_rest_rate)
 };
 
+// What refine_runs found for one raw run and for one rest's stationarity test, kept across the
+// threshold candidates of one detection: a run's edges depend only on the run and its
+// neighbours' ends, and consecutive candidates share most runs (issue 30).
+struct RefineCache {
+  struct RunKey {
+    std::size_t first, last, prev, next;
+    bool operator<(const RunKey &o) const {
+      return std::tie(first, last, prev, next) < std::tie(o.first, o.last, o.prev, o.next);
+    }
+  };
+  struct RunEdges {
+    int state = 0;  // 0: core too short, 1: turning at a rate other than the rest's, 2: edges
+    std::size_t start = 0, end = 0;
+  };
+  std::map<RunKey, RunEdges> edges;
+  std::map<std::pair<std::size_t, std::size_t>, bool> halves;  // [a, b) -> halves_agree
+};
+
 // Boundaries of the gate's raw runs (untrimmed, in order) drawn where the sensor has settled
 // (docs/fit.md, "Boundaries"), and each rest's stationarity test; returns the rests that pass,
 // in order and disjoint. *n_rejected (optional): runs refused by the stationarity test.
+// cache (optional): shared by the calls of one detection (same samples, same RefineSetup).
 std::vector<Interval> refine_runs(const std::vector<Sample> &v, const std::vector<Interval> &raw,
-                                  const RefineSetup &rs, std::size_t *n_rejected = nullptr);
+                                  const RefineSetup &rs, std::size_t *n_rejected = nullptr,
+                                  RefineCache *cache = nullptr);
 
 }  // namespace sc::fit::detect_detail

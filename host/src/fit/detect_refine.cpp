@@ -239,51 +239,83 @@ bool halves_agree(const std::vector<Sample> &v, std::size_t a, std::size_t b, st
 
 }  // namespace
 
+namespace {
+
+struct Lengths {
+  std::size_t L, settle, B, keep, gap;
+  explicit Lengths(const RefineSetup &rs)
+      : L(std::max<std::size_t>(3, static_cast<std::size_t>(std::lround(kShortWindowS * rs.rate_hz)))),
+        settle(static_cast<std::size_t>(std::lround(kSettleS * rs.rate_hz))),
+        B(std::max(L, static_cast<std::size_t>(std::lround(kBlockS * rs.rate_hz)))),
+        keep(std::max<std::size_t>(2, rs.min_len * 3 / 4)),
+        gap(std::max<std::size_t>(L, static_cast<std::size_t>(std::lround(kQuietGapS * rs.rate_hz)))) {}
+};
+
+// The edges of the raw run k.first..k.last between its neighbours' ends k.prev and k.next.
+RefineCache::RunEdges run_edges(const std::vector<Sample> &v, const RefineCache::RunKey &k,
+                                const RefineSetup &rs, const Lengths &len) {
+  const std::size_t n = v.size(), L = len.L, settle = len.settle;
+  const std::size_t i = k.first, j = k.last;
+  const std::size_t cb = i == 0 ? i : i + rs.h, ce = j == n ? j : j - rs.h;
+  RefineCache::RunEdges out;
+  if (ce <= cb || ce - cb < 2 * L) return out;
+  const std::size_t lo = std::max(k.prev, i > 2 * rs.w ? i - 2 * rs.w : 0);
+  const std::size_t hi = std::min(k.next, j + 2 * rs.w);
+  const Span sp(v, lo, hi, cb, ce, L, rs.nv);
+  // A steady turn about the vertical keeps the accelerometer still and the gyro steady: a rest
+  // turns at the session's rest rate, within the gate (kGyroGate noise variances).
+  double dev = 0;
+  for (int ax = 0; ax < 3; ++ax) {
+    const double dm = sp.mean_gyr()[ax] - rs.gyr_rest[ax];
+    dev += dm * dm / rs.nv[3 + ax] / 3.0;
+  }
+  out.state = 1;
+  if (dev > kGyroGate) return out;
+  const Edges ed(sp, cb, ce, lo, hi, L, len.gap);
+  const std::size_t mid = cb + (ce - cb) / 2;
+  out.state = 2;
+  out.start = ed.start(std::min(cb + settle, mid), mid);
+  out.end = ed.end(std::max({mid, ce > settle ? ce - settle : 0, out.start}), out.start);
+  return out;
+}
+
+}  // namespace
+
 std::vector<Interval> refine_runs(const std::vector<Sample> &v, const std::vector<Interval> &raw,
-                                  const RefineSetup &rs, std::size_t *n_rejected) {
+                                  const RefineSetup &rs, std::size_t *n_rejected,
+                                  RefineCache *cache) {
   const std::size_t n = v.size();
-  const auto L =
-      std::max<std::size_t>(3, static_cast<std::size_t>(std::lround(kShortWindowS * rs.rate_hz)));
-  const auto settle = static_cast<std::size_t>(std::lround(kSettleS * rs.rate_hz));
-  const auto B = std::max(L, static_cast<std::size_t>(std::lround(kBlockS * rs.rate_hz)));
-  const std::size_t keep = std::max<std::size_t>(2, rs.min_len * 3 / 4);
-  const auto gap =
-      std::max<std::size_t>(L, static_cast<std::size_t>(std::lround(kQuietGapS * rs.rate_hz)));
+  const Lengths len(rs);
+  RefineCache local;
+  RefineCache &c = cache ? *cache : local;
+  auto agree = [&](std::size_t a, std::size_t b) {
+    const auto it = c.halves.find({a, b});
+    if (it != c.halves.end()) return it->second;
+    return c.halves[{a, b}] = halves_agree(v, a, b, len.B, rs.nv);
+  };
   std::vector<Interval> out;
   std::size_t rejected = 0;
   for (std::size_t r = 0; r < raw.size(); ++r) {
-    const std::size_t i = raw[r].first, j = raw[r].last;
-    const std::size_t cb = i == 0 ? i : i + rs.h, ce = j == n ? j : j - rs.h;
-    if (ce <= cb || ce - cb < 2 * L) continue;
-    const std::size_t prev = r > 0 ? raw[r - 1].last : 0;
-    const std::size_t next = r + 1 < raw.size() ? raw[r + 1].first : n;
-    const std::size_t lo = std::max(prev, i > 2 * rs.w ? i - 2 * rs.w : 0);
-    const std::size_t hi = std::min(next, j + 2 * rs.w);
-    const Span sp(v, lo, hi, cb, ce, L, rs.nv);
-    // A steady turn about the vertical keeps the accelerometer still and the gyro steady: a rest
-    // turns at the session's rest rate, within the gate (kGyroGate noise variances).
-    double dev = 0;
-    for (int ax = 0; ax < 3; ++ax) {
-      const double dm = sp.mean_gyr()[ax] - rs.gyr_rest[ax];
-      dev += dm * dm / rs.nv[3 + ax] / 3.0;
-    }
-    if (dev > kGyroGate) {
+    const RefineCache::RunKey key{raw[r].first, raw[r].last, r > 0 ? raw[r - 1].last : 0,
+                                  r + 1 < raw.size() ? raw[r + 1].first : n};
+    auto it = c.edges.find(key);
+    if (it == c.edges.end()) it = c.edges.emplace(key, run_edges(v, key, rs, len)).first;
+    const RefineCache::RunEdges &e = it->second;
+    if (e.state == 0) continue;
+    if (e.state == 1) {
       ++rejected;
       continue;
     }
-    const Edges ed(sp, cb, ce, lo, hi, L, gap);
-    const std::size_t mid = cb + (ce - cb) / 2;
-    const std::size_t start = ed.start(std::min(cb + settle, mid), mid);
-    const std::size_t end = ed.end(std::max({mid, ce > settle ? ce - settle : 0, start}), start);
+    const std::size_t start = e.start, end = e.end;
     // A gate break without an unsettled window between two runs: one rest.
     if (!out.empty() && start <= out.back().last && end > out.back().last &&
-        halves_agree(v, out.back().first, end, B, rs.nv)) {
+        agree(out.back().first, end)) {
       out.back().last = end;
       continue;
     }
     const std::size_t first = out.empty() ? start : std::max(start, out.back().last);
-    if (end <= first || end - first < keep) continue;
-    if (!halves_agree(v, first, end, B, rs.nv)) {
+    if (end <= first || end - first < len.keep) continue;
+    if (!agree(first, end)) {
       ++rejected;
       continue;
     }

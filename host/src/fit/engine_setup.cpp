@@ -278,9 +278,12 @@ void Engine::check_outliers() const {
     std::vector<double> q;
     for (std::size_t i = 0; i < v.size(); i += stride)
       q.push_back(ch < 3 ? v[i].acc[ch] : v[i].gyr[ch - 3]);
-    std::sort(q.begin(), q.end());
-    const double lo = q[q.size() / 1000], hi = q[q.size() - 1 - q.size() / 1000];
-    const double med = q[q.size() / 2], spread = std::max(hi - lo, 1e-9 * (1 + std::abs(med)));
+    auto nth = [&q](std::size_t k) {  // the k-th smallest (selection, not a sort: issue 30)
+      std::nth_element(q.begin(), q.begin() + static_cast<std::ptrdiff_t>(k), q.end());
+      return q[k];
+    };
+    const double lo = nth(q.size() / 1000), hi = nth(q.size() - 1 - q.size() / 1000);
+    const double med = nth(q.size() / 2), spread = std::max(hi - lo, 1e-9 * (1 + std::abs(med)));
     for (std::size_t i = 0; i < v.size(); ++i) {
       const double x = ch < 3 ? v[i].acc[ch] : v[i].gyr[ch - 3];
       if (std::abs(x - med) > 100.0 * spread)

@@ -21,6 +21,7 @@
 
 #include <nlopt.h>
 
+#include <algorithm>
 #include <cmath>
 #include <exception>
 #include <limits>
@@ -93,6 +94,59 @@ const char *nlopt_reason(nlopt_result r) {
   }
 }
 
+// The SVD of a tall column-scaled Jacobian (rows >= cols) through its column-pivoted QR, as
+// Eigen's JacobiSVD does inside (A / scale) P = Q R, R = U S V^T, but without forming the thin
+// U (rows x cols, every Jacobi rotation applied to it: most of a fit's SVD time, issue 30):
+// the Gauss-Newton step needs only U^T Q^T r, the covariance only S and V. The singular values
+// and V are those of JacobiSVD to rounding; a wide matrix (rows < cols) takes JacobiSVD itself.
+class TallSvd {
+ public:
+  TallSvd(const Eigen::MatrixXd &A, bool want_u) {
+    const Eigen::Index m = A.rows(), n = A.cols();
+    tall_ = m >= n && n > 0;
+    if (!tall_) {
+      full_.compute(A, want_u ? Eigen::ComputeThinU | Eigen::ComputeThinV : Eigen::ComputeThinV);
+      s_ = full_.singularValues();
+      V_ = full_.matrixV();
+      return;
+    }
+    scale_ = A.cwiseAbs().maxCoeff();
+    if (!(scale_ > 0)) scale_ = 1.0;
+    qr_.compute(A / scale_);
+    const Eigen::MatrixXd R = qr_.matrixQR().topRows(n).triangularView<Eigen::Upper>();
+    Eigen::JacobiSVD<Eigen::MatrixXd> sr(R, want_u ? Eigen::ComputeFullU | Eigen::ComputeFullV
+                                                   : Eigen::ComputeFullV);
+    s_ = sr.singularValues() * scale_;
+    V_ = qr_.colsPermutation() * sr.matrixV();
+    if (want_u) Ur_ = sr.matrixU();
+  }
+  const Eigen::VectorXd &singular_values() const { return s_; }
+  const Eigen::MatrixXd &matrix_v() const { return V_; }
+  // The minimum-norm least-squares solution of A z = r, singular values at or below
+  // rel_threshold * s_max (JacobiSVD::setThreshold) taken as zero.
+  Eigen::VectorXd solve(const Eigen::VectorXd &r, double rel_threshold) {
+    if (!tall_) {
+      full_.setThreshold(rel_threshold);
+      return full_.solve(r);
+    }
+    const Eigen::Index n = s_.size();
+    Eigen::VectorXd qtr = r / scale_;
+    qtr.applyOnTheLeft(qr_.householderQ().adjoint());
+    Eigen::VectorXd y = Ur_.transpose() * qtr.head(n);
+    const double cut = std::max(rel_threshold * s_[0], std::numeric_limits<double>::min());
+    for (Eigen::Index i = 0; i < n; ++i) y[i] = s_[i] >= cut ? y[i] / (s_[i] / scale_) : 0.0;
+    return V_ * y;
+  }
+
+ private:
+  bool tall_ = false;
+  double scale_ = 1.0;
+  Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr_;
+  Eigen::JacobiSVD<Eigen::MatrixXd> full_;
+  Eigen::VectorXd s_;
+  Eigen::MatrixXd V_, Ur_;
+};
+
 }  // namespace
 
 LsqResult solve_lsq(const LsqProblem &p, const Eigen::VectorXd &x0, const LsqOptions &opt) {
@@ -151,9 +205,8 @@ LsqResult solve_lsq(const LsqProblem &p, const Eigen::VectorXd &x0, const LsqOpt
   int it = 0;
   for (; it < opt.max_gn_iter; ++it) {
     const Eigen::MatrixXd Js = J * d.cwiseInverse().asDiagonal();
-    Eigen::JacobiSVD<Eigen::MatrixXd> svd(Js, Eigen::ComputeThinU | Eigen::ComputeThinV);
-    svd.setThreshold(1e-10);
-    const Eigen::VectorXd dz = -svd.solve(r);
+    TallSvd svd(Js, true);
+    const Eigen::VectorXd dz = -svd.solve(r, 1e-10);
     const Eigen::VectorXd dx = dz.cwiseQuotient(d);
     const double f0 = r.squaredNorm();
     double step = 1.0;
@@ -180,8 +233,8 @@ LsqResult solve_lsq(const LsqProblem &p, const Eigen::VectorXd &x0, const LsqOpt
   out.chi2 = r.squaredNorm();
   out.optimiser = optimiser;
   const Eigen::MatrixXd Js = J * d.cwiseInverse().asDiagonal();
-  Eigen::JacobiSVD<Eigen::MatrixXd> svd(Js, Eigen::ComputeThinV);
-  const Eigen::VectorXd &s = svd.singularValues();
+  const TallSvd svd(Js, false);
+  const Eigen::VectorXd &s = svd.singular_values();
   const double smax = s.size() ? s[0] : 0.0;
   int rank = 0;
   for (int i = 0; i < s.size(); ++i)
@@ -193,7 +246,7 @@ LsqResult solve_lsq(const LsqProblem &p, const Eigen::VectorXd &x0, const LsqOpt
   out.chi2_dof = dof > 0 ? out.chi2 / dof : 1.0;
   const double scale = opt.scale_by_residual ? out.chi2_dof : 1.0;
   Eigen::MatrixXd covz = Eigen::MatrixXd::Zero(n, n);
-  const Eigen::MatrixXd &V = svd.matrixV();
+  const Eigen::MatrixXd &V = svd.matrix_v();
   for (int i = 0; i < rank; ++i) covz += (V.col(i) * V.col(i).transpose()) / (s[i] * s[i]);
   out.cov = scale * (d.cwiseInverse().asDiagonal() * covz * d.cwiseInverse().asDiagonal());
   if (rank < n) {

@@ -97,7 +97,9 @@ Matrix3d Engine::integrate(const MotionData &md, const Matrix3d &M, const Vector
                            MatrixXd *Jm) const {
   const std::size_t n = md.last - md.first + 1;
   Quat q;
-  if (Jm) Jm->setZero(3, 9 + 3 * ks);
+  // The Jacobian is summed in a fixed-size block (3 x at most 15: no dynamic-size column
+  // access per sample) and copied out at the end.
+  Eigen::Matrix<double, 3, 15> jac = Eigen::Matrix<double, 3, 15>::Zero();
   double w0[3], w1[3], wm[3];
   auto rate = [&](std::size_t i, double *w, Vector3d *uo, Vector3d *So, Vector3d *vo) {
     const double *o = &md.buf[5 * i];
@@ -126,11 +128,11 @@ Matrix3d Engine::integrate(const MotionData &md, const Matrix3d &M, const Vector
       const double dT = md.buf[5 * i + 3];
       for (int k = 0; k < 3; ++k) {
         const Vector3d rk = R.col(k) * tau;
-        for (int j = 0; j < 3; ++j) Jm->col(3 * k + j) += rk * (S[k] * u[j]);
+        for (int j = 0; j < 3; ++j) jac.col(3 * k + j) += rk * (S[k] * u[j]);
         double p = 1;
         for (int qq = 1; qq <= ks; ++qq) {
           p *= dT;
-          Jm->col(9 + 3 * (qq - 1) + k) += rk * (p * vv[k]);
+          jac.col(9 + 3 * (qq - 1) + k) += rk * (p * vv[k]);
         }
       }
     }
@@ -140,6 +142,7 @@ Matrix3d Engine::integrate(const MotionData &md, const Matrix3d &M, const Vector
     rk4_step(q, w0, wm, w1, h);
     for (int k = 0; k < 3; ++k) w0[k] = w1[k];
   }
+  if (Jm) *Jm = jac.leftCols(9 + 3 * ks);
   return quat_to_matrix(q);
 }
 

@@ -161,12 +161,29 @@ void rename_into_place(const Prepared &f) {
 
 }  // namespace
 
+// One read() per chunk into a buffer sized from fstat (a pipe or a file that grows is read to
+// its end all the same): a stream iterator costs a call per byte (issue 30).
 std::vector<std::uint8_t> read_file_bytes(const std::string &path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw Error(sc::ErrorCode::Io, path + ": cannot open: " + std::strerror(errno));
-  std::vector<std::uint8_t> data((std::istreambuf_iterator<char>(in)),
-                                 std::istreambuf_iterator<char>());
-  if (in.bad()) throw Error(sc::ErrorCode::Io, path + ": read error");
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) throw Error(sc::ErrorCode::Io, path + ": cannot open: " + std::strerror(errno));
+  struct stat st {};
+  const std::size_t hint =
+      ::fstat(fd, &st) == 0 && S_ISREG(st.st_mode) ? static_cast<std::size_t>(st.st_size) : 0;
+  std::vector<std::uint8_t> data(hint + 1);
+  std::size_t got = 0;
+  for (;;) {
+    if (got == data.size()) data.resize(2 * data.size() + 65536);
+    const ssize_t k = ::read(fd, data.data() + got, data.size() - got);
+    if (k == 0) break;
+    if (k < 0) {
+      if (errno == EINTR) continue;
+      ::close(fd);
+      throw Error(sc::ErrorCode::Io, path + ": read error");
+    }
+    got += static_cast<std::size_t>(k);
+  }
+  ::close(fd);
+  data.resize(got);
   return data;
 }
 

@@ -135,13 +135,25 @@ const char *parse_number(const char *p, const char *e, double &out, const char *
     neg = *s == '-';
     ++s;
   }
-  // Fast path: [-+]digits followed by a field end or the line end.
+  // Fast path: [-+]digits[.digits] with at most 15 digits, followed by a field end or the line
+  // end. v < 10^15 < 2^53 and 10^k (k <= 15) are exact doubles, so v / 10^k is the correctly
+  // rounded value, the one std::from_chars gives (Clinger's fast path); anything else
+  // (exponents, longer mantissas) goes to std::from_chars.
   {
+    static constexpr double kPow10[16] = {1e0, 1e1, 1e2,  1e3,  1e4,  1e5,  1e6,  1e7,
+                                          1e8, 1e9, 1e10, 1e11, 1e12, 1e13, 1e14, 1e15};
     const char *d = s;
     std::int64_t v = 0;
-    while (d < e && d - s < 16 && *d >= '0' && *d <= '9') v = v * 10 + (*d++ - '0');
-    if (d > s && d - s < 16 && (d == e || ends_field(*d, sep))) {
-      out = neg ? -static_cast<double>(v) : static_cast<double>(v);
+    int digits = 0, frac = 0;
+    while (d < e && digits < 16 && *d >= '0' && *d <= '9') v = v * 10 + (*d++ - '0'), ++digits;
+    if (d < e && *d == '.' && digits < 16) {
+      ++d;
+      while (d < e && digits < 16 && *d >= '0' && *d <= '9')
+        v = v * 10 + (*d++ - '0'), ++digits, ++frac;
+    }
+    if (digits > 0 && digits < 16 && (d == e || ends_field(*d, sep))) {
+      const double m = static_cast<double>(v) / kPow10[frac];
+      out = neg ? -m : m;
       return d;
     }
   }
