@@ -109,6 +109,12 @@ set(SC_ROOMS ${SC_ROOMS} PARENT_SCOPE)
 add_executable(strapcal)  # its objects: those of sc_cli
 target_link_libraries(strapcal PRIVATE sc_cli)
 sc_host_target(strapcal)
+# Start-up is part of every command's cost (issue 30): the C++ runtime linked in saves loading
+# and relocating libstdc++.so (about 1 ms of the 4-5 ms of `strapcal --version`). GCC builds
+# only: the sanitizer and fuzzing builds keep the shared runtime their tools expect.
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND NOT SC_SANITIZE)
+  target_link_options(strapcal PRIVATE -static-libstdc++ -static-libgcc)
+endif()
 install(TARGETS strapcal RUNTIME DESTINATION bin)
 
 # The documentation installed with the tool (cmake/ScInstall.cmake): every command's --help.

@@ -101,7 +101,7 @@ const char *nlopt_reason(nlopt_result r) {
 // and V are those of JacobiSVD to rounding; a wide matrix (rows < cols) takes JacobiSVD itself.
 class TallSvd {
  public:
-  TallSvd(const Eigen::MatrixXd &A, bool want_u) {
+  TallSvd(const Eigen::MatrixXd &A, bool want_u) : has_u_(want_u) {
     const Eigen::Index m = A.rows(), n = A.cols();
     tall_ = m >= n && n > 0;
     if (!tall_) {
@@ -120,6 +120,7 @@ class TallSvd {
     V_ = qr_.colsPermutation() * sr.matrixV();
     if (want_u) Ur_ = sr.matrixU();
   }
+  bool has_u() const { return has_u_; }
   const Eigen::VectorXd &singular_values() const { return s_; }
   const Eigen::MatrixXd &matrix_v() const { return V_; }
   // The minimum-norm least-squares solution of A z = r, singular values at or below
@@ -139,7 +140,7 @@ class TallSvd {
   }
 
  private:
-  bool tall_ = false;
+  bool has_u_ = false, tall_ = false;
   double scale_ = 1.0;
   Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr_;
   Eigen::JacobiSVD<Eigen::MatrixXd> full_;
@@ -201,27 +202,48 @@ LsqResult solve_lsq(const LsqProblem &p, const Eigen::VectorXd &x0, const LsqOpt
     }
     p.eval(x, r, &J);
   }
-  // Gauss-Newton refinement in the scaled variables.
+  // Gauss-Newton refinement in the scaled variables. The decomposition is kept while the
+  // Jacobian stays the same (a linear problem's, or after a refused step): the same bits, once.
+  std::unique_ptr<TallSvd> svd;
+  Eigen::MatrixXd Js_svd;
+  auto decompose = [&](const Eigen::MatrixXd &Js, bool want_u) -> TallSvd & {
+    if (!svd || (want_u && !svd->has_u()) || Js_svd.rows() != Js.rows() || Js_svd.cols() != Js.cols() || Js_svd != Js) {
+      svd = std::make_unique<TallSvd>(Js, want_u);
+      Js_svd = Js;
+    }
+    return *svd;
+  };
   int it = 0;
   for (; it < opt.max_gn_iter; ++it) {
     const Eigen::MatrixXd Js = J * d.cwiseInverse().asDiagonal();
-    TallSvd svd(Js, true);
-    const Eigen::VectorXd dz = -svd.solve(r, 1e-10);
+    const Eigen::VectorXd dz = -decompose(Js, true).solve(r, 1e-10);
     const Eigen::VectorXd dx = dz.cwiseQuotient(d);
     const double f0 = r.squaredNorm();
     double step = 1.0;
     bool accepted = false;
+    // The full step is tried with its Jacobian (it is usually taken, and the next iteration
+    // needs J there); a halved step is tried without. The residuals do not depend on whether J
+    // is asked for, so r and J are those of a separate evaluation at the accepted point; a
+    // refused step leaves x, r and J as they were.
     Eigen::VectorXd rn(p.n_res);
+    Eigen::MatrixXd Jn;
+    int taken = -1;
     for (int h = 0; h < 8; ++h, step *= 0.5) {
       const Eigen::VectorXd xn = x + step * dx;
-      p.eval(xn, rn, nullptr);
+      p.eval(xn, rn, h == 0 ? &Jn : nullptr);
       if (rn.allFinite() && rn.squaredNorm() <= f0 * (1 + 1e-15)) {
         x = xn;
         accepted = true;
+        taken = h;
         break;
       }
     }
-    p.eval(x, r, &J);
+    if (taken == 0) {
+      r.swap(rn);
+      J.swap(Jn);
+    } else if (accepted) {
+      p.eval(x, r, &J);
+    }
     if (!accepted || dz.norm() * step < 1e-10 * (1.0 + (x.cwiseProduct(d)).norm())) break;
   }
   if (!optimiser.empty()) optimiser += " + ";
@@ -232,9 +254,9 @@ LsqResult solve_lsq(const LsqProblem &p, const Eigen::VectorXd &x0, const LsqOpt
   out.r = r;
   out.chi2 = r.squaredNorm();
   out.optimiser = optimiser;
-  const Eigen::MatrixXd Js = J * d.cwiseInverse().asDiagonal();
-  const TallSvd svd(Js, false);
-  const Eigen::VectorXd &s = svd.singular_values();
+  // Singular values and V are the same bits whether or not U was formed.
+  const TallSvd &dec = decompose(J * d.cwiseInverse().asDiagonal(), false);
+  const Eigen::VectorXd &s = dec.singular_values();
   const double smax = s.size() ? s[0] : 0.0;
   int rank = 0;
   for (int i = 0; i < s.size(); ++i)
@@ -246,7 +268,7 @@ LsqResult solve_lsq(const LsqProblem &p, const Eigen::VectorXd &x0, const LsqOpt
   out.chi2_dof = dof > 0 ? out.chi2 / dof : 1.0;
   const double scale = opt.scale_by_residual ? out.chi2_dof : 1.0;
   Eigen::MatrixXd covz = Eigen::MatrixXd::Zero(n, n);
-  const Eigen::MatrixXd &V = svd.matrix_v();
+  const Eigen::MatrixXd &V = dec.matrix_v();
   for (int i = 0; i < rank; ++i) covz += (V.col(i) * V.col(i).transpose()) / (s[i] * s[i]);
   out.cov = scale * (d.cwiseInverse().asDiagonal() * covz * d.cwiseInverse().asDiagonal());
   if (rank < n) {
