@@ -266,46 +266,12 @@ std::size_t count_distinct_directions(const std::vector<Eigen::Vector3d> &unit_d
   return kept.size();
 }
 
-Detection detect_static(const Session &s, const DetectOptions &opt) {
-  const auto &v = s.samples;
-  const std::size_t n = v.size();
-  Detection d;
-  if (n < 100)
-    throw Error(sc::ErrorCode::NotObservable, s.source + ": too few samples for a calibration (" +
-                                                  std::to_string(n) +
-                                                  "; a session needs many poses)");
-  std::vector<double> dts;
-  dts.reserve(std::min<std::size_t>(n, 20001));
-  const std::size_t stride_dt = std::max<std::size_t>(1, n / 20000);
-  for (std::size_t i = 1; i < n; i += stride_dt) dts.push_back(v[i].t_s - v[i - 1].t_s);
-  d.dt_s = quantile(dts, 0.5);
-  if (!(d.dt_s > 0)) throw Error(s.source + ": time does not increase");
-  d.rate_hz = 1.0 / d.dt_s;
-  std::size_t w = static_cast<std::size_t>(std::lround(0.2 * d.rate_hz));
-  w = std::max<std::size_t>(w, 11);
-  if (w % 2 == 0) ++w;
-  if (n < 4 * w)
-    throw Error(sc::ErrorCode::NotObservable,
-                s.source + ": session too short for the detector window");
-  d.window = w;
-  d.window_s = static_cast<double>(w) * d.dt_s;
-  const std::size_t h = w / 2;
-  const double nu = static_cast<double>(w - 1);
-  const double sd_stat = std::sqrt(2.0 / (3.0 * nu));  // sd of a triad's white statistic
-  const bool lsb_a = s.acc_unit == AccUnit::Lsb, lsb_g = s.gyr_unit == GyrUnit::Lsb;
+namespace {
 
-  // ---- pass 1: windows every h centres; noise of every channel from the quietest.
-  std::vector<Probe> probes;
-  probes.reserve(n / h + 1);
-  sliding(v, w, h, n - h, [&](std::size_t c, const double *var, const double *mean) {
-    if ((c - h) % h != 0) return;
-    Probe p;
-    p.c = c;
-    std::copy(var, var + 6, p.var);
-    std::copy(mean, mean + 6, p.mean);
-    probes.push_back(p);
-  });
-  double nv[6], floor_var[6];
+// Per-sample noise variance nv of every channel from the quietest pass-1 windows, floored at the
+// channel's quantisation (floor_var).
+void probe_noise(const std::vector<Sample> &v, const std::vector<Probe> &probes, double nu,
+                 bool lsb_a, bool lsb_g, double nv[6], double floor_var[6]) {
   const double cut_1 = chi2_ratio_quantile(0.999, nu);
   for (int ch = 0; ch < 6; ++ch) {
     const bool lsb = ch < 3 ? lsb_a : lsb_g;
@@ -328,97 +294,78 @@ Detection detect_static(const Session &s, const DetectOptions &opt) {
     }
     nv[ch] = std::max(sig2, floor_v);
   }
+}
 
-  // ---- gyro rest rate: a track of 10 s blocks, median mean rate of the accelerometer-quiet
-  // windows whose gyro variance is within the (tremor-tolerant) gyro gate.
-  const double k_quiet = 1 + 5 * sd_stat;
-  const std::size_t block = std::max<std::size_t>(w, static_cast<std::size_t>(10.0 * d.rate_hz));
-  const std::size_t nblk = n / block + 1;
-  std::vector<std::vector<double>> bm[3];
-  for (auto &b : bm) b.resize(nblk);
-  std::vector<double> all_g[3], quiet_mean[6];
-  for (const auto &p : probes) {
-    double ra = 0, rg = 0;
-    for (int ch = 0; ch < 3; ++ch) ra += p.var[ch] / nv[ch] / 3.0;
-    for (int ch = 3; ch < 6; ++ch) rg += p.var[ch] / nv[ch] / 3.0;
-    if (ra > k_quiet) continue;
-    for (int ch = 0; ch < 6; ++ch) quiet_mean[ch].push_back(p.mean[ch]);
-    if (rg > kGyroGate) continue;
-    for (int ax = 0; ax < 3; ++ax) {
-      bm[ax][p.c / block].push_back(p.mean[3 + ax]);
-      all_g[ax].push_back(p.mean[3 + ax]);
-    }
-  }
+// The gyro rest rate: a track of 10 s blocks, median mean rate of the accelerometer-quiet
+// windows whose gyro variance is within the (tremor-tolerant) gyro gate.
+struct RestTrack {
+  std::size_t block = 0, nblk = 0;
   std::vector<double> track[3];
-  for (int ax = 0; ax < 3; ++ax) {
-    d.gyr_rest_rate[ax] = quantile(all_g[ax].empty() ? quiet_mean[3 + ax] : all_g[ax], 0.5);
-    track[ax].assign(nblk, std::numeric_limits<double>::quiet_NaN());
-    for (std::size_t b = 0; b < nblk; ++b)
-      if (bm[ax][b].size() >= 3) track[ax][b] = quantile(bm[ax][b], 0.5);
-    // Fill the blocks without rest windows from the nearest block that has some.
-    double last = std::numeric_limits<double>::quiet_NaN();
-    for (std::size_t b = 0; b < nblk; ++b)
-      if (std::isnan(track[ax][b]))
-        track[ax][b] = last;
-      else
-        last = track[ax][b];
-    last = std::numeric_limits<double>::quiet_NaN();
-    for (std::size_t b = nblk; b-- > 0;) {
-      if (!std::isnan(track[ax][b]))
-        last = track[ax][b];
-      else
-        track[ax][b] = last;
-    }
-    for (auto &x : track[ax])
-      if (std::isnan(x)) x = d.gyr_rest_rate[ax];
-  }
-  auto rest_rate = [&](int ax, std::size_t c) {
+  std::vector<double> quiet_mean[6];  // window means of the accelerometer-quiet probes
+  double rate(int ax, std::size_t c) const {
     const double pos = (static_cast<double>(c) + 0.5) / static_cast<double>(block) - 0.5;
     if (pos <= 0) return track[ax][0];
     const auto b0 = static_cast<std::size_t>(pos);
     if (b0 + 1 >= nblk) return track[ax][nblk - 1];
     const double f = pos - static_cast<double>(b0);
     return track[ax][b0] * (1 - f) + track[ax][b0 + 1] * f;
-  };
+  }
+};
 
-  // ---- pass 2: the two statistics of every sample.
-  std::vector<float> sa(n), sg(n);
-  const double wfac = nu / static_cast<double>(w);
-  sliding(v, w, h, n - h, [&](std::size_t c, const double *var, const double *mean) {
-    double a = 0, g = 0;
-    for (int ch = 0; ch < 3; ++ch) a += var[ch] / nv[ch];
+RestTrack rest_track(const std::vector<Probe> &probes, std::size_t n, std::size_t w,
+                     double sd_stat, const double nv[6], Detection &d) {
+  RestTrack t;
+  const double k_quiet = 1 + 5 * sd_stat;
+  t.block = std::max<std::size_t>(w, static_cast<std::size_t>(10.0 * d.rate_hz));
+  t.nblk = n / t.block + 1;
+  const std::size_t nblk = t.nblk;
+  std::vector<std::vector<double>> bm[3];
+  for (auto &b : bm) b.resize(nblk);
+  std::vector<double> all_g[3];
+  for (const auto &p : probes) {
+    double ra = 0, rg = 0;
+    for (int ch = 0; ch < 3; ++ch) ra += p.var[ch] / nv[ch] / 3.0;
+    for (int ch = 3; ch < 6; ++ch) rg += p.var[ch] / nv[ch] / 3.0;
+    if (ra > k_quiet) continue;
+    for (int ch = 0; ch < 6; ++ch) t.quiet_mean[ch].push_back(p.mean[ch]);
+    if (rg > kGyroGate) continue;
     for (int ax = 0; ax < 3; ++ax) {
-      const double dm = mean[3 + ax] - rest_rate(ax, c);
-      g += (var[3 + ax] * wfac + dm * dm) / nv[3 + ax];
+      bm[ax][p.c / t.block].push_back(p.mean[3 + ax]);
+      all_g[ax].push_back(p.mean[3 + ax]);
     }
-    sa[c] = static_cast<float>(a / 3.0);
-    sg[c] = static_cast<float>(g / 3.0);
-  });
-  for (std::size_t i = 0; i < h; ++i) sa[i] = sa[h], sg[i] = sg[h];
-  for (std::size_t i = n - h; i < n; ++i) sa[i] = sa[n - h - 1], sg[i] = sg[n - h - 1];
+  }
+  for (int ax = 0; ax < 3; ++ax) {
+    auto &track = t.track[ax];
+    d.gyr_rest_rate[ax] = quantile(all_g[ax].empty() ? t.quiet_mean[3 + ax] : all_g[ax], 0.5);
+    track.assign(nblk, std::numeric_limits<double>::quiet_NaN());
+    for (std::size_t b = 0; b < nblk; ++b)
+      if (bm[ax][b].size() >= 3) track[b] = quantile(bm[ax][b], 0.5);
+    // Fill the blocks without rest windows from the nearest block that has some.
+    double last = std::numeric_limits<double>::quiet_NaN();
+    for (std::size_t b = 0; b < nblk; ++b)
+      if (std::isnan(track[b]))
+        track[b] = last;
+      else
+        last = track[b];
+    last = std::numeric_limits<double>::quiet_NaN();
+    for (std::size_t b = nblk; b-- > 0;) {
+      if (!std::isnan(track[b]))
+        last = track[b];
+      else
+        track[b] = last;
+    }
+    for (auto &x : track)
+      if (std::isnan(x)) x = d.gyr_rest_rate[ax];
+  }
+  return t;
+}
 
-  // ---- gyro gate: fixed multiple of the rest noise (tremor tolerated, turns refused).
-  const double k_white = std::max(2.0, 1 + 8 * sd_stat);
-  d.gyr_threshold_factor = kGyroGate;
-
-  // ---- accelerometer threshold candidates.
-  const auto min_len =
-      std::max<std::size_t>(2, static_cast<std::size_t>(std::ceil(opt.min_pose_s * d.rate_hz)));
-  const AccSums sums(v);
-  const double k_lo = 1 + 4 * sd_stat;
+// The accelerometer threshold candidates, scored, and the chosen one (d.candidates, d.chosen,
+// d.threshold_factor). rests(k, &n_rejected): the rests at threshold factor k.
+template <class Rests>
+void choose_threshold(Detection &d, const Rests &rests, const AccSums &sums, const double nv[6],
+                      double k_lo, double k_white) {
   const double ratio = std::pow(kMaxFactor / k_lo, 1.0 / (kCandidates - 1));
-  detect_detail::RefineSetup rs;
-  rs.h = h;
-  rs.w = w;
-  rs.min_len = min_len;
-  rs.rate_hz = d.rate_hz;
-  std::copy(nv, nv + 6, rs.nv);
-  std::copy(d.gyr_rest_rate, d.gyr_rest_rate + 3, rs.gyr_rest);
-  detect_detail::RefineCache cache;
-  auto rests = [&](double k, std::size_t *rej) {
-    return detect_detail::refine_runs(v, raw_runs(sa, sg, k, d.gyr_threshold_factor), rs, rej,
-                                      &cache);
-  };
   double best = std::numeric_limits<double>::infinity();
   for (int j = 0; j < kCandidates; ++j) {
     ThresholdCandidate c;
@@ -453,16 +400,15 @@ Detection detect_static(const Session &s, const DetectOptions &opt) {
     }
   }
   d.threshold_factor = d.candidates[d.chosen].factor;
-  d.statics = rests(d.threshold_factor, &d.n_rejected);
-  {
-    ThresholdCandidate c;
-    score_candidate(d.statics, sums, d.dt_s, nv, c, &d.ellipsoid);
-    d.n_orientations = c.n_orientations;
-  }
+}
 
-  // ---- initial rest: statics[0] at the start, long enough, and still -- its median gyro
-  // statistic within the white-noise gate (a sensor held in the hand is a pose for the
-  // accelerometer, not a rest for the gyro bias).
+// The initial rest: statics[0] at the start, long enough, and still -- its median gyro statistic
+// within the white-noise gate (a sensor held in the hand is a pose for the accelerometer, not a
+// rest for the gyro bias). Throws when opt.require_initial_rest and there is none.
+void initial_rest(const Session &s, const DetectOptions &opt, const double nv[6], double k_white,
+                  Detection &d) {
+  const auto &v = s.samples;
+  const std::size_t n = v.size(), w = d.window, h = w / 2;
   const double t0 = v.front().t_s;
   if (!d.statics.empty() && v[d.statics[0].first].t_s - t0 <= 0.5 + d.window_s) {
     const Interval &r0 = d.statics[0];
@@ -492,8 +438,15 @@ Detection detect_static(const Session &s, const DetectOptions &opt) {
                     fmt("%.0f s", kMinInitialRestS) + " (found " + fmt("%.1f s", found) +
                     "); `strapcal inspect` shows what the detector saw");
   }
+}
 
-  // ---- reported noise: the initial rest's when there is one.
+// The reported noise (the initial rest's when there is one, else nv as found), the per-interval
+// noise and the saturation flags.
+void noise_and_rails(const Session &s, double nv[6], const double floor_var[6],
+                     const RestTrack &t, Detection &d) {
+  const auto &v = s.samples;
+  const std::size_t w = d.window, h = w / 2;
+  const double nu = static_cast<double>(w - 1);
   d.noise_from = "quietest windows";
   if (d.has_initial_rest && d.initial_rest_s >= kNoiseRestS) {
     std::vector<double> wv[6];
@@ -513,8 +466,6 @@ Detection detect_static(const Session &s, const DetectOptions &opt) {
     d.acc_var[k] = nv[k];
     d.gyr_var[k] = nv[3 + k];
   }
-
-  // ---- per-interval noise.
   for (const auto &iv : d.statics) {
     IntervalNoise in;
     double s1[6] = {0, 0, 0, 0, 0, 0}, s2[6] = {0, 0, 0, 0, 0, 0};
@@ -532,22 +483,112 @@ Detection detect_static(const Session &s, const DetectOptions &opt) {
     }
     d.interval_noise.push_back(in);
   }
-
-  // ---- saturation.
   double lo[6], hi[6], sig[6];
   for (int ch = 0; ch < 6; ++ch) {
     sig[ch] = std::sqrt(nv[ch]);
-    if (quiet_mean[ch].empty()) {
+    const auto &qm = t.quiet_mean[ch];
+    if (qm.empty()) {
       lo[ch] = hi[ch] = channel(v[0], ch);
     } else {
-      lo[ch] = *std::min_element(quiet_mean[ch].begin(), quiet_mean[ch].end());
-      hi[ch] = *std::max_element(quiet_mean[ch].begin(), quiet_mean[ch].end());
+      lo[ch] = *std::min_element(qm.begin(), qm.end());
+      hi[ch] = *std::max_element(qm.begin(), qm.end());
     }
   }
-  d.acc_saturated = rails(v, false, lsb_a, lo, hi, sig);
-  d.gyr_saturated = rails(v, true, lsb_g, lo + 3, hi + 3, sig + 3);
+  d.acc_saturated = rails(v, false, s.acc_unit == AccUnit::Lsb, lo, hi, sig);
+  d.gyr_saturated = rails(v, true, s.gyr_unit == GyrUnit::Lsb, lo + 3, hi + 3, sig + 3);
   for (auto f : d.gyr_saturated) d.n_saturated += f;
   for (auto f : d.acc_saturated) d.n_acc_saturated += f;
+}
+
+}  // namespace
+
+Detection detect_static(const Session &s, const DetectOptions &opt) {
+  const auto &v = s.samples;
+  const std::size_t n = v.size();
+  Detection d;
+  if (n < 100)
+    throw Error(sc::ErrorCode::NotObservable, s.source + ": too few samples for a calibration (" +
+                                                  std::to_string(n) +
+                                                  "; a session needs many poses)");
+  std::vector<double> dts;
+  dts.reserve(std::min<std::size_t>(n, 20001));
+  const std::size_t stride_dt = std::max<std::size_t>(1, n / 20000);
+  for (std::size_t i = 1; i < n; i += stride_dt) dts.push_back(v[i].t_s - v[i - 1].t_s);
+  d.dt_s = quantile(dts, 0.5);
+  if (!(d.dt_s > 0)) throw Error(s.source + ": time does not increase");
+  d.rate_hz = 1.0 / d.dt_s;
+  std::size_t w = static_cast<std::size_t>(std::lround(0.2 * d.rate_hz));
+  w = std::max<std::size_t>(w, 11);
+  if (w % 2 == 0) ++w;
+  if (n < 4 * w)
+    throw Error(sc::ErrorCode::NotObservable,
+                s.source + ": session too short for the detector window");
+  d.window = w;
+  d.window_s = static_cast<double>(w) * d.dt_s;
+  const std::size_t h = w / 2;
+  const double nu = static_cast<double>(w - 1);
+  const double sd_stat = std::sqrt(2.0 / (3.0 * nu));  // sd of a triad's white statistic
+
+  // ---- pass 1: windows every h centres; noise of every channel from the quietest.
+  std::vector<Probe> probes;
+  probes.reserve(n / h + 1);
+  sliding(v, w, h, n - h, [&](std::size_t c, const double *var, const double *mean) {
+    if ((c - h) % h != 0) return;
+    Probe p;
+    p.c = c;
+    std::copy(var, var + 6, p.var);
+    std::copy(mean, mean + 6, p.mean);
+    probes.push_back(p);
+  });
+  double nv[6], floor_var[6];
+  probe_noise(v, probes, nu, s.acc_unit == AccUnit::Lsb, s.gyr_unit == GyrUnit::Lsb, nv,
+              floor_var);
+  const RestTrack track = rest_track(probes, n, w, sd_stat, nv, d);
+
+  // ---- pass 2: the two statistics of every sample.
+  std::vector<float> sa(n), sg(n);
+  const double wfac = nu / static_cast<double>(w);
+  sliding(v, w, h, n - h, [&](std::size_t c, const double *var, const double *mean) {
+    double a = 0, g = 0;
+    for (int ch = 0; ch < 3; ++ch) a += var[ch] / nv[ch];
+    for (int ax = 0; ax < 3; ++ax) {
+      const double dm = mean[3 + ax] - track.rate(ax, c);
+      g += (var[3 + ax] * wfac + dm * dm) / nv[3 + ax];
+    }
+    sa[c] = static_cast<float>(a / 3.0);
+    sg[c] = static_cast<float>(g / 3.0);
+  });
+  for (std::size_t i = 0; i < h; ++i) sa[i] = sa[h], sg[i] = sg[h];
+  for (std::size_t i = n - h; i < n; ++i) sa[i] = sa[n - h - 1], sg[i] = sg[n - h - 1];
+
+  // ---- gyro gate: fixed multiple of the rest noise (tremor tolerated, turns refused).
+  const double k_white = std::max(2.0, 1 + 8 * sd_stat);
+  d.gyr_threshold_factor = kGyroGate;
+
+  // ---- accelerometer threshold candidates.
+  const AccSums sums(v);
+  detect_detail::RefineSetup rs;
+  rs.h = h;
+  rs.w = w;
+  rs.min_len =
+      std::max<std::size_t>(2, static_cast<std::size_t>(std::ceil(opt.min_pose_s * d.rate_hz)));
+  rs.rate_hz = d.rate_hz;
+  std::copy(nv, nv + 6, rs.nv);
+  std::copy(d.gyr_rest_rate, d.gyr_rest_rate + 3, rs.gyr_rest);
+  detect_detail::RefineCache cache;
+  auto rests = [&](double k, std::size_t *rej) {
+    return detect_detail::refine_runs(v, raw_runs(sa, sg, k, d.gyr_threshold_factor), rs, rej,
+                                      &cache);
+  };
+  choose_threshold(d, rests, sums, nv, 1 + 4 * sd_stat, k_white);
+  d.statics = rests(d.threshold_factor, &d.n_rejected);
+  {
+    ThresholdCandidate c;
+    score_candidate(d.statics, sums, d.dt_s, nv, c, &d.ellipsoid);
+    d.n_orientations = c.n_orientations;
+  }
+  initial_rest(s, opt, nv, k_white, d);
+  noise_and_rails(s, nv, floor_var, track, d);
   return d;
 }
 
