@@ -149,35 +149,19 @@ bool parse_gyr_unit(const std::string &u, GyrUnit &out) {
   return true;
 }
 
-}  // namespace
-
-Session parse_session_csv(const char *data, std::size_t size, const std::string &name,
-                          double max_gap_s) {
-  Session s;
-  s.source = name;
-  if (size == 0) fail(name, 1, "empty file");
-  LineReader lr(data, size);
-  Line l{};
-  // Header: the first line that is neither a comment nor blank.
-  bool have_header = false;
-  while (lr.next(l)) {
-    if (is_comment(l)) {
-      t0_comment(l, s.t0_s);
-      device_id_comment(l, s);
-      table_csv::geometry_comment(l.b, l.e, s.table_geom, name, lr.lineno());
-      continue;
-    }
-    if (is_empty_line(l)) continue;
-    have_header = true;
-    break;
-  }
-  if (!have_header) fail(name, lr.lineno() == 0 ? 1 : lr.lineno(), "empty file (no header row)");
-  const std::size_t header_line = lr.lineno();
-
-  // Column order -> slot.
+// The header row l (line header_line): each column's slot in file order (col_slot) and each
+// slot's column (slot_col, -1 when absent); sets the session's units. Fails on an unknown,
+// repeated or missing column.
+struct Header {
   std::vector<int> col_slot;
   int slot_col[kSlots];
-  std::fill(std::begin(slot_col), std::end(slot_col), -1);
+};
+
+Header parse_header(const Line &l, Session &s, const std::string &name, std::size_t header_line) {
+  Header hd;
+  std::vector<int> &col_slot = hd.col_slot;
+  int *slot_col = hd.slot_col;
+  std::fill(std::begin(hd.slot_col), std::end(hd.slot_col), -1);
   bool acc_unit_set = false, gyr_unit_set = false;
   {
     const char *b = l.b;
@@ -245,6 +229,37 @@ Session parse_session_csv(const char *data, std::size_t size, const std::string 
         fail(name, header_line,
              std::string("missing column ") + kSlotBase[k] + (k == kT ? "" : "_<unit>"));
   }
+  return hd;
+}
+
+}  // namespace
+
+Session parse_session_csv(const char *data, std::size_t size, const std::string &name,
+                          double max_gap_s) {
+  Session s;
+  s.source = name;
+  if (size == 0) fail(name, 1, "empty file");
+  LineReader lr(data, size);
+  Line l{};
+  // Header: the first line that is neither a comment nor blank.
+  bool have_header = false;
+  while (lr.next(l)) {
+    if (is_comment(l)) {
+      t0_comment(l, s.t0_s);
+      device_id_comment(l, s);
+      table_csv::geometry_comment(l.b, l.e, s.table_geom, name, lr.lineno());
+      continue;
+    }
+    if (is_empty_line(l)) continue;
+    have_header = true;
+    break;
+  }
+  if (!have_header) fail(name, lr.lineno() == 0 ? 1 : lr.lineno(), "empty file (no header row)");
+  const std::size_t header_line = lr.lineno();
+
+  const Header hd = parse_header(l, s, name, header_line);
+  const std::vector<int> &col_slot = hd.col_slot;
+  const int *slot_col = hd.slot_col;
   s.has_temp = slot_col[kTemp] >= 0;
   bool has_table = false;
   int table_field[table_csv::kColumns];
