@@ -1,5 +1,7 @@
 // strapcal host — fit engine: the gyro motion stage (misalignment and scale) and the attitude chain
 // (see engine.hpp, docs/fit.md).
+#include <array>
+
 #include "io/constants.hpp"
 #include "fit/engine.hpp"
 
@@ -44,10 +46,16 @@ Vector3d Engine::rate_less_bias(const Sample &x, double *dT_out) const {
 // body axes, and what is left of the bias), so only the hand's motion about the mean remains.
 // That constant is the Welch-windowed mean (as Chunk::xg): the rectangular mean would carry the
 // tremor's (theta_end - theta_begin) / T and remove half of what is measured here.
-Vector3d Engine::rest_end_attitude(const StaticInt &si, bool at_end) const {
-  const auto &v = s.samples;
+namespace {
+
+// Both end attitudes of a rest (phi at its first sample, then at its last; see
+// rest_end_attitude) from one pass over its samples: each rest ends one motion and starts the
+// next, and fill_motion_buffers needs both.
+void rest_ends(const Engine &e, const StaticInt &si, Vector3d phi[2]) {
+  phi[0] = phi[1] = Vector3d::Zero();
+  const auto &v = e.s.samples;
   const std::size_t f = si.first, l = si.last;
-  if (l < f + 2) return Vector3d::Zero();
+  if (l < f + 2) return;
   const double N = static_cast<double>(l - f);
   std::vector<Vector3d> u_of(l - 1 - f);
   std::vector<double> h_of(l - 1 - f);
@@ -56,7 +64,7 @@ Vector3d Engine::rest_end_attitude(const StaticInt &si, bool at_end) const {
   const double n_u = static_cast<double>(l - 1 - f);
   for (std::size_t j = f; j + 1 < l; ++j) {
     double dT = 0;
-    const Vector3d u = rate_less_bias(v[j], &dT);
+    const Vector3d u = e.rate_less_bias(v[j], &dT);
     const double h = v[j + 1].t_s - v[j].t_s;
     u_of[j - f] = u;
     h_of[j - f] = h;
@@ -66,19 +74,33 @@ Vector3d Engine::rest_end_attitude(const StaticInt &si, bool at_end) const {
     sum_w += w;
   }
   if (sum_w > 0) mean_u /= sum_w;
-  Vector3d phi = Vector3d::Zero();
-  for (std::size_t j = f; j + 1 < l; ++j) {
-    const double k = at_end ? static_cast<double>(j - f + 1) : -static_cast<double>(l - 1 - j);
-    phi += (u_of[j - f] - mean_u) * (h_of[j - f] * k / N);
-  }
-  return phi;
+  for (int at_end = 0; at_end < 2; ++at_end)
+    for (std::size_t j = f; j + 1 < l; ++j) {
+      const double k = at_end ? static_cast<double>(j - f + 1) : -static_cast<double>(l - 1 - j);
+      phi[at_end] += (u_of[j - f] - mean_u) * (h_of[j - f] * k / N);
+    }
+}
+
+}  // namespace
+
+Vector3d Engine::rest_end_attitude(const StaticInt &si, bool at_end) const {
+  Vector3d phi[2];
+  rest_ends(*this, si, phi);
+  return phi[at_end ? 1 : 0];
 }
 
 void Engine::fill_motion_buffers() {
   const auto &v = s.samples;
+  std::vector<std::array<Vector3d, 2>> ends(ints.size());
+  std::vector<unsigned char> have(ints.size(), 0);
+  auto phi = [&](int k, int at_end) {
+    const auto i = static_cast<std::size_t>(k);
+    if (!have[i]) rest_ends(*this, ints[i], ends[i].data()), have[i] = 1;
+    return ends[i][static_cast<std::size_t>(at_end)];
+  };
   for (auto &md : motions) {
-    md.phi_from = rest_end_attitude(ints[static_cast<std::size_t>(md.from)], true);
-    md.phi_to = rest_end_attitude(ints[static_cast<std::size_t>(md.to)], false);
+    md.phi_from = phi(md.from, 1);
+    md.phi_to = phi(md.to, 0);
     md.buf.resize(5 * (md.last - md.first + 1));
     for (std::size_t i = md.first; i <= md.last; ++i) {
       double dT = 0;
