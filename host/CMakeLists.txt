@@ -12,6 +12,11 @@ pkg_check_modules(GPIOD REQUIRED IMPORTED_TARGET libgpiod)
 # back end (host/src/db, docs/db.md).
 find_package(SQLite3 REQUIRED)
 pkg_check_modules(PQ REQUIRED IMPORTED_TARGET libpq)
+# libpq is loaded at run time by db/pg_conn.cpp (dlopen, only for a postgresql:// database):
+# linked, its twenty-odd dependencies were most of every command's start-up (issue 30).
+add_library(sc_libpq_headers INTERFACE)
+target_include_directories(sc_libpq_headers SYSTEM INTERFACE ${PQ_INCLUDE_DIRS})
+target_link_libraries(sc_libpq_headers INTERFACE ${CMAKE_DL_LIBS})
 pkg_check_modules(ZSTD REQUIRED IMPORTED_TARGET libzstd)  # MCAP chunks
 pkg_check_modules(LZ4 REQUIRED IMPORTED_TARGET liblz4)
 find_package(BZip2 REQUIRED)  # ROS 1 bag chunks
@@ -104,6 +109,12 @@ set(SC_ROOMS ${SC_ROOMS} PARENT_SCOPE)
 add_executable(strapcal)  # its objects: those of sc_cli
 target_link_libraries(strapcal PRIVATE sc_cli)
 sc_host_target(strapcal)
+# Start-up is part of every command's cost (issue 30): the C++ runtime linked in saves loading
+# and relocating libstdc++.so (about 1 ms of the 4-5 ms of `strapcal --version`). GCC builds
+# only: the sanitizer and fuzzing builds keep the shared runtime their tools expect.
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND NOT SC_SANITIZE)
+  target_link_options(strapcal PRIVATE -static-libstdc++ -static-libgcc)
+endif()
 install(TARGETS strapcal RUNTIME DESTINATION bin)
 
 # The documentation installed with the tool (cmake/ScInstall.cmake): every command's --help.

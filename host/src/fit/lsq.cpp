@@ -21,6 +21,7 @@
 
 #include <nlopt.h>
 
+#include <algorithm>
 #include <cmath>
 #include <exception>
 #include <limits>
@@ -93,6 +94,60 @@ const char *nlopt_reason(nlopt_result r) {
   }
 }
 
+// The SVD of a tall column-scaled Jacobian (rows >= cols) through its column-pivoted QR, as
+// Eigen's JacobiSVD does inside (A / scale) P = Q R, R = U S V^T, but without forming the thin
+// U (rows x cols, every Jacobi rotation applied to it: most of a fit's SVD time, issue 30):
+// the Gauss-Newton step needs only U^T Q^T r, the covariance only S and V. The singular values
+// and V are those of JacobiSVD to rounding; a wide matrix (rows < cols) takes JacobiSVD itself.
+class TallSvd {
+ public:
+  TallSvd(const Eigen::MatrixXd &A, bool want_u) : has_u_(want_u) {
+    const Eigen::Index m = A.rows(), n = A.cols();
+    tall_ = m >= n && n > 0;
+    if (!tall_) {
+      full_.compute(A, want_u ? Eigen::ComputeThinU | Eigen::ComputeThinV : Eigen::ComputeThinV);
+      s_ = full_.singularValues();
+      V_ = full_.matrixV();
+      return;
+    }
+    scale_ = A.cwiseAbs().maxCoeff();
+    if (!(scale_ > 0)) scale_ = 1.0;
+    qr_.compute(A / scale_);
+    const Eigen::MatrixXd R = qr_.matrixQR().topRows(n).triangularView<Eigen::Upper>();
+    Eigen::JacobiSVD<Eigen::MatrixXd> sr(R, want_u ? Eigen::ComputeFullU | Eigen::ComputeFullV
+                                                   : Eigen::ComputeFullV);
+    s_ = sr.singularValues() * scale_;
+    V_ = qr_.colsPermutation() * sr.matrixV();
+    if (want_u) Ur_ = sr.matrixU();
+  }
+  bool has_u() const { return has_u_; }
+  const Eigen::VectorXd &singular_values() const { return s_; }
+  const Eigen::MatrixXd &matrix_v() const { return V_; }
+  // The minimum-norm least-squares solution of A z = r, singular values at or below
+  // rel_threshold * s_max (JacobiSVD::setThreshold) taken as zero.
+  Eigen::VectorXd solve(const Eigen::VectorXd &r, double rel_threshold) {
+    if (!tall_) {
+      full_.setThreshold(rel_threshold);
+      return full_.solve(r);
+    }
+    const Eigen::Index n = s_.size();
+    Eigen::VectorXd qtr = r / scale_;
+    qtr.applyOnTheLeft(qr_.householderQ().adjoint());
+    Eigen::VectorXd y = Ur_.transpose() * qtr.head(n);
+    const double cut = std::max(rel_threshold * s_[0], std::numeric_limits<double>::min());
+    for (Eigen::Index i = 0; i < n; ++i) y[i] = s_[i] >= cut ? y[i] / (s_[i] / scale_) : 0.0;
+    return V_ * y;
+  }
+
+ private:
+  bool has_u_ = false, tall_ = false;
+  double scale_ = 1.0;
+  Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr_;
+  Eigen::JacobiSVD<Eigen::MatrixXd> full_;
+  Eigen::VectorXd s_;
+  Eigen::MatrixXd V_, Ur_;
+};
+
 }  // namespace
 
 LsqResult solve_lsq(const LsqProblem &p, const Eigen::VectorXd &x0, const LsqOptions &opt) {
@@ -147,28 +202,48 @@ LsqResult solve_lsq(const LsqProblem &p, const Eigen::VectorXd &x0, const LsqOpt
     }
     p.eval(x, r, &J);
   }
-  // Gauss-Newton refinement in the scaled variables.
+  // Gauss-Newton refinement in the scaled variables. The decomposition is kept while the
+  // Jacobian stays the same (a linear problem's, or after a refused step): the same bits, once.
+  std::unique_ptr<TallSvd> svd;
+  Eigen::MatrixXd Js_svd;
+  auto decompose = [&](const Eigen::MatrixXd &Js, bool want_u) -> TallSvd & {
+    if (!svd || (want_u && !svd->has_u()) || Js_svd.rows() != Js.rows() || Js_svd.cols() != Js.cols() || Js_svd != Js) {
+      svd = std::make_unique<TallSvd>(Js, want_u);
+      Js_svd = Js;
+    }
+    return *svd;
+  };
   int it = 0;
   for (; it < opt.max_gn_iter; ++it) {
     const Eigen::MatrixXd Js = J * d.cwiseInverse().asDiagonal();
-    Eigen::JacobiSVD<Eigen::MatrixXd> svd(Js, Eigen::ComputeThinU | Eigen::ComputeThinV);
-    svd.setThreshold(1e-10);
-    const Eigen::VectorXd dz = -svd.solve(r);
+    const Eigen::VectorXd dz = -decompose(Js, true).solve(r, 1e-10);
     const Eigen::VectorXd dx = dz.cwiseQuotient(d);
     const double f0 = r.squaredNorm();
     double step = 1.0;
     bool accepted = false;
+    // The full step is tried with its Jacobian (it is usually taken, and the next iteration
+    // needs J there); a halved step is tried without. The residuals do not depend on whether J
+    // is asked for, so r and J are those of a separate evaluation at the accepted point; a
+    // refused step leaves x, r and J as they were.
     Eigen::VectorXd rn(p.n_res);
+    Eigen::MatrixXd Jn;
+    int taken = -1;
     for (int h = 0; h < 8; ++h, step *= 0.5) {
       const Eigen::VectorXd xn = x + step * dx;
-      p.eval(xn, rn, nullptr);
+      p.eval(xn, rn, h == 0 ? &Jn : nullptr);
       if (rn.allFinite() && rn.squaredNorm() <= f0 * (1 + 1e-15)) {
         x = xn;
         accepted = true;
+        taken = h;
         break;
       }
     }
-    p.eval(x, r, &J);
+    if (taken == 0) {
+      r.swap(rn);
+      J.swap(Jn);
+    } else if (accepted) {
+      p.eval(x, r, &J);
+    }
     if (!accepted || dz.norm() * step < 1e-10 * (1.0 + (x.cwiseProduct(d)).norm())) break;
   }
   if (!optimiser.empty()) optimiser += " + ";
@@ -179,9 +254,9 @@ LsqResult solve_lsq(const LsqProblem &p, const Eigen::VectorXd &x0, const LsqOpt
   out.r = r;
   out.chi2 = r.squaredNorm();
   out.optimiser = optimiser;
-  const Eigen::MatrixXd Js = J * d.cwiseInverse().asDiagonal();
-  Eigen::JacobiSVD<Eigen::MatrixXd> svd(Js, Eigen::ComputeThinV);
-  const Eigen::VectorXd &s = svd.singularValues();
+  // Singular values and V are the same bits whether or not U was formed.
+  const TallSvd &dec = decompose(J * d.cwiseInverse().asDiagonal(), false);
+  const Eigen::VectorXd &s = dec.singular_values();
   const double smax = s.size() ? s[0] : 0.0;
   int rank = 0;
   for (int i = 0; i < s.size(); ++i)
@@ -193,7 +268,7 @@ LsqResult solve_lsq(const LsqProblem &p, const Eigen::VectorXd &x0, const LsqOpt
   out.chi2_dof = dof > 0 ? out.chi2 / dof : 1.0;
   const double scale = opt.scale_by_residual ? out.chi2_dof : 1.0;
   Eigen::MatrixXd covz = Eigen::MatrixXd::Zero(n, n);
-  const Eigen::MatrixXd &V = svd.matrixV();
+  const Eigen::MatrixXd &V = dec.matrix_v();
   for (int i = 0; i < rank; ++i) covz += (V.col(i) * V.col(i).transpose()) / (s[i] * s[i]);
   out.cov = scale * (d.cwiseInverse().asDiagonal() * covz * d.cwiseInverse().asDiagonal());
   if (rank < n) {

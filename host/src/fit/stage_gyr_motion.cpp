@@ -1,5 +1,7 @@
 // strapcal host — fit engine: the gyro motion stage (misalignment and scale) and the attitude chain
 // (see engine.hpp, docs/fit.md).
+#include <array>
+
 #include "io/constants.hpp"
 #include "fit/engine.hpp"
 
@@ -44,21 +46,18 @@ Vector3d Engine::rate_less_bias(const Sample &x, double *dT_out) const {
 // body axes, and what is left of the bias), so only the hand's motion about the mean remains.
 // That constant is the Welch-windowed mean (as Chunk::xg): the rectangular mean would carry the
 // tremor's (theta_end - theta_begin) / T and remove half of what is measured here.
-// Only the last (at_end) or first kRestAttitudeWindow_s (engine.hpp) of a longer rest: over a long
-// rest the integral of what is left of the bias (its drift, an unmodelled temperature dependence
-// while the session ramps) grows like t^1.5 and swamps the hand's motion (a 1400 s ramp rest of a
-// thermal session gave 2-4 deg at its ends); a fixture does not move, a hand's wander beyond
-// this is not tremor. The window's mean attitude stands for the rest's.
-Vector3d Engine::rest_end_attitude(const StaticInt &si, bool at_end) const {
-  const auto &v = s.samples;
-  std::size_t f = si.first, l = si.last;
-  if (l > f + 2 && v[l - 1].t_s - v[f].t_s > kRestAttitudeWindow_s) {
-    if (at_end)
-      while (f + 2 < l && v[l - 1].t_s - v[f].t_s > kRestAttitudeWindow_s) ++f;
-    else
-      while (l > f + 2 && v[l - 1].t_s - v[f].t_s > kRestAttitudeWindow_s) --l;
-  }
-  if (l < f + 2) return Vector3d::Zero();
+// Only the last (at the end) or first kRestAttitudeWindow_s (engine.hpp) of a longer rest: over a
+// long rest the integral of what is left of the bias (its drift, an unmodelled temperature
+// dependence while the session ramps) grows like t^1.5 and swamps the hand's motion (a 1400 s
+// ramp rest of a thermal session gave 2-4 deg at its ends); a fixture does not move, a hand's
+// wander beyond this is not tremor. The window's mean attitude stands for the rest's.
+namespace {
+
+// Both end attitudes (phi at sample f, then at sample l - 1) of the samples f..l-1, in one pass.
+void window_ends(const Engine &e, std::size_t f, std::size_t l, Vector3d phi[2]) {
+  phi[0] = phi[1] = Vector3d::Zero();
+  const auto &v = e.s.samples;
+  if (l < f + 2) return;
   const double N = static_cast<double>(l - f);
   std::vector<Vector3d> u_of(l - 1 - f);
   std::vector<double> h_of(l - 1 - f);
@@ -67,7 +66,7 @@ Vector3d Engine::rest_end_attitude(const StaticInt &si, bool at_end) const {
   const double n_u = static_cast<double>(l - 1 - f);
   for (std::size_t j = f; j + 1 < l; ++j) {
     double dT = 0;
-    const Vector3d u = rate_less_bias(v[j], &dT);
+    const Vector3d u = e.rate_less_bias(v[j], &dT);
     const double h = v[j + 1].t_s - v[j].t_s;
     u_of[j - f] = u;
     h_of[j - f] = h;
@@ -77,19 +76,53 @@ Vector3d Engine::rest_end_attitude(const StaticInt &si, bool at_end) const {
     sum_w += w;
   }
   if (sum_w > 0) mean_u /= sum_w;
-  Vector3d phi = Vector3d::Zero();
-  for (std::size_t j = f; j + 1 < l; ++j) {
-    const double k = at_end ? static_cast<double>(j - f + 1) : -static_cast<double>(l - 1 - j);
-    phi += (u_of[j - f] - mean_u) * (h_of[j - f] * k / N);
+  for (int at_end = 0; at_end < 2; ++at_end)
+    for (std::size_t j = f; j + 1 < l; ++j) {
+      const double k = at_end ? static_cast<double>(j - f + 1) : -static_cast<double>(l - 1 - j);
+      phi[at_end] += (u_of[j - f] - mean_u) * (h_of[j - f] * k / N);
+    }
+}
+
+// Both end attitudes of a rest (phi at its first sample, then at its last; see
+// rest_end_attitude): one pass for a rest within the window (each rest ends one motion and
+// starts the next, and fill_motion_buffers needs both), one per end's window for a longer one.
+void rest_ends(const Engine &e, const StaticInt &si, Vector3d phi[2]) {
+  const auto &v = e.s.samples;
+  const std::size_t f = si.first, l = si.last;
+  if (l < f + 2 || v[l - 1].t_s - v[f].t_s <= kRestAttitudeWindow_s) {
+    window_ends(e, f, l, phi);
+    return;
   }
-  return phi;
+  std::size_t lf = l, fl = f;  // the first window ends before lf, the last begins at fl
+  while (lf > f + 2 && v[lf - 1].t_s - v[f].t_s > kRestAttitudeWindow_s) --lf;
+  while (fl + 2 < l && v[l - 1].t_s - v[fl].t_s > kRestAttitudeWindow_s) ++fl;
+  Vector3d first[2], last[2];
+  window_ends(e, f, lf, first);
+  window_ends(e, fl, l, last);
+  phi[0] = first[0];
+  phi[1] = last[1];
+}
+
+}  // namespace
+
+Vector3d Engine::rest_end_attitude(const StaticInt &si, bool at_end) const {
+  Vector3d phi[2];
+  rest_ends(*this, si, phi);
+  return phi[at_end ? 1 : 0];
 }
 
 void Engine::fill_motion_buffers() {
   const auto &v = s.samples;
+  std::vector<std::array<Vector3d, 2>> ends(ints.size());
+  std::vector<unsigned char> have(ints.size(), 0);
+  auto phi = [&](int k, int at_end) {
+    const auto i = static_cast<std::size_t>(k);
+    if (!have[i]) rest_ends(*this, ints[i], ends[i].data()), have[i] = 1;
+    return ends[i][static_cast<std::size_t>(at_end)];
+  };
   for (auto &md : motions) {
-    md.phi_from = rest_end_attitude(ints[static_cast<std::size_t>(md.from)], true);
-    md.phi_to = rest_end_attitude(ints[static_cast<std::size_t>(md.to)], false);
+    md.phi_from = phi(md.from, 1);
+    md.phi_to = phi(md.to, 0);
     md.buf.resize(5 * (md.last - md.first + 1));
     for (std::size_t i = md.first; i <= md.last; ++i) {
       double dT = 0;
@@ -108,7 +141,9 @@ Matrix3d Engine::integrate(const MotionData &md, const Matrix3d &M, const Vector
                            MatrixXd *Jm) const {
   const std::size_t n = md.last - md.first + 1;
   Quat q;
-  if (Jm) Jm->setZero(3, 9 + 3 * ks);
+  // The Jacobian is summed in a fixed-size block (3 x at most 15: no dynamic-size column
+  // access per sample) and copied out at the end.
+  Eigen::Matrix<double, 3, 15> jac = Eigen::Matrix<double, 3, 15>::Zero();
   double w0[3], w1[3], wm[3];
   auto rate = [&](std::size_t i, double *w, Vector3d *uo, Vector3d *So, Vector3d *vo) {
     const double *o = &md.buf[5 * i];
@@ -137,11 +172,11 @@ Matrix3d Engine::integrate(const MotionData &md, const Matrix3d &M, const Vector
       const double dT = md.buf[5 * i + 3];
       for (int k = 0; k < 3; ++k) {
         const Vector3d rk = R.col(k) * tau;
-        for (int j = 0; j < 3; ++j) Jm->col(3 * k + j) += rk * (S[k] * u[j]);
+        for (int j = 0; j < 3; ++j) jac.col(3 * k + j) += rk * (S[k] * u[j]);
         double p = 1;
         for (int qq = 1; qq <= ks; ++qq) {
           p *= dT;
-          Jm->col(9 + 3 * (qq - 1) + k) += rk * (p * vv[k]);
+          jac.col(9 + 3 * (qq - 1) + k) += rk * (p * vv[k]);
         }
       }
     }
@@ -151,6 +186,7 @@ Matrix3d Engine::integrate(const MotionData &md, const Matrix3d &M, const Vector
     rk4_step(q, w0, wm, w1, h);
     for (int k = 0; k < 3; ++k) w0[k] = w1[k];
   }
+  if (Jm) *Jm = jac.leftCols(9 + 3 * ks);
   return quat_to_matrix(q);
 }
 
