@@ -2,6 +2,7 @@
 #pragma once
 
 #include <cstddef>
+#include <array>
 #include <map>
 #include <tuple>
 #include <utility>
@@ -39,6 +40,10 @@ struct RefineCache {
   };
   std::map<RunKey, RunEdges> edges;
   std::map<std::pair<std::size_t, std::size_t>, bool> halves;  // [a, b) -> halves_agree
+  // Per (start a, block length B): the block means of the six channels from a on, as far as a
+  // test has needed them. A rest that grows by merging keeps its start, so each merge computes
+  // only its new blocks (a 1400 s rest at 1 kHz was summed again for every merge).
+  std::map<std::pair<std::size_t, std::size_t>, std::array<std::vector<double>, 6>> blocks;
 };
 
 // Boundaries of the gate's raw runs (untrimmed, in order) drawn where the sensor has settled

@@ -214,15 +214,17 @@ bool has_jump(const std::vector<double> &m, double white_var_block) {
 // the white sigma of a block mean): refuses a rest with a step in it (a knock, a re-placement the
 // gate did not see), not a hand's slow drift.
 bool halves_agree(const std::vector<Sample> &v, std::size_t a, std::size_t b, std::size_t B,
-                  const double nv[6]) {
+                  const double nv[6], std::array<std::vector<double>, 6> &blocks) {
   const std::size_t K = (b - a) / B;
   if (K < 4) return true;  // too short to split: the gate and the boundaries judged it
   for (int ch = 0; ch < 6; ++ch) {
-    std::vector<double> m(K, 0.0);
-    for (std::size_t k = 0; k < K; ++k) {
-      for (std::size_t i = a + k * B; i < a + (k + 1) * B; ++i) m[k] += ch_of(v[i], ch);
-      m[k] /= static_cast<double>(B);
+    std::vector<double> &all = blocks[static_cast<std::size_t>(ch)];
+    for (std::size_t k = all.size(); k < K; ++k) {
+      double sum = 0;
+      for (std::size_t i = a + k * B; i < a + (k + 1) * B; ++i) sum += ch_of(v[i], ch);
+      all.push_back(sum / static_cast<double>(B));
     }
+    const std::vector<double> m(all.begin(), all.begin() + static_cast<std::ptrdiff_t>(K));
     double mm = 0, vb = 0;
     for (double x : m) mm += x / static_cast<double>(K);
     for (double x : m) vb += (x - mm) * (x - mm);
@@ -244,11 +246,13 @@ namespace {
 struct Lengths {
   std::size_t L, settle, B, keep, gap;
   explicit Lengths(const RefineSetup &rs)
-      : L(std::max<std::size_t>(3, static_cast<std::size_t>(std::lround(kShortWindowS * rs.rate_hz)))),
+      : L(std::max<std::size_t>(3,
+                                static_cast<std::size_t>(std::lround(kShortWindowS * rs.rate_hz)))),
         settle(static_cast<std::size_t>(std::lround(kSettleS * rs.rate_hz))),
         B(std::max(L, static_cast<std::size_t>(std::lround(kBlockS * rs.rate_hz)))),
         keep(std::max<std::size_t>(2, rs.min_len * 3 / 4)),
-        gap(std::max<std::size_t>(L, static_cast<std::size_t>(std::lround(kQuietGapS * rs.rate_hz)))) {}
+        gap(std::max<std::size_t>(
+            L, static_cast<std::size_t>(std::lround(kQuietGapS * rs.rate_hz)))) {}
 };
 
 // The edges of the raw run k.first..k.last between its neighbours' ends k.prev and k.next.
@@ -291,7 +295,7 @@ std::vector<Interval> refine_runs(const std::vector<Sample> &v, const std::vecto
   auto agree = [&](std::size_t a, std::size_t b) {
     const auto it = c.halves.find({a, b});
     if (it != c.halves.end()) return it->second;
-    return c.halves[{a, b}] = halves_agree(v, a, b, len.B, rs.nv);
+    return c.halves[{a, b}] = halves_agree(v, a, b, len.B, rs.nv, c.blocks[{a, len.B}]);
   };
   std::vector<Interval> out;
   std::size_t rejected = 0;
