@@ -132,15 +132,13 @@ std::vector<CubeCell> cube_cells() {
   return out;
 }
 
-Verdict session_verdict(const Session &s, const Detection &d, const VerdictOptions &opt) {
-  Verdict v;
-  const auto &smp = s.samples;
-  const VerdictTargets &tg = opt.target;
-  v.has_initial_rest = d.has_initial_rest;
-  v.initial_rest_s = d.initial_rest_s;
-  v.cube = cube_cells();
+namespace {
 
-  // Rests: means, directions, noise of the mean direction.
+using Info9 = Eigen::Matrix<double, 9, 9>;
+
+// Rests: means, directions, noise of the mean direction.
+std::vector<RestStat> rest_stats(const Session &s, const Detection &d) {
+  const auto &smp = s.samples;
   const double s_acc = d.ellipsoid.ok ? d.ellipsoid.m.trace() / 3.0 : 0.0;
   std::vector<RestStat> rs;
   for (const Interval &iv : d.statics) {
@@ -162,16 +160,14 @@ Verdict session_verdict(const Session &s, const Detection &d, const VerdictOptio
     r.var_u = scale * scale * var_acc / r.n;
     rs.push_back(r);
   }
-  v.n_rests = rs.size();
-  {
-    std::vector<Eigen::Vector3d> dirs;
-    dirs.reserve(rs.size());
-    for (const auto &r : rs) dirs.push_back(r.u);
-    v.n_poses = count_distinct_directions(dirs);
-  }
-  // Motions: the rate integrated between consecutive rests, about the detector's rest rate.
+  return rs;
+}
+
+// Motions: the rate integrated between consecutive rests, about the detector's rest rate.
+std::vector<MotionStat> motion_stats(const Session &s, const Detection &d, std::size_t n_rests) {
+  const auto &smp = s.samples;
   std::vector<MotionStat> ms;
-  for (std::size_t k = 0; k + 1 < d.statics.size() && k + 1 < rs.size(); ++k) {
+  for (std::size_t k = 0; k + 1 < d.statics.size() && k + 1 < n_rests; ++k) {
     MotionStat m;
     m.from = k;
     const std::size_t a = d.statics[k].last, b = d.statics[k + 1].first;
@@ -182,8 +178,12 @@ Verdict session_verdict(const Session &s, const Detection &d, const VerdictOptio
     m.duration_s = b > a && b < smp.size() ? smp[b].t_s - smp[a].t_s : 0;
     ms.push_back(m);
   }
-  v.n_motions = ms.size();
-  // Gyro weight.
+  return ms;
+}
+
+// The gyro count weight: of the unit, given, or estimated from the motions (0: unknown).
+double gyro_weight(const Session &s, const VerdictOptions &opt, const std::vector<RestStat> &rs,
+                   const std::vector<MotionStat> &ms, Verdict &v) {
   double wg = 0;
   if (s.gyr_unit == GyrUnit::RadS) wg = 1;
   if (s.gyr_unit == GyrUnit::Dps) wg = kPi / 180;
@@ -194,10 +194,13 @@ Verdict session_verdict(const Session &s, const Detection &d, const VerdictOptio
       v.gyr_weight_estimated = wg > 0;
     }
   }
-  v.gyr_lsb_rad_s = wg;
+  return wg;
+}
 
-  // Accelerometer.
-  Eigen::Matrix<double, 9, 9> fa = Eigen::Matrix<double, 9, 9>::Zero();
+// Accelerometer terms; returns their information.
+Info9 acc_terms(const std::vector<RestStat> &rs, const VerdictOptions &opt, Verdict &v) {
+  const VerdictTargets &tg = opt.target;
+  Info9 fa = Info9::Zero();
   for (const auto &r : rs) add_acc_rest(fa, r.u, r.var_u);
   const InfoInverse ia = invert_info(fa);
   v.acc_determined = ia.rank == 9 && v.n_poses >= kMinOrientations;
@@ -211,8 +214,12 @@ Verdict session_verdict(const Session &s, const Detection &d, const VerdictOptio
   v.terms.push_back(term("acc bias", "m/s^2", v.acc_determined, sb, tg.acc_bias_mps2));
   v.terms.push_back(term("acc scale", "ppm", v.acc_determined, ss, tg.acc_matrix_ppm));
   v.terms.push_back(term("acc non-orthogonality", "ppm", v.acc_determined, sn, tg.acc_matrix_ppm));
+  return fa;
+}
 
-  // Gyro static: bias and G, per axis.
+// Gyro static: bias and G, per axis.
+void gyro_static_terms(const std::vector<RestStat> &rs, const Detection &d,
+                       const VerdictOptions &opt, double wg, Verdict &v) {
   double sgb = 0, sg = 0;
   bool g_ok = rs.size() >= 4;
   for (int i = 0; i < 3 && g_ok; ++i) {
@@ -235,12 +242,15 @@ Verdict session_verdict(const Session &s, const Detection &d, const VerdictOptio
   v.terms.push_back(term("gyro bias", have_w ? "rad/s" : "lsb", g_ok, have_w ? sgb * wg : sgb, 0));
   v.terms.push_back(term("g-sensitivity", have_w ? "deg/s/g" : "lsb/(m/s^2)", g_ok,
                          have_w ? sg * wg * 180 / kPi * opt.g_mps2 : sg,
-                         have_w ? tg.gsens_dps_per_g : 0));
+                         have_w ? opt.target.gsens_dps_per_g : 0));
+}
 
-  // Gyro motions: M_g (9 terms, relative), parameters row-major dM_ij.
+// Gyro motions: M_g (9 terms, relative), parameters row-major dM_ij.
+void gyro_motion_terms(const std::vector<RestStat> &rs, const std::vector<MotionStat> &ms,
+                       const Detection &d, const VerdictTargets &tg, double wg, Verdict &v) {
   double sgs = kInf, sgm = kInf;
-  if (have_w && !ms.empty()) {
-    Eigen::Matrix<double, 9, 9> fm = Eigen::Matrix<double, 9, 9>::Zero();
+  if (wg > 0 && !ms.empty()) {
+    Info9 fm = Info9::Zero();
     const double var_g = (d.gyr_var[0] + d.gyr_var[1] + d.gyr_var[2]) / 3.0;
     for (const auto &m : ms) {
       const Eigen::Vector3d th = wg * m.theta;
@@ -272,8 +282,10 @@ Verdict session_verdict(const Session &s, const Detection &d, const VerdictOptio
   }
   v.terms.push_back(term("gyro scale", "ppm", v.gyr_determined, sgs, tg.gyr_matrix_ppm));
   v.terms.push_back(term("gyro misalignment", "ppm", v.gyr_determined, sgm, tg.gyr_matrix_ppm));
+}
 
-  // Cube coverage: rests held at least min_hold_s.
+// Cube coverage: rests held at least min_hold_s.
+void cube_coverage(const std::vector<RestStat> &rs, const VerdictTargets &tg, Verdict &v) {
   for (auto &c : v.cube) {
     for (const auto &r : rs)
       if (r.length_s >= tg.min_hold_s && r.u.allFinite())
@@ -282,38 +294,43 @@ Verdict session_verdict(const Session &s, const Detection &d, const VerdictOptio
     c.captured = c.nearest_deg <= kCoverDeg;
     v.n_captured += c.captured ? 1 : 0;
   }
-  // Next direction: the uncaptured one whose rest (min_hold_s long) most reduces the largest
-  // accelerometer sigma relative to its target; a unit prior keeps the information invertible
-  // before nine poses exist. Ties keep the cube order (faces first).
-  {
-    const double rate = d.dt_s > 0 ? 1.0 / d.dt_s : 100.0;
-    const double var_next =
-        (rs.empty() ? 1e-6 : rs.front().var_u * rs.front().n) / std::max(1.0, tg.min_hold_s * rate);
-    const Eigen::Matrix<double, 9, 9> base = fa + Eigen::Matrix<double, 9, 9>::Identity();
-    const double t_s[9] = {
-        tg.acc_bias_mps2 / opt.g_mps2, tg.acc_bias_mps2 / opt.g_mps2, tg.acc_bias_mps2 / opt.g_mps2,
-        1e-6 * tg.acc_matrix_ppm,      1e-6 * tg.acc_matrix_ppm,      1e-6 * tg.acc_matrix_ppm,
-        1e-6 * tg.acc_matrix_ppm,      1e-6 * tg.acc_matrix_ppm,      1e-6 * tg.acc_matrix_ppm};
-    double best = kInf;
-    for (std::size_t k = 0; k < v.cube.size(); ++k) {
-      if (v.cube[k].captured) continue;
-      Eigen::Matrix<double, 9, 9> f = base;
-      add_acc_rest(f, v.cube[k].dir, var_next);
-      const Eigen::Matrix<double, 9, 9> c = f.inverse();
-      double worst = 0;
-      for (int i = 0; i < 9; ++i) worst = std::max(worst, std::sqrt(c(i, i)) / t_s[i]);
-      if (worst < best * (1 - 1e-9)) best = worst, v.next = static_cast<int>(k);
-    }
-    if (v.next >= 0) {
-      const CubeCell &c = v.cube[static_cast<std::size_t>(v.next)];
-      v.next_text = (c.kind == "face"   ? "tilt "
-                     : c.kind == "edge" ? "edge "
-                                        : "corner ") +
-                    c.name + " up";
-    }
-  }
+}
 
-  // Target.
+// Next direction: the uncaptured one whose rest (min_hold_s long) most reduces the largest
+// accelerometer sigma relative to its target; a unit prior keeps the information invertible
+// before nine poses exist. Ties keep the cube order (faces first).
+void next_direction(const std::vector<RestStat> &rs, const Detection &d, const Info9 &fa,
+                    const VerdictOptions &opt, Verdict &v) {
+  const VerdictTargets &tg = opt.target;
+  const double rate = d.dt_s > 0 ? 1.0 / d.dt_s : 100.0;
+  const double var_next =
+      (rs.empty() ? 1e-6 : rs.front().var_u * rs.front().n) / std::max(1.0, tg.min_hold_s * rate);
+  const Info9 base = fa + Info9::Identity();
+  const double t_s[9] = {
+      tg.acc_bias_mps2 / opt.g_mps2, tg.acc_bias_mps2 / opt.g_mps2, tg.acc_bias_mps2 / opt.g_mps2,
+      1e-6 * tg.acc_matrix_ppm,      1e-6 * tg.acc_matrix_ppm,      1e-6 * tg.acc_matrix_ppm,
+      1e-6 * tg.acc_matrix_ppm,      1e-6 * tg.acc_matrix_ppm,      1e-6 * tg.acc_matrix_ppm};
+  double best = kInf;
+  for (std::size_t k = 0; k < v.cube.size(); ++k) {
+    if (v.cube[k].captured) continue;
+    Info9 f = base;
+    add_acc_rest(f, v.cube[k].dir, var_next);
+    const Info9 c = f.inverse();
+    double worst = 0;
+    for (int i = 0; i < 9; ++i) worst = std::max(worst, std::sqrt(c(i, i)) / t_s[i]);
+    if (worst < best * (1 - 1e-9)) best = worst, v.next = static_cast<int>(k);
+  }
+  if (v.next >= 0) {
+    const CubeCell &c = v.cube[static_cast<std::size_t>(v.next)];
+    v.next_text = (c.kind == "face"   ? "tilt "
+                   : c.kind == "edge" ? "edge "
+                                      : "corner ") +
+                  c.name + " up";
+  }
+}
+
+// Target: what is missing, whether the target is met, the summary line.
+void judge_target(const Detection &d, const VerdictTargets &tg, bool have_w, Verdict &v) {
   auto &m = v.missing;
   if (v.n_poses < tg.min_poses)
     m.push_back("poses: " + std::to_string(v.n_poses) + " of " + std::to_string(tg.min_poses));
@@ -345,6 +362,33 @@ Verdict session_verdict(const Session &s, const Detection &d, const VerdictOptio
     v.summary = "not yet: " + m.front();
     for (std::size_t k = 1; k < m.size(); ++k) v.summary += "; " + m[k];
   }
+}
+
+}  // namespace
+
+Verdict session_verdict(const Session &s, const Detection &d, const VerdictOptions &opt) {
+  Verdict v;
+  v.has_initial_rest = d.has_initial_rest;
+  v.initial_rest_s = d.initial_rest_s;
+  v.cube = cube_cells();
+  const std::vector<RestStat> rs = rest_stats(s, d);
+  v.n_rests = rs.size();
+  {
+    std::vector<Eigen::Vector3d> dirs;
+    dirs.reserve(rs.size());
+    for (const auto &r : rs) dirs.push_back(r.u);
+    v.n_poses = count_distinct_directions(dirs);
+  }
+  const std::vector<MotionStat> ms = motion_stats(s, d, rs.size());
+  v.n_motions = ms.size();
+  const double wg = gyro_weight(s, opt, rs, ms, v);
+  v.gyr_lsb_rad_s = wg;
+  const Info9 fa = acc_terms(rs, opt, v);
+  gyro_static_terms(rs, d, opt, wg, v);
+  gyro_motion_terms(rs, ms, d, opt.target, wg, v);
+  cube_coverage(rs, opt.target, v);
+  next_direction(rs, d, fa, opt, v);
+  judge_target(d, opt.target, wg > 0, v);
   return v;
 }
 
