@@ -183,17 +183,107 @@ static int sc_load_secret(const char *path, uint8_t secret[SC_UDS_SECRET_LEN]) {
   return 0;
 }
 
-int main(int argc, char **argv) {
-  const char *session = NULL, *flash_path = NULL, *secret_path = NULL, *bus_path = NULL;
-  const char *can_iface = NULL;
-  double speed = 1.0;
-  uint32_t rate = 200, sector_size = 4096, i2c_addr = SC_I2C_ADDR_DEFAULT;
-  int quiet = 0;
+/* What the command line sets besides the device configuration. */
+typedef struct {
+  const char *session, *flash_path, *secret_path, *bus_path, *can_iface;
+  double speed;
+  uint32_t rate, sector_size, i2c_addr;
+  int quiet;
   /* Noise model of the routines' gates: the default MEMS part of `strapcal simulate`. */
-  double acc_noise_ug = 70.0, acc_bi_ug = 20.0, gyr_noise_dps = 0.004, gyr_bi_dph = 3.0;
-  sc_device_config_t cfg;
-  sc_device_config_default(&cfg);
-  cfg.stream_mode = SC_STREAM_BOTH;
+  double acc_noise_ug, acc_bi_ug, gyr_noise_dps, gyr_bi_dph;
+} sc_args_t;
+
+/* A positive number of at most 1e4 (the noise options); 2 (after the message) when it is not. */
+static int sc_parse_noise(const char *o, const char *v, double *out) {
+  char *end = NULL;
+  const double x = strtod(v, &end);
+  if (*end != '\0' || !(x > 0.0) || x > 1e4) {
+    fprintf(stderr, "strapcal-device: %s: bad value '%s' (positive)\n", o, v);
+    return 2;
+  }
+  *out = x;
+  return 0;
+}
+
+/* One option o with its value v: 0, or the exit status 2 after the message. */
+static int sc_parse_option(const char *o, const char *v, sc_args_t *a, sc_device_config_t *cfg) {
+  uint32_t u = 0;
+  if (strcmp(o, "--session") == 0)
+    a->session = v;
+  else if (strcmp(o, "--flash") == 0)
+    a->flash_path = v;
+  else if (strcmp(o, "--secret-file") == 0)
+    a->secret_path = v;
+  else if (strcmp(o, "--can") == 0)
+    a->can_iface = v;
+  else if (strcmp(o, "--dronecan") == 0) {
+    if (sc_parse_u32(o, v, 125, &u)) return 2;
+    cfg->dcan_enable = 1;
+    cfg->dcan_node_id = (uint8_t)u;
+  } else if (strcmp(o, "--rawimu-rate") == 0) {
+    if (sc_parse_u32(o, v, 8000, &u)) return 2;
+    cfg->dcan_rawimu_hz = (uint16_t)u;
+  } else if (strcmp(o, "--bus") == 0) {
+    if (strncmp(v, "sim:", 4) != 0 || v[4] == '\0') {
+      fprintf(stderr, "strapcal-device: --bus expects sim:PATH, got '%s'\n", v);
+      return 2;
+    }
+    a->bus_path = v + 4;
+  } else if (strcmp(o, "--speed") == 0) {
+    char *end = NULL;
+    a->speed = strtod(v, &end);
+    if (*end != '\0' || !(a->speed > 0.0) || a->speed > 1000.0) {
+      fprintf(stderr, "strapcal-device: --speed: bad value '%s' (0 < X <= 1000)\n", v);
+      return 2;
+    }
+  } else if (strcmp(o, "--rate") == 0) {
+    if (sc_parse_u32(o, v, 8000, &a->rate) || a->rate == 0) return 2;
+  } else if (strcmp(o, "--flash-sector-size") == 0) {
+    if (sc_parse_u32(o, v, 1u << 20, &a->sector_size)) return 2;
+  } else if (strcmp(o, "--request-id") == 0) {
+    if (sc_parse_u32(o, v, 0x7FF, &u)) return 2;
+    cfg->can_request_id = u;
+  } else if (strcmp(o, "--response-id") == 0) {
+    if (sc_parse_u32(o, v, 0x7FF, &u)) return 2;
+    cfg->can_response_id = u;
+  } else if (strcmp(o, "--stream-id") == 0) {
+    if (sc_parse_u32(o, v, 0x7FF - 3, &u)) return 2;
+    cfg->stream_base_id = u;
+  } else if (strcmp(o, "--i2c-addr") == 0) {
+    if (sc_parse_u32(o, v, 0x77, &a->i2c_addr) || a->i2c_addr < 0x08) {
+      fprintf(stderr, "strapcal-device: --i2c-addr: use 0x08..0x77\n");
+      return 2;
+    }
+  } else if (strcmp(o, "--acc-noise") == 0) {
+    return sc_parse_noise(o, v, &a->acc_noise_ug);
+  } else if (strcmp(o, "--acc-bi") == 0) {
+    return sc_parse_noise(o, v, &a->acc_bi_ug);
+  } else if (strcmp(o, "--gyr-noise") == 0) {
+    return sc_parse_noise(o, v, &a->gyr_noise_dps);
+  } else if (strcmp(o, "--gyr-bi") == 0) {
+    return sc_parse_noise(o, v, &a->gyr_bi_dph);
+  } else if (strcmp(o, "--stream") == 0) {
+    if (strcmp(v, "off") == 0)
+      cfg->stream_mode = SC_STREAM_OFF;
+    else if (strcmp(v, "raw") == 0)
+      cfg->stream_mode = SC_STREAM_RAW;
+    else if (strcmp(v, "compensated") == 0)
+      cfg->stream_mode = SC_STREAM_COMP;
+    else if (strcmp(v, "both") == 0)
+      cfg->stream_mode = SC_STREAM_BOTH;
+    else {
+      fprintf(stderr, "strapcal-device: --stream: off, raw, compensated or both\n");
+      return 2;
+    }
+  } else {
+    fprintf(stderr, "strapcal-device: unknown option %s (--help)\n", o);
+    return 2;
+  }
+  return 0;
+}
+
+/* The command line into a and cfg (the secret loaded): -1 to run, else the exit status. */
+static int sc_parse_args(int argc, char **argv, sc_args_t *a, sc_device_config_t *cfg) {
   for (int i = 1; i < argc; ++i) {
     const char *o = argv[i];
     if (strcmp(o, "--help") == 0 || strcmp(o, "-h") == 0) {
@@ -201,7 +291,7 @@ int main(int argc, char **argv) {
       return 0;
     }
     if (strcmp(o, "--quiet") == 0) {
-      quiet = 1;
+      a->quiet = 1;
       continue;
     }
     if (i + 1 >= argc) {
@@ -209,110 +299,151 @@ int main(int argc, char **argv) {
       return 2;
     }
     const char *v = argv[++i];
-    uint32_t u = 0;
-    if (strcmp(o, "--session") == 0)
-      session = v;
-    else if (strcmp(o, "--flash") == 0)
-      flash_path = v;
-    else if (strcmp(o, "--secret-file") == 0)
-      secret_path = v;
-    else if (strcmp(o, "--can") == 0)
-      can_iface = v;
-    else if (strcmp(o, "--dronecan") == 0) {
-      if (sc_parse_u32(o, v, 125, &u)) return 2;
-      cfg.dcan_enable = 1;
-      cfg.dcan_node_id = (uint8_t)u;
-    } else if (strcmp(o, "--rawimu-rate") == 0) {
-      if (sc_parse_u32(o, v, 8000, &u)) return 2;
-      cfg.dcan_rawimu_hz = (uint16_t)u;
-    } else if (strcmp(o, "--bus") == 0) {
-      if (strncmp(v, "sim:", 4) != 0 || v[4] == '\0') {
-        fprintf(stderr, "strapcal-device: --bus expects sim:PATH, got '%s'\n", v);
-        return 2;
-      }
-      bus_path = v + 4;
-    } else if (strcmp(o, "--speed") == 0) {
-      char *end = NULL;
-      speed = strtod(v, &end);
-      if (*end != '\0' || !(speed > 0.0) || speed > 1000.0) {
-        fprintf(stderr, "strapcal-device: --speed: bad value '%s' (0 < X <= 1000)\n", v);
-        return 2;
-      }
-    } else if (strcmp(o, "--rate") == 0) {
-      if (sc_parse_u32(o, v, 8000, &rate) || rate == 0) return 2;
-    } else if (strcmp(o, "--flash-sector-size") == 0) {
-      if (sc_parse_u32(o, v, 1u << 20, &sector_size)) return 2;
-    } else if (strcmp(o, "--request-id") == 0) {
-      if (sc_parse_u32(o, v, 0x7FF, &u)) return 2;
-      cfg.can_request_id = u;
-    } else if (strcmp(o, "--response-id") == 0) {
-      if (sc_parse_u32(o, v, 0x7FF, &u)) return 2;
-      cfg.can_response_id = u;
-    } else if (strcmp(o, "--stream-id") == 0) {
-      if (sc_parse_u32(o, v, 0x7FF - 3, &u)) return 2;
-      cfg.stream_base_id = u;
-    } else if (strcmp(o, "--i2c-addr") == 0) {
-      if (sc_parse_u32(o, v, 0x77, &i2c_addr) || i2c_addr < 0x08) {
-        fprintf(stderr, "strapcal-device: --i2c-addr: use 0x08..0x77\n");
-        return 2;
-      }
-    } else if (strcmp(o, "--acc-noise") == 0 || strcmp(o, "--acc-bi") == 0 ||
-               strcmp(o, "--gyr-noise") == 0 || strcmp(o, "--gyr-bi") == 0) {
-      char *end = NULL;
-      const double x = strtod(v, &end);
-      if (*end != '\0' || !(x > 0.0) || x > 1e4) {
-        fprintf(stderr, "strapcal-device: %s: bad value '%s' (positive)\n", o, v);
-        return 2;
-      }
-      if (strcmp(o, "--acc-noise") == 0) acc_noise_ug = x;
-      if (strcmp(o, "--acc-bi") == 0) acc_bi_ug = x;
-      if (strcmp(o, "--gyr-noise") == 0) gyr_noise_dps = x;
-      if (strcmp(o, "--gyr-bi") == 0) gyr_bi_dph = x;
-    } else if (strcmp(o, "--stream") == 0) {
-      if (strcmp(v, "off") == 0)
-        cfg.stream_mode = SC_STREAM_OFF;
-      else if (strcmp(v, "raw") == 0)
-        cfg.stream_mode = SC_STREAM_RAW;
-      else if (strcmp(v, "compensated") == 0)
-        cfg.stream_mode = SC_STREAM_COMP;
-      else if (strcmp(v, "both") == 0)
-        cfg.stream_mode = SC_STREAM_BOTH;
-      else {
-        fprintf(stderr, "strapcal-device: --stream: off, raw, compensated or both\n");
-        return 2;
-      }
-    } else {
-      fprintf(stderr, "strapcal-device: unknown option %s (--help)\n", o);
-      return 2;
-    }
+    if (sc_parse_option(o, v, a, cfg)) return 2;
   }
-  if (secret_path == NULL || flash_path == NULL) {
+  if (a->secret_path == NULL || a->flash_path == NULL) {
     fprintf(stderr, "strapcal-device: --secret-file and --flash are required (--help)\n");
     return 2;
   }
-  if (bus_path == NULL && can_iface == NULL) bus_path = "/tmp/strapcal-sim.sock";
-  if (cfg.can_request_id == cfg.can_response_id) {
+  if (a->bus_path == NULL && a->can_iface == NULL) a->bus_path = "/tmp/strapcal-sim.sock";
+  if (cfg->can_request_id == cfg->can_response_id) {
     fprintf(stderr, "strapcal-device: request and response identifiers must differ\n");
     return 2;
   }
-  if (sc_load_secret(secret_path, cfg.secret)) return 2;
-  if (cfg.dcan_enable && can_iface == NULL) {
+  if (sc_load_secret(a->secret_path, cfg->secret)) return 2;
+  if (cfg->dcan_enable && a->can_iface == NULL) {
     fprintf(stderr, "strapcal-device: --dronecan needs --can IFACE\n");
     return 2;
   }
-  {
-    /* The hardware unique id of this simulated unit: derived from its secret, so that one
-     * device keeps its id across runs and two devices with different secrets differ. */
-    static const uint8_t tag[7] = {'s', 'c', '-', 'u', 'i', 'd', ':'};
-    uint8_t msg[sizeof tag + SC_UDS_SECRET_LEN], dig[SC_SHA256_DIGEST_LEN];
-    memcpy(msg, tag, sizeof tag);
-    memcpy(msg + 7, cfg.secret, SC_UDS_SECRET_LEN);
-    sc_sha256(msg, sizeof msg, dig);
-    memcpy(cfg.unique_id, dig, sizeof cfg.unique_id);
+  return -1;
+}
+
+/* The hardware unique id of this simulated unit: derived from its secret, so that one device
+ * keeps its id across runs and two devices with different secrets differ. */
+static void sc_derive_unique_id(sc_device_config_t *cfg) {
+  static const uint8_t tag[7] = {'s', 'c', '-', 'u', 'i', 'd', ':'};
+  uint8_t msg[sizeof tag + SC_UDS_SECRET_LEN], dig[SC_SHA256_DIGEST_LEN];
+  memcpy(msg, tag, sizeof tag);
+  memcpy(msg + 7, cfg->secret, SC_UDS_SECRET_LEN);
+  sc_sha256(msg, sizeof msg, dig);
+  memcpy(cfg->unique_id, dig, sizeof cfg->unique_id);
+}
+
+/* The noise model of the routines' gates in the device's fixed-point formats. */
+static void sc_set_noise_gates(const sc_args_t *a, sc_device_config_t *cfg) {
+  const double g = 9.80665, deg = 3.14159265358979323846 / 180.0;
+  cfg->acc_density_mps2 = (sc_q10_22_t)lround(a->acc_noise_ug * 1e-6 * g * 4194304.0);
+  cfg->acc_bias_instability_mps2 = (sc_q10_22_t)lround(a->acc_bi_ug * 1e-6 * g * 4194304.0);
+  cfg->gyr_density_rad_s = (sc_q8_24_t)lround(a->gyr_noise_dps * deg * 16777216.0);
+  cfg->gyr_bias_instability_rad_s =
+      (sc_q8_24_t)lround(a->gyr_bi_dph / 3600.0 * deg * 16777216.0);
+}
+
+/* The sample clock: sample i of loop L is due at ((t_i - t_0) + L * (span + period)) / speed. */
+typedef struct {
+  const sc_replay_t *rp; /* NULL: the static sensor */
+  double period, span, speed, start_s;
+  size_t idx;
+  uint64_t loops;
+} sc_clock_t;
+
+static double sc_due_s(const sc_clock_t *c) {
+  return c->start_s + ((c->rp ? c->rp->t_s[c->idx] - c->rp->t_s[0] : (double)c->idx * c->period) +
+                       (double)c->loops * (c->span + c->period)) /
+                          c->speed;
+}
+
+/* Deliver every sample that is due; a sensor does not wait for a late reader, but a stall
+ * longer than 0.5 s (debugger, suspended VM) restarts the clock instead of bursting. */
+static void sc_deliver_due(sc_clock_t *c, sc_device_t *dev, double now) {
+  int burst = 0;
+  while (!sc_stop_flag && now >= c->start_s) {
+    const double t_due = sc_due_s(c);
+    if (t_due > now) break;
+    if (now - t_due > 0.5) {
+      c->start_s += now - t_due;
+      break;
+    }
+    sc_raw_sample_t zero;
+    memset(&zero, 0, sizeof zero);
+    zero.temp_degc = 25 << 16;
+    sc_device_sample(dev, c->rp ? &c->rp->raw[c->idx] : &zero);
+    if (++c->idx == (c->rp ? c->rp->count : (size_t)1 << 40)) {
+      c->idx = 0;
+      ++c->loops;
+    }
+    if (++burst > 64) break;
   }
+}
+
+/* Serve the buses and feed the samples until a signal (0) or a CAN failure (1). */
+static int sc_run(sc_app_t *app, sc_device_t *dev, sc_linux_can_t *can, sc_clock_t *c) {
+  while (!sc_stop_flag) {
+    const double due = sc_due_s(c);
+    double now = sc_mono_s(&app->t0);
+    int wait_ms = (int)ceil((due - now) * 1000.0);
+    if (wait_ms > 1) wait_ms = 1;
+    if (wait_ms < 0) wait_ms = 0;
+    if (app->bus != NULL) {
+      if (sc_simbus_poll(app->bus, wait_ms) < 0) continue; /* signal: re-check the flag */
+    } else {
+      struct pollfd p = {can->fd, POLLIN, 0};
+      (void)poll(&p, 1, wait_ms);
+    }
+    if (app->can != NULL) {
+      uint32_t id;
+      uint8_t data[8], dlc;
+      int r;
+      while ((r = sc_linux_can_recv(can, &id, data, &dlc)) == 1)
+        sc_device_can_rx(dev, id, data, dlc);
+      if (r < 0) return 1;
+    }
+    sc_device_poll(dev);
+    now = sc_mono_s(&app->t0);
+    sc_deliver_due(c, dev, now);
+  }
+  return 0;
+}
+
+static void sc_print_stats(const sc_app_t *app, const sc_device_t *dev,
+                           const sc_device_config_t *cfg, const sc_linux_flash_t *flash) {
+  const sc_device_stats_t *s = sc_device_stats(dev);
+  fprintf(stderr,
+          "strapcal-device: stopped after %u samples, %u stream frames (%u missed by full "
+          "clients), %u resets; flash: %u erases, %u programs\n",
+          s->samples, s->stream_frames, app->bus ? app->bus->frames_missed : 0u, s->resets,
+          flash->erase_count, flash->program_count);
+  if (cfg->dcan_enable) {
+    const sc_dcan_stats_t *ds = sc_dcan_node_stats(&dev->dcan);
+    fprintf(stderr,
+            "strapcal-device: DroneCAN since the last reset: %u RawIMU published, %u frames "
+            "sent, %u transfers refused by a full queue, %u frames the port refused\n",
+            ds->rawimu_published, ds->frames_tx, ds->tx_queue_full, ds->tx_errors);
+  }
+}
+
+int main(int argc, char **argv) {
+  sc_args_t a;
+  memset(&a, 0, sizeof a);
+  a.speed = 1.0;
+  a.rate = 200;
+  a.sector_size = 4096;
+  a.i2c_addr = SC_I2C_ADDR_DEFAULT;
+  a.acc_noise_ug = 70.0;
+  a.acc_bi_ug = 20.0;
+  a.gyr_noise_dps = 0.004;
+  a.gyr_bi_dph = 3.0;
+  sc_device_config_t cfg;
+  sc_device_config_default(&cfg);
+  cfg.stream_mode = SC_STREAM_BOTH;
+  const int parsed = sc_parse_args(argc, argv, &a, &cfg);
+  if (parsed >= 0) return parsed;
+  sc_derive_unique_id(&cfg);
 
   sc_replay_t rp;
   memset(&rp, 0, sizeof rp);
+  const char *session = a.session;
+  uint32_t rate = a.rate;
   if (session != NULL) {
     if (sc_replay_load(&rp, session)) return 1;
     const double hz = 1.0 / rp.period_s;
@@ -323,13 +454,7 @@ int main(int argc, char **argv) {
     }
   }
   cfg.sample_rate_hz = rate;
-  {
-    const double g = 9.80665, deg = 3.14159265358979323846 / 180.0;
-    cfg.acc_density_mps2 = (sc_q10_22_t)lround(acc_noise_ug * 1e-6 * g * 4194304.0);
-    cfg.acc_bias_instability_mps2 = (sc_q10_22_t)lround(acc_bi_ug * 1e-6 * g * 4194304.0);
-    cfg.gyr_density_rad_s = (sc_q8_24_t)lround(gyr_noise_dps * deg * 16777216.0);
-    cfg.gyr_bias_instability_rad_s = (sc_q8_24_t)lround(gyr_bi_dph / 3600.0 * deg * 16777216.0);
-  }
+  sc_set_noise_gates(&a, &cfg);
 
   static sc_app_t app;
   static sc_device_t dev;
@@ -340,8 +465,8 @@ int main(int argc, char **argv) {
   memset(&port, 0, sizeof port);
   clock_gettime(CLOCK_MONOTONIC, &app.t0);
   app.dev = &dev;
-  app.i2c_addr = (uint8_t)i2c_addr;
-  if (sc_linux_flash_open(&flash, flash_path, sector_size, SC_STORE_SECTORS, 8, &port.flash))
+  app.i2c_addr = (uint8_t)a.i2c_addr;
+  if (sc_linux_flash_open(&flash, a.flash_path, a.sector_size, SC_STORE_SECTORS, 8, &port.flash))
     return 1;
   port.now_ms = sc_port_now_ms;
   port.entropy = sc_port_entropy;
@@ -357,6 +482,7 @@ int main(int argc, char **argv) {
 
   /* The buses come up before the device boots; the device sends nothing before the first
    * request or sample, so nothing is lost. */
+  const char *bus_path = a.bus_path, *can_iface = a.can_iface;
   if (bus_path != NULL) {
     const sc_simbus_handlers_t h = {sc_on_can, sc_on_i2c, &app};
     if (sc_simbus_open(&bus, bus_path, &h)) return 1;
@@ -374,88 +500,25 @@ int main(int argc, char **argv) {
     fprintf(stderr, "strapcal-device: device init failed: %s\n", sc_status_str(st));
     return 1;
   }
-  if (!quiet) {
+  if (!a.quiet) {
     fprintf(stderr,
             "strapcal-device: %s%s%s%s%s, %u Hz%s, request 0x%03X response 0x%03X stream "
             "0x%03X, i2c 0x%02X, flash %s\n",
             bus_path ? "sim:" : "", bus_path ? bus_path : "", bus_path && can_iface ? " + " : "",
             can_iface ? "can:" : "", can_iface ? can_iface : "", rate,
             session ? " replaying a session" : " (static sensor)", cfg.can_request_id,
-            cfg.can_response_id, cfg.stream_base_id, i2c_addr, flash_path);
+            cfg.can_response_id, cfg.stream_base_id, a.i2c_addr, a.flash_path);
   }
 
-  /* Sample clock: sample i of loop L is due at ((t_i - t_0) + L * (span + period)) / speed. */
-  size_t idx = 0;
-  uint64_t loops = 0;
-  const double period = session ? rp.period_s : 1.0 / rate;
-  const double span = session ? rp.t_s[rp.count - 1] - rp.t_s[0] : 0.0;
-  double start_s = sc_mono_s(&app.t0);
-  int rc = 0;
-  while (!sc_stop_flag) {
-    const double due = start_s + ((session ? rp.t_s[idx] - rp.t_s[0] : (double)idx * period) +
-                                  (double)loops * (span + period)) /
-                                     speed;
-    double now = sc_mono_s(&app.t0);
-    int wait_ms = (int)ceil((due - now) * 1000.0);
-    if (wait_ms > 1) wait_ms = 1;
-    if (wait_ms < 0) wait_ms = 0;
-    if (app.bus != NULL) {
-      if (sc_simbus_poll(&bus, wait_ms) < 0) continue; /* signal: re-check the flag */
-    } else {
-      struct pollfd p = {can.fd, POLLIN, 0};
-      (void)poll(&p, 1, wait_ms);
-    }
-    if (app.can != NULL) {
-      uint32_t id;
-      uint8_t data[8], dlc;
-      int r;
-      while ((r = sc_linux_can_recv(&can, &id, data, &dlc)) == 1)
-        sc_device_can_rx(&dev, id, data, dlc);
-      if (r < 0) {
-        rc = 1;
-        break;
-      }
-    }
-    sc_device_poll(&dev);
-    now = sc_mono_s(&app.t0);
-    /* Deliver every sample that is due; a sensor does not wait for a late reader, but a
-     * stall longer than 0.5 s (debugger, suspended VM) restarts the clock instead of bursting. */
-    int burst = 0;
-    while (!sc_stop_flag && now >= start_s) {
-      const double t_due = start_s + ((session ? rp.t_s[idx] - rp.t_s[0] : (double)idx * period) +
-                                      (double)loops * (span + period)) /
-                                         speed;
-      if (t_due > now) break;
-      if (now - t_due > 0.5) {
-        start_s += now - t_due;
-        break;
-      }
-      sc_raw_sample_t zero;
-      memset(&zero, 0, sizeof zero);
-      zero.temp_degc = 25 << 16;
-      sc_device_sample(&dev, session ? &rp.raw[idx] : &zero);
-      if (++idx == (session ? rp.count : (size_t)1 << 40)) {
-        idx = 0;
-        ++loops;
-      }
-      if (++burst > 64) break;
-    }
-  }
-  if (!quiet) {
-    const sc_device_stats_t *s = sc_device_stats(&dev);
-    fprintf(stderr,
-            "strapcal-device: stopped after %u samples, %u stream frames (%u missed by full "
-            "clients), %u resets; flash: %u erases, %u programs\n",
-            s->samples, s->stream_frames, app.bus ? bus.frames_missed : 0u, s->resets,
-            flash.erase_count, flash.program_count);
-    if (cfg.dcan_enable) {
-      const sc_dcan_stats_t *ds = sc_dcan_node_stats(&dev.dcan);
-      fprintf(stderr,
-              "strapcal-device: DroneCAN since the last reset: %u RawIMU published, %u frames "
-              "sent, %u transfers refused by a full queue, %u frames the port refused\n",
-              ds->rawimu_published, ds->frames_tx, ds->tx_queue_full, ds->tx_errors);
-    }
-  }
+  sc_clock_t clk;
+  memset(&clk, 0, sizeof clk);
+  clk.rp = session ? &rp : NULL;
+  clk.period = session ? rp.period_s : 1.0 / rate;
+  clk.span = session ? rp.t_s[rp.count - 1] - rp.t_s[0] : 0.0;
+  clk.speed = a.speed;
+  clk.start_s = sc_mono_s(&app.t0);
+  const int rc = sc_run(&app, &dev, &can, &clk);
+  if (!a.quiet) sc_print_stats(&app, &dev, &cfg, &flash);
   if (app.bus != NULL) sc_simbus_close(&bus);
   if (app.can != NULL) sc_linux_can_close(&can);
   sc_linux_flash_close(&flash);

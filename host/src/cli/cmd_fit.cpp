@@ -60,18 +60,9 @@ void check_args(const CLI::App &cmd, const Opts &o) {
     a::check_range("--gyr-bias-instability", o.gyr_bi, 0.0, 0.1, "rad/s");
 }
 
-void run(const Opts &o) {
-  sc::OutputTransaction outputs;  // all outputs or none (io/files.hpp)
-  const auto t_start = std::chrono::steady_clock::now();
+// The session of SESSION.csv or of the imu_tk pair --acc/--gyr; inputs: the files read.
+sc::Session load_input(const Opts &o, std::vector<std::string> &inputs) {
   sc::Session s;
-  std::vector<std::string> inputs;
-  if (!o.thermal.files.empty() && o.session.empty() && o.acc_file.empty()) {
-    if (!o.image.empty()) throw sc::Error("--image: a ramp alone gives no calibration");
-    sc::cli::run_ramp_only(o.thermal, o.input, o.out, o.report, o.t_ref, o.acc_lsb, o.gyr_lsb,
-                           o.quiet);
-    outputs.commit();
-    return;
-  }
   if (!o.acc_file.empty() || !o.gyr_file.empty()) {
     if (o.acc_file.empty() || o.gyr_file.empty())
       throw sc::Error("--acc and --gyr go together (the imu_tk two-file format)");
@@ -87,7 +78,11 @@ void run(const Opts &o) {
     if (!o.quiet) std::fputs(summary.c_str(), stdout);
     inputs = {o.session};
   }
+  return s;
+}
 
+// The fit's options from the command line (those that need no truth and no session).
+sc::fit::FitOptions fit_options(const Opts &o) {
   sc::fit::FitOptions fo;
   fo.serial = o.serial;
   fo.force = o.force;
@@ -117,14 +112,17 @@ void run(const Opts &o) {
   } else {
     throw sc::Error("--temp-order must be 0, 1, 2, 3 or auto (got \"" + o.temp_order + "\")");
   }
+  return fo;
+}
 
-  sc::ParamsFile truth;
-  const bool has_truth = !o.truth.empty();
-  if (has_truth) truth = sc::load_params_file(o.truth);
+// T_ref, the bias instabilities and the count weights: given, or from the truth or the
+// session's comment.
+void set_reference_and_weights(const Opts &o, const sc::Session &s, const sc::ParamsFile *truth,
+                               sc::fit::FitOptions &fo) {
   fo.t_ref_degc = o.t_ref;
-  if (has_truth && !std::isfinite(fo.t_ref_degc)) {
+  if (truth && !std::isfinite(fo.t_ref_degc)) {
     // Coefficients compare with the truth's only about the same reference temperature.
-    fo.t_ref_degc = truth.params.t_ref_degc;
+    fo.t_ref_degc = truth->params.t_ref_degc;
     if (!o.quiet) std::printf("T_ref %.2f degC from --truth\n", fo.t_ref_degc);
   }
   fo.acc_lsb_mps2 = o.acc_lsb;
@@ -134,9 +132,9 @@ void run(const Opts &o) {
   std::string weight_source = "options";
   if (s.acc_unit == sc::AccUnit::Lsb || s.gyr_unit == sc::GyrUnit::Lsb) {
     double wa = 0, wg = 0;
-    if (has_truth) {
-      wa = truth.params.acc.lsb_weight;
-      wg = truth.params.gyr.lsb_weight;
+    if (truth) {
+      wa = truth->params.acc.lsb_weight;
+      wg = truth->params.gyr.lsb_weight;
       weight_source = "--truth";
     } else if (!o.session.empty()) {
       sc::cli::weights_from_comment(o.session, wa, wg);
@@ -148,6 +146,92 @@ void run(const Opts &o) {
       std::printf("count weights from %s: acc %.9g m/s^2, gyr %.9g rad/s\n", weight_source.c_str(),
                   fo.acc_lsb_mps2, fo.gyr_lsb_rad_s);
   }
+}
+
+// The parameter file: the fitted set with its provenance, uncertainty, fit and thermal sections.
+sc::ParamsFile result_file(const Opts &o, const sc::Session &s, const sc::fit::FitResult &r,
+                           const sc::fit::FitOptions &fo, const std::vector<std::string> &inputs,
+                           double fit_s) {
+  sc::ParamsFile f;
+  f.params = r.params;
+  sc::cli::FitProvenance pv;
+  pv.inputs = inputs;
+  for (const auto &ramp : o.thermal.files) pv.inputs.push_back(ramp);
+  pv.serial = o.serial;
+  pv.has_lat = fo.has_lat;
+  pv.lat_deg = fo.lat_deg;
+  pv.alt_m = fo.alt_m;
+  pv.acc_device_id = s.acc_device_id;
+  pv.gyr_device_id = s.gyr_device_id;
+  f.extra["provenance"] = sc::cli::provenance_json(r, pv);
+  f.extra["uncertainty"] = sc::fit::uncertainty_json(r);
+  f.extra["fit"] = sc::fit::fit_section_json(r, fit_s);
+  return f;
+}
+
+// --image: the fitted set as it is, every term (G2 too: the firmware applies all), checked by
+// the firmware core; its quantisation error into f.
+void write_image(const std::string &path, const sc::Session &s, const sc::fit::FitResult &r,
+                 sc::ParamsFile &f) {
+  sc_cal_t cal;
+  sc::check(sc_cal_from_params(&r.params, &cal),
+            "cannot quantise the fitted set to the firmware formats", sc::ErrorCode::Rejected);
+  sc_comp_t probe;
+  sc::check(sc_comp_init(&probe, &cal, nullptr), "the firmware core refuses the image",
+            sc::ErrorCode::Rejected);
+  std::uint8_t buf[SC_IMAGE_SIZE];
+  std::size_t len = 0;
+  sc::check(sc_image_encode(&cal, buf, sizeof buf, &len), "image encode", sc::ErrorCode::Internal);
+  if (s.acc_unit != sc::AccUnit::Lsb || s.gyr_unit != sc::GyrUnit::Lsb)
+    throw sc::Error(
+        "--image needs a session in raw counts (lsb columns): the firmware "
+        "compensates counts");
+  sc::write_file_atomic(path, buf, len);
+  const sc::cli::QuantError q = sc::cli::firmware_core_error(s, r.params, cal);
+  std::printf(
+      "\nimage %s (%zu bytes); firmware core (sc_comp_apply) over %zu samples vs the "
+      "double model:\n  acc max %.3g m/s^2 (%.3g ug) rms %.3g m/s^2; gyro max %.3g "
+      "rad/s (%.3g deg/h) rms %.3g rad/s\n  (fixed-point arithmetic alone, vs the "
+      "quantised set in double: acc max %.3g m/s^2, gyro max %.3g rad/s)\n",
+      path.c_str(), len, q.n, q.acc_max, q.acc_max / (1e-6 * sc::kStandardGravity_mps2),
+      q.acc_rms, q.gyr_max, q.gyr_max * 180 / sc::kPi * 3600, q.gyr_rms, q.acc_max_a, q.gyr_max_a);
+  f.extra["fit"]["quantisation_error"] = {{"acc_max_mps2", q.acc_max},
+                                          {"acc_rms_mps2", q.acc_rms},
+                                          {"gyr_max_rad_s", q.gyr_max},
+                                          {"gyr_rms_rad_s", q.gyr_rms}};
+}
+
+// --report: the HTML report (the rate-table method's with the hand-turn comparison).
+void write_fit_report(const Opts &o, const sc::Session &s, const sc::fit::FitResult &r,
+                      const sc::fit::FitOptions &fo, const sc::cli::ThermalRun &thermal) {
+  sc::report::ReportInput ri = sc::fit::report_input(r, o.serial, s.source);
+  if (!o.thermal.files.empty()) ri.thermal = sc::fit::thermal_report(thermal.fit);
+  if (r.method == "rate-table") {
+    const double lat = fo.has_lat
+                           ? fo.lat_deg
+                           : (std::isfinite(s.table_geom.lat_deg) ? s.table_geom.lat_deg : 45.0);
+    ri.gyro_comparison = sc::cli::hand_turn_comparison(r, lat, &ri.comparison_note);
+  }
+  sc::report::write_report(o.report, ri);
+}
+
+void run(const Opts &o) {
+  sc::OutputTransaction outputs;  // all outputs or none (io/files.hpp)
+  const auto t_start = std::chrono::steady_clock::now();
+  if (!o.thermal.files.empty() && o.session.empty() && o.acc_file.empty()) {
+    if (!o.image.empty()) throw sc::Error("--image: a ramp alone gives no calibration");
+    sc::cli::run_ramp_only(o.thermal, o.input, o.out, o.report, o.t_ref, o.acc_lsb, o.gyr_lsb,
+                           o.quiet);
+    outputs.commit();
+    return;
+  }
+  std::vector<std::string> inputs;
+  sc::Session s = load_input(o, inputs);
+  sc::fit::FitOptions fo = fit_options(o);
+  sc::ParamsFile truth;
+  const bool has_truth = !o.truth.empty();
+  if (has_truth) truth = sc::load_params_file(o.truth);
+  set_reference_and_weights(o, s, has_truth ? &truth : nullptr, fo);
   // Thermal ramps: their bias change with temperature is removed from the session first, the
   // session then gives the biases at T_ref (order 0) and everything else.
   sc::cli::ThermalRun thermal;
@@ -190,20 +274,7 @@ void run(const Opts &o) {
     std::fputs(tc.text.c_str(), stdout);
   }
 
-  sc::ParamsFile f;
-  f.params = r.params;
-  sc::cli::FitProvenance pv;
-  pv.inputs = inputs;
-  for (const auto &ramp : o.thermal.files) pv.inputs.push_back(ramp);
-  pv.serial = o.serial;
-  pv.has_lat = fo.has_lat;
-  pv.lat_deg = fo.lat_deg;
-  pv.alt_m = fo.alt_m;
-  pv.acc_device_id = s.acc_device_id;
-  pv.gyr_device_id = s.gyr_device_id;
-  f.extra["provenance"] = sc::cli::provenance_json(r, pv);
-  f.extra["uncertainty"] = sc::fit::uncertainty_json(r);
-  f.extra["fit"] = sc::fit::fit_section_json(r, fit_s);
+  sc::ParamsFile f = result_file(o, s, r, fo, inputs, fit_s);
   if (has_truth) f.extra["fit"]["truth_error_over_sigma"] = tc.z;
   f.extra["warnings"] = r.warnings;
   if (!o.thermal.files.empty()) {
@@ -217,50 +288,13 @@ void run(const Opts &o) {
 
   std::vector<std::string> wrote;  // announced after the commit
   if (!o.image.empty()) {
-    // The image carries the fitted set as it is, every term (G2 too: the firmware applies all).
-    sc_cal_t cal;
-    sc::check(sc_cal_from_params(&r.params, &cal),
-              "cannot quantise the fitted set to the firmware formats", sc::ErrorCode::Rejected);
-    sc_comp_t probe;
-    sc::check(sc_comp_init(&probe, &cal, nullptr), "the firmware core refuses the image",
-              sc::ErrorCode::Rejected);
-    std::uint8_t buf[SC_IMAGE_SIZE];
-    std::size_t len = 0;
-    sc::check(sc_image_encode(&cal, buf, sizeof buf, &len), "image encode",
-              sc::ErrorCode::Internal);
-    if (s.acc_unit != sc::AccUnit::Lsb || s.gyr_unit != sc::GyrUnit::Lsb)
-      throw sc::Error(
-          "--image needs a session in raw counts (lsb columns): the firmware "
-          "compensates counts");
-    sc::write_file_atomic(o.image, buf, len);
+    write_image(o.image, s, r, f);
     wrote.push_back(o.image);
-    const sc::cli::QuantError q = sc::cli::firmware_core_error(s, r.params, cal);
-    std::printf(
-        "\nimage %s (%zu bytes); firmware core (sc_comp_apply) over %zu samples vs the "
-        "double model:\n  acc max %.3g m/s^2 (%.3g ug) rms %.3g m/s^2; gyro max %.3g "
-        "rad/s (%.3g deg/h) rms %.3g rad/s\n  (fixed-point arithmetic alone, vs the "
-        "quantised set in double: acc max %.3g m/s^2, gyro max %.3g rad/s)\n",
-        o.image.c_str(), len, q.n, q.acc_max, q.acc_max / (1e-6 * sc::kStandardGravity_mps2),
-        q.acc_rms, q.gyr_max, q.gyr_max * 180 / sc::kPi * 3600, q.gyr_rms, q.acc_max_a,
-        q.gyr_max_a);
-    f.extra["fit"]["quantisation_error"] = {{"acc_max_mps2", q.acc_max},
-                                            {"acc_rms_mps2", q.acc_rms},
-                                            {"gyr_max_rad_s", q.gyr_max},
-                                            {"gyr_rms_rad_s", q.gyr_rms}};
   }
   sc::save_params_file(o.out, f);
   wrote.push_back(o.out);
-
   if (!o.report.empty()) {
-    sc::report::ReportInput ri = sc::fit::report_input(r, o.serial, s.source);
-    if (!o.thermal.files.empty()) ri.thermal = sc::fit::thermal_report(thermal.fit);
-    if (r.method == "rate-table") {
-      const double lat = fo.has_lat
-                             ? fo.lat_deg
-                             : (std::isfinite(s.table_geom.lat_deg) ? s.table_geom.lat_deg : 45.0);
-      ri.gyro_comparison = sc::cli::hand_turn_comparison(r, lat, &ri.comparison_note);
-    }
-    sc::report::write_report(o.report, ri);
+    write_fit_report(o, s, r, fo, thermal);
     wrote.push_back(o.report);
   }
   sc::cli::record_fit(o.db, r, o.serial, inputs, f);  // before the commit: --db-required

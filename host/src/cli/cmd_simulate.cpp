@@ -99,9 +99,8 @@ void check_args(Opts &o) {
   a::check_range("--gyr-bias-t5", o.gyr_t5, -1e-3, 1e-3, "rad/s/degC^5");
 }
 
-void run(Opts &o) {
-  check_args(o);
-  sc::OutputTransaction outputs;  // all outputs or none (files.hpp)
+// The simulator's configuration: rate, place, seed, sensor, noise and the thermal effects.
+sc::sim::Config sim_config(const Opts &o) {
   sc::sim::Config cfg;
   cfg.rate_hz = o.rate_hz;
   cfg.lat_deg = o.lat_deg;
@@ -117,24 +116,25 @@ void run(Opts &o) {
   scale_noise(cfg.noise.gyr, o.noise_scale);
   cfg.noise.temp_white_degc *= o.noise_scale;
   cfg.sensor.temp_lsb_degc = o.temp_lsb_degc;
-  {
-    // Signs alternate by axis (+, -, +) so that the axes differ.
-    const double sg[3] = {1, -1, 1};
-    sc::sim::ThermalEffects &fx = cfg.thermal;
-    for (int i = 0; i < 3; ++i) {
-      fx.acc_hysteresis_mps2[i] = o.hyst_acc_mps2 * sg[i];
-      fx.gyr_hysteresis_rad_s[i] = o.hyst_gyr_dph * sc::kPi / 180.0 / 3600.0 * sg[i];
-      fx.acc_bias_t5[i] = o.acc_t5 * sg[i];
-      fx.gyr_bias_t5[i] = o.gyr_t5 * sg[i];
-    }
-    fx.bias_lag_s = o.bias_lag_s;
-    fx.temp_update_s = o.temp_update_s;
+  // Signs alternate by axis (+, -, +) so that the axes differ.
+  const double sg[3] = {1, -1, 1};
+  sc::sim::ThermalEffects &fx = cfg.thermal;
+  for (int i = 0; i < 3; ++i) {
+    fx.acc_hysteresis_mps2[i] = o.hyst_acc_mps2 * sg[i];
+    fx.gyr_hysteresis_rad_s[i] = o.hyst_gyr_dph * sc::kPi / 180.0 / 3600.0 * sg[i];
+    fx.acc_bias_t5[i] = o.acc_t5 * sg[i];
+    fx.gyr_bias_t5[i] = o.gyr_t5 * sg[i];
   }
+  fx.bias_lag_s = o.bias_lag_s;
+  fx.temp_update_s = o.temp_update_s;
+  return cfg;
+}
 
+// The plan named by --plan (or read from a plan file), with the self-heating options;
+// table_plan: the rate-table plan with what the table logs.
+sc::sim::Plan make_plan(const Opts &o, sc::sim::RateTablePlan &table_plan) {
   sc::sim::Plan plan;
-  sc::sim::RateTablePlan table_plan;  // rate-table: the plan and what the table logs
-  const bool table = o.plan == "rate-table";
-  if (table) {
+  if (o.plan == "rate-table") {
     sc::sim::RateTableOptions t;
     t.seed = o.seed;
     table_plan = sc::sim::make_rate_table_plan(t);
@@ -170,38 +170,92 @@ void run(Opts &o) {
     if (!(o.self_heat_tau_s > 0)) throw sc::Error("--self-heat-tau must be > 0");
     plan.self_heat_tau_s = o.self_heat_tau_s;
   }
+  return plan;
+}
+
+// The truth: --truth, or a random unit of the seed; with the nonlinear terms asked for.
+sc_params_t make_truth(const Opts &o, const sc::sim::Config &cfg) {
+  sc_params_t truth;
+  if (!o.truth.empty())
+    truth = sc::load_params_file(o.truth).params;
+  else
+    truth = sc::sim::random_unit(o.seed, cfg.sensor);
+  if (o.acc_k2.empty() && o.gyr_g2_dph == 0) return truth;
+  sc::sim::NonlinearTruth nt;
+  if (o.acc_k2 != "random") {
+    std::size_t used = 0;
+    double v = 0;
+    try {
+      v = o.acc_k2.empty() ? 0.0 : std::stod(o.acc_k2, &used);
+    } catch (const std::exception &) {
+      used = 0;
+    }
+    if (!o.acc_k2.empty() && (used != o.acc_k2.size() || !std::isfinite(v) || std::fabs(v) > 50))
+      throw sc::Error("--acc-k2 must be `random` or a K2 in mg/g^2 within +-50, not `" +
+                      o.acc_k2 + "`");
+    nt.acc_k2_mg_per_g2 = v;
+  }
+  if (!std::isfinite(o.gyr_g2_dph) || !(o.gyr_g2_dph >= 0))
+    throw sc::Error("--gyr-g2 must be >= 0 (deg/h)/g^2");
+  nt.gyr_g2_dph_per_g2 = o.gyr_g2_dph;
+  sc::sim::add_nonlinear_truth(truth, o.seed, nt);
+  return truth;
+}
+
+// The session CSV's comment: what was simulated, the count weights, the logger traits.
+std::string session_comment(const Opts &o, const sc::sim::Plan &plan, const sc_params_t &truth,
+                            const sc::sim::Config &cfg, const sc::sim::SimResult &r) {
+  std::ostringstream comment;
+  comment << "strapcal " << sc::kToolVersion << " simulate: plan " << plan.name << ", seed "
+          << o.seed << ", rate " << o.rate_hz << " Hz, g " << r.g_mps2 << " m/s^2, lat "
+          << o.lat_deg << " deg, serial " << sc::serial_string(truth) << "\n"
+          << "raw counts: acc weight " << truth.acc.lsb_weight << " m/s^2, gyr weight "
+          << truth.gyr.lsb_weight << " rad/s per count (nominal)";
+  if (cfg.jitter_frac > 0 || cfg.drop_rate > 0)
+    comment << "\nsampling: jitter " << cfg.jitter_frac << " of the period, drop rate "
+            << cfg.drop_rate << " (" << r.dropped_samples << " samples dropped)";
+  if (o.offset_binary)
+    comment << "\nencoding: offset binary (unsigned counts = two's complement + 2^(bits-1)), acc "
+            << o.acc_bits << " bits, gyr " << o.gyr_bits << " bits";
+  return comment.str();
+}
+
+// The session, the imu_tk pair, the truth and the plan, as asked for.
+void write_outputs(const Opts &o, const sc::sim::Plan &plan, const sc_params_t &truth,
+                   const sc::sim::Config &cfg, const sc::sim::SimResult &r) {
+  sc::write_session_csv(o.out, r.session, session_comment(o, plan, truth, cfg, r));
+  if (!o.imutk_acc.empty() || !o.imutk_gyr.empty()) {
+    if (o.imutk_acc.empty() || o.imutk_gyr.empty())
+      throw sc::Error("--imutk-acc and --imutk-gyr go together");
+    sc::write_imutk(o.imutk_acc, o.imutk_gyr, r.session);
+  }
+  if (!o.save_truth.empty()) {
+    sc::ParamsFile f;
+    f.params = truth;
+    f.extra["provenance"] = {{"generator", "strapcal simulate"},
+                             {"simulation", sc::sim::simulation_info(r, cfg)}};
+    sc::save_params_file(o.save_truth, f);
+  }
+  if (!o.save_plan.empty()) {
+    const std::string text = sc::sim::plan_to_json(plan).dump(2) + "\n";
+    sc::write_file_atomic(o.save_plan, text);
+  }
+}
+
+void run(Opts &o) {
+  check_args(o);
+  sc::OutputTransaction outputs;  // all outputs or none (files.hpp)
+  sc::sim::Config cfg = sim_config(o);
+  sc::sim::RateTablePlan table_plan;  // rate-table: the plan and what the table logs
+  const bool table = o.plan == "rate-table";
+  const sc::sim::Plan plan = make_plan(o, table_plan);
 
   if (o.no_initial_rest && o.plan != "handheld")
     throw sc::Error("--no-initial-rest is an option of the handheld plan");
   const bool hand = o.plan == "handheld";
   cfg.jitter_frac = std::isnan(o.jitter) ? (hand ? kHandheldJitter : 0.0) : o.jitter;
   cfg.drop_rate = std::isnan(o.drop_rate) ? (hand ? kHandheldDropRate : 0.0) : o.drop_rate;
-
-  sc_params_t truth;
-  if (!o.truth.empty())
-    truth = sc::load_params_file(o.truth).params;
-  else
-    truth = sc::sim::random_unit(o.seed, cfg.sensor);
-  if (!o.acc_k2.empty() || o.gyr_g2_dph != 0) {
-    sc::sim::NonlinearTruth nt;
-    if (o.acc_k2 != "random") {
-      std::size_t used = 0;
-      double v = 0;
-      try {
-        v = o.acc_k2.empty() ? 0.0 : std::stod(o.acc_k2, &used);
-      } catch (const std::exception &) {
-        used = 0;
-      }
-      if (!o.acc_k2.empty() && (used != o.acc_k2.size() || !std::isfinite(v) || std::fabs(v) > 50))
-        throw sc::Error("--acc-k2 must be `random` or a K2 in mg/g^2 within +-50, not `" +
-                        o.acc_k2 + "`");
-      nt.acc_k2_mg_per_g2 = v;
-    }
-    if (!std::isfinite(o.gyr_g2_dph) || !(o.gyr_g2_dph >= 0))
-      throw sc::Error("--gyr-g2 must be >= 0 (deg/h)/g^2");
-    nt.gyr_g2_dph_per_g2 = o.gyr_g2_dph;
-    sc::sim::add_nonlinear_truth(truth, o.seed, nt);
-  }
+  const sc_params_t truth = make_truth(o, cfg);
 
   const bool tty = !o.quiet && ::isatty(STDERR_FILENO);
   const double samples_est = plan.duration_s() * o.rate_hz;
@@ -222,36 +276,7 @@ void run(Opts &o) {
   if (o.offset_binary) sc::sim::to_offset_binary(r.session, o.acc_bits, o.gyr_bits);
   if (cfg.progress)
     std::fprintf(stderr, "\rsimulated %zu samples, writing...\n", r.session.samples.size());
-
-  std::ostringstream comment;
-  comment << "strapcal " << sc::kToolVersion << " simulate: plan " << plan.name << ", seed "
-          << o.seed << ", rate " << o.rate_hz << " Hz, g " << r.g_mps2 << " m/s^2, lat "
-          << o.lat_deg << " deg, serial " << sc::serial_string(truth) << "\n"
-          << "raw counts: acc weight " << truth.acc.lsb_weight << " m/s^2, gyr weight "
-          << truth.gyr.lsb_weight << " rad/s per count (nominal)";
-  if (cfg.jitter_frac > 0 || cfg.drop_rate > 0)
-    comment << "\nsampling: jitter " << cfg.jitter_frac << " of the period, drop rate "
-            << cfg.drop_rate << " (" << r.dropped_samples << " samples dropped)";
-  if (o.offset_binary)
-    comment << "\nencoding: offset binary (unsigned counts = two's complement + 2^(bits-1)), acc "
-            << o.acc_bits << " bits, gyr " << o.gyr_bits << " bits";
-  sc::write_session_csv(o.out, r.session, comment.str());
-  if (!o.imutk_acc.empty() || !o.imutk_gyr.empty()) {
-    if (o.imutk_acc.empty() || o.imutk_gyr.empty())
-      throw sc::Error("--imutk-acc and --imutk-gyr go together");
-    sc::write_imutk(o.imutk_acc, o.imutk_gyr, r.session);
-  }
-  if (!o.save_truth.empty()) {
-    sc::ParamsFile f;
-    f.params = truth;
-    f.extra["provenance"] = {{"generator", "strapcal simulate"},
-                             {"simulation", sc::sim::simulation_info(r, cfg)}};
-    sc::save_params_file(o.save_truth, f);
-  }
-  if (!o.save_plan.empty()) {
-    const std::string text = sc::sim::plan_to_json(plan).dump(2) + "\n";
-    sc::write_file_atomic(o.save_plan, text);
-  }
+  write_outputs(o, plan, truth, cfg, r);
   outputs.commit();
   const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   if (!o.quiet) {
