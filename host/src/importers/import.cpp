@@ -359,6 +359,49 @@ void auto_encoding(Session &s, const ImportOptions &o, const std::vector<std::si
   if (acc_lsb) apply_encoding(s, true, ga, lines, name);
 }
 
+// 3. The header (the line above the data when it is not a data row; its names into rep) and
+// the metadata lines above it (counted in rep), each checked to be neither data nor a header.
+std::vector<std::string> read_header(const std::vector<Cand> &cand, const Layout &lay,
+                                     long skip_lines, ImportReport &rep, const std::string &name) {
+  std::size_t above = lay.data_start;  // candidates above the data
+  std::vector<Line> f;
+  std::vector<std::string> header_names;
+  if (above > 0) {
+    text::split(cand[above - 1].l, lay.sep, f);
+    if (f.size() == lay.fields && !data_like(f)) {
+      rep.header_line = cand[above - 1].lineno;
+      for (const Line &x : f) header_names.emplace_back(x.b, x.e);
+      rep.header_names = header_names;
+      --above;
+    }
+  }
+  if (above > 0 && skip_lines >= 0)
+    fail(name, cand[0].lineno,
+         "neither the header nor a data row (after --skip-lines " + std::to_string(skip_lines) +
+             "): " + quote(cand[0].l.b, cand[0].l.e));
+  for (std::size_t k = above; k-- > 0;) {
+    text::split(cand[k].l, lay.sep, f);
+    if (f.size() == lay.fields && data_like(f)) {
+      // Rows of numbers above: the data block was interrupted by the line after this one.
+      const Cand &x = cand[k + 1];
+      fail(name, x.lineno,
+           "not a row of " + std::to_string(lay.fields) + " numbers (" + text::sep_name(lay.sep) +
+               " separated) among the data rows: " + quote(x.l.b, x.l.e));
+    }
+  }
+  for (std::size_t k = 0; k < above; ++k) {
+    text::split(cand[k].l, lay.sep, f);
+    if (f.size() == lay.fields)
+      fail(name, cand[k].lineno,
+           "cannot tell metadata from the header: this line above the data has its " +
+               std::to_string(lay.fields) +
+               " fields too (a second header row?); give --skip-lines N to skip the lines above "
+               "the header");
+  }
+  rep.metadata_lines += above;
+  return header_names;
+}
+
 }  // namespace
 
 Session import_session(const char *data, std::size_t size, const std::string &name,
@@ -389,42 +432,8 @@ Session import_session(const char *data, std::size_t size, const std::string &na
   rep.file_columns = lay.fields;
   rep.first_data_line = cand[lay.data_start].lineno;
   // 3. Header and metadata.
-  std::size_t above = lay.data_start;  // candidates above the data
+  const std::vector<std::string> header_names = read_header(cand, lay, o.skip_lines, rep, name);
   std::vector<Line> f;
-  std::vector<std::string> header_names;
-  if (above > 0) {
-    text::split(cand[above - 1].l, lay.sep, f);
-    if (f.size() == lay.fields && !data_like(f)) {
-      rep.header_line = cand[above - 1].lineno;
-      for (const Line &x : f) header_names.emplace_back(x.b, x.e);
-      rep.header_names = header_names;
-      --above;
-    }
-  }
-  if (above > 0 && o.skip_lines >= 0)
-    fail(name, cand[0].lineno,
-         "neither the header nor a data row (after --skip-lines " + std::to_string(o.skip_lines) +
-             "): " + quote(cand[0].l.b, cand[0].l.e));
-  for (std::size_t k = above; k-- > 0;) {
-    text::split(cand[k].l, lay.sep, f);
-    if (f.size() == lay.fields && data_like(f)) {
-      // Rows of numbers above: the data block was interrupted by the line after this one.
-      const Cand &x = cand[k + 1];
-      fail(name, x.lineno,
-           "not a row of " + std::to_string(lay.fields) + " numbers (" + text::sep_name(lay.sep) +
-               " separated) among the data rows: " + quote(x.l.b, x.l.e));
-    }
-  }
-  for (std::size_t k = 0; k < above; ++k) {
-    text::split(cand[k].l, lay.sep, f);
-    if (f.size() == lay.fields)
-      fail(name, cand[k].lineno,
-           "cannot tell metadata from the header: this line above the data has its " +
-               std::to_string(lay.fields) +
-               " fields too (a second header row?); give --skip-lines N to skip the lines above "
-               "the header");
-  }
-  rep.metadata_lines += above;
   // 4. Columns.
   std::vector<Column> cols;
   if (!o.columns.empty()) {
