@@ -335,8 +335,7 @@ static void sc_set_noise_gates(const sc_args_t *a, sc_device_config_t *cfg) {
   cfg->acc_density_mps2 = (sc_q10_22_t)lround(a->acc_noise_ug * 1e-6 * g * 4194304.0);
   cfg->acc_bias_instability_mps2 = (sc_q10_22_t)lround(a->acc_bi_ug * 1e-6 * g * 4194304.0);
   cfg->gyr_density_rad_s = (sc_q8_24_t)lround(a->gyr_noise_dps * deg * 16777216.0);
-  cfg->gyr_bias_instability_rad_s =
-      (sc_q8_24_t)lround(a->gyr_bi_dph / 3600.0 * deg * 16777216.0);
+  cfg->gyr_bias_instability_rad_s = (sc_q8_24_t)lround(a->gyr_bi_dph / 3600.0 * deg * 16777216.0);
 }
 
 /* The sample clock: sample i of loop L is due at ((t_i - t_0) + L * (span + period)) / speed. */

@@ -193,8 +193,8 @@ void write_image(const std::string &path, const sc::Session &s, const sc::fit::F
       "double model:\n  acc max %.3g m/s^2 (%.3g ug) rms %.3g m/s^2; gyro max %.3g "
       "rad/s (%.3g deg/h) rms %.3g rad/s\n  (fixed-point arithmetic alone, vs the "
       "quantised set in double: acc max %.3g m/s^2, gyro max %.3g rad/s)\n",
-      path.c_str(), len, q.n, q.acc_max, q.acc_max / (1e-6 * sc::kStandardGravity_mps2),
-      q.acc_rms, q.gyr_max, q.gyr_max * 180 / sc::kPi * 3600, q.gyr_rms, q.acc_max_a, q.gyr_max_a);
+      path.c_str(), len, q.n, q.acc_max, q.acc_max / (1e-6 * sc::kStandardGravity_mps2), q.acc_rms,
+      q.gyr_max, q.gyr_max * 180 / sc::kPi * 3600, q.gyr_rms, q.acc_max_a, q.gyr_max_a);
   f.extra["fit"]["quantisation_error"] = {{"acc_max_mps2", q.acc_max},
                                           {"acc_rms_mps2", q.acc_rms},
                                           {"gyr_max_rad_s", q.gyr_max},

@@ -191,8 +191,8 @@ sc_params_t make_truth(const Opts &o, const sc::sim::Config &cfg) {
       used = 0;
     }
     if (!o.acc_k2.empty() && (used != o.acc_k2.size() || !std::isfinite(v) || std::fabs(v) > 50))
-      throw sc::Error("--acc-k2 must be `random` or a K2 in mg/g^2 within +-50, not `" +
-                      o.acc_k2 + "`");
+      throw sc::Error("--acc-k2 must be `random` or a K2 in mg/g^2 within +-50, not `" + o.acc_k2 +
+                      "`");
     nt.acc_k2_mg_per_g2 = v;
   }
   if (!std::isfinite(o.gyr_g2_dph) || !(o.gyr_g2_dph >= 0))

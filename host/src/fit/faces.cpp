@@ -560,8 +560,8 @@ struct Engine {
   }
 
   void fill_params() {
-    const faces_detail::Solution x{wa,  wg,  t_ref,   t_min,   t_max,  ba,     L,
-                                   bg,  G,   Mg,      cov_acc, cov_gs, cov_gm, g_fitted};
+    const faces_detail::Solution x{wa, wg, t_ref, t_min,   t_max,  ba,     L,
+                                   bg, G,  Mg,    cov_acc, cov_gs, cov_gm, g_fitted};
     faces_detail::fill_params(res, x, s.has_temp, opt.serial);
   }
 

@@ -82,13 +82,13 @@ void fill_params(FitResult &res, const Solution &x, bool has_temp, const std::st
       "six-face method: accelerometer K2 (3 terms) and gyro quadratic g-sensitivity G2 (18 "
       "terms) held at 0: on the faces K2 g^2 cannot be told from the bias (a K2 the unit has "
       "is in the biases); record tilted poses and use the scalar method to fit it");
-  const bool span =
-      has_temp && res.session_t_max_degc - res.session_t_min_degc >= kMinTempSpanDegc;
+  const bool span = has_temp && res.session_t_max_degc - res.session_t_min_degc >= kMinTempSpanDegc;
   res.warnings.push_back(
       "six-face method: the temperature terms (bias c1..c3, scale s1, s2 of both triads: 30 "
       "terms) are held at 0 (nominal): the six-face method does not determine them" +
       std::string(span ? " (the session spans " +
-                             text::printf_line("%.1f degC", res.session_t_max_degc - res.session_t_min_degc) +
+                             text::printf_line("%.1f degC",
+                                               res.session_t_max_degc - res.session_t_min_degc) +
                              "; use the scalar method on a thermal session)"
                        : ""));
   if (!has_temp)

@@ -56,12 +56,12 @@ struct Prepared {
   const Session &s;
   const FitOptions &opt;
   double g = kStandardGravity_mps2;
-  int M = 0;                 // mountings
+  int M = 0;                   // mountings
   std::vector<Vector3d> axes;  // per mounting, as logged
   std::vector<Win> rests, spins;
-  double wa = 0, wg = 0;       // count weights
-  double va = 0, vg = 0;       // white variance per sample (mean over the axes)
-  std::vector<double> n_acc;   // per mounting: samples of its rests
+  double wa = 0, wg = 0;      // count weights
+  double va = 0, vg = 0;      // white variance per sample (mean over the axes)
+  std::vector<double> n_acc;  // per mounting: samples of its rests
 };
 
 // The floors (variances): acc per mounting fa2, spin to spin fs2, the rate vectors' direction
@@ -109,8 +109,8 @@ void check_mountings(const Session &s, const table_detail::Windows &W) {
       if (w.mount == k && std::find(rates.begin(), rates.end(), w.rate_rad_s) == rates.end())
         rates.push_back(w.rate_rad_s);
     const Vector3d &a = W.axes[std::size_t(k)];
-    const std::string ax = "(" + fmt("%g", a[0]) + ", " + fmt("%g", a[1]) + ", " +
-                           fmt("%g", a[2]) + ")";
+    const std::string ax =
+        "(" + fmt("%g", a[0]) + ", " + fmt("%g", a[1]) + ", " + fmt("%g", a[2]) + ")";
     if (!rest)
       throw Error(ErrorCode::NotObservable,
                   s.source + ": rate-table log: mounting " + ax + " has no rest");
@@ -266,8 +266,7 @@ Output solve_weighted(const Prepared &P, const Floors &f, const Inputs &in, Mode
   const int M = P.M;
   for (int k = 0; k < M; ++k)
     m.w_acc[std::size_t(k)] = 1.0 / (P.va / P.n_acc[std::size_t(k)] + f.fa2);
-  for (std::size_t j = 0; j < P.spins.size(); ++j)
-    m.w_y[j] = 1.0 / (P.vg / P.spins[j].n + f.fs2);
+  for (std::size_t j = 0; j < P.spins.size(); ++j) m.w_y[j] = 1.0 / (P.vg / P.spins[j].n + f.fs2);
   Output o = estimate(in, m, true);  // var_d, var_c depend on w_y only
   for (int k = 0; k < M; ++k) {
     m.w_d[std::size_t(k)] = 1.0 / (o.var_d[std::size_t(k)] + f.fn2);
@@ -294,8 +293,7 @@ double floor_of(const VectorXd &rw, White white, Weight weight, int n_dof) {
 // ones at least the bias instability's Allan floor when it is given. They set the weights;
 // the covariance comes from the inputs' variances through the estimator. Returns the estimate at
 // the final floors.
-Output solve_with_floors(const Prepared &P, Floors &f, const Inputs &in, Model &m,
-                         FitResult &res) {
+Output solve_with_floors(const Prepared &P, Floors &f, const Inputs &in, Model &m, FitResult &res) {
   const int M = P.M;
   f.fa_min = std::pow(kAllanFloorPerB * P.opt.acc_bias_instability_mps2, 2);
   f.fg_min = std::pow(kAllanFloorPerB * P.opt.gyr_bias_instability_rad_s, 2);
@@ -318,11 +316,10 @@ Output solve_with_floors(const Prepared &P, Floors &f, const Inputs &in, Model &
     f.fa2 = std::max(f.fa_min, floor_of(
                                    o.r_acc, [&](int k) { return P.va / P.n_acc[std::size_t(k)]; },
                                    [&](int k) { return m.w_acc[std::size_t(k)]; }, 3 * M - 12));
-    f.fs2 = std::max(f.fg_min,
-                     floor_of(
-                         o.r_y, [&](int j) { return P.vg / P.spins[std::size_t(j)].n; },
-                         [&](int j) { return m.w_y[std::size_t(j)]; },
-                         3 * int(P.spins.size()) - o.p_y));
+    f.fs2 = std::max(f.fg_min, floor_of(
+                                   o.r_y, [&](int j) { return P.vg / P.spins[std::size_t(j)].n; },
+                                   [&](int j) { return m.w_y[std::size_t(j)]; },
+                                   3 * int(P.spins.size()) - o.p_y));
     f.fn2 = floor_of(
         o.r_d, [&](int k) { return o.var_d[std::size_t(k)]; },
         [&](int k) { return m.w_d[std::size_t(k)]; }, 3 * M - 9);
@@ -415,8 +412,8 @@ void add_table_stages(FitResult &res, const Output &o, const Model &m, const Flo
             "rad/s");
   add_stage(res, "gyro matrix (rate vectors against the table axes)", o.r_d, 9, o.cond_y, f.fn2,
             "rad");
-  add_stage(res, "gyro bias and g-sensitivity (mounting offsets)", o.r_c, p_c_data, o.cond_c,
-            f.fc2, "rad/s");
+  add_stage(res, "gyro bias and g-sensitivity (mounting offsets)", o.r_c, p_c_data, o.cond_c, f.fc2,
+            "rad/s");
 }
 
 // Parameters, entries (every term, the fitted ones with their sigma) and the covariance block.
@@ -491,8 +488,7 @@ void fill_table_params(FitResult &res, const Prepared &P, const TableTemps &temp
 }
 
 // Rests as poses; the gyro at rest after calibration (what `strapcal check` reports).
-void add_rest_poses(FitResult &res, const Prepared &P, double t_ref, const Output &o,
-                    double fc2) {
+void add_rest_poses(FitResult &res, const Prepared &P, double t_ref, const Output &o, double fc2) {
   const auto &v = P.s.samples;
   double s2 = 0, mx = 0, v2 = 0;
   for (const auto &w : P.rests) {

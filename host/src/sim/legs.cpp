@@ -129,8 +129,7 @@ void body_at(const double q[4], const World &w, double f_b[3], double w_b[3]) {
 std::vector<Leg> resolve_legs(const Plan &plan, const World &w) {
   std::vector<Leg> legs;
   double q[4];
-  const double rpy[3] = {plan.initial_rpy_deg[0] * kRadPerDeg,
-                         plan.initial_rpy_deg[1] * kRadPerDeg,
+  const double rpy[3] = {plan.initial_rpy_deg[0] * kRadPerDeg, plan.initial_rpy_deg[1] * kRadPerDeg,
                          plan.initial_rpy_deg[2] * kRadPerDeg};
   quat_from_rpy(rpy, q);
   double t = 0;

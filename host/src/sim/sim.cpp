@@ -28,9 +28,9 @@ namespace {
 using detail::kNoiseStream;
 using detail::kTimeStream;
 using detail::kTremorStream;
+using detail::Leg;
 using detail::Normal;
 using detail::splitmix64;
-using detail::Leg;
 
 // Allan variance of a first-order Gauss-Markov process of unit variance and correlation time T at
 // averaging time tau (from its autocorrelation exp(-|s|/T)):
@@ -243,8 +243,7 @@ class AxisNoise {
     gm_q_.resize(taus_.size());
     gm_every_.resize(taus_.size());
     for (std::size_t c = 0; c < taus_.size(); ++c) {
-      gm_every_[c] =
-          std::max<std::size_t>(1, std::size_t(std::floor(taus_[c] / (100.0 * h_slow))));
+      gm_every_[c] = std::max<std::size_t>(1, std::size_t(std::floor(taus_[c] / (100.0 * h_slow))));
       gm_phi_[c] = std::exp(-double(gm_every_[c]) * h_slow / taus_[c]);
       gm_q_[c] = std::sqrt(1.0 - gm_phi_[c] * gm_phi_[c]);
     }
@@ -341,11 +340,10 @@ struct Sensor {
     const Eigen::Vector3d u = ta.minv * v;
     for (int i = 0; i < 3; ++i) {
       const double *c = ta.bias[i];
-      const double b =
-          c[0] + dTb * (c[1] + dTb * (c[2] + dTb * c[3])) + thermal.acc_extra(i, dTb);
+      const double b = c[0] + dTb * (c[1] + dTb * (c[2] + dTb * c[3])) + thermal.acc_extra(i, dTb);
       const double n = noise.sample(i, rng);
-      out[i] = counts(acc_k2_inverse(u[i], truth.acc_k2_s2_per_m[i]) + b + n, ta.w, acc_lo,
-                      acc_hi, sat);
+      out[i] =
+          counts(acc_k2_inverse(u[i], truth.acc_k2_s2_per_m[i]) + b + n, ta.w, acc_lo, acc_hi, sat);
     }
   }
 
@@ -354,14 +352,13 @@ struct Sensor {
            const AxisNoise &noise, Normal &rng, double out[3], bool &sat) const {
     Eigen::Vector3d v;
     for (int i = 0; i < 3; ++i)
-      v[i] = (w_b[i] + truth.field_bias_rad_s[i]) /
-             (1.0 + tg.s[i][0] * dTb + tg.s[i][1] * dTb * dTb);
+      v[i] =
+          (w_b[i] + truth.field_bias_rad_s[i]) / (1.0 + tg.s[i][0] * dTb + tg.s[i][1] * dTb * dTb);
     const Eigen::Vector3d u = tg.minv * v;
     for (int i = 0; i < 3; ++i) {
       const double *c = tg.bias[i];
       const double *G = truth.g_sens_rad_s_per_mps2[i];
-      const double b = c[0] + dTb * (c[1] + dTb * (c[2] + dTb * c[3])) +
-                       thermal.gyr_extra(i, dTb) +
+      const double b = c[0] + dTb * (c[1] + dTb * (c[2] + dTb * c[3])) + thermal.gyr_extra(i, dTb) +
                        (G[0] * f_b[0] + G[1] * f_b[1] + G[2] * f_b[2]) +
                        gsens2_of(truth.g_sens2_rad_s_per_mps2sq[i], f_b);
       const double n = noise.sample(3 + i, rng);
@@ -403,8 +400,8 @@ SimResult simulate(const sc_params_t &truth, const Plan &plan, const Config &cfg
   res.earth_rate_rad_s = kEarthRate_rad_s;
   const double lat = cfg.lat_deg * kRadPerDeg;
   // Specific force at rest (ENU: up) and the Earth rate.
-  const detail::World world{{0, 0, res.g_mps2},
-                            {0, kEarthRate_rad_s * std::cos(lat), kEarthRate_rad_s * std::sin(lat)}};
+  const detail::World world{
+      {0, 0, res.g_mps2}, {0, kEarthRate_rad_s * std::cos(lat), kEarthRate_rad_s * std::sin(lat)}};
 
   const std::vector<Leg> legs = detail::resolve_legs(plan, world);
   const SampleClock clock = sample_clock(cfg, legs.back().t1, res.dropped_samples);
