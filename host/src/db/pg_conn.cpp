@@ -50,7 +50,8 @@ Pq load_pq() {
   if (!lib) {
     const char *why = ::dlerror();
     throw sc::Error(sc::ErrorCode::Io,
-                    std::string("PostgreSQL: cannot load libpq.so.5 (") + (why ? why : "not found") +
+                    std::string("PostgreSQL: cannot load libpq.so.5 (") +
+                        (why ? why : "not found") +
                         "); a postgresql:// database needs libpq (Debian: apt-get install libpq5)");
   }
   Pq p;  // the handle stays open for the process: the connections live until exit
@@ -110,7 +111,7 @@ class PgConnection final : public Connection {
     vals.reserve(args.size());
     for (const auto &a : args) vals.push_back(a ? a->c_str() : nullptr);
     PGresult *res = pq_.execParams(pg_, sql.c_str(), static_cast<int>(vals.size()), nullptr,
-                                 vals.data(), nullptr, nullptr, 0);
+                                   vals.data(), nullptr, nullptr, 0);
     check(res);
     std::vector<Row> rows;
     const int n = pq_.ntuples(res), m = pq_.nfields(res);

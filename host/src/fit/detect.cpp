@@ -312,8 +312,8 @@ struct RestTrack {
   }
 };
 
-RestTrack rest_track(const std::vector<Probe> &probes, std::size_t n, std::size_t w,
-                     double sd_stat, const double nv[6], Detection &d) {
+RestTrack rest_track(const std::vector<Probe> &probes, std::size_t n, std::size_t w, double sd_stat,
+                     const double nv[6], Detection &d) {
   RestTrack t;
   const double k_quiet = 1 + 5 * sd_stat;
   t.block = std::max<std::size_t>(w, static_cast<std::size_t>(10.0 * d.rate_hz));
@@ -442,8 +442,8 @@ void initial_rest(const Session &s, const DetectOptions &opt, const double nv[6]
 
 // The reported noise (the initial rest's when there is one, else nv as found), the per-interval
 // noise and the saturation flags.
-void noise_and_rails(const Session &s, double nv[6], const double floor_var[6],
-                     const RestTrack &t, Detection &d) {
+void noise_and_rails(const Session &s, double nv[6], const double floor_var[6], const RestTrack &t,
+                     Detection &d) {
   const auto &v = s.samples;
   const std::size_t w = d.window, h = w / 2;
   const double nu = static_cast<double>(w - 1);
@@ -541,8 +541,7 @@ Detection detect_static(const Session &s, const DetectOptions &opt) {
     probes.push_back(p);
   });
   double nv[6], floor_var[6];
-  probe_noise(v, probes, nu, s.acc_unit == AccUnit::Lsb, s.gyr_unit == GyrUnit::Lsb, nv,
-              floor_var);
+  probe_noise(v, probes, nu, s.acc_unit == AccUnit::Lsb, s.gyr_unit == GyrUnit::Lsb, nv, floor_var);
   const RestTrack track = rest_track(probes, n, w, sd_stat, nv, d);
 
   // ---- pass 2: the two statistics of every sample.

@@ -164,6 +164,12 @@ struct Engine {
 
   // ---------------------------------------------------------------- setup
   void setup();
+  // setup's steps (engine_setup.cpp): rests that cannot be poses, the temperature range and
+  // T_ref, the count weights.
+  void drop_saturated_rests();
+  void trim_overload_rests();
+  void setup_temperature();
+  void setup_weights();
 
   void build_statics();
 
@@ -196,6 +202,19 @@ struct Engine {
   // Whether an observable K2 pays at the chosen temperature order (stage_acc_k2.cpp): the
   // held-out score of the model with K2 against the same model without it, over folds of about
   // two rests. keep false: *without is the fit without K2 (its 4-fold score in cv_without4).
+  struct AccCand {
+    AccModel m;
+    LsqResult r;
+    double cv = 0;
+    bool ok = false;
+    std::string why;
+  };
+  // fit_acc's steps (stage_acc.cpp).
+  void acc_temp_support(bool forced);
+  void acc_floor_from_richest();
+  AccCand acc_fit_candidate(const AccModel &m, const std::vector<int> &fold, int folds);
+  std::string acc_decide_k2(AccCand &bc, const std::vector<int> &fold, int folds);
+  void acc_guard_uncalibrated(double cv, const std::vector<int> &fold);
   struct K2Verdict {
     bool keep = true;
     double cv_with = 0, cv_without = 0, cv_without4 = 0;
@@ -295,6 +314,7 @@ struct Engine {
   RwWhitener rw_whitener(double K2, double floor_scale) const;
 
   LinearLs rw_system(const GyrStaticModel &m, const RwWhitener &w) const;
+  RwWhitener gyr_choose_drift(const GyrStaticModel &mm);
   // The gyro bias orders the plateaus cannot support (above temp_cap), absorbed into the fitted
   // terms, as acc_omitted_cov: their typical size as covariance of the bias and G columns.
   MatrixXd gyr_omitted_cov(const GyrStaticModel &m, bool use_rw, const RwWhitener &w) const;

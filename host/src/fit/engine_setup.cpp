@@ -40,7 +40,25 @@ void Engine::setup() {
   res.has_initial_rest = det.has_initial_rest;
   res.initial_rest_s = det.initial_rest_s;
   res.noise_from = det.noise_from;
-  // Rests with a saturated accelerometer sample are not poses (the reading is clipped).
+  drop_saturated_rests();
+  trim_overload_rests();
+  if (det.statics.empty())
+    throw Error(sc::ErrorCode::NotObservable,
+                s.source + ": no rest found: the sensor is never still for " +
+                    fmt("%.3g s", kMinPoseS) +
+                    " (or every still stretch holds a step); a calibration session holds it "
+                    "still in each orientation (`strapcal inspect` shows what the detector saw)");
+  res.threshold_factor = det.threshold_factor;
+  res.window_s = det.window_s;
+  res.rate_hz = det.rate_hz;
+  res.n_samples = s.samples.size();
+
+  setup_temperature();
+  setup_weights();
+}
+
+// Rests with a saturated accelerometer sample are not poses (the reading is clipped).
+void Engine::drop_saturated_rests() {
   if (det.n_acc_saturated > 0) {
     std::size_t dropped = 0;
     for (std::size_t k = det.statics.size(); k-- > 0;) {
@@ -62,51 +80,44 @@ void Engine::setup() {
       throw Error(sc::ErrorCode::NotObservable,
                   s.source + ": every rest has a saturated accelerometer (beyond its range)");
   }
-  // Rests that begin within the overload hold after a saturated input: the samples inside the
-  // hold are left out; a rest with less than a pose's length left is dropped.
-  {
-    const auto ov = rests_in_overload_hold(s, det, opt.overload_hold_s);
-    std::size_t trimmed = 0, dropped = 0;
-    double worst = 0;
-    for (std::size_t k = ov.size(); k-- > 0;) {
-      auto &iv = det.statics[ov[k].index];
-      worst = std::max(worst,
-                       s.samples[std::min(ov[k].clear, iv.last - 1)].t_s - s.samples[iv.first].t_s);
-      if (ov[k].clear < iv.last &&
-          s.samples[iv.last - 1].t_s - s.samples[ov[k].clear].t_s >= kMinPoseS) {
-        iv.first = ov[k].clear;
-        ++trimmed;
-      } else {
-        det.statics.erase(det.statics.begin() + static_cast<std::ptrdiff_t>(ov[k].index));
-        if (ov[k].index < det.interval_noise.size())
-          det.interval_noise.erase(det.interval_noise.begin() +
-                                   static_cast<std::ptrdiff_t>(ov[k].index));
-        ++dropped;
-      }
-    }
-    if (!ov.empty())
-      res.warnings.push_back(
-          "overload: " + std::to_string(ov.size()) + " rests begin within the overload hold (" +
-          fmt("%.3g s", opt.overload_hold_s) +
-          ") after a saturated input, where the bias shifts and relaxes: " +
-          std::to_string(trimmed) + " trimmed (up to " + fmt("%.3g s", worst) + " left out), " +
-          std::to_string(dropped) + " excluded (too short after the hold)");
-    if (det.statics.empty() && !ov.empty())
-      throw Error(sc::ErrorCode::NotObservable,
-                  s.source + ": every rest lies within the overload hold after a saturation");
-  }
-  if (det.statics.empty())
-    throw Error(sc::ErrorCode::NotObservable,
-                s.source + ": no rest found: the sensor is never still for " +
-                    fmt("%.3g s", kMinPoseS) +
-                    " (or every still stretch holds a step); a calibration session holds it "
-                    "still in each orientation (`strapcal inspect` shows what the detector saw)");
-  res.threshold_factor = det.threshold_factor;
-  res.window_s = det.window_s;
-  res.rate_hz = det.rate_hz;
-  res.n_samples = s.samples.size();
+}
 
-  // Temperature range of the session.
+// Rests that begin within the overload hold after a saturated input: the samples inside the
+// hold are left out; a rest with less than a pose's length left is dropped.
+void Engine::trim_overload_rests() {
+  const auto ov = rests_in_overload_hold(s, det, opt.overload_hold_s);
+  std::size_t trimmed = 0, dropped = 0;
+  double worst = 0;
+  for (std::size_t k = ov.size(); k-- > 0;) {
+    auto &iv = det.statics[ov[k].index];
+    worst = std::max(worst,
+                     s.samples[std::min(ov[k].clear, iv.last - 1)].t_s - s.samples[iv.first].t_s);
+    if (ov[k].clear < iv.last &&
+        s.samples[iv.last - 1].t_s - s.samples[ov[k].clear].t_s >= kMinPoseS) {
+      iv.first = ov[k].clear;
+      ++trimmed;
+    } else {
+      det.statics.erase(det.statics.begin() + static_cast<std::ptrdiff_t>(ov[k].index));
+      if (ov[k].index < det.interval_noise.size())
+        det.interval_noise.erase(det.interval_noise.begin() +
+                                 static_cast<std::ptrdiff_t>(ov[k].index));
+      ++dropped;
+    }
+  }
+  if (!ov.empty())
+    res.warnings.push_back(
+        "overload: " + std::to_string(ov.size()) + " rests begin within the overload hold (" +
+        fmt("%.3g s", opt.overload_hold_s) +
+        ") after a saturated input, where the bias shifts and relaxes: " + std::to_string(trimmed) +
+        " trimmed (up to " + fmt("%.3g s", worst) + " left out), " + std::to_string(dropped) +
+        " excluded (too short after the hold)");
+  if (det.statics.empty() && !ov.empty())
+    throw Error(sc::ErrorCode::NotObservable,
+                s.source + ": every rest lies within the overload hold after a saturation");
+}
+
+// Temperature range of the session, T_ref and the calibrated range.
+void Engine::setup_temperature() {
   if (s.has_temp) {
     double mn = std::numeric_limits<double>::infinity(), mx = -mn;
     for (const auto &x : s.samples) {
@@ -142,8 +153,10 @@ void Engine::setup() {
   }
   t_min = std::min(t_min, t_ref);  // a given T_ref up to 0.5 degC outside the data
   t_max = std::max(t_max, t_ref);
+}
 
-  // Weights.
+// The count weights of both sensors and the accelerometer's white variance.
+void Engine::setup_weights() {
   const auto &rest = det.statics[0];
   if (s.acc_unit == AccUnit::Lsb) {
     if (opt.acc_lsb_mps2 > 0) {

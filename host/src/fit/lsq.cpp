@@ -114,8 +114,8 @@ class TallSvd {
     if (!(scale_ > 0)) scale_ = 1.0;
     qr_.compute(A / scale_);
     const Eigen::MatrixXd R = qr_.matrixQR().topRows(n).triangularView<Eigen::Upper>();
-    Eigen::JacobiSVD<Eigen::MatrixXd> sr(R, want_u ? Eigen::ComputeFullU | Eigen::ComputeFullV
-                                                   : Eigen::ComputeFullV);
+    Eigen::JacobiSVD<Eigen::MatrixXd> sr(
+        R, want_u ? Eigen::ComputeFullU | Eigen::ComputeFullV : Eigen::ComputeFullV);
     s_ = sr.singularValues() * scale_;
     V_ = qr_.colsPermutation() * sr.matrixV();
     if (want_u) Ur_ = sr.matrixU();
@@ -207,7 +207,8 @@ LsqResult solve_lsq(const LsqProblem &p, const Eigen::VectorXd &x0, const LsqOpt
   std::unique_ptr<TallSvd> svd;
   Eigen::MatrixXd Js_svd;
   auto decompose = [&](const Eigen::MatrixXd &Js, bool want_u) -> TallSvd & {
-    if (!svd || (want_u && !svd->has_u()) || Js_svd.rows() != Js.rows() || Js_svd.cols() != Js.cols() || Js_svd != Js) {
+    if (!svd || (want_u && !svd->has_u()) || Js_svd.rows() != Js.rows() ||
+        Js_svd.cols() != Js.cols() || Js_svd != Js) {
       svd = std::make_unique<TallSvd>(Js, want_u);
       Js_svd = Js;
     }

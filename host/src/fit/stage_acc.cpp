@@ -216,26 +216,16 @@ void Engine::stage_misfit(const std::string &what, double chi2_dof) {
   res.warnings.push_back(what);
 }
 
-void Engine::fit_acc() {
-  progress(0.2, "accelerometer (scalar method)");
-  const bool forced = opt.temp_order >= 0;
-  if (forced && opt.temp_order > 0 && !temp_span)
-    throw Error(sc::ErrorCode::NotObservable,
-                s.source + ": --temp-order " + std::to_string(opt.temp_order) +
-                    " needs a session that spans temperature (this one spans " +
-                    fmt("%.2f degC", res.session_t_max_degc - res.session_t_min_degc) +
-                    ", at least " + fmt("%.0f degC", kMinTempSpanDegc) + " needed)");
-  // What the poses can support: a temperature term only where the session sees the bias at
-  // several temperatures, each with diverse poses (temp_support.hpp).
-  {
-    std::vector<double> tt;
-    std::vector<Vector3d> dd;
-    for (const auto &ch : chunks) {
-      tt.push_back(ch.temp);
-      dd.push_back(pose_direction(ch.xa));
-    }
-    tsup = temp_support(tt, dd);
+// What the poses can support: a temperature term only where the session sees the bias at
+// several temperatures, each with diverse poses (temp_support.hpp); sets tsup and temp_cap.
+void Engine::acc_temp_support(bool forced) {
+  std::vector<double> tt;
+  std::vector<Vector3d> dd;
+  for (const auto &ch : chunks) {
+    tt.push_back(ch.temp);
+    dd.push_back(pose_direction(ch.xa));
   }
+  tsup = temp_support(tt, dd);
   temp_cap = temp_span ? tsup.max_order : 0;
   if (forced && opt.temp_order > temp_cap && !opt.force)
     throw Error(sc::ErrorCode::NotObservable,
@@ -250,6 +240,126 @@ void Engine::fit_acc() {
         " but has " + tsup.summary + ": temperature terms limited to order " +
         std::to_string(temp_cap) +
         (temp_cap == 0 ? " (the matrices and biases hold at the session's mean temperature)" : ""));
+}
+
+// Pose-level floor from the richest supported candidate (two variance-component iterations):
+// a forced lower order must not hide the drift it leaves unmodelled in a large floor.
+void Engine::acc_floor_from_richest() {
+  acc_floor2 = 0;
+  const AccModel mm{temp_cap, std::min(temp_cap, 2), k2_on};
+  for (int it = 0; it < 2; ++it) {
+    if (chunks.size() <= static_cast<std::size_t>(mm.np())) break;
+    LsqOptions lo;
+    const LsqResult r = solve_lsq(acc_problem(mm), acc_x0(mm), lo);
+    if (!r.full_rank) break;
+    acc_floor2 = acc_floor_estimate(mm, r.x);
+  }
+}
+
+// One candidate model fitted (NLopt, then Gauss-Newton) and scored on held-out rests; not ok
+// (with why) when it has more terms than chunks, lacks rank or leaves a temperature term
+// undetermined.
+Engine::AccCand Engine::acc_fit_candidate(const AccModel &m, const std::vector<int> &fold,
+                                          int folds) {
+  AccCand c;
+  c.m = m;
+  if (chunks.size() <= static_cast<std::size_t>(m.np())) {
+    c.why = "more parameters than static chunks";
+    return c;
+  }
+  LsqOptions lo;
+  lo.use_nlopt = true;
+  c.r = solve_lsq(acc_problem(m), acc_x0(m), lo);
+  if (!c.r.full_rank) {
+    c.why = "rank " + std::to_string(c.r.rank) + " of " + std::to_string(m.np());
+    return c;
+  }
+  // Temperature terms must be determined to better than their plausible range.
+  const auto names = acc_names_for(m);
+  for (std::size_t k = 9; k < names.size(); ++k) {
+    const double sg = std::sqrt(std::max(0.0, c.r.cov(static_cast<int>(k), static_cast<int>(k))));
+    if (sg > plausible_range(names[k])) {
+      c.why = names[k] + " not determined (1-sigma " + fmt("%.3g", sg) + " > plausible " +
+              fmt("%.3g", plausible_range(names[k])) + ")";
+      break;
+    }
+  }
+  c.ok = c.why.empty();
+  c.cv = ints.size() >= 2 * static_cast<std::size_t>(folds) ? acc_cv(m, c.r.x, fold, folds)
+                                                            : c.r.chi2_dof;
+  return c;
+}
+
+// K2 at the chosen order, only where it pays (acc_k2_pays): bc becomes the model without K2
+// when K2 does not improve the held-out prediction or too few rests can show it. Returns the
+// stage note of a kept K2's scores.
+std::string Engine::acc_decide_k2(AccCand &bc, const std::vector<int> &fold, int folds) {
+  std::string k2_note;
+  if (bc.m.k2 && ints.size() < 2 * static_cast<std::size_t>(folds)) {
+    // Too few rests to score K2 on held-out ones: it is held (terms only where they pay).
+    const AccModel m0{bc.m.kb, bc.m.ks, false};
+    LsqOptions lo;
+    lo.use_nlopt = true;
+    const LsqResult r0 = solve_lsq(acc_problem(m0), acc_x0(m0), lo);
+    if (r0.full_rank) {
+      res.warnings.push_back(
+          "accelerometer K2 (second-order nonlinearity): observable but held at 0, " +
+          std::to_string(ints.size()) + " rests are too few to show that it improves the " +
+          "held-out prediction (at least " + std::to_string(2 * folds) + " needed)");
+      bc.m = m0;
+      bc.r = r0;
+      bc.cv = r0.chi2_dof;
+    }
+  } else if (bc.m.k2) {
+    const K2Verdict kv = acc_k2_pays(bc.m, bc.r.x, fold, folds);
+    const std::string scores = fmt("%.3g", kv.cv_with) + " with it, " + fmt("%.3g", kv.cv_without) +
+                               " without, over " + std::to_string(kv.folds) + " folds of the rests";
+    if (!kv.keep) {
+      res.warnings.push_back(
+          "accelerometer K2 (second-order nonlinearity): observable but held at 0, it does "
+          "not improve the held-out prediction (score " +
+          scores + ")");
+      bc.m.k2 = false;
+      bc.r = kv.without;
+      bc.cv = kv.cv_without4;
+    } else if (kv.folds > 0) {
+      k2_note = "; K2 by held-out score " + scores;
+    }
+  }
+  return k2_note;
+}
+
+// Never worse than uncalibrated: the held-out |a| - g score cv of the chosen model against the
+// nominal model's.
+void Engine::acc_guard_uncalibrated(double cv, const std::vector<int> &fold) {
+  int nu = 0;
+  const double uncal = acc_heldout(nullptr, nullptr, fold, -1, &nu) / std::max(1, nu);
+  validation.acc_heldout_score = cv;
+  validation.acc_uncal_score = uncal;
+  if (cv > uncal) {
+    const std::string what =
+        "the calibration predicts held-out poses worse than no "
+        "calibration (accelerometer |a|-g score " +
+        fmt("%.3g", cv) + " against " + fmt("%.3g", uncal) + " without it, over " +
+        std::to_string(ints.size()) +
+        " rests that passed the stationarity test; `strapcal inspect` shows them)";
+    if (!opt.force)
+      throw Error(sc::ErrorCode::Rejected,
+                  s.source + ": " + what + "; nothing written (--force to write it)");
+    res.warnings.push_back(what);
+  }
+}
+
+void Engine::fit_acc() {
+  progress(0.2, "accelerometer (scalar method)");
+  const bool forced = opt.temp_order >= 0;
+  if (forced && opt.temp_order > 0 && !temp_span)
+    throw Error(sc::ErrorCode::NotObservable,
+                s.source + ": --temp-order " + std::to_string(opt.temp_order) +
+                    " needs a session that spans temperature (this one spans " +
+                    fmt("%.2f degC", res.session_t_max_degc - res.session_t_min_degc) +
+                    ", at least " + fmt("%.0f degC", kMinTempSpanDegc) + " needed)");
+  acc_temp_support(forced);
   const int top = forced ? std::max(opt.temp_order, temp_cap) : temp_cap;
   k2_on = opt.fit_acc_k2 && acc_k2_observable();
   if (!opt.fit_acc_k2)
@@ -263,60 +373,12 @@ void Engine::fit_acc() {
   for (int k = 0; k <= top; ++k) cands.push_back({k, std::min(k, 2), k2_on});
   std::stable_sort(cands.begin(), cands.end(),
                    [](const AccModel &a, const AccModel &b) { return a.np() < b.np(); });
-  // Pose-level floor from the richest supported candidate (two variance-component iterations):
-  // a forced lower order must not hide the drift it leaves unmodelled in a large floor.
-  acc_floor2 = 0;
-  {
-    const AccModel mm{temp_cap, std::min(temp_cap, 2), k2_on};
-    for (int it = 0; it < 2; ++it) {
-      if (chunks.size() <= static_cast<std::size_t>(mm.np())) break;
-      LsqOptions lo;
-      const LsqResult r = solve_lsq(acc_problem(mm), acc_x0(mm), lo);
-      if (!r.full_rank) break;
-      acc_floor2 = acc_floor_estimate(mm, r.x);
-    }
-  }
+  acc_floor_from_richest();
   constexpr int kFolds = 4;
   const std::vector<int> fold = interval_folds(kFolds);
-  struct Cand {
-    AccModel m;
-    LsqResult r;
-    double cv = 0;
-    bool ok = false;
-    std::string why;
-  };
-  std::vector<Cand> fitted;
-  for (const auto &m : cands) {
-    Cand c;
-    c.m = m;
-    if (chunks.size() <= static_cast<std::size_t>(m.np())) {
-      c.why = "more parameters than static chunks";
-      fitted.push_back(c);
-      continue;
-    }
-    LsqOptions lo;
-    lo.use_nlopt = true;
-    c.r = solve_lsq(acc_problem(m), acc_x0(m), lo);
-    if (!c.r.full_rank) {
-      c.why = "rank " + std::to_string(c.r.rank) + " of " + std::to_string(m.np());
-      fitted.push_back(c);
-      continue;
-    }
-    // Temperature terms must be determined to better than their plausible range.
-    const auto names = acc_names_for(m);
-    for (std::size_t k = 9; k < names.size(); ++k) {
-      const double sg = std::sqrt(std::max(0.0, c.r.cov(static_cast<int>(k), static_cast<int>(k))));
-      if (sg > plausible_range(names[k])) {
-        c.why = names[k] + " not determined (1-sigma " + fmt("%.3g", sg) + " > plausible " +
-                fmt("%.3g", plausible_range(names[k])) + ")";
-        break;
-      }
-    }
-    c.ok = c.why.empty();
-    c.cv = ints.size() >= 2 * static_cast<std::size_t>(kFolds) ? acc_cv(m, c.r.x, fold, kFolds)
-                                                               : c.r.chi2_dof;
-    fitted.push_back(c);
-  }
+  std::vector<AccCand> fitted;
+  fitted.reserve(cands.size());
+  for (const auto &m : cands) fitted.push_back(acc_fit_candidate(m, fold, kFolds));
   // Choice: the lowest supported order whose held-out score is within its sampling spread
   // (sqrt(2/n) relative, a mean of chi-square(1) terms) of the best supported one.
   const double spread = std::sqrt(2.0 / std::max<double>(1.0, static_cast<double>(ints.size())));
@@ -327,7 +389,7 @@ void Engine::fit_acc() {
       if (c.ok && (order < 0 ? c.m.kb <= temp_cap : c.m.kb == order))
         best_cv = std::min(best_cv, c.cv);
     for (std::size_t k = 0; k < fitted.size(); ++k) {
-      const Cand &c = fitted[k];
+      const AccCand &c = fitted[k];
       if (c.ok && (order < 0 ? c.m.kb <= temp_cap : c.m.kb == order) &&
           c.cv <= best_cv * (1 + spread))
         return static_cast<int>(k);
@@ -345,7 +407,7 @@ void Engine::fit_acc() {
     int fi = pick(opt.temp_order);
     for (std::size_t k = 0; fi < 0 && k < fitted.size(); ++k)
       if (fitted[k].m.kb == opt.temp_order && fitted[k].m.k2 == k2_on) fi = static_cast<int>(k);
-    Cand &c = fitted[static_cast<std::size_t>(fi)];
+    AccCand &c = fitted[static_cast<std::size_t>(fi)];
     if (c.r.x.size() == 0 || !c.r.full_rank)
       throw Error(sc::ErrorCode::NotObservable,
                   s.source + ": --temp-order " + std::to_string(opt.temp_order) +
@@ -367,7 +429,7 @@ void Engine::fit_acc() {
     chosen = auto_choice;
   }
   if (chosen < 0) {
-    const Cand &c0 = fitted.front();
+    const AccCand &c0 = fitted.front();
     throw Error(sc::ErrorCode::NotObservable,
                 s.source + ": the accelerometer cannot be calibrated from this session: the " +
                     std::to_string(ints.size()) +
@@ -380,39 +442,8 @@ void Engine::fit_acc() {
                     "offset-binary counts read as signed: see the counts line above, and "
                     "--encoding/--bits); `strapcal inspect` shows the rests found");
   }
-  Cand &bc = fitted[static_cast<std::size_t>(chosen)];
-  std::string k2_note;
-  if (bc.m.k2 && ints.size() < 2 * static_cast<std::size_t>(kFolds)) {
-    // Too few rests to score K2 on held-out ones: it is held (terms only where they pay).
-    const AccModel m0{bc.m.kb, bc.m.ks, false};
-    LsqOptions lo;
-    lo.use_nlopt = true;
-    const LsqResult r0 = solve_lsq(acc_problem(m0), acc_x0(m0), lo);
-    if (r0.full_rank) {
-      res.warnings.push_back(
-          "accelerometer K2 (second-order nonlinearity): observable but held at 0, " +
-          std::to_string(ints.size()) + " rests are too few to show that it improves the " +
-          "held-out prediction (at least " + std::to_string(2 * kFolds) + " needed)");
-      bc.m = m0;
-      bc.r = r0;
-      bc.cv = r0.chi2_dof;
-    }
-  } else if (bc.m.k2) {
-    const K2Verdict kv = acc_k2_pays(bc.m, bc.r.x, fold, kFolds);
-    const std::string scores = fmt("%.3g", kv.cv_with) + " with it, " + fmt("%.3g", kv.cv_without) +
-                               " without, over " + std::to_string(kv.folds) + " folds of the rests";
-    if (!kv.keep) {
-      res.warnings.push_back(
-          "accelerometer K2 (second-order nonlinearity): observable but held at 0, it does "
-          "not improve the held-out prediction (score " +
-          scores + ")");
-      bc.m.k2 = false;
-      bc.r = kv.without;
-      bc.cv = kv.cv_without4;
-    } else if (kv.folds > 0) {
-      k2_note = "; K2 by held-out score " + scores;
-    }
-  }
+  AccCand &bc = fitted[static_cast<std::size_t>(chosen)];
+  const std::string k2_note = acc_decide_k2(bc, fold, kFolds);
   k2_on = bc.m.k2;
   const LsqResult &best = bc.r;
   const AccModel bm = bc.m;
@@ -448,25 +479,7 @@ void Engine::fit_acc() {
                                      : ": the model does not describe the poses");
     stage_misfit(what, best.chi2_dof);
   }
-  // Never worse than uncalibrated: held-out |a| - g against the nominal model's.
-  {
-    int nu = 0;
-    const double uncal = acc_heldout(nullptr, nullptr, fold, -1, &nu) / std::max(1, nu);
-    validation.acc_heldout_score = bc.cv;
-    validation.acc_uncal_score = uncal;
-    if (bc.cv > uncal) {
-      const std::string what =
-          "the calibration predicts held-out poses worse than no "
-          "calibration (accelerometer |a|-g score " +
-          fmt("%.3g", bc.cv) + " against " + fmt("%.3g", uncal) + " without it, over " +
-          std::to_string(ints.size()) +
-          " rests that passed the stationarity test; `strapcal inspect` shows them)";
-      if (!opt.force)
-        throw Error(sc::ErrorCode::Rejected,
-                    s.source + ": " + what + "; nothing written (--force to write it)");
-      res.warnings.push_back(what);
-    }
-  }
+  acc_guard_uncalibrated(bc.cv, fold);
   // Compensated acceleration of every chunk.
   for (auto &ch : chunks) ch.a = acc_apply(ch.xa, ch.P);
   acc_names = acc_names_for(bm);

@@ -177,6 +177,45 @@ double Engine::gyr_floor_estimate(const GyrStaticModel &m, const VectorXd &x) co
   return std::max(0.0, (se * n / (n - p) - sv) / (3.0 * n));
 }
 
+// The slow bias drift of a session that spans temperature: K^2 of a random walk by maximum
+// likelihood on a grid (K = 10^e rad/s/sqrt(s), e = -100: no drift), for the richest model mm;
+// sets gyr_rw_K2 and rw_note, scales the pose floor, returns the whitener of the chosen K.
+Engine::RwWhitener Engine::gyr_choose_drift(const GyrStaticModel &mm) {
+  RwWhitener rw;
+  double best_ll = -std::numeric_limits<double>::infinity(), best_e = -100;
+  rw_note.clear();
+  double best_fs = 1;
+  // K = 10^e rad/s/sqrt(s) (e = -100: no drift); fs scales the pose floor, which is
+  // re-estimated jointly (the drift explains part of the pose-to-pose scatter).
+  auto try_k = [&](double e, double fs) {
+    const double K = e < -50 ? 0.0 : std::pow(10.0, e);
+    RwWhitener w = rw_whitener(K * K, fs);
+    if (w.llt.info() != Eigen::Success) return;
+    const LsqResult r = solve_linear(rw_system(mm, w));
+    const double ll = -0.5 * (r.chi2 + 3.0 * w.logdet);
+    if (ll > best_ll) {
+      best_ll = ll;
+      best_e = e;
+      best_fs = fs;
+      gyr_rw_K2 = K * K;
+      rw = std::move(w);
+    }
+  };
+  try_k(-100, 1.0);
+  // (A joint grid over the floor's scale was tried: maximum likelihood then drives the floor
+  // to 0 on short sessions and the sigmas become optimistic. The floor stays as estimated.)
+  for (int i = 0; i <= 8; ++i) try_k(-8.0 + 0.375 * i, 1.0);  // coarse grid
+  if (best_e > -50) {
+    const double c = best_e, f = best_fs;
+    for (int i = -2; i <= 2; ++i)
+      if (i != 0) try_k(c + 0.125 * i, f);  // fine about the best
+  }
+  gyr_floor2 *= best_fs;
+  rw_note = "; slow bias drift K = " + fmt("%.3g rad/s/sqrt(s)", std::sqrt(gyr_rw_K2)) +
+            " (maximum likelihood)";
+  return rw;
+}
+
 void Engine::fit_gyr_static(bool final_pass) {
   progress(0.4, "gyroscope bias and g-sensitivity");
   std::vector<GyrStaticModel> cands;
@@ -200,40 +239,7 @@ void Engine::fit_gyr_static(bool final_pass) {
   gyr_rw_K2 = 0;
   RwWhitener rw;
   const bool use_rw = final_pass && have_chain && temp_span;
-  if (use_rw) {
-    const GyrStaticModel &mm = cands.back();
-    double best_ll = -std::numeric_limits<double>::infinity(), best_e = -100;
-    rw_note.clear();
-    double best_fs = 1;
-    // K = 10^e rad/s/sqrt(s) (e = -100: no drift); fs scales the pose floor, which is
-    // re-estimated jointly (the drift explains part of the pose-to-pose scatter).
-    auto try_k = [&](double e, double fs) {
-      const double K = e < -50 ? 0.0 : std::pow(10.0, e);
-      RwWhitener w = rw_whitener(K * K, fs);
-      if (w.llt.info() != Eigen::Success) return;
-      const LsqResult r = solve_linear(rw_system(mm, w));
-      const double ll = -0.5 * (r.chi2 + 3.0 * w.logdet);
-      if (ll > best_ll) {
-        best_ll = ll;
-        best_e = e;
-        best_fs = fs;
-        gyr_rw_K2 = K * K;
-        rw = std::move(w);
-      }
-    };
-    try_k(-100, 1.0);
-    // (A joint grid over the floor's scale was tried: maximum likelihood then drives the floor
-    // to 0 on short sessions and the sigmas become optimistic. The floor stays as estimated.)
-    for (int i = 0; i <= 8; ++i) try_k(-8.0 + 0.375 * i, 1.0);  // coarse grid
-    if (best_e > -50) {
-      const double c = best_e, f = best_fs;
-      for (int i = -2; i <= 2; ++i)
-        if (i != 0) try_k(c + 0.125 * i, f);  // fine about the best
-    }
-    gyr_floor2 *= best_fs;
-    rw_note = "; slow bias drift K = " + fmt("%.3g rad/s/sqrt(s)", std::sqrt(gyr_rw_K2)) +
-              " (maximum likelihood)";
-  }
+  if (use_rw) rw = gyr_choose_drift(cands.back());
   double best_bic = std::numeric_limits<double>::infinity();
   LsqResult best;
   GyrStaticModel bm;
