@@ -22,8 +22,9 @@ std::uint32_t parse_num(const std::string &uri, const std::string &s, std::uint3
   return static_cast<std::uint32_t>(v);
 }
 
-// Splits "NAME,k=v,k=v": the CAN options.
-void parse_can_opts(const std::string &uri, const std::string &rest, PortUri &p) {
+// Splits "NAME,k=v,k=v": NAME into p.path, then each option to opt(key, value).
+template <class F>
+void split_opts(const std::string &rest, PortUri &p, F opt) {
   const auto comma = rest.find(',');
   p.path = rest.substr(0, comma);
   std::string opts = comma == std::string::npos ? "" : rest.substr(comma + 1);
@@ -32,36 +33,32 @@ void parse_can_opts(const std::string &uri, const std::string &rest, PortUri &p)
     const std::string kv = opts.substr(0, c);
     opts = c == std::string::npos ? "" : opts.substr(c + 1);
     const auto eq = kv.find('=');
-    const std::string k = kv.substr(0, eq);
-    const std::string v = eq == std::string::npos ? "" : kv.substr(eq + 1);
+    opt(kv.substr(0, eq), eq == std::string::npos ? std::string() : kv.substr(eq + 1));
+  }
+}
+
+// "IFACE[,tx=N][,rx=N]": the CAN options.
+void parse_can_opts(const std::string &uri, const std::string &rest, PortUri &p) {
+  split_opts(rest, p, [&](const std::string &k, const std::string &v) {
     if (k == "tx")
       p.tx_id = parse_num(uri, v, 0x7FF);
     else if (k == "rx")
       p.rx_id = parse_num(uri, v, 0x7FF);
     else
       throw sc::Error("port " + uri + ": unknown option '" + k + "' (tx=, rx=)");
-  }
+  });
   if (p.tx_id == p.rx_id) throw sc::Error("port " + uri + ": tx and rx identifiers are equal");
 }
 
 // "IFACE[,node=N][,host=N]": the DroneCAN options.
 void parse_dronecan_opts(const std::string &uri, const std::string &rest, PortUri &p) {
-  const auto comma = rest.find(',');
-  p.path = rest.substr(0, comma);
-  std::string opts = comma == std::string::npos ? "" : rest.substr(comma + 1);
-  while (!opts.empty()) {
-    const auto c = opts.find(',');
-    const std::string kv = opts.substr(0, c);
-    opts = c == std::string::npos ? "" : opts.substr(c + 1);
-    const auto eq = kv.find('=');
-    const std::string k = kv.substr(0, eq);
-    const std::string v = eq == std::string::npos ? "" : kv.substr(eq + 1);
+  split_opts(rest, p, [&](const std::string &k, const std::string &v) {
     if (k != "node" && k != "host")
       throw sc::Error("port " + uri + ": unknown option '" + k + "' (node=, host=)");
     const std::uint32_t id = parse_num(uri, v, 127);
     if (id == 0) throw sc::Error("port " + uri + ": " + k + "=0: a node id is 1..127");
     (k == "node" ? p.dcan_node : p.dcan_host) = static_cast<std::uint8_t>(id);
-  }
+  });
   if (p.dcan_node == p.dcan_host)
     throw sc::Error("port " + uri + ": node and host ids are equal (the host's default is 127)");
 }
