@@ -195,6 +195,27 @@ TEST(FitTemperatureSupport, ThreePlateausWideRange) {
   EXPECT_EQ(n, 3);
 }
 
+// Case 4c: the same plan on a unit with a large cubic bias (seed 7): the order-2 polynomial the
+// three plateaus support leaves up to 0.14 m/s^2 at the -20 and 70 degC poses. The motion stage
+// did not know its end directions carry that and refused (chi2/dof 1.09e3) a calibration that,
+// forced, is better than none on a second session; its sigma now takes the accelerometer's
+// pose-level floor at each end's temperature (Engine::acc_pose_floor2).
+TEST(FitTemperatureSupport, ThreePlateausLargeCubicBiasNotRefused) {
+  FitCase c;
+  c.plan = "thermal";
+  c.plateaus = {-20, 25, 70};
+  c.seed = 7;
+  const CaseResult r = run(c);
+  ASSERT_FALSE(r.refused) << r.error;
+  EXPECT_FALSE(r.worse());
+  EXPECT_LT(r.after.dir_rms_deg, 0.5 * r.before.dir_rms_deg);
+  double chi2_dof = 0;
+  for (const auto &st : r.fit.stages)
+    if (st.name == "gyroscope motions") chi2_dof = st.chi2_dof;
+  EXPECT_GT(chi2_dof, 0.1);
+  EXPECT_LT(chi2_dof, 3.0);
+}
+
 // Case 5: the thermal plan without --lat.
 TEST(FitTemperatureSupport, ThermalWithoutLatitude) {
   FitCase c;

@@ -10,6 +10,7 @@
 #include "io/error.hpp"
 #include "io/params_json.hpp"
 #include "io/session_csv.hpp"
+#include "io/printf.hpp"
 
 namespace sc::exporter {
 
@@ -40,12 +41,6 @@ void reexpand(const double c[4], double t_ref, double t0, double e[4]) {
     e[j] = 0;
     for (int k = j; k < 4; ++k) e[j] += c[k] * binom[k][j] * std::pow(d, k - j);
   }
-}
-
-std::string num(double v) {
-  char b[40];
-  std::snprintf(b, sizeof b, "%.9g", v);
-  return b;
 }
 
 }  // namespace
@@ -327,26 +322,28 @@ void header(std::ostringstream &o, Target t, const sc_params_t &p, const ExportO
   o << "# strapcal export for " << target << ", sensor slot " << target_instance(t, opt) << "\n";
   o << "# parameters: " << (opt.source.empty() ? "(memory)" : opt.source) << ", serial \""
     << sc::serial_string(p) << "\", calibration id " << p.cal_id << "\n";
-  o << "# calibrated temperature range " << num(p.t_min_degc) << " .. " << num(p.t_max_degc)
-    << " degC, T_ref " << num(p.t_ref_degc) << " degC\n";
+  o << "# calibrated temperature range " << text::g(p.t_min_degc, 9) << " .. "
+    << text::g(p.t_max_degc, 9) << " degC, T_ref " << text::g(p.t_ref_degc, 9) << " degC\n";
   o << "# driver (chip-to-board) rotation: " << rotation_label(opt.rotation)
     << "; the values below are in the board frame, after it\n";
   o << "#\n# What " << target << " cannot represent (left out of this file):\n";
   o << "#  - accelerometer non-orthogonality (largest off-diagonal of R M_a R^T: "
-    << num(max_offdiag(R * mat(p.acc.m) * R.transpose())) << ")\n";
+    << text::g(max_offdiag(R * mat(p.acc.m) * R.transpose()), 9) << ")\n";
   o << "#  - gyro misalignment (largest off-diagonal of R M_g R^T: "
-    << num(max_offdiag(R * mat(p.gyr.m) * R.transpose())) << ")\n";
+    << text::g(max_offdiag(R * mat(p.gyr.m) * R.transpose()), 9) << ")\n";
   o << "#  - gyro scale factors (" << target << " has no gyro scale; M_g diagonal "
-    << num(p.gyr.m[0][0]) << " " << num(p.gyr.m[1][1]) << " " << num(p.gyr.m[2][2]) << ")\n";
-  o << "#  - gyro g-sensitivity (largest |G|: " << num(max_abs(p.g_sens_rad_s_per_mps2))
+    << text::g(p.gyr.m[0][0], 9) << " " << text::g(p.gyr.m[1][1], 9) << " "
+    << text::g(p.gyr.m[2][2], 9) << ")\n";
+  o << "#  - gyro g-sensitivity (largest |G|: " << text::g(max_abs(p.g_sens_rad_s_per_mps2), 9)
     << " rad/s per m/s^2)\n";
-  o << "#  - accelerometer nonlinearity K2 (largest |K2|: " << num(k2_max_abs(p))
-    << " per m/s^2) and quadratic gyro g-sensitivity G2 (largest gain: " << num(g2_max_gain(p))
-    << " rad/s per (m/s^2)^2)\n";
+  o << "#  - accelerometer nonlinearity K2 (largest |K2|: " << text::g(k2_max_abs(p), 9)
+    << " per m/s^2) and quadratic gyro g-sensitivity G2 (largest gain: "
+    << text::g(g2_max_gain(p), 9) << " rad/s per (m/s^2)^2)\n";
   o << "#  - temperature dependence of the scale factors (largest |s1|, |s2|: acc "
-    << num(max_scale_tc(p.acc)) << ", gyro " << num(max_scale_tc(p.gyr)) << ")\n";
+    << text::g(max_scale_tc(p.acc), 9) << ", gyro " << text::g(max_scale_tc(p.gyr), 9) << ")\n";
   if (t == Target::ArduPilot && opt.ardupilot_keep_gyro_cal)
-    o << "#  - the in-field gyro bias (largest |b_field| " << num(max_abs3(p.field_bias_rad_s))
+    o << "#  - the in-field gyro bias (largest |b_field| "
+      << text::g(max_abs3(p.field_bias_rad_s), 9)
       << " rad/s): not folded in, start-up gyro calibration kept\n";
   o << "# Residual error this leaves (target's output minus the full strapcal model rotated "
        "into the board frame;\n# it assumes the device ids match, see the notes):\n";
@@ -472,7 +469,7 @@ std::string export_px4(const sc_params_t &p, const ExportOptions &opt,
   o << "#\n# Vehicle-Id\tComponent-Id\tName\tValue\tType\n";
   const std::string ids = std::to_string(opt.qgc_sysid) + "\t" + std::to_string(opt.qgc_compid);
   auto f = [&](const std::string &name, double v) {
-    o << ids << "\t" << name << "\t" << num(v) << "\t9\n";
+    o << ids << "\t" << name << "\t" << text::g(v, 9) << "\t9\n";
   };
   auto i32 = [&](const std::string &name, long long v) {
     o << ids << "\t" << name << "\t" << v << "\t6\n";
@@ -537,7 +534,7 @@ std::string export_ardupilot(const sc_params_t &p, const ExportOptions &opt,
                    : ": NOT in this file")
       << "\n";
   o << "#\n";
-  auto f = [&](const std::string &name, double v) { o << name << "," << num(v) << "\n"; };
+  auto f = [&](const std::string &name, double v) { o << name << "," << text::g(v, 9) << "\n"; };
   auto u = [&](const std::string &name, long long v) { o << name << "," << v << "\n"; };
   const char *ax = "XYZ";
   if (opt.acc_device_id) u("INS_ACC" + s + "_ID", opt.acc_device_id);

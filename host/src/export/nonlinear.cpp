@@ -7,18 +7,9 @@
 
 #include "io/constants.hpp"
 #include "export/export.hpp"
+#include "io/printf.hpp"
 
 namespace sc::exporter {
-
-namespace {
-
-std::string fmt3(const char *f, double a, double b, double c) {
-  char buf[256];
-  std::snprintf(buf, sizeof buf, f, a, b, c);
-  return buf;
-}
-
-}  // namespace
 
 double acc_full_scale_mps2(const sc_params_t &p) {
   const double sat = p.acc.sat_counts > 0 ? p.acc.sat_counts : SC_SAT_COUNTS_DEFAULT;
@@ -52,21 +43,23 @@ std::vector<std::string> nonlinear_notes(const sc_params_t &p, const std::string
   if (k2 > 0)
     w.push_back(
         target + " has no accelerometer nonlinearity term: K2 (largest |K2| " +
-        fmt3("%.3g mg/g^2) is left out; it leaves up to %.3g mg at 1 g along an axis "
-             "and %.3g mg at the full scale",
-             k2 * kStandardGravity_mps2 * 1e3,
-             k2 * kStandardGravity_mps2 * kStandardGravity_mps2 / kStandardGravity_mps2 * 1e3,
-             k2 * fs * fs / kStandardGravity_mps2 * 1e3) +
-        fmt3(" (%.3g g; about %.3g m/s^2 and %.3g m/s^2)", fs / kStandardGravity_mps2,
-             k2 * kStandardGravity_mps2 * kStandardGravity_mps2, k2 * fs * fs));
+        text::printf_line(
+            "%.3g mg/g^2) is left out; it leaves up to %.3g mg at 1 g along an axis "
+            "and %.3g mg at the full scale",
+            k2 * kStandardGravity_mps2 * 1e3,
+            k2 * kStandardGravity_mps2 * kStandardGravity_mps2 / kStandardGravity_mps2 * 1e3,
+            k2 * fs * fs / kStandardGravity_mps2 * 1e3) +
+        text::printf_line(" (%.3g g; about %.3g m/s^2 and %.3g m/s^2)", fs / kStandardGravity_mps2,
+                          k2 * kStandardGravity_mps2 * kStandardGravity_mps2, k2 * fs * fs));
   const double g2 = g2_max_gain(p);
   if (g2 > 0) {
     const double dph = 180.0 / kPi * 3600.0;
-    w.push_back(target + " has no quadratic gyro g-sensitivity: G2 is left out; it leaves up to " +
-                fmt3("%.3g deg/h at 1 g and %.3g deg/s at the accelerometer full scale "
-                     "(%.3g g), worst gyro axis and direction",
-                     g2 * kStandardGravity_mps2 * kStandardGravity_mps2 * dph,
-                     g2 * fs * fs * 180.0 / kPi, fs / kStandardGravity_mps2));
+    w.push_back(
+        target + " has no quadratic gyro g-sensitivity: G2 is left out; it leaves up to " +
+        text::printf_line("%.3g deg/h at 1 g and %.3g deg/s at the accelerometer full scale "
+                          "(%.3g g), worst gyro axis and direction",
+                          g2 * kStandardGravity_mps2 * kStandardGravity_mps2 * dph,
+                          g2 * fs * fs * 180.0 / kPi, fs / kStandardGravity_mps2));
   }
   return w;
 }

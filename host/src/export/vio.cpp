@@ -8,16 +8,11 @@
 
 #include "export/export.hpp"
 #include "io/error.hpp"
+#include "io/printf.hpp"
 
 namespace sc::exporter {
 
 namespace {
-
-std::string num(double v) {
-  char b[40];
-  std::snprintf(b, sizeof b, "%.9g", v);
-  return b;
-}
 
 // Largest axis value of a term; a term not found is bounded from above by the curve itself
 // (every noise adds to the Allan variance): N <= min adev(tau) sqrt(tau), K <= adev sqrt(3 /
@@ -40,7 +35,7 @@ NoiseTerm pick_term(const sc::noise::AllanResult &a, const char *triad, bool wal
     double v;
     if (t.found) {
       v = t.value;
-      how << " " << name << " " << num(v);
+      how << " " << name << " " << text::g(v, 9);
     } else {
       if (walk) {
         v = c->points.back().adev * std::sqrt(3.0 / c->points.back().tau_s);
@@ -48,7 +43,7 @@ NoiseTerm pick_term(const sc::noise::AllanResult &a, const char *triad, bool wal
         v = INFINITY;
         for (const auto &p : c->points) v = std::min(v, p.adev * std::sqrt(p.tau_s));
       }
-      how << " " << name << " <= " << num(v) << " (not visible: upper bound)";
+      how << " " << name << " <= " << text::g(v, 9) << " (not visible: upper bound)";
     }
     out.value = std::max(out.value, v);
   }
@@ -63,7 +58,8 @@ std::string noise_header(const std::string &target, const std::string &file,
   std::ostringstream o;
   o << "# strapcal export for " << target << " (" << file << "), from the Allan analysis of "
     << a.source << "\n"
-    << "# " << a.n_samples << " samples at " << num(a.rate_hz) << " Hz; the largest axis value "
+    << "# " << a.n_samples << " samples at " << text::g(a.rate_hz, 9)
+    << " Hz; the largest axis value "
     << "of each term (IEEE Std 952: N read at tau = 1 s, K at tau = 3 s).\n"
     << "# One isotropic value per sensor: no per-axis noise, no bias instability (flicker) "
        "term.\n"
@@ -104,12 +100,13 @@ std::string export_kalibr(const sc::noise::AllanResult &a, const ExportOptions &
   o << noise_header("Kalibr", "imu.yaml", a, n, opt)
     << "# Kalibr's IMU models (calibrated, scale-misalignment, scale-misalignment-size-effect) "
        "have no accelerometer K2 and no quadratic gyro g-sensitivity G2.\n"
-    << "accelerometer_noise_density: " << num(n.acc_n.value) << "  # [ m / s^2 / sqrt(Hz) ]\n"
-    << "accelerometer_random_walk: " << num(n.acc_w.value) << "  # [ m / s^3 / sqrt(Hz) ]\n"
-    << "gyroscope_noise_density: " << num(n.gyr_n.value) << "  # [ rad / s / sqrt(Hz) ]\n"
-    << "gyroscope_random_walk: " << num(n.gyr_w.value) << "  # [ rad / s^2 / sqrt(Hz) ]\n"
+    << "accelerometer_noise_density: " << text::g(n.acc_n.value, 9)
+    << "  # [ m / s^2 / sqrt(Hz) ]\n"
+    << "accelerometer_random_walk: " << text::g(n.acc_w.value, 9) << "  # [ m / s^3 / sqrt(Hz) ]\n"
+    << "gyroscope_noise_density: " << text::g(n.gyr_n.value, 9) << "  # [ rad / s / sqrt(Hz) ]\n"
+    << "gyroscope_random_walk: " << text::g(n.gyr_w.value, 9) << "  # [ rad / s^2 / sqrt(Hz) ]\n"
     << "rostopic: " << opt.kalibr_topic << "\n"
-    << "update_rate: " << num(a.rate_hz) << "  # [ Hz ]\n";
+    << "update_rate: " << text::g(a.rate_hz, 9) << "  # [ Hz ]\n";
   return o.str();
 }
 
@@ -123,19 +120,21 @@ std::string export_openvins(const sc::noise::AllanResult &a, const ExportOptions
     << "# print_and_load_noise: parse_external(\"relative_config_imu\", \"imu0\", ...)); a flat "
        "file leaves its defaults.\n"
     << "imu0:\n"
-    << "  accelerometer_noise_density: " << num(n.acc_n.value) << "  # [ m / s^2 / sqrt(Hz) ]\n"
-    << "  accelerometer_random_walk: " << num(n.acc_w.value) << "  # [ m / s^3 / sqrt(Hz) ]\n"
-    << "  gyroscope_noise_density: " << num(n.gyr_n.value) << "  # [ rad / s / sqrt(Hz) ]\n"
-    << "  gyroscope_random_walk: " << num(n.gyr_w.value) << "  # [ rad / s^2 / sqrt(Hz) ]\n"
+    << "  accelerometer_noise_density: " << text::g(n.acc_n.value, 9)
+    << "  # [ m / s^2 / sqrt(Hz) ]\n"
+    << "  accelerometer_random_walk: " << text::g(n.acc_w.value, 9)
+    << "  # [ m / s^3 / sqrt(Hz) ]\n"
+    << "  gyroscope_noise_density: " << text::g(n.gyr_n.value, 9) << "  # [ rad / s / sqrt(Hz) ]\n"
+    << "  gyroscope_random_walk: " << text::g(n.gyr_w.value, 9) << "  # [ rad / s^2 / sqrt(Hz) ]\n"
     << "  rostopic: " << opt.kalibr_topic << "\n"
-    << "  update_rate: " << num(a.rate_hz) << "  # [ Hz ]\n";
+    << "  update_rate: " << text::g(a.rate_hz, 9) << "  # [ Hz ]\n";
   return o.str();
 }
 
 std::string export_vins_fusion(const sc::noise::AllanResult &a, const ExportOptions &opt) {
   const NoiseTerms n = allan_noise_terms(a, opt, "VINS-Fusion");
   if (!(opt.g_mps2 > 9.7 && opt.g_mps2 < 9.9))
-    throw Error("VINS-Fusion's g_norm: local gravity " + num(opt.g_mps2) +
+    throw Error("VINS-Fusion's g_norm: local gravity " + text::g(opt.g_mps2, 9) +
                 " m/s^2 is not within 9.7..9.9 (give --g)");
   std::ostringstream o;
   o << "%YAML:1.0\n"
@@ -147,11 +146,11 @@ std::string export_vins_fusion(const sc::noise::AllanResult &a, const ExportOpti
     << "# configuration file, which also holds the cameras. g_norm: " << opt.g_from << ".\n"
     << "imu: 1\n"
     << "imu_topic: \"" << opt.kalibr_topic << "\"\n"
-    << "acc_n: " << num(n.acc_n.value) << "  # [ m / s^2 / sqrt(Hz) ]\n"
-    << "gyr_n: " << num(n.gyr_n.value) << "  # [ rad / s / sqrt(Hz) ]\n"
-    << "acc_w: " << num(n.acc_w.value) << "  # [ m / s^3 / sqrt(Hz) ]\n"
-    << "gyr_w: " << num(n.gyr_w.value) << "  # [ rad / s^2 / sqrt(Hz) ]\n"
-    << "g_norm: " << num(opt.g_mps2) << "  # [ m / s^2 ]\n";
+    << "acc_n: " << text::g(n.acc_n.value, 9) << "  # [ m / s^2 / sqrt(Hz) ]\n"
+    << "gyr_n: " << text::g(n.gyr_n.value, 9) << "  # [ rad / s / sqrt(Hz) ]\n"
+    << "acc_w: " << text::g(n.acc_w.value, 9) << "  # [ m / s^3 / sqrt(Hz) ]\n"
+    << "gyr_w: " << text::g(n.gyr_w.value, 9) << "  # [ rad / s^2 / sqrt(Hz) ]\n"
+    << "g_norm: " << text::g(opt.g_mps2, 9) << "  # [ m / s^2 ]\n";
   return o.str();
 }
 

@@ -20,6 +20,7 @@
 #include "fit/priors.hpp"
 #include "fit/temp_support.hpp"
 #include "io/error.hpp"
+#include "io/printf.hpp"
 
 namespace sc::fit::detail {
 
@@ -45,19 +46,11 @@ constexpr double kCommonFloorFactor = 2.0;
 // A rest's end attitudes (MotionData::phi_*) are integrated over at most this much of the rest
 // at that end (stage_gyr_motion.cpp, rest_end_attitude).
 constexpr double kRestAttitudeWindow_s = 10.0;
+// Rests within this of one another's temperature share a pose-level accelerometer floor
+// (Engine::acc_pose_floor2).
+constexpr double kPoseFloorBand_degc = 5.0;
 // The Allan deviation floor of a flicker bias instability B (IEEE Std 952): 0.664 B.
 constexpr double kAllanFloorPerB = 0.664;
-
-inline std::string fmt(const char *f, double a) {
-  char b[128];
-  std::snprintf(b, sizeof b, f, a);
-  return b;
-}
-inline std::string fmt2(const char *f, double a, double b2) {
-  char b[160];
-  std::snprintf(b, sizeof b, f, a, b2);
-  return b;
-}
 
 // A static chunk: sufficient statistics of <= kChunkS of one static interval.
 struct Chunk {
@@ -363,6 +356,11 @@ struct Engine {
 
   LsqProblem gyr_motion_problem(const GyrMotionModel &m, const std::vector<int> &use) const;
 
+  // What the accelerometer model leaves at each rest beyond the noise: the variance of the
+  // rests' |a| - g within kPoseFloorBand_degc of its temperature, less their noise, with the
+  // fitted parameters' share (n / (n - p)) put back. Per rest, so a temperature order the poses
+  // cannot support shows at the plateaus it misses and not at the others.
+  std::vector<double> acc_pose_floor2() const;
   void motion_sigmas();
 
   // Gyro weight from the motions when the counts' weight is unknown: the scalar k that best

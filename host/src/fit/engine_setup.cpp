@@ -17,7 +17,7 @@ void Engine::setup() {
     g = kStandardGravity_mps2;
     res.warnings.push_back(
         "local gravity not given (--g or --lat/--alt): standard gravity " +
-        fmt("%.5f", kStandardGravity_mps2) +
+        text::printf_line("%.5f", kStandardGravity_mps2) +
         " m/s^2 assumed; "
         "an error of dg in g becomes a common scale error dg/g of the accelerometer");
   }
@@ -45,7 +45,7 @@ void Engine::setup() {
   if (det.statics.empty())
     throw Error(sc::ErrorCode::NotObservable,
                 s.source + ": no rest found: the sensor is never still for " +
-                    fmt("%.3g s", kMinPoseS) +
+                    text::printf_line("%.3g s", kMinPoseS) +
                     " (or every still stretch holds a step); a calibration session holds it "
                     "still in each orientation (`strapcal inspect` shows what the detector saw)");
   res.threshold_factor = det.threshold_factor;
@@ -107,10 +107,10 @@ void Engine::trim_overload_rests() {
   if (!ov.empty())
     res.warnings.push_back(
         "overload: " + std::to_string(ov.size()) + " rests begin within the overload hold (" +
-        fmt("%.3g s", opt.overload_hold_s) +
+        text::printf_line("%.3g s", opt.overload_hold_s) +
         ") after a saturated input, where the bias shifts and relaxes: " + std::to_string(trimmed) +
-        " trimmed (up to " + fmt("%.3g s", worst) + " left out), " + std::to_string(dropped) +
-        " excluded (too short after the hold)");
+        " trimmed (up to " + text::printf_line("%.3g s", worst) + " left out), " +
+        std::to_string(dropped) + " excluded (too short after the hold)");
   if (det.statics.empty() && !ov.empty())
     throw Error(sc::ErrorCode::NotObservable,
                 s.source + ": every rest lies within the overload hold after a saturation");
@@ -137,8 +137,9 @@ void Engine::setup_temperature() {
   t_ref = std::round(0.5 * (t_min + t_max) * 10.0) / 10.0;
   if (std::isfinite(opt.t_ref_degc)) {
     if (s.has_temp && (opt.t_ref_degc < t_min - 0.5 || opt.t_ref_degc > t_max + 0.5))
-      throw Error(s.source + ": reference temperature " + fmt("%.2f degC", opt.t_ref_degc) +
-                  " is outside the session's range " + fmt2("%.2f..%.2f degC", t_min, t_max));
+      throw Error(
+          s.source + ": reference temperature " + text::printf_line("%.2f degC", opt.t_ref_degc) +
+          " is outside the session's range " + text::printf_line("%.2f..%.2f degC", t_min, t_max));
     t_ref = opt.t_ref_degc;
   }
   if (t_max - t_min < 1.0) {
@@ -174,7 +175,8 @@ void Engine::setup_weights() {
       res.warnings.push_back(std::string("accelerometer count weight not given (--acc-lsb): ") +
                              (ell ? "taken from the ellipsoid of the rests as g det(m)^(1/3) = "
                                   : "taken from the first rest as g/|r| = ") +
-                             fmt("%.6g m/s^2 per count", wa) + "; M_a is relative to it");
+                             text::printf_line("%.6g m/s^2 per count", wa) +
+                             "; M_a is relative to it");
     }
   } else {
     wa = acc_unit_to_mps2(s.acc_unit);
@@ -277,12 +279,12 @@ void Engine::finish_intervals() {
 // outlier with its time, before it can masquerade as a motion, a pose or a quantisation limit.
 void Engine::check_outliers() const {
   const auto &v = s.samples;
-  auto at = [&](std::size_t i) { return fmt("t = %.6g s", v[i].t_s); };
+  auto at = [&](std::size_t i) { return text::printf_line("t = %.6g s", v[i].t_s); };
   if (s.has_temp)
     for (std::size_t i = 0; i < v.size(); ++i)
       if (!(v[i].temp_degc >= -100.0 && v[i].temp_degc <= 250.0))
         throw Error(s.source + ": outlier at " + at(i) + ": temperature " +
-                    fmt("%.6g degC", v[i].temp_degc) +
+                    text::printf_line("%.6g degC", v[i].temp_degc) +
                     " is not physical (-100..250 degC); remove the row");
   // Per channel: the 0.1 % and 99.9 % quantiles of a subsample give the session's spread; a
   // value farther than 100 spreads from the median is not a reading.
@@ -301,8 +303,9 @@ void Engine::check_outliers() const {
       const double x = ch < 3 ? v[i].acc[ch] : v[i].gyr[ch - 3];
       if (std::abs(x - med) > 100.0 * spread)
         throw Error(s.source + ": outlier at " + at(i) + ": " + (ch < 3 ? "acc_" : "gyr_") +
-                    kAxis[ch % 3] + " = " + fmt("%.6g", x) + " (the session's values span " +
-                    fmt2("%.6g..%.6g", lo, hi) + "); remove the row");
+                    kAxis[ch % 3] + " = " + text::printf_line("%.6g", x) +
+                    " (the session's values span " + text::printf_line("%.6g..%.6g", lo, hi) +
+                    "); remove the row");
     }
   }
 }
@@ -325,7 +328,7 @@ void Engine::check_poses() {
   // One orientation over a temperature span: a thermal ramp, which goes with --thermal.
   const std::string ramp =
       dirs.size() == 1 && temp_span
-          ? "; one orientation over " + fmt("%.1f degC", t_max - t_min) +
+          ? "; one orientation over " + text::printf_line("%.1f degC", t_max - t_min) +
                 ": a thermal ramp? give it with --thermal (alone, or with a multi-position "
                 "session)"
           : "";
@@ -346,7 +349,7 @@ void Engine::check_poses() {
                 s.source + ": poses not diverse: the gravity directions of the " +
                     std::to_string(dirs.size()) +
                     " poses lie close to one plane (smallest second moment " +
-                    fmt("%.3f", es.eigenvalues()[0]) +
+                    text::printf_line("%.3f", es.eigenvalues()[0]) +
                     "); turn the sensor so that every axis points up and down" + sat +
                     " (`strapcal inspect` shows the directions covered)");
 }

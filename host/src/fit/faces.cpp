@@ -17,6 +17,7 @@
 #include "io/error.hpp"
 #include "io/params_json.hpp"
 #include "io/session_csv.hpp"
+#include "io/printf.hpp"
 
 namespace sc::fit {
 
@@ -28,12 +29,6 @@ using Eigen::VectorXd;
 namespace {
 
 constexpr double kTwoPi = 2 * kPi;
-
-std::string fmt(const char *f, double a) {
-  char b[96];
-  std::snprintf(b, sizeof b, f, a);
-  return b;
-}
 
 Matrix3d skew(const Vector3d &v) {
   Matrix3d m;
@@ -102,7 +97,7 @@ struct Engine {
     } else {
       res.warnings.push_back(
           "local gravity not given (--g or --lat/--alt): standard gravity " +
-          fmt("%.5f", kStandardGravity_mps2) +
+          text::printf_line("%.5f", kStandardGravity_mps2) +
           " m/s^2 assumed; "
           "an error of dg in g becomes a common scale error dg/g of the accelerometer");
     }
@@ -126,7 +121,7 @@ struct Engine {
     if (A.n_other > 0)
       res.warnings.push_back(std::to_string(A.n_other) +
                              " static intervals are not on a face (gravity more than " +
-                             fmt("%.0f", kFaceToleranceDeg) +
+                             text::printf_line("%.0f", kFaceToleranceDeg) +
                              " deg from every axis): not used by the six-face method");
     // Temperatures (as the scalar method).
     double mn = std::numeric_limits<double>::infinity(), mx = -mn;
@@ -145,7 +140,8 @@ struct Engine {
     t_ref = std::round(0.5 * (mn + mx) * 10.0) / 10.0;
     if (std::isfinite(opt.t_ref_degc)) {
       if (s.has_temp && (opt.t_ref_degc < mn - 0.5 || opt.t_ref_degc > mx + 0.5))
-        throw Error(s.source + ": reference temperature " + fmt("%.2f degC", opt.t_ref_degc) +
+        throw Error(s.source + ": reference temperature " +
+                    text::printf_line("%.2f degC", opt.t_ref_degc) +
                     " is outside the session's range");
       t_ref = opt.t_ref_degc;
     }
@@ -168,7 +164,7 @@ struct Engine {
         wa = g * static_cast<double>(faces.size()) / m;
         res.warnings.push_back(
             "accelerometer count weight not given (--acc-lsb): taken from the faces as g/|r| = " +
-            fmt("%.6g m/s^2 per count", wa) + "; M_a is relative to it");
+            text::printf_line("%.6g m/s^2 per count", wa) + "; M_a is relative to it");
       }
     } else {
       wa = acc_unit_to_mps2(s.acc_unit);
@@ -184,7 +180,7 @@ struct Engine {
         res.warnings.push_back(
             "gyro count weight not given (--gyr-lsb): taken from the turns as 2 pi / |integral| "
             "= " +
-            fmt("%.6g rad/s per count", wg) + "; M_g is relative to it");
+            text::printf_line("%.6g rad/s per count", wg) + "; M_g is relative to it");
       }
     } else {
       wg = gyr_unit_to_rad_s(s.gyr_unit);
@@ -303,12 +299,13 @@ struct Engine {
     st.chi2_dof = prob.n_res > 12 ? lr.chi2 / (prob.n_res - 12) : 0;
     st.condition = lr.condition;
     st.rank = lr.rank;
-    st.optimiser = lr.optimiser + fmt(", face floor %.3g m/s^2", std::sqrt(acc_floor2));
+    st.optimiser =
+        lr.optimiser + text::printf_line(", face floor %.3g m/s^2", std::sqrt(acc_floor2));
     res.stages.push_back(st);
     const Vector3d rho = Eigen::AngleAxisd(Q).angle() * Eigen::AngleAxisd(Q).axis();
     res.warnings.push_back(
         "six-face method: the box faces are rotated from the sensor body frame by " +
-        fmt("%.3f deg", rho.norm() * 180.0 / kPi) +
+        text::printf_line("%.3f deg", rho.norm() * 180.0 / kPi) +
         " (taken out: M_a is reported in the body-frame convention, M_g in the same frame)");
   }
 
@@ -393,7 +390,8 @@ struct Engine {
     Eigen::JacobiSVD<MatrixXd> sv(cov);
     st.condition = std::sqrt(sv.singularValues()[0] / sv.singularValues()[11]);
     st.rank = 12;
-    st.optimiser = "linear GLS" + fmt(", face floor %.3g rad/s", std::sqrt(gyr_floor2));
+    st.optimiser =
+        "linear GLS" + text::printf_line(", face floor %.3g rad/s", std::sqrt(gyr_floor2));
     res.stages.push_back(st);
   }
 

@@ -62,10 +62,11 @@ void Engine::residuals() {
   validation.rest_heldout = res.rest_rate_rms_rad_s;
   validation.rest_uncal = std::sqrt(u2 / np);
   if (validation.rest_heldout > validation.rest_uncal) {
-    const std::string what = "the gyro at rest is worse after calibration than without it (" +
-                             fmt("%.4g deg/h rms", validation.rest_heldout * 180 / kPi * 3600) +
-                             " against " +
-                             fmt("%.4g deg/h", validation.rest_uncal * 180 / kPi * 3600) + ")";
+    const std::string what =
+        "the gyro at rest is worse after calibration than without it (" +
+        text::printf_line("%.4g deg/h rms", validation.rest_heldout * 180 / kPi * 3600) +
+        " against " + text::printf_line("%.4g deg/h", validation.rest_uncal * 180 / kPi * 3600) +
+        ")";
     if (!opt.force)
       throw Error(sc::ErrorCode::Rejected,
                   s.source + ": " + what + "; nothing written (--force to write it)");
@@ -74,9 +75,9 @@ void Engine::residuals() {
   if (res.rest_rate_rms_rad_s > 1.5 * res.rest_rate_allowance_rad_s)
     res.warnings.push_back(
         "gyro rate at rest after calibration " +
-        fmt("%.4g deg/h rms", res.rest_rate_rms_rad_s * 180 / kPi * 3600) +
+        text::printf_line("%.4g deg/h rms", res.rest_rate_rms_rad_s * 180 / kPi * 3600) +
         " exceeds the Earth rate plus the rest noise (" +
-        fmt("%.4g deg/h", res.rest_rate_allowance_rad_s * 180 / kPi * 3600) +
+        text::printf_line("%.4g deg/h", res.rest_rate_allowance_rad_s * 180 / kPi * 3600) +
         ") by more than 1.5x: the gyro bias or g-sensitivity is wrong for these poses");
   for (std::size_t k = 0; k < motions.size(); ++k) {
     const MotionData &md = motions[k];
@@ -188,7 +189,7 @@ void Engine::fill_params() {
   std::string why_t;
   if (!temp_span)
     why_t = "the session does not span temperature (" +
-            fmt("%.2f degC", res.session_t_max_degc - res.session_t_min_degc) + ")";
+            text::printf_line("%.2f degC", res.session_t_max_degc - res.session_t_min_degc) + ")";
   else if (opt.temp_order >= 0)
     why_t = "by --temp-order " + std::to_string(opt.temp_order) + " given";
   else if (temp_cap < 3)
@@ -207,7 +208,7 @@ void Engine::fill_params() {
         "the session has no temperature column: a temperature drift during it cannot be "
         "seen (it would hide in the biases and the pose floors); the calibration is valid at "
         "one temperature, taken as T_ref = 25 degC; range " +
-        fmt2("%.2f..%.2f degC", t_min, t_max));
+        text::printf_line("%.2f..%.2f degC", t_min, t_max));
   set_serial(res.params, opt.serial);
 }
 
@@ -231,7 +232,7 @@ void Engine::run() {
     res.warnings.push_back(
         "gyro count weight not given (--gyr-lsb): estimated from the motions "
         "as " +
-        fmt("%.6g rad/s per count", wg) + "; M_g is relative to it");
+        text::printf_line("%.6g rad/s per count", wg) + "; M_g is relative to it");
     var_g = 0;
     for (int i = 0; i < 3; ++i) {
       res.gyr_noise_rad_s[i] = std::sqrt(det.gyr_var[i]) * wg;

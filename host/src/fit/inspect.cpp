@@ -17,12 +17,6 @@ namespace {
 
 using sc::text::printf_line;
 
-std::string fmt(const char *f, double a) {
-  char b[128];
-  std::snprintf(b, sizeof b, f, a);
-  return b;
-}
-
 const char *acc_unit_name(AccUnit u) {
   switch (u) {
     case AccUnit::Lsb: return "lsb";
@@ -176,7 +170,7 @@ Inspection inspect_session(const Session &s, const FitOptions &opt) {
                     ? "no initial rest: the session starts moving; the gyro bias comes from "
                       "the poses"
                     : "no initial rest: the first seconds are not still (gyro " +
-                          fmt("%.0f", d.initial_gyr_stat) +
+                          text::printf_line("%.0f", d.initial_gyr_stat) +
                           " times the rest noise variance); the gyro bias comes from the poses");
   if (d.n_saturated > 0)
     f.push_back(std::to_string(d.n_saturated) +
@@ -188,16 +182,16 @@ Inspection inspect_session(const Session &s, const FitOptions &opt) {
     const auto ov = rests_in_overload_hold(s, d, opt.overload_hold_s);
     if (!ov.empty())
       f.push_back(std::to_string(ov.size()) + " rests begin within the overload hold (" +
-                  fmt("%.3g s", opt.overload_hold_s) +
+                  text::printf_line("%.3g s", opt.overload_hold_s) +
                   ") after a saturated input: the fit leaves the samples inside the hold out "
                   "(the bias shifts after an overload)");
   }
   if (in.time.n_gaps > 0)
     f.push_back(std::to_string(in.time.n_gaps) + " gaps longer than 1.5 periods (longest " +
-                fmt("%.3g s", in.time.longest_gap_s) + ")");
+                text::printf_line("%.3g s", in.time.longest_gap_s) + ")");
   if (in.time.jitter_max_s > 0.5 * in.time.median_dt_s)
     f.push_back("time-step jitter up to " +
-                fmt("%.3g", in.time.jitter_max_s / in.time.median_dt_s) + " periods");
+                text::printf_line("%.3g", in.time.jitter_max_s / in.time.median_dt_s) + " periods");
 
   {
     VerdictOptions vo;
@@ -345,7 +339,7 @@ std::string inspection_text(const Inspection &in) {
     const auto &c = d.candidates[k];
     o += printf_line("  %s %8zu %8.3f %6zu %13zu %9.1f  %s%s\n", k == d.chosen ? "*" : " ", k,
                      c.factor, c.n_intervals, c.n_orientations, c.static_s,
-                     std::isfinite(c.score) ? fmt("%.3f", c.score).c_str() : "-",
+                     std::isfinite(c.score) ? text::printf_line("%.3f", c.score).c_str() : "-",
                      c.eligible ? "" : "  (not eligible)");
   }
   if (d.has_initial_rest)

@@ -208,7 +208,7 @@ double Engine::acc_cv(const AccModel &m, const VectorXd &x_full, const std::vect
 void Engine::stage_misfit(const std::string &what, double chi2_dof) {
   if (opt.temp_order >= 0 && !opt.force) {
     res.warnings.push_back(what + "; installed as asked by --temp-order, its sigmas scaled by " +
-                           fmt("sqrt(chi2/dof) = %.3g", std::sqrt(chi2_dof)));
+                           text::printf_line("sqrt(chi2/dof) = %.3g", std::sqrt(chi2_dof)));
     return;
   }
   if (!opt.force)
@@ -236,7 +236,8 @@ void Engine::acc_temp_support(bool forced) {
                     "record diverse poses at more temperatures, or pass --force");
   if (temp_span && temp_cap < 3 && !forced)
     res.warnings.push_back(
-        "the session spans " + fmt("%.1f degC", res.session_t_max_degc - res.session_t_min_degc) +
+        "the session spans " +
+        text::printf_line("%.1f degC", res.session_t_max_degc - res.session_t_min_degc) +
         " but has " + tsup.summary + ": temperature terms limited to order " +
         std::to_string(temp_cap) +
         (temp_cap == 0 ? " (the matrices and biases hold at the session's mean temperature)" : ""));
@@ -279,8 +280,8 @@ Engine::AccCand Engine::acc_fit_candidate(const AccModel &m, const std::vector<i
   for (std::size_t k = 9; k < names.size(); ++k) {
     const double sg = std::sqrt(std::max(0.0, c.r.cov(static_cast<int>(k), static_cast<int>(k))));
     if (sg > plausible_range(names[k])) {
-      c.why = names[k] + " not determined (1-sigma " + fmt("%.3g", sg) + " > plausible " +
-              fmt("%.3g", plausible_range(names[k])) + ")";
+      c.why = names[k] + " not determined (1-sigma " + text::printf_line("%.3g", sg) +
+              " > plausible " + text::printf_line("%.3g", plausible_range(names[k])) + ")";
       break;
     }
   }
@@ -312,8 +313,9 @@ std::string Engine::acc_decide_k2(AccCand &bc, const std::vector<int> &fold, int
     }
   } else if (bc.m.k2) {
     const K2Verdict kv = acc_k2_pays(bc.m, bc.r.x, fold, folds);
-    const std::string scores = fmt("%.3g", kv.cv_with) + " with it, " + fmt("%.3g", kv.cv_without) +
-                               " without, over " + std::to_string(kv.folds) + " folds of the rests";
+    const std::string scores = text::printf_line("%.3g", kv.cv_with) + " with it, " +
+                               text::printf_line("%.3g", kv.cv_without) + " without, over " +
+                               std::to_string(kv.folds) + " folds of the rests";
     if (!kv.keep) {
       res.warnings.push_back(
           "accelerometer K2 (second-order nonlinearity): observable but held at 0, it does "
@@ -340,8 +342,8 @@ void Engine::acc_guard_uncalibrated(double cv, const std::vector<int> &fold) {
     const std::string what =
         "the calibration predicts held-out poses worse than no "
         "calibration (accelerometer |a|-g score " +
-        fmt("%.3g", cv) + " against " + fmt("%.3g", uncal) + " without it, over " +
-        std::to_string(ints.size()) +
+        text::printf_line("%.3g", cv) + " against " + text::printf_line("%.3g", uncal) +
+        " without it, over " + std::to_string(ints.size()) +
         " rests that passed the stationarity test; `strapcal inspect` shows them)";
     if (!opt.force)
       throw Error(sc::ErrorCode::Rejected,
@@ -354,11 +356,12 @@ void Engine::fit_acc() {
   progress(0.2, "accelerometer (scalar method)");
   const bool forced = opt.temp_order >= 0;
   if (forced && opt.temp_order > 0 && !temp_span)
-    throw Error(sc::ErrorCode::NotObservable,
-                s.source + ": --temp-order " + std::to_string(opt.temp_order) +
-                    " needs a session that spans temperature (this one spans " +
-                    fmt("%.2f degC", res.session_t_max_degc - res.session_t_min_degc) +
-                    ", at least " + fmt("%.0f degC", kMinTempSpanDegc) + " needed)");
+    throw Error(
+        sc::ErrorCode::NotObservable,
+        s.source + ": --temp-order " + std::to_string(opt.temp_order) +
+            " needs a session that spans temperature (this one spans " +
+            text::printf_line("%.2f degC", res.session_t_max_degc - res.session_t_min_degc) +
+            ", at least " + text::printf_line("%.0f degC", kMinTempSpanDegc) + " needed)");
   acc_temp_support(forced);
   const int top = forced ? std::max(opt.temp_order, temp_cap) : temp_cap;
   k2_on = opt.fit_acc_k2 && acc_k2_observable();
@@ -401,7 +404,7 @@ void Engine::fit_acc() {
   std::string note;
   for (const auto &c : fitted)
     note += (note.empty() ? "" : ", ") + std::to_string(c.m.kb) + (c.m.k2 ? "+K2" : "") + ": " +
-            (c.r.x.size() ? fmt("%.3g", c.cv) : std::string("-")) +
+            (c.r.x.size() ? text::printf_line("%.3g", c.cv) : std::string("-")) +
             (c.ok ? "" : " (" + c.why + ")");
   if (forced) {
     int fi = pick(opt.temp_order);
@@ -421,8 +424,9 @@ void Engine::fit_acc() {
         c.cv > fitted[static_cast<std::size_t>(auto_choice)].cv * (1 + spread))
       res.warnings.push_back(
           "--temp-order " + std::to_string(opt.temp_order) +
-          " given, but the data contradicts it: held-out accelerometer score " + fmt("%.3g", c.cv) +
-          " against " + fmt("%.3g", fitted[static_cast<std::size_t>(auto_choice)].cv) +
+          " given, but the data contradicts it: held-out accelerometer score " +
+          text::printf_line("%.3g", c.cv) + " against " +
+          text::printf_line("%.3g", fitted[static_cast<std::size_t>(auto_choice)].cv) +
           " for order " + std::to_string(fitted[static_cast<std::size_t>(auto_choice)].m.kb) +
           ", the automatic choice");
   } else {
@@ -473,7 +477,8 @@ void Engine::fit_acc() {
   res.stages.push_back(st);
   // A model far from the data (chi2/dof with the supported model's pose floor) is a failure.
   if (best.chi2_dof > kChi2FailFactor) {
-    const std::string what = "accelerometer stage chi2/dof " + fmt("%.3g", best.chi2_dof) +
+    const std::string what = "accelerometer stage chi2/dof " +
+                             text::printf_line("%.3g", best.chi2_dof) +
                              (forced ? " with --temp-order " + std::to_string(opt.temp_order) +
                                            " given: the data contradicts that order"
                                      : ": the model does not describe the poses");

@@ -44,8 +44,8 @@ bool Engine::acc_k2_observable() {
     for (int i = 0; i < 3; ++i)
       worst = std::max(worst, std::sqrt(std::max(0.0, r.cov(m.k2_col() + i, m.k2_col() + i))));
     if (worst <= kK2MaxSigma) return true;
-    why = "its 1-sigma would be " + fmt("%.3g mg/g^2", worst / kMgPerG2) + ", more than " +
-          fmt("%.2g mg/g^2", kK2MaxSigma / kMgPerG2);
+    why = "its 1-sigma would be " + text::printf_line("%.3g mg/g^2", worst / kMgPerG2) +
+          ", more than " + text::printf_line("%.2g mg/g^2", kK2MaxSigma / kMgPerG2);
     if (kb == 0) break;
   }
   res.warnings.push_back(

@@ -92,19 +92,21 @@ void Engine::gyr_try_g2(const GyrStaticModel &bm, const LsqResult & /*best*/, bo
     smax = std::max(smax, std::sqrt(std::max(0.0, r.cov(m.g2_col() + k, m.g2_col() + k))));
   if (smax > plausible_range("gyr.g_sens2.0.0"))
     return reject("not determined by these poses (1-sigma up to " +
-                  fmt("%.3g (deg/h)/g^2", smax / kDphPerG2) + " against a plausible range of " +
-                  fmt("%.3g", plausible_range("gyr.g_sens2.0.0") / kDphPerG2) + ")");
+                  text::printf_line("%.3g (deg/h)/g^2", smax / kDphPerG2) +
+                  " against a plausible range of " +
+                  text::printf_line("%.3g", plausible_range("gyr.g_sens2.0.0") / kDphPerG2) + ")");
   const double n = static_cast<double>(L.y.size());
   const double b0 = bic_of(without, n, bm.np()), b1 = bic_of(r, n, bm.np() + 15);
-  g2_note = "; G2 by BIC {without " + fmt("%.1f", b0) + ", with " + fmt("%.1f", b1) + "}";
+  g2_note = "; G2 by BIC {without " + text::printf_line("%.1f", b0) + ", with " +
+            text::printf_line("%.1f", b1) + "}";
   if (b1 < b0) {
     *out_m = m;
     *out_r = r;
     return;
   }
-  reject("not supported by the data (BIC " + fmt("%.1f", b1) + " with it against " +
-         fmt("%.1f", b0) + " without; its 1-sigma up to " +
-         fmt("%.3g (deg/h)/g^2", smax / kDphPerG2) + ")");
+  reject("not supported by the data (BIC " + text::printf_line("%.1f", b1) + " with it against " +
+         text::printf_line("%.1f", b0) + " without; its 1-sigma up to " +
+         text::printf_line("%.3g (deg/h)/g^2", smax / kDphPerG2) + ")");
 }
 
 }  // namespace sc::fit::detail

@@ -250,7 +250,26 @@ LsqProblem Engine::gyr_motion_problem(const GyrMotionModel &m, const std::vector
   return p;
 }
 
+std::vector<double> Engine::acc_pose_floor2() const {
+  const double n = static_cast<double>(ints.size()), p = static_cast<double>(cov_acc.rows());
+  const double dof = n > p + 1 ? n / (n - p) : 1.0;
+  std::vector<double> f(ints.size(), 0.0);
+  for (std::size_t i = 0; i < ints.size(); ++i) {
+    double se = 0, sv = 0, m = 0;
+    for (const auto &sj : ints) {
+      if (std::abs(sj.temp - ints[i].temp) > kPoseFloorBand_degc) continue;
+      const double e = sj.a.norm() - g;
+      se += e * e;
+      sv += var_a / sj.n;
+      m += 1;
+    }
+    f[i] = std::max(0.0, (se * dof - sv) / m);
+  }
+  return f;
+}
+
 void Engine::motion_sigmas() {
+  const std::vector<double> pf2 = acc_pose_floor2();
   const double W = kEarthRate_rad_s;
   const double sh2 = opt.has_lat ? 0.5 * W * W * lat_c * lat_c : W * W / 3.0;
   double sb2 = 0;  // gyro bias uncertainty (mean over axes)
@@ -262,8 +281,12 @@ void Engine::motion_sigmas() {
     // the samples of the window they are integrated over (rest_end_attitude).
     const double nw = kRestAttitudeWindow_s / det.dt_s + 1;
     const double v_ends = var_g * det.dt_s * det.dt_s * (std::min(n0, nw) + std::min(n1, nw)) / 3.0;
-    const double v = var_g * det.dt_s * md.duration + var_a / (g * g) * (1.0 / n0 + 1.0 / n1) +
-                     v_ends + (sh2 + sb2) * md.duration * md.duration;
+    // The end directions also carry what the accelerometer model leaves at a pose beyond the
+    // noise (acc_pose_floor2), taken as isotropic: floor / g^2 per tangent axis at each end.
+    const double va = var_a * (1.0 / n0 + 1.0 / n1) + pf2[static_cast<std::size_t>(md.from)] +
+                      pf2[static_cast<std::size_t>(md.to)];
+    const double v = var_g * det.dt_s * md.duration + va / (g * g) + v_ends +
+                     (sh2 + sb2) * md.duration * md.duration;
     md.sigma = std::sqrt(v);
   }
 }
@@ -348,7 +371,8 @@ void Engine::fit_gyr_motion() {
     if (!r.full_rank) continue;
     const double n = 2.0 * use.size();
     const double bic = n * std::log(std::max(r.chi2, 1e-300) / n) + m.np() * std::log(n);
-    note += (note.empty() ? "" : ", ") + std::to_string(m.ks) + ": " + fmt("%.1f", bic);
+    note +=
+        (note.empty() ? "" : ", ") + std::to_string(m.ks) + ": " + text::printf_line("%.1f", bic);
     if (bic < best_bic) {
       best_bic = bic;
       best = r;
@@ -387,7 +411,7 @@ void Engine::fit_gyr_motion() {
   validate_motions(bm, best.x, use);
   if (best.chi2_dof > kChi2FailFactor) {
     const std::string what =
-        "gyroscope motion stage chi2/dof " + fmt("%.3g", best.chi2_dof) +
+        "gyroscope motion stage chi2/dof " + text::printf_line("%.3g", best.chi2_dof) +
         ": the integrated gyro does not carry the gravity direction from pose to pose as the "
         "noise allows (timing gaps, rotations beyond the gyro's range, or a wrong "
         "accelerometer model)" +
@@ -476,8 +500,8 @@ void Engine::validate_motions(const GyrMotionModel &m, const VectorXd &x_full,
     const std::string what =
         "the calibration predicts held-out motions worse than no calibration (gravity "
         "direction after motions " +
-        fmt("%.3g deg median", validation.motion_heldout_deg) + " against " +
-        fmt("%.3g deg", validation.motion_uncal_deg) + " without it, over " +
+        text::printf_line("%.3g deg median", validation.motion_heldout_deg) + " against " +
+        text::printf_line("%.3g deg", validation.motion_uncal_deg) + " without it, over " +
         std::to_string(use.size()) + " motions between " + std::to_string(ints.size()) +
         " rests that passed the stationarity test; `strapcal inspect` shows them)";
     if (!opt.force)

@@ -211,8 +211,9 @@ Engine::RwWhitener Engine::gyr_choose_drift(const GyrStaticModel &mm) {
       if (i != 0) try_k(c + 0.125 * i, f);  // fine about the best
   }
   gyr_floor2 *= best_fs;
-  rw_note = "; slow bias drift K = " + fmt("%.3g rad/s/sqrt(s)", std::sqrt(gyr_rw_K2)) +
-            " (maximum likelihood)";
+  rw_note =
+      "; slow bias drift K = " + text::printf_line("%.3g rad/s/sqrt(s)", std::sqrt(gyr_rw_K2)) +
+      " (maximum likelihood)";
   return rw;
 }
 
@@ -266,7 +267,8 @@ void Engine::fit_gyr_static(bool final_pass) {
       }
       const double n = static_cast<double>(L.y.size());
       const double bic = n * std::log(std::max(r.chi2, 1e-300) / n) + m.np() * std::log(n);
-      note += (note.empty() ? "" : ", ") + std::to_string(m.kb) + ": " + fmt("%.1f", bic);
+      note +=
+          (note.empty() ? "" : ", ") + std::to_string(m.kb) + ": " + text::printf_line("%.1f", bic);
       if (bic < best_bic) {
         best_bic = bic;
         best = r;
@@ -330,14 +332,15 @@ void Engine::fit_gyr_static(bool final_pass) {
     res.stages.push_back(st);
     if (best.chi2_dof > kChi2FailFactor)
       res.warnings.push_back(
-          "gyroscope static stage chi2/dof " + fmt("%.3g", best.chi2_dof) +
+          "gyroscope static stage chi2/dof " + text::printf_line("%.3g", best.chi2_dof) +
           ": the rests are noisier than the white noise of the quietest windows (tremor, or a "
           "rate that wanders); its sigmas are scaled by that factor");
     if (!g_fitted && g_sigma_unsupported > 0)
       res.warnings.push_back(
           "gyro g-sensitivity G is not determined by these poses (1-sigma up to " +
-          fmt("%.3g (rad/s)/(m/s^2)", g_sigma_unsupported) + " against a plausible range of " +
-          fmt("%.3g", plausible_range("gyr.g_sens.0.0")) +
+          text::printf_line("%.3g (rad/s)/(m/s^2)", g_sigma_unsupported) +
+          " against a plausible range of " +
+          text::printf_line("%.3g", plausible_range("gyr.g_sens.0.0")) +
           " for MEMS gyros, 0.1 deg/s/g): held at 0 (nominal)");
     else if (!g_fitted)
       res.warnings.push_back(

@@ -12,6 +12,7 @@
 #include "io/error.hpp"
 #include "io/params_json.hpp"
 #include "io/session_csv.hpp"
+#include "io/printf.hpp"
 
 namespace sc::fit {
 
@@ -31,12 +32,6 @@ namespace {
 
 constexpr double kAllanFloorPerB = 0.664;   // IEEE Std 952: Allan floor of a flicker B
 constexpr double kCommonFloorFactor = 2.0;  // as fit/engine.hpp (docs/fit.md)
-
-std::string fmt(const char *f, double a) {
-  char b[128];
-  std::snprintf(b, sizeof b, f, a);
-  return b;
-}
 
 }  // namespace
 
@@ -84,7 +79,7 @@ double table_gravity(const Session &s, const FitOptions &opt, FitResult &res) {
     res.warnings.push_back(
         "local gravity not given (--g or --lat/--alt, or table_lat_deg in the log): standard "
         "gravity " +
-        fmt("%.5f", kStandardGravity_mps2) + " m/s^2 assumed");
+        text::printf_line("%.5f", kStandardGravity_mps2) + " m/s^2 assumed");
   return g;
 }
 
@@ -109,8 +104,9 @@ void check_mountings(const Session &s, const table_detail::Windows &W) {
       if (w.mount == k && std::find(rates.begin(), rates.end(), w.rate_rad_s) == rates.end())
         rates.push_back(w.rate_rad_s);
     const Vector3d &a = W.axes[std::size_t(k)];
-    const std::string ax =
-        "(" + fmt("%g", a[0]) + ", " + fmt("%g", a[1]) + ", " + fmt("%g", a[2]) + ")";
+    const std::string ax = "(" + text::printf_line("%g", a[0]) + ", " +
+                           text::printf_line("%g", a[1]) + ", " + text::printf_line("%g", a[2]) +
+                           ")";
     if (!rest)
       throw Error(ErrorCode::NotObservable,
                   s.source + ": rate-table log: mounting " + ax + " has no rest");
@@ -137,7 +133,7 @@ void weigh_windows(Prepared &P, FitResult &res) {
     res.warnings.push_back(
         "accelerometer count weight not given (--acc-lsb): taken from the "
         "first rest as g/|r| = " +
-        fmt("%.6g m/s^2 per count", wa) + "; M_a is relative to it");
+        text::printf_line("%.6g m/s^2 per count", wa) + "; M_a is relative to it");
   }
   if (!(wg > 0)) {
     std::vector<double> k;
@@ -148,7 +144,7 @@ void weigh_windows(Prepared &P, FitResult &res) {
     res.warnings.push_back(
         "gyro count weight not given (--gyr-lsb): taken from the table's "
         "rates as " +
-        fmt("%.6g rad/s per count", wg) + "; M_g is relative to it");
+        text::printf_line("%.6g rad/s per count", wg) + "; M_g is relative to it");
   }
   for (auto &w : P.rests) {
     w.xa *= wa;
@@ -399,7 +395,8 @@ void add_stage(FitResult &res, const char *name, const VectorXd &r, int p, doubl
   st.chi2_dof = d > 0 ? st.chi2 / d : 0;
   st.condition = cond;
   st.rank = p;
-  st.optimiser = "linear least squares (QR); floor " + fmt("%.3g ", std::sqrt(floor2)) + unit +
+  st.optimiser = "linear least squares (QR); floor " +
+                 text::printf_line("%.3g ", std::sqrt(floor2)) + unit +
                  " (from the residuals: chi2 = dof)";
   res.stages.push_back(st);
 }

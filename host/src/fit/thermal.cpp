@@ -12,18 +12,13 @@
 #include "fit/thermal_detail.hpp"
 #include "fit/thermal_sensor.hpp"
 #include "io/error.hpp"
+#include "io/printf.hpp"
 
 namespace sc::fit {
 
 using namespace thermal_detail;
 
 namespace {
-
-std::string f1(const char *fmt, double a) {
-  char b[160];
-  std::snprintf(b, sizeof b, fmt, a);
-  return b;
-}
 
 constexpr double kMaxRunS = 60.0;         // an observation spans at most this
 constexpr double kSlopeHalfWindowS = 30;  // smoothing of dT/dt for the legs
@@ -120,13 +115,14 @@ PreparedRamp prepare_ramp(const Session &s, int index) {
   if (r.tilt_spread_deg > kTiltFailDeg)
     throw Error(ErrorCode::NotObservable,
                 name + ": not a single-orientation ramp (the gravity direction moves by " +
-                    f1("%.1f deg", r.tilt_spread_deg) +
+                    text::printf_line("%.1f deg", r.tilt_spread_deg) +
                     "); give the multi-position session first and the ramp with --thermal");
   if (r.temp_max_degc - r.temp_min_degc < kMinRampSpanDegc)
-    throw Error(ErrorCode::NotObservable, name + ": the temperature spans " +
-                                              f1("%.2f degC", r.temp_max_degc - r.temp_min_degc) +
-                                              "; a thermal ramp needs at least " +
-                                              f1("%.0f degC", kMinRampSpanDegc));
+    throw Error(ErrorCode::NotObservable,
+                name + ": the temperature spans " +
+                    text::printf_line("%.2f degC", r.temp_max_degc - r.temp_min_degc) +
+                    "; a thermal ramp needs at least " +
+                    text::printf_line("%.0f degC", kMinRampSpanDegc));
 
   // Legs from the smoothed slope; slower than kMinSlopeDegcPerS joins the leg before (the
   // first leg takes the sign of the first clear slope); a leg changing by less than 2 bins or
@@ -280,9 +276,9 @@ ThermalFit fit_thermal(const std::vector<const Session *> &ramps, const ThermalO
                                            : std::round(rs[0].T_read.front() * 10.0) / 10.0;
   if (fr.t_ref < fr.t_min - 0.5 || fr.t_ref > fr.t_max + 0.5)
     throw Error(ErrorCode::NotObservable,
-                "thermal: the reference temperature " + f1("%.2f degC", fr.t_ref) +
-                    " lies outside the ramps' range " + f1("%.2f", fr.t_min) + ".." +
-                    f1("%.2f degC", fr.t_max));
+                "thermal: the reference temperature " + text::printf_line("%.2f degC", fr.t_ref) +
+                    " lies outside the ramps' range " + text::printf_line("%.2f", fr.t_min) + ".." +
+                    text::printf_line("%.2f degC", fr.t_max));
   fr.t_min = std::min(fr.t_min, fr.t_ref);
   fr.t_max = std::max(fr.t_max, fr.t_ref);
   f.t_ref_degc = fr.t_ref;
@@ -372,7 +368,7 @@ ThermalFit fit_thermal(const std::vector<const Session *> &ramps, const ThermalO
   for (const ThermalRamp &r : f.ramps)
     if (r.tilt_spread_deg > kTiltWarnDeg)
       f.warnings.push_back(r.source + ": the gravity direction moves by " +
-                           f1("%.1f deg", r.tilt_spread_deg) +
+                           text::printf_line("%.1f deg", r.tilt_spread_deg) +
                            " during the ramp (a ramp should not move)");
   bool heat = false, cool = false;
   for (const ThermalLeg &l : f.leg_list) (l.heating ? heat : cool) = true;

@@ -8,17 +8,12 @@
 #include <limits>
 
 #include "fit/inspect.hpp"
+#include "io/printf.hpp"
 
 namespace sc::fit {
 namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
-
-std::string fmt(const char *f, double a) {
-  char b[96];
-  std::snprintf(b, sizeof b, f, a);
-  return b;
-}
 
 struct RestStat {
   double t_start_s = 0, length_s = 0;
@@ -347,17 +342,17 @@ void judge_target(const Detection &d, const VerdictTargets &tg, bool have_w, Ver
                          "more turns between poses)");
   for (const auto &t : v.terms)
     if (t.determined && !t.met)
-      m.push_back(t.name + " 1-sigma " + fmt("%.3g", t.sigma) + " " + t.unit + " > target " +
-                  fmt("%.3g", t.target));
+      m.push_back(t.name + " 1-sigma " + text::printf_line("%.3g", t.sigma) + " " + t.unit +
+                  " > target " + text::printf_line("%.3g", t.target));
   if (d.n_saturated > 0)
     m.push_back(std::to_string(d.n_saturated) +
                 " gyro samples saturated (turn more slowly; those motions are excluded)");
   v.target_met = m.empty() || (m.size() == 1 && d.n_saturated > 0);
   if (v.target_met) {
     v.summary = "target met: " + std::to_string(v.n_poses) + " poses, acc bias " +
-                fmt("%.2g m/s^2", v.terms[0].sigma) + ", acc scale " +
-                fmt("%.0f ppm", v.terms[1].sigma) + ", gyro scale " +
-                fmt("%.0f ppm", v.terms[5].sigma);
+                text::printf_line("%.2g m/s^2", v.terms[0].sigma) + ", acc scale " +
+                text::printf_line("%.0f ppm", v.terms[1].sigma) + ", gyro scale " +
+                text::printf_line("%.0f ppm", v.terms[5].sigma);
   } else {
     v.summary = "not yet: " + m.front();
     for (std::size_t k = 1; k < m.size(); ++k) v.summary += "; " + m[k];
@@ -404,7 +399,7 @@ std::string verdict_text(const Verdict &v) {
       std::snprintf(b, sizeof b, "  %-22s determined, predicted 1-sigma %.3g %s%s%s\n",
                     t.name.c_str(), t.sigma, t.unit.c_str(),
                     t.target > 0 ? (t.met ? " (target met: <= " : " (over the target ") : "",
-                    t.target > 0 ? (fmt("%.3g", t.target) + ")").c_str() : "");
+                    t.target > 0 ? (text::printf_line("%.3g", t.target) + ")").c_str() : "");
     else
       std::snprintf(b, sizeof b, "  %-22s not determined\n", t.name.c_str());
     o += b;

@@ -14,6 +14,7 @@
 #include "importers/ros_import.hpp"
 #include "io/time_quality.hpp"
 #include "importers/ulog.hpp"
+#include "io/printf.hpp"
 
 namespace sc {
 namespace {
@@ -108,12 +109,6 @@ std::vector<Sample> pair_streams(const Stream &g, const Stream &a, const std::st
   return out;
 }
 
-std::string fmt(const char *f, double v) {
-  char b[64];
-  std::snprintf(b, sizeof b, f, v);
-  return b;
-}
-
 std::string dev_str(std::uint32_t id) {
   char b[48];
   std::snprintf(b, sizeof b, "%u (0x%06x)", id, id);
@@ -133,7 +128,7 @@ void finish(Session &s, const std::vector<Sample> &in, double max_gap_s, const s
   s.time = measure_time_quality(s, max_gap_s, &long_gap);
   if (long_gap != SIZE_MAX)
     throw Error(what + ": sample " + std::to_string(long_gap) +
-                " (t = " + fmt("%.6f", s.samples[long_gap].t_s) + " s): " +
+                " (t = " + text::printf_line("%.6f", s.samples[long_gap].t_s) + " s): " +
                 long_gap_message(s.samples[long_gap].t_s - s.samples[long_gap - 1].t_s, s.time));
 }
 
@@ -156,14 +151,15 @@ std::string temp_range(const std::vector<float> &t) {
     hi = std::max(hi, x);
   }
   if (bad == t.size()) return "temperature NaN";
-  std::string r = "temperature " + fmt("%.2f", lo) + ".." + fmt("%.2f", hi) + " degC";
+  std::string r = "temperature " + text::printf_line("%.2f", lo) + ".." +
+                  text::printf_line("%.2f", hi) + " degC";
   if (bad) r += " (" + std::to_string(bad) + " not finite)";
   return r;
 }
 
 std::string rate_str(std::size_t n, std::uint64_t first, std::uint64_t last) {
   if (n < 2 || last <= first) return "rate -";
-  return "rate " + fmt("%.1f", (n - 1) / ((last - first) * 1e-6)) + " Hz";
+  return "rate " + text::printf_line("%.1f", (n - 1) / ((last - first) * 1e-6)) + " Hz";
 }
 
 ulog::Log load_ulog(const std::vector<std::uint8_t> &bytes, const std::string &path,
@@ -179,8 +175,8 @@ std::string ulog_head(const ulog::Log &log) {
   if (it != log.info.end()) h += " " + it->second;
   h += "\n";
   if (log.dropouts)
-    h += "  " + std::to_string(log.dropouts) + " logger dropouts, " + fmt("%.3f", log.dropout_s) +
-         " s in all (they show as gaps)\n";
+    h += "  " + std::to_string(log.dropouts) + " logger dropouts, " +
+         text::printf_line("%.3f", log.dropout_s) + " s in all (they show as gaps)\n";
   if (log.appended_parts)
     h += "  appended data: " + std::to_string(log.appended_parts) + " part(s) followed\n";
   if (log.truncated_bytes)
@@ -265,7 +261,7 @@ Session ulog_session(const std::vector<std::uint8_t> &bytes, const std::string &
   for (const Sample &x : s.samples)
     for (int k = 0; k < 3; ++k)
       if (!std::isfinite(x.acc[k]) || !std::isfinite(x.gyr[k]))
-        throw Error(where + ": NaN or infinity at t = " + fmt("%.6f", x.t_s) + " s");
+        throw Error(where + ": NaN or infinity at t = " + text::printf_line("%.6f", x.t_s) + " s");
   if (summary)
     *summary = text + "  " + describe(s.time) + "\n  units: acc m/s^2, gyr rad/s" +
                (s.has_temp ? ", temperature degC\n" : ", no temperature\n");
@@ -282,7 +278,7 @@ std::string ulog_list(const std::vector<std::uint8_t> &bytes, const std::string 
            std::to_string(s.t_us.size()) + " samples";
     if (!s.t_us.empty()) {
       out += ", " + rate_str(s.t_us.size(), s.t_us.front(), s.t_us.back()) + ", " +
-             fmt("%.3f", (s.t_us.back() - s.t_us.front()) * 1e-6) + " s";
+             text::printf_line("%.3f", (s.t_us.back() - s.t_us.front()) * 1e-6) + " s";
     }
     if (s.topic != "sensor_combined")
       out += ", device id " + dev_str(s.device_id) + ", " + temp_range(s.temp_degc);
@@ -408,7 +404,7 @@ std::string dataflash_list(const std::vector<std::uint8_t> &bytes, const std::st
   for (const auto &b : log.isb)
     out += std::string("  ISBD ") + (b.gyro ? "gyro" : "accel") + " instance " +
            std::to_string(b.instance) + ": " + std::to_string(b.t_us.size()) + " samples in " +
-           std::to_string(b.batches) + " batches, " + fmt("%.1f", b.rate_hz) +
+           std::to_string(b.batches) + " batches, " + text::printf_line("%.1f", b.rate_hz) +
            " Hz (--topic ISBD)\n";
   return out;
 }

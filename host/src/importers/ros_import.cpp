@@ -8,15 +8,10 @@
 #include "io/error.hpp"
 #include "importers/ros_bag.hpp"
 #include "io/time_quality.hpp"
+#include "io/printf.hpp"
 
 namespace sc {
 namespace {
-
-std::string fmt(const char *f, double v) {
-  char b[64];
-  std::snprintf(b, sizeof b, f, v);
-  return b;
-}
 
 bool all_zero_stamps(const ros::Topic &t) {
   if (!t.imu.empty())
@@ -139,12 +134,12 @@ Session ros_bag_session(const std::string &path, const LogOptions &o, std::strin
   for (const Sample &x : s.samples)
     for (int k = 0; k < 3; ++k)
       if (!std::isfinite(x.acc[k]) || !std::isfinite(x.gyr[k]) || !std::isfinite(x.temp_degc))
-        throw Error(where + ": NaN or infinity at t = " + fmt("%.9f", x.t_s) + " s");
+        throw Error(where + ": NaN or infinity at t = " + text::printf_line("%.9f", x.t_s) + " s");
   std::size_t long_gap = SIZE_MAX;
   s.time = measure_time_quality(s, o.max_gap_s, &long_gap);
   if (long_gap != SIZE_MAX)
     throw Error(where + ": sample " + std::to_string(long_gap) +
-                " (t = " + fmt("%.9f", s.samples[long_gap].t_s) + " s): " +
+                " (t = " + text::printf_line("%.9f", s.samples[long_gap].t_s) + " s): " +
                 long_gap_message(s.samples[long_gap].t_s - s.samples[long_gap - 1].t_s, s.time));
   if (summary) {
     std::string text =
@@ -175,8 +170,9 @@ std::string ros_bag_list(const std::string &path, const LogOptions &) {
     out += "  " + t.name + " (" + (t.type.empty() ? "no schema" : t.type) + ", " + t.encoding +
            "): " + std::to_string(t.messages) + " messages";
     if (t.messages >= 2 && t.last_ns > t.first_ns)
-      out += ", rate " + fmt("%.1f", (t.messages - 1) / ((t.last_ns - t.first_ns) * 1e-9)) +
-             " Hz, " + fmt("%.3f", (t.last_ns - t.first_ns) * 1e-9) + " s";
+      out += ", rate " +
+             text::printf_line("%.1f", (t.messages - 1) / ((t.last_ns - t.first_ns) * 1e-9)) +
+             " Hz, " + text::printf_line("%.3f", (t.last_ns - t.first_ns) * 1e-9) + " s";
     if (ros::is_imu_type(t.type))
       out += std::string(", IMU (--topic)") +
              (all_zero_stamps(t) ? ", header.stamp zero (receive times used)" : "") +
@@ -187,7 +183,8 @@ std::string ros_bag_list(const std::string &path, const LogOptions &) {
         lo = std::min(lo, m.temp_degc);
         hi = std::max(hi, m.temp_degc);
       }
-      out += ", temperature " + fmt("%.2f", lo) + ".." + fmt("%.2f", hi) + " degC (--temp-topic)";
+      out += ", temperature " + text::printf_line("%.2f", lo) + ".." +
+             text::printf_line("%.2f", hi) + " degC (--temp-topic)";
     }
     out += "\n";
   }

@@ -1,7 +1,11 @@
-// strapcal host — one printf-formatted piece of text (the format checked by the compiler at
-// every call), at most 511 characters: the line builder of the text outputs.
+// strapcal host — the one formatter of numbers in text: printf_line, a printf-formatted piece
+// of text (the format checked by the compiler at every call) of at most 511 characters, and
+// the two shapes most outputs need, a %g with a given number of significant digits and a %f
+// with a given number of decimals. Every room formats through these (no local snprintf
+// helpers with a format passed in, which the compiler cannot check).
 #pragma once
 
+#include <cmath>
 #include <cstdarg>
 #include <cstdio>
 #include <string>
@@ -17,5 +21,14 @@ inline std::string printf_line(const char *f, ...) {
   va_end(ap);
   return b;
 }
+
+// v as "%.<digits>g" writes it; if_not_finite instead when v is NaN or infinite and it is given.
+inline std::string g(double v, int digits = 6, const char *if_not_finite = nullptr) {
+  if (if_not_finite && !std::isfinite(v)) return if_not_finite;
+  return printf_line("%.*g", digits, v);
+}
+
+// v as "%.<decimals>f" writes it.
+inline std::string fixed(double v, int decimals) { return printf_line("%.*f", decimals, v); }
 
 }  // namespace sc::text

@@ -11,27 +11,11 @@
 #include "io/files.hpp"
 #include "report/gnuplot.hpp"
 #include "sc/host_version.hpp"
+#include "report/html.hpp"
+#include "io/printf.hpp"
 
 namespace sc::report {
 namespace {
-
-std::string esc(const std::string &s) {
-  std::string o;
-  for (char ch : s) switch (ch) {
-      case '<': o += "&lt;"; break;
-      case '>': o += "&gt;"; break;
-      case '&': o += "&amp;"; break;
-      case '"': o += "&quot;"; break;
-      default: o += ch;
-    }
-  return o;
-}
-
-std::string num(double v, const char *f = "%.6g") {
-  char b[64];
-  std::snprintf(b, sizeof b, f, v);
-  return b;
-}
 
 double median(std::vector<double> x) {
   if (x.empty()) return 0;
@@ -63,7 +47,7 @@ bool always_zero(const LotInput &in, std::size_t k) {
 // The x axis of a plot over the units: labelled by serial.
 std::string unit_axis(const LotInput &in) {
   const double n = static_cast<double>(in.units.size());
-  std::string c = "set xlabel 'unit (serial)'\nset xrange [-0.5:" + num(n - 0.5) + "]\n";
+  std::string c = "set xlabel 'unit (serial)'\nset xrange [-0.5:" + text::g(n - 0.5, 6) + "]\n";
   if (in.units.size() > 12) c += "set xtics rotate by -60\n";
   return c;
 }
@@ -77,7 +61,7 @@ std::string group_plot(Gnuplot &gp, const LotInput &in, const std::vector<std::s
   for (std::size_t u = 0; u < in.units.size(); ++u) {
     if (!in.units[u].fitted) continue;
     d << u;
-    for (std::size_t k : ks) d << ' ' << num((in.units[u].values[k] - offset) * scale, "%.12g");
+    for (std::size_t k : ks) d << ' ' << text::g((in.units[u].values[k] - offset) * scale, 12);
     d << " \"" << in.units[u].serial << "\"\n";
   }
   const std::string f = gp.data(
@@ -98,7 +82,7 @@ std::string group_plot(Gnuplot &gp, const LotInput &in, const std::vector<std::s
       const double y = (lim - offset) * scale;
       if (std::find(drawn.begin(), drawn.end(), y) != drawn.end()) continue;
       drawn.push_back(y);
-      c << ", " << num(y, "%.12g") << " with lines dt 2 lw 2 lc rgb '#d62728' title "
+      c << ", " << text::g(y, 12) << " with lines dt 2 lw 2 lc rgb '#d62728' title "
         << gp_quote(drawn.size() == 1 ? "limit" : "");
     }
   c << "\n";
@@ -109,7 +93,7 @@ std::string residual_plot(Gnuplot &gp, const LotInput &in) {
   std::ostringstream d;
   for (std::size_t u = 0; u < in.units.size(); ++u)
     if (in.units[u].fitted)
-      d << u << ' ' << num(in.units[u].g_rms_after_mps2, "%.9g") << " \"" << in.units[u].serial
+      d << u << ' ' << text::g(in.units[u].g_rms_after_mps2, 9) << " \"" << in.units[u].serial
         << "\"\n";
   const std::string f = gp.data("residual.dat", d.str());
   return gp.svg("set title 'gravity magnitude rms after calibration'\n" + unit_axis(in) +
@@ -160,10 +144,10 @@ std::string render_lot_report(const LotInput &in) {
     npass += u.fitted && u.failures.empty();
   }
   h << "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n<title>"
-    << esc(in.title) << "</title>\n<style>" << kStyle << "</style>\n</head>\n<body>\n<h1>"
-    << esc(in.title) << "</h1>\n<table class=\"meta\">\n";
+    << html_escape(in.title) << "</title>\n<style>" << kStyle << "</style>\n</head>\n<body>\n<h1>"
+    << html_escape(in.title) << "</h1>\n<table class=\"meta\">\n";
   auto row = [&](const std::string &k, const std::string &v) {
-    h << "<tr><th>" << esc(k) << "</th><td>" << esc(v) << "</td></tr>\n";
+    h << "<tr><th>" << html_escape(k) << "</th><td>" << html_escape(v) << "</td></tr>\n";
   };
   row("sessions", in.source);
   row("units", std::to_string(in.units.size()) + " (" + std::to_string(nfit) + " fitted, " +
@@ -181,16 +165,16 @@ std::string render_lot_report(const LotInput &in) {
     const auto &x = in.units[u];
     const bool pass = x.fitted && x.failures.empty();
     h << "<tr class=\"" << (pass ? "pass" : "fail") << "\"><td>" << u << "</td><td>"
-      << esc(x.serial) << "</td><td>" << esc(x.session) << "</td>";
+      << html_escape(x.serial) << "</td><td>" << html_escape(x.session) << "</td>";
     if (x.fitted)
-      h << "<td class=\"num\">" << num(x.g_rms_after_mps2, "%.4g") << "</td><td class=\"num\">"
-        << num(x.dir_rms_after_deg, "%.4g") << "</td><td class=\"num\">"
-        << num(x.rest_rate_rms_after_dph, "%.4g") << "</td>";
+      h << "<td class=\"num\">" << text::g(x.g_rms_after_mps2, 4) << "</td><td class=\"num\">"
+        << text::g(x.dir_rms_after_deg, 4) << "</td><td class=\"num\">"
+        << text::g(x.rest_rate_rms_after_dph, 4) << "</td>";
     else
-      h << "<td colspan=\"3\">not fitted: " << esc(x.error) << "</td>";
+      h << "<td colspan=\"3\">not fitted: " << html_escape(x.error) << "</td>";
     std::string res = pass ? "pass" : "FAIL";
     for (const auto &f : x.failures) res += "; " + f;
-    h << "<td>" << esc(res) << "</td></tr>\n";
+    h << "<td>" << html_escape(res) << "</td></tr>\n";
   }
   h << "</table>\n";
 
@@ -232,14 +216,15 @@ std::string render_lot_report(const LotInput &in) {
     const bool m = g.diag >= 0;
     const std::string ylabel = m ? (g.diag == 1 ? "scale error, ppm" : "misalignment, ppm (urad)")
                                  : "bias (" + in.params[ks[0]].unit + ")";
-    h << "<figure class=\"plot\" data-plot=\"" << esc(g.title) << "\">\n"
+    h << "<figure class=\"plot\" data-plot=\"" << html_escape(g.title) << "\">\n"
       << inline_svg(group_plot(gp, in, ks, g.title, ylabel, g.diag == 1 ? 1.0 : 0.0, m ? 1e6 : 1.0),
                     "g" + std::to_string(ks[0]) + "_" + std::to_string(g.diag + 1) + "_")
-      << "\n<figcaption>" << esc(g.title) << " of every fitted unit</figcaption></figure>\n";
+      << "\n<figcaption>" << html_escape(g.title)
+      << " of every fitted unit</figcaption></figure>\n";
   }
   h << "<table>\n<tr><th>parameter</th><th>unit</th><th>mean</th><th>std</th><th>min</th>"
        "<th>max</th><th>outliers (robust z &gt; "
-    << num(kOutlierRobustZ, "%.3g") << ")</th></tr>\n";
+    << text::g(kOutlierRobustZ, 3) << ")</th></tr>\n";
   for (std::size_t k = 0; k < in.params.size(); ++k) {
     std::vector<double> x;
     for (const auto &u : in.units)
@@ -255,11 +240,12 @@ std::string render_lot_report(const LotInput &in) {
     std::string outl;
     for (std::size_t u : lot_outliers(in, k))
       outl += (outl.empty() ? "" : ", ") + in.units[u].serial;
-    h << "<tr><td>" << esc(in.params[k].name) << "</td><td>" << esc(in.params[k].unit)
-      << "</td><td class=\"num\">" << num(mean) << "</td><td class=\"num\">" << num(sd, "%.3g")
-      << "</td><td class=\"num\">" << num(*std::min_element(x.begin(), x.end()))
-      << "</td><td class=\"num\">" << num(*std::max_element(x.begin(), x.end())) << "</td><td>"
-      << esc(outl.empty() ? "-" : outl) << "</td></tr>\n";
+    h << "<tr><td>" << html_escape(in.params[k].name) << "</td><td>"
+      << html_escape(in.params[k].unit) << "</td><td class=\"num\">" << text::g(mean, 6)
+      << "</td><td class=\"num\">" << text::g(sd, 3) << "</td><td class=\"num\">"
+      << text::g(*std::min_element(x.begin(), x.end()), 6) << "</td><td class=\"num\">"
+      << text::g(*std::max_element(x.begin(), x.end()), 6) << "</td><td>"
+      << html_escape(outl.empty() ? "-" : outl) << "</td></tr>\n";
   }
   h << "</table>\n</body>\n</html>\n";
   return h.str();

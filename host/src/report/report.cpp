@@ -11,6 +11,8 @@
 #include "report/gnuplot.hpp"
 #include "report/plots.hpp"
 #include "sc/host_version.hpp"
+#include "report/html.hpp"
+#include "io/printf.hpp"
 
 namespace sc::report {
 
@@ -18,27 +20,6 @@ namespace {
 
 const char *kAxisColour[3] = {"#d62728", "#2ca02c", "#1f77b4"};
 const char *kAxisName[3] = {"x", "y", "z"};
-
-std::string esc(const std::string &s) {
-  std::string o;
-  for (char c : s) {
-    switch (c) {
-      case '&': o += "&amp;"; break;
-      case '<': o += "&lt;"; break;
-      case '>': o += "&gt;"; break;
-      case '"': o += "&quot;"; break;
-      default: o += c;
-    }
-  }
-  return o;
-}
-
-std::string fmt(double v, const char *f = "%.6g") {
-  if (!std::isfinite(v)) return "n/a";
-  char b[64];
-  std::snprintf(b, sizeof b, f, v);
-  return b;
-}
 
 // Data value for gnuplot: NaN is written as "nan" (set datafile missing 'nan').
 std::string gv(double v) {
@@ -187,13 +168,13 @@ std::string thermal_plot(Gnuplot &gp, const ThermalRampAxis &a, int n) {
 
 void figure(std::ostringstream &h, const std::string &name, const std::string &svg_doc,
             const std::string &caption) {
-  h << "<figure class=\"plot\" data-plot=\"" << esc(name) << "\">\n"
-    << inline_svg(svg_doc, name + "_") << "\n<figcaption>" << esc(caption)
+  h << "<figure class=\"plot\" data-plot=\"" << html_escape(name) << "\">\n"
+    << inline_svg(svg_doc, name + "_") << "\n<figcaption>" << html_escape(caption)
     << "</figcaption></figure>\n";
 }
 
 void not_available(std::ostringstream &h, const std::string &what) {
-  h << "<p class=\"na\">Not available: " << esc(what) << "</p>\n";
+  h << "<p class=\"na\">Not available: " << html_escape(what) << "</p>\n";
 }
 
 std::string now_utc() {
@@ -224,10 +205,10 @@ std::string render_report(const ReportInput &in) {
   Gnuplot gp;
   std::ostringstream h;
   h << "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n<title>"
-    << esc(in.title) << "</title>\n<style>" << kStyle << "</style>\n</head>\n<body>\n";
-  h << "<h1>" << esc(in.title) << "</h1>\n<table class=\"meta\">\n";
+    << html_escape(in.title) << "</title>\n<style>" << kStyle << "</style>\n</head>\n<body>\n";
+  h << "<h1>" << html_escape(in.title) << "</h1>\n<table class=\"meta\">\n";
   auto row = [&](const std::string &k, const std::string &v) {
-    h << "<tr><th>" << esc(k) << "</th><td>" << esc(v) << "</td></tr>\n";
+    h << "<tr><th>" << html_escape(k) << "</th><td>" << html_escape(v) << "</td></tr>\n";
   };
   row("sensor serial", in.serial.empty() ? "(none)" : in.serial);
   row("session", in.session_source.empty() ? "(none)" : in.session_source);
@@ -242,7 +223,7 @@ std::string render_report(const ReportInput &in) {
     h << "<p>None.</p>\n";
   } else {
     h << "<div class=\"warn\"><ul>\n";
-    for (const auto &w : in.warnings) h << "<li>" << esc(w) << "</li>\n";
+    for (const auto &w : in.warnings) h << "<li>" << html_escape(w) << "</li>\n";
     h << "</ul></div>\n";
   }
 
@@ -276,9 +257,13 @@ std::string render_report(const ReportInput &in) {
                       ? (t.points_note.empty() ? std::string("points: measured") : t.points_note) +
                             "; "
                       : std::string()) +
-                 "lines: the fitted polynomial about T_ref = " + fmt(t.t_ref_degc, "%.1f") +
-                 " degC over the calibrated range " + fmt(t.t_min_degc, "%.1f") + ".." +
-                 fmt(t.t_max_degc, "%.1f") + " degC.");
+                 "lines: the fitted polynomial about T_ref = " +
+                 (std::isfinite(t.t_ref_degc) ? text::fixed(t.t_ref_degc, 1) : std::string("n/a")) +
+                 " degC over the calibrated range " +
+                 (std::isfinite(t.t_min_degc) ? text::fixed(t.t_min_degc, 1) : std::string("n/a")) +
+                 ".." +
+                 (std::isfinite(t.t_max_degc) ? text::fixed(t.t_max_degc, 1) : std::string("n/a")) +
+                 " degC.");
   }
   if (in.temperature.empty()) not_available(h, "no temperature terms in the input");
   if (!in.thermal.empty()) {
@@ -290,13 +275,14 @@ std::string render_report(const ReportInput &in) {
       if (svg.empty())
         not_available(h, a.title + ": no data");
       else
-        figure(h, name, svg,
-               a.title +
-                   ": the ramps' runs by leg (each minus its ramp's constant), the curve "
-                   "the firmware gets about T_ref = " +
-                   fmt(a.t_ref_degc, "%.1f") +
-                   " degC, and each run's residual when its temperature bin was held out. " +
-                   a.caption);
+        figure(
+            h, name, svg,
+            a.title +
+                ": the ramps' runs by leg (each minus its ramp's constant), the curve "
+                "the firmware gets about T_ref = " +
+                (std::isfinite(a.t_ref_degc) ? text::fixed(a.t_ref_degc, 1) : std::string("n/a")) +
+                " degC, and each run's residual when its temperature bin was held out. " +
+                a.caption);
     }
   }
 
@@ -305,8 +291,9 @@ std::string render_report(const ReportInput &in) {
     not_available(h, "no Allan analysis given (strapcal allan)");
   } else {
     const auto &a = *in.allan;
-    h << "<p>" << esc(a.source) << ": " << a.n_samples << " samples at " << fmt(a.rate_hz)
-      << " Hz. Intervals: " << esc(a.edf_method) << ".</p>\n";
+    h << "<p>" << html_escape(a.source) << ": " << a.n_samples << " samples at "
+      << text::g(a.rate_hz, 6, "n/a") << " Hz. Intervals: " << html_escape(a.edf_method)
+      << ".</p>\n";
     for (const char *triad : {"acc", "gyr"}) {
       const std::string cmd = allan_plot_commands(gp, a, triad);
       if (cmd.empty()) continue;
@@ -325,29 +312,30 @@ std::string render_report(const ReportInput &in) {
                                            &cv.terms.rate_ramp};
       for (int k = 0; k < 5; ++k) {
         const auto &t = *ts[k];
-        h << "<tr" << (t.found ? "" : " class=\"notfound\"") << "><td>" << esc(cv.name)
+        h << "<tr" << (t.found ? "" : " class=\"notfound\"") << "><td>" << html_escape(cv.name)
           << "</td><td>" << names[k] << "</td><td class=\"num\">"
-          << (t.found ? fmt(t.value, "%.4g") : "not found") << "</td><td class=\"num\">"
-          << (std::isfinite(t.lo) ? fmt(t.lo, "%.3g") + " .. " + fmt(t.hi, "%.3g") : "")
-          << "</td><td>" << esc(t.unit) << "</td><td>" << esc(t.note) << "</td></tr>\n";
+          << (t.found ? text::g(t.value, 4, "n/a") : "not found") << "</td><td class=\"num\">"
+          << (std::isfinite(t.lo) ? text::g(t.lo, 3, "n/a") + " .. " + text::g(t.hi, 3, "n/a") : "")
+          << "</td><td>" << html_escape(t.unit) << "</td><td>" << html_escape(t.note)
+          << "</td></tr>\n";
       }
     }
     h << "</table>\n";
   }
 
   if (!in.gyro_comparison.empty()) {
-    h << "<h2 id=\"rate-table\">Rate table against hand turns</h2>\n<p>" << esc(in.comparison_note)
-      << "</p>\n";
+    h << "<h2 id=\"rate-table\">Rate table against hand turns</h2>\n<p>"
+      << html_escape(in.comparison_note) << "</p>\n";
     h << "<table class=\"params compare\">\n<tr><th>gyro term</th><th>rate table</th>"
          "<th>1-sigma</th><th>hand turns</th><th>1-sigma</th><th>sigma ratio</th>"
          "<th>unit</th></tr>\n";
     for (const auto &c : in.gyro_comparison)
-      h << "<tr><td>" << esc(c.name) << "</td><td class=\"num\">" << fmt(c.value, "%.8g")
-        << "</td><td class=\"num\">" << fmt(c.sigma, "%.3g") << "</td><td class=\"num\">"
-        << fmt(c.hand_value, "%.8g") << "</td><td class=\"num\">" << fmt(c.hand_sigma, "%.3g")
-        << "</td><td class=\"num\">"
-        << (c.sigma > 0 ? fmt(c.hand_sigma / c.sigma, "%.3g") : std::string("n/a")) << "</td><td>"
-        << esc(c.unit) << "</td></tr>\n";
+      h << "<tr><td>" << html_escape(c.name) << "</td><td class=\"num\">"
+        << text::g(c.value, 8, "n/a") << "</td><td class=\"num\">" << text::g(c.sigma, 3, "n/a")
+        << "</td><td class=\"num\">" << text::g(c.hand_value, 8, "n/a") << "</td><td class=\"num\">"
+        << text::g(c.hand_sigma, 3, "n/a") << "</td><td class=\"num\">"
+        << (c.sigma > 0 ? text::g(c.hand_sigma / c.sigma, 3, "n/a") : std::string("n/a"))
+        << "</td><td>" << html_escape(c.unit) << "</td></tr>\n";
     h << "</table>\n";
   }
 
@@ -358,10 +346,10 @@ std::string render_report(const ReportInput &in) {
     h << "<table class=\"params\">\n<tr><th>parameter</th><th>value</th><th>1-sigma</th>"
          "<th>unit</th></tr>\n";
     for (const auto &p : in.params)
-      h << "<tr><td>" << esc(p.name) << "</td><td class=\"num\">" << fmt(p.value, "%.8g")
-        << "</td><td class=\"num\">"
-        << (std::isfinite(p.sigma) && p.sigma >= 0 ? fmt(p.sigma, "%.3g") : "n/a") << "</td><td>"
-        << esc(p.unit) << "</td></tr>\n";
+      h << "<tr><td>" << html_escape(p.name) << "</td><td class=\"num\">"
+        << text::g(p.value, 8, "n/a") << "</td><td class=\"num\">"
+        << (std::isfinite(p.sigma) && p.sigma >= 0 ? text::g(p.sigma, 3, "n/a") : "n/a")
+        << "</td><td>" << html_escape(p.unit) << "</td></tr>\n";
     h << "</table>\n";
   }
   h << "</body>\n</html>\n";
