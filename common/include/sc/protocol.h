@@ -100,6 +100,8 @@ typedef enum {
  * fields are little-endian. Result codes are NRC wire values (sc_nrc_t): 0x00 done, 0x78 busy. */
 #define SC_I2C_ADDR_DEFAULT 0x68u
 #define SC_I2C_BLOCK_MAX 32u
+#define SC_I2C_ID_LEN 24u    /* bytes of the ID register */
+#define SC_I2C_STATUS_LEN 8u /* bytes of the STATUS register */
 #define SC_I2C_MAP_VERSION 1u
 #define SC_I2C_ID_MAGIC0 0x53u /* 'S' */
 #define SC_I2C_ID_MAGIC1 0x43u /* 'C' */

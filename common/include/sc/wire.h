@@ -30,6 +30,49 @@ extern "C" {
  * "unknownNRC" for other values. Never NULL. */
 const char *sc_nrc_name(uint8_t nrc);
 
+/* ---- field routines: states, reasons, sources ---------------------------------------- */
+
+/* The in-field gyro-bias routines' state (status record routine_state, routine status
+ * record), why one was aborted or rejected (routine_reason), and where a field bias came from
+ * (field_source, the stored field record). docs/field.md. */
+typedef enum {
+  SC_FIELD_IDLE = 0,
+  SC_FIELD_MEASURE = 1,  /* stationary window running (pose f->pose) */
+  SC_FIELD_ROTATE = 2,   /* reversal: waiting for the rotation to the next pose and rest */
+  SC_FIELD_DONE = 3,     /* accepted: result available, may be committed */
+  SC_FIELD_REJECTED = 4, /* finished but failed an acceptance check (reason) */
+  SC_FIELD_ABORTED = 5   /* stopped early: motion, saturation, timeout or caller (reason) */
+} sc_field_state_t;
+
+/* Why a routine was aborted or rejected. */
+typedef enum {
+  SC_FIELD_OK = 0,
+  SC_FIELD_R_GYR_SPIKE = 1, /* a rate sample beyond the per-sample gate (motion, shock) */
+  SC_FIELD_R_ACC_SPIKE = 2, /* an acc sample beyond the per-sample gate (bump) */
+  SC_FIELD_R_GYR_NOISE = 3, /* block or window rate variance beyond its gate */
+  SC_FIELD_R_ACC_NOISE = 4, /* block or window acc variance beyond its gate (vibration) */
+  SC_FIELD_R_MEAN_RATE = 5, /* mean rate beyond the plausible bias (slow steady turn) */
+  SC_FIELD_R_TILT = 6,      /* gravity direction changed during the window */
+  SC_FIELD_R_GRAVITY = 7,   /* |acc| not local gravity (accelerating or bad calibration) */
+  SC_FIELD_R_SATURATED = 8, /* a sample was flagged saturated */
+  SC_FIELD_R_ROT_ANGLE = 9, /* reversal: rotation not the nominal 180 (90) deg */
+  SC_FIELD_R_ROT_TILT = 10, /* reversal: next pose not a rotation about the vertical */
+  SC_FIELD_R_TIMEOUT = 11,  /* reversal: no rest in the next pose in time */
+  SC_FIELD_R_CALLER = 12    /* sc_field_abort */
+} sc_field_reason_t;
+
+/* Where a field bias came from (stored with it). */
+typedef enum {
+  SC_FIELD_SRC_NONE = 0,
+  SC_FIELD_SRC_ZERO_RATE = 1, /* single-position zero-rate (contains horizontal Earth rate) */
+  SC_FIELD_SRC_REVERSAL2 = 2, /* two-position reversal */
+  SC_FIELD_SRC_REVERSAL4 = 3, /* four-position reversal */
+  SC_FIELD_SRC_EXTERNAL = 4   /* written by a tester (e.g. a DID write), not measured */
+} sc_field_src_t;
+
+/* A sentence for a reason ("ok" for SC_FIELD_OK, "unknown reason" otherwise). Never NULL. */
+const char *sc_field_reason_str(sc_field_reason_t r);
+
 /* ---- status DID FD01 ------------------------------------------------------------------ */
 
 #define SC_DEVICE_STATUS_VERSION 3u

@@ -669,22 +669,3 @@ sc_status_t sc_field_commit(const sc_field_t *f, sc_store_t *store) {
   if (st != SC_OK) return st;
   return sc_store_field_write(store, &b);
 }
-
-const char *sc_field_reason_str(sc_field_reason_t r) {
-  switch (r) {
-    case SC_FIELD_OK: return "ok";
-    case SC_FIELD_R_GYR_SPIKE: return "rate sample beyond the per-sample gate (motion)";
-    case SC_FIELD_R_ACC_SPIKE: return "acceleration sample beyond the per-sample gate (bump)";
-    case SC_FIELD_R_GYR_NOISE: return "rate variance beyond its gate (motion)";
-    case SC_FIELD_R_ACC_NOISE: return "acceleration variance beyond its gate (vibration)";
-    case SC_FIELD_R_MEAN_RATE: return "mean rate beyond the plausible bias (steady turn)";
-    case SC_FIELD_R_TILT: return "gravity direction changed during the window";
-    case SC_FIELD_R_GRAVITY: return "specific force is not local gravity";
-    case SC_FIELD_R_SATURATED: return "saturated sample";
-    case SC_FIELD_R_ROT_ANGLE: return "rotation between poses is not the nominal angle";
-    case SC_FIELD_R_ROT_TILT: return "next pose is not a rotation about the vertical";
-    case SC_FIELD_R_TIMEOUT: return "no rest in the next pose in time";
-    case SC_FIELD_R_CALLER: return "aborted by the caller";
-  }
-  return "unknown reason";
-}

@@ -10,7 +10,6 @@
 #include "io/error.hpp"
 #include "io/files.hpp"
 #include "io/params_json.hpp"
-#include "sc/device.h"
 #include "sc/image.h"
 #include "transport/ops.hpp"
 #include "transport/ops_dronecan.hpp"

@@ -14,10 +14,9 @@
 
 #include "io/files.hpp"
 #include "io/params_json.hpp"
-#include "sc/device.h"
-#include "sc/field.h"
 #include "sc/isotp.h"
 #include "sc/le.h"
+#include "sc/wire.h"
 #include "transport/stream.hpp"
 
 namespace sc::transport {

@@ -6,7 +6,7 @@
 #include <cstdio>
 
 #include "io/printf.hpp"
-#include "sc/device.h"
+#include "sc/wire.h"
 
 namespace sc::transport {
 

@@ -6,7 +6,6 @@
 #include <cstdio>
 #include <thread>
 
-#include "sc/i2c_target.h"
 #include "sc/le.h"
 #include "sc/protocol.h"
 #include "sc/wire.h"

@@ -40,6 +40,7 @@
 #include "sc/params.h"
 #include "sc/status.h"
 #include "sc/store.h"
+#include "sc/wire.h"
 
 #ifdef __cplusplus
 extern "C" {
@@ -81,32 +82,6 @@ void sc_field_config_default(sc_field_config_t *cfg, uint32_t rate_hz);
 
 /* SC_OK or SC_ERR_ARG (which field is wrong is not reported: see docs/field.md for ranges). */
 sc_status_t sc_field_config_check(const sc_field_config_t *cfg);
-
-typedef enum {
-  SC_FIELD_IDLE = 0,
-  SC_FIELD_MEASURE = 1,  /* stationary window running (pose f->pose) */
-  SC_FIELD_ROTATE = 2,   /* reversal: waiting for the rotation to the next pose and rest */
-  SC_FIELD_DONE = 3,     /* accepted: result available, may be committed */
-  SC_FIELD_REJECTED = 4, /* finished but failed an acceptance check (reason) */
-  SC_FIELD_ABORTED = 5   /* stopped early: motion, saturation, timeout or caller (reason) */
-} sc_field_state_t;
-
-/* Why a routine was aborted or rejected. */
-typedef enum {
-  SC_FIELD_OK = 0,
-  SC_FIELD_R_GYR_SPIKE = 1, /* a rate sample beyond the per-sample gate (motion, shock) */
-  SC_FIELD_R_ACC_SPIKE = 2, /* an acc sample beyond the per-sample gate (bump) */
-  SC_FIELD_R_GYR_NOISE = 3, /* block or window rate variance beyond its gate */
-  SC_FIELD_R_ACC_NOISE = 4, /* block or window acc variance beyond its gate (vibration) */
-  SC_FIELD_R_MEAN_RATE = 5, /* mean rate beyond the plausible bias (slow steady turn) */
-  SC_FIELD_R_TILT = 6,      /* gravity direction changed during the window */
-  SC_FIELD_R_GRAVITY = 7,   /* |acc| not local gravity (accelerating or bad calibration) */
-  SC_FIELD_R_SATURATED = 8, /* a sample was flagged saturated */
-  SC_FIELD_R_ROT_ANGLE = 9, /* reversal: rotation not the nominal 180 (90) deg */
-  SC_FIELD_R_ROT_TILT = 10, /* reversal: next pose not a rotation about the vertical */
-  SC_FIELD_R_TIMEOUT = 11,  /* reversal: no rest in the next pose in time */
-  SC_FIELD_R_CALLER = 12    /* sc_field_abort */
-} sc_field_reason_t;
 
 /* Result. Valid when the state is SC_FIELD_DONE (and, for information, REJECTED). */
 typedef struct {
@@ -201,9 +176,6 @@ sc_status_t sc_field_commit(const sc_field_t *f, sc_store_t *store);
 
 /* The stored-form field bias of a DONE result (what sc_field_commit writes). */
 sc_status_t sc_field_to_bias(const sc_field_t *f, sc_field_bias_t *out);
-
-/* A short static name of a reason (never NULL). */
-const char *sc_field_reason_str(sc_field_reason_t r);
 
 #ifdef __cplusplus
 }

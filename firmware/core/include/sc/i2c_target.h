@@ -29,8 +29,6 @@ extern "C" {
 #endif
 
 #define SC_I2C_BUF_SIZE SC_UDS_MAX_MSG
-#define SC_I2C_ID_LEN 24u
-#define SC_I2C_STATUS_LEN 8u
 
 typedef struct {
   const sc_uds_ops_t *ops;

@@ -42,6 +42,7 @@
 #include "sc/params.h"
 #include "sc/port.h"
 #include "sc/status.h"
+#include "sc/wire.h"
 
 #ifdef __cplusplus
 extern "C" {
@@ -53,15 +54,6 @@ extern "C" {
 #define SC_STORE_FIELD_RECORD 40u   /* bytes per field-bias record */
 #define SC_STORE_MIN_SECTOR 512u    /* smallest sector_size accepted */
 #define SC_STORE_ERASE_RATED 10000u /* typical rated erase cycles (status flag `worn`) */
-
-/* Where a field bias came from (stored with it). */
-typedef enum {
-  SC_FIELD_SRC_NONE = 0,
-  SC_FIELD_SRC_ZERO_RATE = 1, /* single-position zero-rate (contains horizontal Earth rate) */
-  SC_FIELD_SRC_REVERSAL2 = 2, /* two-position reversal */
-  SC_FIELD_SRC_REVERSAL4 = 3, /* four-position reversal */
-  SC_FIELD_SRC_EXTERNAL = 4   /* written by a tester (e.g. a DID write), not measured */
-} sc_field_src_t;
 
 /* One field-bias value as stored. Output units (the b_field of the model, sc/params.h). */
 typedef struct {
