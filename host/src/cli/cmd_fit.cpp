@@ -21,6 +21,7 @@
 #include "io/error.hpp"
 #include "io/files.hpp"
 #include "io/params_json.hpp"
+#include "io/read_digest.hpp"
 #include "io/session_csv.hpp"
 #include "report/report.hpp"
 #include "sc/comp.h"
@@ -226,6 +227,7 @@ void run(const Opts &o) {
     return;
   }
   std::vector<std::string> inputs;
+  sc::keep_read_digests(true);  // the provenance hashes the bytes read (io/files.hpp)
   sc::Session s = load_input(o, inputs);
   sc::fit::FitOptions fo = fit_options(o);
   sc::ParamsFile truth;

@@ -34,7 +34,15 @@ int main(int argc, char **argv) {
   auto &cmds = sc::cli::registry();
   std::sort(cmds.begin(), cmds.end(),
             [](const sc::cli::Command &a, const sc::cli::Command &b) { return a.name < b.name; });
-  for (auto &c : cmds) c.setup(app);
+  // A run that names a subcommand builds that one's options only (issue 30: building all of
+  // them cost a few ms of every run); anything else (help, a typo) builds them all.
+  const sc::cli::Command *chosen = nullptr;
+  for (const auto &c : cmds)
+    if (argc > 1 && c.name == argv[1]) chosen = &c;
+  if (chosen)
+    chosen->setup(app);
+  else
+    for (auto &c : cmds) c.setup(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError &e) {

@@ -142,22 +142,55 @@ struct AccSums {
   }
 };
 
-// The gate's raw runs (untrimmed; detect_refine.cpp draws their boundaries).
-std::vector<Interval> raw_runs(const std::vector<float> &sa, const std::vector<float> &sg, double k,
-                               double kg) {
+// The gate of every sample for any accelerometer factor k: key[i] is the accelerometer
+// statistic where the gyro statistic passes its gate (+inf where it does not, or where the
+// statistic is not a number), so that sample i passes at k exactly when key[i] <= k. Block
+// minima and maxima let a candidate skip the blocks that pass or fail whole (issue 30: the 24
+// candidates scanned every sample of a 1 kHz hour each).
+struct GateKeys {
+  static constexpr std::size_t kBlock = 64;
+  std::vector<float> key, lo, hi;
+  void finish() {
+    const std::size_t n = key.size(), nb = (n + kBlock - 1) / kBlock;
+    lo.assign(nb, 0.0F);
+    hi.assign(nb, 0.0F);
+    for (std::size_t b = 0; b < nb; ++b) {
+      const auto first = key.begin() + static_cast<std::ptrdiff_t>(b * kBlock);
+      const auto last = key.begin() + static_cast<std::ptrdiff_t>(std::min(n, (b + 1) * kBlock));
+      const auto mm = std::minmax_element(first, last);
+      lo[b] = *mm.first;
+      hi[b] = *mm.second;
+    }
+  }
+};
+
+float gate_key(double sa, double sg, double kg) {
+  const auto a = static_cast<float>(sa), g = static_cast<float>(sg);
+  const auto kgf = static_cast<float>(kg);
+  return g <= kgf && a <= std::numeric_limits<float>::max() ? a
+                                                            : std::numeric_limits<float>::infinity();
+}
+
+// The gate's raw runs at factor k (untrimmed; detect_refine.cpp draws their boundaries).
+std::vector<Interval> raw_runs(const GateKeys &g, double k) {
   std::vector<Interval> out;
-  const std::size_t n = sa.size();
-  const auto ka = static_cast<float>(k), kgf = static_cast<float>(kg);
-  for (std::size_t i = 0; i < n;) {
-    if (!(sa[i] <= ka && sg[i] <= kgf)) {
-      ++i;
+  const std::size_t n = g.key.size(), B = GateKeys::kBlock;
+  const auto ka = static_cast<float>(k);
+  bool open = false;
+  std::size_t start = 0;
+  const auto pass = [&](std::size_t i, bool p) {
+    if (p && !open) start = i;
+    if (!p && open) out.push_back({start, i});
+    open = p;
+  };
+  for (std::size_t b = 0; b < g.lo.size(); ++b) {
+    if (g.hi[b] <= ka || !(g.lo[b] <= ka)) {
+      pass(b * B, g.hi[b] <= ka);
       continue;
     }
-    std::size_t j = i;
-    while (j < n && sa[j] <= ka && sg[j] <= kgf) ++j;
-    out.push_back({i, j});
-    i = j;
+    for (std::size_t i = b * B, e = std::min(n, i + B); i < e; ++i) pass(i, g.key[i] <= ka);
   }
+  if (open) out.push_back({start, n});
   return out;
 }
 
@@ -544,8 +577,12 @@ Detection detect_static(const Session &s, const DetectOptions &opt) {
   probe_noise(v, probes, nu, s.acc_unit == AccUnit::Lsb, s.gyr_unit == GyrUnit::Lsb, nv, floor_var);
   const RestTrack track = rest_track(probes, n, w, sd_stat, nv, d);
 
-  // ---- pass 2: the two statistics of every sample.
-  std::vector<float> sa(n), sg(n);
+  // ---- gyro gate: fixed multiple of the rest noise (tremor tolerated, turns refused).
+  const double k_white = std::max(2.0, 1 + 8 * sd_stat);
+  d.gyr_threshold_factor = kGyroGate;
+  // ---- pass 2: the two statistics of every sample, kept as the gate's key.
+  GateKeys gate;
+  gate.key.resize(n);
   const double wfac = nu / static_cast<double>(w);
   sliding(v, w, h, n - h, [&](std::size_t c, const double *var, const double *mean) {
     double a = 0, g = 0;
@@ -554,15 +591,11 @@ Detection detect_static(const Session &s, const DetectOptions &opt) {
       const double dm = mean[3 + ax] - track.rate(ax, c);
       g += (var[3 + ax] * wfac + dm * dm) / nv[3 + ax];
     }
-    sa[c] = static_cast<float>(a / 3.0);
-    sg[c] = static_cast<float>(g / 3.0);
+    gate.key[c] = gate_key(a / 3.0, g / 3.0, d.gyr_threshold_factor);
   });
-  for (std::size_t i = 0; i < h; ++i) sa[i] = sa[h], sg[i] = sg[h];
-  for (std::size_t i = n - h; i < n; ++i) sa[i] = sa[n - h - 1], sg[i] = sg[n - h - 1];
-
-  // ---- gyro gate: fixed multiple of the rest noise (tremor tolerated, turns refused).
-  const double k_white = std::max(2.0, 1 + 8 * sd_stat);
-  d.gyr_threshold_factor = kGyroGate;
+  for (std::size_t i = 0; i < h; ++i) gate.key[i] = gate.key[h];
+  for (std::size_t i = n - h; i < n; ++i) gate.key[i] = gate.key[n - h - 1];
+  gate.finish();
 
   // ---- accelerometer threshold candidates.
   const AccSums sums(v);
@@ -576,7 +609,7 @@ Detection detect_static(const Session &s, const DetectOptions &opt) {
   std::copy(d.gyr_rest_rate, d.gyr_rest_rate + 3, rs.gyr_rest);
   detect_detail::RefineCache cache;
   auto rests = [&](double k, std::size_t *rej) {
-    return detect_detail::refine_runs(v, raw_runs(sa, sg, k, d.gyr_threshold_factor), rs, rej,
+    return detect_detail::refine_runs(v, raw_runs(gate, k), rs, rej,
                                       &cache);
   };
   choose_threshold(d, rests, sums, nv, 1 + 4 * sd_stat, k_white);

@@ -56,53 +56,112 @@ double q90(std::vector<double> x) {
   return x[static_cast<std::size_t>(k)];
 }
 
-// Short-window statistics over the span [lo, hi) about the core's means.
+// Short-window statistics over the span [lo, hi) about the core's means, from prefix sums over
+// the span. The prefixes are kept for every sample of the span's ends, up to head and from tail
+// (where the edges are looked for), and every kStride-th one in between (four dense arrays over
+// a 1400 s rest at 1 kHz were 45 MB; issue 30). One in between is summed on from the kept one
+// before it, term by term in the order of the pass that kept them, so it is the same double;
+// two cursors follow a scan (a window's two ends) so that its step costs one term.
 class Span {
  public:
   Span(const std::vector<Sample> &v, std::size_t lo, std::size_t hi, std::size_t cb, std::size_t ce,
-       std::size_t L, const double nv[6])
-      : lo_(lo), L_(L) {
+       std::size_t L, const double nv[6], std::size_t head, std::size_t tail)
+      : v_(v), lo_(lo), L_(L) {
     double mean[6] = {0, 0, 0, 0, 0, 0};
     for (std::size_t i = cb; i < ce; ++i)
       for (int ch = 0; ch < 6; ++ch) mean[ch] += ch_of(v[i], ch);
     for (double &m : mean) m /= static_cast<double>(ce - cb);
-    for (int ax = 0; ax < 3; ++ax) mean_g_[ax] = mean[3 + ax];
-    const std::size_t m = hi - lo;
-    g2_.assign(m + 1, 0.0);
-    for (auto &a : a_) a.assign(m + 1, 0.0);
+    std::copy(mean, mean + 6, mean_);
+    std::copy(nv + 3, nv + 6, nv_g_);
     for (int ax = 0; ax < 3; ++ax) sig2_[ax] = nv[ax] / static_cast<double>(L);
-    for (std::size_t k = 0; k < m; ++k) {
-      const Sample &s = v[lo + k];
-      double g = 0;
-      for (int ax = 0; ax < 3; ++ax) {
-        const double dg = s.gyr[ax] - mean[3 + ax];
-        g += dg * dg / nv[3 + ax];
-        a_[ax][k + 1] = a_[ax][k] + (s.acc[ax] - mean[ax]);
-      }
-      g2_[k + 1] = g2_[k] + g / 3.0;
+    const std::size_t m = hi - lo;
+    nh_ = std::min(m, head > lo ? head - lo : 0);
+    t0_ = std::max(nh_, std::min(m, tail > lo ? tail - lo : 0));
+    head_.resize(nh_ + 1);
+    tail_.resize(m - t0_ + 1);
+    kept_.resize(m / kStride + 1);
+    Sums p;
+    for (std::size_t k = 0;; ++k) {
+      if (k % kStride == 0) kept_[k / kStride] = p;
+      if (k <= nh_) head_[k] = p;
+      if (k >= t0_) tail_[k - t0_] = p;
+      if (k == m) break;
+      add(p, k);
     }
+  }
+  // Both statistics of the window [c, c + L).
+  void stats(std::size_t c, double &gyr, double &acc) const {
+    const std::size_t k = c - lo_;
+    const Sums a = at(k), b = at(k + L_);
+    gyr = (b.g - a.g) / static_cast<double>(L_);
+    acc = acc_of(a, b);
   }
   // Statistics of the window [c, c + L) (c absolute, lo <= c, c + L <= hi).
   double gyr(std::size_t c) const {
     const std::size_t k = c - lo_;
-    return (g2_[k + L_] - g2_[k]) / static_cast<double>(L_);
+    const double a = at(k).g;
+    return (at(k + L_).g - a) / static_cast<double>(L_);
   }
   double acc(std::size_t c) const {
     const std::size_t k = c - lo_;
+    return acc_of(at(k), at(k + L_));
+  }
+  const double *mean_gyr() const { return mean_ + 3; }
+
+ private:
+  static constexpr std::size_t kStride = 64;
+  struct Sums {
+    double g = 0, a[3] = {0, 0, 0};
+  };
+  struct Cursor {
+    std::size_t k = 0;
+    Sums p;
+  };
+  double acc_of(const Sums &a, const Sums &b) const {
     double s = 0;
     for (int ax = 0; ax < 3; ++ax) {
-      const double d = (a_[ax][k + L_] - a_[ax][k]) / static_cast<double>(L_);
+      const double d = (b.a[ax] - a.a[ax]) / static_cast<double>(L_);
       s += d * d / sig2_[ax];
     }
     return s / 3.0;
   }
-  const double *mean_gyr() const { return mean_g_; }
+  // Prefix k -> k + 1: the term of sample lo + k.
+  void add(Sums &p, std::size_t k) const {
+    const Sample &s = v_[lo_ + k];
+    double g = 0;
+    for (int ax = 0; ax < 3; ++ax) {
+      const double dg = s.gyr[ax] - mean_[3 + ax];
+      g += dg * dg / nv_g_[ax];
+      p.a[ax] = p.a[ax] + (s.acc[ax] - mean_[ax]);
+    }
+    p.g = p.g + g / 3.0;
+  }
+  // The prefix of the first k samples of the span.
+  Sums at(std::size_t k) const {
+    if (k <= nh_) return head_[k];
+    if (k >= t0_) return tail_[k - t0_];
+    Cursor *c = nullptr;
+    for (auto &x : cur_)
+      if (x.k <= k && k - x.k < kStride && (!c || x.k > c->k)) c = &x;
+    if (!c) {
+      c = &cur_[next_];
+      next_ ^= 1;
+      c->k = k / kStride * kStride;
+      c->p = kept_[k / kStride];
+    }
+    for (; c->k < k; ++c->k) add(c->p, c->k);
+    return c->p;
+  }
 
- private:
-  double mean_g_[3] = {0, 0, 0};
+  const std::vector<Sample> &v_;
   std::size_t lo_, L_;
-  std::vector<double> g2_, a_[3];
+  double mean_[6] = {0, 0, 0, 0, 0, 0};
+  double nv_g_[3] = {0, 0, 0};
   double sig2_[3] = {0, 0, 0};
+  std::size_t nh_ = 0, t0_ = 0;
+  std::vector<Sums> head_, tail_, kept_;
+  mutable Cursor cur_[2];
+  mutable int next_ = 0;
 };
 
 // Where a rest begins and ends inside the span [lo, hi) around a raw run's core [cb, ce).
@@ -113,8 +172,10 @@ class Edges {
       : sp_(sp), lo_(lo), hi_(hi), L_(L), gap_(gap) {
     std::vector<double> lg, la;
     for (std::size_t c = cb; c + L <= ce; c += L) {
-      lg.push_back(sp.gyr(c));
-      la.push_back(sp.acc(c));
+      double g = 0, a = 0;
+      sp.stats(c, g, a);
+      lg.push_back(g);
+      la.push_back(a);
     }
     white_g_ = chi2_ratio_quantile(1 - kFalseAlarm, 3.0 * static_cast<double>(L));
     white_a_ = chi2_ratio_quantile(1 - kFalseAlarm, 3.0);
@@ -265,7 +326,11 @@ RefineCache::RunEdges run_edges(const std::vector<Sample> &v, const RefineCache:
   if (ce <= cb || ce - cb < 2 * L) return out;
   const std::size_t lo = std::max(k.prev, i > 2 * rs.w ? i - 2 * rs.w : 0);
   const std::size_t hi = std::min(k.next, j + 2 * rs.w);
-  const Span sp(v, lo, hi, cb, ce, L, rs.nv);
+  const std::size_t mid = cb + (ce - cb) / 2;
+  // The edges are looked for up to settle into the core and from settle before its end (the
+  // scans of Edges::start and Edges::end); a window there reaches L samples further.
+  const Span sp(v, lo, hi, cb, ce, L, rs.nv, std::min(cb + settle, mid) + L + 1,
+                std::max(mid, ce > settle ? ce - settle : 0));
   // A steady turn about the vertical keeps the accelerometer still and the gyro steady: a rest
   // turns at the session's rest rate, within the gate (kGyroGate noise variances).
   double dev = 0;
@@ -276,7 +341,6 @@ RefineCache::RunEdges run_edges(const std::vector<Sample> &v, const RefineCache:
   out.state = 1;
   if (dev > kGyroGate) return out;
   const Edges ed(sp, cb, ce, lo, hi, L, len.gap);
-  const std::size_t mid = cb + (ce - cb) / 2;
   out.state = 2;
   out.start = ed.start(std::min(cb + settle, mid), mid);
   out.end = ed.end(std::max({mid, ce > settle ? ce - settle : 0, out.start}), out.start);

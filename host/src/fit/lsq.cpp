@@ -255,6 +255,9 @@ LsqResult solve_lsq(const LsqProblem &p, const Eigen::VectorXd &x0, const LsqOpt
   out.r = r;
   out.chi2 = r.squaredNorm();
   out.optimiser = optimiser;
+  const int dof = p.n_res - opt.n_prior - n;
+  out.chi2_dof = dof > 0 ? out.chi2 / dof : 1.0;
+  if (!opt.want_cov) return out;
   // Singular values and V are the same bits whether or not U was formed.
   const TallSvd &dec = decompose(J * d.cwiseInverse().asDiagonal(), false);
   const Eigen::VectorXd &s = dec.singular_values();
@@ -265,8 +268,6 @@ LsqResult solve_lsq(const LsqProblem &p, const Eigen::VectorXd &x0, const LsqOpt
   out.rank = rank;
   out.full_rank = rank == n;
   out.condition = (rank == n && n > 0) ? smax / s[n - 1] : std::numeric_limits<double>::infinity();
-  const int dof = p.n_res - opt.n_prior - n;
-  out.chi2_dof = dof > 0 ? out.chi2 / dof : 1.0;
   const double scale = opt.scale_by_residual ? out.chi2_dof : 1.0;
   Eigen::MatrixXd covz = Eigen::MatrixXd::Zero(n, n);
   const Eigen::MatrixXd &V = dec.matrix_v();

@@ -25,6 +25,9 @@ struct LsqOptions {
   bool scale_by_residual = true;
   // Number of residuals that are priors (not data): not counted as data in n - p.
   int n_prior = 0;
+  // false: x, r, chi2 and chi2_dof only (a held-out refit): no decomposition at the optimum,
+  // cov empty, rank 0, condition 0, full_rank false.
+  bool want_cov = true;
 };
 
 struct LsqResult {

@@ -197,6 +197,7 @@ double Engine::acc_cv(const AccModel &m, const VectorXd &x_full, const std::vect
     LsqOptions lo;
     lo.use_nlopt = false;
     lo.max_gn_iter = 2;
+    lo.want_cov = false;  // only r.x is used
     const LsqResult r = solve_lsq(acc_problem(m, &keep), x_full, lo);
     int nf = 0;
     score += acc_heldout(&m, &r.x, fold, f, &nf);

@@ -13,6 +13,7 @@
 #include <sstream>
 
 #include "io/error.hpp"
+#include "io/read_digest.hpp"
 
 namespace sc {
 namespace {
@@ -252,11 +253,12 @@ void OutputTransaction::commit() {
   }
 }
 
-std::string sha256_file_hex(const std::string &path) {
-  const auto data = read_file_bytes(path);
+namespace {
+
+std::string sha256_hex(const void *data, std::size_t size) {
   unsigned char md[EVP_MAX_MD_SIZE];
   unsigned int len = 0;
-  if (EVP_Digest(data.data(), data.size(), md, &len, EVP_sha256(), nullptr) != 1)
+  if (EVP_Digest(data, size, md, &len, EVP_sha256(), nullptr) != 1)
     throw Error(sc::ErrorCode::Internal, "SHA-256 failed");
   static const char *hex = "0123456789abcdef";
   std::string out;
@@ -265,6 +267,67 @@ std::string sha256_file_hex(const std::string &path) {
     out += hex[md[i] & 0xF];
   }
   return out;
+}
+
+struct ReadDigest {
+  std::string path, hex;
+  dev_t dev = 0;
+  ino_t ino = 0;
+  off_t size = 0;
+  struct timespec mtime {};
+};
+
+struct ReadDigests {
+  bool on = false;
+  std::vector<ReadDigest> notes;
+};
+
+ReadDigests &read_digests() {
+  static ReadDigests d;
+  return d;
+}
+
+bool same_file(const ReadDigest &d, const struct stat &st) {
+  return S_ISREG(st.st_mode) && st.st_dev == d.dev && st.st_ino == d.ino &&
+         st.st_size == d.size && st.st_mtim.tv_sec == d.mtime.tv_sec &&
+         st.st_mtim.tv_nsec == d.mtime.tv_nsec;
+}
+
+}  // namespace
+
+void keep_read_digests(bool on) {
+  read_digests().on = on;
+  if (!on) read_digests().notes.clear();
+}
+
+void note_read_digest(const std::string &path, const struct stat &before_read, const void *data,
+                      std::size_t size) {
+  auto &d = read_digests();
+  if (!d.on || !S_ISREG(before_read.st_mode) ||
+      static_cast<off_t>(size) != before_read.st_size)
+    return;  // not a regular file, or it changed size while it was read
+  ReadDigest n;
+  n.path = path;
+  n.hex = sha256_hex(data, size);
+  n.dev = before_read.st_dev;
+  n.ino = before_read.st_ino;
+  n.size = before_read.st_size;
+  n.mtime = before_read.st_mtim;
+  for (auto &old : d.notes)
+    if (old.path == path) {
+      old = n;
+      return;
+    }
+  d.notes.push_back(n);
+}
+
+std::string sha256_file_hex(const std::string &path) {
+  struct stat st {};
+  if (::stat(path.c_str(), &st) == 0)
+    for (const auto &n : read_digests().notes)
+      if (n.path == path && same_file(n, st)) return n.hex;
+  const auto data = read_file_bytes(path);
+  return sha256_hex(data.data(), data.size());
 }
 
 }  // namespace sc

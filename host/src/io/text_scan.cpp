@@ -14,6 +14,7 @@
 #include <cstring>
 
 #include "io/error.hpp"
+#include "io/read_digest.hpp"
 
 namespace sc::text {
 
@@ -234,7 +235,8 @@ std::string slurp(const std::string &path) {
   if (fd < 0) throw Error(sc::ErrorCode::Io, path + ": cannot open: " + std::strerror(errno));
   struct stat st {};
   std::string buf;
-  if (::fstat(fd, &st) == 0 && st.st_size > 0) buf.reserve(std::size_t(st.st_size));
+  const bool have_st = ::fstat(fd, &st) == 0;
+  if (have_st && st.st_size > 0) buf.reserve(std::size_t(st.st_size));
   char chunk[1 << 16];
   while (true) {
     const ssize_t n = ::read(fd, chunk, sizeof chunk);
@@ -248,6 +250,7 @@ std::string slurp(const std::string &path) {
     buf.append(chunk, std::size_t(n));
   }
   ::close(fd);
+  if (have_st) note_read_digest(path, st, buf.data(), buf.size());  // io/files.hpp
   return buf;
 }
 
