@@ -194,15 +194,18 @@ std::vector<Interval> raw_runs(const GateKeys &g, double k) {
   return out;
 }
 
-// Smallest positive step between consecutive values of a channel (its quantisation, for
-// physical columns written from counts); 0 when the channel never changes.
-double min_step(const std::vector<Sample> &v, int ch) {
-  double m = std::numeric_limits<double>::infinity();
-  for (std::size_t i = 1; i < v.size(); ++i) {
-    const double d = std::abs(channel(v[i], ch) - channel(v[i - 1], ch));
-    if (d > 0 && d < m) m = d;
-  }
-  return std::isfinite(m) ? m : 0.0;
+// Smallest positive step between consecutive values of each channel (its quantisation, for
+// physical columns written from counts); 0 when the channel never changes. One pass for the six
+// (a pass over a 1 kHz hour's samples streams 218 MB; issue 30).
+void min_steps(const std::vector<Sample> &v, double out[6]) {
+  double m[6];
+  for (double &x : m) x = std::numeric_limits<double>::infinity();
+  for (std::size_t i = 1; i < v.size(); ++i)
+    for (int ch = 0; ch < 6; ++ch) {
+      const double d = std::abs(channel(v[i], ch) - channel(v[i - 1], ch));
+      if (d > 0 && d < m[ch]) m[ch] = d;
+    }
+  for (int ch = 0; ch < 6; ++ch) out[ch] = std::isfinite(m[ch]) ? m[ch] : 0.0;
 }
 
 bool is_rail(double ext, bool lsb, bool high) {
@@ -222,27 +225,37 @@ std::vector<unsigned char> rails(const std::vector<Sample> &v, bool gyro, bool l
   const std::size_t n = v.size();
   std::vector<unsigned char> sat(n, 0);
   auto val = [gyro](const Sample &s, int ax) { return gyro ? s.gyr[ax] : s.acc[ax]; };
-  for (int ax = 0; ax < 3; ++ax) {
-    double mx = val(v[0], ax), mn = mx;
-    for (const auto &smp : v) {
-      mx = std::max(mx, val(smp, ax));
-      mn = std::min(mn, val(smp, ax));
+  // One pass for the extremes of the three axes, one for the runs at every rail found (a pass
+  // over a 1 kHz hour streams 218 MB; issue 30).
+  double mx[3], mn[3];
+  for (int ax = 0; ax < 3; ++ax) mx[ax] = mn[ax] = val(v[0], ax);
+  for (const auto &smp : v)
+    for (int ax = 0; ax < 3; ++ax) {
+      mx[ax] = std::max(mx[ax], val(smp, ax));
+      mn[ax] = std::min(mn[ax], val(smp, ax));
     }
+  struct Rail {
+    int ax;
+    double ext;
+    std::size_t run;
+  };
+  std::vector<Rail> found;
+  for (int ax = 0; ax < 3; ++ax)
     for (int hi = 0; hi < 2; ++hi) {
-      const double ext = hi ? mx : mn;
+      const double ext = hi ? mx[ax] : mn[ax];
       const double beyond = hi ? ext - rest_hi[ax] : rest_lo[ax] - ext;
-      if (!(beyond > 100 * sig[ax]) || !is_rail(ext, lsb, hi != 0)) continue;
-      const std::size_t need = lsb ? 2 : 5;
-      std::size_t run = 0;
-      for (std::size_t i = 0; i < n; ++i) {
-        run = val(v[i], ax) == ext ? run + 1 : 0;
-        if (run == need)
-          for (std::size_t k = i + 1 - need; k <= i; ++k) sat[k] = 1;
-        else if (run > need)
-          sat[i] = 1;
-      }
+      if (beyond > 100 * sig[ax] && is_rail(ext, lsb, hi != 0)) found.push_back({ax, ext, 0});
     }
-  }
+  if (found.empty()) return sat;
+  const std::size_t need = lsb ? 2 : 5;
+  for (std::size_t i = 0; i < n; ++i)
+    for (auto &r : found) {
+      r.run = val(v[i], r.ax) == r.ext ? r.run + 1 : 0;
+      if (r.run == need)
+        for (std::size_t k = i + 1 - need; k <= i; ++k) sat[k] = 1;
+      else if (r.run > need)
+        sat[i] = 1;
+    }
   return sat;
 }
 
@@ -306,9 +319,11 @@ namespace {
 void probe_noise(const std::vector<Sample> &v, const std::vector<Probe> &probes, double nu,
                  bool lsb_a, bool lsb_g, double nv[6], double floor_var[6]) {
   const double cut_1 = chi2_ratio_quantile(0.999, nu);
+  double steps[6] = {1, 1, 1, 1, 1, 1};
+  if (!lsb_a || !lsb_g) min_steps(v, steps);
   for (int ch = 0; ch < 6; ++ch) {
     const bool lsb = ch < 3 ? lsb_a : lsb_g;
-    const double step = lsb ? 1.0 : min_step(v, ch);
+    const double step = lsb ? 1.0 : steps[ch];
     const double floor_v = std::max(step * step / 12.0, 1e-30);
     floor_var[ch] = floor_v;
     std::vector<double> vars;

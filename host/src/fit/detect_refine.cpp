@@ -364,8 +364,13 @@ std::vector<Interval> refine_runs(const std::vector<Sample> &v, const std::vecto
   std::vector<Interval> out;
   std::size_t rejected = 0;
   for (std::size_t r = 0; r < raw.size(); ++r) {
-    const RefineCache::RunKey key{raw[r].first, raw[r].last, r > 0 ? raw[r - 1].last : 0,
-                                  r + 1 < raw.size() ? raw[r + 1].first : n};
+    // The edges depend on the neighbours' ends only through the span they bound (run_edges'
+    // lo and hi): keyed on that, a run keeps its edges when a neighbour beyond 2 W moves.
+    const std::size_t i = raw[r].first, j = raw[r].last;
+    const std::size_t prev = r > 0 ? raw[r - 1].last : 0;
+    const std::size_t next = r + 1 < raw.size() ? raw[r + 1].first : n;
+    const RefineCache::RunKey key{i, j, std::max(prev, i > 2 * rs.w ? i - 2 * rs.w : 0),
+                                  std::min(next, j + 2 * rs.w)};
     auto it = c.edges.find(key);
     if (it == c.edges.end()) it = c.edges.emplace(key, run_edges(v, key, rs, len)).first;
     const RefineCache::RunEdges &e = it->second;
