@@ -58,10 +58,11 @@ double q90(std::vector<double> x) {
 
 // Short-window statistics over the span [lo, hi) about the core's means, from prefix sums over
 // the span. The prefixes are kept for every sample of the span's ends, up to head and from tail
-// (where the edges are looked for), and every kStride-th one in between (four dense arrays over
-// a 1400 s rest at 1 kHz were 45 MB; issue 30). One in between is summed on from the kept one
-// before it, term by term in the order of the pass that kept them, so it is the same double;
-// two cursors follow a scan (a window's two ends) so that its step costs one term.
+// (where the edges are looked for), and every L-th one from the core's start on (the windows of
+// the core's level; four dense arrays over a 1400 s rest at 1 kHz were 45 MB; issue 30). One in
+// between is summed on from the kept one before it, term by term in the order of the pass that
+// kept them, so it is the same double; two cursors follow a scan (a window's two ends) so that
+// its step costs one term.
 class Span {
  public:
   Span(const std::vector<Sample> &v, std::size_t lo, std::size_t hi, std::size_t cb, std::size_t ce,
@@ -79,10 +80,11 @@ class Span {
     t0_ = std::max(nh_, std::min(m, tail > lo ? tail - lo : 0));
     head_.resize(nh_ + 1);
     tail_.resize(m - t0_ + 1);
-    kept_.resize(m / kStride + 1);
+    g0_ = std::min(m, cb - lo);
+    kept_.resize((m - g0_) / L + 1);
     Sums p;
     for (std::size_t k = 0;; ++k) {
-      if (k % kStride == 0) kept_[k / kStride] = p;
+      if (k >= g0_ && (k - g0_) % L == 0) kept_[(k - g0_) / L] = p;
       if (k <= nh_) head_[k] = p;
       if (k >= t0_) tail_[k - t0_] = p;
       if (k == m) break;
@@ -109,7 +111,6 @@ class Span {
   const double *mean_gyr() const { return mean_ + 3; }
 
  private:
-  static constexpr std::size_t kStride = 64;
   struct Sums {
     double g = 0, a[3] = {0, 0, 0};
   };
@@ -140,14 +141,17 @@ class Span {
   Sums at(std::size_t k) const {
     if (k <= nh_) return head_[k];
     if (k >= t0_) return tail_[k - t0_];
+    // nh_ > g0_ (head reaches past the core's start): here g0_ < k < t0_.
+    const std::size_t j = (k - g0_) / L_;
+    if (g0_ + j * L_ == k) return kept_[j];
     Cursor *c = nullptr;
     for (auto &x : cur_)
-      if (x.k <= k && k - x.k < kStride && (!c || x.k > c->k)) c = &x;
+      if (x.k <= k && k - x.k < L_ && (!c || x.k > c->k)) c = &x;
     if (!c) {
       c = &cur_[next_];
       next_ ^= 1;
-      c->k = k / kStride * kStride;
-      c->p = kept_[k / kStride];
+      c->k = g0_ + j * L_;
+      c->p = kept_[j];
     }
     for (; c->k < k; ++c->k) add(c->p, c->k);
     return c->p;
@@ -158,7 +162,7 @@ class Span {
   double mean_[6] = {0, 0, 0, 0, 0, 0};
   double nv_g_[3] = {0, 0, 0};
   double sig2_[3] = {0, 0, 0};
-  std::size_t nh_ = 0, t0_ = 0;
+  std::size_t nh_ = 0, t0_ = 0, g0_ = 0;
   std::vector<Sums> head_, tail_, kept_;
   mutable Cursor cur_[2];
   mutable int next_ = 0;
