@@ -15,6 +15,23 @@ namespace sc::fit::detect_detail {
 // Quantile p of chi2(nu) / nu (Wilson-Hilferty; within ~1 % for nu >= 10).
 double chi2_ratio_quantile(double p, double nu);
 
+// The gate of every sample for any accelerometer factor k (detect_gate.cpp): key[i] is the
+// accelerometer statistic where the gyro statistic passes its gate (+inf where it does not, or
+// where the statistic is not a number), so that sample i passes at k exactly when key[i] <= k.
+// Block minima and maxima let a candidate skip the blocks that pass or fail whole (issue 30: the
+// 24 candidates scanned every sample of a 1 kHz hour each).
+struct GateKeys {
+  static constexpr std::size_t kBlock = 64;
+  std::vector<float> key, lo, hi;
+  void finish();  // lo and hi from key
+};
+
+// The key of a sample from its two statistics and the gyro gate kg.
+float gate_key(double sa, double sg, double kg);
+
+// The gate's raw runs at factor k (untrimmed; refine_runs draws their boundaries).
+std::vector<Interval> raw_runs(const GateKeys &g, double k);
+
 struct RefineSetup {
   std::size_t h = 0;        // half the detector window W
   std::size_t w = 0;        // W
