@@ -12,6 +12,8 @@
 
 #include "io/error.hpp"
 #include "io/files.hpp"
+#include "io/read_digest.hpp"
+#include "io/text_scan.hpp"
 
 namespace {
 
@@ -121,6 +123,38 @@ TEST(FilesSpecial, SymlinkToARegularFileIsStillRefused) {
   struct stat st {};
   ASSERT_EQ(::lstat(link.c_str(), &st), 0);
   EXPECT_TRUE(S_ISLNK(st.st_mode));
+}
+
+// The provenance hash of a file already read (io/read_digest.hpp, issue 30): the digest of the
+// bytes read while the file's identity (inode, size, mtime) is that of the read, the file read
+// again once it is not.
+TEST(FilesSpecial, ReadDigestIsOfTheBytesReadWhileTheFileIsUnchanged) {
+  TempDir d;
+  const std::string f = d.path + "/s.csv";
+  const std::string abc = "ba7816bf8f01cfea414140de5dae2223b00361a396177a9cb410ff61f20015ad";
+  const std::string abd = "a52d159f262b2c6ddb724a61840befc36eb30c88877a4030b65cbe86298449c9";
+  sc::write_file_atomic(f, "abc");
+  EXPECT_EQ(sc::sha256_file_hex(f), abc);  // nothing noted: read from the file
+  sc::keep_read_digests(true);
+  EXPECT_EQ(sc::text::slurp(f), "abc");
+  // Overwritten in place with the same size and its mtime put back: still the note's file, so
+  // the answer is the note's (the bytes read), which shows the file was not read again.
+  struct stat st {};
+  ASSERT_EQ(::stat(f.c_str(), &st), 0);
+  {
+    const int fd = ::open(f.c_str(), O_WRONLY);
+    ASSERT_GE(fd, 0);
+    ASSERT_EQ(::write(fd, "abd", 3), 3);
+    const struct timespec times[2] = {st.st_atim, st.st_mtim};
+    ASSERT_EQ(::futimens(fd, times), 0);
+    ::close(fd);
+  }
+  EXPECT_EQ(sc::sha256_file_hex(f), abc);
+  // Replaced (a new inode and mtime): read again.
+  sc::write_file_atomic(f, "abd");
+  EXPECT_EQ(sc::sha256_file_hex(f), abd);
+  sc::keep_read_digests(false);
+  EXPECT_EQ(sc::sha256_file_hex(f), abd);
 }
 
 }  // namespace
