@@ -227,7 +227,7 @@ void run(const Opts &o) {
     return;
   }
   std::vector<std::string> inputs;
-  sc::keep_read_digests(true);  // the provenance hashes the bytes read (io/files.hpp)
+  sc::keep_read_digests(true);  // the provenance hashes the bytes read (io/read_digest.hpp)
   sc::Session s = load_input(o, inputs);
   sc::fit::FitOptions fo = fit_options(o);
   sc::ParamsFile truth;

@@ -4,6 +4,8 @@
 // sha256_file_hex (io/files.hpp) then answers from the note while the file's device, inode, size
 // and modification time are those of the read, and reads the file again otherwise. Off by
 // default: hashing costs what it costs, and only a command that hashes its inputs turns it on.
+// One thread: the notes are not locked (`strapcal fit` turns them on; `batch` runs a process
+// per session).
 #pragma once
 
 #include <sys/stat.h>
