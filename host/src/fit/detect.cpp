@@ -48,6 +48,9 @@ double detect_detail::chi2_ratio_quantile(double p, double nu) {
 namespace {
 
 using detect_detail::chi2_ratio_quantile;
+using detect_detail::gate_key;
+using detect_detail::GateKeys;
+using detect_detail::raw_runs;
 
 double channel(const Sample &s, int ch) {
   const double *p = ch < 3 ? s.acc : s.gyr;
@@ -142,34 +145,18 @@ struct AccSums {
   }
 };
 
-// The gate's raw runs (untrimmed; detect_refine.cpp draws their boundaries).
-std::vector<Interval> raw_runs(const std::vector<float> &sa, const std::vector<float> &sg, double k,
-                               double kg) {
-  std::vector<Interval> out;
-  const std::size_t n = sa.size();
-  const auto ka = static_cast<float>(k), kgf = static_cast<float>(kg);
-  for (std::size_t i = 0; i < n;) {
-    if (!(sa[i] <= ka && sg[i] <= kgf)) {
-      ++i;
-      continue;
+// Smallest positive step between consecutive values of each channel (its quantisation, for
+// physical columns written from counts); 0 when the channel never changes. One pass for the six
+// (a pass over a 1 kHz hour's samples streams 218 MB; issue 30).
+void min_steps(const std::vector<Sample> &v, double out[6]) {
+  double m[6];
+  for (double &x : m) x = std::numeric_limits<double>::infinity();
+  for (std::size_t i = 1; i < v.size(); ++i)
+    for (int ch = 0; ch < 6; ++ch) {
+      const double d = std::abs(channel(v[i], ch) - channel(v[i - 1], ch));
+      if (d > 0 && d < m[ch]) m[ch] = d;
     }
-    std::size_t j = i;
-    while (j < n && sa[j] <= ka && sg[j] <= kgf) ++j;
-    out.push_back({i, j});
-    i = j;
-  }
-  return out;
-}
-
-// Smallest positive step between consecutive values of a channel (its quantisation, for
-// physical columns written from counts); 0 when the channel never changes.
-double min_step(const std::vector<Sample> &v, int ch) {
-  double m = std::numeric_limits<double>::infinity();
-  for (std::size_t i = 1; i < v.size(); ++i) {
-    const double d = std::abs(channel(v[i], ch) - channel(v[i - 1], ch));
-    if (d > 0 && d < m) m = d;
-  }
-  return std::isfinite(m) ? m : 0.0;
+  for (int ch = 0; ch < 6; ++ch) out[ch] = std::isfinite(m[ch]) ? m[ch] : 0.0;
 }
 
 bool is_rail(double ext, bool lsb, bool high) {
@@ -189,27 +176,37 @@ std::vector<unsigned char> rails(const std::vector<Sample> &v, bool gyro, bool l
   const std::size_t n = v.size();
   std::vector<unsigned char> sat(n, 0);
   auto val = [gyro](const Sample &s, int ax) { return gyro ? s.gyr[ax] : s.acc[ax]; };
-  for (int ax = 0; ax < 3; ++ax) {
-    double mx = val(v[0], ax), mn = mx;
-    for (const auto &smp : v) {
-      mx = std::max(mx, val(smp, ax));
-      mn = std::min(mn, val(smp, ax));
+  // One pass for the extremes of the three axes, one for the runs at every rail found (a pass
+  // over a 1 kHz hour streams 218 MB; issue 30).
+  double mx[3], mn[3];
+  for (int ax = 0; ax < 3; ++ax) mx[ax] = mn[ax] = val(v[0], ax);
+  for (const auto &smp : v)
+    for (int ax = 0; ax < 3; ++ax) {
+      mx[ax] = std::max(mx[ax], val(smp, ax));
+      mn[ax] = std::min(mn[ax], val(smp, ax));
     }
+  struct Rail {
+    int ax;
+    double ext;
+    std::size_t run;
+  };
+  std::vector<Rail> found;
+  for (int ax = 0; ax < 3; ++ax)
     for (int hi = 0; hi < 2; ++hi) {
-      const double ext = hi ? mx : mn;
+      const double ext = hi ? mx[ax] : mn[ax];
       const double beyond = hi ? ext - rest_hi[ax] : rest_lo[ax] - ext;
-      if (!(beyond > 100 * sig[ax]) || !is_rail(ext, lsb, hi != 0)) continue;
-      const std::size_t need = lsb ? 2 : 5;
-      std::size_t run = 0;
-      for (std::size_t i = 0; i < n; ++i) {
-        run = val(v[i], ax) == ext ? run + 1 : 0;
-        if (run == need)
-          for (std::size_t k = i + 1 - need; k <= i; ++k) sat[k] = 1;
-        else if (run > need)
-          sat[i] = 1;
-      }
+      if (beyond > 100 * sig[ax] && is_rail(ext, lsb, hi != 0)) found.push_back({ax, ext, 0});
     }
-  }
+  if (found.empty()) return sat;
+  const std::size_t need = lsb ? 2 : 5;
+  for (std::size_t i = 0; i < n; ++i)
+    for (auto &r : found) {
+      r.run = val(v[i], r.ax) == r.ext ? r.run + 1 : 0;
+      if (r.run == need)
+        for (std::size_t k = i + 1 - need; k <= i; ++k) sat[k] = 1;
+      else if (r.run > need)
+        sat[i] = 1;
+    }
   return sat;
 }
 
@@ -273,9 +270,11 @@ namespace {
 void probe_noise(const std::vector<Sample> &v, const std::vector<Probe> &probes, double nu,
                  bool lsb_a, bool lsb_g, double nv[6], double floor_var[6]) {
   const double cut_1 = chi2_ratio_quantile(0.999, nu);
+  double steps[6] = {1, 1, 1, 1, 1, 1};
+  if (!lsb_a || !lsb_g) min_steps(v, steps);
   for (int ch = 0; ch < 6; ++ch) {
     const bool lsb = ch < 3 ? lsb_a : lsb_g;
-    const double step = lsb ? 1.0 : min_step(v, ch);
+    const double step = lsb ? 1.0 : steps[ch];
     const double floor_v = std::max(step * step / 12.0, 1e-30);
     floor_var[ch] = floor_v;
     std::vector<double> vars;
@@ -544,8 +543,12 @@ Detection detect_static(const Session &s, const DetectOptions &opt) {
   probe_noise(v, probes, nu, s.acc_unit == AccUnit::Lsb, s.gyr_unit == GyrUnit::Lsb, nv, floor_var);
   const RestTrack track = rest_track(probes, n, w, sd_stat, nv, d);
 
-  // ---- pass 2: the two statistics of every sample.
-  std::vector<float> sa(n), sg(n);
+  // ---- gyro gate: fixed multiple of the rest noise (tremor tolerated, turns refused).
+  const double k_white = std::max(2.0, 1 + 8 * sd_stat);
+  d.gyr_threshold_factor = kGyroGate;
+  // ---- pass 2: the two statistics of every sample, kept as the gate's key.
+  GateKeys gate;
+  gate.key.resize(n);
   const double wfac = nu / static_cast<double>(w);
   sliding(v, w, h, n - h, [&](std::size_t c, const double *var, const double *mean) {
     double a = 0, g = 0;
@@ -554,15 +557,11 @@ Detection detect_static(const Session &s, const DetectOptions &opt) {
       const double dm = mean[3 + ax] - track.rate(ax, c);
       g += (var[3 + ax] * wfac + dm * dm) / nv[3 + ax];
     }
-    sa[c] = static_cast<float>(a / 3.0);
-    sg[c] = static_cast<float>(g / 3.0);
+    gate.key[c] = gate_key(a / 3.0, g / 3.0, d.gyr_threshold_factor);
   });
-  for (std::size_t i = 0; i < h; ++i) sa[i] = sa[h], sg[i] = sg[h];
-  for (std::size_t i = n - h; i < n; ++i) sa[i] = sa[n - h - 1], sg[i] = sg[n - h - 1];
-
-  // ---- gyro gate: fixed multiple of the rest noise (tremor tolerated, turns refused).
-  const double k_white = std::max(2.0, 1 + 8 * sd_stat);
-  d.gyr_threshold_factor = kGyroGate;
+  for (std::size_t i = 0; i < h; ++i) gate.key[i] = gate.key[h];
+  for (std::size_t i = n - h; i < n; ++i) gate.key[i] = gate.key[n - h - 1];
+  gate.finish();
 
   // ---- accelerometer threshold candidates.
   const AccSums sums(v);
@@ -576,7 +575,7 @@ Detection detect_static(const Session &s, const DetectOptions &opt) {
   std::copy(d.gyr_rest_rate, d.gyr_rest_rate + 3, rs.gyr_rest);
   detect_detail::RefineCache cache;
   auto rests = [&](double k, std::size_t *rej) {
-    return detect_detail::refine_runs(v, raw_runs(sa, sg, k, d.gyr_threshold_factor), rs, rej,
+    return detect_detail::refine_runs(v, raw_runs(gate, k), rs, rej,
                                       &cache);
   };
   choose_threshold(d, rests, sums, nv, 1 + 4 * sd_stat, k_white);
