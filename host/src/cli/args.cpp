@@ -5,15 +5,10 @@
 #include <cstdio>
 
 #include "io/error.hpp"
+#include "io/printf.hpp"
 
 namespace sc::cli {
 namespace {
-
-std::string fmt(double v) {
-  char b[32];
-  std::snprintf(b, sizeof b, "%.9g", v);
-  return b;
-}
 
 std::string with_unit(const std::string &unit) { return unit.empty() ? "" : " " + unit; }
 
@@ -22,19 +17,19 @@ std::string with_unit(const std::string &unit) { return unit.empty() ? "" : " " 
 double check_range(const std::string &opt, double v, double lo, double hi,
                    const std::string &unit) {
   if (!std::isfinite(v))
-    throw Error(opt + " " + fmt(v) + with_unit(unit) + ": not a finite number");
+    throw Error(opt + " " + text::g(v, 9) + with_unit(unit) + ": not a finite number");
   if (v < lo || v > hi)
-    throw Error(opt + " " + fmt(v) + with_unit(unit) + ": out of range: must be within " + fmt(lo) +
-                ".." + fmt(hi) + with_unit(unit));
+    throw Error(opt + " " + text::g(v, 9) + with_unit(unit) + ": out of range: must be within " +
+                text::g(lo, 9) + ".." + text::g(hi, 9) + with_unit(unit));
   return v;
 }
 
 double check_positive(const std::string &opt, double v, double hi, const std::string &unit) {
   if (!std::isfinite(v))
-    throw Error(opt + " " + fmt(v) + with_unit(unit) + ": not a finite number");
+    throw Error(opt + " " + text::g(v, 9) + with_unit(unit) + ": not a finite number");
   if (!(v > 0) || v > hi)
-    throw Error(opt + " " + fmt(v) + with_unit(unit) +
-                ": out of range: must be > 0 and <= " + fmt(hi) + with_unit(unit));
+    throw Error(opt + " " + text::g(v, 9) + with_unit(unit) +
+                ": out of range: must be > 0 and <= " + text::g(hi, 9) + with_unit(unit));
   return v;
 }
 

@@ -9,6 +9,7 @@
 #include "io/constants.hpp"
 #include "fit/detect_detail.hpp"
 #include "io/error.hpp"
+#include "io/printf.hpp"
 
 namespace sc::fit {
 namespace {
@@ -64,12 +65,6 @@ double quantile(std::vector<double> v, double p) {
   const auto mid = v.begin() + static_cast<std::ptrdiff_t>(k);
   std::nth_element(v.begin(), mid, v.end());
   return *mid;
-}
-
-std::string fmt(const char *f, double a) {
-  char b[96];
-  std::snprintf(b, sizeof b, f, a);
-  return b;
 }
 
 // Sliding centred window: calls out(c, var[6], mean[6]) for every centre c in [c_begin, c_end)
@@ -434,7 +429,8 @@ void initial_rest(const Session &s, const DetectOptions &opt, const double nv[6]
                 s.source +
                     ": no initial rest: a session must start with the sensor at rest for "
                     "at least " +
-                    fmt("%.0f s", kMinInitialRestS) + " (found " + fmt("%.1f s", found) +
+                    text::printf_line("%.0f s", kMinInitialRestS) + " (found " +
+                    text::printf_line("%.1f s", found) +
                     "); `strapcal inspect` shows what the detector saw");
   }
 }
@@ -575,8 +571,7 @@ Detection detect_static(const Session &s, const DetectOptions &opt) {
   std::copy(d.gyr_rest_rate, d.gyr_rest_rate + 3, rs.gyr_rest);
   detect_detail::RefineCache cache;
   auto rests = [&](double k, std::size_t *rej) {
-    return detect_detail::refine_runs(v, raw_runs(gate, k), rs, rej,
-                                      &cache);
+    return detect_detail::refine_runs(v, raw_runs(gate, k), rs, rej, &cache);
   };
   choose_threshold(d, rests, sums, nv, 1 + 4 * sd_stat, k_white);
   d.statics = rests(d.threshold_factor, &d.n_rejected);

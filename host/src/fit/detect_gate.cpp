@@ -22,8 +22,9 @@ void GateKeys::finish() {
 float gate_key(double sa, double sg, double kg) {
   const auto a = static_cast<float>(sa), g = static_cast<float>(sg);
   const auto kgf = static_cast<float>(kg);
-  return g <= kgf && a <= std::numeric_limits<float>::max() ? a
-                                                            : std::numeric_limits<float>::infinity();
+  return g <= kgf && a <= std::numeric_limits<float>::max()
+             ? a
+             : std::numeric_limits<float>::infinity();
 }
 
 // The gate's raw runs at factor k (untrimmed; detect_refine.cpp draws their boundaries).

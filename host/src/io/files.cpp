@@ -288,9 +288,8 @@ ReadDigests &read_digests() {
 }
 
 bool same_file(const ReadDigest &d, const struct stat &st) {
-  return S_ISREG(st.st_mode) && st.st_dev == d.dev && st.st_ino == d.ino &&
-         st.st_size == d.size && st.st_mtim.tv_sec == d.mtime.tv_sec &&
-         st.st_mtim.tv_nsec == d.mtime.tv_nsec;
+  return S_ISREG(st.st_mode) && st.st_dev == d.dev && st.st_ino == d.ino && st.st_size == d.size &&
+         st.st_mtim.tv_sec == d.mtime.tv_sec && st.st_mtim.tv_nsec == d.mtime.tv_nsec;
 }
 
 }  // namespace
@@ -303,8 +302,7 @@ void keep_read_digests(bool on) {
 void note_read_digest(const std::string &path, const struct stat &before_read, const void *data,
                       std::size_t size) {
   auto &d = read_digests();
-  if (!d.on || !S_ISREG(before_read.st_mode) ||
-      static_cast<off_t>(size) != before_read.st_size)
+  if (!d.on || !S_ISREG(before_read.st_mode) || static_cast<off_t>(size) != before_read.st_size)
     return;  // not a regular file, or it changed size while it was read
   ReadDigest n;
   n.path = path;
