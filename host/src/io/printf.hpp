@@ -28,7 +28,10 @@ inline std::string g(double v, int digits = 6, const char *if_not_finite = nullp
   return printf_line("%.*g", digits, v);
 }
 
-// v as "%.<decimals>f" writes it.
-inline std::string fixed(double v, int decimals) { return printf_line("%.*f", decimals, v); }
+// v as "%.<decimals>f" writes it; if_not_finite instead when v is NaN or infinite and it is given.
+inline std::string fixed(double v, int decimals, const char *if_not_finite = nullptr) {
+  if (if_not_finite && !std::isfinite(v)) return if_not_finite;
+  return printf_line("%.*f", decimals, v);
+}
 
 }  // namespace sc::text

@@ -199,6 +199,65 @@ figcaption { font-size: 0.9em; color: #555; }
 .notfound { color: #888; }
 )";
 
+// The Allan section: the plots of both triads and the table of the fitted noise terms.
+void allan_section(std::ostringstream &h, Gnuplot &gp,
+                   const std::optional<sc::noise::AllanResult> &allan) {
+  h << "<h2 id=\"allan\">Noise (Allan deviation)</h2>\n";
+  if (!allan) {
+    not_available(h, "no Allan analysis given (strapcal allan)");
+  } else {
+    const auto &a = *allan;
+    h << "<p>" << html_escape(a.source) << ": " << a.n_samples << " samples at "
+      << text::g(a.rate_hz, 6, "n/a") << " Hz. Intervals: " << html_escape(a.edf_method)
+      << ".</p>\n";
+    for (const char *triad : {"acc", "gyr"}) {
+      const std::string cmd = allan_plot_commands(gp, a, triad);
+      if (cmd.empty()) continue;
+      figure(h, std::string("allan_") + triad, gp.svg(cmd, 900, 520),
+             std::string(triad[0] == 'a' ? "Accelerometer" : "Gyroscope") +
+                 ": overlapping Allan deviation with its confidence intervals (points) and the "
+                 "fitted IEEE Std 952 noise terms (dashed lines).");
+    }
+    h << "<table class=\"terms\">\n<tr><th>axis</th><th>term</th><th>value</th><th>interval</th>"
+         "<th>unit</th><th>note</th></tr>\n";
+    const char *names[5] = {"quantization Q", "random walk N (ARW/VRW)", "bias instability B",
+                            "rate random walk K", "rate ramp R"};
+    for (const auto &cv : a.curves) {
+      const sc::noise::NoiseTerm *ts[5] = {&cv.terms.quantization, &cv.terms.random_walk,
+                                           &cv.terms.bias_instability, &cv.terms.rate_random_walk,
+                                           &cv.terms.rate_ramp};
+      for (int k = 0; k < 5; ++k) {
+        const auto &t = *ts[k];
+        h << "<tr" << (t.found ? "" : " class=\"notfound\"") << "><td>" << html_escape(cv.name)
+          << "</td><td>" << names[k] << "</td><td class=\"num\">"
+          << (t.found ? text::g(t.value, 4, "n/a") : "not found") << "</td><td class=\"num\">"
+          << (std::isfinite(t.lo) ? text::g(t.lo, 3, "n/a") + " .. " + text::g(t.hi, 3, "n/a") : "")
+          << "</td><td>" << html_escape(t.unit) << "</td><td>" << html_escape(t.note)
+          << "</td></tr>\n";
+      }
+    }
+    h << "</table>\n";
+  }
+}
+
+// The rate table's gyro terms beside the hand turns' (only when a comparison was given).
+void comparison_section(std::ostringstream &h, const ReportInput &in) {
+  if (in.gyro_comparison.empty()) return;
+  h << "<h2 id=\"rate-table\">Rate table against hand turns</h2>\n<p>"
+    << html_escape(in.comparison_note) << "</p>\n";
+  h << "<table class=\"params compare\">\n<tr><th>gyro term</th><th>rate table</th>"
+       "<th>1-sigma</th><th>hand turns</th><th>1-sigma</th><th>sigma ratio</th>"
+       "<th>unit</th></tr>\n";
+  for (const auto &c : in.gyro_comparison)
+    h << "<tr><td>" << html_escape(c.name) << "</td><td class=\"num\">"
+      << text::g(c.value, 8, "n/a") << "</td><td class=\"num\">" << text::g(c.sigma, 3, "n/a")
+      << "</td><td class=\"num\">" << text::g(c.hand_value, 8, "n/a") << "</td><td class=\"num\">"
+      << text::g(c.hand_sigma, 3, "n/a") << "</td><td class=\"num\">"
+      << (c.sigma > 0 ? text::g(c.hand_sigma / c.sigma, 3, "n/a") : std::string("n/a"))
+      << "</td><td>" << html_escape(c.unit) << "</td></tr>\n";
+  h << "</table>\n";
+}
+
 }  // namespace
 
 std::string render_report(const ReportInput &in) {
@@ -251,19 +310,16 @@ std::string render_report(const ReportInput &in) {
     if (svg.empty())
       not_available(h, t.title + ": no data");
     else
-      figure(h, name, svg,
-             t.title + ": " +
-                 (has_points(t)
-                      ? (t.points_note.empty() ? std::string("points: measured") : t.points_note) +
-                            "; "
-                      : std::string()) +
-                 "lines: the fitted polynomial about T_ref = " +
-                 (std::isfinite(t.t_ref_degc) ? text::fixed(t.t_ref_degc, 1) : std::string("n/a")) +
-                 " degC over the calibrated range " +
-                 (std::isfinite(t.t_min_degc) ? text::fixed(t.t_min_degc, 1) : std::string("n/a")) +
-                 ".." +
-                 (std::isfinite(t.t_max_degc) ? text::fixed(t.t_max_degc, 1) : std::string("n/a")) +
-                 " degC.");
+      figure(
+          h, name, svg,
+          t.title + ": " +
+              (has_points(t)
+                   ? (t.points_note.empty() ? std::string("points: measured") : t.points_note) +
+                         "; "
+                   : std::string()) +
+              "lines: the fitted polynomial about T_ref = " + text::fixed(t.t_ref_degc, 1, "n/a") +
+              " degC over the calibrated range " + text::fixed(t.t_min_degc, 1, "n/a") + ".." +
+              text::fixed(t.t_max_degc, 1, "n/a") + " degC.");
   }
   if (in.temperature.empty()) not_available(h, "no temperature terms in the input");
   if (!in.thermal.empty()) {
@@ -275,69 +331,18 @@ std::string render_report(const ReportInput &in) {
       if (svg.empty())
         not_available(h, a.title + ": no data");
       else
-        figure(
-            h, name, svg,
-            a.title +
-                ": the ramps' runs by leg (each minus its ramp's constant), the curve "
-                "the firmware gets about T_ref = " +
-                (std::isfinite(a.t_ref_degc) ? text::fixed(a.t_ref_degc, 1) : std::string("n/a")) +
-                " degC, and each run's residual when its temperature bin was held out. " +
-                a.caption);
+        figure(h, name, svg,
+               a.title +
+                   ": the ramps' runs by leg (each minus its ramp's constant), the curve "
+                   "the firmware gets about T_ref = " +
+                   text::fixed(a.t_ref_degc, 1, "n/a") +
+                   " degC, and each run's residual when its temperature bin was held out. " +
+                   a.caption);
     }
   }
 
-  h << "<h2 id=\"allan\">Noise (Allan deviation)</h2>\n";
-  if (!in.allan) {
-    not_available(h, "no Allan analysis given (strapcal allan)");
-  } else {
-    const auto &a = *in.allan;
-    h << "<p>" << html_escape(a.source) << ": " << a.n_samples << " samples at "
-      << text::g(a.rate_hz, 6, "n/a") << " Hz. Intervals: " << html_escape(a.edf_method)
-      << ".</p>\n";
-    for (const char *triad : {"acc", "gyr"}) {
-      const std::string cmd = allan_plot_commands(gp, a, triad);
-      if (cmd.empty()) continue;
-      figure(h, std::string("allan_") + triad, gp.svg(cmd, 900, 520),
-             std::string(triad[0] == 'a' ? "Accelerometer" : "Gyroscope") +
-                 ": overlapping Allan deviation with its confidence intervals (points) and the "
-                 "fitted IEEE Std 952 noise terms (dashed lines).");
-    }
-    h << "<table class=\"terms\">\n<tr><th>axis</th><th>term</th><th>value</th><th>interval</th>"
-         "<th>unit</th><th>note</th></tr>\n";
-    const char *names[5] = {"quantization Q", "random walk N (ARW/VRW)", "bias instability B",
-                            "rate random walk K", "rate ramp R"};
-    for (const auto &cv : a.curves) {
-      const sc::noise::NoiseTerm *ts[5] = {&cv.terms.quantization, &cv.terms.random_walk,
-                                           &cv.terms.bias_instability, &cv.terms.rate_random_walk,
-                                           &cv.terms.rate_ramp};
-      for (int k = 0; k < 5; ++k) {
-        const auto &t = *ts[k];
-        h << "<tr" << (t.found ? "" : " class=\"notfound\"") << "><td>" << html_escape(cv.name)
-          << "</td><td>" << names[k] << "</td><td class=\"num\">"
-          << (t.found ? text::g(t.value, 4, "n/a") : "not found") << "</td><td class=\"num\">"
-          << (std::isfinite(t.lo) ? text::g(t.lo, 3, "n/a") + " .. " + text::g(t.hi, 3, "n/a") : "")
-          << "</td><td>" << html_escape(t.unit) << "</td><td>" << html_escape(t.note)
-          << "</td></tr>\n";
-      }
-    }
-    h << "</table>\n";
-  }
-
-  if (!in.gyro_comparison.empty()) {
-    h << "<h2 id=\"rate-table\">Rate table against hand turns</h2>\n<p>"
-      << html_escape(in.comparison_note) << "</p>\n";
-    h << "<table class=\"params compare\">\n<tr><th>gyro term</th><th>rate table</th>"
-         "<th>1-sigma</th><th>hand turns</th><th>1-sigma</th><th>sigma ratio</th>"
-         "<th>unit</th></tr>\n";
-    for (const auto &c : in.gyro_comparison)
-      h << "<tr><td>" << html_escape(c.name) << "</td><td class=\"num\">"
-        << text::g(c.value, 8, "n/a") << "</td><td class=\"num\">" << text::g(c.sigma, 3, "n/a")
-        << "</td><td class=\"num\">" << text::g(c.hand_value, 8, "n/a") << "</td><td class=\"num\">"
-        << text::g(c.hand_sigma, 3, "n/a") << "</td><td class=\"num\">"
-        << (c.sigma > 0 ? text::g(c.hand_sigma / c.sigma, 3, "n/a") : std::string("n/a"))
-        << "</td><td>" << html_escape(c.unit) << "</td></tr>\n";
-    h << "</table>\n";
-  }
+  allan_section(h, gp, in.allan);
+  comparison_section(h, in);
 
   h << "<h2 id=\"params\">Parameters</h2>\n";
   if (in.params.empty()) {
