@@ -13,6 +13,8 @@ namespace {
 
 // How long a writer waits for another process's write lock before it gives up.
 constexpr int kBusyTimeoutMs = 60000;
+// Between two tries of switching a new file to WAL (SqliteConnection::set_wal).
+constexpr int kWalRetryMs = 10;
 
 class SqliteConnection final : public Connection {
  public:
@@ -29,7 +31,7 @@ class SqliteConnection final : public Connection {
     exec("PRAGMA foreign_keys = ON");
     // WAL: a committed transaction is durable after a crash of the writer, and an interrupted
     // one is rolled back on the next open (https://sqlite.org/wal.html).
-    query("PRAGMA journal_mode = WAL", {});
+    set_wal();
   }
   ~SqliteConnection() override { sqlite3_close(db_); }
   SqliteConnection(const SqliteConnection &) = delete;
@@ -96,6 +98,20 @@ class SqliteConnection final : public Connection {
   std::string dialect() const override { return "sqlite"; }
 
  private:
+  // Switching a file to WAL takes its exclusive lock. Processes opening a new file at once
+  // each hold a shared lock while they ask for it, and SQLite answers that with SQLITE_BUSY at
+  // once instead of calling the busy handler (waiting could deadlock): retry, each try after
+  // releasing the lock, for up to the busy timeout.
+  void set_wal() {
+    for (int waited_ms = 0;; waited_ms += kWalRetryMs) {
+      const int rc = sqlite3_exec(db_, "PRAGMA journal_mode = WAL", nullptr, nullptr, nullptr);
+      if (rc == SQLITE_OK) return;
+      if ((rc & 0xff) != SQLITE_BUSY || waited_ms >= kBusyTimeoutMs)
+        fail(std::string("setting the WAL journal: ") + sqlite3_errmsg(db_));
+      sqlite3_sleep(kWalRetryMs);
+    }
+  }
+
   [[noreturn]] void fail(const std::string &msg) {
     throw sc::Error(sc::ErrorCode::Io, "database sqlite:" + path_ + ": " + msg);
   }
