@@ -1,11 +1,14 @@
 // The fit's covariance blocks (fit/fit.hpp, CovarianceBlock): one per estimation stage, its
 // diagonal the entries' sigma^2, symmetric and positive semi-definite; in the JSON output.
+// The gyro drift's whitening (fit/drift.hpp): the Kalman filter gives the dense Cholesky's
+// L^-1 and log det.
 #include <gtest/gtest.h>
 
 #include <Eigen/Dense>
 #include <cmath>
 #include <map>
 
+#include "fit/drift.hpp"
 #include "fit/fit.hpp"
 #include "fit/fit_output.hpp"
 #include "sim/sim.hpp"
@@ -44,4 +47,45 @@ TEST(FitCovariance, BlocksMatchTheSigmasAndArePositive) {
   ASSERT_EQ(j["covariance"].size(), 3u);
   EXPECT_EQ(j["covariance"][0]["names"].size() * j["covariance"][0]["names"].size(),
             j["covariance"][0]["matrix_row_major"].size());
+}
+
+// Chunks as a thermal session has them: poses of a few chunks 4-6 s apart, a long ramp of
+// consecutive chunks, uneven white variances. Every term on (random walk, components, floor),
+// and each alone: the filter's L^-1 X equals the Cholesky factor's solve, log det equal.
+TEST(FitDrift, KalmanWhiteningIsTheCholeskySolve) {
+  sc::fit::detail::DriftChunks c;
+  double t = 7.0;
+  int interval = 0;
+  for (int pose = 0; pose < 12; ++pose, ++interval) {
+    const int n = pose == 6 ? 40 : 1 + pose % 3;  // pose 6: a 200 s ramp
+    for (int k = 0; k < n; ++k, t += 5.0) {
+      c.t_s.push_back(t);
+      c.interval.push_back(interval);
+      c.white_var.push_back(1e-9 * (1.0 + 0.3 * ((k + pose) % 4)));
+    }
+    t += 4.0;
+  }
+  c.floor_var = 4e-10;
+  const sc::fit::detail::DriftModel models[] = {
+      {2.5e-12, 1.6e-11, 0.5}, {2.5e-12, 0, 0}, {0, 1.6e-11, 0}, {0, 0, 1}, {0, 0, 0}};
+  const auto n = static_cast<Eigen::Index>(c.t_s.size());
+  Eigen::MatrixXd X(n, 3);
+  for (Eigen::Index i = 0; i < n; ++i)
+    X.row(i) << std::sin(0.1 * static_cast<double>(i)), 1.0, static_cast<double>(i) * 1e-3;
+  for (const auto &m : models) {
+    const auto w = sc::fit::detail::drift_whitener(c, m);
+    ASSERT_TRUE(w.ok);
+    const Eigen::MatrixXd S = sc::fit::detail::drift_covariance(c, m);
+    const Eigen::LLT<Eigen::MatrixXd> llt(S);
+    ASSERT_EQ(llt.info(), Eigen::Success);
+    const Eigen::MatrixXd ref = llt.matrixL().solve(X);
+    const Eigen::MatrixXd got = w.whiten(X);
+    EXPECT_LT((got - ref).norm(), 1e-9 * ref.norm()) << m.K2 << " " << m.comp_var;
+    double logdet = 0;
+    for (Eigen::Index i = 0; i < n; ++i) logdet += 2.0 * std::log(llt.matrixLLT()(i, i));
+    EXPECT_NEAR(w.logdet, logdet, 1e-9 * std::abs(logdet));
+  }
+  // Times out of order: refused, not whitened wrongly.
+  std::swap(c.t_s[3], c.t_s[4]);
+  EXPECT_FALSE(sc::fit::detail::drift_whitener(c, models[0]).ok);
 }

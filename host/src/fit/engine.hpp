@@ -14,6 +14,7 @@
 
 #include "io/constants.hpp"
 #include "fit/detect.hpp"
+#include "fit/drift.hpp"
 #include "fit/fit.hpp"
 #include "fit/lsq.hpp"
 #include "fit/motion.hpp"
@@ -292,27 +293,32 @@ struct Engine {
   LinearLs gyr_static_system(const GyrStaticModel &m, bool raw = false) const;
 
   // Slow bias noise across the whole session (thermal sessions): the gyro bias random walk and
-  // the slowest bias-instability components drift over an hour like a temperature trend. Model:
-  // per axis, the chunk residuals have covariance
-  //   Sigma = diag(var_g / N_c) + f^2 [same interval] + K^2 min(t_c, t_c')
-  // (white, pose floor, Wiener process from the session start), the same for the three axes.
-  // K^2 by maximum likelihood on a grid: one Cholesky of n_chunks^2
-  // per point. The Wiener model over-predicts the drift at the longest lags of a
-  // Gauss-Markov-like bias instability, so these sigmas err on the large side (docs/fit.md).
-  struct RwWhitener {
-    Eigen::LLT<MatrixXd> llt;
-    double logdet = 0;
-  };
+  // the slowest bias-instability components drift over an hour like a temperature trend. Model
+  // (stage_gyr_drift.cpp, docs/fit.md §3): per axis, the chunk residuals have covariance
+  //   Sigma = diag(var_g / N_c) + s_f f^2 [same interval] + D(t_c, t_c')
+  // (white, pose floor scaled by s_f, drift), the same for the three axes; fit/drift.hpp has the
+  // drift's two forms and the whitening. K, tau and s_f by restricted maximum likelihood.
+  using DriftModel = detail::DriftModel;
+  using RwWhitener = detail::DriftWhitener;
 
-  RwWhitener rw_whitener(double K2, double floor_scale) const;
+  RwWhitener rw_whitener(const DriftModel &d) const;
 
   LinearLs rw_system(const GyrStaticModel &m, const RwWhitener &w) const;
+  LinearLs rw_system(const LinearLs &raw, const GyrStaticModel &m, const RwWhitener &w) const;
+  DriftChunks drift_chunks() const;
+  RwWhitener drift_by_reml(const GyrStaticModel &mm) const;
+  // Chooses gyr_drift for the model mm (sets rw_note), returns its whitener.
   RwWhitener gyr_choose_drift(const GyrStaticModel &mm);
+  // The covariance of the fit with bm under the drift judged with the cubic (when orders are
+  // held: stage_gyr_drift.cpp); false when the cubic is not determined.
+  bool gyr_sandwich_cov(const GyrStaticModel &bm, const LsqResult &best, const RwWhitener &w,
+                        MatrixXd *cov);
+  DriftModel sandwich_drift;  // the drift the sigmas are under (gyr_drift without the sandwich)
   // The gyro bias orders the plateaus cannot support (above temp_cap), absorbed into the fitted
   // terms, as acc_omitted_cov: their typical size as covariance of the bias and G columns.
   MatrixXd gyr_omitted_cov(const GyrStaticModel &m, bool use_rw, const RwWhitener &w) const;
 
-  double gyr_rw_K2 = 0;
+  DriftModel gyr_drift;
   std::string rw_note;
   double g_sigma_unsupported = 0;  // > 0: G was fitted but not determined (held at 0)
 

@@ -59,7 +59,7 @@ void Engine::gyr_try_g2(const GyrStaticModel &bm, const LsqResult & /*best*/, bo
   };
   for (int it = 0; it < 2 && r15.full_rank; ++it) {
     gyr_floor2 = gyr_floor_estimate(m, r15.x);
-    if (use_rw) rw2 = rw_whitener(gyr_rw_K2, 1.0);
+    if (use_rw) rw2 = rw_whitener(gyr_drift);
     r15 = solve_linear(system(m));
   }
   const LsqResult without = solve_linear(system(bm));

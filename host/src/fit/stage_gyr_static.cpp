@@ -91,51 +91,6 @@ Engine::LinearLs Engine::gyr_static_system(const GyrStaticModel &m, bool raw) co
   return L;
 }
 
-Engine::RwWhitener Engine::rw_whitener(double K2, double floor_scale) const {
-  const int n = static_cast<int>(chunks.size());
-  MatrixXd S = MatrixXd::Zero(n, n);
-  const double t0 = s.samples.front().t_s;
-  std::vector<double> tc(chunks.size());
-  for (std::size_t c = 0; c < chunks.size(); ++c)
-    tc[c] = 0.5 * (s.samples[chunks[c].first].t_s + s.samples[chunks[c].last - 1].t_s) - t0;
-  for (int i = 0; i < n; ++i) {
-    const Chunk &ci = chunks[static_cast<std::size_t>(i)];
-    S(i, i) += var_g / ci.ng;
-    for (int j = 0; j <= i; ++j) {
-      const Chunk &cj = chunks[static_cast<std::size_t>(j)];
-      double v = K2 * std::min(tc[static_cast<std::size_t>(i)], tc[static_cast<std::size_t>(j)]);
-      if (ci.interval == cj.interval) v += floor_scale * gyr_floor2;
-      S(i, j) += v;
-      if (j != i) S(j, i) += v;
-    }
-  }
-  RwWhitener w;
-  w.llt.compute(S);
-  const MatrixXd &L = w.llt.matrixLLT();
-  for (int i = 0; i < n; ++i) w.logdet += 2.0 * std::log(L(i, i));
-  return w;
-}
-
-Engine::LinearLs Engine::rw_system(const GyrStaticModel &m, const RwWhitener &w) const {
-  const LinearLs raw = gyr_static_system(m, true);
-  const int n = static_cast<int>(chunks.size()), np = static_cast<int>(raw.A.cols());
-  LinearLs L;
-  L.A.resize(3 * n, np);
-  L.y.resize(3 * n);
-  for (int ax = 0; ax < 3; ++ax) {
-    MatrixXd A(n, np);
-    VectorXd y(n);
-    for (int c = 0; c < n; ++c) {
-      A.row(c) = raw.A.row(3 * c + ax);
-      y[c] = raw.y[3 * c + ax];
-    }
-    L.A.middleRows(ax * n, n) = w.llt.matrixL().solve(A);
-    L.y.segment(ax * n, n) = w.llt.matrixL().solve(y);
-  }
-  append_lat_prior(m, L);
-  return L;
-}
-
 LsqResult Engine::solve_linear(const LinearLs &L) const {
   LsqProblem p;
   p.n_res = static_cast<int>(L.y.size());
@@ -177,46 +132,6 @@ double Engine::gyr_floor_estimate(const GyrStaticModel &m, const VectorXd &x) co
   return std::max(0.0, (se * n / (n - p) - sv) / (3.0 * n));
 }
 
-// The slow bias drift of a session that spans temperature: K^2 of a random walk by maximum
-// likelihood on a grid (K = 10^e rad/s/sqrt(s), e = -100: no drift), for the richest model mm;
-// sets gyr_rw_K2 and rw_note, scales the pose floor, returns the whitener of the chosen K.
-Engine::RwWhitener Engine::gyr_choose_drift(const GyrStaticModel &mm) {
-  RwWhitener rw;
-  double best_ll = -std::numeric_limits<double>::infinity(), best_e = -100;
-  rw_note.clear();
-  double best_fs = 1;
-  // K = 10^e rad/s/sqrt(s) (e = -100: no drift); fs scales the pose floor, which is
-  // re-estimated jointly (the drift explains part of the pose-to-pose scatter).
-  auto try_k = [&](double e, double fs) {
-    const double K = e < -50 ? 0.0 : std::pow(10.0, e);
-    RwWhitener w = rw_whitener(K * K, fs);
-    if (w.llt.info() != Eigen::Success) return;
-    const LsqResult r = solve_linear(rw_system(mm, w));
-    const double ll = -0.5 * (r.chi2 + 3.0 * w.logdet);
-    if (ll > best_ll) {
-      best_ll = ll;
-      best_e = e;
-      best_fs = fs;
-      gyr_rw_K2 = K * K;
-      rw = std::move(w);
-    }
-  };
-  try_k(-100, 1.0);
-  // (A joint grid over the floor's scale was tried: maximum likelihood then drives the floor
-  // to 0 on short sessions and the sigmas become optimistic. The floor stays as estimated.)
-  for (int i = 0; i <= 8; ++i) try_k(-8.0 + 0.375 * i, 1.0);  // coarse grid
-  if (best_e > -50) {
-    const double c = best_e, f = best_fs;
-    for (int i = -2; i <= 2; ++i)
-      if (i != 0) try_k(c + 0.125 * i, f);  // fine about the best
-  }
-  gyr_floor2 *= best_fs;
-  rw_note =
-      "; slow bias drift K = " + text::printf_line("%.3g rad/s/sqrt(s)", std::sqrt(gyr_rw_K2)) +
-      " (maximum likelihood)";
-  return rw;
-}
-
 void Engine::fit_gyr_static(bool final_pass) {
   progress(0.4, "gyroscope bias and g-sensitivity");
   std::vector<GyrStaticModel> cands;
@@ -237,7 +152,7 @@ void Engine::fit_gyr_static(bool final_pass) {
     gyr_floor2 = gyr_floor_estimate(mm, r.x);
   }
   // Slow drift (final pass of a session that spans temperature): K^2 by maximum likelihood.
-  gyr_rw_K2 = 0;
+  gyr_drift = DriftModel{};
   RwWhitener rw;
   const bool use_rw = final_pass && have_chain && temp_span;
   if (use_rw) rw = gyr_choose_drift(cands.back());
@@ -294,12 +209,17 @@ void Engine::fit_gyr_static(bool final_pass) {
       for (int j = 0; j < 3; ++j) G(i, j) = best.x[3 * (bm.kb + 1) + 3 * i + j];
   res.gyr_bias_order = bm.kb;
   cov_gs = best.cov;
+  sandwich_drift = gyr_drift;
+  if (use_rw && temp_span && temp_cap < 3) {
+    MatrixXd sw;
+    if (gyr_sandwich_cov(bm, best, rw, &sw)) cov_gs = sw;
+  }
   if (temp_span && temp_cap < 3) {
     const MatrixXd om = gyr_omitted_cov(bm, use_rw, rw);
     cov_gs.topLeftCorner(om.rows(), om.cols()) += om;
   }
   // As for the accelerometer; with the drift model the session-common offset is part of it.
-  if (!use_rw || gyr_rw_K2 == 0) {
+  if (!use_rw || (sandwich_drift.K2 == 0 && sandwich_drift.comp_var == 0)) {
     const double sg_bi = kAllanFloorPerB * opt.gyr_bias_instability_rad_s;
     for (int i = 0; i < 3; ++i)
       cov_gs(i, i) += kCommonFloorFactor * std::max(gyr_floor2, sg_bi * sg_bi);
