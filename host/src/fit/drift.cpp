@@ -1,9 +1,12 @@
 // strapcal host — fit: the slow drift's whitening by a Kalman filter (drift.hpp).
 #include "fit/drift.hpp"
 
+#include "io/printf.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
+#include <limits>
 
 namespace sc::fit::detail {
 
@@ -104,6 +107,76 @@ Eigen::MatrixXd drift_covariance(const DriftChunks &c, const DriftModel &m) {
     }
   }
   return S;
+}
+
+std::string drift_text(const DriftModel &d, const char *unit) {
+  if (d.K2 == 0 && d.comp_var == 0)
+    return text::printf_line("none, pose floor x%.2f", d.floor_scale);
+  return text::printf_line("random walk K = %.3g %s/sqrt(s), ", std::sqrt(d.K2), unit) +
+         text::printf_line("bias-instability components %.3g %s each, ", std::sqrt(d.comp_var),
+                           unit) +
+         text::printf_line("pose floor x%.2f", d.floor_scale);
+}
+
+double reml_loglik(const Eigen::MatrixXd &A, const Eigen::VectorXd &y, double logdet_sigma) {
+  const Eigen::Index np = A.cols();
+  const Eigen::VectorXd d = A.colwise().norm().transpose();
+  for (Eigen::Index k = 0; k < np; ++k)
+    if (!(d[k] > 0)) return -std::numeric_limits<double>::infinity();
+  const Eigen::MatrixXd As = A * d.cwiseInverse().asDiagonal();
+  const Eigen::LLT<Eigen::MatrixXd> llt(As.transpose() * As);
+  if (llt.info() != Eigen::Success) return -std::numeric_limits<double>::infinity();
+  const Eigen::VectorXd x = llt.solve(As.transpose() * y);
+  const double chi2 = (y - As * x).squaredNorm();
+  double logdet_n = 0;
+  for (Eigen::Index k = 0; k < np; ++k)
+    logdet_n += 2.0 * std::log(llt.matrixLLT()(k, k)) + 2.0 * std::log(d[k]);
+  return -0.5 * (chi2 + logdet_sigma + logdet_n);
+}
+
+namespace {
+
+constexpr double kNone = -100;  // exponent meaning "this term is off"
+constexpr double kLogK[] = {kNone, -8.0, -7.5, -7.0, -6.5, -6.0, -5.5, -5.0, -4.5, -4.0};
+constexpr double kLogComp[] = {kNone, -7.0, -6.5, -6.0, -5.5, -5.0, -4.5, -4.0, -3.5};
+constexpr double kFloorScales[] = {1.0, 0.5, 0.25, 0.1, 0.0};
+constexpr double kLogFine = 0.125;
+
+double pow10_or_0(double e) { return e < -50 ? 0.0 : std::pow(10.0, e); }
+
+}  // namespace
+
+DriftWhitener drift_search(const DriftChunks &c, double decade_shift,
+                           const std::function<double(const DriftWhitener &)> &loglik) {
+  DriftWhitener best;
+  double best_ll = -std::numeric_limits<double>::infinity();
+  double eK = kNone, eC = kNone, fs = 1.0;
+  auto try_model = [&](double ek, double ec, double f) {
+    const double K = pow10_or_0(ek), v = pow10_or_0(ec);
+    DriftWhitener w = drift_whitener(c, {K * K, v * v, f});
+    if (!w.ok) return;
+    const double ll = loglik(w);
+    if (ll > best_ll) {
+      best_ll = ll;
+      eK = ek;
+      eC = ec;
+      fs = f;
+      best = std::move(w);
+    }
+  };
+  auto shifted = [decade_shift](double e) { return e < -50 ? e : e + decade_shift; };
+  try_model(eK, eC, fs);
+  for (int round = 0; round < 2; ++round) {
+    for (const double e : kLogK) try_model(shifted(e), eC, fs);
+    for (const double e : kLogComp) try_model(eK, shifted(e), fs);
+    for (const double f : kFloorScales) try_model(eK, eC, f);
+  }
+  for (const int d : {-2, -1, 1, 2})
+    if (eK > -50) try_model(eK + kLogFine * d, eC, fs);
+  for (const int d : {-2, -1, 1, 2})
+    if (eC > -50) try_model(eK, eC + kLogFine * d, fs);
+  if (!best.ok) best = drift_whitener(c, {});
+  return best;
 }
 
 }  // namespace sc::fit::detail

@@ -17,6 +17,8 @@
 #define SC_HOST_FIT_DRIFT_HPP
 
 #include <Eigen/Dense>
+#include <functional>
+#include <string>
 #include <vector>
 
 namespace sc::fit::detail {
@@ -47,13 +49,13 @@ std::vector<double> drift_taus(double session_s);
 struct DriftWhitener {
   DriftModel model;
   std::vector<double> taus;
-  int ns = 0;                        // states: components, random walk, floor offset
-  std::vector<double> phi;           // per chunk x state: transition (chunk-major)
-  std::vector<double> gain;          // per chunk x state: Kalman gain
-  std::vector<double> inv_sd;        // per chunk: 1 / sqrt(innovation variance)
-  std::vector<char> reset;           // per chunk: first of its interval (floor redrawn)
-  double logdet = 0;                 // log det Sigma
-  bool ok = false;  // false: times not in order, or a variance not positive
+  int ns = 0;                  // states: components, random walk, floor offset
+  std::vector<double> phi;     // per chunk x state: transition (chunk-major)
+  std::vector<double> gain;    // per chunk x state: Kalman gain
+  std::vector<double> inv_sd;  // per chunk: 1 / sqrt(innovation variance)
+  std::vector<char> reset;     // per chunk: first of its interval (floor redrawn)
+  double logdet = 0;           // log det Sigma
+  bool ok = false;             // false: times not in order, or a variance not positive
   // X: one row per chunk; returns L^-1 X.
   Eigen::MatrixXd whiten(const Eigen::MatrixXd &X) const;
 };
@@ -61,6 +63,25 @@ struct DriftWhitener {
 DriftWhitener drift_whitener(const DriftChunks &c, const DriftModel &m);
 // The dense Sigma (for the tests and the sandwich covariance).
 Eigen::MatrixXd drift_covariance(const DriftChunks &c, const DriftModel &m);
+
+// The restricted log-likelihood (up to a constant) of a whitened linear system A x ~ y whose
+// covariance had log det logdet_sigma: the fixed effects' information log det(A^T A) counted, so
+// the variance components are not pulled to zero by the parameters the fit takes from the same
+// residuals (the bias of plain maximum likelihood on short sessions). -inf when A is rank
+// deficient.
+double reml_loglik(const Eigen::MatrixXd &A, const Eigen::VectorXd &y, double logdet_sigma);
+
+// The drift maximising loglik (no drift is one of the candidates): coordinate-wise over the grids
+// of K (10^-8 .. 10^-4 u/sqrt(s)), the components' sigma (10^-7 .. 10^-3.5 u) and the floor's
+// share (1 .. 0), twice, then K and the sigma refined by 1/8 decade. decade_shift moves both
+// magnitude grids (0 for a gyro in rad/s, 1 for an accelerometer in m/s^2). Never fails: the
+// no-drift model when nothing else whitens.
+// "random walk K = .. u/sqrt(s), bias-instability components .. u each, pose floor x.." or
+// "none, pose floor x..".
+std::string drift_text(const DriftModel &d, const char *unit);
+
+DriftWhitener drift_search(const DriftChunks &c, double decade_shift,
+                           const std::function<double(const DriftWhitener &)> &loglik);
 
 }  // namespace sc::fit::detail
 
