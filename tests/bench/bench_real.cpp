@@ -62,7 +62,7 @@ int main() {
       std::printf(
           "# %-50s %s, %zu poses, |a|-g rms %.4g m/s^2, direction rms %.3g deg (scored on "
           "the rests' middles: %.3g deg), rest rate %.4g deg/h\n",
-          rs.file.c_str(), r.method.c_str(), r.poses.size(), rms_g(r), rms_dir(r),
+          rs.file.c_str(), sc::fit::method_name(r.method), r.poses.size(), rms_g(r), rms_dir(r),
           conservative_dir(s, r.params), r.rest_rate_rms_rad_s * 180 / M_PI * 3600);
     } catch (const sc::Error &e) {
       std::printf("# %-50s refused: %s\n", rs.file.c_str(), e.what());

@@ -192,6 +192,13 @@ TEST(Faces, RecoversOneUnit) {
   for (const auto &st : fr.stages)
     std::printf("stage %s: n %zu p %zu chi2/dof %.3f cond %.3g %s\n", st.name.c_str(),
                 st.n_residuals, st.n_params, st.chi2_dof, st.condition, st.optimiser.c_str());
+  // One statistics per stage (the final static pass's), in the order of the data flow.
+  using S = sc::fit::FitStage;
+  ASSERT_EQ(fr.stages.size(), 3u);
+  EXPECT_EQ(fr.stages[0].kind, S::Acc);
+  EXPECT_EQ(fr.stages[1].kind, S::GyrStatic);
+  EXPECT_EQ(fr.stages[2].kind, S::GyrMotion);
+  EXPECT_EQ(fr.stages[1].name, "gyro at rest (six faces)");
   EXPECT_GE(fr.poses.size(), 10u);  // 6 faces + initial rest + turn rests
   EXPECT_LT(std::sqrt(ga / n) * 100, std::sqrt(gb / n));
   std::map<std::string, std::pair<double, double>> sig;  // per group: smallest, largest sigma

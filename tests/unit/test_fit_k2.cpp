@@ -107,7 +107,7 @@ TEST(FitK2, InTheAccelerometerCovarianceBlock) {
     for (const auto &nm : b.names)
       if (nm == "acc.k2.z") {
         found = true;
-        EXPECT_EQ(b.stage, "accelerometer");
+        EXPECT_EQ(b.kind, sc::fit::FitStage::Acc) << b.stage;
       }
   EXPECT_TRUE(found);
   EXPECT_TRUE(has_warning(c.fit, "quadratic g-sensitivity G2"));

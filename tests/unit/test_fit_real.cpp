@@ -51,7 +51,7 @@ TEST(FitReal, MikoffMpu9150FiveUnits) {
     const Figures f = figures(r);
     std::printf("%s: %zu poses, |a|-g %.4g m/s^2, direction %.3g deg, rest %.4g deg/h\n",
                 rs.file.c_str(), r.poses.size(), f.g_rms, f.dir_rms, f.rest_dph);
-    EXPECT_EQ(r.method, "scalar");
+    EXPECT_EQ(r.method, sc::fit::FitMethod::Scalar);
     EXPECT_GE(r.poses.size(), 20u);
     EXPECT_LT(f.g_rms, 0.004);
     EXPECT_LT(f.dir_rms, 0.25);

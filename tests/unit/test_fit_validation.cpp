@@ -134,7 +134,7 @@ TEST(FitTemperatureSupport, ForcedOrderContradictedIsInstalledWithTheMisfitNamed
   EXPECT_TRUE(has_warning(r.fit, "installed as asked by --temp-order"));
   double chi2_dof = 0;
   for (const auto &st : r.fit.stages)
-    if (st.name == "accelerometer") chi2_dof = st.chi2_dof;
+    if (st.kind == sc::fit::FitStage::Acc) chi2_dof = st.chi2_dof;
   EXPECT_GT(chi2_dof, 30.0);
   EXPECT_TRUE(has_warning(r.fit, "sqrt(chi2/dof) = "));
   EXPECT_LT(r.after.dir_rms_deg, r.before.dir_rms_deg);
@@ -211,7 +211,7 @@ TEST(FitTemperatureSupport, ThreePlateausLargeCubicBiasNotRefused) {
   EXPECT_LT(r.after.dir_rms_deg, 0.5 * r.before.dir_rms_deg);
   double chi2_dof = 0;
   for (const auto &st : r.fit.stages)
-    if (st.name == "gyroscope motions") chi2_dof = st.chi2_dof;
+    if (st.kind == sc::fit::FitStage::GyrMotion) chi2_dof = st.chi2_dof;
   EXPECT_GT(chi2_dof, 0.1);
   EXPECT_LT(chi2_dof, 3.0);
 }

@@ -4,6 +4,7 @@
 // side with hand turns on the same simulated unit (same truth seed).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <string>
@@ -133,7 +134,7 @@ TEST(RateTableSim, SpinRateAndLog) {
 
 TEST(RateTableFit, ChosenAutomaticallyAndRecoversTheGyro) {
   const auto c = sc::test::run_rate_table_case(11);
-  EXPECT_EQ(c.table_fit.method, "rate-table");
+  EXPECT_EQ(c.table_fit.method, sc::fit::FitMethod::RateTable);
   ASSERT_FALSE(c.table_fit.warnings.empty());
   EXPECT_NE(c.table_fit.warnings[0].find("rate-table method"), std::string::npos);
   const GyroErrors e = gyro_errors(c.table_fit, c.truth);
@@ -201,7 +202,7 @@ TEST(RateTableFit, WithoutGeometry) {
   sc::fit::FitOptions o = sc::test::table_options(truth, r.g_mps2);
   o.has_lat = false;
   const auto fit = sc::fit::fit_session(r.session, o);
-  EXPECT_EQ(fit.method, "rate-table");
+  EXPECT_EQ(fit.method, sc::fit::FitMethod::RateTable);
   bool earth = false, accuracy = false;
   for (const auto &w : fit.warnings) {
     earth = earth || w.find("Earth rate along the table axis is not known") != std::string::npos;
@@ -217,6 +218,27 @@ TEST(RateTableFit, WithoutGeometry) {
       EXPECT_LT(std::fabs(en.value - en.id.in(truth)), 4.0 * en.sigma) << en.name;
     }
   }
+}
+
+// A given T_ref more than 0.5 degC outside the session is refused, as by the other methods
+// (fit/context.hpp; the rate table used to take it); one within 0.5 degC is taken, inside the
+// calibrated range.
+TEST(RateTableFit, ReferenceTemperatureCheckedAgainstTheSession) {
+  sc::sim::Config cfg = sc::test::table_config(3);
+  const sc_params_t truth = sc::sim::random_unit(3, cfg.sensor);
+  sc::sim::RateTableOptions to;
+  to.seed = 3;
+  const auto r = sc::sim::simulate_rate_table(truth, sc::sim::make_rate_table_plan(to), cfg);
+  double t_max = -1e9;
+  for (const auto &x : r.session.samples) t_max = std::max(t_max, x.temp_degc);
+  sc::fit::FitOptions o = sc::test::table_options(truth, r.g_mps2);
+  o.t_ref_degc = t_max + 5.0;
+  EXPECT_ERROR_CODE(sc::fit::fit_session(r.session, o), sc::ErrorCode::BadInput);
+  o.t_ref_degc = t_max + 0.4;
+  const auto fit = sc::fit::fit_session(r.session, o);
+  EXPECT_EQ(fit.method, sc::fit::FitMethod::RateTable);
+  EXPECT_EQ(fit.params.t_ref_degc, o.t_ref_degc);
+  EXPECT_GE(fit.params.t_max_degc, o.t_ref_degc);
 }
 
 TEST(RateTableFit, RefusesTooFewMountings) {

@@ -207,7 +207,7 @@ void write_fit_report(const Opts &o, const sc::Session &s, const sc::fit::FitRes
                       const sc::fit::FitOptions &fo, const sc::cli::ThermalRun &thermal) {
   sc::report::ReportInput ri = sc::fit::report_input(r, o.serial, s.source);
   if (!o.thermal.files.empty()) ri.thermal = sc::fit::thermal_report(thermal.fit);
-  if (r.method == "rate-table") {
+  if (r.method == sc::fit::FitMethod::RateTable) {
     const double lat = fo.has_lat
                            ? fo.lat_deg
                            : (std::isfinite(s.table_geom.lat_deg) ? s.table_geom.lat_deg : 45.0);

@@ -58,7 +58,7 @@ sc::db::RunRecord fit_record(const sc::fit::FitResult &r, const std::string &ser
   rec.kind = "fit";
   rec.serial = serial;
   rec.session_sha256 = inputs_sha256(inputs);
-  rec.method = r.method;
+  rec.method = sc::fit::method_name(r.method);
   for (const auto &e : r.entries) {
     sc::db::ParamValue p;
     p.name = e.name;

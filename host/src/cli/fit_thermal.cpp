@@ -100,6 +100,7 @@ void merge_thermal(fit::FitResult &r, fit::ThermalFit &tf) {
     const fit::ThermalAxis &ax = tf.axis[c];
     if (ax.order < 1) continue;
     fit::CovarianceBlock b;
+    b.kind = fit::FitStage::Thermal;
     b.stage = "thermal ramps " + ax.name;
     for (int q = 1; q <= ax.order; ++q)
       b.names.push_back(std::string(c < 3 ? "acc" : "gyr") + ".bias." + "xyz"[c % 3] + ".c" +

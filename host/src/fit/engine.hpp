@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "io/constants.hpp"
+#include "fit/context.hpp"
 #include "fit/detect.hpp"
 #include "fit/fit.hpp"
 #include "fit/lsq.hpp"
@@ -108,6 +109,7 @@ struct Engine {
   const Session &s;
   const FitOptions &opt;
   FitResult res;
+  FitContext ctx;  // gravity, latitude, temperatures, given weights (setup)
   Detection det;
   double wa = 1, wg = 1;
   double g = kStandardGravity_mps2;
@@ -157,8 +159,8 @@ struct Engine {
 
   // ---------------------------------------------------------------- setup
   void setup();
-  // setup's steps (engine_setup.cpp): rests that cannot be poses, the temperature range and
-  // T_ref, the count weights.
+  // setup's steps (engine_setup.cpp): rests that cannot be poses, T_ref and the calibrated
+  // range (from ctx), the count weights.
   void drop_saturated_rests();
   void trim_overload_rests();
   void setup_temperature();

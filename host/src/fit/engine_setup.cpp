@@ -9,30 +9,17 @@ namespace sc::fit::detail {
 
 void Engine::setup() {
   if (s.samples.empty()) throw Error(s.source + ": the session has no samples");
-  if (opt.g_mps2 > 0) {
-    g = opt.g_mps2;
-  } else if (opt.has_lat) {
-    g = normal_gravity_mps2(opt.lat_deg, opt.alt_m);
-  } else {
-    g = kStandardGravity_mps2;
-    res.warnings.push_back(
-        "local gravity not given (--g or --lat/--alt): standard gravity " +
-        text::printf_line("%.5f", kStandardGravity_mps2) +
-        " m/s^2 assumed; "
-        "an error of dg in g becomes a common scale error dg/g of the accelerometer");
-  }
-  if (opt.has_lat) {
-    lat_s = std::sin(opt.lat_deg * kPi / 180.0);
-    lat_c = std::cos(opt.lat_deg * kPi / 180.0);
-  } else {
-    res.warnings.push_back(
-        "latitude not given (--lat): the vertical Earth rate is one unknown bounded by the "
-        "Earth rate (15.04 deg/h), which it cannot be told from the isotropic part of the "
-        "g-sensitivity: expect up to 15 deg/h of Earth rate in the rest rate after calibration");
-  }
-  res.g_mps2 = g;
   progress(0.0, "detecting static intervals");
   check_outliers();
+  // Gravity, latitude, T_ref and the ranges, the given count weights (fit/context.hpp); after
+  // the outlier check, so that a wild temperature row is named as the outlier it is.
+  ctx = resolve_context(s, opt, FitMethod::Scalar);
+  record_context(ctx, res);
+  g = ctx.g_mps2;
+  if (ctx.has_lat) {
+    lat_s = std::sin(ctx.lat_deg * kPi / 180.0);
+    lat_c = std::cos(ctx.lat_deg * kPi / 180.0);
+  }
   // The gyro bias comes from all the rests; a session without an initial rest is accepted.
   DetectOptions dopt;
   dopt.require_initial_rest = false;
@@ -116,76 +103,36 @@ void Engine::trim_overload_rests() {
                 s.source + ": every rest lies within the overload hold after a saturation");
 }
 
-// Temperature range of the session, T_ref and the calibrated range.
+// The calibration's temperatures from the context: T_ref, the calibrated range, and whether the
+// session spans temperature.
 void Engine::setup_temperature() {
-  if (s.has_temp) {
-    double mn = std::numeric_limits<double>::infinity(), mx = -mn;
-    for (const auto &x : s.samples) {
-      mn = std::min(mn, x.temp_degc);
-      mx = std::max(mx, x.temp_degc);
-    }
-    if (!std::isfinite(mn) || !std::isfinite(mx))
-      throw Error(s.source + ": temperature is not finite");
-    t_min = mn;
-    t_max = mx;
-  } else {
-    t_min = t_max = 25.0;
-  }
-  res.session_t_min_degc = t_min;
-  res.session_t_max_degc = t_max;
-  temp_span = s.has_temp && (t_max - t_min) >= kMinTempSpanDegc;
-  t_ref = std::round(0.5 * (t_min + t_max) * 10.0) / 10.0;
-  if (std::isfinite(opt.t_ref_degc)) {
-    if (s.has_temp && (opt.t_ref_degc < t_min - 0.5 || opt.t_ref_degc > t_max + 0.5))
-      throw Error(
-          s.source + ": reference temperature " + text::printf_line("%.2f degC", opt.t_ref_degc) +
-          " is outside the session's range " + text::printf_line("%.2f..%.2f degC", t_min, t_max));
-    t_ref = opt.t_ref_degc;
-  }
-  if (t_max - t_min < 1.0) {
-    // Calibrated range at least 1 degC wide about the session's temperature; outside it the
-    // firmware clamps and flags (never a silent extrapolation).
-    const double mid = 0.5 * (t_min + t_max);
-    t_min = std::floor((mid - 0.5) * 100.0) / 100.0;
-    t_max = std::ceil((mid + 0.5) * 100.0) / 100.0;
-  } else {
-    t_min = std::floor(t_min * 100.0) / 100.0;
-    t_max = std::ceil(t_max * 100.0) / 100.0;
-  }
-  t_min = std::min(t_min, t_ref);  // a given T_ref up to 0.5 degC outside the data
-  t_max = std::max(t_max, t_ref);
+  temp_span = s.has_temp && (ctx.session_t_max_degc - ctx.session_t_min_degc) >= kMinTempSpanDegc;
+  t_ref = ctx.t_ref_degc;
+  t_min = ctx.t_min_degc;
+  t_max = ctx.t_max_degc;
 }
 
 // The count weights of both sensors and the accelerometer's white variance.
 void Engine::setup_weights() {
   const auto &rest = det.statics[0];
-  if (s.acc_unit == AccUnit::Lsb) {
-    if (opt.acc_lsb_mps2 > 0) {
-      wa = opt.acc_lsb_mps2;
-    } else {
-      Vector3d m = Vector3d::Zero();
-      for (std::size_t i = rest.first; i < rest.last; ++i)
-        m += Vector3d(s.samples[i].acc[0], s.samples[i].acc[1], s.samples[i].acc[2]);
-      m /= static_cast<double>(rest.last - rest.first);
-      // From the detector's coarse ellipsoid (|m (r - b)| = 1 over all the rests: robust to an
-      // offset, offset-binary counts and a first rest that is a handled pose), else from the
-      // first rest.
-      const bool ell = det.ellipsoid.ok;
-      wa = ell ? g * std::cbrt(det.ellipsoid.m.determinant()) : g / m.norm();
-      res.warnings.push_back(std::string("accelerometer count weight not given (--acc-lsb): ") +
-                             (ell ? "taken from the ellipsoid of the rests as g det(m)^(1/3) = "
-                                  : "taken from the first rest as g/|r| = ") +
-                             text::printf_line("%.6g m/s^2 per count", wa) +
-                             "; M_a is relative to it");
-    }
-  } else {
-    wa = acc_unit_to_mps2(s.acc_unit);
+  wa = ctx.acc_weight_mps2;
+  if (!(wa > 0)) {  // an `lsb` column without --acc-lsb
+    Vector3d m = Vector3d::Zero();
+    for (std::size_t i = rest.first; i < rest.last; ++i)
+      m += Vector3d(s.samples[i].acc[0], s.samples[i].acc[1], s.samples[i].acc[2]);
+    m /= static_cast<double>(rest.last - rest.first);
+    // From the detector's coarse ellipsoid (|m (r - b)| = 1 over all the rests: robust to an
+    // offset, offset-binary counts and a first rest that is a handled pose), else from the
+    // first rest.
+    const bool ell = det.ellipsoid.ok;
+    wa = ell ? g * std::cbrt(det.ellipsoid.m.determinant()) : g / m.norm();
+    res.warnings.push_back(std::string("accelerometer count weight not given (--acc-lsb): ") +
+                           (ell ? "taken from the ellipsoid of the rests as g det(m)^(1/3) = "
+                                : "taken from the first rest as g/|r| = ") +
+                           text::printf_line("%.6g m/s^2 per count", wa) +
+                           "; M_a is relative to it");
   }
-  if (s.gyr_unit == GyrUnit::Lsb) {
-    wg = opt.gyr_lsb_rad_s > 0 ? opt.gyr_lsb_rad_s : 0.0;  // 0: estimated after stage B
-  } else {
-    wg = gyr_unit_to_rad_s(s.gyr_unit);
-  }
+  wg = ctx.gyr_weight_rad_s;  // 0: estimated after stage B
   for (int k = 0; k < 3; ++k) {
     res.acc_noise_mps2[k] = std::sqrt(det.acc_var[k]) * wa;
     var_a += det.acc_var[k] * wa * wa / 3.0;

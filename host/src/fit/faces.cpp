@@ -9,6 +9,7 @@
 #include <limits>
 #include <numeric>
 
+#include "fit/context.hpp"
 #include "fit/faces_params.hpp"
 #include "fit/faces_protocol.hpp"
 #include "fit/lsq.hpp"
@@ -90,27 +91,18 @@ struct Engine {
       throw Error(sc::ErrorCode::NotObservable,
                   s.source + ": not a six-face session: " + A.why +
                       " (see strapcal inspect for what the detector found)");
-    if (opt.g_mps2 > 0) {
-      g = opt.g_mps2;
-    } else if (opt.has_lat) {
-      g = normal_gravity_mps2(opt.lat_deg, opt.alt_m);
-    } else {
-      res.warnings.push_back(
-          "local gravity not given (--g or --lat/--alt): standard gravity " +
-          text::printf_line("%.5f", kStandardGravity_mps2) +
-          " m/s^2 assumed; "
-          "an error of dg in g becomes a common scale error dg/g of the accelerometer");
-    }
-    has_lat = opt.has_lat;
+    // Gravity, latitude, T_ref and the ranges, the given count weights (fit/context.hpp).
+    const FitContext ctx = resolve_context(s, opt, FitMethod::Faces);
+    record_context(ctx, res);
+    g = ctx.g_mps2;
+    has_lat = ctx.has_lat;
     if (has_lat) {
-      lat_s = std::sin(opt.lat_deg * kPi / 180.0);
-      lat_c = std::cos(opt.lat_deg * kPi / 180.0);
-    } else {
-      res.warnings.push_back(
-          "latitude not given (--lat): the Earth rate (15.04 deg/h) is an unknown rate of that "
-          "size at every face, included in the gyro uncertainties");
+      lat_s = std::sin(ctx.lat_deg * kPi / 180.0);
+      lat_c = std::cos(ctx.lat_deg * kPi / 180.0);
     }
-    res.g_mps2 = g;
+    t_ref = ctx.t_ref_degc;
+    t_min = ctx.t_min_degc;
+    t_max = ctx.t_max_degc;
     res.threshold_factor = det.threshold_factor;
     res.window_s = det.window_s;
     res.rate_hz = det.rate_hz;
@@ -123,67 +115,29 @@ struct Engine {
                              " static intervals are not on a face (gravity more than " +
                              text::printf_line("%.0f", kFaceToleranceDeg) +
                              " deg from every axis): not used by the six-face method");
-    // Temperatures (as the scalar method).
-    double mn = std::numeric_limits<double>::infinity(), mx = -mn;
-    if (s.has_temp) {
-      for (const auto &x : s.samples) {
-        mn = std::min(mn, x.temp_degc);
-        mx = std::max(mx, x.temp_degc);
-      }
-      if (!std::isfinite(mn) || !std::isfinite(mx))
-        throw Error(s.source + ": temperature is not finite");
-    } else {
-      mn = mx = 25.0;
-    }
-    res.session_t_min_degc = mn;
-    res.session_t_max_degc = mx;
-    t_ref = std::round(0.5 * (mn + mx) * 10.0) / 10.0;
-    if (std::isfinite(opt.t_ref_degc)) {
-      if (s.has_temp && (opt.t_ref_degc < mn - 0.5 || opt.t_ref_degc > mx + 0.5))
-        throw Error(s.source + ": reference temperature " +
-                    text::printf_line("%.2f degC", opt.t_ref_degc) +
-                    " is outside the session's range");
-      t_ref = opt.t_ref_degc;
-    }
-    const double mid = 0.5 * (mn + mx);
-    t_min = mx - mn < 1.0 ? std::floor((mid - 0.5) * 100.0) / 100.0 : std::floor(mn * 100) / 100;
-    t_max = mx - mn < 1.0 ? std::ceil((mid + 0.5) * 100.0) / 100.0 : std::ceil(mx * 100) / 100;
-    t_min = std::min(t_min, t_ref);
-    t_max = std::max(t_max, t_ref);
     if (opt.temp_order > 0)
       res.warnings.push_back("--temp-order " + std::to_string(opt.temp_order) +
                              " ignored: the six-face method fits no temperature terms");
     // Weights.
-    if (s.acc_unit == AccUnit::Lsb) {
-      if (opt.acc_lsb_mps2 > 0) {
-        wa = opt.acc_lsb_mps2;
-      } else {
-        const double m = std::accumulate(faces.begin(), faces.end(), 0.0, [&](double a, int j) {
-          return a + (A.st[static_cast<std::size_t>(j)].ra - A.coarse_bias).norm();
-        });
-        wa = g * static_cast<double>(faces.size()) / m;
-        res.warnings.push_back(
-            "accelerometer count weight not given (--acc-lsb): taken from the faces as g/|r| = " +
-            text::printf_line("%.6g m/s^2 per count", wa) + "; M_a is relative to it");
-      }
-    } else {
-      wa = acc_unit_to_mps2(s.acc_unit);
+    wa = ctx.acc_weight_mps2;
+    if (!(wa > 0)) {  // an `lsb` column without --acc-lsb
+      const double m = std::accumulate(faces.begin(), faces.end(), 0.0, [&](double a, int j) {
+        return a + (A.st[static_cast<std::size_t>(j)].ra - A.coarse_bias).norm();
+      });
+      wa = g * static_cast<double>(faces.size()) / m;
+      res.warnings.push_back(
+          "accelerometer count weight not given (--acc-lsb): taken from the faces as g/|r| = " +
+          text::printf_line("%.6g m/s^2 per count", wa) + "; M_a is relative to it");
     }
-    if (s.gyr_unit == GyrUnit::Lsb) {
-      if (opt.gyr_lsb_rad_s > 0) {
-        wg = opt.gyr_lsb_rad_s;
-      } else {
-        const double m =
-            std::accumulate(A.turns.begin(), A.turns.end(), 0.0,
-                            [](double a, const Turn &t) { return a + t.v_raw.norm(); });
-        wg = kTwoPi * static_cast<double>(A.turns.size()) / m;
-        res.warnings.push_back(
-            "gyro count weight not given (--gyr-lsb): taken from the turns as 2 pi / |integral| "
-            "= " +
-            text::printf_line("%.6g rad/s per count", wg) + "; M_g is relative to it");
-      }
-    } else {
-      wg = gyr_unit_to_rad_s(s.gyr_unit);
+    wg = ctx.gyr_weight_rad_s;
+    if (!(wg > 0)) {  // an `lsb` column without --gyr-lsb
+      const double m = std::accumulate(A.turns.begin(), A.turns.end(), 0.0,
+                                       [](double a, const Turn &t) { return a + t.v_raw.norm(); });
+      wg = kTwoPi * static_cast<double>(A.turns.size()) / m;
+      res.warnings.push_back(
+          "gyro count weight not given (--gyr-lsb): taken from the turns as 2 pi / |integral| "
+          "= " +
+          text::printf_line("%.6g rad/s per count", wg) + "; M_g is relative to it");
     }
     for (int k = 0; k < 3; ++k) {
       res.acc_noise_mps2[k] = std::sqrt(det.acc_var[k]) * wa;
@@ -292,6 +246,7 @@ struct Engine {
     // scalar method's convention (docs/fit.md).
     for (int i = 0; i < 3; ++i) cov_acc(i, i) += 2 * acc_floor2;
     StageStats st;
+    st.kind = FitStage::Acc;
     st.name = "accelerometer (six faces)";
     st.n_residuals = static_cast<std::size_t>(prob.n_res);
     st.n_params = 12;
@@ -382,6 +337,7 @@ struct Engine {
     for (int i = 0; i < 3; ++i) cov_gs(i, i) += 2 * gyr_floor2;
     g_fitted = true;
     StageStats st;
+    st.kind = FitStage::GyrStatic;
     st.name = "gyro at rest (six faces)";
     st.n_residuals = 18;
     st.n_params = 12;
@@ -499,6 +455,7 @@ struct Engine {
     Cin.bottomRightCorner(3, 3) = cov_acc.block<3, 3>(9, 9);
     cov_gm = Jm * Cin * Jm.transpose();
     StageStats st;
+    st.kind = FitStage::GyrMotion;
     st.name = "gyro turns (six-face)";
     st.n_residuals = 3 * static_cast<std::size_t>(n);
     st.n_params = 9;
@@ -569,9 +526,15 @@ struct Engine {
     // First gyro pass with M_g = I (the Earth-rate mapping), turns, then the final static pass.
     fit_gyr_static();
     fit_gyr_turns();
-    res.stages.erase(res.stages.begin() + 1);
+    // The first static pass's statistics give way to the final pass's; the stages in the
+    // order accelerometer, gyro at rest, gyro turns.
+    const auto first_static =
+        std::find_if(res.stages.begin(), res.stages.end(),
+                     [](const auto &st) { return st.kind == FitStage::GyrStatic; });
+    res.stages.erase(first_static);
     fit_gyr_static();
-    std::swap(res.stages[1], res.stages[2]);
+    std::stable_sort(res.stages.begin(), res.stages.end(),
+                     [](const StageStats &a, const StageStats &b) { return a.kind < b.kind; });
     residuals();
     fill_params();
   }

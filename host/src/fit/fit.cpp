@@ -10,6 +10,16 @@
 
 namespace sc::fit {
 
+const char *method_name(FitMethod m) {
+  switch (m) {
+    case FitMethod::Auto: return "auto";
+    case FitMethod::Scalar: return "scalar";
+    case FitMethod::Faces: return "faces";
+    case FitMethod::RateTable: return "rate-table";
+  }
+  return "scalar";
+}
+
 namespace detail {
 
 Vector3d Engine::rest_rate(const StaticInt &si) const {
@@ -162,21 +172,23 @@ void Engine::fill_params() {
   mark(acc_names, cov_acc);
   mark(gs_names, cov_gs);
   mark(gm_names, cov_gm);
-  auto block = [&](const char *stage, const std::vector<std::string> &names, const MatrixXd &cov) {
+  auto block = [&](FitStage kind, const char *stage, const std::vector<std::string> &names,
+                   const MatrixXd &cov) {
     // The stage's named terms lead its covariance (nuisance terms such as the Earth rate's
     // horizontal part follow them).
     const auto n = static_cast<Eigen::Index>(names.size());
     if (names.empty() || cov.rows() < n || cov.cols() < n) return;
     CovarianceBlock b;
+    b.kind = kind;
     b.stage = stage;
     b.names = names;
     for (Eigen::Index i = 0; i < n; ++i)
       for (Eigen::Index j = 0; j < n; ++j) b.cov.push_back(cov(i, j));
     res.covariance.push_back(std::move(b));
   };
-  block("accelerometer", acc_names, cov_acc);
-  block("gyro static", gs_names, cov_gs);
-  block("gyro motion", gm_names, cov_gm);
+  block(FitStage::Acc, "accelerometer", acc_names, cov_acc);
+  block(FitStage::GyrStatic, "gyro static", gs_names, cov_gs);
+  block(FitStage::GyrMotion, "gyro motion", gm_names, cov_gm);
   // Held terms: say so, per group.
   auto held = [&](const std::string &prefix, const std::string &what, const std::string &why) {
     std::size_t n = 0;
@@ -271,7 +283,7 @@ FitResult fit_scalar(const Session &s, const FitOptions &opt) {
   e.run();
   FitResult r = std::move(e.res);
   for (auto &en : r.entries) en.slot = nullptr;
-  r.method = "scalar";
+  r.method = FitMethod::Scalar;
   return r;
 }
 
@@ -282,7 +294,7 @@ FitResult fit_session(const Session &s, const FitOptions &opt) {
   if (opt.method == FitMethod::Auto && has_table_log(s)) return fit_rate_table(s, opt);
   if (opt.method == FitMethod::Faces) {
     FitResult r = fit_faces(s, detect_static(s, fit_detect_options()), opt);
-    r.method = "faces";
+    r.method = FitMethod::Faces;
     return r;
   }
   try {
@@ -299,7 +311,7 @@ FitResult fit_session(const Session &s, const FitOptions &opt) {
     }
     if (!faces_protocol_match(s, det, nullptr)) throw;
     FitResult r = fit_faces(s, det, opt);
-    r.method = "faces";
+    r.method = FitMethod::Faces;
     r.warnings.insert(r.warnings.begin(),
                       std::string("the scalar method cannot fit this session (") +
                           scalar_error.what() +

@@ -35,9 +35,24 @@ inline double normal_gravity_mps2(double lat_deg, double alt_m) {
 }
 
 // Which method fits the session: the scalar (multi-position) method of the stages above, the
-// six-face protocol (fit/faces.hpp), or auto: scalar, and the six-face method when the
-// session follows that protocol and its poses cannot support the scalar method.
-enum class FitMethod { Auto, Scalar, Faces };
+// six-face protocol (fit/faces.hpp), or auto: the rate table (fit/table.hpp) when the session
+// carries a table log, else scalar, and the six-face method when the session follows that
+// protocol and its poses cannot support the scalar method. RateTable is what auto chose (no
+// option asks for it).
+enum class FitMethod { Auto, Scalar, Faces, RateTable };
+
+// The method's name as the text output, the JSON ("method") and the database print it:
+// "auto", "scalar", "faces", "rate-table".
+const char *method_name(FitMethod m);
+
+// The fit's estimation stages, as StageStats and CovarianceBlock tag them: find a stage by this,
+// not by its printed name (each method names its own, e.g. "accelerometer (six faces)").
+//   Acc        the accelerometer (scalar |a| = g, six faces, or the table's rests)
+//   GyrStatic  gyro bias and g-sensitivity at the rests (scalar, six faces)
+//   GyrMotion  gyro misalignment and scale from the motions (scalar) or the turns (six faces)
+//   Table      the rate table's gyro stages (spins at known rates)
+//   Thermal    thermal ramps (--thermal)
+enum class FitStage { Acc, GyrStatic, GyrMotion, Table, Thermal };
 
 struct FitOptions {
   FitMethod method = FitMethod::Auto;
@@ -111,7 +126,8 @@ struct ParamEntry {
 };
 
 struct StageStats {
-  std::string name;
+  FitStage kind = FitStage::Acc;
+  std::string name;  // as printed
   std::size_t n_residuals = 0;
   std::size_t n_params = 0;
   double chi2 = 0;       // weighted sum of squares at the optimum
@@ -125,7 +141,8 @@ struct StageStats {
 // the stages are estimated one after the other, so terms of different stages have no
 // covariance here (docs/fit.md).
 struct CovarianceBlock {
-  std::string stage;
+  FitStage kind = FitStage::Acc;
+  std::string stage;  // as printed (the JSON's "stage")
   std::vector<std::string> names;
   std::vector<double> cov;  // names.size()^2
 };
@@ -138,7 +155,7 @@ struct TempPoint {
 };
 
 struct FitResult {
-  std::string method = "scalar";  // the method used: "scalar" or "faces"
+  FitMethod method = FitMethod::Scalar;  // the method used (never Auto); method_name() prints it
   sc_params_t params{};
   std::vector<ParamEntry> entries;
   std::vector<Pose> poses;

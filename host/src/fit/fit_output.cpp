@@ -84,9 +84,10 @@ std::string summary_text(const FitResult &r, const std::string &source) {
   put(o, "session %s: %zu samples at %.1f Hz, temperature %.2f..%.2f degC\n", source.c_str(),
       r.n_samples, r.rate_hz, r.session_t_min_degc, r.session_t_max_degc);
   put(o, "method: %s\n",
-      r.method == "faces"        ? "six-face protocol (--method faces)"
-      : r.method == "rate-table" ? "rate table, from the known rates (the session's table log)"
-                                 : "scalar, multi-position (--method scalar)");
+      r.method == FitMethod::Faces ? "six-face protocol (--method faces)"
+      : r.method == FitMethod::RateTable
+          ? "rate table, from the known rates (the session's table log)"
+          : "scalar, multi-position (--method scalar)");
   put(o,
       "static detection: window %.3f s, threshold %.2f x the initial rest's variance "
       "(acc noise %.3g m/s^2, gyro noise %.3g rad/s per sample, rms of axes)\n",
@@ -212,7 +213,7 @@ json fit_section_json(const FitResult &r, double fit_seconds) {
   const ResidualFigures f = residual_figures(r);
   const double dph = kDegPerHourPerRadS;
   json fit;
-  fit["method"] = r.method;
+  fit["method"] = method_name(r.method);
   fit["samples"] = r.n_samples;
   fit["rate_hz"] = r.rate_hz;
   fit["static_window_s"] = r.window_s;

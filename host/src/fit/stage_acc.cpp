@@ -465,6 +465,7 @@ void Engine::fit_acc() {
   for (int i = 0; i < 3; ++i)
     cov_acc(i, i) += kCommonFloorFactor * std::max(acc_floor2, sa_bi * sa_bi);
   StageStats st;
+  st.kind = FitStage::Acc;
   st.name = "accelerometer";
   st.n_residuals = chunks.size();
   st.n_params = static_cast<std::size_t>(bm.np());

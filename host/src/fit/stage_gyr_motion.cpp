@@ -398,6 +398,7 @@ void Engine::fit_gyr_motion() {
     for (int i = 0; i < 3; ++i)
       gm_names.push_back(std::string("gyr.scale_tc.") + kAxis[i] + ".s" + std::to_string(q));
   StageStats st;
+  st.kind = FitStage::GyrMotion;
   st.name = "gyroscope motions";
   st.n_residuals = 2 * use.size();
   st.n_params = static_cast<std::size_t>(bm.np());

@@ -318,6 +318,7 @@ void Engine::fit_gyr_static(bool final_pass) {
         gs_names.push_back("gyr.g_sens2." + std::to_string(i) + "." + std::to_string(j));
   if (final_pass) {
     StageStats st;
+    st.kind = FitStage::GyrStatic;
     st.name = "gyroscope static";
     st.n_residuals = static_cast<std::size_t>(best.r.size());
     st.n_params = static_cast<std::size_t>(bm.np());

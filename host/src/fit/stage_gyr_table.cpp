@@ -4,9 +4,11 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <utility>
 #include <vector>
 
 #include "io/constants.hpp"
+#include "fit/context.hpp"
 #include "fit/table.hpp"
 #include "fit/table_detail.hpp"
 #include "io/error.hpp"
@@ -47,10 +49,12 @@ namespace {
 // What the steps below share once the windows are weighted: the session, the options, gravity,
 // the windows in physical units, their count weights and white noise.
 struct Prepared {
-  Prepared(const Session &session, const FitOptions &options) : s(session), opt(options) {}
+  Prepared(const Session &session, const FitOptions &options, FitContext context)
+      : s(session), opt(options), ctx(std::move(context)), g(ctx.g_mps2) {}
   const Session &s;
   const FitOptions &opt;
-  double g = kStandardGravity_mps2;
+  const FitContext ctx;  // gravity, latitude, temperatures, given weights (fit/context.hpp)
+  double g;
   int M = 0;                   // mountings
   std::vector<Vector3d> axes;  // per mounting, as logged
   std::vector<Win> rests, spins;
@@ -65,23 +69,6 @@ struct Floors {
   double fa_min = 0, fg_min = 0;
   double fa2 = 0, fs2 = 0, fn2 = 0, fc2 = 0;
 };
-
-// Gravity, as the other methods take it.
-double table_gravity(const Session &s, const FitOptions &opt, FitResult &res) {
-  double g = kStandardGravity_mps2;
-  if (opt.g_mps2 > 0)
-    g = opt.g_mps2;
-  else if (opt.has_lat)
-    g = normal_gravity_mps2(opt.lat_deg, opt.alt_m);
-  else if (std::isfinite(s.table_geom.lat_deg))
-    g = normal_gravity_mps2(s.table_geom.lat_deg, opt.alt_m);
-  else
-    res.warnings.push_back(
-        "local gravity not given (--g or --lat/--alt, or table_lat_deg in the log): standard "
-        "gravity " +
-        text::printf_line("%.5f", kStandardGravity_mps2) + " m/s^2 assumed");
-  return g;
-}
 
 // The median sample period (of at most about 5000 steps).
 double median_dt_s(const std::vector<Sample> &v) {
@@ -121,13 +108,11 @@ void check_mountings(const Session &s, const table_detail::Windows &W) {
                     "least 4 (each body axis along the table axis both ways: 6)");
 }
 
-// The count weights (given, of the unit, or from the first rest and the table's rates), applied
-// to the windows' means.
+// The count weights (given, of the unit: the context's; or from the first rest and the table's
+// rates), applied to the windows' means.
 void weigh_windows(Prepared &P, FitResult &res) {
-  const Session &s = P.s;
-  const bool acc_lsb = s.acc_unit == AccUnit::Lsb, gyr_lsb = s.gyr_unit == GyrUnit::Lsb;
-  double wa = acc_lsb ? P.opt.acc_lsb_mps2 : acc_unit_to_mps2(s.acc_unit);
-  double wg = gyr_lsb ? P.opt.gyr_lsb_rad_s : gyr_unit_to_rad_s(s.gyr_unit);
+  double wa = P.ctx.acc_weight_mps2;
+  double wg = P.ctx.gyr_weight_rad_s;
   if (!(wa > 0)) {
     wa = P.g / P.rests.front().xa.norm();
     res.warnings.push_back(
@@ -183,35 +168,6 @@ void pooled_rest_noise(Prepared &P, FitResult &res) {
   res.noise_from = "table rests";
 }
 
-// The calibration's temperatures: T_ref and the validity range.
-struct TableTemps {
-  double t_ref = 25, t_lo = 25, t_hi = 25;
-};
-
-// Temperature: one calibration temperature (terms held); sets the session range of res.
-TableTemps table_temperatures(const Session &s, const FitOptions &opt, FitResult &res) {
-  const auto &v = s.samples;
-  double tmin = 25, tmax = 25;
-  if (s.has_temp) {
-    tmin = std::numeric_limits<double>::infinity();
-    tmax = -tmin;
-    for (const auto &x : v) {
-      tmin = std::min(tmin, x.temp_degc);
-      tmax = std::max(tmax, x.temp_degc);
-    }
-  }
-  res.session_t_min_degc = tmin;
-  res.session_t_max_degc = tmax;
-  double t_ref = std::round(0.5 * (tmin + tmax) * 10.0) / 10.0;
-  if (std::isfinite(opt.t_ref_degc)) t_ref = opt.t_ref_degc;
-  const double mid = 0.5 * (tmin + tmax);
-  TableTemps t;
-  t.t_ref = t_ref;
-  t.t_lo = std::min(std::floor((std::min(tmin, mid - 0.5)) * 100.0) / 100.0, t_ref);
-  t.t_hi = std::max(std::ceil((std::max(tmax, mid + 0.5)) * 100.0) / 100.0, t_ref);
-  return t;
-}
-
 // The model's structure and first weights (white noise only), and the estimator's inputs.
 void build_model(Prepared &P, Model &m, Inputs &in, FitResult &res) {
   const int M = P.M;
@@ -232,11 +188,11 @@ void build_model(Prepared &P, Model &m, Inputs &in, FitResult &res) {
   }
   in.delta.assign(std::size_t(M), Vector3d::Zero());
   const TableGeometry &tg = P.s.table_geom;
-  const double lat = P.opt.has_lat ? P.opt.lat_deg : tg.lat_deg;
   const bool lev = std::isfinite(tg.axis_elevation_deg) && tg.axis_elevation_deg == 90.0;
   const bool dir =
       lev || (std::isfinite(tg.axis_elevation_deg) && std::isfinite(tg.axis_heading_deg));
-  if (dir && std::isfinite(lat)) {
+  if (dir && P.ctx.has_lat) {  // --lat, else the log's table_lat_deg
+    const double lat = P.ctx.lat_deg;
     const double e = tg.axis_elevation_deg * kRadPerDeg,
                  h = lev ? 0.0 : tg.axis_heading_deg * kRadPerDeg;
     m.omega_known = true;
@@ -384,9 +340,10 @@ MatrixXd table_covariance(const Prepared &P, const Floors &f, Inputs &in, const 
 }
 
 // One stage's statistics from its whitened residuals r and p parameters.
-void add_stage(FitResult &res, const char *name, const VectorXd &r, int p, double cond,
-               double floor2, const char *unit) {
+void add_stage(FitResult &res, FitStage kind, const char *name, const VectorXd &r, int p,
+               double cond, double floor2, const char *unit) {
   StageStats st;
+  st.kind = kind;
   st.name = name;
   st.n_residuals = std::size_t(r.size());
   st.n_params = std::size_t(p);
@@ -403,24 +360,25 @@ void add_stage(FitResult &res, const char *name, const VectorXd &r, int p, doubl
 
 void add_table_stages(FitResult &res, const Output &o, const Model &m, const Floors &f) {
   const int p_c_data = o.p_c - (m.omega_known ? 0 : 1);
-  add_stage(res, "accelerometer (six-position on the table's rests)", o.r_acc, 12, o.cond_acc,
-            f.fa2, "m/s^2");
-  add_stage(res, "gyro rate table (spins at known rates, per mounting)", o.r_y, o.p_y, 0, f.fs2,
-            "rad/s");
-  add_stage(res, "gyro matrix (rate vectors against the table axes)", o.r_d, 9, o.cond_y, f.fn2,
-            "rad");
-  add_stage(res, "gyro bias and g-sensitivity (mounting offsets)", o.r_c, p_c_data, o.cond_c, f.fc2,
-            "rad/s");
+  using S = FitStage;
+  add_stage(res, S::Acc, "accelerometer (six-position on the table's rests)", o.r_acc, 12,
+            o.cond_acc, f.fa2, "m/s^2");
+  add_stage(res, S::Table, "gyro rate table (spins at known rates, per mounting)", o.r_y, o.p_y, 0,
+            f.fs2, "rad/s");
+  add_stage(res, S::Table, "gyro matrix (rate vectors against the table axes)", o.r_d, 9, o.cond_y,
+            f.fn2, "rad");
+  add_stage(res, S::Table, "gyro bias and g-sensitivity (mounting offsets)", o.r_c, p_c_data,
+            o.cond_c, f.fc2, "rad/s");
 }
 
 // Parameters, entries (every term, the fitted ones with their sigma) and the covariance block.
-void fill_table_params(FitResult &res, const Prepared &P, const TableTemps &temps, const Output &o,
-                       const Model &m, const MatrixXd &cov) {
+void fill_table_params(FitResult &res, const Prepared &P, const Output &o, const Model &m,
+                       const MatrixXd &cov) {
   sc_params_t &p = res.params;
   sc_params_identity(&p, P.wa, P.wg);
-  p.t_ref_degc = temps.t_ref;
-  p.t_min_degc = temps.t_lo;
-  p.t_max_degc = temps.t_hi;
+  p.t_ref_degc = P.ctx.t_ref_degc;
+  p.t_min_degc = P.ctx.t_min_degc;
+  p.t_max_degc = P.ctx.t_max_degc;
   for (int i = 0; i < 3; ++i) {
     p.acc.bias[i][0] = o.ba[i];
     p.gyr.bias[i][0] = o.bg[i];
@@ -477,6 +435,7 @@ void fill_table_params(FitResult &res, const Prepared &P, const TableTemps &temp
   for (int i = 0; i < 3; ++i)
     for (int j = 0; j < 3; ++j) add({T::Gyr, K::GSens, i, j}, "(rad/s)/(m/s^2)");
   CovarianceBlock b;
+  b.kind = FitStage::Table;
   b.stage = "rate table";
   for (const auto &id : ids) b.names.push_back(id.name());
   for (int i = 0; i < n_fit; ++i)
@@ -518,10 +477,11 @@ FitResult fit_rate_table(const Session &s, const FitOptions &opt) {
   if (!has_table_log(s))
     throw Error(ErrorCode::NotObservable, s.source + ": no rate-table log (table_* columns)");
   FitResult res;
-  res.method = "rate-table";
-  Prepared P(s, opt);
-  P.g = table_gravity(s, opt, res);
-  res.g_mps2 = P.g;
+  res.method = FitMethod::RateTable;
+  // Gravity (--g, --lat/--alt or the log's latitude), T_ref (checked against the session) and
+  // the ranges, the given count weights (fit/context.hpp).
+  Prepared P(s, opt, resolve_context(s, opt, FitMethod::RateTable));
+  record_context(P.ctx, res);
   res.rate_hz = 1.0 / median_dt_s(s.samples);
   res.n_samples = s.samples.size();
 
@@ -536,7 +496,6 @@ FitResult fit_rate_table(const Session &s, const FitOptions &opt) {
   P.spins = std::move(W.spins);
   weigh_windows(P, res);
   pooled_rest_noise(P, res);
-  const TableTemps temps = table_temperatures(s, opt, res);
 
   Model m;
   Inputs in;
@@ -545,8 +504,8 @@ FitResult fit_rate_table(const Session &s, const FitOptions &opt) {
   const Output o = solve_with_floors(P, f, in, m, res);
   const MatrixXd cov = table_covariance(P, f, in, m, res);
   add_table_stages(res, o, m, f);
-  fill_table_params(res, P, temps, o, m, cov);
-  add_rest_poses(res, P, temps.t_ref, o, f.fc2);
+  fill_table_params(res, P, o, m, cov);
+  add_rest_poses(res, P, P.ctx.t_ref_degc, o, f.fc2);
 
   res.warnings.insert(
       res.warnings.begin(),
