@@ -183,13 +183,15 @@ int main(int argc, char **argv) {
     const auto cfg = config(4242, 1000, false);
     const auto sim =
         sc::sim::simulate(sc::sim::random_unit(4242, cfg.sensor), sc::sim::thermal_plan(), cfg);
+    std::printf("# simulated: peak %.1f MB\n", peak_rss_mb());
     const auto t0 = std::chrono::steady_clock::now();
     auto opt = options(sim);
     const std::clock_t c0 = std::clock();
     opt.progress = [t0](double, const char *stage) {
-      std::printf("# %8.3f s  %s\n",
+      // Peak RSS so far at each stage start: which stage raises the process's peak.
+      std::printf("# %8.3f s  peak %6.1f MB  %s\n",
                   std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(),
-                  stage);
+                  peak_rss_mb(), stage);
     };
     const auto fr = sc::fit::fit_session(sim.session, opt);
     const double cpu_s = static_cast<double>(std::clock() - c0) / CLOCKS_PER_SEC;

@@ -67,16 +67,18 @@ double quantile(std::vector<double> v, double p) {
   return *mid;
 }
 
-// Sliding centred window: calls out(c, var[6], mean[6]) for every centre c in [c_begin, c_end)
-// (c_begin >= h, c_end <= n - h). Running sums about a reference that is reset (and the sums
-// recomputed exactly) every 4096 centres, so rounding cannot accumulate over a long session.
+// Sliding centred window: calls out(c, var[6], mean[6]) for every stride-th centre c in
+// [c_begin, c_end) from c_begin (c_begin >= h, c_end <= n - h). Running sums about a reference
+// that is reset (and the sums recomputed exactly) every 4096 centres, so rounding cannot
+// accumulate over a long session; the sums step through every centre whatever the stride.
 template <class F>
 void sliding(const std::vector<Sample> &v, std::size_t w, std::size_t c_begin, std::size_t c_end,
-             F out) {
+             F out, std::size_t stride = 1) {
   const std::size_t h = w / 2;
   double ref[6], s1[6], s2[6], var[6], mean[6];
   const double inv_n = 1.0 / static_cast<double>(w);
   const double corr = static_cast<double>(w) / static_cast<double>(w - 1);
+  std::size_t skip = 0;  // centres until the next one reported
   for (std::size_t c = c_begin; c < c_end; ++c) {
     if ((c - c_begin) % 4096 == 0) {
       for (int ch = 0; ch < 6; ++ch) {
@@ -96,6 +98,11 @@ void sliding(const std::vector<Sample> &v, std::size_t w, std::size_t c_begin, s
         s2[ch] += a * a - b * b;
       }
     }
+    if (skip > 0) {
+      --skip;
+      continue;
+    }
+    skip = stride - 1;
     for (int ch = 0; ch < 6; ++ch) {
       const double m = s1[ch] * inv_n;
       var[ch] = std::max(0.0, (s2[ch] * inv_n - m * m) * corr);
@@ -118,9 +125,18 @@ struct AccSums {
   const std::vector<Sample> *v = nullptr;
   Eigen::Vector3d ref = Eigen::Vector3d::Zero();
   std::vector<Eigen::Vector3d> cum;  // cum[b] = sum of samples [0, b * kBlock)
-  explicit AccSums(const std::vector<Sample> &s) : v(&s) {
+  AccSums(const std::vector<Sample> &s, const detect_detail::ExactSums &exact) : v(&s) {
     ref = Eigen::Vector3d(s[0].acc[0], s[0].acc[1], s[0].acc[2]);
     cum.assign(s.size() / kBlock + 1, Eigen::Vector3d::Zero());
+    if (exact.ok) {
+      // Integers: the loop below sums x - x_0 exactly, to the integer sum(x) - i x_0.
+      static_assert(kBlock == detect_detail::ExactSums::kBlock, "the same blocks");
+      for (std::size_t b = 0; b < cum.size(); ++b)
+        for (int ax = 0; ax < 3; ++ax)
+          cum[b][ax] = exact.cum[b][static_cast<std::size_t>(ax)] -
+                       static_cast<double>(b * kBlock) * ref[ax];
+      return;
+    }
     Eigen::Vector3d acc = Eigen::Vector3d::Zero();
     for (std::size_t i = 0; i < s.size(); ++i) {
       if (i % kBlock == 0) cum[i / kBlock] = acc;
@@ -165,21 +181,24 @@ bool is_rail(double ext, bool lsb, bool high) {
 
 // Samples where an axis of a triad sits at a rail (see detect.hpp). rest_lo/hi: the extreme
 // rest means of each axis, sig: its noise sigma.
+// The extremes of the six channels, one pass (a pass over a 1 kHz hour streams 218 MB; issue 30).
+void extremes(const std::vector<Sample> &v, double mn[6], double mx[6]) {
+  for (int ch = 0; ch < 6; ++ch) mx[ch] = mn[ch] = channel(v[0], ch);
+  for (const auto &smp : v)
+    for (int ch = 0; ch < 6; ++ch) {
+      mx[ch] = std::max(mx[ch], channel(smp, ch));
+      mn[ch] = std::min(mn[ch], channel(smp, ch));
+    }
+}
+
+// mn, mx: the triad's extremes (extremes()).
 std::vector<unsigned char> rails(const std::vector<Sample> &v, bool gyro, bool lsb,
                                  const double rest_lo[3], const double rest_hi[3],
-                                 const double sig[3]) {
+                                 const double sig[3], const double mn[3], const double mx[3]) {
   const std::size_t n = v.size();
   std::vector<unsigned char> sat(n, 0);
   auto val = [gyro](const Sample &s, int ax) { return gyro ? s.gyr[ax] : s.acc[ax]; };
-  // One pass for the extremes of the three axes, one for the runs at every rail found (a pass
-  // over a 1 kHz hour streams 218 MB; issue 30).
-  double mx[3], mn[3];
-  for (int ax = 0; ax < 3; ++ax) mx[ax] = mn[ax] = val(v[0], ax);
-  for (const auto &smp : v)
-    for (int ax = 0; ax < 3; ++ax) {
-      mx[ax] = std::max(mx[ax], val(smp, ax));
-      mn[ax] = std::min(mn[ax], val(smp, ax));
-    }
+  // One pass for the runs at every rail found.
   struct Rail {
     int ax;
     double ext;
@@ -489,8 +508,11 @@ void noise_and_rails(const Session &s, double nv[6], const double floor_var[6], 
       hi[ch] = *std::max_element(qm.begin(), qm.end());
     }
   }
-  d.acc_saturated = rails(v, false, s.acc_unit == AccUnit::Lsb, lo, hi, sig);
-  d.gyr_saturated = rails(v, true, s.gyr_unit == GyrUnit::Lsb, lo + 3, hi + 3, sig + 3);
+  double mn[6], mx[6];
+  extremes(v, mn, mx);
+  d.acc_saturated = rails(v, false, s.acc_unit == AccUnit::Lsb, lo, hi, sig, mn, mx);
+  d.gyr_saturated =
+      rails(v, true, s.gyr_unit == GyrUnit::Lsb, lo + 3, hi + 3, sig + 3, mn + 3, mx + 3);
   for (auto f : d.gyr_saturated) d.n_saturated += f;
   for (auto f : d.acc_saturated) d.n_acc_saturated += f;
 }
@@ -527,14 +549,16 @@ Detection detect_static(const Session &s, const DetectOptions &opt) {
   // ---- pass 1: windows every h centres; noise of every channel from the quietest.
   std::vector<Probe> probes;
   probes.reserve(n / h + 1);
-  sliding(v, w, h, n - h, [&](std::size_t c, const double *var, const double *mean) {
-    if ((c - h) % h != 0) return;
-    Probe p;
-    p.c = c;
-    std::copy(var, var + 6, p.var);
-    std::copy(mean, mean + 6, p.mean);
-    probes.push_back(p);
-  });
+  sliding(
+      v, w, h, n - h,
+      [&](std::size_t c, const double *var, const double *mean) {
+        Probe p;
+        p.c = c;
+        std::copy(var, var + 6, p.var);
+        std::copy(mean, mean + 6, p.mean);
+        probes.push_back(p);
+      },
+      h);
   double nv[6], floor_var[6];
   probe_noise(v, probes, nu, s.acc_unit == AccUnit::Lsb, s.gyr_unit == GyrUnit::Lsb, nv, floor_var);
   const RestTrack track = rest_track(probes, n, w, sd_stat, nv, d);
@@ -560,7 +584,8 @@ Detection detect_static(const Session &s, const DetectOptions &opt) {
   gate.finish();
 
   // ---- accelerometer threshold candidates.
-  const AccSums sums(v);
+  const detect_detail::ExactSums exact(v);
+  const AccSums sums(v, exact);
   detect_detail::RefineSetup rs;
   rs.h = h;
   rs.w = w;
@@ -569,6 +594,7 @@ Detection detect_static(const Session &s, const DetectOptions &opt) {
   rs.rate_hz = d.rate_hz;
   std::copy(nv, nv + 6, rs.nv);
   std::copy(d.gyr_rest_rate, d.gyr_rest_rate + 3, rs.gyr_rest);
+  rs.exact = &exact;
   detect_detail::RefineCache cache;
   auto rests = [&](double k, std::size_t *rej) {
     return detect_detail::refine_runs(v, raw_runs(gate, k), rs, rej, &cache);

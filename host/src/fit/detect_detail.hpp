@@ -32,6 +32,20 @@ float gate_key(double sa, double sg, double kg);
 // The gate's raw runs at factor k (untrimmed; refine_runs draws their boundaries).
 std::vector<Interval> raw_runs(const GateKeys &g, double k);
 
+// Session-wide block sums of the six channels when every value is an integer (counts) and
+// every partial sum stays below 2^53 in magnitude: such a sum is exact in any order, so the sum
+// of a span taken from two prefixes is the double the span's own loop gives (issue 30: each
+// threshold candidate moved the long rests' ends and summed their cores again).
+struct ExactSums {
+  static constexpr std::size_t kBlock = 64;
+  bool ok = false;
+  std::vector<std::array<double, 6>> cum;  // cum[b]: sums of [0, b * kBlock)
+  explicit ExactSums(const std::vector<Sample> &v);
+  // The six channels' sums over [0, i) and over [a, b) (ok only).
+  std::array<double, 6> prefix(const std::vector<Sample> &v, std::size_t i) const;
+  void sum(const std::vector<Sample> &v, std::size_t a, std::size_t b, double out[6]) const;
+};
+
 struct RefineSetup {
   std::size_t h = 0;        // half the detector window W
   std::size_t w = 0;        // W
@@ -39,6 +53,7 @@ struct RefineSetup {
   double rate_hz = 0;
   double nv[6] = {0, 0, 0, 0, 0, 0};  // per-sample noise variance, acc then gyro
   double gyr_rest[3] = {0, 0, 0};     // the session's gyro rest rate (Detection::gyr_rest_rate)
+  const ExactSums *exact = nullptr;   // optional: the cores' means from its prefixes
 };
 
 // What refine_runs found for one raw run and for one rest's stationarity test, kept across the

@@ -1,5 +1,7 @@
 // strapcal host — the detector's gate for every threshold candidate (detect_detail.hpp).
 #include <algorithm>
+#include <cmath>
+#include <cstdint>
 #include <limits>
 
 #include "fit/detect_detail.hpp"
@@ -48,6 +50,45 @@ std::vector<Interval> raw_runs(const GateKeys &g, double k) {
   }
   if (open) out.push_back({start, n});
   return out;
+}
+
+ExactSums::ExactSums(const std::vector<Sample> &v) {
+  // |partial sum| <= n * max |x|; both below 2^53 keeps every partial sum an exact integer.
+  constexpr double kExact = 9007199254740992.0;  // 2^53
+  double mx = 0;
+  cum.resize(v.size() / kBlock + 1);
+  std::array<double, 6> acc{};
+  for (std::size_t i = 0; i < v.size(); ++i) {
+    if (i % kBlock == 0) cum[i / kBlock] = acc;
+    for (int ch = 0; ch < 6; ++ch) {
+      const double x = ch < 3 ? v[i].acc[ch] : v[i].gyr[ch - 3];
+      // Not an integer below 2^31 (or not finite): the loops stay.
+      if (!(std::abs(x) < 2147483648.0) || static_cast<double>(static_cast<std::int32_t>(x)) != x) {
+        cum.clear();
+        return;
+      }
+      mx = std::max(mx, std::abs(x));
+      acc[static_cast<std::size_t>(ch)] += x;
+    }
+  }
+  if (v.size() % kBlock == 0) cum[v.size() / kBlock] = acc;
+  // Twice the bound: AccSums' sums of x - x_0 stay exact too.
+  ok = 2 * mx * static_cast<double>(v.size()) < kExact;
+  if (!ok) cum.clear();
+}
+
+std::array<double, 6> ExactSums::prefix(const std::vector<Sample> &v, std::size_t i) const {
+  std::array<double, 6> r = cum[i / kBlock];
+  for (std::size_t k = i / kBlock * kBlock; k < i; ++k)
+    for (int ch = 0; ch < 6; ++ch)
+      r[static_cast<std::size_t>(ch)] += ch < 3 ? v[k].acc[ch] : v[k].gyr[ch - 3];
+  return r;
+}
+
+void ExactSums::sum(const std::vector<Sample> &v, std::size_t a, std::size_t b,
+                    double out[6]) const {
+  const std::array<double, 6> pa = prefix(v, a), pb = prefix(v, b);
+  for (std::size_t ch = 0; ch < 6; ++ch) out[ch] = pb[ch] - pa[ch];
 }
 
 }  // namespace sc::fit::detect_detail

@@ -66,11 +66,15 @@ double q90(std::vector<double> x) {
 class Span {
  public:
   Span(const std::vector<Sample> &v, std::size_t lo, std::size_t hi, std::size_t cb, std::size_t ce,
-       std::size_t L, const double nv[6], std::size_t head, std::size_t tail)
+       std::size_t L, const double nv[6], std::size_t head, std::size_t tail,
+       const ExactSums *exact)
       : v_(v), lo_(lo), L_(L) {
     double mean[6] = {0, 0, 0, 0, 0, 0};
-    for (std::size_t i = cb; i < ce; ++i)
-      for (int ch = 0; ch < 6; ++ch) mean[ch] += ch_of(v[i], ch);
+    if (exact && exact->ok)
+      exact->sum(v, cb, ce, mean);  // the loop's double (ExactSums)
+    else
+      for (std::size_t i = cb; i < ce; ++i)
+        for (int ch = 0; ch < 6; ++ch) mean[ch] += ch_of(v[i], ch);
     for (double &m : mean) m /= static_cast<double>(ce - cb);
     std::copy(mean, mean + 6, mean_);
     std::copy(nv + 3, nv + 6, nv_g_);
@@ -83,8 +87,12 @@ class Span {
     g0_ = std::min(m, cb - lo);
     kept_.resize((m - g0_) / L + 1);
     Sums p;
+    std::size_t next_kept = g0_;  // the grid's next prefix (a counter: no division per sample)
     for (std::size_t k = 0;; ++k) {
-      if (k >= g0_ && (k - g0_) % L == 0) kept_[(k - g0_) / L] = p;
+      if (k == next_kept) {
+        kept_[(k - g0_) / L] = p;
+        next_kept += L;
+      }
       if (k <= nh_) head_[k] = p;
       if (k >= t0_) tail_[k - t0_] = p;
       if (k == m) break;
@@ -278,10 +286,25 @@ bool has_jump(const std::vector<double> &m, double white_var_block) {
 // The two halves of [a, b) agree within the scatter of the rest's own block means (floored at
 // the white sigma of a block mean): refuses a rest with a step in it (a knock, a re-placement the
 // gate did not see), not a hand's slow drift.
-bool halves_agree(const std::vector<Sample> &v, std::size_t a, std::size_t b, std::size_t B,
-                  const double nv[6], std::array<std::vector<double>, 6> &blocks) {
-  const std::size_t K = (b - a) / B;
-  if (K < 4) return true;  // too short to split: the gate and the boundaries judged it
+// The means of the blocks [a + k B, a + (k + 1) B), k < K, of the six channels, appended to
+// what `blocks` holds. With exact sums (integers) a block's sum is the difference of two
+// prefixes, the double its own loop gives; consecutive blocks share a prefix.
+void fill_blocks(const std::vector<Sample> &v, std::size_t a, std::size_t K, std::size_t B,
+                 const ExactSums *exact, std::array<std::vector<double>, 6> &blocks) {
+  std::size_t k0 = K;
+  for (const auto &x : blocks) k0 = std::min(k0, x.size());
+  if (k0 >= K) return;
+  if (exact && exact->ok) {
+    std::array<double, 6> p0 = exact->prefix(v, a + k0 * B);
+    for (std::size_t k = k0; k < K; ++k) {
+      const std::array<double, 6> p1 = exact->prefix(v, a + (k + 1) * B);
+      for (std::size_t ch = 0; ch < 6; ++ch)
+        if (blocks[ch].size() == k)
+          blocks[ch].push_back((p1[ch] - p0[ch]) / static_cast<double>(B));
+      p0 = p1;
+    }
+    return;
+  }
   for (int ch = 0; ch < 6; ++ch) {
     std::vector<double> &all = blocks[static_cast<std::size_t>(ch)];
     for (std::size_t k = all.size(); k < K; ++k) {
@@ -289,6 +312,17 @@ bool halves_agree(const std::vector<Sample> &v, std::size_t a, std::size_t b, st
       for (std::size_t i = a + k * B; i < a + (k + 1) * B; ++i) sum += ch_of(v[i], ch);
       all.push_back(sum / static_cast<double>(B));
     }
+  }
+}
+
+bool halves_agree(const std::vector<Sample> &v, std::size_t a, std::size_t b, std::size_t B,
+                  const double nv[6], const ExactSums *exact,
+                  std::array<std::vector<double>, 6> &blocks) {
+  const std::size_t K = (b - a) / B;
+  if (K < 4) return true;  // too short to split: the gate and the boundaries judged it
+  fill_blocks(v, a, K, B, exact, blocks);
+  for (int ch = 0; ch < 6; ++ch) {
+    const std::vector<double> &all = blocks[static_cast<std::size_t>(ch)];
     const std::vector<double> m(all.begin(), all.begin() + static_cast<std::ptrdiff_t>(K));
     double mm = 0, vb = 0;
     for (double x : m) mm += x / static_cast<double>(K);
@@ -334,7 +368,7 @@ RefineCache::RunEdges run_edges(const std::vector<Sample> &v, const RefineCache:
   // The edges are looked for up to settle into the core and from settle before its end (the
   // scans of Edges::start and Edges::end); a window there reaches L samples further.
   const Span sp(v, lo, hi, cb, ce, L, rs.nv, std::min(cb + settle, mid) + L + 1,
-                std::max(mid, ce > settle ? ce - settle : 0));
+                std::max(mid, ce > settle ? ce - settle : 0), rs.exact);
   // A steady turn about the vertical keeps the accelerometer still and the gyro steady: a rest
   // turns at the session's rest rate, within the gate (kGyroGate noise variances).
   double dev = 0;
@@ -363,7 +397,7 @@ std::vector<Interval> refine_runs(const std::vector<Sample> &v, const std::vecto
   auto agree = [&](std::size_t a, std::size_t b) {
     const auto it = c.halves.find({a, b});
     if (it != c.halves.end()) return it->second;
-    return c.halves[{a, b}] = halves_agree(v, a, b, len.B, rs.nv, c.blocks[{a, len.B}]);
+    return c.halves[{a, b}] = halves_agree(v, a, b, len.B, rs.nv, rs.exact, c.blocks[{a, len.B}]);
   };
   std::vector<Interval> out;
   std::size_t rejected = 0;

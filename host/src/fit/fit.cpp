@@ -26,13 +26,6 @@ Vector3d Engine::rest_rate(const StaticInt &si) const {
 void Engine::residuals() {
   const std::vector<int> use = used_motions();
   Vector3d zero[3] = {Vector3d::Zero(), Vector3d::Zero(), Vector3d::Zero()};
-  // "before": nominal weights only: rate = w_g r_g, gravity = w_a r_a.
-  std::vector<MotionData> raw = motions;
-  for (auto &md : raw)
-    for (std::size_t i = md.first; i <= md.last; ++i) {
-      double *o = &md.buf[5 * (i - md.first)];
-      for (int k = 0; k < 3; ++k) o[k] = s.samples[i].gyr[k] * wg;
-    }
   for (std::size_t k = 0; k < ints.size(); ++k) {
     Pose p;
     p.first = ints[k].first;
@@ -86,9 +79,19 @@ void Engine::residuals() {
     mr.to_pose = md.to;
     mr.duration_s = md.duration;
     mr.used = !md.saturated;
-    const Matrix3d R1 = integrate(raw[k], Matrix3d::Identity(), zero, 0, nullptr);
-    mr.dir_err_before_deg = angle_deg(R1.transpose() * ints[static_cast<std::size_t>(md.from)].xa,
-                                      ints[static_cast<std::size_t>(md.to)].xa);
+    {
+      // "before": nominal weights only: rate = w_g r_g, gravity = w_a r_a. One motion's copy at
+      // a time (a copy of every motion's buffer raised the 1 kHz hour's peak; issue 30).
+      MotionData raw = md;
+      for (std::size_t i = raw.first; i <= raw.last; ++i) {
+        double *o = &raw.buf[5 * (i - raw.first)];
+        for (int c = 0; c < 3; ++c) o[c] = s.samples[i].gyr[c] * wg;
+      }
+      mr.dir_err_before_deg =
+          angle_deg(integrate(raw, Matrix3d::Identity(), zero, 0, nullptr).transpose() *
+                        ints[static_cast<std::size_t>(md.from)].xa,
+                    ints[static_cast<std::size_t>(md.to)].xa);
+    }
     const Matrix3d R2 = integrate(md, Mg, gyr_s, 2, nullptr);
     // At the rests' end attitudes, as the motion stage fits them: the rests' mean directions
     // alone would add a hand's tremor at the rests' ends to the calibration's figure.
