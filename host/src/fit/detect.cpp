@@ -562,49 +562,54 @@ Detection detect_static(const Session &s, const DetectOptions &opt) {
   double nv[6], floor_var[6];
   probe_noise(v, probes, nu, s.acc_unit == AccUnit::Lsb, s.gyr_unit == GyrUnit::Lsb, nv, floor_var);
   const RestTrack track = rest_track(probes, n, w, sd_stat, nv, d);
+  std::vector<Probe>().swap(probes);  // 3.5 MB for a 1 kHz hour, not needed from here on
 
   // ---- gyro gate: fixed multiple of the rest noise (tremor tolerated, turns refused).
   const double k_white = std::max(2.0, 1 + 8 * sd_stat);
   d.gyr_threshold_factor = kGyroGate;
-  // ---- pass 2: the two statistics of every sample, kept as the gate's key.
-  GateKeys gate;
-  gate.key.resize(n);
-  const double wfac = nu / static_cast<double>(w);
-  sliding(v, w, h, n - h, [&](std::size_t c, const double *var, const double *mean) {
-    double a = 0, g = 0;
-    for (int ch = 0; ch < 3; ++ch) a += var[ch] / nv[ch];
-    for (int ax = 0; ax < 3; ++ax) {
-      const double dm = mean[3 + ax] - track.rate(ax, c);
-      g += (var[3 + ax] * wfac + dm * dm) / nv[3 + ax];
-    }
-    gate.key[c] = gate_key(a / 3.0, g / 3.0, d.gyr_threshold_factor);
-  });
-  for (std::size_t i = 0; i < h; ++i) gate.key[i] = gate.key[h];
-  for (std::size_t i = n - h; i < n; ++i) gate.key[i] = gate.key[n - h - 1];
-  gate.finish();
-
-  // ---- accelerometer threshold candidates.
-  const detect_detail::ExactSums exact(v);
-  const AccSums sums(v, exact);
-  detect_detail::RefineSetup rs;
-  rs.h = h;
-  rs.w = w;
-  rs.min_len =
-      std::max<std::size_t>(2, static_cast<std::size_t>(std::ceil(opt.min_pose_s * d.rate_hz)));
-  rs.rate_hz = d.rate_hz;
-  std::copy(nv, nv + 6, rs.nv);
-  std::copy(d.gyr_rest_rate, d.gyr_rest_rate + 3, rs.gyr_rest);
-  rs.exact = &exact;
-  detect_detail::RefineCache cache;
-  auto rests = [&](double k, std::size_t *rej) {
-    return detect_detail::refine_runs(v, raw_runs(gate, k), rs, rej, &cache);
-  };
-  choose_threshold(d, rests, sums, nv, 1 + 4 * sd_stat, k_white);
-  d.statics = rests(d.threshold_factor, &d.n_rejected);
+  // ---- pass 2: the two statistics of every sample, kept as the gate's key. The gate, the sums
+  // and the refinement's cache live in this block only (freed before the per-interval noise and
+  // the rails' flags are allocated: the detector's peak memory).
   {
-    ThresholdCandidate c;
-    score_candidate(d.statics, sums, d.dt_s, nv, c, &d.ellipsoid);
-    d.n_orientations = c.n_orientations;
+    GateKeys gate;
+    gate.key.resize(n);
+    const double wfac = nu / static_cast<double>(w);
+    sliding(v, w, h, n - h, [&](std::size_t c, const double *var, const double *mean) {
+      double a = 0, g = 0;
+      for (int ch = 0; ch < 3; ++ch) a += var[ch] / nv[ch];
+      for (int ax = 0; ax < 3; ++ax) {
+        const double dm = mean[3 + ax] - track.rate(ax, c);
+        g += (var[3 + ax] * wfac + dm * dm) / nv[3 + ax];
+      }
+      gate.key[c] = gate_key(a / 3.0, g / 3.0, d.gyr_threshold_factor);
+    });
+    for (std::size_t i = 0; i < h; ++i) gate.key[i] = gate.key[h];
+    for (std::size_t i = n - h; i < n; ++i) gate.key[i] = gate.key[n - h - 1];
+    gate.finish();
+
+    // ---- accelerometer threshold candidates.
+    const detect_detail::ExactSums exact(v);
+    const AccSums sums(v, exact);
+    detect_detail::RefineSetup rs;
+    rs.h = h;
+    rs.w = w;
+    rs.min_len =
+        std::max<std::size_t>(2, static_cast<std::size_t>(std::ceil(opt.min_pose_s * d.rate_hz)));
+    rs.rate_hz = d.rate_hz;
+    std::copy(nv, nv + 6, rs.nv);
+    std::copy(d.gyr_rest_rate, d.gyr_rest_rate + 3, rs.gyr_rest);
+    rs.exact = &exact;
+    detect_detail::RefineCache cache;
+    auto rests = [&](double k, std::size_t *rej) {
+      return detect_detail::refine_runs(v, raw_runs(gate, k), rs, rej, &cache);
+    };
+    choose_threshold(d, rests, sums, nv, 1 + 4 * sd_stat, k_white);
+    d.statics = rests(d.threshold_factor, &d.n_rejected);
+    {
+      ThresholdCandidate c;
+      score_candidate(d.statics, sums, d.dt_s, nv, c, &d.ellipsoid);
+      d.n_orientations = c.n_orientations;
+    }
   }
   initial_rest(s, opt, nv, k_white, d);
   noise_and_rails(s, nv, floor_var, track, d);

@@ -73,8 +73,10 @@ struct RefineCache {
   std::map<RunKey, RunEdges> edges;
   std::map<std::pair<std::size_t, std::size_t>, bool> halves;  // [a, b) -> halves_agree
   // Per (start a, block length B): the block means of the six channels from a on, as far as a
-  // test has needed them. A rest that grows by merging keeps its start, so each merge computes
-  // only its new blocks (a 1400 s rest at 1 kHz was summed again for every merge).
+  // test of one refine_runs call has needed them. A rest that grows by merging keeps its start,
+  // so each merge computes only its new blocks (a 1400 s rest at 1 kHz was summed again for
+  // every merge); refine_runs clears them at its start (one vector per distinct start over 24
+  // candidates held ~40 MB at 1 kHz; the exact sums make a block cheap to sum again).
   std::map<std::pair<std::size_t, std::size_t>, std::array<std::vector<double>, 6>> blocks;
 };
 

@@ -394,6 +394,9 @@ std::vector<Interval> refine_runs(const std::vector<Sample> &v, const std::vecto
   const Lengths len(rs);
   RefineCache local;
   RefineCache &c = cache ? *cache : local;
+  // The block means serve this call's merges; kept across the candidates they were one vector
+  // per distinct rest start (~40 MB over a 1 kHz hour's 24 candidates).
+  c.blocks.clear();
   auto agree = [&](std::size_t a, std::size_t b) {
     const auto it = c.halves.find({a, b});
     if (it != c.halves.end()) return it->second;
