@@ -12,6 +12,12 @@
 
 namespace sc::fit::detect_detail {
 
+// Channel ch of a sample: 0-2 the accelerometer, 3-5 the gyro.
+inline double ch_of(const Sample &s, int ch) {
+  const double *p = ch < 3 ? s.acc : s.gyr;
+  return p[ch % 3];
+}
+
 // Quantile p of chi2(nu) / nu (Wilson-Hilferty; within ~1 % for nu >= 10).
 double chi2_ratio_quantile(double p, double nu);
 
@@ -45,6 +51,16 @@ struct ExactSums {
   std::array<double, 6> prefix(const std::vector<Sample> &v, std::size_t i) const;
   void sum(const std::vector<Sample> &v, std::size_t a, std::size_t b, double out[6]) const;
 };
+
+// The extremes of the six channels (acc then gyro), one pass (a pass over a 1 kHz hour streams
+// 218 MB; issue 30).
+void extremes(const std::vector<Sample> &v, double mn[6], double mx[6]);
+
+// Samples where an axis of a triad sits at a rail (detect.hpp; detect_rails.cpp). rest_lo/hi:
+// the extreme rest means of each axis, sig: its noise sigma, mn/mx: the triad's extremes.
+std::vector<unsigned char> rails(const std::vector<Sample> &v, bool gyro, bool lsb,
+                                 const double rest_lo[3], const double rest_hi[3],
+                                 const double sig[3], const double mn[3], const double mx[3]);
 
 struct RefineSetup {
   std::size_t h = 0;        // half the detector window W

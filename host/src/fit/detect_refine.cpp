@@ -44,11 +44,6 @@ constexpr double kJumpZ = 6.0;
 constexpr double kQuietGapS = 0.25;
 constexpr double kFarFactor = 4.0;
 
-double ch_of(const Sample &s, int ch) {
-  const double *p = ch < 3 ? s.acc : s.gyr;
-  return p[ch % 3];
-}
-
 double q90(std::vector<double> x) {
   if (x.empty()) return 0;
   const auto k = static_cast<std::ptrdiff_t>(0.9 * static_cast<double>(x.size() - 1));
