@@ -67,16 +67,18 @@ double quantile(std::vector<double> v, double p) {
   return *mid;
 }
 
-// Sliding centred window: calls out(c, var[6], mean[6]) for every centre c in [c_begin, c_end)
-// (c_begin >= h, c_end <= n - h). Running sums about a reference that is reset (and the sums
-// recomputed exactly) every 4096 centres, so rounding cannot accumulate over a long session.
+// Sliding centred window: calls out(c, var[6], mean[6]) for every stride-th centre c in
+// [c_begin, c_end) from c_begin (c_begin >= h, c_end <= n - h). Running sums about a reference
+// that is reset (and the sums recomputed exactly) every 4096 centres, so rounding cannot
+// accumulate over a long session; the sums step through every centre whatever the stride.
 template <class F>
 void sliding(const std::vector<Sample> &v, std::size_t w, std::size_t c_begin, std::size_t c_end,
-             F out) {
+             F out, std::size_t stride = 1) {
   const std::size_t h = w / 2;
   double ref[6], s1[6], s2[6], var[6], mean[6];
   const double inv_n = 1.0 / static_cast<double>(w);
   const double corr = static_cast<double>(w) / static_cast<double>(w - 1);
+  std::size_t skip = 0;  // centres until the next one reported
   for (std::size_t c = c_begin; c < c_end; ++c) {
     if ((c - c_begin) % 4096 == 0) {
       for (int ch = 0; ch < 6; ++ch) {
@@ -96,6 +98,11 @@ void sliding(const std::vector<Sample> &v, std::size_t w, std::size_t c_begin, s
         s2[ch] += a * a - b * b;
       }
     }
+    if (skip > 0) {
+      --skip;
+      continue;
+    }
+    skip = stride - 1;
     for (int ch = 0; ch < 6; ++ch) {
       const double m = s1[ch] * inv_n;
       var[ch] = std::max(0.0, (s2[ch] * inv_n - m * m) * corr);
@@ -118,9 +125,18 @@ struct AccSums {
   const std::vector<Sample> *v = nullptr;
   Eigen::Vector3d ref = Eigen::Vector3d::Zero();
   std::vector<Eigen::Vector3d> cum;  // cum[b] = sum of samples [0, b * kBlock)
-  explicit AccSums(const std::vector<Sample> &s) : v(&s) {
+  AccSums(const std::vector<Sample> &s, const detect_detail::ExactSums &exact) : v(&s) {
     ref = Eigen::Vector3d(s[0].acc[0], s[0].acc[1], s[0].acc[2]);
     cum.assign(s.size() / kBlock + 1, Eigen::Vector3d::Zero());
+    if (exact.ok) {
+      // Integers: the loop below sums x - x_0 exactly, to the integer sum(x) - i x_0.
+      static_assert(kBlock == detect_detail::ExactSums::kBlock, "the same blocks");
+      for (std::size_t b = 0; b < cum.size(); ++b)
+        for (int ax = 0; ax < 3; ++ax)
+          cum[b][ax] = exact.cum[b][static_cast<std::size_t>(ax)] -
+                       static_cast<double>(b * kBlock) * ref[ax];
+      return;
+    }
     Eigen::Vector3d acc = Eigen::Vector3d::Zero();
     for (std::size_t i = 0; i < s.size(); ++i) {
       if (i % kBlock == 0) cum[i / kBlock] = acc;
@@ -152,57 +168,6 @@ void min_steps(const std::vector<Sample> &v, double out[6]) {
       if (d > 0 && d < m[ch]) m[ch] = d;
     }
   for (int ch = 0; ch < 6; ++ch) out[ch] = std::isfinite(m[ch]) ? m[ch] : 0.0;
-}
-
-bool is_rail(double ext, bool lsb, bool high) {
-  if (!lsb) return true;
-  if (!high && ext == 0) return true;  // offset binary: lower end
-  const double m = high ? ext + 1 : -ext;
-  if (!(m >= 128)) return false;
-  const double l2 = std::log2(m);
-  return std::abs(l2 - std::round(l2)) < 1e-12;
-}
-
-// Samples where an axis of a triad sits at a rail (see detect.hpp). rest_lo/hi: the extreme
-// rest means of each axis, sig: its noise sigma.
-std::vector<unsigned char> rails(const std::vector<Sample> &v, bool gyro, bool lsb,
-                                 const double rest_lo[3], const double rest_hi[3],
-                                 const double sig[3]) {
-  const std::size_t n = v.size();
-  std::vector<unsigned char> sat(n, 0);
-  auto val = [gyro](const Sample &s, int ax) { return gyro ? s.gyr[ax] : s.acc[ax]; };
-  // One pass for the extremes of the three axes, one for the runs at every rail found (a pass
-  // over a 1 kHz hour streams 218 MB; issue 30).
-  double mx[3], mn[3];
-  for (int ax = 0; ax < 3; ++ax) mx[ax] = mn[ax] = val(v[0], ax);
-  for (const auto &smp : v)
-    for (int ax = 0; ax < 3; ++ax) {
-      mx[ax] = std::max(mx[ax], val(smp, ax));
-      mn[ax] = std::min(mn[ax], val(smp, ax));
-    }
-  struct Rail {
-    int ax;
-    double ext;
-    std::size_t run;
-  };
-  std::vector<Rail> found;
-  for (int ax = 0; ax < 3; ++ax)
-    for (int hi = 0; hi < 2; ++hi) {
-      const double ext = hi ? mx[ax] : mn[ax];
-      const double beyond = hi ? ext - rest_hi[ax] : rest_lo[ax] - ext;
-      if (beyond > 100 * sig[ax] && is_rail(ext, lsb, hi != 0)) found.push_back({ax, ext, 0});
-    }
-  if (found.empty()) return sat;
-  const std::size_t need = lsb ? 2 : 5;
-  for (std::size_t i = 0; i < n; ++i)
-    for (auto &r : found) {
-      r.run = val(v[i], r.ax) == r.ext ? r.run + 1 : 0;
-      if (r.run == need)
-        for (std::size_t k = i + 1 - need; k <= i; ++k) sat[k] = 1;
-      else if (r.run > need)
-        sat[i] = 1;
-    }
-  return sat;
 }
 
 // Scores the intervals of a candidate: coarse ellipsoid through their accelerometer means
@@ -489,8 +454,11 @@ void noise_and_rails(const Session &s, double nv[6], const double floor_var[6], 
       hi[ch] = *std::max_element(qm.begin(), qm.end());
     }
   }
-  d.acc_saturated = rails(v, false, s.acc_unit == AccUnit::Lsb, lo, hi, sig);
-  d.gyr_saturated = rails(v, true, s.gyr_unit == GyrUnit::Lsb, lo + 3, hi + 3, sig + 3);
+  double mn[6], mx[6];
+  detect_detail::extremes(v, mn, mx);
+  d.acc_saturated = detect_detail::rails(v, false, s.acc_unit == AccUnit::Lsb, lo, hi, sig, mn, mx);
+  d.gyr_saturated = detect_detail::rails(v, true, s.gyr_unit == GyrUnit::Lsb, lo + 3, hi + 3,
+                                         sig + 3, mn + 3, mx + 3);
   for (auto f : d.gyr_saturated) d.n_saturated += f;
   for (auto f : d.acc_saturated) d.n_acc_saturated += f;
 }
@@ -527,58 +495,67 @@ Detection detect_static(const Session &s, const DetectOptions &opt) {
   // ---- pass 1: windows every h centres; noise of every channel from the quietest.
   std::vector<Probe> probes;
   probes.reserve(n / h + 1);
-  sliding(v, w, h, n - h, [&](std::size_t c, const double *var, const double *mean) {
-    if ((c - h) % h != 0) return;
-    Probe p;
-    p.c = c;
-    std::copy(var, var + 6, p.var);
-    std::copy(mean, mean + 6, p.mean);
-    probes.push_back(p);
-  });
+  sliding(
+      v, w, h, n - h,
+      [&](std::size_t c, const double *var, const double *mean) {
+        Probe p;
+        p.c = c;
+        std::copy(var, var + 6, p.var);
+        std::copy(mean, mean + 6, p.mean);
+        probes.push_back(p);
+      },
+      h);
   double nv[6], floor_var[6];
   probe_noise(v, probes, nu, s.acc_unit == AccUnit::Lsb, s.gyr_unit == GyrUnit::Lsb, nv, floor_var);
   const RestTrack track = rest_track(probes, n, w, sd_stat, nv, d);
+  std::vector<Probe>().swap(probes);  // 3.5 MB for a 1 kHz hour, not needed from here on
 
   // ---- gyro gate: fixed multiple of the rest noise (tremor tolerated, turns refused).
   const double k_white = std::max(2.0, 1 + 8 * sd_stat);
   d.gyr_threshold_factor = kGyroGate;
-  // ---- pass 2: the two statistics of every sample, kept as the gate's key.
-  GateKeys gate;
-  gate.key.resize(n);
-  const double wfac = nu / static_cast<double>(w);
-  sliding(v, w, h, n - h, [&](std::size_t c, const double *var, const double *mean) {
-    double a = 0, g = 0;
-    for (int ch = 0; ch < 3; ++ch) a += var[ch] / nv[ch];
-    for (int ax = 0; ax < 3; ++ax) {
-      const double dm = mean[3 + ax] - track.rate(ax, c);
-      g += (var[3 + ax] * wfac + dm * dm) / nv[3 + ax];
-    }
-    gate.key[c] = gate_key(a / 3.0, g / 3.0, d.gyr_threshold_factor);
-  });
-  for (std::size_t i = 0; i < h; ++i) gate.key[i] = gate.key[h];
-  for (std::size_t i = n - h; i < n; ++i) gate.key[i] = gate.key[n - h - 1];
-  gate.finish();
-
-  // ---- accelerometer threshold candidates.
-  const AccSums sums(v);
-  detect_detail::RefineSetup rs;
-  rs.h = h;
-  rs.w = w;
-  rs.min_len =
-      std::max<std::size_t>(2, static_cast<std::size_t>(std::ceil(opt.min_pose_s * d.rate_hz)));
-  rs.rate_hz = d.rate_hz;
-  std::copy(nv, nv + 6, rs.nv);
-  std::copy(d.gyr_rest_rate, d.gyr_rest_rate + 3, rs.gyr_rest);
-  detect_detail::RefineCache cache;
-  auto rests = [&](double k, std::size_t *rej) {
-    return detect_detail::refine_runs(v, raw_runs(gate, k), rs, rej, &cache);
-  };
-  choose_threshold(d, rests, sums, nv, 1 + 4 * sd_stat, k_white);
-  d.statics = rests(d.threshold_factor, &d.n_rejected);
+  // ---- pass 2: the two statistics of every sample, kept as the gate's key. The gate, the sums
+  // and the refinement's cache live in this block only (freed before the per-interval noise and
+  // the rails' flags are allocated: the detector's peak memory).
   {
-    ThresholdCandidate c;
-    score_candidate(d.statics, sums, d.dt_s, nv, c, &d.ellipsoid);
-    d.n_orientations = c.n_orientations;
+    GateKeys gate;
+    gate.key.resize(n);
+    const double wfac = nu / static_cast<double>(w);
+    sliding(v, w, h, n - h, [&](std::size_t c, const double *var, const double *mean) {
+      double a = 0, g = 0;
+      for (int ch = 0; ch < 3; ++ch) a += var[ch] / nv[ch];
+      for (int ax = 0; ax < 3; ++ax) {
+        const double dm = mean[3 + ax] - track.rate(ax, c);
+        g += (var[3 + ax] * wfac + dm * dm) / nv[3 + ax];
+      }
+      gate.key[c] = gate_key(a / 3.0, g / 3.0, d.gyr_threshold_factor);
+    });
+    for (std::size_t i = 0; i < h; ++i) gate.key[i] = gate.key[h];
+    for (std::size_t i = n - h; i < n; ++i) gate.key[i] = gate.key[n - h - 1];
+    gate.finish();
+
+    // ---- accelerometer threshold candidates.
+    const detect_detail::ExactSums exact(v);
+    const AccSums sums(v, exact);
+    detect_detail::RefineSetup rs;
+    rs.h = h;
+    rs.w = w;
+    rs.min_len =
+        std::max<std::size_t>(2, static_cast<std::size_t>(std::ceil(opt.min_pose_s * d.rate_hz)));
+    rs.rate_hz = d.rate_hz;
+    std::copy(nv, nv + 6, rs.nv);
+    std::copy(d.gyr_rest_rate, d.gyr_rest_rate + 3, rs.gyr_rest);
+    rs.exact = &exact;
+    detect_detail::RefineCache cache;
+    auto rests = [&](double k, std::size_t *rej) {
+      return detect_detail::refine_runs(v, raw_runs(gate, k), rs, rej, &cache);
+    };
+    choose_threshold(d, rests, sums, nv, 1 + 4 * sd_stat, k_white);
+    d.statics = rests(d.threshold_factor, &d.n_rejected);
+    {
+      ThresholdCandidate c;
+      score_candidate(d.statics, sums, d.dt_s, nv, c, &d.ellipsoid);
+      d.n_orientations = c.n_orientations;
+    }
   }
   initial_rest(s, opt, nv, k_white, d);
   noise_and_rails(s, nv, floor_var, track, d);
