@@ -299,7 +299,8 @@ struct Engine {
   // (stage_gyr_drift.cpp, docs/fit.md §3): per axis, the chunk residuals have covariance
   //   Sigma = diag(var_g / N_c) + s_f f^2 [same interval] + D(t_c, t_c')
   // (white, pose floor scaled by s_f, drift), the same for the three axes; fit/drift.hpp has the
-  // drift's two forms and the whitening. K, tau and s_f by restricted maximum likelihood.
+  // drift (bias-instability components and random walk) and the whitening. K, the components'
+  // sigma and s_f by restricted maximum likelihood.
   using DriftModel = detail::DriftModel;
   using RwWhitener = detail::DriftWhitener;
 

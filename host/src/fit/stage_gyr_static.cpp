@@ -151,7 +151,8 @@ void Engine::fit_gyr_static(bool final_pass) {
     if (!r.full_rank) break;
     gyr_floor2 = gyr_floor_estimate(mm, r.x);
   }
-  // Slow drift (final pass of a session that spans temperature): K^2 by maximum likelihood.
+  // Slow drift (final pass of a session that spans temperature): fit/drift.hpp's model, by
+  // restricted maximum likelihood (stage_gyr_drift.cpp).
   gyr_drift = DriftModel{};
   RwWhitener rw;
   const bool use_rw = final_pass && have_chain && temp_span;
