@@ -75,6 +75,7 @@ Engine::RwWhitener Engine::gyr_choose_drift(const GyrStaticModel &mm) {
 // A_w the system whitened by the fit's drift L_w. False when the cubic is not determined.
 bool Engine::gyr_sandwich_cov(const GyrStaticModel &bm, const LsqResult &best, const RwWhitener &w,
                               MatrixXd *cov) {
+  if (!(best.chi2_dof > 0)) return false;
   GyrStaticModel m3 = bm;
   m3.kb = 3;
   m3.with_g = true;
@@ -89,6 +90,7 @@ bool Engine::gyr_sandwich_cov(const GyrStaticModel &bm, const LsqResult &best, c
   const LinearLs L = rw_system(bm, w);
   const int n = static_cast<int>(chunks.size());
   const Eigen::Index np = L.A.cols();
+  if (best.cov.rows() != np) return false;
   MatrixXd meat = MatrixXd::Zero(np, np);
   for (int ax = 0; ax < 3; ++ax) {
     const MatrixXd Aa = L.A.middleRows(ax * n, n);
@@ -99,7 +101,6 @@ bool Engine::gyr_sandwich_cov(const GyrStaticModel &bm, const LsqResult &best, c
     const MatrixXd Ap = L.A.bottomRows(rows);
     meat += Ap.transpose() * Ap;
   }
-  if (!(best.chi2_dof > 0) || best.cov.rows() != np) return false;
   const MatrixXd Ninv = best.cov / best.chi2_dof;
   *cov = Ninv * meat * Ninv;
   sandwich_drift = t.model;
